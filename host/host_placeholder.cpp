@@ -1,0 +1,2 @@
+// Placeholder until host/app.cpp lands; removed by it.
+namespace kdswap::host {}

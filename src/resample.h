@@ -1,0 +1,50 @@
+// Resampling a brick to the grid its texture holds. The texture covers the brick's owned
+// region plus half a voxel on each side (clamped to the volume), enough for trilinear
+// sampling anywhere in the owned region. Upsampling uses Catmull–Rom; downsampling first
+// low-passes with a discrete Gaussian (σ = factor/2) on the source grid, then interpolates
+// with Catmull–Rom. Both steps reproduce linear fields exactly; beyond the volume's edge the
+// data are extended antisymmetrically (v[−k] = 2·v[0] − v[k]), which keeps that property at
+// the boundary too. The read region (`ghosted`) includes every voxel these filters touch, so
+// the reconstruction is the same on both sides of every seam.
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "src/box.h"
+#include "src/kd_tree.h"
+#include "src/volume.h"
+
+namespace kdswap {
+
+// Resolution of the brick grid: `native` keeps the voxels, otherwise each axis gets `res`
+// samples (res ≥ 2).
+struct BrickResolution {
+    bool native = true;
+    int res = 256;
+};
+
+// The ghost width (voxels on each side) that resampling a brick of `owned` voxels to
+// `resolution` needs; the same formula on every rank.
+int ghostWidth(const Box3i& owned, const BrickResolution& resolution);
+
+// The texture-domain of a brick in continuous index space: ownedIndexRegion grown by half a
+// voxel, clamped to [0, dims−1].
+Box3d textureIndexDomain(const Brick& brick, glm::ivec3 volumeDims);
+
+struct ResampledBrick {
+    glm::ivec3 dims{0};            // samples per axis
+    std::vector<float> values;     // x fastest; NaN voxels become transparent later
+    // Continuous index-space positions of sample (0,0,0) and sample dims−1 (inclusive).
+    Box3d indexDomain;
+    Box3d ownedIndexRegion;        // what the brick draws (from Brick)
+    float minValue = 0.0f;         // over finite samples
+    float maxValue = 0.0f;
+};
+
+// Resamples `data` (which must cover brick.ghosted) to the brick's texture grid.
+ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick,
+                             glm::ivec3 volumeDims, const BrickResolution& resolution);
+
+}  // namespace kdswap

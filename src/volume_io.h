@@ -1,0 +1,59 @@
+// Volume readers and generators behind one interface. A source reads its header when opened
+// and then any voxel region on demand; uncompressed NIfTI/NRRD and raw files are read by byte
+// ranges, so a render rank reads only its brick and ghosts. Compressed files are decoded whole,
+// once, on first use.
+//
+// Every failure on user input (missing, unreadable, unknown format, truncated file, sizes
+// that disagree, bad dims or type) throws kdswap::Error with one line naming the file and the
+// field and what was expected.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "src/volume.h"
+
+namespace kdswap {
+
+// The layout of a headerless raw file, as given on the command line.
+struct RawLayout {
+    glm::ivec3 dims{0};
+    ScalarType type = ScalarType::U8;
+    glm::dvec3 spacing{1.0};
+    bool bigEndian = false;
+    long long skipBytes = 0;
+};
+
+class VolumeSource {
+public:
+    virtual ~VolumeSource() = default;
+    virtual const VolumeInfo& info() const = 0;
+    // Reads the voxels of `box`, which must lie inside info().indexBox().
+    // Non-finite voxels (NaN/Inf) are returned as NaN; the caller decides what they mean.
+    virtual VolumeRegion read(const Box3i& box) = 0;
+};
+
+// Opens `spec`: a generator ("marschner-lobb[:N]", "sphere[:N]"), or a file chosen by
+// extension: .nii/.nii.gz (NIfTI-1/2), .nrrd/.nhdr (NRRD); any other extension is raw and
+// needs `raw` (throws if raw is null).
+std::unique_ptr<VolumeSource> openVolume(const std::string& spec, const RawLayout* raw);
+
+// Value range over the whole volume (finite values only) and the count of non-finite voxels.
+struct ValueRange {
+    float min = 0.0f;
+    float max = 0.0f;
+    long long nonFinite = 0;
+};
+ValueRange valueRange(const VolumeRegion& region);
+
+// The analytic Marschner–Lobb function (f_M = 6, α = 0.25) at p ∈ [−1,1]³, in [0,1].
+double marschnerLobb(glm::dvec3 p);
+
+// Writers used by tests and tools: NIfTI-1 (.nii or .nii.gz), NRRD (raw or gzip, detached
+// when the path ends in .nhdr) and headerless raw.
+void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data);
+void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+               bool gzip);
+void writeRaw(const std::string& path, const RawLayout& layout, const VolumeRegion& data);
+
+}  // namespace kdswap

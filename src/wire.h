@@ -1,0 +1,85 @@
+// A tagged, length-prefixed byte stream for variable-size payloads that travel with the
+// per-frame parameters: each record is tag (u32), length (u64), bytes.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "src/log.h"
+
+namespace kdswap {
+
+class ByteWriter {
+public:
+    template <typename T>
+    void put(std::uint32_t tag, const T& value) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        putBytes(tag, &value, sizeof(T));
+    }
+    template <typename T>
+    void putVector(std::uint32_t tag, const std::vector<T>& values) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        putBytes(tag, values.data(), values.size() * sizeof(T));
+    }
+    void putBytes(std::uint32_t tag, const void* data, std::uint64_t size) {
+        append(&tag, sizeof tag);
+        append(&size, sizeof size);
+        append(data, size);
+    }
+    const std::vector<char>& bytes() const { return bytes_; }
+    std::vector<char>& bytes() { return bytes_; }
+
+private:
+    void append(const void* data, std::size_t size) {
+        const char* p = static_cast<const char*>(data);
+        bytes_.insert(bytes_.end(), p, p + size);
+    }
+    std::vector<char> bytes_;
+};
+
+class ByteReader {
+public:
+    explicit ByteReader(const std::vector<char>& bytes) : bytes_(bytes) {}
+
+    template <typename T>
+    T get(std::uint32_t tag) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        T value;
+        const std::uint64_t size = header(tag);
+        KDSWAP_CHECK_EQ(size, sizeof(T));
+        std::memcpy(&value, bytes_.data() + pos_, sizeof(T));
+        pos_ += sizeof(T);
+        return value;
+    }
+    template <typename T>
+    std::vector<T> getVector(std::uint32_t tag) {
+        static_assert(std::is_trivially_copyable_v<T>);
+        const std::uint64_t size = header(tag);
+        KDSWAP_CHECK_EQ(size % sizeof(T), 0u);
+        std::vector<T> values(size / sizeof(T));
+        std::memcpy(values.data(), bytes_.data() + pos_, size);
+        pos_ += size;
+        return values;
+    }
+    bool done() const { return pos_ == bytes_.size(); }
+
+private:
+    std::uint64_t header(std::uint32_t tag) {
+        std::uint32_t got = 0;
+        std::uint64_t size = 0;
+        KDSWAP_CHECK_LE(pos_ + sizeof got + sizeof size, bytes_.size());
+        std::memcpy(&got, bytes_.data() + pos_, sizeof got);
+        std::memcpy(&size, bytes_.data() + pos_ + sizeof got, sizeof size);
+        pos_ += sizeof got + sizeof size;
+        KDSWAP_CHECK_EQ(got, tag);
+        KDSWAP_CHECK_LE(pos_ + size, bytes_.size());
+        return size;
+    }
+    const std::vector<char>& bytes_;
+    std::size_t pos_ = 0;
+};
+
+}  // namespace kdswap

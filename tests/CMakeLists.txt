@@ -1,0 +1,55 @@
+# One GoogleTest binary per module, labelled for ctest (-L unit|mpi|golden|badinput).
+find_package(GTest REQUIRED)
+
+set(KDSWAP_MPIEXEC_FLAGS --oversubscribe)
+execute_process(COMMAND id -u OUTPUT_VARIABLE KDSWAP_UID OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(KDSWAP_UID STREQUAL "0")
+    list(APPEND KDSWAP_MPIEXEC_FLAGS --allow-run-as-root)
+endif()
+
+# Test binaries of one folder: tests/<folder>/*.cpp, plus the MPI-aware main where needed.
+function(kdswap_test_binary name folder library main)
+    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+    add_executable(${name} ${sources} ${main})
+    target_link_libraries(${name} PRIVATE ${library} kdswap_warnings GTest::gtest
+                          MPI::MPI_CXX nlohmann_json::nlohmann_json)
+    target_compile_definitions(${name} PRIVATE
+        KDSWAP_BINARY="$<TARGET_FILE:kdswap>"
+        KDSWAP_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+        KDSWAP_MPIEXEC_FLAGS="${KDSWAP_MPIEXEC_FLAG_STRING}"
+        KDSWAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        KDSWAP_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endfunction()
+
+# A serial gtest run: `filter` selects the tests.
+function(kdswap_unit_test name binary filter labels)
+    add_test(NAME ${name} COMMAND ${binary} --gtest_filter=${filter})
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 600)
+endfunction()
+
+# The same gtest filter under mpiexec at each rank count in `counts`.
+function(kdswap_mpi_test name binary filter labels)
+    foreach(np IN LISTS ARGN)
+        add_test(NAME ${name}_np${np}
+                 COMMAND ${MPIEXEC_EXECUTABLE} ${KDSWAP_MPIEXEC_FLAGS} -n ${np}
+                         $<TARGET_FILE:${binary}> --gtest_filter=${filter})
+        set_tests_properties(${name}_np${np} PROPERTIES LABELS "${labels}" TIMEOUT 600
+                             ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+    endforeach()
+endfunction()
+
+string(JOIN " " KDSWAP_MPIEXEC_FLAG_STRING ${KDSWAP_MPIEXEC_FLAGS})
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+kdswap_test_binary(test_src src kdswap_core test_main.cpp)
+kdswap_test_binary(test_compositor compositor kdswap_compositor mpi_test_main.cpp)
+kdswap_test_binary(test_node node kdswap_node test_main.cpp)
+kdswap_test_binary(test_host host kdswap_host test_main.cpp)
+add_dependencies(test_host kdswap)
+
+kdswap_unit_test(src_unit test_src "*" unit)
+kdswap_mpi_test(compositor_mpi test_compositor "*" mpi 1 2 3 4 5 7 8 9)
+kdswap_unit_test(node_unit test_node "*" unit)
+kdswap_unit_test(host_unit test_host "Unit*" unit)
+kdswap_unit_test(host_golden test_host "Golden*" "golden;mpi")
+kdswap_unit_test(host_badinput test_host "BadInput*" badinput)
