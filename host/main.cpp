@@ -1,2 +1,4 @@
-// kdswap entry point (the frame loop arrives with host/app.cpp).
-int main() { return 0; }
+// kdswap entry point.
+#include "host/app.h"
+
+int main(int argc, char** argv) { return kdswap::host::run(argc, argv); }

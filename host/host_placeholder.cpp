@@ -1,2 +1,0 @@
-// Placeholder until host/app.cpp lands; removed by it.
-namespace kdswap::host {}

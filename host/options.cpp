@@ -1,0 +1,465 @@
+// Command line (CLI11) and scene file (nlohmann-json) parsing into RenderOptions.
+#include "host/options.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "src/log.h"
+
+namespace kdswap::host {
+namespace {
+
+using Json = nlohmann::json;
+
+std::vector<double> parseNumbers(const std::string& text, const std::string& what,
+                                 std::size_t count, const char* shape) {
+    std::vector<double> values;
+    std::stringstream in(text);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+        char* end = nullptr;
+        const double v = std::strtod(item.c_str(), &end);
+        if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(v))
+            throw Error(fmt(what, " '", text, "': expected ", shape));
+        values.push_back(v);
+    }
+    if (values.size() != count) throw Error(fmt(what, " '", text, "': expected ", shape));
+    return values;
+}
+
+glm::dvec3 parseVec3(const std::string& text, const std::string& what) {
+    const auto v = parseNumbers(text, what, 3, "three numbers x,y,z");
+    return {v[0], v[1], v[2]};
+}
+
+int parseInt(const std::string& text, const std::string& what, const char* expected) {
+    char* end = nullptr;
+    const long v = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || v < INT32_MIN || v > INT32_MAX)
+        throw Error(fmt(what, " '", text, "': expected ", expected));
+    return static_cast<int>(v);
+}
+
+void parseSize(const std::string& text, const std::string& what, RenderOptions& o) {
+    const auto x = text.find_first_of("xX");
+    if (x == std::string::npos) throw Error(fmt(what, " '", text, "': expected WxH, e.g. 512x512"));
+    o.width = parseInt(text.substr(0, x), what, "WxH with integer sizes");
+    o.height = parseInt(text.substr(x + 1), what, "WxH with integer sizes");
+}
+
+BrickResolution parseBrickRes(const std::string& text, const std::string& what) {
+    BrickResolution r;
+    if (text == "native") return r;
+    r.native = false;
+    r.res = parseInt(text, what, "an integer from 2 to 2048, or 'native'");
+    if (r.res < 2 || r.res > 2048)
+        throw Error(fmt(what, " ", text, ": expected an integer from 2 to 2048, or 'native'"));
+    return r;
+}
+
+bool parseEndian(const std::string& text, const std::string& what) {
+    if (text == "little") return false;
+    if (text == "big") return true;
+    throw Error(fmt(what, " '", text, "': expected 'little' or 'big'"));
+}
+
+std::string folderOf(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+}
+
+// Scene paths are relative to the scene file; generator specs and absolute paths stay.
+std::string sceneRelative(const std::string& sceneFolder, const std::string& path) {
+    if (path.empty() || path[0] == '/' || path.find(':') != std::string::npos ||
+        path == "sphere" || path == "marschner-lobb")
+        return path;
+    return sceneFolder + "/" + path;
+}
+
+// Strict field access: unknown keys are typos, and typos must not pass silently.
+void checkKeys(const Json& object, const std::string& what,
+               std::initializer_list<const char*> allowed) {
+    if (!object.is_object()) throw Error(fmt(what, ": expected a JSON object"));
+    for (const auto& item : object.items()) {
+        bool known = false;
+        for (const char* a : allowed) known = known || item.key() == a;
+        if (!known) {
+            std::string list;
+            for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+            throw Error(fmt(what, ": unknown field '", item.key(), "'; expected one of ", list));
+        }
+    }
+}
+
+double number(const Json& j, const std::string& what) {
+    if (!j.is_number() || !std::isfinite(j.get<double>()))
+        throw Error(fmt(what, ": expected a number"));
+    return j.get<double>();
+}
+
+int integer(const Json& j, const std::string& what) {
+    if (!j.is_number_integer()) throw Error(fmt(what, ": expected an integer"));
+    return j.get<int>();
+}
+
+std::string string(const Json& j, const std::string& what) {
+    if (!j.is_string()) throw Error(fmt(what, ": expected a string"));
+    return j.get<std::string>();
+}
+
+bool boolean(const Json& j, const std::string& what) {
+    if (!j.is_boolean()) throw Error(fmt(what, ": expected true or false"));
+    return j.get<bool>();
+}
+
+glm::dvec3 vec3(const Json& j, const std::string& what) {
+    if (!j.is_array() || j.size() != 3) throw Error(fmt(what, ": expected [x, y, z]"));
+    return {number(j[0], what), number(j[1], what), number(j[2], what)};
+}
+
+}  // namespace
+
+std::string framePath(const std::string& out, int frame, int frames) {
+    if (frames <= 1) return out;
+    const auto dot = out.find_last_of('.');
+    const auto slash = out.find_last_of('/');
+    char suffix[16];
+    std::snprintf(suffix, sizeof suffix, "_%04d", frame);
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+        return out + suffix;
+    return out.substr(0, dot) + suffix + out.substr(dot);
+}
+
+std::string resolvePreset(const std::string& name) {
+    if (name.find('/') != std::string::npos || name.find('.') != std::string::npos) return name;
+    const char* dir = std::getenv("KDSWAP_PRESETS");
+    return std::string(dir ? dir : KDSWAP_PRESET_DIR) + "/" + name + ".json";
+}
+
+void applySceneFile(const std::string& path, RenderOptions& o) {
+    std::ifstream in(path);
+    if (!in) throw Error(fmt(path, ": cannot open scene file"));
+    Json scene;
+    try {
+        scene = Json::parse(in);
+    } catch (const Json::parse_error& e) {
+        throw Error(fmt(path, ": malformed JSON at byte ", e.byte, "; expected a scene object"));
+    }
+    const std::string folder = folderOf(path);
+    checkKeys(scene, path,
+              {"volume", "transfer_function", "camera", "render", "image", "animation", "output"});
+    if (scene.contains("volume")) {
+        const Json& v = scene["volume"];
+        const std::string what = path + ": volume";
+        if (v.is_string()) {
+            o.volume = sceneRelative(folder, v.get<std::string>());
+        } else {
+            checkKeys(v, what, {"path", "raw", "brick_res"});
+            if (v.contains("path")) o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
+            if (v.contains("brick_res")) {
+                const Json& b = v["brick_res"];
+                o.brickRes = parseBrickRes(b.is_string() ? b.get<std::string>() : b.dump(),
+                                           what + ".brick_res");
+            }
+            if (v.contains("raw")) {
+                const Json& r = v["raw"];
+                const std::string rw = what + ".raw";
+                checkKeys(r, rw, {"dims", "type", "spacing", "endian", "skip"});
+                RawLayout layout;
+                if (!r.contains("dims")) throw Error(fmt(rw, ": missing field 'dims'"));
+                const glm::dvec3 d = vec3(r["dims"], rw + ".dims");
+                layout.dims = glm::ivec3(d);
+                if (glm::dvec3(layout.dims) != d) throw Error(fmt(rw, ".dims: expected integers"));
+                if (r.contains("type"))
+                    layout.type = parseScalarType(string(r["type"], rw + ".type"), rw + ".type");
+                if (r.contains("spacing")) layout.spacing = vec3(r["spacing"], rw + ".spacing");
+                if (r.contains("endian"))
+                    layout.bigEndian = parseEndian(string(r["endian"], rw + ".endian"), rw + ".endian");
+                if (r.contains("skip")) layout.skipBytes = integer(r["skip"], rw + ".skip");
+                o.raw = layout;
+            }
+        }
+    }
+    if (scene.contains("transfer_function")) {
+        const Json& t = scene["transfer_function"];
+        if (t.is_string()) {
+            const std::string name = t.get<std::string>();
+            const std::string resolved = resolvePreset(name);
+            o.transferFunction = resolved == name ? sceneRelative(folder, name) : resolved;
+            o.transferFunctionJson.clear();
+        } else {
+            o.transferFunctionJson = t.dump();
+            o.transferFunctionWhat = path + ": transfer_function";
+            o.transferFunction.clear();
+        }
+    }
+    if (scene.contains("camera")) {
+        const Json& c = scene["camera"];
+        const std::string what = path + ": camera";
+        checkKeys(c, what, {"position", "focal_point", "view_up", "parallel_projection",
+                            "parallel_scale", "view_angle"});
+        if (c.contains("position")) {
+            o.camera.position = vec3(c["position"], what + ".position");
+            o.cameraGiven.position = true;
+        }
+        if (c.contains("focal_point")) {
+            o.camera.focalPoint = vec3(c["focal_point"], what + ".focal_point");
+            o.cameraGiven.focalPoint = true;
+        }
+        if (c.contains("view_up")) {
+            o.camera.viewUp = vec3(c["view_up"], what + ".view_up");
+            o.cameraGiven.viewUp = true;
+        }
+        if (c.contains("parallel_projection"))
+            o.camera.parallelProjection =
+                boolean(c["parallel_projection"], what + ".parallel_projection");
+        if (c.contains("parallel_scale")) {
+            o.camera.parallelScale = number(c["parallel_scale"], what + ".parallel_scale");
+            o.cameraGiven.parallelScale = true;
+        }
+        if (c.contains("view_angle")) o.camera.viewAngle = number(c["view_angle"], what + ".view_angle");
+    }
+    if (scene.contains("render")) {
+        const Json& r = scene["render"];
+        const std::string what = path + ": render";
+        checkKeys(r, what, {"sample_distance", "opacity_unit_distance", "depth_threshold"});
+        if (r.contains("sample_distance"))
+            o.sampleDistance = number(r["sample_distance"], what + ".sample_distance");
+        if (r.contains("opacity_unit_distance"))
+            o.opacityUnitDistance = number(r["opacity_unit_distance"], what + ".opacity_unit_distance");
+        if (r.contains("depth_threshold"))
+            o.depthThreshold = static_cast<float>(number(r["depth_threshold"], what + ".depth_threshold"));
+    }
+    if (scene.contains("image")) {
+        const Json& im = scene["image"];
+        const std::string what = path + ": image";
+        checkKeys(im, what, {"size", "background"});
+        if (im.contains("size")) {
+            const Json& s = im["size"];
+            if (!s.is_array() || s.size() != 2)
+                throw Error(fmt(what, ".size: expected [width, height]"));
+            o.width = integer(s[0], what + ".size");
+            o.height = integer(s[1], what + ".size");
+        }
+        if (im.contains("background"))
+            o.background = glm::vec3(vec3(im["background"], what + ".background"));
+    }
+    if (scene.contains("animation")) {
+        const Json& a = scene["animation"];
+        const std::string what = path + ": animation";
+        checkKeys(a, what, {"frames", "orbit"});
+        if (a.contains("frames")) o.frames = integer(a["frames"], what + ".frames");
+        if (a.contains("orbit")) o.orbitDegrees = number(a["orbit"], what + ".orbit");
+    }
+    if (scene.contains("output")) {
+        const Json& out = scene["output"];
+        const std::string what = path + ": output";
+        checkKeys(out, what, {"path", "stats", "exr_pixel", "depth"});
+        if (out.contains("path")) o.out = sceneRelative(folder, string(out["path"], what + ".path"));
+        if (out.contains("stats")) o.stats = sceneRelative(folder, string(out["stats"], what + ".stats"));
+        if (out.contains("exr_pixel")) {
+            const std::string p = string(out["exr_pixel"], what + ".exr_pixel");
+            if (p != "half" && p != "float")
+                throw Error(fmt(what, ".exr_pixel '", p, "': expected 'half' or 'float'"));
+            o.exrPixel = p == "half" ? ExrPixel::Half : ExrPixel::Float;
+        }
+        if (out.contains("depth")) o.depth = boolean(out["depth"], what + ".depth");
+    }
+}
+
+void validateOptions(const RenderOptions& o) {
+    if (o.volume.empty()) throw Error("--volume: missing; expected a file path or a generator "
+                                      "(marschner-lobb[:N], sphere[:N])");
+    if (o.width < 1 || o.height < 1 || o.width > kMaxImageSize || o.height > kMaxImageSize)
+        throw Error(fmt("--size ", o.width, "x", o.height, ": expected width and height in 1..",
+                        kMaxImageSize));
+    if (o.frames < 1 || o.frames > 100000)
+        throw Error(fmt("--frames ", o.frames, ": expected an integer from 1 to 100000"));
+    if (o.sampleDistance && !(*o.sampleDistance > 0.0))
+        throw Error(fmt("--sample-distance ", *o.sampleDistance, ": expected a positive number"));
+    if (o.opacityUnitDistance && !(*o.opacityUnitDistance > 0.0))
+        throw Error(fmt("--opacity-unit-distance ", *o.opacityUnitDistance,
+                        ": expected a positive number"));
+    if (!(o.depthThreshold > 0.0f && o.depthThreshold <= 1.0f))
+        throw Error(fmt("depth threshold ", o.depthThreshold, ": expected a number in (0, 1]"));
+    for (int c = 0; c < 3; ++c)
+        if (!(o.background[c] >= 0.0f && o.background[c] <= 1.0f))
+            throw Error("--background: expected three numbers r,g,b in [0,1]");
+    const auto dot = o.out.find_last_of('.');
+    std::string ext = dot == std::string::npos ? "" : o.out.substr(dot);
+    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext != ".png" && ext != ".exr")
+        throw Error(fmt("--out ", o.out, ": unknown image format; expected a .png or .exr path"));
+    if (o.depth && ext != ".exr") throw Error("--depth: needs an .exr output");
+    const std::string folder = folderOf(o.out);
+    struct stat st {};
+    if (stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(folder.c_str(), W_OK) != 0)
+        throw Error(fmt("--out ", o.out, ": folder '", folder, "' does not exist or is not writable"));
+    if (!o.stats.empty()) {
+        const std::string statsFolder = folderOf(o.stats);
+        if (stat(statsFolder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) ||
+            access(statsFolder.c_str(), W_OK) != 0)
+            throw Error(fmt("--stats ", o.stats, ": folder '", statsFolder,
+                            "' does not exist or is not writable"));
+    }
+}
+
+Command parseCommandLine(int argc, char** argv) {
+    CLI::App app{"kdswap: distributed sort-last volume renderer", "kdswap"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "kdswap 0.1");
+
+    // render
+    CLI::App* render = app.add_subcommand("render", "Render a volume across the MPI ranks");
+    std::string volume, rawDims, rawType = "u8", rawSpacing = "1,1,1", rawEndian = "little";
+    long long rawSkip = 0;
+    std::string scene, tf, size, position, focal, up, brickRes, background, out, stats;
+    std::string exrPixel;
+    double parallelScale = 0, viewAngle = 0, sampleDistance = 0, unitDistance = 0;
+    int frames = 1;
+    double orbit = 0;
+    bool depth = false, quiet = false;
+    render->add_option("--volume", volume, "Volume file, or marschner-lobb[:N] / sphere[:N]");
+    render->add_option("--raw-dims", rawDims, "Raw file dims X,Y,Z");
+    render->add_option("--raw-type", rawType, "Raw voxel type: u8 i8 u16 i16 u32 i32 f32 f64");
+    render->add_option("--raw-spacing", rawSpacing, "Raw voxel spacing sx,sy,sz");
+    render->add_option("--raw-endian", rawEndian, "Raw byte order: little or big");
+    render->add_option("--raw-skip", rawSkip, "Raw header bytes to skip");
+    render->add_option("--scene", scene, "Scene JSON file (flags override it)");
+    render->add_option("--tf", tf, "Transfer function: preset name (mri, ct) or ParaView JSON");
+    render->add_option("--size", size, "Image size WxH (default 512x512)");
+    render->add_option("--camera-position", position, "Camera position x,y,z");
+    render->add_option("--camera-focal-point", focal, "Camera focal point x,y,z");
+    render->add_option("--camera-view-up", up, "Camera view up x,y,z");
+    auto* scaleOpt = render->add_option("--parallel-scale", parallelScale,
+                                        "Orthographic half-height (selects parallel projection)");
+    auto* angleOpt = render->add_option("--view-angle", viewAngle,
+                                        "Perspective vertical view angle, degrees (default 30)");
+    scaleOpt->excludes(angleOpt);
+    render->add_option("--sample-distance", sampleDistance,
+                       "World distance between slices (default: smallest spacing)");
+    render->add_option("--opacity-unit-distance", unitDistance,
+                       "Scalar opacity unit distance (default: mean spacing)");
+    render->add_option("--brick-res", brickRes, "Samples per brick axis, or native (default 256)");
+    render->add_option("--background", background, "Background r,g,b in [0,1] (PNG)");
+    render->add_option("--frames", frames, "Frames to render (default 1)");
+    render->add_option("--orbit", orbit, "Total azimuth in degrees over the frames");
+    render->add_option("--out", out, "Output .png or .exr (frames get _NNNN)");
+    render->add_option("--stats", stats, "Write per-phase timings as JSON");
+    render->add_option("--exr-pixel", exrPixel, "EXR pixel type: half or float (default float)");
+    render->add_flag("--depth", depth, "EXR: add the depth of the first opaque sample (Z)");
+    render->add_flag("--quiet", quiet, "No per-frame timing lines");
+
+    // info
+    CLI::App* info = app.add_subcommand("info", "Print a volume's dims, type, spacing, origin, range");
+    std::string infoPath;
+    info->add_option("path", infoPath, "Volume file or generator")->required();
+    info->add_option("--raw-dims", rawDims, "Raw file dims X,Y,Z");
+    info->add_option("--raw-type", rawType, "Raw voxel type");
+    info->add_option("--raw-spacing", rawSpacing, "Raw voxel spacing sx,sy,sz");
+    info->add_option("--raw-endian", rawEndian, "Raw byte order");
+    info->add_option("--raw-skip", rawSkip, "Raw header bytes to skip");
+
+    Command command;
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+        command.exitMessage = app.help();
+        return command;
+    } catch (const CLI::CallForAllHelp&) {
+        command.exitMessage = app.help("", CLI::AppFormatMode::All);
+        return command;
+    } catch (const CLI::CallForVersion&) {
+        command.exitMessage = "kdswap 0.1";
+        return command;
+    } catch (const CLI::ParseError& e) {
+        throw Error(fmt(e.what(), " (see kdswap --help)"));
+    }
+
+    auto rawLayout = [&](const CLI::App* sub) -> std::optional<RawLayout> {
+        if (!sub->count("--raw-dims")) {
+            for (const char* f : {"--raw-type", "--raw-spacing", "--raw-endian", "--raw-skip"})
+                if (sub->count(f)) throw Error(fmt(f, ": needs --raw-dims too"));
+            return std::nullopt;
+        }
+        RawLayout layout;
+        const auto d = parseNumbers(rawDims, "--raw-dims", 3, "three integers X,Y,Z");
+        layout.dims = glm::ivec3(d[0], d[1], d[2]);
+        if (glm::dvec3(layout.dims) != glm::dvec3(d[0], d[1], d[2]))
+            throw Error(fmt("--raw-dims '", rawDims, "': expected three integers X,Y,Z"));
+        layout.type = parseScalarType(rawType, "--raw-type");
+        layout.spacing = parseVec3(rawSpacing, "--raw-spacing");
+        layout.bigEndian = parseEndian(rawEndian, "--raw-endian");
+        if (rawSkip < 0) throw Error(fmt("--raw-skip ", rawSkip, ": expected bytes ≥ 0"));
+        layout.skipBytes = rawSkip;
+        return layout;
+    };
+
+    if (info->parsed()) {
+        command.kind = CommandKind::Info;
+        command.info.volume = infoPath;
+        command.info.raw = rawLayout(info);
+        return command;
+    }
+
+    command.kind = CommandKind::Render;
+    RenderOptions& o = command.render;
+    if (!scene.empty()) applySceneFile(scene, o);
+    if (render->count("--volume")) o.volume = volume;
+    if (auto raw = rawLayout(render)) o.raw = raw;
+    if (render->count("--tf")) {
+        o.transferFunction = resolvePreset(tf);
+        o.transferFunctionJson.clear();
+    }
+    if (render->count("--size")) parseSize(size, "--size", o);
+    if (render->count("--camera-position")) {
+        o.camera.position = parseVec3(position, "--camera-position");
+        o.cameraGiven.position = true;
+    }
+    if (render->count("--camera-focal-point")) {
+        o.camera.focalPoint = parseVec3(focal, "--camera-focal-point");
+        o.cameraGiven.focalPoint = true;
+    }
+    if (render->count("--camera-view-up")) {
+        o.camera.viewUp = parseVec3(up, "--camera-view-up");
+        o.cameraGiven.viewUp = true;
+    }
+    if (render->count("--parallel-scale")) {
+        o.camera.parallelProjection = true;
+        o.camera.parallelScale = parallelScale;
+        o.cameraGiven.parallelScale = true;
+    }
+    if (render->count("--view-angle")) {
+        o.camera.parallelProjection = false;
+        o.camera.viewAngle = viewAngle;
+    }
+    if (render->count("--sample-distance")) o.sampleDistance = sampleDistance;
+    if (render->count("--opacity-unit-distance")) o.opacityUnitDistance = unitDistance;
+    if (render->count("--brick-res")) o.brickRes = parseBrickRes(brickRes, "--brick-res");
+    if (render->count("--background")) {
+        const auto b = parseNumbers(background, "--background", 3, "three numbers r,g,b in [0,1]");
+        o.background = glm::vec3(b[0], b[1], b[2]);
+    }
+    if (render->count("--frames")) o.frames = frames;
+    if (render->count("--orbit")) o.orbitDegrees = orbit;
+    if (render->count("--out")) o.out = out;
+    if (render->count("--stats")) o.stats = stats;
+    if (render->count("--exr-pixel")) {
+        if (exrPixel != "half" && exrPixel != "float")
+            throw Error(fmt("--exr-pixel '", exrPixel, "': expected 'half' or 'float'"));
+        o.exrPixel = exrPixel == "half" ? ExrPixel::Half : ExrPixel::Float;
+    }
+    if (depth) o.depth = true;
+    o.quiet = quiet;
+    return command;
+}
+
+}  // namespace kdswap::host

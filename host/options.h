@@ -1,0 +1,74 @@
+// What the user asked for: the command line and the scene file, merged (flags override the
+// scene). Only the host parses them; render ranks receive what they need by broadcast.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "src/camera.h"
+#include "src/image.h"
+#include "src/resample.h"
+#include "src/volume_io.h"
+
+namespace kdswap::host {
+
+constexpr int kMaxImageSize = 16384;
+
+struct RenderOptions {
+    std::string volume;                 // file path or generator spec
+    std::optional<RawLayout> raw;       // layout of a headerless raw file
+    BrickResolution brickRes{false, 256};  // default: 256³ per brick
+    std::string transferFunction;       // preset name, file path, or empty (grey ramp)
+    std::string transferFunctionJson;   // inline preset from the scene file
+    std::string transferFunctionWhat;   // where the inline preset came from, for messages
+    int width = 512;
+    int height = 512;
+    Camera camera;
+    CameraOverrides cameraGiven;
+    std::optional<double> sampleDistance;       // world units; default: the smallest spacing
+    std::optional<double> opacityUnitDistance;  // world units; default: the mean spacing
+    glm::vec3 background{0.0f};
+    int frames = 1;
+    double orbitDegrees = 0.0;          // total azimuth over the sequence
+    std::string out = "kdswap.png";
+    std::string stats;                  // --stats FILE.json, empty for none
+    ExrPixel exrPixel = ExrPixel::Float;
+    bool depth = false;                 // EXR Z channel
+    float depthThreshold = 0.5f;
+    bool quiet = false;                 // no per-frame lines on stdout
+};
+
+struct InfoOptions {
+    std::string volume;
+    std::optional<RawLayout> raw;
+};
+
+enum class CommandKind { Render, Info, Exit };
+
+struct Command {
+    CommandKind kind = CommandKind::Exit;
+    RenderOptions render;
+    InfoOptions info;
+    int exitCode = 0;         // for Exit (help, version)
+    std::string exitMessage;  // printed by the host for Exit
+};
+
+// Parses argv. Throws kdswap::Error with one line for bad flags or scene fields.
+Command parseCommandLine(int argc, char** argv);
+
+// Applies a scene JSON file's fields to `options` (relative paths resolve against the scene's
+// folder). Throws kdswap::Error naming the file and field.
+void applySceneFile(const std::string& path, RenderOptions& options);
+
+// Output path of frame `frame` of `frames`: "out.png" stays for one frame; a sequence becomes
+// "out_0000.png", "out_0001.png", ...
+std::string framePath(const std::string& out, int frame, int frames);
+
+// Checks the options that need no volume: image size, output extension and folder, counts.
+void validateOptions(const RenderOptions& options);
+
+// Resolves a transfer-function name: a shipped preset ("mri", "ct") or a file path.
+std::string resolvePreset(const std::string& name);
+
+}  // namespace kdswap::host

@@ -1,0 +1,107 @@
+// Per-phase timing summaries and the --stats JSON file.
+#include "host/stats.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "src/log.h"
+
+namespace kdswap::host {
+namespace {
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+}  // namespace
+
+const char* phaseName(int phase) {
+    static const char* names[kPhaseCount] = {"broadcast", "render", "composite", "gather", "write"};
+    return names[phase];
+}
+
+FrameStats summarise(int frame, double totalSeconds, const std::vector<PhaseTimes>& perRank) {
+    FrameStats s;
+    s.frame = frame;
+    s.totalSeconds = totalSeconds;
+    for (int p = 0; p < kPhaseCount; ++p) {
+        std::vector<double> v;
+        for (const PhaseTimes& t : perRank)
+            if (!std::isnan(t[p])) v.push_back(t[p]);
+        PhaseSummary& ps = s.phases[p];
+        ps.ranks = static_cast<int>(v.size());
+        if (v.empty()) continue;
+        ps.min = *std::min_element(v.begin(), v.end());
+        ps.max = *std::max_element(v.begin(), v.end());
+        ps.median = median(v);
+    }
+    return s;
+}
+
+std::string formatFrameLine(const FrameStats& s) {
+    std::string line = fmt("frame ", s.frame, "  total ");
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.4f s", s.totalSeconds);
+    line += buf;
+    for (int p = 0; p < kPhaseCount; ++p) {
+        const PhaseSummary& ps = s.phases[p];
+        std::snprintf(buf, sizeof buf, "  %s %.4f/%.4f/%.4f", phaseName(p), ps.min, ps.median,
+                      ps.max);
+        line += buf;
+    }
+    return line + "  (min/median/max s over ranks)";
+}
+
+std::string formatRunSummary(const std::vector<FrameStats>& frames) {
+    std::vector<double> total;
+    std::array<std::vector<double>, kPhaseCount> phase;
+    for (const FrameStats& f : frames) {
+        total.push_back(f.totalSeconds);
+        for (int p = 0; p < kPhaseCount; ++p) phase[p].push_back(f.phases[p].median);
+    }
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%zu frames, median total %.4f s", frames.size(), median(total));
+    std::string line = buf;
+    for (int p = 0; p < kPhaseCount; ++p) {
+        std::snprintf(buf, sizeof buf, "  %s %.4f", phaseName(p), median(phase[p]));
+        line += buf;
+    }
+    return line + "  (medians over frames of the per-rank medians, s)";
+}
+
+void writeStatsJson(const std::string& path, const std::vector<FrameStats>& frames,
+                    const std::string& metadataJson) {
+    nlohmann::json root = nlohmann::json::parse(metadataJson.empty() ? "{}" : metadataJson);
+    nlohmann::json list = nlohmann::json::array();
+    for (const FrameStats& f : frames) {
+        nlohmann::json phases;
+        for (int p = 0; p < kPhaseCount; ++p) {
+            const PhaseSummary& ps = f.phases[p];
+            phases[phaseName(p)] = {{"min", ps.min}, {"median", ps.median}, {"max", ps.max},
+                                    {"ranks", ps.ranks}};
+        }
+        list.push_back({{"frame", f.frame}, {"total_s", f.totalSeconds}, {"phases", phases}});
+    }
+    root["frames"] = list;
+    const std::string tmp = fmt(path, ".tmp.", getpid());
+    {
+        std::ofstream out(tmp);
+        out << root.dump(2) << "\n";
+        if (!out) {
+            std::remove(tmp.c_str());
+            throw Error(fmt("--stats ", path, ": cannot write"));
+        }
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw Error(fmt("--stats ", path, ": cannot write"));
+    }
+}
+
+}  // namespace kdswap::host

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package kdswap needs (quietly, and only what is missing), then
+# configures and builds into build/. Idempotent. Options:
+#   --sanitize address,undefined   build with sanitizers (into build/ too)
+#   --werror                       warnings as errors (CI)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+    build-essential cmake pkg-config
+    libopenmpi-dev openmpi-bin          # MPI
+    libosmesa6-dev                      # OSMesa (Mesa llvmpipe, GL 4.5 compatibility)
+    libglm-dev                          # vector maths
+    libopenexr-dev                      # EXR output
+    libpng-dev zlib1g-dev               # PNG output, gzip'd NIfTI/NRRD
+    libnifti2-dev                       # NIfTI-1/2 headers
+    nlohmann-json3-dev libcli11-dev     # scene/TF JSON, command line
+    libgtest-dev                        # tests
+    mricron-data                        # ch2 MRI and atlases (demo, golden tests)
+)
+
+cmake_flags=(-DCMAKE_BUILD_TYPE=Release -DKDSWAP_SANITIZE= -DKDSWAP_WERROR=OFF)
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --sanitize) cmake_flags+=("-DKDSWAP_SANITIZE=$2" -DCMAKE_BUILD_TYPE=RelWithDebInfo); shift 2 ;;
+        --werror) cmake_flags+=(-DKDSWAP_WERROR=ON); shift ;;
+        *) echo "setup.sh: unknown option '$1'; expected --sanitize LIST or --werror" >&2; exit 2 ;;
+    esac
+done
+
+missing=()
+for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+    echo "setup.sh: installing ${missing[*]}"
+    SUDO=""
+    [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    export DEBIAN_FRONTEND=noninteractive
+    $SUDO apt-get update -qq
+    $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+cmake -S . -B build "${cmake_flags[@]}" >/dev/null
+cmake --build build -j"$(nproc)" 2>&1 | grep -Ev '^\[ *[0-9]+%\]|^-- |Consolidate compiler|Built target' || true
+test -x build/kdswap || { echo "setup.sh: build failed" >&2; exit 1; }

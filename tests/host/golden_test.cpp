@@ -1,0 +1,82 @@
+// Golden tests: the same scene rendered with 1, 2, 3, 4, 7 and 8 render ranks matches the
+// single-process render. With --brick-res native every sample is the same trilinear value of
+// the same voxels on every rank count, so only float rounding differs (PSNR ≥ 50 dB, max
+// channel error ≤ 2/255). Resampled to 256³ each brick's grid differs with the decomposition,
+// so samples differ by the resampler's reconstruction error (PSNR ≥ 40 dB).
+// A failure writes the difference image next to the renders.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "src/image.h"
+#include "tests/host/run_kdswap.h"
+
+namespace kdswap::test {
+namespace {
+
+const char* kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";
+
+// ch2 when mricron-data is installed (setup.sh installs it), else a generated field.
+std::string goldenVolume() {
+    return fileExists(kCh2) ? std::string(kCh2) + " --tf mri" : std::string("marschner-lobb:64");
+}
+
+// Renders two frames of an orbit (the default camera, then 40° round) into `dir`.
+std::vector<Image> render(int np, const std::string& args, const std::string& dir) {
+    const std::string out = dir + "/np" + std::to_string(np) + ".exr";
+    const RunResult r = runKdswap(np, "render " + args + " --frames 2 --orbit 80 --quiet --out " + out, 300);
+    EXPECT_EQ(r.status, 0) << r.output;
+    for (int rank = 0; rank < np; ++rank) EXPECT_EQ(r.rankCodes[rank], 0) << r.output;
+    EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
+    std::vector<Image> frames;
+    for (int f = 0; f < 2; ++f) {
+        char name[64];
+        std::snprintf(name, sizeof name, "/np%d_%04d.exr", np, f);
+        if (fileExists(dir + name)) frames.push_back(readImage(dir + name));
+    }
+    return frames;
+}
+
+void compareRankCounts(const std::string& name, const std::string& args, double minPsnr,
+                       double maxError) {
+    const std::string dir = freshDir("golden_" + name);
+    const std::vector<Image> reference = render(1, args, dir);
+    ASSERT_EQ(reference.size(), 2u);
+    // Render ranks 1, 2, 3, 4, 7, 8 are processes 2, 3, 4, 5, 8, 9 (one more: the host).
+    for (int np : {2, 3, 4, 5, 8, 9}) {
+        const std::vector<Image> frames = render(np, args, dir);
+        ASSERT_EQ(frames.size(), 2u) << "np=" << np;
+        for (int f = 0; f < 2; ++f) {
+            const double p = psnr(reference[f], frames[f]);
+            const double e = maxAbsDifference(reference[f], frames[f]);
+            std::printf("%s: %d render ranks, frame %d: PSNR %.1f dB, max error %.5f\n",
+                        name.c_str(), np - 1, f, p, e);
+            EXPECT_GE(p, minPsnr) << "np=" << np << " frame " << f;
+            EXPECT_LE(e, maxError) << "np=" << np << " frame " << f;
+            if (p < minPsnr || e > maxError)
+                writeImage(dir + "/diff_np" + std::to_string(np) + "_" + std::to_string(f) + ".png",
+                           differenceImage(reference[f], frames[f], 50.0f));
+        }
+    }
+}
+
+TEST(Golden, NativeBricksMatchTheSingleRankRender) {
+    compareRankCounts("native", "--volume " + goldenVolume() + " --brick-res native --size 160x160",
+                      50.0, 2.0 / 255.0);
+}
+
+TEST(Golden, ResampledBricksMatchTheSingleRankRender) {
+    compareRankCounts("resampled", "--volume " + goldenVolume() + " --brick-res 256 --size 160x160",
+                      40.0, 1.0);
+}
+
+TEST(Golden, OrthographicNativeBricksMatch) {
+    compareRankCounts("ortho", "--volume sphere:48 --brick-res native --size 96x80 "
+                               "--parallel-scale 1.2 --sample-distance 0.03",
+                      50.0, 2.0 / 255.0);
+}
+
+}  // namespace
+}  // namespace kdswap::test

@@ -1,0 +1,27 @@
+// Runs the kdswap executable under mpiexec for the host tests, capturing its output and the
+// exit code of every rank (each rank runs inside `sh -c` that prints "kdswap-exit RANK CODE").
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace kdswap::test {
+
+struct RunResult {
+    int status = -1;              // mpiexec's exit status (124: timed out)
+    std::string output;           // stdout and stderr together
+    std::vector<int> rankCodes;   // exit code per rank, in rank order (missing: -1)
+    double seconds = 0.0;
+};
+
+// `np` processes; `args` are kdswap's arguments (shell-quoted by the caller where needed).
+RunResult runKdswap(int np, const std::string& args, int timeoutSeconds = 120);
+
+// A fresh empty folder under the test build's tmp/ for one test.
+std::string freshDir(const std::string& name);
+
+bool fileExists(const std::string& path);
+std::vector<std::string> listDir(const std::string& dir);
+void writeText(const std::string& path, const std::string& text);
+
+}  // namespace kdswap::test
