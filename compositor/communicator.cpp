@@ -3,6 +3,7 @@
 
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
 
 #include "src/log.h"
 
@@ -27,7 +28,29 @@ int byteCount(std::size_t bytes) {
     KDSWAP_CHECK_LE(bytes, static_cast<std::size_t>(INT_MAX));
     return static_cast<int>(bytes);
 }
+
+// `rows` blocks of `rowBytes` bytes, `strideBytes` apart. MPI keeps a committed type alive
+// until the operations using it complete, so the caller frees it right after posting.
+MPI_Datatype rowsType(int rows, std::size_t rowBytes, std::size_t strideBytes) {
+    KDSWAP_CHECK_LE(rowBytes, strideBytes);
+    MPI_Datatype type;
+    KDSWAP_MPI(MPI_Type_create_hvector(rows, byteCount(rowBytes),
+                                       static_cast<MPI_Aint>(strideBytes), MPI_BYTE, &type));
+    KDSWAP_MPI(MPI_Type_commit(&type));
+    return type;
+}
 }  // namespace
+
+Requests::~Requests() {
+    if (!pending_.empty()) wait();
+}
+
+void Requests::wait() {
+    if (pending_.empty()) return;
+    KDSWAP_MPI(MPI_Waitall(static_cast<int>(pending_.size()), pending_.data(),
+                           MPI_STATUSES_IGNORE));
+    pending_.clear();
+}
 
 void Communicator::sendRecv(const void* sendData, std::size_t sendBytes, int dest,
                             void* recvData, std::size_t recvBytes, int source, int tag) const {
@@ -46,6 +69,62 @@ void Communicator::recv(void* data, std::size_t bytes, int source, int tag) cons
 
 void Communicator::broadcast(void* data, std::size_t bytes, int root) const {
     KDSWAP_MPI(MPI_Bcast(data, byteCount(bytes), MPI_BYTE, root, comm_));
+}
+
+void Communicator::gather(const void* sendData, std::size_t bytes, void* recvData,
+                          int root) const {
+    KDSWAP_MPI(MPI_Gather(sendData, byteCount(bytes), MPI_BYTE, recvData, byteCount(bytes),
+                          MPI_BYTE, root, comm_));
+}
+
+void Communicator::allGather(const void* sendData, std::size_t bytes, void* recvData) const {
+    KDSWAP_MPI(MPI_Allgather(sendData, byteCount(bytes), MPI_BYTE, recvData, byteCount(bytes),
+                             MPI_BYTE, comm_));
+}
+
+void Communicator::isend(const void* data, std::size_t bytes, int dest, int tag,
+                         Requests& requests) const {
+    if (bytes == 0) return;
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Isend(data, byteCount(bytes), MPI_BYTE, dest, tag, comm_, &request));
+    requests.pending_.push_back(request);
+}
+
+void Communicator::irecv(void* data, std::size_t bytes, int source, int tag,
+                         Requests& requests) const {
+    if (bytes == 0) return;
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Irecv(data, byteCount(bytes), MPI_BYTE, source, tag, comm_, &request));
+    requests.pending_.push_back(request);
+}
+
+void Communicator::isendRows(const void* data, int rows, std::size_t rowBytes,
+                             std::size_t strideBytes, int dest, int tag,
+                             Requests& requests) const {
+    if (rows <= 0 || rowBytes == 0) return;
+    if (rows == 1 || rowBytes == strideBytes) {
+        isend(data, rows * rowBytes, dest, tag, requests);
+        return;
+    }
+    MPI_Datatype type = rowsType(rows, rowBytes, strideBytes);
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Isend(data, 1, type, dest, tag, comm_, &request));
+    KDSWAP_MPI(MPI_Type_free(&type));
+    requests.pending_.push_back(request);
+}
+
+void Communicator::irecvRows(void* data, int rows, std::size_t rowBytes, std::size_t strideBytes,
+                             int source, int tag, Requests& requests) const {
+    if (rows <= 0 || rowBytes == 0) return;
+    if (rows == 1 || rowBytes == strideBytes) {
+        irecv(data, rows * rowBytes, source, tag, requests);
+        return;
+    }
+    MPI_Datatype type = rowsType(rows, rowBytes, strideBytes);
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Irecv(data, 1, type, source, tag, comm_, &request));
+    KDSWAP_MPI(MPI_Type_free(&type));
+    requests.pending_.push_back(request);
 }
 
 void Communicator::barrier() const { KDSWAP_MPI(MPI_Barrier(comm_)); }

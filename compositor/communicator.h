@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include <mpi.h>
 
@@ -16,6 +17,23 @@ namespace kdswap::comp {
         if (kdswapCode_ != MPI_SUCCESS)                                               \
             ::kdswap::comp::mpiFailed(#call, kdswapCode_, __FILE__, __LINE__);        \
     } while (0)
+
+// Pending non-blocking operations; wait() completes them all. Destroying a set that still holds
+// pending requests waits for them first, so buffers are never released under MPI's feet.
+class Requests {
+public:
+    Requests() = default;
+    Requests(const Requests&) = delete;
+    Requests& operator=(const Requests&) = delete;
+    ~Requests();
+
+    void wait();
+    bool empty() const { return pending_.empty(); }
+
+private:
+    friend class Communicator;
+    std::vector<MPI_Request> pending_;
+};
 
 class Communicator {
 public:
@@ -31,6 +49,22 @@ public:
     void send(const void* data, std::size_t bytes, int dest, int tag) const;
     void recv(void* data, std::size_t bytes, int source, int tag) const;
     void broadcast(void* data, std::size_t bytes, int root) const;
+    // Fixed-size gather: root receives size() blocks of `bytes` in rank order into `recvData`
+    // (ignored on other ranks).
+    void gather(const void* sendData, std::size_t bytes, void* recvData, int root) const;
+    // Every rank receives size() blocks of `bytes` in rank order.
+    void allGather(const void* sendData, std::size_t bytes, void* recvData) const;
+
+    // Non-blocking transfers appended to `requests`. The *Rows forms move `rows` rows of
+    // `rowBytes` bytes that lie `strideBytes` apart (a rectangle inside a frame buffer) without
+    // packing; the two sides may use different strides. Zero bytes post nothing.
+    void isend(const void* data, std::size_t bytes, int dest, int tag, Requests& requests) const;
+    void irecv(void* data, std::size_t bytes, int source, int tag, Requests& requests) const;
+    void isendRows(const void* data, int rows, std::size_t rowBytes, std::size_t strideBytes,
+                   int dest, int tag, Requests& requests) const;
+    void irecvRows(void* data, int rows, std::size_t rowBytes, std::size_t strideBytes,
+                   int source, int tag, Requests& requests) const;
+
     void barrier() const;
     // Every rank gets the minimum of `value` (used to agree on success at phase boundaries).
     int allMin(int value) const;

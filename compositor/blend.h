@@ -1,0 +1,55 @@
+// Blend kernels of the compositor: premultiplied over and nearest depth on pixel rectangles
+// addressed in frame coordinates, whatever buffer holds them (a full frame, or a packed
+// rectangle received from a partner). Every compositing strategy blends through these, so a
+// faster kernel (explicit SIMD, threads) replaces them in one place.
+#pragma once
+
+#include <cstddef>
+
+#include <glm/glm.hpp>
+
+#include "src/image.h"
+
+namespace kdswap::comp {
+
+// Pixels of a buffer in frame coordinates: frame pixel (x, y) lies at
+// rgba[(y − y0)·stride + (x − x0)] (and depth likewise; depth may be null).
+struct PixelView {
+    glm::vec4* rgba = nullptr;
+    float* depth = nullptr;
+    int x0 = 0, y0 = 0;
+    std::ptrdiff_t stride = 0;
+};
+
+struct ConstPixelView {
+    const glm::vec4* rgba = nullptr;
+    const float* depth = nullptr;
+    int x0 = 0, y0 = 0;
+    std::ptrdiff_t stride = 0;
+
+    ConstPixelView() = default;
+    ConstPixelView(const glm::vec4* rgba_, const float* depth_, int x0_, int y0_,
+                   std::ptrdiff_t stride_)
+        : rgba(rgba_), depth(depth_), x0(x0_), y0(y0_), stride(stride_) {}
+    ConstPixelView(const PixelView& v)  // NOLINT: a mutable view reads as a const one
+        : rgba(v.rgba), depth(v.depth), x0(v.x0), y0(v.y0), stride(v.stride) {}
+};
+
+// The whole frame of `image` (depth included when it has one).
+PixelView viewOf(Image& image);
+ConstPixelView viewOf(const Image& image);
+// A packed buffer holding exactly `rect`, row by row.
+PixelView packedView(glm::vec4* rgba, float* depth, const Rect& rect);
+
+// into = front over back on `rect`: C = Cf + (1 − αf)·Cb per channel, depth = min(zf, zb)
+// when all three views carry depth. `into` may be the very same pixels as `front` or `back`
+// (the in-place blend of the swap); any other overlap is not allowed.
+void blendRect(ConstPixelView front, ConstPixelView back, const Rect& rect, PixelView into);
+
+// Sets `rect` of `into` to transparent black (and depth to kNoDepth).
+void clearRect(PixelView into, const Rect& rect);
+
+// Clears the part of `outer` that lies outside `inner` (at most four bands).
+void clearOutside(PixelView into, const Rect& outer, const Rect& inner);
+
+}  // namespace kdswap::comp
