@@ -92,7 +92,9 @@ void sendRect(const Communicator& comm, const Image& image, const Rect& rect, in
     if (image.hasDepth())
         comm.isendRows(image.depth() + start, rect.height(), rect.width() * sizeof(float),
                        image.width() * sizeof(float), dest, depthTag(stage), requests);
-    stats.pixelBytesSent += rect.area() * static_cast<long long>(bytesPerPixel(image));
+    const long long bytes = rect.area() * static_cast<long long>(bytesPerPixel(image));
+    stats.pixelBytesSent += bytes;
+    stats.pixelBytesSentPerExchange.back() += bytes;
 }
 
 // Reused receive buffers, holding one packed rectangle.
@@ -170,6 +172,7 @@ Piece binarySwap(const Communicator& comm, Image image, Rect active,
     // Fold: the back member hands its active rectangle to the front one.
     if (const int partner = foldPartner[me]; partner >= 0) {
         ++st.exchanges;
+        st.pixelBytesSentPerExchange.push_back(0);
         if (position[me] > position[partner]) {
             const Header h = makeHeader(active, image, orderHash);
             comm.send(&h, sizeof h, partner, headerTag(0));
@@ -198,6 +201,7 @@ Piece binarySwap(const Communicator& comm, Image image, Rect active,
     Rect region = image.bounds();
     for (int bit = 1, stage = 1; bit < pow2; bit *= 2, ++stage) {
         ++st.exchanges;
+        st.pixelBytesSentPerExchange.push_back(0);
         const int partnerPos = pos ^ bit;
         const int partner = survivor[partnerPos];
         const auto [first, second] = splitLonger(region);

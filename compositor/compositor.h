@@ -26,6 +26,7 @@ struct SwapStats {
     long long pixelBytesReceived = 0;
     long long pixelsBlended = 0;
     int exchanges = 0;                 // fold + swap rounds this rank took part in
+    std::vector<long long> pixelBytesSentPerExchange;  // one entry per exchange, in order
 };
 
 // Binary swap among all ranks of `comm`, for any size ≥ 1.
