@@ -3,17 +3,14 @@
 // directory that is renamed into place, so readers of the path never see half a file and a
 // failure leaves nothing behind. libpng reports errors by longjmp, so its calls live in small
 // functions that hold no C++ objects with destructors; everything else is ordinary C++.
-#include "src/image.h"
-
-#include <png.h>
-#include <unistd.h>
-
+#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
-#include <Imath/half.h>
+#include <png.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -24,6 +21,7 @@
 #include <exception>
 #include <vector>
 
+#include "src/image.h"
 #include "src/log.h"
 
 namespace kdswap {
@@ -145,8 +143,7 @@ void writePng(const std::string& tmpPath, const std::string& path, const Image& 
         for (int x = 0; x < w; ++x) {
             const glm::vec4 c = image.at(x, y);
             for (int k = 0; k < 3; ++k) {
-                const float v = std::clamp(c[k] + (1.0f - c.a) * options.background[k], 0.0f,
-                                           1.0f);
+                const float v = std::clamp(c[k] + (1.0f - c.a) * options.background[k], 0.0f, 1.0f);
                 rows[y][3 * x + k] = static_cast<png_byte>(v * 255.0f + 0.5f);
             }
         }
@@ -154,8 +151,8 @@ void writePng(const std::string& tmpPath, const std::string& path, const Image& 
     std::FILE* file = std::fopen(tmpPath.c_str(), "wb");
     if (!file) throw Error(fmt(path, ": cannot write: ", std::strerror(errno)));
     PngJump j;
-    const bool ok = pngWriteRows(j, file, static_cast<png_uint_32>(w),
-                                 static_cast<png_uint_32>(h), rows.data());
+    const bool ok = pngWriteRows(j, file, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h),
+                                 rows.data());
     const bool closed = std::fclose(file) == 0;
     if (!ok) throw Error(fmt(path, ": cannot write PNG: ", j.message));
     if (!closed) throw Error(fmt(path, ": cannot write: ", std::strerror(errno)));
@@ -168,8 +165,7 @@ void writeExr(const std::string& tmpPath, const std::string& path, const Image& 
     // the image has depth) is always FLOAT: a half would quantize view depth far too coarsely;
     // +inf marks pixels without an opaque sample.
     const bool withDepth = options.exrDepth && image.hasDepth();
-    const Imf::PixelType rgbaType =
-        options.exrPixel == ExrPixel::Half ? Imf::HALF : Imf::FLOAT;
+    const Imf::PixelType rgbaType = options.exrPixel == ExrPixel::Half ? Imf::HALF : Imf::FLOAT;
     try {
         Imf::Header header(image.width(), image.height());
         header.compression() = Imf::ZIP_COMPRESSION;
@@ -295,8 +291,8 @@ void writeImage(const std::string& path, const Image& image, const WriteOptions&
         else
             writeExr(tmpPath, path, image, options);
         if (std::rename(tmpPath.c_str(), path.c_str()) != 0)
-            throw Error(fmt(path, ": cannot rename the temporary file into place: ",
-                            std::strerror(errno)));
+            throw Error(
+                fmt(path, ": cannot rename the temporary file into place: ", std::strerror(errno)));
     } catch (...) {
         std::remove(tmpPath.c_str());
         throw;

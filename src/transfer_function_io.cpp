@@ -2,19 +2,17 @@
 // evaluation into the table exactly as VTK evaluates them (vtkColorTransferFunction for the
 // colours in RGB, Lab, HSV or Diverging space; vtkPiecewiseFunction, with its midpoint and
 // sharpness, for the opacities), so a preset looks here as it does in ParaView.
-#include "src/transfer_function.h"
-
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "src/log.h"
+#include "src/transfer_function.h"
 
 namespace kdswap {
 namespace {
@@ -65,7 +63,9 @@ constexpr double kRefX = 0.9505, kRefY = 1.000, kRefZ = 1.089;
 
 glm::dvec3 rgbToLab(const glm::dvec3& c) {
     // sRGB decode: c ≤ 0.04045 ? c/12.92 : ((c + 0.055)/1.055)^2.4, then linear RGB → XYZ.
-    auto lin = [](double v) { return v > 0.04045 ? std::pow((v + 0.055) / 1.055, 2.4) : v / 12.92; };
+    auto lin = [](double v) {
+        return v > 0.04045 ? std::pow((v + 0.055) / 1.055, 2.4) : v / 12.92;
+    };
     const double r = lin(c.r), g = lin(c.g), b = lin(c.b);
     const double x = r * 0.4124 + g * 0.3576 + b * 0.1805;
     const double y = r * 0.2126 + g * 0.7152 + b * 0.0722;
@@ -154,21 +154,21 @@ glm::dvec3 interpolateColor(ColorSpace space, const glm::dvec3& c1, const glm::d
     if (s <= 0.0) return c1;
     if (s >= 1.0) return c2;
     switch (space) {
-    case ColorSpace::RGB:
-        return (1.0 - s) * c1 + s * c2;
-    case ColorSpace::HSV: {
-        // Hue on the shorter way round the circle (vtkColorTransferFunction's HSVWrap, on by
-        // default): unwrap the larger hue by one turn when they are more than half apart.
-        glm::dvec3 h1 = rgbToHsv(c1), h2 = rgbToHsv(c2);
-        if (std::abs(h1.x - h2.x) > 0.5) (h1.x > h2.x ? h1.x : h2.x) -= 1.0;
-        glm::dvec3 h = (1.0 - s) * h1 + s * h2;
-        if (h.x < 0.0) h.x += 1.0;
-        return hsvToRgb(h);
-    }
-    case ColorSpace::Lab:
-        return labToRgb((1.0 - s) * rgbToLab(c1) + s * rgbToLab(c2));
-    case ColorSpace::Diverging:
-        return interpolateDiverging(s, c1, c2);
+        case ColorSpace::RGB:
+            return (1.0 - s) * c1 + s * c2;
+        case ColorSpace::HSV: {
+            // Hue on the shorter way round the circle (vtkColorTransferFunction's HSVWrap, on by
+            // default): unwrap the larger hue by one turn when they are more than half apart.
+            glm::dvec3 h1 = rgbToHsv(c1), h2 = rgbToHsv(c2);
+            if (std::abs(h1.x - h2.x) > 0.5) (h1.x > h2.x ? h1.x : h2.x) -= 1.0;
+            glm::dvec3 h = (1.0 - s) * h1 + s * h2;
+            if (h.x < 0.0) h.x += 1.0;
+            return hsvToRgb(h);
+        }
+        case ColorSpace::Lab:
+            return labToRgb((1.0 - s) * rgbToLab(c1) + s * rgbToLab(c2));
+        case ColorSpace::Diverging:
+            return interpolateDiverging(s, c1, c2);
     }
     return c1;
 }
@@ -241,8 +241,8 @@ std::vector<double> numberArray(const nlohmann::json& preset, const char* key,
     out.reserve(arr.size());
     for (std::size_t i = 0; i < arr.size(); ++i) {
         if (!arr[i].is_number())
-            throw Error(fmt(what, ": ", key, "[", i, "]: expected a number, got ",
-                            typeName(arr[i])));
+            throw Error(
+                fmt(what, ": ", key, "[", i, "]: expected a number, got ", typeName(arr[i])));
         out.push_back(arr[i].get<double>());
     }
     return out;
@@ -251,8 +251,8 @@ std::vector<double> numberArray(const nlohmann::json& preset, const char* key,
 void checkUnit(const std::string& what, const char* key, std::size_t point, const char* field,
                double v) {
     if (!(v >= 0.0 && v <= 1.0))
-        throw Error(fmt(what, ": ", key, " point ", point, ": ", field, " = ", v,
-                        " outside [0, 1]"));
+        throw Error(
+            fmt(what, ": ", key, " point ", point, ": ", field, " = ", v, " outside [0, 1]"));
 }
 
 template <typename Point>
@@ -275,7 +275,8 @@ ColorSpace parseColorSpace(const nlohmann::json& j, const std::string& what) {
     if (lower == "lab") return ColorSpace::Lab;
     if (lower == "hsv") return ColorSpace::HSV;
     if (lower == "diverging") return ColorSpace::Diverging;
-    throw Error(fmt(what, ": ColorSpace: unknown \"", s, "\"; expected RGB, Lab, HSV or Diverging"));
+    throw Error(
+        fmt(what, ": ColorSpace: unknown \"", s, "\"; expected RGB, Lab, HSV or Diverging"));
 }
 
 }  // namespace
@@ -317,8 +318,10 @@ TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const st
         throw Error(fmt(what, ": RGBPoints: missing; expected [x, r, g, b, ...]"));
     const std::vector<double> rgb = numberArray(*preset, "RGBPoints", what);
     if (rgb.size() % 4 != 0 || rgb.empty())
-        throw Error(fmt(what, ": RGBPoints: expected [x, r, g, b, ...] with a multiple of 4 "
-                        "numbers (at least one point), got ", rgb.size(), " numbers"));
+        throw Error(fmt(what,
+                        ": RGBPoints: expected [x, r, g, b, ...] with a multiple of 4 "
+                        "numbers (at least one point), got ",
+                        rgb.size(), " numbers"));
     for (std::size_t i = 0; i < rgb.size() / 4; ++i) {
         ColorPoint p;
         p.x = rgb[4 * i];
@@ -333,7 +336,8 @@ TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const st
     if (preset->contains("Points")) {
         const std::vector<double> pts = numberArray(*preset, "Points", what);
         if (pts.size() % 4 != 0 || pts.empty())
-            throw Error(fmt(what, ": Points: expected [x, opacity, midpoint, sharpness, ...] "
+            throw Error(fmt(what,
+                            ": Points: expected [x, opacity, midpoint, sharpness, ...] "
                             "with a multiple of 4 numbers (at least one point), got ",
                             pts.size(), " numbers"));
         for (std::size_t i = 0; i < pts.size() / 4; ++i) {

@@ -2,15 +2,14 @@
 // over the background; EXR float: exactly; EXR half: half's relative precision), unknown
 // extensions are refused, and a failed write leaves nothing in the directory.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <cmath>
 #include <random>
 #include <set>
 #include <string>
@@ -215,8 +214,8 @@ TEST(ImageIo, ExrHalfRoundTripsWithinHalfPrecision) {
         for (int x = 0; x < img.width(); ++x)
             for (int k = 0; k < 4; ++k) {
                 const float v = img.at(x, y)[k];
-                const float bound = std::max(std::abs(v) * std::ldexp(1.0f, -11),
-                                             std::ldexp(1.0f, -25));
+                const float bound =
+                    std::max(std::abs(v) * std::ldexp(1.0f, -11), std::ldexp(1.0f, -25));
                 ASSERT_LE(std::abs(back.at(x, y)[k] - v), bound)
                     << x << "," << y << " channel " << k << " value " << v;
             }

@@ -68,7 +68,8 @@ TEST(TransferFunctionIo, SharpnessOneIsAStepAtTheMidpoint) {
     for (const double m : {0.5, 0.25}) {
         const TransferFunction tf = fromJson(fmt(R"({
             "RGBPoints": [0, 1, 1, 1,  1023, 1, 1, 1],
-            "Points": [0, 0.1, 0.5, 0,  500, 0.1, )", m, R"(, 1,  900, 0.9, 0.5, 0,
+            "Points": [0, 0.1, 0.5, 0,  500, 0.1, )",
+                                                 m, R"(, 1,  900, 0.9, 0.5, 0,
                        1023, 0.9, 0.5, 0]})"));
         const int step = 500 + static_cast<int>(400 * m);
         for (int i = 500; i <= 900; ++i)
@@ -80,9 +81,11 @@ TEST(TransferFunctionIo, IntermediateSharpnessPassesTheMidpointAndStaysInRange) 
     // For any sharpness the Hermite curve gives (y1 + y2)/2 at s = 0.5 (h1 = h2 = 1/2,
     // h3 = −h4), rises monotonically and stays within [y1, y2].
     for (const double sharp : {0.2, 0.5, 0.8}) {
-        const TransferFunction tf = fromJson(fmt(R"({
+        const TransferFunction tf =
+            fromJson(fmt(R"({
             "RGBPoints": [0, 1, 1, 1,  1023, 1, 1, 1],
-            "Points": [0, 0.1, 0.5, )", sharp, R"(,  1000, 0.9, 0.5, 0,  1023, 0.9, 0.5, 0]})"));
+            "Points": [0, 0.1, 0.5, )",
+                         sharp, R"(,  1000, 0.9, 0.5, 0,  1023, 0.9, 0.5, 0]})"));
         EXPECT_NEAR(tf.table()[500].a, 0.5, 1e-6) << sharp;
         for (int i = 1; i <= 1000; ++i) {
             EXPECT_GE(tf.table()[i].a, tf.table()[i - 1].a) << sharp << " " << i;
@@ -95,11 +98,14 @@ TEST(TransferFunctionIo, IntermediateSharpnessPassesTheMidpointAndStaysInRange) 
 }
 
 // sRGB encoding of a linear value (IEC 61966-2-1), for references computed independently.
-double srgbEncode(double v) { return v > 0.0031308 ? 1.055 * std::pow(v, 1 / 2.4) - 0.055 : 12.92 * v; }
+double srgbEncode(double v) {
+    return v > 0.0031308 ? 1.055 * std::pow(v, 1 / 2.4) - 0.055 : 12.92 * v;
+}
 
 TEST(TransferFunctionIo, LabEndpointsExactAndMidpointIsLStar50) {
     const TransferFunction tf = fromJson(fmt(R"({"ColorSpace": "Lab",
-        "RGBPoints": [0, 0, 0, 0,  1022, 1, 1, 1], "Points": )", kFullRangeOpacity, "}"));
+        "RGBPoints": [0, 0, 0, 0,  1022, 1, 1, 1], "Points": )",
+                                             kFullRangeOpacity, "}"));
     EXPECT_EQ(glm::vec3(tf.table()[0]), glm::vec3(0.0f));
     EXPECT_EQ(glm::vec3(tf.table()[1022]), glm::vec3(1.0f));
     // Halfway in Lab from black (L* 0) to white (L* 100) is L* = 50, a* = b* = 0: the grey of
@@ -109,7 +115,8 @@ TEST(TransferFunctionIo, LabEndpointsExactAndMidpointIsLStar50) {
 
     const TransferFunction coloured = fromJson(fmt(R"({"ColorSpace": "Lab",
         "RGBPoints": [0, 0.1, 0.7, 0.3,  511, 0.9, 0.2, 0.6,  1023, 0.3, 0.3, 0.95],
-        "Points": )", kFullRangeOpacity, "}"));
+        "Points": )",
+                                                   kFullRangeOpacity, "}"));
     EXPECT_EQ(glm::vec3(coloured.table()[0]), glm::vec3(0.1f, 0.7f, 0.3f));
     EXPECT_EQ(glm::vec3(coloured.table()[511]), glm::vec3(0.9f, 0.2f, 0.6f));
     EXPECT_EQ(glm::vec3(coloured.table()[1023]), glm::vec3(0.3f, 0.3f, 0.95f));
@@ -122,7 +129,8 @@ TEST(TransferFunctionIo, DivergingEndpointsExactAndCoolToWarmPassesWhite) {
         "NanColor": [1, 1, 0],
         "RGBPoints": [0, 0.23137254902, 0.298039215686, 0.752941176471,
                       1022, 0.705882352941, 0.0156862745098, 0.149019607843],
-        "Points": )", kFullRangeOpacity, "}]"));
+        "Points": )",
+                                             kFullRangeOpacity, "}]"));
     // The table is float: the parsed doubles rounded once.
     const glm::vec3 cool(glm::dvec3(0.23137254902, 0.298039215686, 0.752941176471));
     const glm::vec3 warm(glm::dvec3(0.705882352941, 0.0156862745098, 0.149019607843));
@@ -141,7 +149,8 @@ TEST(TransferFunctionIo, DivergingEndpointsExactAndCoolToWarmPassesWhite) {
 TEST(TransferFunctionIo, HsvTakesTheShortWayRound) {
     // Red (h 0) to blue (h 2/3): the short way is through magenta (h 5/6), not green.
     const TransferFunction tf = fromJson(fmt(R"({"ColorSpace": "HSV",
-        "RGBPoints": [0, 1, 0, 0,  1022, 0, 0, 1], "Points": )", kFullRangeOpacity, "}"));
+        "RGBPoints": [0, 1, 0, 0,  1022, 0, 0, 1], "Points": )",
+                                             kFullRangeOpacity, "}"));
     const glm::vec3 mid(tf.table()[511]);
     EXPECT_NEAR(mid.r, 1.0f, 1e-6f);
     EXPECT_NEAR(mid.g, 0.0f, 1e-6f);
@@ -175,9 +184,11 @@ TEST(TransferFunctionIo, ValidationErrorsNameTheFileAndField) {
         {"[3]", "test.json: [0]: expected a preset object"},
         {"{}", "test.json: RGBPoints: missing"},
         {R"({"RGBPoints": "red"})", "test.json: RGBPoints: expected an array of numbers"},
-        {R"({"RGBPoints": [0, 0, 0]})", "test.json: RGBPoints: expected [x, r, g, b, ...] with a multiple of 4"},
+        {R"({"RGBPoints": [0, 0, 0]})",
+         "test.json: RGBPoints: expected [x, r, g, b, ...] with a multiple of 4"},
         {R"({"RGBPoints": []})", "at least one point"},
-        {R"({"RGBPoints": [0, "a", 0, 0]})", "test.json: RGBPoints[1]: expected a number, got string"},
+        {R"({"RGBPoints": [0, "a", 0, 0]})",
+         "test.json: RGBPoints[1]: expected a number, got string"},
         {R"({"RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1, 0.5, 0, 0, 0]})",
          "test.json: RGBPoints point 2: x = 0.5 is below the previous point's x = 1"},
         {R"({"RGBPoints": [0, 0, 0, 0, 1, 0, 1.5, 0]})",
@@ -219,7 +230,8 @@ TEST(TransferFunctionIo, ValidationErrorsNameTheFileAndField) {
 }
 
 TEST(TransferFunctionIo, ShippedPresetsParseAndShowWhatTheyPromise) {
-    const TransferFunctionSpec mriSpec = readTransferFunction(KDSWAP_SOURCE_DIR "/presets/mri.json");
+    const TransferFunctionSpec mriSpec =
+        readTransferFunction(KDSWAP_SOURCE_DIR "/presets/mri.json");
     EXPECT_FALSE(mriSpec.name.empty());
     const TransferFunction mri(mriSpec);
     EXPECT_EQ(mri.lookup(10).a, 0.0f);  // air
