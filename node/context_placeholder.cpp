@@ -1,2 +1,0 @@
-// Placeholder until node/volume_renderer.cpp lands; removed by it.
-namespace kdswap::node {}
