@@ -256,8 +256,8 @@ TEST(VolumeRenderer, SkipsNonFiniteSamplesLikeTheReference) {
 }
 
 // Every sample is drawn by exactly one brick: the composite of 2..5 bricks equals the
-// one-brick render up to float reassociation of the blend (~1e-6); a doubled or missing
-// plane at a seam would show as ~α' ≈ 0.1.
+// one-brick render up to float reassociation of the blend (~1e-6); a missing plane at a seam
+// shows as ~1e-2 (measured by removing the quarter-voxel polygon growth).
 TEST(VolumeRenderer, KdBricksCompositeToTheOneBrickRender) {
     const Grid g = blobGrid();
     const TransferFunction tf = rampTf(0.25, 0.6f);
@@ -274,6 +274,48 @@ TEST(VolumeRenderer, KdBricksCompositeToTheOneBrickRender) {
             EXPECT_LT(err, 2e-5) << n << " bricks, " << (ortho ? "orthographic" : "perspective");
             if (err >= 2e-5) reportWorstPixel(one, many);
         }
+    }
+}
+
+// Planes through the shared faces and the volume's faces: an orthographic view down −x with
+// dyadic numbers puts samples exactly on the k-d seams (index 16.5, …) and on the volume's
+// faces (index 0 and 32). Half-open ownership must draw a seam sample once, and the closed
+// upper volume face must be drawn as the reference (closed box) does. The field is a ramp
+// that is visible everywhere, faces included. (Measured: closing every upper face doubles the
+// seam samples, 3e-3; opening the volume's upper face loses a plane, 1.4e-2.)
+TEST(VolumeRenderer, SamplesOnSeamsAndFacesAreDrawnOnce) {
+    const glm::ivec3 dims(33, 29, 31);
+    const Grid g = sampleGrid(dims, {-4.0, 2.0, 5.0}, {0.5, 1.1, 1.3}, [&](const glm::dvec3& p) {
+        return 0.3 + 0.2 * (p.x + 4.0) / 16.0 + 0.2 * (p.y - 2.0) / 30.8 +
+               0.1 * std::sin(0.3 * p.z);
+    });
+    const TransferFunction tf = rampTf(0.0, 0.6f);
+    RenderParams params;
+    params.width = 48;
+    params.height = 40;
+    params.camera.parallelProjection = true;
+    params.camera.focalPoint = g.info().worldBox().center();  // x = 4 exactly
+    params.camera.position = params.camera.focalPoint + glm::dvec3(64.0, 0.0, 0.0);
+    params.camera.viewUp = {0.0, 1.0, 0.0};
+    params.camera.parallelScale = 25.0;
+    params.sampleDistance = 0.25;  // planes at every half voxel along x: t = 56 … 72
+    params.opacityUnitDistance = 1.5;
+    VolumeRenderer& renderer = sharedRenderer();
+    renderer.setBrick(wholeGrid(g), g.info());
+    const Image one = renderer.render(params, tf).image;
+    const Image ref = renderReference(referenceParams(params), tf,
+                                      [&](const glm::dvec3& p) { return g.trilinear(p); },
+                                      g.info().worldBox());
+    const double errRef = maxAbsDifference(one, ref);
+    std::cout << "axis-aligned: max |GL − ref| = " << errRef << "\n";
+    EXPECT_LT(errRef, 2e-5);
+    if (errRef >= 2e-5) reportWorstPixel(one, ref);
+    for (int n = 2; n <= 5; ++n) {
+        const Image many = compositeBricks(renderer, g, n, params, tf);
+        const double err = maxAbsDifference(one, many);
+        std::cout << "axis-aligned " << n << " bricks: max |1 − n| = " << err << "\n";
+        EXPECT_LT(err, 2e-5) << n << " bricks";
+        if (err >= 2e-5) reportWorstPixel(one, many);
     }
 }
 
