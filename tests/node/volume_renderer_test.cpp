@@ -227,6 +227,31 @@ TEST(VolumeRenderer, MatchesTheCpuReference) {
     }
 }
 
+// A perspective eye inside the volume: the brick covers the whole frame, planes start just in
+// front of the eye and their polygons are clipped to the frame on the CPU.
+TEST(VolumeRenderer, MatchesTheReferenceWithTheEyeInsideTheVolume) {
+    const Grid g = blobGrid();
+    const TransferFunction tf = rampTf(0.25, 0.6f);
+    VolumeRenderer& renderer = sharedRenderer();
+    RenderParams params = viewOf(g, false);
+    const glm::dvec3 centre = g.info().worldBox().center();
+    params.camera.position = centre + glm::dvec3(3.1, -2.3, 9.7);
+    params.camera.focalPoint = centre + glm::dvec3(0.4, 0.2, -1.0);
+    params.camera.viewAngle = 70.0;
+    const Image ref = renderReference(referenceParams(params), tf,
+                                      [&](const glm::dvec3& p) { return g.trilinear(p); },
+                                      g.info().worldBox());
+    renderer.setBrick(wholeGrid(g), g.info());
+    const BrickImage one = renderer.render(params, tf);
+    EXPECT_EQ(one.rect, one.image.bounds());
+    const double err = maxAbsDifference(one.image, ref);
+    std::cout << "eye inside: max |GL − ref| = " << err << "\n";
+    EXPECT_LT(err, 2e-5);
+    if (err >= 2e-5) reportWorstPixel(one.image, ref);
+    const Image many = compositeBricks(renderer, g, 4, params, tf);
+    EXPECT_LT(maxAbsDifference(one.image, many), 2e-5);
+}
+
 // NaN voxels are transparent: wherever the trilinear stencil touches one, the sample is
 // skipped, in the reference as in the shader.
 TEST(VolumeRenderer, SkipsNonFiniteSamplesLikeTheReference) {
