@@ -6,7 +6,6 @@
 // same float q against the same shared face and every sample is drawn exactly once.
 #include "node/volume_renderer.h"
 
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
 
