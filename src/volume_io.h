@@ -48,6 +48,8 @@ ValueRange valueRange(const VolumeRegion& region);
 
 // The analytic Marschner–Lobb function (f_M = 6, α = 0.25) at p ∈ [−1,1]³, in [0,1].
 double marschnerLobb(glm::dvec3 p);
+// The "sphere" generator's field at p ∈ [−1,1]³: 1 − |p| clamped to [0,1] (a cone of radius 1).
+double sphereField(glm::dvec3 p);
 
 // Writers used by tests and tools: NIfTI-1 (.nii or .nii.gz), NRRD (raw or gzip, detached
 // when the path ends in .nhdr) and headerless raw.
@@ -55,5 +57,26 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
 void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
                bool gzip);
 void writeRaw(const std::string& path, const RawLayout& layout, const VolumeRegion& data);
+
+// Knobs the tests use to produce the header variants readers must handle.
+struct NiftiWriteOptions {
+    int version = 1;            // 1 (348-byte header) or 2 (540-byte header)
+    double sclSlope = 0.0;      // stored = (value − sclInter)/sclSlope when sclSlope ≠ 0
+    double sclInter = 0.0;
+    long long voxOffset = 0;    // 0: the smallest valid (352 for NIfTI-1, 544 for NIfTI-2)
+    bool bigEndian = false;     // header and data byte order
+    bool useSform = false;      // origin in srow_*[3] (sform_code 1) instead of the qform
+};
+void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+                const NiftiWriteOptions& options);
+
+struct NrrdWriteOptions {
+    bool gzip = false;
+    bool bigEndian = false;
+    bool spaceDirections = true;  // "space directions" + "space origin", else "spacings"
+    std::string typeName;         // spelling of the type field; empty: the canonical one
+};
+void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+               const NrrdWriteOptions& options);
 
 }  // namespace kdswap

@@ -1,0 +1,296 @@
+// NIfTI-1 and NIfTI-2 single-file volumes (.nii, .nii.gz): our own strict parser of the 348-
+// and 540-byte headers (either byte order), so every failure is one kdswap::Error line and
+// nothing chatters on stderr. Also the NIfTI-1/2 writer the tests round-trip through.
+#include <zlib.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "src/log.h"
+#include "src/volume_io_detail.h"
+
+namespace kdswap::detail {
+namespace {
+
+constexpr int kHeader1 = 348;
+constexpr int kHeader2 = 540;
+
+// Little readers over the header bytes that honour its byte order.
+struct HeaderBytes {
+    const unsigned char* p;
+    bool swap;
+    template <typename T>
+    T get(int offset) const {
+        unsigned char b[sizeof(T)];
+        std::memcpy(b, p + offset, sizeof(T));
+        if (swap) swapBytes(b, 1, sizeof(T));
+        T v;
+        std::memcpy(&v, b, sizeof(T));
+        return v;
+    }
+};
+
+bool niftiType(int datatype, ScalarType* type) {
+    switch (datatype) {
+        case 2: *type = ScalarType::U8; return true;
+        case 4: *type = ScalarType::I16; return true;
+        case 8: *type = ScalarType::I32; return true;
+        case 16: *type = ScalarType::F32; return true;
+        case 64: *type = ScalarType::F64; return true;
+        case 256: *type = ScalarType::I8; return true;
+        case 512: *type = ScalarType::U16; return true;
+        case 768: *type = ScalarType::U32; return true;
+        default: return false;
+    }
+}
+
+int niftiDatatype(ScalarType type) {
+    switch (type) {
+        case ScalarType::U8: return 2;
+        case ScalarType::I16: return 4;
+        case ScalarType::I32: return 8;
+        case ScalarType::F32: return 16;
+        case ScalarType::F64: return 64;
+        case ScalarType::I8: return 256;
+        case ScalarType::U16: return 512;
+        case ScalarType::U32: return 768;
+    }
+    return 0;
+}
+
+// The first `count` bytes of the file, through zlib for .nii.gz.
+std::string readHeaderBytes(const std::string& path, bool gzip, int count) {
+    if (!gzip) return readPrefix(path, static_cast<std::size_t>(count));
+    fileSize(path);
+    gzFile gz = ::gzopen(path.c_str(), "rb");
+    if (!gz) throw Error(fmt(path, ": cannot read"));
+    std::string s(static_cast<std::size_t>(count), '\0');
+    const int n = ::gzread(gz, &s[0], static_cast<unsigned>(count));
+    const bool direct = ::gzdirect(gz) != 0;
+    ::gzclose(gz);
+    if (direct) throw Error(fmt(path, ": expected gzip-compressed data for a .nii.gz file"));
+    if (n < 0) throw Error(fmt(path, ": corrupt gzip data in the NIfTI header"));
+    s.resize(static_cast<std::size_t>(n));
+    return s;
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
+    const bool gzip = endsWith(path, ".gz");
+    const std::string bytes = readHeaderBytes(path, gzip, kHeader2);
+    if (bytes.size() < 4)
+        throw Error(fmt(path, ": truncated NIfTI header: ", bytes.size(), " bytes"));
+    const auto* p = reinterpret_cast<const unsigned char*>(bytes.data());
+
+    // sizeof_hdr is 348 or 540 in the file's byte order; a swapped value means a swapped file.
+    int version = 0;
+    bool swap = false;
+    for (bool s : {false, true}) {
+        const int sizeofHdr = HeaderBytes{p, s}.get<std::int32_t>(0);
+        if (sizeofHdr == kHeader1 || sizeofHdr == kHeader2) {
+            version = sizeofHdr == kHeader1 ? 1 : 2;
+            swap = s;
+            break;
+        }
+    }
+    if (version == 0)
+        throw Error(fmt(path, ": sizeof_hdr ", HeaderBytes{p, false}.get<std::int32_t>(0),
+                        ": expected 348 (NIfTI-1) or 540 (NIfTI-2); not a NIfTI file"));
+    const int headerSize = version == 1 ? kHeader1 : kHeader2;
+    if (static_cast<int>(bytes.size()) < headerSize)
+        throw Error(fmt(path, ": truncated NIfTI-", version, " header: ", bytes.size(),
+                        " bytes, expected ", headerSize));
+    const HeaderBytes h{p, swap};
+    const bool bigEndian = hostIsBigEndian() != swap;
+
+    // Magic: "n+1\0" at 344 (NIfTI-1) or "n+2\0\r\n\032\n" at 4 (NIfTI-2).
+    const std::string magic = version == 1 ? std::string(bytes.data() + 344, 4)
+                                           : std::string(bytes.data() + 4, 8);
+    const std::string wanted = version == 1 ? std::string("n+1\0", 4)
+                                            : std::string("n+2\0\r\n\032\n", 8);
+    if (magic != wanted) {
+        if (magic.compare(0, 3, version == 1 ? "ni1" : "ni2") == 0)
+            throw Error(fmt(path, ": NIfTI magic 'ni", version,
+                            "' (a .hdr/.img pair): expected a single-file n+", version, " .nii"));
+        throw Error(fmt(path, ": bad NIfTI-", version, " magic: expected 'n+", version, "'"));
+    }
+
+    long long dim[8];
+    double pixdim[8];
+    int datatype, bitpix, qformCode, sformCode;
+    double voxOffset, slope, inter;
+    glm::dvec3 qoffset, srowT;
+    if (version == 1) {
+        for (int i = 0; i < 8; ++i) dim[i] = h.get<std::int16_t>(40 + 2 * i);
+        for (int i = 0; i < 8; ++i) pixdim[i] = h.get<float>(76 + 4 * i);
+        datatype = h.get<std::int16_t>(70);
+        bitpix = h.get<std::int16_t>(72);
+        voxOffset = h.get<float>(108);
+        slope = h.get<float>(112);
+        inter = h.get<float>(116);
+        qformCode = h.get<std::int16_t>(252);
+        sformCode = h.get<std::int16_t>(254);
+        qoffset = {h.get<float>(268), h.get<float>(272), h.get<float>(276)};
+        srowT = {h.get<float>(280 + 12), h.get<float>(296 + 12), h.get<float>(312 + 12)};
+    } else {
+        for (int i = 0; i < 8; ++i) dim[i] = h.get<std::int64_t>(16 + 8 * i);
+        for (int i = 0; i < 8; ++i) pixdim[i] = h.get<double>(104 + 8 * i);
+        datatype = h.get<std::int16_t>(12);
+        bitpix = h.get<std::int16_t>(14);
+        voxOffset = static_cast<double>(h.get<std::int64_t>(168));
+        slope = h.get<double>(176);
+        inter = h.get<double>(184);
+        qformCode = h.get<std::int32_t>(344);
+        sformCode = h.get<std::int32_t>(348);
+        qoffset = {h.get<double>(376), h.get<double>(384), h.get<double>(392)};
+        srowT = {h.get<double>(400 + 24), h.get<double>(432 + 24), h.get<double>(464 + 24)};
+    }
+
+    // Only 3D volumes: dim[0] = 3, or more with every axis past the third of size 1.
+    if (dim[0] < 3 || dim[0] > 7)
+        throw Error(fmt(path, ": dim[0] ", dim[0], ": expected a 3D volume (dim[0] = 3)"));
+    for (int i = 4; i <= dim[0]; ++i)
+        if (dim[i] != 1)
+            throw Error(fmt(path, ": dim[", i, "] ", dim[i], ": expected 1 (only 3D volumes are "
+                                                               "supported)"));
+    checkDims(path, "dim[1..3]", dim[1], dim[2], dim[3]);
+
+    VolumeInfo info;
+    info.path = path;
+    info.format = "nifti";
+    info.dims = glm::ivec3(static_cast<int>(dim[1]), static_cast<int>(dim[2]),
+                           static_cast<int>(dim[3]));
+    if (!niftiType(datatype, &info.type))
+        throw Error(fmt(path, ": datatype ", datatype,
+                        ": expected one of 2 (u8) 4 (i16) 8 (i32) 16 (f32) 64 (f64) 256 (i8) "
+                        "512 (u16) 768 (u32)"));
+    if (bitpix != static_cast<int>(8 * scalarTypeSize(info.type)))
+        throw Error(fmt(path, ": bitpix ", bitpix, " disagrees with datatype ", datatype,
+                        ": expected ", 8 * scalarTypeSize(info.type)));
+    for (int i = 1; i <= 3; ++i) {
+        const double s = std::fabs(pixdim[i]);
+        if (!(s > 0.0) || !std::isfinite(s))
+            throw Error(fmt(path, ": pixdim[", i, "] ", pixdim[i],
+                            ": expected a non-zero finite voxel size"));
+        info.spacing[i - 1] = s;
+    }
+    // Origin from the qform offset, else the sform translation. Rotation, shear and the
+    // qfac/pixdim signs are ignored: the renderer treats every volume as axis-aligned.
+    if (qformCode > 0) {
+        info.origin = qoffset;
+    } else if (sformCode > 0) {
+        info.origin = srowT;
+    }
+    if (!std::isfinite(info.origin.x + info.origin.y + info.origin.z))
+        throw Error(fmt(path, ": qoffset/srow origin: expected finite values"));
+    if (!(voxOffset >= headerSize) || voxOffset != std::floor(voxOffset) || voxOffset > 1e15)
+        throw Error(fmt(path, ": vox_offset ", voxOffset, ": expected an integer >= ",
+                        headerSize));
+
+    StoredLayout layout;
+    layout.dataPath = path;
+    layout.bigEndian = bigEndian;
+    layout.slope = std::isfinite(slope) ? slope : 0.0;
+    layout.inter = std::isfinite(inter) ? inter : 0.0;
+    if (gzip) {
+        layout.gzip = true;
+        layout.skipAfterDecode = static_cast<long long>(voxOffset);
+    } else {
+        layout.offset = static_cast<long long>(voxOffset);
+    }
+    return makeStoredSource(info, layout);
+}
+
+}  // namespace kdswap::detail
+
+namespace kdswap {
+
+void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data) {
+    writeNifti(path, info, data, NiftiWriteOptions{});
+}
+
+void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+                const NiftiWriteOptions& options) {
+    using namespace detail;
+    KDSWAP_CHECK(data.box == info.indexBox());
+    KDSWAP_CHECK(options.version == 1 || options.version == 2);
+    const int headerSize = options.version == 1 ? kHeader1 : kHeader2;
+    const long long voxOffset = options.voxOffset > 0 ? options.voxOffset : headerSize + 4;
+    KDSWAP_CHECK_GE(voxOffset, headerSize);
+    std::vector<unsigned char> h(static_cast<std::size_t>(voxOffset), 0);
+    const bool swap = options.bigEndian != hostIsBigEndian();
+    auto put = [&](int offset, auto value) {
+        unsigned char b[sizeof(value)];
+        std::memcpy(b, &value, sizeof(value));
+        if (swap) swapBytes(b, 1, sizeof(value));
+        std::memcpy(h.data() + offset, b, sizeof(value));
+    };
+    const int datatype = niftiDatatype(info.type);
+    const auto bitpix = static_cast<std::int16_t>(8 * scalarTypeSize(info.type));
+    const glm::dvec3 o = info.origin, s = info.spacing;
+    if (options.version == 1) {
+        put(0, std::int32_t{kHeader1});
+        put(40, std::int16_t{3});
+        for (int i = 0; i < 3; ++i) put(42 + 2 * i, static_cast<std::int16_t>(info.dims[i]));
+        for (int i = 3; i < 7; ++i) put(42 + 2 * i, std::int16_t{1});
+        put(70, static_cast<std::int16_t>(datatype));
+        put(72, bitpix);
+        put(76, 1.0f);
+        for (int i = 0; i < 3; ++i) put(80 + 4 * i, static_cast<float>(s[i]));
+        put(108, static_cast<float>(voxOffset));
+        put(112, static_cast<float>(options.sclSlope));
+        put(116, static_cast<float>(options.sclInter));
+        put(123, char{2});  // xyzt_units: mm
+        put(252, static_cast<std::int16_t>(options.useSform ? 0 : 1));
+        put(254, static_cast<std::int16_t>(options.useSform ? 1 : 0));
+        for (int i = 0; i < 3; ++i) put(268 + 4 * i, static_cast<float>(o[i]));
+        for (int r = 0; r < 3; ++r) {
+            put(280 + 16 * r + 4 * r, static_cast<float>(s[r]));
+            put(280 + 16 * r + 12, static_cast<float>(o[r]));
+        }
+        std::memcpy(h.data() + 344, "n+1\0", 4);
+    } else {
+        put(0, std::int32_t{kHeader2});
+        std::memcpy(h.data() + 4, "n+2\0\r\n\032\n", 8);
+        put(12, static_cast<std::int16_t>(datatype));
+        put(14, bitpix);
+        put(16, std::int64_t{3});
+        for (int i = 0; i < 3; ++i) put(24 + 8 * i, static_cast<std::int64_t>(info.dims[i]));
+        for (int i = 3; i < 7; ++i) put(24 + 8 * i, std::int64_t{1});
+        put(104, 1.0);
+        for (int i = 0; i < 3; ++i) put(112 + 8 * i, s[i]);
+        put(168, static_cast<std::int64_t>(voxOffset));
+        put(176, options.sclSlope);
+        put(184, options.sclInter);
+        put(344, std::int32_t{options.useSform ? 0 : 1});
+        put(348, std::int32_t{options.useSform ? 1 : 0});
+        for (int i = 0; i < 3; ++i) put(376 + 8 * i, o[i]);
+        for (int r = 0; r < 3; ++r) {
+            put(400 + 32 * r + 8 * r, s[r]);
+            put(400 + 32 * r + 24, o[r]);
+        }
+        put(500, std::int32_t{2});
+    }
+    const std::vector<unsigned char> voxels = encodeValues(
+        data.values, info.type, options.bigEndian, options.sclSlope, options.sclInter);
+    if (endsWith(path, ".gz")) {
+        gzFile gz = ::gzopen(path.c_str(), "wb6");
+        if (!gz) throw Error(fmt(path, ": cannot write"));
+        bool ok = ::gzwrite(gz, h.data(), static_cast<unsigned>(h.size())) ==
+                  static_cast<int>(h.size());
+        ok = ok && (voxels.empty() || ::gzwrite(gz, voxels.data(), static_cast<unsigned>(
+                                                                      voxels.size())) ==
+                                          static_cast<int>(voxels.size()));
+        if (::gzclose(gz) != Z_OK || !ok) throw Error(fmt(path, ": write failed"));
+        return;
+    }
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(h.data()), static_cast<std::streamsize>(h.size()));
+    out.write(reinterpret_cast<const char*>(voxels.data()),
+              static_cast<std::streamsize>(voxels.size()));
+    if (!out) throw Error(fmt(path, ": write failed"));
+}
+
+}  // namespace kdswap

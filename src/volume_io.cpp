@@ -1,0 +1,291 @@
+// openVolume's dispatch by name, the shared checks, and the source that reads stored voxels:
+// by byte ranges (one pread per row of the requested box) from uncompressed files, and from
+// a buffer decoded once, on first use, for gzip-compressed ones.
+#include "src/volume_io.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include "src/log.h"
+#include "src/volume_io_detail.h"
+
+namespace kdswap {
+namespace detail {
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(),
+                                                  suffix) == 0;
+}
+
+void checkDims(const std::string& path, const std::string& field, long long x, long long y,
+               long long z) {
+    constexpr long long maxAxis = 65536;
+    constexpr long long maxTotal = 1LL << 40;
+    if (x < 1 || y < 1 || z < 1 || x > maxAxis || y > maxAxis || z > maxAxis)
+        throw Error(fmt(path, ": ", field, " ", x, "x", y, "x", z,
+                        ": expected every axis in [1, ", maxAxis, "]"));
+    if (x * y * z > maxTotal)
+        throw Error(fmt(path, ": ", field, " ", x, "x", y, "x", z, ": expected at most 2^40 voxels"));
+}
+
+void checkRegion(const VolumeInfo& info, const Box3i& region) {
+    const Box3i all = info.indexBox();
+    KDSWAP_CHECK(!region.empty());
+    KDSWAP_CHECK(glm::all(glm::greaterThanEqual(region.lo, all.lo)));
+    KDSWAP_CHECK(glm::all(glm::lessThanEqual(region.hi, all.hi)));
+}
+
+long long fileSize(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0)
+        throw Error(fmt(path, ": cannot open: ", std::strerror(errno)));
+    if (!S_ISREG(st.st_mode)) throw Error(fmt(path, ": cannot open: expected a regular file"));
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
+    ::close(fd);
+    return static_cast<long long>(st.st_size);
+}
+
+std::string readPrefix(const std::string& path, std::size_t maxBytes) {
+    fileSize(path);
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(fmt(path, ": cannot read"));
+    std::string s(maxBytes, '\0');
+    in.read(&s[0], static_cast<std::streamsize>(maxBytes));
+    s.resize(static_cast<std::size_t>(in.gcount()));
+    return s;
+}
+
+namespace {
+
+class StoredSource final : public VolumeSource {
+public:
+    StoredSource(VolumeInfo info, StoredLayout layout)
+        : info_(std::move(info)), layout_(std::move(layout)) {
+        if (!layout_.gzip) {
+            fd_ = ::open(layout_.dataPath.c_str(), O_RDONLY);
+            if (fd_ < 0)
+                throw Error(fmt(layout_.dataPath, ": cannot read: ", std::strerror(errno)));
+        }
+    }
+    ~StoredSource() override {
+        if (fd_ >= 0) ::close(fd_);
+    }
+    StoredSource(const StoredSource&) = delete;
+    StoredSource& operator=(const StoredSource&) = delete;
+
+    const VolumeInfo& info() const override { return info_; }
+
+    VolumeRegion read(const Box3i& box) override {
+        checkRegion(info_, box);
+        if (layout_.gzip && decoded_.empty()) decode();
+        const std::size_t size = scalarTypeSize(info_.type);
+        const glm::ivec3 e = box.extent();
+        const glm::ivec3 d = info_.dims;
+        const std::size_t rowBytes = static_cast<std::size_t>(e.x) * size;
+        VolumeRegion region;
+        region.box = box;
+        region.values.resize(static_cast<std::size_t>(box.voxelCount()));
+        std::vector<unsigned char> row(layout_.gzip ? 0 : rowBytes);
+        float* out = region.values.data();
+        for (int z = box.lo.z; z < box.hi.z; ++z) {
+            for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x) {
+                // Byte offset of voxel (lo.x, y, z): ((z·dy + y)·dx + lo.x)·size.
+                const long long voxel =
+                    (static_cast<long long>(z) * d.y + y) * d.x + box.lo.x;
+                const long long at = voxel * static_cast<long long>(size);
+                const unsigned char* bytes;
+                if (layout_.gzip) {
+                    bytes = decoded_.data() + at;
+                } else {
+                    preadAll(row.data(), rowBytes, layout_.offset + at);
+                    bytes = row.data();
+                }
+                decodeValues(bytes, static_cast<std::size_t>(e.x), info_.type,
+                             layout_.bigEndian, layout_.slope, layout_.inter, out);
+            }
+        }
+        return region;
+    }
+
+private:
+    void preadAll(unsigned char* dst, std::size_t count, long long offset) const {
+        while (count > 0) {
+            const ssize_t n = ::pread(fd_, dst, count, static_cast<off_t>(offset));
+            if (n < 0 && errno == EINTR) continue;
+            if (n < 0)
+                throw Error(fmt(layout_.dataPath, ": read failed at byte ", offset, ": ",
+                                std::strerror(errno)));
+            if (n == 0)
+                throw Error(fmt(layout_.dataPath, ": truncated: expected voxel data at byte ",
+                                offset));
+            dst += n;
+            count -= static_cast<std::size_t>(n);
+            offset += n;
+        }
+    }
+
+    // Decodes the whole gzip stream once: skip `skipAfterDecode` bytes, then exactly the
+    // voxel bytes the header promises, and nothing after them.
+    void decode() {
+        const std::string& path = layout_.dataPath;
+        const int fd = ::open(path.c_str(), O_RDONLY);
+        if (fd < 0) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
+        if (::lseek(fd, static_cast<off_t>(layout_.offset), SEEK_SET) < 0) {
+            ::close(fd);
+            throw Error(fmt(path, ": cannot seek to byte ", layout_.offset));
+        }
+        gzFile gz = ::gzdopen(fd, "rb");
+        if (!gz) {
+            ::close(fd);
+            throw Error(fmt(path, ": cannot open the gzip stream"));
+        }
+        const long long expected =
+            info_.voxelCount() * static_cast<long long>(scalarTypeSize(info_.type));
+        std::vector<unsigned char> buffer(static_cast<std::size_t>(expected) + 1);
+        long long skipped = 0, got = 0;
+        std::string failure;
+        auto readSome = [&](unsigned char* dst, long long want) -> long long {
+            long long total = 0;
+            while (total < want) {
+                const unsigned chunk =
+                    static_cast<unsigned>(std::min<long long>(want - total, 1 << 30));
+                const int n = ::gzread(gz, dst + total, chunk);
+                if (n < 0) {
+                    int code = 0;
+                    failure = ::gzerror(gz, &code);
+                    break;
+                }
+                if (n == 0) break;
+                total += n;
+            }
+            return total;
+        };
+        std::vector<unsigned char> skip(static_cast<std::size_t>(
+            std::min<long long>(layout_.skipAfterDecode, 1 << 20)));
+        while (skipped < layout_.skipAfterDecode && failure.empty()) {
+            const long long n = readSome(
+                skip.data(), std::min<long long>(layout_.skipAfterDecode - skipped,
+                                                 static_cast<long long>(skip.size())));
+            if (n == 0) break;
+            skipped += n;
+        }
+        if (failure.empty()) got = readSome(buffer.data(), expected + 1);
+        const bool direct = ::gzdirect(gz) != 0;
+        ::gzclose(gz);
+        if (direct) throw Error(fmt(path, ": expected gzip-compressed voxel data, found plain bytes"));
+        if (!failure.empty()) throw Error(fmt(path, ": corrupt gzip data: ", failure));
+        if (skipped < layout_.skipAfterDecode || got < expected)
+            throw Error(fmt(path, ": truncated: header expects ", expected,
+                            " bytes of voxel data, the gzip stream holds ", got));
+        if (got > expected)
+            throw Error(fmt(path, ": header sizes disagree with the data: the gzip stream holds "
+                                  "more than the ",
+                            expected, " bytes of voxel data the header expects"));
+        buffer.resize(static_cast<std::size_t>(expected));
+        decoded_ = std::move(buffer);
+    }
+
+    VolumeInfo info_;
+    StoredLayout layout_;
+    int fd_ = -1;
+    std::vector<unsigned char> decoded_;  // gzip: the voxel bytes, decoded on first read
+};
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> makeStoredSource(const VolumeInfo& info,
+                                               const StoredLayout& layout) {
+    checkDims(info.path, "dims", info.dims.x, info.dims.y, info.dims.z);
+    if (!layout.gzip) {
+        const long long dataBytes =
+            info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
+        const long long size = fileSize(layout.dataPath);
+        if (size < layout.offset + dataBytes)
+            throw Error(fmt(layout.dataPath, ": truncated: file has ", size,
+                            " bytes, expected at least ", layout.offset + dataBytes, " (",
+                            layout.offset, " + ", info.dims.x, "x", info.dims.y, "x",
+                            info.dims.z, " ", scalarTypeName(info.type), " voxels)"));
+        if (layout.exactSize && size != layout.offset + dataBytes)
+            throw Error(fmt(layout.dataPath, ": file has ", size, " bytes, expected exactly ",
+                            layout.offset + dataBytes, " (", layout.offset, " + ", info.dims.x,
+                            "x", info.dims.y, "x", info.dims.z, " ", scalarTypeName(info.type),
+                            " voxels)"));
+    } else {
+        fileSize(layout.dataPath);
+    }
+    return std::make_unique<StoredSource>(info, layout);
+}
+
+std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& layout) {
+    VolumeInfo info;
+    info.path = path;
+    info.format = "raw";
+    info.dims = layout.dims;
+    info.type = layout.type;
+    info.spacing = glm::abs(layout.spacing);
+    checkDims(path, "raw dims", layout.dims.x, layout.dims.y, layout.dims.z);
+    if (layout.skipBytes < 0)
+        throw Error(fmt(path, ": raw header skip ", layout.skipBytes, ": expected >= 0"));
+    if (!(glm::all(glm::greaterThan(info.spacing, glm::dvec3(0.0)))) ||
+        !std::isfinite(info.spacing.x + info.spacing.y + info.spacing.z))
+        throw Error(fmt(path, ": raw spacing: expected positive finite values"));
+    StoredLayout stored;
+    stored.dataPath = path;
+    stored.offset = layout.skipBytes;
+    stored.bigEndian = layout.bigEndian;
+    stored.exactSize = true;
+    return makeStoredSource(info, stored);
+}
+
+}  // namespace detail
+
+std::unique_ptr<VolumeSource> openVolume(const std::string& spec, const RawLayout* raw) {
+    using namespace detail;
+    if (auto generator = openGenerator(spec)) return generator;
+    if (endsWith(spec, ".nii") || endsWith(spec, ".nii.gz")) return openNifti(spec);
+    if (endsWith(spec, ".nrrd") || endsWith(spec, ".nhdr")) return openNrrd(spec);
+    if (!raw)
+        throw Error(fmt(spec, ": unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, "
+                              "a generator (marschner-lobb[:N], sphere[:N]) or a raw layout"));
+    return openRaw(spec, *raw);
+}
+
+void writeRaw(const std::string& path, const RawLayout& layout, const VolumeRegion& data) {
+    KDSWAP_CHECK(data.box == (Box3i{glm::ivec3(0), layout.dims}));
+    const std::vector<unsigned char> voxels =
+        detail::encodeValues(data.values, layout.type, layout.bigEndian);
+    std::ofstream out(path, std::ios::binary);
+    const std::string skip(static_cast<std::size_t>(layout.skipBytes), '\0');
+    out.write(skip.data(), static_cast<std::streamsize>(skip.size()));
+    out.write(reinterpret_cast<const char*>(voxels.data()),
+              static_cast<std::streamsize>(voxels.size()));
+    if (!out) throw Error(fmt(path, ": write failed"));
+}
+
+ValueRange valueRange(const VolumeRegion& region) {
+    ValueRange r;
+    r.min = std::numeric_limits<float>::infinity();
+    r.max = -std::numeric_limits<float>::infinity();
+    for (float v : region.values) {
+        if (!std::isfinite(v)) {
+            ++r.nonFinite;
+            continue;
+        }
+        r.min = std::min(r.min, v);
+        r.max = std::max(r.max, v);
+    }
+    if (r.min > r.max) r.min = r.max = 0.0f;  // no finite voxel
+    return r;
+}
+
+}  // namespace kdswap

@@ -1,0 +1,62 @@
+// Internals shared by the volume readers and writers (not part of the public interface): the
+// byte decoding of every scalar type, the checks every header goes through, and the one
+// source class behind NIfTI, NRRD and raw files, which reads a region row by row with pread
+// from uncompressed files and from a decoded-once buffer for gzip-compressed ones.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "src/volume_io.h"
+
+namespace kdswap::detail {
+
+bool hostIsBigEndian();
+void swapBytes(unsigned char* bytes, std::size_t count, std::size_t elementSize);
+
+// Converts `count` stored values to floats in data units: v = slope·raw + inter when slope is
+// non-zero and finite (NIfTI scl_*), otherwise v = raw; non-finite results become NaN.
+void decodeValues(const unsigned char* bytes, std::size_t count, ScalarType type, bool bigEndian,
+                  double slope, double inter, float* out);
+// The inverse for writers: raw = (v − inter)/slope when slope ≠ 0, rounded to nearest and
+// clamped to the range of integer types (NaN stores as 0 there).
+std::vector<unsigned char> encodeValues(const std::vector<float>& values, ScalarType type,
+                                        bool bigEndian, double slope = 0.0, double inter = 0.0);
+
+// Throws unless every axis is in [1, 65536] and the total is at most 2^40 voxels.
+void checkDims(const std::string& path, const std::string& field, long long x, long long y,
+               long long z);
+// Throws when `region` is not inside the index box of `info`.
+void checkRegion(const VolumeInfo& info, const Box3i& region);
+
+// Size in bytes of a regular file; throws naming `path` when it is missing or not readable.
+long long fileSize(const std::string& path);
+// The whole content of a file (headers, small text files).
+std::string readPrefix(const std::string& path, std::size_t maxBytes);
+
+// Where and how the voxels of a file are stored.
+struct StoredLayout {
+    std::string dataPath;           // file holding the voxels
+    long long offset = 0;           // byte offset of the data (compressed: of the gzip stream)
+    bool gzip = false;
+    long long skipAfterDecode = 0;  // bytes dropped from the decoded stream (NRRD byte skip)
+    bool bigEndian = false;
+    double slope = 0.0;             // NIfTI scl_slope; 0 means no scaling
+    double inter = 0.0;
+    bool exactSize = false;         // uncompressed: the file must end exactly at the data end
+};
+
+// Checks the file size against the layout (uncompressed) and returns a source.
+std::unique_ptr<VolumeSource> makeStoredSource(const VolumeInfo& info, const StoredLayout& layout);
+
+std::unique_ptr<VolumeSource> openNifti(const std::string& path);
+std::unique_ptr<VolumeSource> openNrrd(const std::string& path);
+std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& layout);
+// Null when `spec` is not a generator name; throws on a malformed generator spec.
+std::unique_ptr<VolumeSource> openGenerator(const std::string& spec);
+
+bool endsWith(const std::string& s, const std::string& suffix);
+
+}  // namespace kdswap::detail
