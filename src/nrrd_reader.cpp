@@ -331,7 +331,11 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
     } else {
         layout.dataPath = dataFile[0] == '/' ? dataFile : directoryOf(path) + dataFile;
         layout.offset = 0;
-        fileSize(layout.dataPath);
+        try {
+            fileSize(layout.dataPath);
+        } catch (const Error& e) {
+            throw Error(fmt(path, ": field 'data file': ", e.what()));
+        }
     }
     layout.offset = skipLines(layout.dataPath, layout.offset, lineSkip);
     const long long dataBytes =
