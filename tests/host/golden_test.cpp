@@ -44,6 +44,13 @@ void compareRankCounts(const std::string& name, const std::string& args, double 
     const std::string dir = freshDir("golden_" + name);
     const std::vector<Image> reference = render(1, args, dir);
     ASSERT_EQ(reference.size(), 2u);
+    // An empty image would match anything: the scene must cover a fair part of the frame.
+    for (const Image& im : reference) {
+        double alpha = 0.0;
+        for (int y = 0; y < im.height(); ++y)
+            for (int x = 0; x < im.width(); ++x) alpha += im.at(x, y).a;
+        ASSERT_GT(alpha / (double(im.width()) * im.height()), 0.1) << name << ": nearly empty";
+    }
     // Render ranks 1, 2, 3, 4, 7, 8 are processes 2, 3, 4, 5, 8, 9 (one more: the host).
     for (int np : {2, 3, 4, 5, 8, 9}) {
         const std::vector<Image> frames = render(np, args, dir);
