@@ -33,28 +33,53 @@ struct HeaderBytes {
 
 bool niftiType(int datatype, ScalarType* type) {
     switch (datatype) {
-        case 2: *type = ScalarType::U8; return true;
-        case 4: *type = ScalarType::I16; return true;
-        case 8: *type = ScalarType::I32; return true;
-        case 16: *type = ScalarType::F32; return true;
-        case 64: *type = ScalarType::F64; return true;
-        case 256: *type = ScalarType::I8; return true;
-        case 512: *type = ScalarType::U16; return true;
-        case 768: *type = ScalarType::U32; return true;
-        default: return false;
+        case 2:
+            *type = ScalarType::U8;
+            return true;
+        case 4:
+            *type = ScalarType::I16;
+            return true;
+        case 8:
+            *type = ScalarType::I32;
+            return true;
+        case 16:
+            *type = ScalarType::F32;
+            return true;
+        case 64:
+            *type = ScalarType::F64;
+            return true;
+        case 256:
+            *type = ScalarType::I8;
+            return true;
+        case 512:
+            *type = ScalarType::U16;
+            return true;
+        case 768:
+            *type = ScalarType::U32;
+            return true;
+        default:
+            return false;
     }
 }
 
 int niftiDatatype(ScalarType type) {
     switch (type) {
-        case ScalarType::U8: return 2;
-        case ScalarType::I16: return 4;
-        case ScalarType::I32: return 8;
-        case ScalarType::F32: return 16;
-        case ScalarType::F64: return 64;
-        case ScalarType::I8: return 256;
-        case ScalarType::U16: return 512;
-        case ScalarType::U32: return 768;
+        case ScalarType::U8:
+            return 2;
+        case ScalarType::I16:
+            return 4;
+        case ScalarType::I32:
+            return 8;
+        case ScalarType::F32:
+            return 16;
+        case ScalarType::F64:
+            return 64;
+        case ScalarType::I8:
+            return 256;
+        case ScalarType::U16:
+            return 512;
+        case ScalarType::U32:
+            return 768;
     }
     return 0;
 }
@@ -106,10 +131,10 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     const bool bigEndian = hostIsBigEndian() != swap;
 
     // Magic: "n+1\0" at 344 (NIfTI-1) or "n+2\0\r\n\032\n" at 4 (NIfTI-2).
-    const std::string magic = version == 1 ? std::string(bytes.data() + 344, 4)
-                                           : std::string(bytes.data() + 4, 8);
-    const std::string wanted = version == 1 ? std::string("n+1\0", 4)
-                                            : std::string("n+2\0\r\n\032\n", 8);
+    const std::string magic =
+        version == 1 ? std::string(bytes.data() + 344, 4) : std::string(bytes.data() + 4, 8);
+    const std::string wanted =
+        version == 1 ? std::string("n+1\0", 4) : std::string("n+2\0\r\n\032\n", 8);
     if (magic != wanted) {
         if (magic.compare(0, 3, version == 1 ? "ni1" : "ni2") == 0)
             throw Error(fmt(path, ": NIfTI magic 'ni", version,
@@ -153,15 +178,16 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
         throw Error(fmt(path, ": dim[0] ", dim[0], ": expected a 3D volume (dim[0] = 3)"));
     for (int i = 4; i <= dim[0]; ++i)
         if (dim[i] != 1)
-            throw Error(fmt(path, ": dim[", i, "] ", dim[i], ": expected 1 (only 3D volumes are "
-                                                               "supported)"));
+            throw Error(fmt(path, ": dim[", i, "] ", dim[i],
+                            ": expected 1 (only 3D volumes are "
+                            "supported)"));
     checkDims(path, "dim[1..3]", dim[1], dim[2], dim[3]);
 
     VolumeInfo info;
     info.path = path;
     info.format = "nifti";
-    info.dims = glm::ivec3(static_cast<int>(dim[1]), static_cast<int>(dim[2]),
-                           static_cast<int>(dim[3]));
+    info.dims =
+        glm::ivec3(static_cast<int>(dim[1]), static_cast<int>(dim[2]), static_cast<int>(dim[3]));
     if (!niftiType(datatype, &info.type))
         throw Error(fmt(path, ": datatype ", datatype,
                         ": expected one of 2 (u8) 4 (i16) 8 (i32) 16 (f32) 64 (f64) 256 (i8) "
@@ -186,8 +212,7 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     if (!std::isfinite(info.origin.x + info.origin.y + info.origin.z))
         throw Error(fmt(path, ": qoffset/srow origin: expected finite values"));
     if (!(voxOffset >= headerSize) || voxOffset != std::floor(voxOffset) || voxOffset > 1e15)
-        throw Error(fmt(path, ": vox_offset ", voxOffset, ": expected an integer >= ",
-                        headerSize));
+        throw Error(fmt(path, ": vox_offset ", voxOffset, ": expected an integer >= ", headerSize));
 
     StoredLayout layout;
     layout.dataPath = path;
@@ -273,16 +298,16 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
         }
         put(500, std::int32_t{2});
     }
-    const std::vector<unsigned char> voxels = encodeValues(
-        data.values, info.type, options.bigEndian, options.sclSlope, options.sclInter);
+    const std::vector<unsigned char> voxels =
+        encodeValues(data.values, info.type, options.bigEndian, options.sclSlope, options.sclInter);
     if (endsWith(path, ".gz")) {
         gzFile gz = ::gzopen(path.c_str(), "wb6");
         if (!gz) throw Error(fmt(path, ": cannot write"));
-        bool ok = ::gzwrite(gz, h.data(), static_cast<unsigned>(h.size())) ==
-                  static_cast<int>(h.size());
-        ok = ok && (voxels.empty() || ::gzwrite(gz, voxels.data(), static_cast<unsigned>(
-                                                                      voxels.size())) ==
-                                          static_cast<int>(voxels.size()));
+        bool ok =
+            ::gzwrite(gz, h.data(), static_cast<unsigned>(h.size())) == static_cast<int>(h.size());
+        ok = ok && (voxels.empty() ||
+                    ::gzwrite(gz, voxels.data(), static_cast<unsigned>(voxels.size())) ==
+                        static_cast<int>(voxels.size()));
         if (::gzclose(gz) != Z_OK || !ok) throw Error(fmt(path, ": write failed"));
         return;
     }

@@ -36,21 +36,34 @@ std::string lower(std::string s) {
 
 // teem's spellings of the types we support (nrrd/enumsNrrd.c, _nrrdTypeStrEqv).
 bool nrrdType(const std::string& name, ScalarType* type) {
-    static const std::map<std::string, ScalarType> names = {
-        {"signed char", ScalarType::I8},         {"int8", ScalarType::I8},
-        {"int8_t", ScalarType::I8},              {"uchar", ScalarType::U8},
-        {"unsigned char", ScalarType::U8},       {"uint8", ScalarType::U8},
-        {"uint8_t", ScalarType::U8},             {"short", ScalarType::I16},
-        {"short int", ScalarType::I16},          {"signed short", ScalarType::I16},
-        {"signed short int", ScalarType::I16},   {"int16", ScalarType::I16},
-        {"int16_t", ScalarType::I16},            {"ushort", ScalarType::U16},
-        {"unsigned short", ScalarType::U16},     {"unsigned short int", ScalarType::U16},
-        {"uint16", ScalarType::U16},             {"uint16_t", ScalarType::U16},
-        {"int", ScalarType::I32},                {"signed int", ScalarType::I32},
-        {"int32", ScalarType::I32},              {"int32_t", ScalarType::I32},
-        {"uint", ScalarType::U32},               {"unsigned int", ScalarType::U32},
-        {"uint32", ScalarType::U32},             {"uint32_t", ScalarType::U32},
-        {"float", ScalarType::F32},              {"double", ScalarType::F64}};
+    static const std::map<std::string, ScalarType> names = {{"signed char", ScalarType::I8},
+                                                            {"int8", ScalarType::I8},
+                                                            {"int8_t", ScalarType::I8},
+                                                            {"uchar", ScalarType::U8},
+                                                            {"unsigned char", ScalarType::U8},
+                                                            {"uint8", ScalarType::U8},
+                                                            {"uint8_t", ScalarType::U8},
+                                                            {"short", ScalarType::I16},
+                                                            {"short int", ScalarType::I16},
+                                                            {"signed short", ScalarType::I16},
+                                                            {"signed short int", ScalarType::I16},
+                                                            {"int16", ScalarType::I16},
+                                                            {"int16_t", ScalarType::I16},
+                                                            {"ushort", ScalarType::U16},
+                                                            {"unsigned short", ScalarType::U16},
+                                                            {"unsigned short int", ScalarType::U16},
+                                                            {"uint16", ScalarType::U16},
+                                                            {"uint16_t", ScalarType::U16},
+                                                            {"int", ScalarType::I32},
+                                                            {"signed int", ScalarType::I32},
+                                                            {"int32", ScalarType::I32},
+                                                            {"int32_t", ScalarType::I32},
+                                                            {"uint", ScalarType::U32},
+                                                            {"unsigned int", ScalarType::U32},
+                                                            {"uint32", ScalarType::U32},
+                                                            {"uint32_t", ScalarType::U32},
+                                                            {"float", ScalarType::F32},
+                                                            {"double", ScalarType::F64}};
     const auto it = names.find(name);
     if (it == names.end()) return false;
     *type = it->second;
@@ -59,14 +72,22 @@ bool nrrdType(const std::string& name, ScalarType* type) {
 
 const char* canonicalNrrdType(ScalarType type) {
     switch (type) {
-        case ScalarType::U8: return "uint8";
-        case ScalarType::I8: return "int8";
-        case ScalarType::U16: return "uint16";
-        case ScalarType::I16: return "int16";
-        case ScalarType::U32: return "uint32";
-        case ScalarType::I32: return "int32";
-        case ScalarType::F32: return "float";
-        case ScalarType::F64: return "double";
+        case ScalarType::U8:
+            return "uint8";
+        case ScalarType::I8:
+            return "int8";
+        case ScalarType::U16:
+            return "uint16";
+        case ScalarType::I16:
+            return "int16";
+        case ScalarType::U32:
+            return "uint32";
+        case ScalarType::I32:
+            return "int32";
+        case ScalarType::F32:
+            return "float";
+        case ScalarType::F64:
+            return "double";
     }
     return "";
 }
@@ -174,8 +195,9 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
         }
         lines.emplace_back(lineNumber, line);
         if (dataStart > (1 << 24))
-            throw Error(fmt(path, ": NRRD header longer than 16 MiB: expected a blank line "
-                                  "ending it"));
+            throw Error(fmt(path,
+                            ": NRRD header longer than 16 MiB: expected a blank line "
+                            "ending it"));
     }
     if (lines.empty() || lines[0].second.size() != 8 || lines[0].second.compare(0, 7, "NRRD000") ||
         lines[0].second[7] < '1' || lines[0].second[7] > '5')
@@ -190,12 +212,15 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
     bool gzip = false, haveSpacings = false, haveDirections = false;
     long long byteSkip = 0, lineSkip = 0;
     std::string dataFile;
-    static const char* ignored[] = {
-        "content",      "thicknesses", "axis mins",         "axismins", "axis maxs",
-        "axismaxs",     "centers",     "centerings",        "labels",   "units",
-        "kinds",        "min",         "max",               "old min",  "oldmin",
-        "old max",      "oldmax",      "sample units",      "sampleunits", "space units",
-        "measurement frame", "number", "block size",        "blocksize", "space"};
+    static const char* ignored[] = {"content",     "thicknesses", "axis mins",
+                                    "axismins",    "axis maxs",   "axismaxs",
+                                    "centers",     "centerings",  "labels",
+                                    "units",       "kinds",       "min",
+                                    "max",         "old min",     "oldmin",
+                                    "old max",     "oldmax",      "sample units",
+                                    "sampleunits", "space units", "measurement frame",
+                                    "number",      "block size",  "blocksize",
+                                    "space"};
 
     for (std::size_t i = 1; i < lines.size(); ++i) {
         const std::string& text = lines[i].second;
@@ -215,16 +240,16 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
                 throw Error(fmt(field, " ", dimension, ": expected 3 (only 3D volumes)"));
         } else if (key == "type") {
             if (!nrrdType(lower(value), &info.type))
-                throw Error(fmt(field, ": '", value, "': expected one of the teem spellings of "
-                                                     "int8 uint8 int16 uint16 int32 uint32 float "
-                                                     "double"));
+                throw Error(fmt(field, ": '", value,
+                                "': expected one of the teem spellings of "
+                                "int8 uint8 int16 uint16 int32 uint32 float "
+                                "double"));
             haveType = true;
         } else if (key == "sizes") {
             sizes.clear();
             for (const std::string& w : words(value)) {
                 long long v;
-                if (!parseLong(w, &v))
-                    throw Error(fmt(field, ": '", w, "' is not an integer"));
+                if (!parseLong(w, &v)) throw Error(fmt(field, ": '", w, "' is not an integer"));
                 sizes.push_back(v);
             }
         } else if (key == "endian") {
@@ -245,8 +270,7 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
             haveEncoding = true;
         } else if (key == "spacings") {
             const std::vector<std::string> w = words(value);
-            if (w.size() != 3)
-                throw Error(fmt(field, ": expected 3 values, got ", w.size()));
+            if (w.size() != 3) throw Error(fmt(field, ": expected 3 values, got ", w.size()));
             for (int a = 0; a < 3; ++a) {
                 double v;
                 if (lower(w[static_cast<std::size_t>(a)]) == "nan") {
@@ -309,7 +333,8 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
         throw Error(fmt(path, ": field 'sizes' has ", sizes.size(),
                         " values, disagreeing with dimension ", dimension));
     if (haveSpacings && haveDirections)
-        throw Error(fmt(path, ": fields 'spacings' and 'space directions' both given: expected one"));
+        throw Error(
+            fmt(path, ": fields 'spacings' and 'space directions' both given: expected one"));
     if (!haveEndian && scalarTypeSize(info.type) > 1)
         throw Error(fmt(path, ": missing NRRD field 'endian': needed for type ",
                         scalarTypeName(info.type)));
@@ -324,8 +349,9 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
     layout.gzip = gzip;
     if (dataFile.empty()) {
         if (!sawBlank)
-            throw Error(fmt(path, ": NRRD header has no blank line before the data (and no "
-                                  "'data file' field)"));
+            throw Error(fmt(path,
+                            ": NRRD header has no blank line before the data (and no "
+                            "'data file' field)"));
         layout.dataPath = path;
         layout.offset = dataStart;
     } else {
@@ -341,8 +367,7 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
     const long long dataBytes =
         info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
     if (byteSkip == -1) {
-        if (gzip)
-            throw Error(fmt(path, ": field 'byte skip' -1 is only valid with raw encoding"));
+        if (gzip) throw Error(fmt(path, ": field 'byte skip' -1 is only valid with raw encoding"));
         const long long fileBytes = fileSize(layout.dataPath);
         if (fileBytes - layout.offset < dataBytes)
             throw Error(fmt(layout.dataPath, ": truncated: file has ", fileBytes,
@@ -423,9 +448,9 @@ void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegi
         ::close(fd);
         throw Error(fmt(dataPath, ": cannot write"));
     }
-    const bool ok = voxels.empty() || ::gzwrite(gz, voxels.data(), static_cast<unsigned>(
-                                                                      voxels.size())) ==
-                                          static_cast<int>(voxels.size());
+    const bool ok =
+        voxels.empty() || ::gzwrite(gz, voxels.data(), static_cast<unsigned>(voxels.size())) ==
+                              static_cast<int>(voxels.size());
     if (::gzclose(gz) != Z_OK || !ok) throw Error(fmt(dataPath, ": write failed"));  // closes fd
 }
 

@@ -42,8 +42,7 @@ void catmullRom(double u, double w[4]) {
 
 // Builds the matrix of one axis: `count` samples at t_j = lo + j·(hi − lo)/(count − 1) over a
 // volume of `n` voxels along the axis, of which [srcLo, srcHi) are in the data.
-AxisMatrix buildAxis(double lo, double hi, int count, int n, int srcLo, int srcHi,
-                     double factor) {
+AxisMatrix buildAxis(double lo, double hi, int count, int n, int srcLo, int srcHi, double factor) {
     KDSWAP_CHECK_GE(count, 1);
     const int radius = gaussianRadius(factor);
     std::vector<double> gauss(static_cast<std::size_t>(2 * radius + 1), 1.0);
@@ -79,9 +78,8 @@ AxisMatrix buildAxis(double lo, double hi, int count, int n, int srcLo, int srcH
         }
     };
     for (int j = 0; j < count; ++j) {
-        const double t = (count == 1 || j == count - 1)
-                             ? (j == 0 ? lo : hi)
-                             : lo + j * (hi - lo) / (count - 1);
+        const double t =
+            (count == 1 || j == count - 1) ? (j == 0 ? lo : hi) : lo + j * (hi - lo) / (count - 1);
         const int i0 = static_cast<int>(std::floor(t));
         double c[4];
         catmullRom(t - i0, c);
@@ -118,8 +116,7 @@ void finishRange(ResampledBrick& out) {
     out.maxValue = hi;
 }
 
-ResampledBrick resampleNative(const VolumeRegion& data, const Brick& brick,
-                              glm::ivec3 volumeDims) {
+ResampledBrick resampleNative(const VolumeRegion& data, const Brick& brick, glm::ivec3 volumeDims) {
     const Box3d tex = textureIndexDomain(brick, volumeDims);
     const glm::ivec3 lo(glm::floor(tex.lo)), hi(glm::ceil(tex.hi));
     KDSWAP_CHECK(data.box.contains(lo) && data.box.contains(hi));
@@ -163,8 +160,8 @@ Box3d textureIndexDomain(const Brick& brick, glm::ivec3 volumeDims) {
             glm::clamp(brick.ownedIndexRegion.hi + 0.5, glm::dvec3(0.0), maxIndex)};
 }
 
-ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick,
-                             glm::ivec3 volumeDims, const BrickResolution& resolution) {
+ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick, glm::ivec3 volumeDims,
+                             const BrickResolution& resolution) {
     KDSWAP_CHECK_EQ(static_cast<long long>(data.values.size()), data.box.voxelCount());
     if (resolution.native) return resampleNative(data, brick, volumeDims);
     KDSWAP_CHECK_GE(resolution.res, 2);

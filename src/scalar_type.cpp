@@ -13,14 +13,22 @@ namespace kdswap {
 
 const char* scalarTypeName(ScalarType type) {
     switch (type) {
-        case ScalarType::U8: return "u8";
-        case ScalarType::I8: return "i8";
-        case ScalarType::U16: return "u16";
-        case ScalarType::I16: return "i16";
-        case ScalarType::U32: return "u32";
-        case ScalarType::I32: return "i32";
-        case ScalarType::F32: return "f32";
-        case ScalarType::F64: return "f64";
+        case ScalarType::U8:
+            return "u8";
+        case ScalarType::I8:
+            return "i8";
+        case ScalarType::U16:
+            return "u16";
+        case ScalarType::I16:
+            return "i16";
+        case ScalarType::U32:
+            return "u32";
+        case ScalarType::I32:
+            return "i32";
+        case ScalarType::F32:
+            return "f32";
+        case ScalarType::F64:
+            return "f64";
     }
     return "?";
 }
@@ -37,13 +45,17 @@ ScalarType parseScalarType(const std::string& name, const std::string& what) {
 std::size_t scalarTypeSize(ScalarType type) {
     switch (type) {
         case ScalarType::U8:
-        case ScalarType::I8: return 1;
+        case ScalarType::I8:
+            return 1;
         case ScalarType::U16:
-        case ScalarType::I16: return 2;
+        case ScalarType::I16:
+            return 2;
         case ScalarType::U32:
         case ScalarType::I32:
-        case ScalarType::F32: return 4;
-        case ScalarType::F64: return 8;
+        case ScalarType::F32:
+            return 4;
+        case ScalarType::F64:
+            return 8;
     }
     return 0;
 }
@@ -68,8 +80,8 @@ void swapBytes(unsigned char* bytes, std::size_t count, std::size_t elementSize)
 namespace {
 
 template <typename T>
-void decodeAs(const unsigned char* bytes, std::size_t count, bool swap, double slope,
-              double inter, float* out) {
+void decodeAs(const unsigned char* bytes, std::size_t count, bool swap, double slope, double inter,
+              float* out) {
     const bool scaled = slope != 0.0 && std::isfinite(slope);
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (std::size_t i = 0; i < count; ++i) {
@@ -89,8 +101,7 @@ void decodeAs(const unsigned char* bytes, std::size_t count, bool swap, double s
 }
 
 template <typename T>
-void encodeAs(const std::vector<float>& values, double slope, double inter,
-              unsigned char* out) {
+void encodeAs(const std::vector<float>& values, double slope, double inter, unsigned char* out) {
     for (std::size_t i = 0; i < values.size(); ++i) {
         double v = values[i];
         if (slope != 0.0) v = (v - inter) / slope;
@@ -112,14 +123,22 @@ void decodeValues(const unsigned char* bytes, std::size_t count, ScalarType type
                   double slope, double inter, float* out) {
     const bool swap = bigEndian != hostIsBigEndian();
     switch (type) {
-        case ScalarType::U8: return decodeAs<std::uint8_t>(bytes, count, swap, slope, inter, out);
-        case ScalarType::I8: return decodeAs<std::int8_t>(bytes, count, swap, slope, inter, out);
-        case ScalarType::U16: return decodeAs<std::uint16_t>(bytes, count, swap, slope, inter, out);
-        case ScalarType::I16: return decodeAs<std::int16_t>(bytes, count, swap, slope, inter, out);
-        case ScalarType::U32: return decodeAs<std::uint32_t>(bytes, count, swap, slope, inter, out);
-        case ScalarType::I32: return decodeAs<std::int32_t>(bytes, count, swap, slope, inter, out);
-        case ScalarType::F32: return decodeAs<float>(bytes, count, swap, slope, inter, out);
-        case ScalarType::F64: return decodeAs<double>(bytes, count, swap, slope, inter, out);
+        case ScalarType::U8:
+            return decodeAs<std::uint8_t>(bytes, count, swap, slope, inter, out);
+        case ScalarType::I8:
+            return decodeAs<std::int8_t>(bytes, count, swap, slope, inter, out);
+        case ScalarType::U16:
+            return decodeAs<std::uint16_t>(bytes, count, swap, slope, inter, out);
+        case ScalarType::I16:
+            return decodeAs<std::int16_t>(bytes, count, swap, slope, inter, out);
+        case ScalarType::U32:
+            return decodeAs<std::uint32_t>(bytes, count, swap, slope, inter, out);
+        case ScalarType::I32:
+            return decodeAs<std::int32_t>(bytes, count, swap, slope, inter, out);
+        case ScalarType::F32:
+            return decodeAs<float>(bytes, count, swap, slope, inter, out);
+        case ScalarType::F64:
+            return decodeAs<double>(bytes, count, swap, slope, inter, out);
     }
 }
 
@@ -128,14 +147,30 @@ std::vector<unsigned char> encodeValues(const std::vector<float>& values, Scalar
     const std::size_t size = scalarTypeSize(type);
     std::vector<unsigned char> out(values.size() * size);
     switch (type) {
-        case ScalarType::U8: encodeAs<std::uint8_t>(values, slope, inter, out.data()); break;
-        case ScalarType::I8: encodeAs<std::int8_t>(values, slope, inter, out.data()); break;
-        case ScalarType::U16: encodeAs<std::uint16_t>(values, slope, inter, out.data()); break;
-        case ScalarType::I16: encodeAs<std::int16_t>(values, slope, inter, out.data()); break;
-        case ScalarType::U32: encodeAs<std::uint32_t>(values, slope, inter, out.data()); break;
-        case ScalarType::I32: encodeAs<std::int32_t>(values, slope, inter, out.data()); break;
-        case ScalarType::F32: encodeAs<float>(values, slope, inter, out.data()); break;
-        case ScalarType::F64: encodeAs<double>(values, slope, inter, out.data()); break;
+        case ScalarType::U8:
+            encodeAs<std::uint8_t>(values, slope, inter, out.data());
+            break;
+        case ScalarType::I8:
+            encodeAs<std::int8_t>(values, slope, inter, out.data());
+            break;
+        case ScalarType::U16:
+            encodeAs<std::uint16_t>(values, slope, inter, out.data());
+            break;
+        case ScalarType::I16:
+            encodeAs<std::int16_t>(values, slope, inter, out.data());
+            break;
+        case ScalarType::U32:
+            encodeAs<std::uint32_t>(values, slope, inter, out.data());
+            break;
+        case ScalarType::I32:
+            encodeAs<std::int32_t>(values, slope, inter, out.data());
+            break;
+        case ScalarType::F32:
+            encodeAs<float>(values, slope, inter, out.data());
+            break;
+        case ScalarType::F64:
+            encodeAs<double>(values, slope, inter, out.data());
+            break;
     }
     if (bigEndian != hostIsBigEndian()) swapBytes(out.data(), values.size(), size);
     return out;

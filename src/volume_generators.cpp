@@ -26,7 +26,7 @@ namespace detail {
 namespace {
 
 class GeneratorSource final : public VolumeSource {
-public:
+  public:
     GeneratorSource(VolumeInfo info, double (*field)(glm::dvec3))
         : info_(std::move(info)), field_(field) {}
     const VolumeInfo& info() const override { return info_; }
@@ -38,12 +38,12 @@ public:
         for (int z = box.lo.z; z < box.hi.z; ++z)
             for (int y = box.lo.y; y < box.hi.y; ++y)
                 for (int x = box.lo.x; x < box.hi.x; ++x)
-                    region.values.push_back(static_cast<float>(
-                        field_(info_.worldFromIndex(glm::dvec3(x, y, z)))));
+                    region.values.push_back(
+                        static_cast<float>(field_(info_.worldFromIndex(glm::dvec3(x, y, z)))));
         return region;
     }
 
-private:
+  private:
     VolumeInfo info_;
     double (*field_)(glm::dvec3);
 };
@@ -74,8 +74,7 @@ std::unique_ptr<VolumeSource> openGenerator(const std::string& spec) {
                 throw Error(fmt("volume '", spec, "': expected ", name,
                                 "[:N] with N an integer grid size"));
         }
-        if (n < 2)
-            throw Error(fmt("volume '", spec, "': grid size ", n, ": expected at least 2"));
+        if (n < 2) throw Error(fmt("volume '", spec, "': grid size ", n, ": expected at least 2"));
         checkDims(spec, "grid size", n, n, n);
         VolumeInfo info;
         info.path = fmt(name, ":", n);

@@ -22,8 +22,8 @@ namespace kdswap {
 namespace detail {
 
 bool endsWith(const std::string& s, const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(),
-                                                  suffix) == 0;
+    return s.size() >= suffix.size() &&
+           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 void checkDims(const std::string& path, const std::string& field, long long x, long long y,
@@ -31,10 +31,11 @@ void checkDims(const std::string& path, const std::string& field, long long x, l
     constexpr long long maxAxis = 65536;
     constexpr long long maxTotal = 1LL << 40;
     if (x < 1 || y < 1 || z < 1 || x > maxAxis || y > maxAxis || z > maxAxis)
-        throw Error(fmt(path, ": ", field, " ", x, "x", y, "x", z,
-                        ": expected every axis in [1, ", maxAxis, "]"));
+        throw Error(fmt(path, ": ", field, " ", x, "x", y, "x", z, ": expected every axis in [1, ",
+                        maxAxis, "]"));
     if (x * y * z > maxTotal)
-        throw Error(fmt(path, ": ", field, " ", x, "x", y, "x", z, ": expected at most 2^40 voxels"));
+        throw Error(
+            fmt(path, ": ", field, " ", x, "x", y, "x", z, ": expected at most 2^40 voxels"));
 }
 
 void checkRegion(const VolumeInfo& info, const Box3i& region) {
@@ -68,7 +69,7 @@ std::string readPrefix(const std::string& path, std::size_t maxBytes) {
 namespace {
 
 class StoredSource final : public VolumeSource {
-public:
+  public:
     StoredSource(VolumeInfo info, StoredLayout layout)
         : info_(std::move(info)), layout_(std::move(layout)) {
         if (!layout_.gzip) {
@@ -100,8 +101,7 @@ public:
         for (int z = box.lo.z; z < box.hi.z; ++z) {
             for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x) {
                 // Byte offset of voxel (lo.x, y, z): ((z·dy + y)·dx + lo.x)·size.
-                const long long voxel =
-                    (static_cast<long long>(z) * d.y + y) * d.x + box.lo.x;
+                const long long voxel = (static_cast<long long>(z) * d.y + y) * d.x + box.lo.x;
                 const long long at = voxel * static_cast<long long>(size);
                 const unsigned char* bytes;
                 if (layout_.gzip) {
@@ -110,14 +110,14 @@ public:
                     preadAll(row.data(), rowBytes, layout_.offset + at);
                     bytes = row.data();
                 }
-                decodeValues(bytes, static_cast<std::size_t>(e.x), info_.type,
-                             layout_.bigEndian, layout_.slope, layout_.inter, out);
+                decodeValues(bytes, static_cast<std::size_t>(e.x), info_.type, layout_.bigEndian,
+                             layout_.slope, layout_.inter, out);
             }
         }
         return region;
     }
 
-private:
+  private:
     void preadAll(unsigned char* dst, std::size_t count, long long offset) const {
         while (count > 0) {
             const ssize_t n = ::pread(fd_, dst, count, static_cast<off_t>(offset));
@@ -126,8 +126,8 @@ private:
                 throw Error(fmt(layout_.dataPath, ": read failed at byte ", offset, ": ",
                                 std::strerror(errno)));
             if (n == 0)
-                throw Error(fmt(layout_.dataPath, ": truncated: expected voxel data at byte ",
-                                offset));
+                throw Error(
+                    fmt(layout_.dataPath, ": truncated: expected voxel data at byte ", offset));
             dst += n;
             count -= static_cast<std::size_t>(n);
             offset += n;
@@ -170,26 +170,28 @@ private:
             }
             return total;
         };
-        std::vector<unsigned char> skip(static_cast<std::size_t>(
-            std::min<long long>(layout_.skipAfterDecode, 1 << 20)));
+        std::vector<unsigned char> skip(
+            static_cast<std::size_t>(std::min<long long>(layout_.skipAfterDecode, 1 << 20)));
         while (skipped < layout_.skipAfterDecode && failure.empty()) {
-            const long long n = readSome(
-                skip.data(), std::min<long long>(layout_.skipAfterDecode - skipped,
-                                                 static_cast<long long>(skip.size())));
+            const long long n =
+                readSome(skip.data(), std::min<long long>(layout_.skipAfterDecode - skipped,
+                                                          static_cast<long long>(skip.size())));
             if (n == 0) break;
             skipped += n;
         }
         if (failure.empty()) got = readSome(buffer.data(), expected + 1);
         const bool direct = ::gzdirect(gz) != 0;
         ::gzclose(gz);
-        if (direct) throw Error(fmt(path, ": expected gzip-compressed voxel data, found plain bytes"));
+        if (direct)
+            throw Error(fmt(path, ": expected gzip-compressed voxel data, found plain bytes"));
         if (!failure.empty()) throw Error(fmt(path, ": corrupt gzip data: ", failure));
         if (skipped < layout_.skipAfterDecode || got < expected)
             throw Error(fmt(path, ": truncated: header expects ", expected,
                             " bytes of voxel data, the gzip stream holds ", got));
         if (got > expected)
-            throw Error(fmt(path, ": header sizes disagree with the data: the gzip stream holds "
-                                  "more than the ",
+            throw Error(fmt(path,
+                            ": header sizes disagree with the data: the gzip stream holds "
+                            "more than the ",
                             expected, " bytes of voxel data the header expects"));
         buffer.resize(static_cast<std::size_t>(expected));
         decoded_ = std::move(buffer);
@@ -203,8 +205,7 @@ private:
 
 }  // namespace
 
-std::unique_ptr<VolumeSource> makeStoredSource(const VolumeInfo& info,
-                                               const StoredLayout& layout) {
+std::unique_ptr<VolumeSource> makeStoredSource(const VolumeInfo& info, const StoredLayout& layout) {
     checkDims(info.path, "dims", info.dims.x, info.dims.y, info.dims.z);
     if (!layout.gzip) {
         const long long dataBytes =
@@ -213,12 +214,12 @@ std::unique_ptr<VolumeSource> makeStoredSource(const VolumeInfo& info,
         if (size < layout.offset + dataBytes)
             throw Error(fmt(layout.dataPath, ": truncated: file has ", size,
                             " bytes, expected at least ", layout.offset + dataBytes, " (",
-                            layout.offset, " + ", info.dims.x, "x", info.dims.y, "x",
-                            info.dims.z, " ", scalarTypeName(info.type), " voxels)"));
+                            layout.offset, " + ", info.dims.x, "x", info.dims.y, "x", info.dims.z,
+                            " ", scalarTypeName(info.type), " voxels)"));
         if (layout.exactSize && size != layout.offset + dataBytes)
             throw Error(fmt(layout.dataPath, ": file has ", size, " bytes, expected exactly ",
-                            layout.offset + dataBytes, " (", layout.offset, " + ", info.dims.x,
-                            "x", info.dims.y, "x", info.dims.z, " ", scalarTypeName(info.type),
+                            layout.offset + dataBytes, " (", layout.offset, " + ", info.dims.x, "x",
+                            info.dims.y, "x", info.dims.z, " ", scalarTypeName(info.type),
                             " voxels)"));
     } else {
         fileSize(layout.dataPath);
@@ -255,8 +256,9 @@ std::unique_ptr<VolumeSource> openVolume(const std::string& spec, const RawLayou
     if (endsWith(spec, ".nii") || endsWith(spec, ".nii.gz")) return openNifti(spec);
     if (endsWith(spec, ".nrrd") || endsWith(spec, ".nhdr")) return openNrrd(spec);
     if (!raw)
-        throw Error(fmt(spec, ": unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, "
-                              "a generator (marschner-lobb[:N], sphere[:N]) or a raw layout"));
+        throw Error(fmt(spec,
+                        ": unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, "
+                        "a generator (marschner-lobb[:N], sphere[:N]) or a raw layout"));
     return openRaw(spec, *raw);
 }
 

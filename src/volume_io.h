@@ -48,7 +48,7 @@ ValueRange valueRange(const VolumeRegion& region);
 
 // The analytic Marschner–Lobb function (f_M = 6, α = 0.25) at p ∈ [−1,1]³, in [0,1].
 double marschnerLobb(glm::dvec3 p);
-// The "sphere" generator's field at p ∈ [−1,1]³: 1 − |p| clamped to [0,1] (a cone of radius 1).
+// The "sphere" generator at p ∈ [−1,1]³: 1 − |p| clamped to [0,1] (a cone of radius 1).
 double sphereField(glm::dvec3 p);
 
 // Writers used by tests and tools: NIfTI-1 (.nii or .nii.gz), NRRD (raw or gzip, detached

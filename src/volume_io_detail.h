@@ -38,14 +38,14 @@ std::string readPrefix(const std::string& path, std::size_t maxBytes);
 
 // Where and how the voxels of a file are stored.
 struct StoredLayout {
-    std::string dataPath;           // file holding the voxels
-    long long offset = 0;           // byte offset of the data (compressed: of the gzip stream)
+    std::string dataPath;  // file holding the voxels
+    long long offset = 0;  // byte offset of the data (compressed: of the gzip stream)
     bool gzip = false;
     long long skipAfterDecode = 0;  // bytes dropped from the decoded stream (NRRD byte skip)
     bool bigEndian = false;
-    double slope = 0.0;             // NIfTI scl_slope; 0 means no scaling
+    double slope = 0.0;  // NIfTI scl_slope; 0 means no scaling
     double inter = 0.0;
-    bool exactSize = false;         // uncompressed: the file must end exactly at the data end
+    bool exactSize = false;  // uncompressed: the file must end exactly at the data end
 };
 
 // Checks the file size against the layout (uncompressed) and returns a source.

@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstdlib>
-#include <complex>
 #include <functional>
 #include <random>
 
@@ -34,9 +34,10 @@ VolumeRegion sampleField(const Box3i& box, const Field& f) {
 glm::dvec3 samplePosition(const ResampledBrick& b, glm::ivec3 i) {
     glm::dvec3 p;
     for (int a = 0; a < 3; ++a)
-        p[a] = b.dims[a] == 1 ? b.indexDomain.lo[a]
-                              : b.indexDomain.lo[a] + i[a] * (b.indexDomain.hi[a] - b.indexDomain.lo[a]) /
-                                                          (b.dims[a] - 1);
+        p[a] = b.dims[a] == 1
+                   ? b.indexDomain.lo[a]
+                   : b.indexDomain.lo[a] +
+                         i[a] * (b.indexDomain.hi[a] - b.indexDomain.lo[a]) / (b.dims[a] - 1);
     return p;
 }
 
@@ -97,7 +98,8 @@ TEST(Resample, LinearFieldsAreReproducedExactly) {
                         for (int x = 0; x < b.dims.x; ++x) {
                             const double want = f(samplePosition(b, {x, y, z}));
                             const float got =
-                                b.values[(static_cast<std::size_t>(z) * b.dims.y + y) * b.dims.x + x];
+                                b.values[(static_cast<std::size_t>(z) * b.dims.y + y) * b.dims.x +
+                                         x];
                             worst = std::max(worst, std::abs(got - want));
                         }
                 EXPECT_LE(worst, 1e-4 * m) << k.dims.x << "x" << k.dims.y << "x" << k.dims.z
@@ -146,13 +148,15 @@ TEST(Resample, NativeModeKeepsTheVoxels) {
             for (int z = 0; z < b.dims.z; ++z)
                 for (int y = 0; y < b.dims.y; ++y)
                     for (int x = 0; x < b.dims.x; ++x)
-                        ASSERT_EQ(b.values[(static_cast<std::size_t>(z) * b.dims.y + y) * b.dims.x + x],
-                                  static_cast<float>(f(glm::dvec3(lo + glm::ivec3(x, y, z)))));
+                        ASSERT_EQ(
+                            b.values[(static_cast<std::size_t>(z) * b.dims.y + y) * b.dims.x + x],
+                            static_cast<float>(f(glm::dvec3(lo + glm::ivec3(x, y, z)))));
         }
     }
     // A one-voxel axis: its sample twice over a zero-width domain.
     const KdTree flat({6, 1, 5}, 2);
-    const ResampledBrick b = resampleLeaf(flat, 0, {true, 0}, [](glm::dvec3 p) { return p.x + 10 * p.z; });
+    const ResampledBrick b =
+        resampleLeaf(flat, 0, {true, 0}, [](glm::dvec3 p) { return p.x + 10 * p.z; });
     EXPECT_EQ(b.dims.y, 2);
     EXPECT_EQ(b.indexDomain.lo.y, b.indexDomain.hi.y);
     for (std::size_t i = 0; i < b.values.size(); i += 2 * b.dims.x)  // the duplicate rows agree
@@ -206,7 +210,8 @@ TEST(Resample, NeighbouringBricksAgreeOnTheirSharedFaces) {
             std::vector<ResampledBrick> s, l;
             std::vector<Brick> bricks(static_cast<std::size_t>(n));
             for (int i = 0; i < n; ++i) {
-                s.push_back(resampleLeaf(tree, i, {false, res}, sine, &bricks[static_cast<std::size_t>(i)]));
+                s.push_back(resampleLeaf(tree, i, {false, res}, sine,
+                                         &bricks[static_cast<std::size_t>(i)]));
                 l.push_back(resampleLeaf(tree, i, {false, res}, linear));
             }
             // A brick's prediction P(p) and its bound Σ_a A_a·E_CR(ω_a) + rounding.
@@ -221,8 +226,8 @@ TEST(Resample, NeighbouringBricksAgreeOnTheirSharedFaces) {
                     const int k = std::clamp(static_cast<int>(std::floor(g)), 0, res - 2);
                     const double u = g - k;
                     const double t0 = b.indexDomain.lo[a] + k * h, t1 = t0 + h;
-                    value += response * ((1 - u) * std::sin(omega[a] * t0) +
-                                         u * std::sin(omega[a] * t1));
+                    value += response *
+                             ((1 - u) * std::sin(omega[a] * t0) + u * std::sin(omega[a] * t1));
                     *bound += response * catmullRomError(omega[a]);
                 }
                 return value;
@@ -236,8 +241,10 @@ TEST(Resample, NeighbouringBricksAgreeOnTheirSharedFaces) {
                         if (bi.owned.hi[a] != bj.owned.lo[a]) continue;
                         const int b1 = (a + 1) % 3, b2 = (a + 2) % 3;
                         const Box3d ri = bi.ownedIndexRegion, rj = bj.ownedIndexRegion;
-                        const double lo1 = std::max(ri.lo[b1], rj.lo[b1]), hi1 = std::min(ri.hi[b1], rj.hi[b1]);
-                        const double lo2 = std::max(ri.lo[b2], rj.lo[b2]), hi2 = std::min(ri.hi[b2], rj.hi[b2]);
+                        const double lo1 = std::max(ri.lo[b1], rj.lo[b1]),
+                                     hi1 = std::min(ri.hi[b1], rj.hi[b1]);
+                        const double lo2 = std::max(ri.lo[b2], rj.lo[b2]),
+                                     hi2 = std::min(ri.hi[b2], rj.hi[b2]);
                         if (lo1 >= hi1 || lo2 >= hi2) continue;
                         ++faces;
                         double worstSine = 0, worstLinear = 0, worstRatio = 0;
@@ -259,15 +266,18 @@ TEST(Resample, NeighbouringBricksAgreeOnTheirSharedFaces) {
                                 const double tol = std::abs(pi - pj) + boundI + boundJ;
                                 worstSine = std::max(worstSine, diff);
                                 worstRatio = std::max(worstRatio, diff / tol);
-                                EXPECT_LE(diff, tol) << "res " << res << " n " << n << " bricks "
-                                                     << i << "," << j;
-                                worstLinear = std::max(worstLinear, std::abs(trilinear(l[static_cast<std::size_t>(i)], p) -
-                                                                             trilinear(l[static_cast<std::size_t>(j)], p)));
+                                EXPECT_LE(diff, tol)
+                                    << "res " << res << " n " << n << " bricks " << i << "," << j;
+                                worstLinear = std::max(
+                                    worstLinear,
+                                    std::abs(trilinear(l[static_cast<std::size_t>(i)], p) -
+                                             trilinear(l[static_cast<std::size_t>(j)], p)));
                             }
                         if (std::getenv("KDSWAP_DEBUG"))
-                            std::printf("res %d n %d %d,%d sine %.2e (%.2f of tol) lin %.2e\n",
-                                        res, n, i, j, worstSine, worstRatio, worstLinear);
-                        EXPECT_LE(worstLinear, 1e-4 * 30) << "res " << res << " n " << n << " bricks " << i << "," << j;
+                            std::printf("res %d n %d %d,%d sine %.2e (%.2f of tol) lin %.2e\n", res,
+                                        n, i, j, worstSine, worstRatio, worstLinear);
+                        EXPECT_LE(worstLinear, 1e-4 * 30)
+                            << "res " << res << " n " << n << " bricks " << i << "," << j;
                     }
                 }
             EXPECT_GE(faces, n - 1);
@@ -295,7 +305,8 @@ TEST(Resample, NaNSpreadsOnlyWhereItContributes) {
                 const glm::dvec3 p = samplePosition(b, {x, y, z});
                 const bool expectNaN = contributes(p.x - bad.x) && contributes(p.y - bad.y) &&
                                        contributes(p.z - bad.z);
-                const float v = b.values[(static_cast<std::size_t>(z) * b.dims.y + y) * b.dims.x + x];
+                const float v =
+                    b.values[(static_cast<std::size_t>(z) * b.dims.y + y) * b.dims.x + x];
                 ASSERT_EQ(std::isnan(v), expectNaN) << x << "," << y << "," << z;
                 nans += expectNaN;
             }

@@ -48,13 +48,26 @@ VolumeRegion randomVolume(glm::ivec3 dims, ScalarType type, unsigned seed) {
     std::mt19937 rng(seed);
     double lo = 0, hi = 0;
     switch (type) {
-        case ScalarType::U8: lo = 0, hi = 255; break;
-        case ScalarType::I8: lo = -128, hi = 127; break;
-        case ScalarType::U16: lo = 0, hi = 65535; break;
-        case ScalarType::I16: lo = -32768, hi = 32767; break;
-        case ScalarType::U32: lo = 0, hi = 16777215; break;
-        case ScalarType::I32: lo = -16777215, hi = 16777215; break;
-        default: break;
+        case ScalarType::U8:
+            lo = 0, hi = 255;
+            break;
+        case ScalarType::I8:
+            lo = -128, hi = 127;
+            break;
+        case ScalarType::U16:
+            lo = 0, hi = 65535;
+            break;
+        case ScalarType::I16:
+            lo = -32768, hi = 32767;
+            break;
+        case ScalarType::U32:
+            lo = 0, hi = 16777215;
+            break;
+        case ScalarType::I32:
+            lo = -16777215, hi = 16777215;
+            break;
+        default:
+            break;
     }
     VolumeRegion r;
     r.box = {glm::ivec3(0), dims};
@@ -222,8 +235,7 @@ TEST(VolumeIo, NiftiVoxOffsetAndSformOrigin) {
             options.version = version;
             options.voxOffset = 1952;  // as in HarvardOxford-cort-maxprob-thr0-1mm.nii.gz
             options.useSform = true;
-            const std::string path =
-                tmpPath(fmt("offset_v", version, gz ? ".nii.gz" : ".nii"));
+            const std::string path = tmpPath(fmt("offset_v", version, gz ? ".nii.gz" : ".nii"));
             writeNifti(path, makeInfo(dims, ScalarType::U16), data, options);
             auto source = openVolume(path, nullptr);
             EXPECT_EQ(source->info().origin, makeInfo(dims, ScalarType::U16).origin) << path;
@@ -244,29 +256,44 @@ TEST(VolumeIo, BigEndianBytesByHand) {
     const VolumeRegion r = raw->read(raw->info().indexBox());
     EXPECT_EQ(r.values[0], 258.0f);
     EXPECT_EQ(r.values[1], 5.0f);
-    spit(tmpPath("be_hand.nrrd"), "NRRD0004\ntype: unsigned short\ndimension: 3\nsizes: 2 1 1\n"
-                                  "endian: big\nencoding: raw\n\n" +
-                                      bytes);
+    spit(tmpPath("be_hand.nrrd"),
+         "NRRD0004\ntype: unsigned short\ndimension: 3\nsizes: 2 1 1\n"
+         "endian: big\nencoding: raw\n\n" +
+             bytes);
     auto nrrd = openVolume(tmpPath("be_hand.nrrd"), nullptr);
     EXPECT_EQ(nrrd->read(nrrd->info().indexBox()).values, r.values);
 }
 
 TEST(VolumeIo, NrrdTypeSpellings) {
     const std::vector<std::pair<std::string, ScalarType>> spellings = {
-        {"signed char", ScalarType::I8},   {"int8", ScalarType::I8},
-        {"int8_t", ScalarType::I8},        {"uchar", ScalarType::U8},
-        {"unsigned char", ScalarType::U8}, {"uint8", ScalarType::U8},
-        {"uint8_t", ScalarType::U8},       {"short", ScalarType::I16},
-        {"short int", ScalarType::I16},    {"signed short", ScalarType::I16},
-        {"signed short int", ScalarType::I16}, {"int16", ScalarType::I16},
-        {"int16_t", ScalarType::I16},      {"ushort", ScalarType::U16},
-        {"unsigned short", ScalarType::U16}, {"unsigned short int", ScalarType::U16},
-        {"uint16", ScalarType::U16},       {"uint16_t", ScalarType::U16},
-        {"int", ScalarType::I32},          {"signed int", ScalarType::I32},
-        {"int32", ScalarType::I32},        {"int32_t", ScalarType::I32},
-        {"uint", ScalarType::U32},         {"unsigned int", ScalarType::U32},
-        {"uint32", ScalarType::U32},       {"uint32_t", ScalarType::U32},
-        {"float", ScalarType::F32},        {"double", ScalarType::F64}};
+        {"signed char", ScalarType::I8},
+        {"int8", ScalarType::I8},
+        {"int8_t", ScalarType::I8},
+        {"uchar", ScalarType::U8},
+        {"unsigned char", ScalarType::U8},
+        {"uint8", ScalarType::U8},
+        {"uint8_t", ScalarType::U8},
+        {"short", ScalarType::I16},
+        {"short int", ScalarType::I16},
+        {"signed short", ScalarType::I16},
+        {"signed short int", ScalarType::I16},
+        {"int16", ScalarType::I16},
+        {"int16_t", ScalarType::I16},
+        {"ushort", ScalarType::U16},
+        {"unsigned short", ScalarType::U16},
+        {"unsigned short int", ScalarType::U16},
+        {"uint16", ScalarType::U16},
+        {"uint16_t", ScalarType::U16},
+        {"int", ScalarType::I32},
+        {"signed int", ScalarType::I32},
+        {"int32", ScalarType::I32},
+        {"int32_t", ScalarType::I32},
+        {"uint", ScalarType::U32},
+        {"unsigned int", ScalarType::U32},
+        {"uint32", ScalarType::U32},
+        {"uint32_t", ScalarType::U32},
+        {"float", ScalarType::F32},
+        {"double", ScalarType::F64}};
     const glm::ivec3 dims{3, 4, 2};
     for (const auto& [name, type] : spellings) {
         const VolumeRegion data = randomVolume(dims, type, 3);
@@ -292,9 +319,10 @@ TEST(VolumeIo, NrrdSkipsAndDetachedData) {
     layout.type = ScalarType::I16;
     writeRaw(tmpPath("skips.raw"), layout, data);
     const std::string voxels = slurp(tmpPath("skips.raw"));
-    const std::string common = "type: short\ndimension: 3\nsizes: 4 3 3\nendian: little\n"
-                               "space directions: (0.5,0,0) (0,-1.25,0) (0,0,2)\n"
-                               "space origin: (1,2,3)\n# a comment\nkey:=value\n";
+    const std::string common =
+        "type: short\ndimension: 3\nsizes: 4 3 3\nendian: little\n"
+        "space directions: (0.5,0,0) (0,-1.25,0) (0,0,2)\n"
+        "space origin: (1,2,3)\n# a comment\nkey:=value\n";
     // Detached, two text lines then 5 junk bytes before the data.
     spit(tmpPath("skips_data.bin"), "line one\nline two\nJUNK!" + voxels);
     spit(tmpPath("skips.nhdr"), "NRRD0005\n" + common +
@@ -305,8 +333,8 @@ TEST(VolumeIo, NrrdSkipsAndDetachedData) {
          "NRRD0004\n" + common + "encoding: raw\nbyte skip: -1\n\nsome padding" + voxels);
     // Gzip with a byte skip inside the decompressed stream.
     spitGzip(tmpPath("skips_gz.raw.gz"), "0123456" + voxels);
-    spit(tmpPath("skips_gz.nhdr"), "NRRD0004\n" + common +
-                                       "encoding: gz\nbyte skip: 7\ndata file: skips_gz.raw.gz\n");
+    spit(tmpPath("skips_gz.nhdr"),
+         "NRRD0004\n" + common + "encoding: gz\nbyte skip: 7\ndata file: skips_gz.raw.gz\n");
     for (const char* name : {"skips.nhdr", "skips_end.nrrd", "skips_gz.nhdr"}) {
         auto source = openVolume(tmpPath(name), nullptr);
         EXPECT_EQ(source->info().spacing, glm::dvec3(0.5, 1.25, 2.0)) << name;
@@ -324,7 +352,8 @@ TEST(VolumeIo, NonFiniteVoxelsReadAsNaN) {
     data.values[20] = -inf;
     float lo = inf, hi = -inf;
     for (std::size_t i = 0; i < data.values.size(); ++i)
-        if (std::isfinite(data.values[i])) lo = std::min(lo, data.values[i]), hi = std::max(hi, data.values[i]);
+        if (std::isfinite(data.values[i]))
+            lo = std::min(lo, data.values[i]), hi = std::max(hi, data.values[i]);
     for (const char* name : {"nonfinite.nii", "nonfinite.nrrd"}) {
         const std::string path = tmpPath(name);
         if (std::string(name).find(".nii") != std::string::npos)
@@ -368,8 +397,8 @@ TEST(VolumeIo, Generators) {
     auto sphere = openVolume("sphere:33", nullptr);
     EXPECT_EQ(sphere->info().dims, glm::ivec3(33));
     EXPECT_EQ(openVolume("sphere", nullptr)->info().dims, glm::ivec3(128));
-    EXPECT_EQ(sphere->read({{16, 16, 16}, {17, 17, 17}}).values[0], 1.0f);  // the centre
-    EXPECT_EQ(sphere->read({{0, 0, 0}, {1, 1, 1}}).values[0], 0.0f);        // a corner
+    EXPECT_EQ(sphere->read({{16, 16, 16}, {17, 17, 17}}).values[0], 1.0f);        // the centre
+    EXPECT_EQ(sphere->read({{0, 0, 0}, {1, 1, 1}}).values[0], 0.0f);              // a corner
     EXPECT_FLOAT_EQ(sphere->read({{24, 16, 16}, {25, 17, 17}}).values[0], 0.5f);  // r = 1/2
     for (const char* bad : {"sphere:0", "sphere:1", "sphere:abc", "sphere:", "sphere:12x",
                             "marschner-lobb:100000", "marschner-lobb:-3"}) {
@@ -415,6 +444,8 @@ TEST(VolumeIo, CorruptFilesFailWithOneLine) {
     expectError(tmpPath("short_header.nii"), "truncated NIfTI-1 header");
     spitGzip(tmpPath("truncated.nii.gz"), nii.substr(0, nii.size() - 3));
     expectError(tmpPath("truncated.nii.gz"), "truncated");
+    spitGzip(tmpPath("long.nii.gz"), nii + "extra");
+    expectError(tmpPath("long.nii.gz"), "disagree");
     spit(tmpPath("plain.nii.gz"), nii);
     expectError(tmpPath("plain.nii.gz"), "gzip");
     spit(tmpPath("magic.nii"), patched(nii, 344, std::string("n+3\0", 4)));
@@ -431,7 +462,8 @@ TEST(VolumeIo, CorruptFilesFailWithOneLine) {
     expectError(tmpPath("zerodim.nii"), "expected every axis in [1, 65536]");
     spit(tmpPath("negdim.nii"), patched(nii, 44, le<std::int16_t>(-5)));
     expectError(tmpPath("negdim.nii"), "expected every axis");
-    spit(tmpPath("4d.nii"), patched(patched(nii, 40, le<std::int16_t>(4)), 48, le<std::int16_t>(2)));
+    spit(tmpPath("4d.nii"),
+         patched(patched(nii, 40, le<std::int16_t>(4)), 48, le<std::int16_t>(2)));
     expectError(tmpPath("4d.nii"), "dim[4] 2");
     spit(tmpPath("2d.nii"), patched(nii, 40, le<std::int16_t>(2)));
     expectError(tmpPath("2d.nii"), "dim[0] 2");
@@ -468,7 +500,8 @@ TEST(VolumeIo, CorruptFilesFailWithOneLine) {
     expectError(tmpPath("endian.nrrd"), "missing NRRD field 'endian'");
     spit(tmpPath("nodata.nhdr"), nrrd.substr(0, nrrdHeader - 1) + "data file: nowhere.raw\n");
     expectError(tmpPath("nodata.nhdr"), "nowhere.raw: cannot open");
-    spit(tmpPath("direction.nrrd"), nrrdWith("space directions: (0.5,0,0)", "space directions: (0.5,0)"));
+    spit(tmpPath("direction.nrrd"),
+         nrrdWith("space directions: (0.5,0,0)", "space directions: (0.5,0)"));
     expectError(tmpPath("direction.nrrd"), "expected a vector");
     NrrdWriteOptions gz;
     gz.gzip = true;
