@@ -5,6 +5,7 @@
 #include "host/app.h"
 
 #include <sched.h>
+#include <stdlib.h>
 
 #include <chrono>
 #include <cmath>
@@ -249,6 +250,10 @@ std::string runMetadata(const HostState& s, int worldSize, int renderRanks) {
 }  // namespace
 
 int run(int argc, char** argv) {
+    // Ranks waiting in MPI yield the core instead of spinning: on a workstation the host and
+    // render ranks share cores with llvmpipe's threads. (Open MPI reads this at MPI_Init; a
+    // user's own setting wins.)
+    setenv("OMPI_MCA_mpi_yield_when_idle", "1", 0);
     MPI_Init(&argc, &argv);
     const comp::Communicator world(MPI_COMM_WORLD);
     setLogRank(world.rank(), world.rank() == kHost);

@@ -130,6 +130,69 @@ struct VolumeRenderer::Impl {
     glm::dvec3 texScale{0.0}, texOffset{0.0};
     float minValue = 0.0f, maxValue = 0.0f;
 
+    // Empty-space skipping: the brick's texels in cells of kCell³, each with the min/max of
+    // the texels any sample inside it can touch. A frame draws only the bounding box of the
+    // cells the transfer function makes visible: every sample outside it interpolates texels
+    // whose value range maps to zero opacity, so it would add exactly nothing.
+    static constexpr int kCell = 8;
+    glm::ivec3 cells{0};
+    std::vector<glm::vec2> cellRange;  // (min, max) per cell, x fastest; NaN-free
+    glm::ivec3 texDims{0};
+    Box3d indexDomain;
+
+    void buildCells(const ResampledBrick& brick) {
+        texDims = brick.dims;
+        indexDomain = brick.indexDomain;
+        cells = glm::max((brick.dims - 1 + kCell - 1) / kCell, glm::ivec3(1));
+        cellRange.assign(static_cast<std::size_t>(cells.x) * cells.y * cells.z,
+                         glm::vec2(std::numeric_limits<float>::infinity(),
+                                   -std::numeric_limits<float>::infinity()));
+        const glm::ivec3 d = brick.dims;
+        for (int z = 0; z < d.z; ++z)
+            for (int y = 0; y < d.y; ++y)
+                for (int x = 0; x < d.x; ++x) {
+                    const float v = brick.values[(static_cast<std::size_t>(z) * d.y + y) * d.x + x];
+                    if (!std::isfinite(v)) continue;
+                    // A sample in cell c touches texels kCell·c − 1 … kCell·(c + 1) + 1 (one
+                    // texel of slack for float rounding of the texture coordinate).
+                    const glm::ivec3 p(x, y, z);
+                    const glm::ivec3 c0 = glm::max((p - 2) / kCell, glm::ivec3(0));
+                    const glm::ivec3 c1 = glm::min((p + 1) / kCell, cells - 1);
+                    for (int cz = c0.z; cz <= c1.z; ++cz)
+                        for (int cy = c0.y; cy <= c1.y; ++cy)
+                            for (int cx = c0.x; cx <= c1.x; ++cx) {
+                                glm::vec2& r = cellRange[(static_cast<std::size_t>(cz) * cells.y + cy) *
+                                                             cells.x + cx];
+                                r.x = std::min(r.x, v);
+                                r.y = std::max(r.y, v);
+                            }
+                }
+    }
+
+    // The part of `owned` where `tf` can produce opacity; empty when none.
+    Box3d visibleRegion(const Box3d& owned, const TransferFunction& tf) const {
+        glm::ivec3 lo(std::numeric_limits<int>::max()), hi(-1);
+        for (int cz = 0; cz < cells.z; ++cz)
+            for (int cy = 0; cy < cells.y; ++cy)
+                for (int cx = 0; cx < cells.x; ++cx) {
+                    const glm::vec2 r = cellRange[(static_cast<std::size_t>(cz) * cells.y + cy) *
+                                                      cells.x + cx];
+                    if (!(r.x <= r.y) || !(tf.maxOpacity(r.x, r.y) > 0.0f)) continue;
+                    lo = glm::min(lo, glm::ivec3(cx, cy, cz));
+                    hi = glm::max(hi, glm::ivec3(cx, cy, cz));
+                }
+        if (hi.x < 0) return {glm::dvec3(1.0), glm::dvec3(0.0)};
+        Box3d box = owned;
+        for (int a = 0; a < 3; ++a) {
+            // Texel j sits at index position lo + j·(hi − lo)/(dims − 1).
+            const double step = texDims[a] > 1
+                ? (indexDomain.hi[a] - indexDomain.lo[a]) / (texDims[a] - 1) : 0.0;
+            box.lo[a] = std::max(owned.lo[a], indexDomain.lo[a] + lo[a] * kCell * step);
+            box.hi[a] = std::min(owned.hi[a], indexDomain.lo[a] + (hi[a] + 1) * kCell * step);
+        }
+        return box;
+    }
+
     struct {
         GLint pixelOrigin, ndcScale, ownedLo, ownedHiTest, texScale, texOffset, tfMap,
             alphaExponent, lateralScale, depthThreshold, volume, transfer;
@@ -283,6 +346,7 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     }
     r.minValue = brick.minValue;
     r.maxValue = brick.maxValue;
+    r.buildCells(brick);
     r.hasBrick = true;
 }
 
@@ -301,11 +365,16 @@ BrickImage VolumeRenderer::render(const RenderParams& params, const TransferFunc
 
     // Nothing the transfer function can make visible: no GL work at all.
     if (!(tf.maxOpacity(r.minValue, r.maxValue) > 0.0f)) return out;
+    // Draw only where the transfer function can show something; ownership still follows the
+    // whole owned region, so the samples drawn are exactly those of the full brick.
+    const Box3d visible = r.visibleRegion(r.ownedIndex, tf);
+    if (visible.hi.x < visible.lo.x || visible.hi.y < visible.lo.y || visible.hi.z < visible.lo.z)
+        return out;
     const CameraFrame frame = cameraFrame(params.camera, static_cast<double>(W) / H);
-    const Rect rect = screenRect(frame, worldFromIndex(r.index, r.ownedIndex), W, H);
+    const Rect rect = screenRect(frame, worldFromIndex(r.index, visible), W, H);
     if (rect.empty()) return out;
     const std::vector<SliceVertex> vertices = sliceTriangles(
-        frame, r.index, r.ownedIndex, params.sampleDistance, W, H, rect);
+        frame, r.index, visible, params.sampleDistance, W, H, rect);
     if (vertices.empty()) return out;
     const int w = rect.width(), h = rect.height();
 

@@ -8,6 +8,8 @@
 // is drawn by exactly one brick. Post-classification: interpolate, then look up the transfer
 // function; opacity is corrected for the ray step, α' = 1 − (1 − α)^(Δs_ray/u), and colour
 // premultiplied. Slices blend back to front with C = Cs + (1 − αs)·Cd into an RGBA32F target.
+// Empty space is skipped exactly: the polygons cover only the bounding box of the brick's 8³
+// texel cells whose value range the transfer function maps to non-zero opacity.
 #pragma once
 
 #include <memory>

@@ -227,6 +227,26 @@ TEST(VolumeRenderer, MatchesTheCpuReference) {
     }
 }
 
+// Empty-space skipping: with a transfer function that shows only the blob's core, the brick
+// draws a much smaller region and screen rectangle, and the image is still the reference's.
+TEST(VolumeRenderer, SkipsEmptySpaceExactly) {
+    const Grid g = blobGrid();
+    VolumeRenderer& renderer = sharedRenderer();
+    renderer.setBrick(wholeGrid(g), g.info());
+    const RenderParams params = viewOf(g, false);
+    const Rect everywhere = renderer.render(params, rampTf(0.0, 0.6f)).rect;
+    const TransferFunction core = rampTf(0.8, 0.9f);
+    const BrickImage b = renderer.render(params, core);
+    EXPECT_LT(b.rect.area() * 2, everywhere.area()) << "the visible core should need less";
+    const Image ref = renderReference(referenceParams(params), core,
+                                      [&](const glm::dvec3& p) { return g.trilinear(p); },
+                                      g.info().worldBox());
+    EXPECT_GT(maxAlpha(ref), 0.2) << "the view must see the core";
+    const double err = maxAbsDifference(b.image, ref);
+    EXPECT_LT(err, 2e-5);
+    if (err >= 2e-5) reportWorstPixel(b.image, ref);
+}
+
 // A perspective eye inside the volume: the brick covers the whole frame, planes start just in
 // front of the eye and their polygons are clipped to the frame on the CPU.
 TEST(VolumeRenderer, MatchesTheReferenceWithTheEyeInsideTheVolume) {
