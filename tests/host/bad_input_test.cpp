@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -178,6 +179,31 @@ TEST_F(BadInput, BrickResZero) {
 
 TEST_F(BadInput, BadGeneratorSpec) {
     expectFailure("generator", "--volume sphere:abc", "sphere:abc");
+}
+
+// NaN/Inf voxels are not an error: they render transparent, with one warning for the run.
+TEST_F(BadInput, NonFiniteVoxelsWarnOnceAndRender) {
+    VolumeInfo info;
+    info.dims = {16, 12, 10};
+    info.type = ScalarType::F32;
+    VolumeRegion data;
+    data.box = info.indexBox();
+    data.values.assign(static_cast<std::size_t>(data.box.voxelCount()), 0.5f);
+    data.values[17] = std::numeric_limits<float>::quiet_NaN();
+    data.values[900] = std::numeric_limits<float>::infinity();
+    data.values[1500] = -std::numeric_limits<float>::infinity();
+    const std::string volume = path("nan.nii");
+    writeNifti(volume, info, data);
+    const std::string out = path("nan.png");
+    const RunResult r = runKdswap(kRanks, "render --volume " + volume + " --out " + out, 60);
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(fileExists(out));
+    std::size_t warnings = 0;
+    for (std::size_t p = r.output.find("warning: "); p != std::string::npos;
+         p = r.output.find("warning: ", p + 1))
+        ++warnings;
+    EXPECT_EQ(warnings, 1u) << r.output;
+    EXPECT_NE(r.output.find("3 non-finite voxels"), std::string::npos) << r.output;
 }
 
 TEST_F(BadInput, OutputFolderMissing) {

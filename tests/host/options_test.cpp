@@ -1,8 +1,11 @@
 // Command-line and scene parsing: flags override the scene, ParaView camera names, sequences.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "host/options.h"
 #include "src/log.h"
@@ -97,6 +100,44 @@ TEST(UnitOptions, BadFlagsNameTheFlag) {
               std::string::npos);
     EXPECT_NE(message({"render", "--raw-type", "u8"}).find("--raw-dims"), std::string::npos);
     EXPECT_NE(message({"render", "--bogus"}).find("bogus"), std::string::npos);
+}
+
+TEST(UnitInfo, PrintsDimsTypeSpacingOriginAndRange) {
+    const test::RunResult r = test::runKdswap(1, "info marschner-lobb:41", 60);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("dims:    41 41 41"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("spacing: 0.05 0.05 0.05"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("origin:  -1 -1 -1"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("range:"), std::string::npos) << r.output;
+}
+
+TEST(UnitStats, OrbitWritesEveryFrameAndPerPhaseTimings) {
+    const std::string dir = test::freshDir("stats");
+    const test::RunResult r = test::runKdswap(
+        3, "render --volume sphere:24 --size 64x48 --frames 3 --orbit 90 --out " + dir +
+               "/o.png --stats " + dir + "/s.json",
+        120);
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (const char* f : {"/o_0000.png", "/o_0001.png", "/o_0002.png"})
+        EXPECT_TRUE(test::fileExists(dir + f)) << f;
+    EXPECT_NE(r.output.find("frame 2  total"), std::string::npos) << r.output;
+    std::ifstream in(dir + "/s.json");
+    const nlohmann::json stats = nlohmann::json::parse(in);
+    ASSERT_EQ(stats["frames"].size(), 3u);
+    for (int f = 0; f < 3; ++f) {
+        const nlohmann::json& frame = stats["frames"][f];
+        EXPECT_EQ(frame["frame"], f);
+        EXPECT_GT(frame["total_s"].get<double>(), 0.0);
+        for (const char* phase : {"broadcast", "render", "composite", "gather", "write"}) {
+            const nlohmann::json& p = frame["phases"][phase];
+            EXPECT_LE(p["min"].get<double>(), p["median"].get<double>()) << phase;
+            EXPECT_LE(p["median"].get<double>(), p["max"].get<double>()) << phase;
+        }
+        EXPECT_EQ(frame["phases"]["render"]["ranks"], 2);  // render ranks only
+        EXPECT_EQ(frame["phases"]["write"]["ranks"], 1);   // the host only
+        EXPECT_EQ(frame["phases"]["gather"]["ranks"], 3);  // everyone
+    }
+    EXPECT_EQ(stats["render_ranks"], 2);
 }
 
 TEST(UnitOptions, FramePaths) {
