@@ -83,8 +83,8 @@ std::size_t bytesPerPixel(const Image& image) {
 }
 
 // Posts the rows of `rect` of `image` to `dest`, unpacked.
-void sendRect(const Communicator& comm, const Image& image, const Rect& rect, int dest,
-              int stage, Requests& requests, SwapStats& stats) {
+void sendRect(const Communicator& comm, const Image& image, const Rect& rect, int dest, int stage,
+              Requests& requests, SwapStats& stats) {
     if (rect.empty()) return;
     const std::size_t start = static_cast<std::size_t>(rect.y0) * image.width() + rect.x0;
     comm.isendRows(image.rgba() + start, rect.height(), rect.width() * sizeof(glm::vec4),
@@ -103,8 +103,8 @@ struct Inbox {
     std::vector<float> depth;
 
     // Posts the receive of `rect` from `source`; returns its view once it is waited for.
-    ConstPixelView post(const Communicator& comm, const Image& image, const Rect& rect,
-                        int source, int stage, Requests& requests, SwapStats& stats) {
+    ConstPixelView post(const Communicator& comm, const Image& image, const Rect& rect, int source,
+                        int stage, Requests& requests, SwapStats& stats) {
         const std::size_t n = static_cast<std::size_t>(rect.area());
         if (rgba.size() < n) rgba.resize(n);
         comm.irecv(rgba.data(), n * sizeof(glm::vec4), source, rgbaTag(stage), requests);
@@ -119,8 +119,7 @@ struct Inbox {
 
 }  // namespace
 
-Piece binarySwap(const Communicator& comm, Image image, Rect active,
-                 const std::vector<int>& order,
+Piece binarySwap(const Communicator& comm, Image image, Rect active, const std::vector<int>& order,
                  const std::vector<std::pair<int, int>>& foldPairs, SwapStats* stats) {
     SwapStats unused;
     SwapStats& st = stats ? *stats : unused;
@@ -146,7 +145,7 @@ Piece binarySwap(const Communicator& comm, Image image, Rect active,
     auto link = [&](int a, int b) {
         KDSWAP_CHECK(a >= 0 && a < size && b >= 0 && b < size);
         KDSWAP_CHECK(foldPartner[a] == -1 && foldPartner[b] == -1);  // pairs are disjoint
-        KDSWAP_CHECK_EQ(std::abs(position[a] - position[b]), 1);   // adjacent in the order
+        KDSWAP_CHECK_EQ(std::abs(position[a] - position[b]), 1);     // adjacent in the order
         foldPartner[a] = b;
         foldPartner[b] = a;
     };
@@ -213,8 +212,8 @@ Piece binarySwap(const Communicator& comm, Image image, Rect active,
 
         const Header mineHeader = makeHeader(sentActive, image, orderHash);
         Header theirsHeader;
-        comm.sendRecv(&mineHeader, sizeof mineHeader, partner, &theirsHeader,
-                      sizeof theirsHeader, partner, headerTag(stage));
+        comm.sendRecv(&mineHeader, sizeof mineHeader, partner, &theirsHeader, sizeof theirsHeader,
+                      partner, headerTag(stage));
         checkHeader(theirsHeader, image, orderHash, kept);
         const Rect theirs = theirsHeader.rect();
 

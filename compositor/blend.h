@@ -5,7 +5,6 @@
 #pragma once
 
 #include <cstddef>
-
 #include <glm/glm.hpp>
 
 #include "src/image.h"

@@ -47,16 +47,15 @@ Requests::~Requests() {
 
 void Requests::wait() {
     if (pending_.empty()) return;
-    KDSWAP_MPI(MPI_Waitall(static_cast<int>(pending_.size()), pending_.data(),
-                           MPI_STATUSES_IGNORE));
+    KDSWAP_MPI(
+        MPI_Waitall(static_cast<int>(pending_.size()), pending_.data(), MPI_STATUSES_IGNORE));
     pending_.clear();
 }
 
-void Communicator::sendRecv(const void* sendData, std::size_t sendBytes, int dest,
-                            void* recvData, std::size_t recvBytes, int source, int tag) const {
+void Communicator::sendRecv(const void* sendData, std::size_t sendBytes, int dest, void* recvData,
+                            std::size_t recvBytes, int source, int tag) const {
     KDSWAP_MPI(MPI_Sendrecv(sendData, byteCount(sendBytes), MPI_BYTE, dest, tag, recvData,
-                            byteCount(recvBytes), MPI_BYTE, source, tag, comm_,
-                            MPI_STATUS_IGNORE));
+                            byteCount(recvBytes), MPI_BYTE, source, tag, comm_, MPI_STATUS_IGNORE));
 }
 
 void Communicator::send(const void* data, std::size_t bytes, int dest, int tag) const {
@@ -71,8 +70,7 @@ void Communicator::broadcast(void* data, std::size_t bytes, int root) const {
     KDSWAP_MPI(MPI_Bcast(data, byteCount(bytes), MPI_BYTE, root, comm_));
 }
 
-void Communicator::gather(const void* sendData, std::size_t bytes, void* recvData,
-                          int root) const {
+void Communicator::gather(const void* sendData, std::size_t bytes, void* recvData, int root) const {
     KDSWAP_MPI(MPI_Gather(sendData, byteCount(bytes), MPI_BYTE, recvData, byteCount(bytes),
                           MPI_BYTE, root, comm_));
 }
@@ -99,8 +97,7 @@ void Communicator::irecv(void* data, std::size_t bytes, int source, int tag,
 }
 
 void Communicator::isendRows(const void* data, int rows, std::size_t rowBytes,
-                             std::size_t strideBytes, int dest, int tag,
-                             Requests& requests) const {
+                             std::size_t strideBytes, int dest, int tag, Requests& requests) const {
     if (rows <= 0 || rowBytes == 0) return;
     if (rows == 1 || rowBytes == strideBytes) {
         isend(data, rows * rowBytes, dest, tag, requests);

@@ -2,26 +2,26 @@
 // aborts all ranks with the failing call's name and MPI's message.
 #pragma once
 
+#include <mpi.h>
+
 #include <cstddef>
 #include <vector>
-
-#include <mpi.h>
 
 namespace kdswap::comp {
 
 [[noreturn]] void mpiFailed(const char* call, int code, const char* file, int line);
 
-#define KDSWAP_MPI(call)                                                              \
-    do {                                                                              \
-        const int kdswapCode_ = (call);                                               \
-        if (kdswapCode_ != MPI_SUCCESS)                                               \
-            ::kdswap::comp::mpiFailed(#call, kdswapCode_, __FILE__, __LINE__);        \
+#define KDSWAP_MPI(call)                                                       \
+    do {                                                                       \
+        const int kdswapCode_ = (call);                                        \
+        if (kdswapCode_ != MPI_SUCCESS)                                        \
+            ::kdswap::comp::mpiFailed(#call, kdswapCode_, __FILE__, __LINE__); \
     } while (0)
 
 // Pending non-blocking operations; wait() completes them all. Destroying a set that still holds
 // pending requests waits for them first, so buffers are never released under MPI's feet.
 class Requests {
-public:
+  public:
     Requests() = default;
     Requests(const Requests&) = delete;
     Requests& operator=(const Requests&) = delete;
@@ -30,13 +30,13 @@ public:
     void wait();
     bool empty() const { return pending_.empty(); }
 
-private:
+  private:
     friend class Communicator;
     std::vector<MPI_Request> pending_;
 };
 
 class Communicator {
-public:
+  public:
     explicit Communicator(MPI_Comm comm);
 
     MPI_Comm handle() const { return comm_; }
@@ -62,14 +62,14 @@ public:
     void irecv(void* data, std::size_t bytes, int source, int tag, Requests& requests) const;
     void isendRows(const void* data, int rows, std::size_t rowBytes, std::size_t strideBytes,
                    int dest, int tag, Requests& requests) const;
-    void irecvRows(void* data, int rows, std::size_t rowBytes, std::size_t strideBytes,
-                   int source, int tag, Requests& requests) const;
+    void irecvRows(void* data, int rows, std::size_t rowBytes, std::size_t strideBytes, int source,
+                   int tag, Requests& requests) const;
 
     void barrier() const;
     // Every rank gets the minimum of `value` (used to agree on success at phase boundaries).
     int allMin(int value) const;
 
-private:
+  private:
     MPI_Comm comm_;
     int rank_ = 0;
     int size_ = 1;

@@ -22,10 +22,10 @@ struct Piece {
 
 // What one rank's binary swap moved and blended (for tests and timing logs).
 struct SwapStats {
-    long long pixelBytesSent = 0;      // RGBA (+ depth) payload only, rectangle headers excluded
+    long long pixelBytesSent = 0;  // RGBA (+ depth) payload only, rectangle headers excluded
     long long pixelBytesReceived = 0;
     long long pixelsBlended = 0;
-    int exchanges = 0;                 // fold + swap rounds this rank took part in
+    int exchanges = 0;                                 // fold + swap rounds this rank took part in
     std::vector<long long> pixelBytesSentPerExchange;  // one entry per exchange, in order
 };
 
@@ -59,8 +59,7 @@ struct SwapStats {
 // both (frame size, depth flag and a hash of the order) in every header and abort on a
 // mismatch; ranks that disagree on who their partner is cannot be detected and deadlock.
 // `active` is clipped to the image bounds. `stats`, when given, is reset and filled.
-Piece binarySwap(const Communicator& comm, Image image, Rect active,
-                 const std::vector<int>& order,
+Piece binarySwap(const Communicator& comm, Image image, Rect active, const std::vector<int>& order,
                  const std::vector<std::pair<int, int>>& foldPairs = {},
                  SwapStats* stats = nullptr);
 
@@ -71,7 +70,7 @@ Piece binarySwap(const Communicator& comm, Image image, Rect active,
 // non-empty region must have a width × height image (with depth when `withDepth`); regions
 // must lie in the frame and not overlap (root checks, and aborts otherwise). A rank with an
 // empty region sends only its 16-byte header.
-Image gatherPieces(const Communicator& comm, int root, const Piece& piece, int width,
-                   int height, bool withDepth);
+Image gatherPieces(const Communicator& comm, int root, const Piece& piece, int width, int height,
+                   bool withDepth);
 
 }  // namespace kdswap::comp

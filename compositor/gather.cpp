@@ -11,8 +11,8 @@ constexpr int kTagRgba = 7900;
 constexpr int kTagDepth = 7901;
 }  // namespace
 
-Image gatherPieces(const Communicator& comm, int root, const Piece& piece, int width,
-                   int height, bool withDepth) {
+Image gatherPieces(const Communicator& comm, int root, const Piece& piece, int width, int height,
+                   bool withDepth) {
     const Rect frame{0, 0, width, height};
     const Rect region = piece.region.empty() ? Rect{} : piece.region;
     if (!region.empty()) {
@@ -35,8 +35,8 @@ Image gatherPieces(const Communicator& comm, int root, const Piece& piece, int w
                        kTagRgba, sending);
         if (withDepth)
             comm.isendRows(piece.image.depth() + start, region.height(),
-                           region.width() * sizeof(float), width * sizeof(float), root,
-                           kTagDepth, sending);
+                           region.width() * sizeof(float), width * sizeof(float), root, kTagDepth,
+                           sending);
         sending.wait();
         return {};
     }

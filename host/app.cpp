@@ -4,6 +4,7 @@
 // composite, deliver, record timings.
 #include "host/app.h"
 
+#include <mpi.h>
 #include <sched.h>
 #include <stdlib.h>
 
@@ -12,10 +13,8 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
-#include <optional>
-
-#include <mpi.h>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "compositor/communicator.h"
 #include "compositor/compositor.h"
@@ -54,7 +53,14 @@ struct Setup {
     BrickResolution brickRes;
 };
 
-enum SetupTag : std::uint32_t { kTagStatus = 1, kTagExit, kTagVolume, kTagHasRaw, kTagRaw, kTagRes };
+enum SetupTag : std::uint32_t {
+    kTagStatus = 1,
+    kTagExit,
+    kTagVolume,
+    kTagHasRaw,
+    kTagRaw,
+    kTagRes
+};
 
 std::vector<char> encode(const Setup& s) {
     ByteWriter w;
@@ -206,8 +212,7 @@ void loadBrick(const Setup& setup, const comp::Communicator& renderComm, RenderR
         for (int y = brick.owned.lo.y; y < brick.owned.hi.y; ++y)
             for (int x = brick.owned.lo.x; x < brick.owned.hi.x; ++x)
                 if (!std::isfinite(region.at({x, y, z}))) ++rank.nonFinite;
-    const ResampledBrick resampled =
-        resampleBrick(region, brick, rank.volume.dims, setup.brickRes);
+    const ResampledBrick resampled = resampleBrick(region, brick, rank.volume.dims, setup.brickRes);
     rank.minValue = resampled.minValue;
     rank.maxValue = resampled.maxValue;
     rank.renderer = std::make_unique<node::VolumeRenderer>();
@@ -242,7 +247,8 @@ std::string runMetadata(const HostState& s, int worldSize, int renderRanks) {
         {"volume", o.volume},
         {"dims", {s.volume.dims.x, s.volume.dims.y, s.volume.dims.z}},
         {"size", {o.width, o.height}},
-        {"brick_res", o.brickRes.native ? nlohmann::json("native") : nlohmann::json(o.brickRes.res)},
+        {"brick_res",
+         o.brickRes.native ? nlohmann::json("native") : nlohmann::json(o.brickRes.res)},
     };
     return meta.dump();
 }
@@ -290,8 +296,8 @@ int run(int argc, char** argv) {
     if (isRenderRank) {
         renderComm.emplace(renderHandle);
         MPI_Comm local = MPI_COMM_NULL;
-        KDSWAP_MPI(MPI_Comm_split_type(renderHandle, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL,
-                                       &local));
+        KDSWAP_MPI(
+            MPI_Comm_split_type(renderHandle, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &local));
         int localRanks = 1;
         KDSWAP_MPI(MPI_Comm_size(local, &localRanks));
         KDSWAP_MPI(MPI_Comm_free(&local));
@@ -314,8 +320,8 @@ int run(int argc, char** argv) {
     double globalRange[2] = {0.0, 0.0};
     KDSWAP_MPI(MPI_Allreduce(range, globalRange, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD));
     long long nonFinite = 0;
-    KDSWAP_MPI(MPI_Reduce(&rank.nonFinite, &nonFinite, 1, MPI_LONG_LONG, MPI_SUM, kHost,
-                          MPI_COMM_WORLD));
+    KDSWAP_MPI(
+        MPI_Reduce(&rank.nonFinite, &nonFinite, 1, MPI_LONG_LONG, MPI_SUM, kHost, MPI_COMM_WORLD));
 
     // The host's camera and transfer function, from the options and the volume.
     Camera baseCamera;
@@ -333,8 +339,8 @@ int run(int argc, char** argv) {
                 host.tfSpec.colors = {{lo, glm::dvec3(0.0)}, {hi, glm::dvec3(1.0)}};
             }
             tf = TransferFunction(host.tfSpec);
-            baseCamera = resetCamera(host.volume.worldBox(), host.options.camera,
-                                     host.options.cameraGiven);
+            baseCamera =
+                resetCamera(host.volume.worldBox(), host.options.camera, host.options.cameraGiven);
             validateCamera(baseCamera, "camera");
             status = 0;
         } catch (const Error& e) {
@@ -385,7 +391,8 @@ int run(int argc, char** argv) {
             times[kRender] = secondsSince(t);
 
             t = Clock::now();
-            const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
+            const CameraFrame camera =
+                cameraFrame(params.camera, double(params.width) / params.height);
             const std::vector<int> order =
                 rank.tree->visibilityOrder(camera, rank.volume.origin, rank.volume.spacing);
             piece = comp::binarySwap(*renderComm, std::move(brick.image), brick.rect, order,
@@ -428,7 +435,8 @@ int run(int argc, char** argv) {
         logInfo(formatRunSummary(frames));
         if (!host.options.stats.empty()) {
             try {
-                writeStatsJson(host.options.stats, frames, runMetadata(host, world.size(), renderRanks));
+                writeStatsJson(host.options.stats, frames,
+                               runMetadata(host, world.size(), renderRanks));
             } catch (const Error& e) {
                 logError(e.what());
                 exitCode = 1;

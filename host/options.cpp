@@ -4,13 +4,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
-
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "src/log.h"
 
@@ -78,8 +77,8 @@ std::string folderOf(const std::string& path) {
 
 // Scene paths are relative to the scene file; generator specs and absolute paths stay.
 std::string sceneRelative(const std::string& sceneFolder, const std::string& path) {
-    if (path.empty() || path[0] == '/' || path.find(':') != std::string::npos ||
-        path == "sphere" || path == "marschner-lobb")
+    if (path.empty() || path[0] == '/' || path.find(':') != std::string::npos || path == "sphere" ||
+        path == "marschner-lobb")
         return path;
     return sceneFolder + "/" + path;
 }
@@ -163,7 +162,8 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
             o.volume = sceneRelative(folder, v.get<std::string>());
         } else {
             checkKeys(v, what, {"path", "raw", "brick_res"});
-            if (v.contains("path")) o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
+            if (v.contains("path"))
+                o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
             if (v.contains("brick_res")) {
                 const Json& b = v["brick_res"];
                 o.brickRes = parseBrickRes(b.is_string() ? b.get<std::string>() : b.dump(),
@@ -182,7 +182,8 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
                     layout.type = parseScalarType(string(r["type"], rw + ".type"), rw + ".type");
                 if (r.contains("spacing")) layout.spacing = vec3(r["spacing"], rw + ".spacing");
                 if (r.contains("endian"))
-                    layout.bigEndian = parseEndian(string(r["endian"], rw + ".endian"), rw + ".endian");
+                    layout.bigEndian =
+                        parseEndian(string(r["endian"], rw + ".endian"), rw + ".endian");
                 if (r.contains("skip")) layout.skipBytes = integer(r["skip"], rw + ".skip");
                 o.raw = layout;
             }
@@ -204,8 +205,9 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     if (scene.contains("camera")) {
         const Json& c = scene["camera"];
         const std::string what = path + ": camera";
-        checkKeys(c, what, {"position", "focal_point", "view_up", "parallel_projection",
-                            "parallel_scale", "view_angle"});
+        checkKeys(c, what,
+                  {"position", "focal_point", "view_up", "parallel_projection", "parallel_scale",
+                   "view_angle"});
         if (c.contains("position")) {
             o.camera.position = vec3(c["position"], what + ".position");
             o.cameraGiven.position = true;
@@ -225,7 +227,8 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
             o.camera.parallelScale = number(c["parallel_scale"], what + ".parallel_scale");
             o.cameraGiven.parallelScale = true;
         }
-        if (c.contains("view_angle")) o.camera.viewAngle = number(c["view_angle"], what + ".view_angle");
+        if (c.contains("view_angle"))
+            o.camera.viewAngle = number(c["view_angle"], what + ".view_angle");
     }
     if (scene.contains("render")) {
         const Json& r = scene["render"];
@@ -234,9 +237,11 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
         if (r.contains("sample_distance"))
             o.sampleDistance = number(r["sample_distance"], what + ".sample_distance");
         if (r.contains("opacity_unit_distance"))
-            o.opacityUnitDistance = number(r["opacity_unit_distance"], what + ".opacity_unit_distance");
+            o.opacityUnitDistance =
+                number(r["opacity_unit_distance"], what + ".opacity_unit_distance");
         if (r.contains("depth_threshold"))
-            o.depthThreshold = static_cast<float>(number(r["depth_threshold"], what + ".depth_threshold"));
+            o.depthThreshold =
+                static_cast<float>(number(r["depth_threshold"], what + ".depth_threshold"));
     }
     if (scene.contains("image")) {
         const Json& im = scene["image"];
@@ -263,8 +268,10 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
         const Json& out = scene["output"];
         const std::string what = path + ": output";
         checkKeys(out, what, {"path", "stats", "exr_pixel", "depth"});
-        if (out.contains("path")) o.out = sceneRelative(folder, string(out["path"], what + ".path"));
-        if (out.contains("stats")) o.stats = sceneRelative(folder, string(out["stats"], what + ".stats"));
+        if (out.contains("path"))
+            o.out = sceneRelative(folder, string(out["path"], what + ".path"));
+        if (out.contains("stats"))
+            o.stats = sceneRelative(folder, string(out["stats"], what + ".stats"));
         if (out.contains("exr_pixel")) {
             const std::string p = string(out["exr_pixel"], what + ".exr_pixel");
             if (p != "half" && p != "float")
@@ -276,8 +283,10 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
 }
 
 void validateOptions(const RenderOptions& o) {
-    if (o.volume.empty()) throw Error("--volume: missing; expected a file path or a generator "
-                                      "(marschner-lobb[:N], sphere[:N])");
+    if (o.volume.empty())
+        throw Error(
+            "--volume: missing; expected a file path or a generator "
+            "(marschner-lobb[:N], sphere[:N])");
     if (o.width < 1 || o.height < 1 || o.width > kMaxImageSize || o.height > kMaxImageSize)
         throw Error(fmt("--size ", o.width, "x", o.height, ": expected width and height in 1..",
                         kMaxImageSize));
@@ -302,7 +311,8 @@ void validateOptions(const RenderOptions& o) {
     const std::string folder = folderOf(o.out);
     struct stat st {};
     if (stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(folder.c_str(), W_OK) != 0)
-        throw Error(fmt("--out ", o.out, ": folder '", folder, "' does not exist or is not writable"));
+        throw Error(
+            fmt("--out ", o.out, ": folder '", folder, "' does not exist or is not writable"));
     if (!o.stats.empty()) {
         const std::string statsFolder = folderOf(o.stats);
         if (stat(statsFolder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) ||
@@ -359,7 +369,8 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_flag("--quiet", quiet, "No per-frame timing lines");
 
     // info
-    CLI::App* info = app.add_subcommand("info", "Print a volume's dims, type, spacing, origin, range");
+    CLI::App* info =
+        app.add_subcommand("info", "Print a volume's dims, type, spacing, origin, range");
     std::string infoPath;
     info->add_option("path", infoPath, "Volume file or generator")->required();
     info->add_option("--raw-dims", rawDims, "Raw file dims X,Y,Z");

@@ -16,12 +16,12 @@ namespace kdswap::host {
 constexpr int kMaxImageSize = 16384;
 
 struct RenderOptions {
-    std::string volume;                 // file path or generator spec
-    std::optional<RawLayout> raw;       // layout of a headerless raw file
+    std::string volume;                    // file path or generator spec
+    std::optional<RawLayout> raw;          // layout of a headerless raw file
     BrickResolution brickRes{false, 256};  // default: 256³ per brick
-    std::string transferFunction;       // preset name, file path, or empty (grey ramp)
-    std::string transferFunctionJson;   // inline preset from the scene file
-    std::string transferFunctionWhat;   // where the inline preset came from, for messages
+    std::string transferFunction;          // preset name, file path, or empty (grey ramp)
+    std::string transferFunctionJson;      // inline preset from the scene file
+    std::string transferFunctionWhat;      // where the inline preset came from, for messages
     int width = 512;
     int height = 512;
     Camera camera;
@@ -30,13 +30,13 @@ struct RenderOptions {
     std::optional<double> opacityUnitDistance;  // world units; default: the mean spacing
     glm::vec3 background{0.0f};
     int frames = 1;
-    double orbitDegrees = 0.0;          // total azimuth over the sequence
+    double orbitDegrees = 0.0;  // total azimuth over the sequence
     std::string out = "kdswap.png";
-    std::string stats;                  // --stats FILE.json, empty for none
+    std::string stats;  // --stats FILE.json, empty for none
     ExrPixel exrPixel = ExrPixel::Float;
-    bool depth = false;                 // EXR Z channel
+    bool depth = false;  // EXR Z channel
     float depthThreshold = 0.5f;
-    bool quiet = false;                 // no per-frame lines on stdout
+    bool quiet = false;  // no per-frame lines on stdout
 };
 
 struct InfoOptions {

@@ -1,13 +1,13 @@
 // Per-phase timing summaries and the --stats JSON file.
 #include "host/stats.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "src/log.h"
 
@@ -83,8 +83,8 @@ void writeStatsJson(const std::string& path, const std::vector<FrameStats>& fram
         nlohmann::json phases;
         for (int p = 0; p < kPhaseCount; ++p) {
             const PhaseSummary& ps = f.phases[p];
-            phases[phaseName(p)] = {{"min", ps.min}, {"median", ps.median}, {"max", ps.max},
-                                    {"ranks", ps.ranks}};
+            phases[phaseName(p)] = {
+                {"min", ps.min}, {"median", ps.median}, {"max", ps.max}, {"ranks", ps.ranks}};
         }
         list.push_back({{"frame", f.frame}, {"total_s", f.totalSeconds}, {"phases", phases}});
     }

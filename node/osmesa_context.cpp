@@ -15,16 +15,28 @@ OsmesaContext::OsmesaContext() {
     const int profiles[2] = {OSMESA_COMPAT_PROFILE, OSMESA_CORE_PROFILE};
     OSMesaContext context = nullptr;
     for (int profile : profiles) {
-        const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0,
-                               OSMESA_STENCIL_BITS, 0, OSMESA_ACCUM_BITS, 0,
-                               OSMESA_PROFILE, profile, OSMESA_CONTEXT_MAJOR_VERSION, 4,
-                               OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+        const int attribs[] = {OSMESA_FORMAT,
+                               OSMESA_RGBA,
+                               OSMESA_DEPTH_BITS,
+                               0,
+                               OSMESA_STENCIL_BITS,
+                               0,
+                               OSMESA_ACCUM_BITS,
+                               0,
+                               OSMESA_PROFILE,
+                               profile,
+                               OSMESA_CONTEXT_MAJOR_VERSION,
+                               4,
+                               OSMESA_CONTEXT_MINOR_VERSION,
+                               5,
+                               0};
         context = OSMesaCreateContextAttribs(attribs, nullptr);
         if (context) break;
     }
     if (!context)
-        throw Error("OSMesa: cannot create an OpenGL 4.5 context (compatibility or core "
-                    "profile); expected Mesa with llvmpipe (try MESA_GL_VERSION_OVERRIDE=4.5)");
+        throw Error(
+            "OSMesa: cannot create an OpenGL 4.5 context (compatibility or core "
+            "profile); expected Mesa with llvmpipe (try MESA_GL_VERSION_OVERRIDE=4.5)");
     context_ = context;
     makeCurrent();
     const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
@@ -46,8 +58,7 @@ OsmesaContext::~OsmesaContext() {
 
 void OsmesaContext::makeCurrent() {
     // The 1×1 window buffer is never drawn to; all rendering goes to framebuffer objects.
-    if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_, GL_UNSIGNED_BYTE, 1,
-                           1))
+    if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_, GL_UNSIGNED_BYTE, 1, 1))
         throw Error("OSMesa: OSMesaMakeCurrent failed");
 }
 

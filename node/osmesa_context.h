@@ -8,7 +8,7 @@
 namespace kdswap::node {
 
 class OsmesaContext {
-public:
+  public:
     // Creates the context, trying GL 4.5 compatibility, then 4.5 core. Throws kdswap::Error
     // naming what was tried when neither exists.
     OsmesaContext();
@@ -21,7 +21,7 @@ public:
     // GL_VERSION and GL_RENDERER, e.g. "4.5 (Compatibility Profile) Mesa 22.3.6, llvmpipe …".
     const std::string& description() const { return description_; }
 
-private:
+  private:
     void* context_ = nullptr;  // OSMesaContext
     unsigned char buffer_[4] = {0, 0, 0, 0};
     std::string description_;

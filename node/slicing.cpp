@@ -73,8 +73,8 @@ void store(float* dst, const glm::dvec3& v) {
 }  // namespace
 
 std::vector<SliceVertex> sliceTriangles(const CameraFrame& frame, const IndexFrame& index,
-                                        const Box3d& ownedIndex, double ds, int width,
-                                        int height, const Rect& rect) {
+                                        const Box3d& ownedIndex, double ds, int width, int height,
+                                        const Rect& rect) {
     KDSWAP_CHECK(ds > 0.0);
     std::vector<SliceVertex> vertices;
     if (rect.empty()) return vertices;

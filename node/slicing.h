@@ -45,7 +45,7 @@ Rect screenRect(const CameraFrame& frame, const Box3d& world, int width, int hei
 // `rect` (plus a pixel of margin), for a `width`×`height` frame and plane spacing `ds`.
 // Perspective cameras only get planes with t > 0.
 std::vector<SliceVertex> sliceTriangles(const CameraFrame& frame, const IndexFrame& index,
-                                        const Box3d& ownedIndex, double ds, int width,
-                                        int height, const Rect& rect);
+                                        const Box3d& ownedIndex, double ds, int width, int height,
+                                        const Rect& rect);
 
 }  // namespace kdswap::node

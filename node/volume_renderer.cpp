@@ -108,8 +108,8 @@ GLuint compileShader(GLenum type, const char* source) {
 void checkGl(const char* what) {
     const GLenum e = glGetError();
     if (e == GL_OUT_OF_MEMORY) throw Error(fmt("OpenGL: out of memory in ", what));
-    if (e != GL_NO_ERROR) checkFailed(__FILE__, __LINE__, fmt("GL error 0x", std::hex, e,
-                                                               " in ", what));
+    if (e != GL_NO_ERROR)
+        checkFailed(__FILE__, __LINE__, fmt("GL error 0x", std::hex, e, " in ", what));
 }
 
 }  // namespace
@@ -161,8 +161,10 @@ struct VolumeRenderer::Impl {
                     for (int cz = c0.z; cz <= c1.z; ++cz)
                         for (int cy = c0.y; cy <= c1.y; ++cy)
                             for (int cx = c0.x; cx <= c1.x; ++cx) {
-                                glm::vec2& r = cellRange[(static_cast<std::size_t>(cz) * cells.y + cy) *
-                                                             cells.x + cx];
+                                glm::vec2& r =
+                                    cellRange[(static_cast<std::size_t>(cz) * cells.y + cy) *
+                                                  cells.x +
+                                              cx];
                                 r.x = std::min(r.x, v);
                                 r.y = std::max(r.y, v);
                             }
@@ -175,8 +177,8 @@ struct VolumeRenderer::Impl {
         for (int cz = 0; cz < cells.z; ++cz)
             for (int cy = 0; cy < cells.y; ++cy)
                 for (int cx = 0; cx < cells.x; ++cx) {
-                    const glm::vec2 r = cellRange[(static_cast<std::size_t>(cz) * cells.y + cy) *
-                                                      cells.x + cx];
+                    const glm::vec2 r =
+                        cellRange[(static_cast<std::size_t>(cz) * cells.y + cy) * cells.x + cx];
                     if (!(r.x <= r.y) || !(tf.maxOpacity(r.x, r.y) > 0.0f)) continue;
                     lo = glm::min(lo, glm::ivec3(cx, cy, cz));
                     hi = glm::max(hi, glm::ivec3(cx, cy, cz));
@@ -185,8 +187,8 @@ struct VolumeRenderer::Impl {
         Box3d box = owned;
         for (int a = 0; a < 3; ++a) {
             // Texel j sits at index position lo + j·(hi − lo)/(dims − 1).
-            const double step = texDims[a] > 1
-                ? (indexDomain.hi[a] - indexDomain.lo[a]) / (texDims[a] - 1) : 0.0;
+            const double step =
+                texDims[a] > 1 ? (indexDomain.hi[a] - indexDomain.lo[a]) / (texDims[a] - 1) : 0.0;
             box.lo[a] = std::max(owned.lo[a], indexDomain.lo[a] + lo[a] * kCell * step);
             box.hi[a] = std::min(owned.hi[a], indexDomain.lo[a] + (hi[a] + 1) * kCell * step);
         }
@@ -218,9 +220,9 @@ struct VolumeRenderer::Impl {
             throw Error(fmt("OSMesa: shader link failed: ", log));
         }
         const auto u = [&](const char* name) { return glGetUniformLocation(program, name); };
-        loc = {u("pixelOrigin"), u("ndcScale"),      u("ownedLo"),      u("ownedHiTest"),
-               u("texScale"),    u("texOffset"),     u("tfMap"),        u("alphaExponent"),
-               u("lateralScale"), u("depthThreshold"), u("volume"),     u("transfer")};
+        loc = {u("pixelOrigin"),  u("ndcScale"),       u("ownedLo"), u("ownedHiTest"),
+               u("texScale"),     u("texOffset"),      u("tfMap"),   u("alphaExponent"),
+               u("lateralScale"), u("depthThreshold"), u("volume"),  u("transfer")};
 
         glGenVertexArrays(1, &vao);
         glBindVertexArray(vao);
@@ -331,8 +333,7 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     r.ownedIndex = brick.ownedIndexRegion;
     // The upper face is closed where it is the volume's boundary, so the last voxel plane is
     // drawn; elsewhere the neighbour owns it.
-    for (int a = 0; a < 3; ++a)
-        r.closedHi[a] = brick.ownedIndexRegion.hi[a] >= volume.dims[a] - 1;
+    for (int a = 0; a < 3; ++a) r.closedHi[a] = brick.ownedIndexRegion.hi[a] >= volume.dims[a] - 1;
     // tex = ((q − lo)/(hi − lo)·(dims − 1) + ½)/dims, the texel centres spanning the domain.
     for (int a = 0; a < 3; ++a) {
         const double lo = brick.indexDomain.lo[a], hi = brick.indexDomain.hi[a];
@@ -373,8 +374,8 @@ BrickImage VolumeRenderer::render(const RenderParams& params, const TransferFunc
     const CameraFrame frame = cameraFrame(params.camera, static_cast<double>(W) / H);
     const Rect rect = screenRect(frame, worldFromIndex(r.index, visible), W, H);
     if (rect.empty()) return out;
-    const std::vector<SliceVertex> vertices = sliceTriangles(
-        frame, r.index, visible, params.sampleDistance, W, H, rect);
+    const std::vector<SliceVertex> vertices =
+        sliceTriangles(frame, r.index, visible, params.sampleDistance, W, H, rect);
     if (vertices.empty()) return out;
     const int w = rect.width(), h = rect.height();
 
@@ -436,8 +437,7 @@ BrickImage VolumeRenderer::render(const RenderParams& params, const TransferFunc
 
     glBindVertexArray(r.vao);
     glBindBuffer(GL_ARRAY_BUFFER, r.vbo);
-    glBufferData(GL_ARRAY_BUFFER,
-                 static_cast<GLsizeiptr>(vertices.size() * sizeof(SliceVertex)),
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SliceVertex)),
                  vertices.data(), GL_STREAM_DRAW);
     glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
 
@@ -455,8 +455,7 @@ BrickImage VolumeRenderer::render(const RenderParams& params, const TransferFunc
         for (int j = 0; j < h; ++j)
             for (int i = 0; i < w; ++i) {
                 const float t = depth[static_cast<std::size_t>(j) * w + i];
-                out.image.depthAt(rect.x0 + i, rect.y1 - 1 - j) =
-                    std::isfinite(t) ? t : kNoDepth;
+                out.image.depthAt(rect.x0 + i, rect.y1 - 1 - j) = std::isfinite(t) ? t : kNoDepth;
             }
     }
     glDisable(GL_SCISSOR_TEST);

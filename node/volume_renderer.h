@@ -26,12 +26,12 @@ namespace kdswap::node {
 void setRenderThreads(int threads);
 
 struct BrickImage {
-    Image image;   // full frame, premultiplied RGBA (+ depth when asked); zero outside `rect`
-    Rect rect;     // screen rectangle the brick covers; empty when the brick draws nothing
+    Image image;  // full frame, premultiplied RGBA (+ depth when asked); zero outside `rect`
+    Rect rect;    // screen rectangle the brick covers; empty when the brick draws nothing
 };
 
 class VolumeRenderer {
-public:
+  public:
     // Creates the OSMesa context (GL 4.5 compatibility). Throws kdswap::Error if it cannot.
     VolumeRenderer();
     ~VolumeRenderer();
@@ -49,7 +49,7 @@ public:
     // "OpenGL 4.5 (Compatibility Profile) Mesa 22.3 ... llvmpipe" for logs.
     std::string glDescription() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -15,7 +15,7 @@ packages=(
     libpng-dev zlib1g-dev               # PNG output, gzip'd NIfTI/NRRD
     libnifti2-dev                       # NIfTI-1/2 headers
     nlohmann-json3-dev libcli11-dev     # scene/TF JSON, command line
-    libgtest-dev                        # tests
+    libgtest-dev clang-format           # tests, the format check
     mricron-data                        # ch2 MRI and atlases (demo, golden tests)
 )
 

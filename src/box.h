@@ -18,8 +18,7 @@ struct Box3i {
         return static_cast<long long>(e.x) * e.y * e.z;
     }
     bool contains(glm::ivec3 p) const {
-        return p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x < hi.x && p.y < hi.y &&
-               p.z < hi.z;
+        return p.x >= lo.x && p.y >= lo.y && p.z >= lo.z && p.x < hi.x && p.y < hi.y && p.z < hi.z;
     }
     Box3i intersect(const Box3i& o) const { return {glm::max(lo, o.lo), glm::min(hi, o.hi)}; }
     Box3i grown(int n) const { return {lo - n, hi + n}; }

@@ -30,20 +30,21 @@ Camera resetCamera(const Box3d& bounds, Camera camera, const CameraOverrides& gi
 void validateCamera(const Camera& camera, const char* what) {
     const glm::dvec3 dir = camera.focalPoint - camera.position;
     if (glm::length(dir) <= 0.0)
-        throw Error(fmt(what, ": camera position equals the focal point; expected distinct points"));
+        throw Error(
+            fmt(what, ": camera position equals the focal point; expected distinct points"));
     if (glm::length(camera.viewUp) <= 0.0)
         throw Error(fmt(what, ": view_up is zero; expected a direction"));
     const double s = glm::length(glm::cross(glm::normalize(dir), glm::normalize(camera.viewUp)));
     if (s < 1e-6)
-        throw Error(fmt(what, ": view_up is parallel to the view direction; expected a direction "
-                              "not parallel to focal_point − position"));
+        throw Error(fmt(what,
+                        ": view_up is parallel to the view direction; expected a direction "
+                        "not parallel to focal_point − position"));
     if (camera.parallelProjection) {
         if (!(camera.parallelScale > 0.0) || !std::isfinite(camera.parallelScale))
             throw Error(fmt(what, ": parallel_scale ", camera.parallelScale,
                             ": expected a positive number"));
     } else if (!(camera.viewAngle > 0.0 && camera.viewAngle < 180.0)) {
-        throw Error(fmt(what, ": view_angle ", camera.viewAngle,
-                        ": expected degrees in (0, 180)"));
+        throw Error(fmt(what, ": view_angle ", camera.viewAngle, ": expected degrees in (0, 180)"));
     }
 }
 
@@ -54,7 +55,8 @@ CameraFrame cameraFrame(const Camera& camera, double aspect) {
     f.right = glm::normalize(glm::cross(f.forward, camera.viewUp));
     f.up = glm::cross(f.right, f.forward);
     f.orthographic = camera.parallelProjection;
-    f.halfHeight = f.orthographic ? camera.parallelScale : std::tan(radians(camera.viewAngle) * 0.5);
+    f.halfHeight =
+        f.orthographic ? camera.parallelScale : std::tan(radians(camera.viewAngle) * 0.5);
     f.halfWidth = f.halfHeight * aspect;
     return f;
 }

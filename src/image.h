@@ -6,11 +6,10 @@
 #pragma once
 
 #include <cstddef>
+#include <glm/glm.hpp>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 namespace kdswap {
 
@@ -32,7 +31,7 @@ struct Rect {
 constexpr float kNoDepth = std::numeric_limits<float>::infinity();
 
 class Image {
-public:
+  public:
     Image() = default;
     Image(int width, int height, bool withDepth = false);
 
@@ -54,7 +53,7 @@ public:
     // Sets every pixel to transparent black (and depth to kNoDepth).
     void clear();
 
-private:
+  private:
     std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width_ + x; }
 
     int width_ = 0;
@@ -72,9 +71,9 @@ inline glm::vec4 over(const glm::vec4& front, const glm::vec4& back) {
 enum class ExrPixel { Half, Float };
 
 struct WriteOptions {
-    glm::vec3 background{0.0f};    // PNG only: the image is composited over it
+    glm::vec3 background{0.0f};  // PNG only: the image is composited over it
     ExrPixel exrPixel = ExrPixel::Float;
-    bool exrDepth = false;         // write the Z channel (needs image.hasDepth())
+    bool exrDepth = false;  // write the Z channel (needs image.hasDepth())
 };
 
 // Writes by extension (.png or .exr; anything else throws kdswap::Error) via a temporary

@@ -32,12 +32,11 @@ int KdTree::build(const Box3i& box, int firstLeaf, int count, int depth) {
     if (e.z > e[axis]) axis = 2;
     const int leftCount = count / 2;
     // The plane in proportion to the rank counts: round(extent · ⌊n/2⌋ / n) voxels go left.
-    const int leftVoxels = static_cast<int>(
-        std::lround(static_cast<double>(e[axis]) * leftCount / count));
+    const int leftVoxels =
+        static_cast<int>(std::lround(static_cast<double>(e[axis]) * leftCount / count));
     if (leftVoxels < 1 || e[axis] - leftVoxels < 1)
-        throw Error(fmt("volume dims ", dims_.x, "x", dims_.y, "x", dims_.z,
-                        " are too small for ", leaves_.size(),
-                        " render ranks: every rank needs at least one voxel"));
+        throw Error(fmt("volume dims ", dims_.x, "x", dims_.y, "x", dims_.z, " are too small for ",
+                        leaves_.size(), " render ranks: every rank needs at least one voxel"));
     Box3i left = box, right = box;
     left.hi[axis] = box.lo[axis] + leftVoxels;
     right.lo[axis] = left.hi[axis];

@@ -18,16 +18,16 @@
 namespace kdswap {
 
 struct Brick {
-    int owner = 0;       // render rank
-    Box3i owned;         // voxels this brick owns
-    Box3i ghosted;       // owned plus ghost voxels, clamped to the grid
+    int owner = 0;  // render rank
+    Box3i owned;    // voxels this brick owns
+    Box3i ghosted;  // owned plus ghost voxels, clamped to the grid
     // The continuous index-space region this brick draws: voxel boundaries halfway between
     // voxel centres, clamped to [0, dims−1]. Adjacent bricks share their faces exactly.
     Box3d ownedIndexRegion;
 };
 
 class KdTree {
-public:
+  public:
     // Throws kdswap::Error when the grid is too small to give every rank at least one voxel.
     KdTree(glm::ivec3 dims, int leafCount);
 
@@ -47,14 +47,14 @@ public:
     // every visibility order.
     std::vector<std::pair<int, int>> deepestSiblingPairs() const;
 
-private:
+  private:
     struct Node {
         Box3i box;
-        int axis = -1;     // -1 for a leaf
-        int split = 0;     // voxel index: left child owns [lo, split), right [split, hi)
-        int left = -1;     // node indices
+        int axis = -1;  // -1 for a leaf
+        int split = 0;  // voxel index: left child owns [lo, split), right [split, hi)
+        int left = -1;  // node indices
         int right = -1;
-        int leaf = -1;     // leaf index for leaves
+        int leaf = -1;  // leaf index for leaves
         int depth = 0;
     };
     int build(const Box3i& box, int firstLeaf, int count, int depth);

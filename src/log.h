@@ -12,7 +12,7 @@ namespace kdswap {
 
 // An error caused by the user's input (a file, a flag, a scene field). what() is one line.
 class Error : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -36,19 +36,19 @@ std::string fmt(const Args&... args) {
 
 }  // namespace kdswap
 
-#define KDSWAP_CHECK(cond)                                                       \
-    do {                                                                         \
+#define KDSWAP_CHECK(cond)                                                      \
+    do {                                                                        \
         if (!(cond)) ::kdswap::checkFailed(__FILE__, __LINE__, "check " #cond); \
     } while (0)
 
-#define KDSWAP_CHECK_OP(a, op, b)                                                          \
-    do {                                                                                   \
-        const auto& kdswapA_ = (a);                                                        \
-        const auto& kdswapB_ = (b);                                                        \
-        if (!(kdswapA_ op kdswapB_))                                                       \
-            ::kdswap::checkFailed(__FILE__, __LINE__,                                      \
-                                  ::kdswap::fmt("check " #a " " #op " " #b " (", kdswapA_, \
-                                                " vs ", kdswapB_, ")"));                   \
+#define KDSWAP_CHECK_OP(a, op, b)                                                                 \
+    do {                                                                                          \
+        const auto& kdswapA_ = (a);                                                               \
+        const auto& kdswapB_ = (b);                                                               \
+        if (!(kdswapA_ op kdswapB_))                                                              \
+            ::kdswap::checkFailed(                                                                \
+                __FILE__, __LINE__,                                                               \
+                ::kdswap::fmt("check " #a " " #op " " #b " (", kdswapA_, " vs ", kdswapB_, ")")); \
     } while (0)
 
 #define KDSWAP_CHECK_EQ(a, b) KDSWAP_CHECK_OP(a, ==, b)

@@ -6,7 +6,6 @@
 #pragma once
 
 #include <functional>
-
 #include <glm/glm.hpp>
 
 #include "src/box.h"
@@ -24,7 +23,7 @@ struct ReferenceParams {
     double sampleDistance = 1.0;       // Δs: world units between slicing planes (view depth)
     double opacityUnitDistance = 1.0;  // u in α' = 1 − (1 − α)^(Δs·stepScale/u)
     bool withDepth = false;
-    float depthThreshold = 0.5f;       // first sample with α ≥ threshold (and α > 0)
+    float depthThreshold = 0.5f;  // first sample with α ≥ threshold (and α > 0)
 };
 
 // The renderer's parameters; `sampleDistance` > 0 overrides params.sampleDistance (a finer

@@ -3,9 +3,8 @@
 // table) follow as tagged, length-prefixed byte streams (see wire.h).
 #pragma once
 
-#include <type_traits>
-
 #include <glm/glm.hpp>
+#include <type_traits>
 
 #include "src/camera.h"
 
@@ -24,7 +23,7 @@ struct RenderParams {
     double tfRangeMin = 0.0;           // the table that follows covers [min, max]
     double tfRangeMax = 1.0;
     bool withDepth = false;
-    float depthThreshold = 0.5f;       // sample opacity that counts as the first opaque hit
+    float depthThreshold = 0.5f;  // sample opacity that counts as the first opaque hit
 };
 static_assert(std::is_trivially_copyable_v<RenderParams>);
 

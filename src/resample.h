@@ -8,9 +8,8 @@
 // the reconstruction is the same on both sides of every seam.
 #pragma once
 
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "src/box.h"
 #include "src/kd_tree.h"
@@ -34,17 +33,17 @@ int ghostWidth(const Box3i& owned, const BrickResolution& resolution);
 Box3d textureIndexDomain(const Brick& brick, glm::ivec3 volumeDims);
 
 struct ResampledBrick {
-    glm::ivec3 dims{0};            // samples per axis
-    std::vector<float> values;     // x fastest; NaN voxels become transparent later
+    glm::ivec3 dims{0};         // samples per axis
+    std::vector<float> values;  // x fastest; NaN voxels become transparent later
     // Continuous index-space positions of sample (0,0,0) and sample dims−1 (inclusive).
     Box3d indexDomain;
-    Box3d ownedIndexRegion;        // what the brick draws (from Brick)
-    float minValue = 0.0f;         // over finite samples
+    Box3d ownedIndexRegion;  // what the brick draws (from Brick)
+    float minValue = 0.0f;   // over finite samples
     float maxValue = 0.0f;
 };
 
 // Resamples `data` (which must cover brick.ghosted) to the brick's texture grid.
-ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick,
-                             glm::ivec3 volumeDims, const BrickResolution& resolution);
+ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick, glm::ivec3 volumeDims,
+                             const BrickResolution& resolution);
 
 }  // namespace kdswap

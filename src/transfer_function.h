@@ -6,10 +6,9 @@
 // empty bricks are skipped before any GL work.
 #pragma once
 
+#include <glm/glm.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 namespace kdswap {
 
@@ -42,7 +41,7 @@ TransferFunctionSpec readTransferFunction(const std::string& path);
 TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const std::string& what);
 
 class TransferFunction {
-public:
+  public:
     static constexpr int kTableSize = 1024;
 
     TransferFunction() = default;
@@ -61,7 +60,7 @@ public:
     // between entries, whose maximum is at an entry).
     float maxOpacity(double lo, double hi) const;
 
-private:
+  private:
     void buildRangeMax();
 
     double rangeMin_ = 0.0;

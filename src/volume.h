@@ -5,10 +5,9 @@
 #pragma once
 
 #include <cstddef>
+#include <glm/glm.hpp>
 #include <string>
 #include <vector>
-
-#include <glm/glm.hpp>
 
 #include "src/box.h"
 
@@ -23,7 +22,7 @@ std::size_t scalarTypeSize(ScalarType type);
 
 // What a reader knows from a header alone, before any voxel is read.
 struct VolumeInfo {
-    std::string path;  // file path, or the generator spec ("marschner-lobb:41")
+    std::string path;    // file path, or the generator spec ("marschner-lobb:41")
     std::string format;  // "nifti", "nrrd", "raw", "generator"
     glm::ivec3 dims{0};
     glm::dvec3 spacing{1.0};

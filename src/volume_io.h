@@ -25,7 +25,7 @@ struct RawLayout {
 };
 
 class VolumeSource {
-public:
+  public:
     virtual ~VolumeSource() = default;
     virtual const VolumeInfo& info() const = 0;
     // Reads the voxels of `box`, which must lie inside info().indexBox().
@@ -60,12 +60,12 @@ void writeRaw(const std::string& path, const RawLayout& layout, const VolumeRegi
 
 // Knobs the tests use to produce the header variants readers must handle.
 struct NiftiWriteOptions {
-    int version = 1;            // 1 (348-byte header) or 2 (540-byte header)
-    double sclSlope = 0.0;      // stored = (value − sclInter)/sclSlope when sclSlope ≠ 0
+    int version = 1;        // 1 (348-byte header) or 2 (540-byte header)
+    double sclSlope = 0.0;  // stored = (value − sclInter)/sclSlope when sclSlope ≠ 0
     double sclInter = 0.0;
-    long long voxOffset = 0;    // 0: the smallest valid (352 for NIfTI-1, 544 for NIfTI-2)
-    bool bigEndian = false;     // header and data byte order
-    bool useSform = false;      // origin in srow_*[3] (sform_code 1) instead of the qform
+    long long voxOffset = 0;  // 0: the smallest valid (352 for NIfTI-1, 544 for NIfTI-2)
+    bool bigEndian = false;   // header and data byte order
+    bool useSform = false;    // origin in srow_*[3] (sform_code 1) instead of the qform
 };
 void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
                 const NiftiWriteOptions& options);

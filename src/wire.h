@@ -13,7 +13,7 @@
 namespace kdswap {
 
 class ByteWriter {
-public:
+  public:
     template <typename T>
     void put(std::uint32_t tag, const T& value) {
         static_assert(std::is_trivially_copyable_v<T>);
@@ -32,7 +32,7 @@ public:
     const std::vector<char>& bytes() const { return bytes_; }
     std::vector<char>& bytes() { return bytes_; }
 
-private:
+  private:
     void append(const void* data, std::size_t size) {
         const char* p = static_cast<const char*>(data);
         bytes_.insert(bytes_.end(), p, p + size);
@@ -41,7 +41,7 @@ private:
 };
 
 class ByteReader {
-public:
+  public:
     explicit ByteReader(const std::vector<char>& bytes) : bytes_(bytes) {}
 
     template <typename T>
@@ -66,7 +66,7 @@ public:
     }
     bool done() const { return pos_ == bytes_.size(); }
 
-private:
+  private:
     std::uint64_t header(std::uint32_t tag) {
         std::uint32_t got = 0;
         std::uint64_t size = 0;

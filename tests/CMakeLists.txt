@@ -53,3 +53,11 @@ kdswap_unit_test(node_unit test_node "*" unit)
 kdswap_unit_test(host_unit test_host "Unit*" unit)
 kdswap_unit_test(host_golden test_host "Golden*" "golden;mpi")
 kdswap_unit_test(host_badinput test_host "BadInput*" badinput)
+
+# The sources follow the root .clang-format (skipped where clang-format is not installed).
+find_program(KDSWAP_CLANG_FORMAT clang-format)
+if(KDSWAP_CLANG_FORMAT)
+    add_test(NAME format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(format_check PROPERTIES LABELS format TIMEOUT 120)
+endif()

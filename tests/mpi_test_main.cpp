@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
     int failed = RUN_ALL_TESTS() != 0 ? 1 : 0;
     int anyFailed = 0;
     MPI_Allreduce(&failed, &anyFailed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-    if (rank == 0 && anyFailed && !failed) std::fprintf(stderr, "kdswap[0] error: a test failed on another rank\n");
+    if (rank == 0 && anyFailed && !failed)
+        std::fprintf(stderr, "kdswap[0] error: a test failed on another rank\n");
     MPI_Finalize();
     return anyFailed;
 }

@@ -16,6 +16,8 @@
 // with that bound against the exact result, and with each other to the 1e-6 (their
 // worst-case difference, 12u·(N − 1), exceeds 1e-6 from N = 3 on, but roundings of random
 // data do not all line up; the observed maximum is printed).
+#include "compositor/compositor.h"
+
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -28,7 +30,6 @@
 #include <vector>
 
 #include "compositor/blend.h"
-#include "compositor/compositor.h"
 
 namespace kdswap::comp {
 namespace {
@@ -98,9 +99,8 @@ Layer makeLayer(const Case& c, int rank) {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (int y = 0; y < c.height; ++y)
         for (int x = 0; x < c.width; ++x) {
-            const bool inside =
-                x >= layer.active.x0 && x < layer.active.x1 && y >= layer.active.y0 &&
-                y < layer.active.y1;
+            const bool inside = x >= layer.active.x0 && x < layer.active.x1 &&
+                                y >= layer.active.y0 && y < layer.active.y1;
             if (!inside) {
                 layer.image.at(x, y) = glm::vec4(nan);
                 if (c.withDepth) layer.image.depthAt(x, y) = -1.0f;
@@ -109,8 +109,8 @@ Layer makeLayer(const Case& c, int rank) {
             const float pick = unit(rng);
             const float a = pick < 0.1f ? 0.0f : pick < 0.2f ? 1.0f : unit(rng);
             layer.image.at(x, y) = glm::vec4(a * unit(rng), a * unit(rng), a * unit(rng), a);
-            if (c.withDepth) layer.image.depthAt(x, y) = unit(rng) < 0.2f ? kNoDepth
-                                                                           : 10.0f * unit(rng);
+            if (c.withDepth)
+                layer.image.depthAt(x, y) = unit(rng) < 0.2f ? kNoDepth : 10.0f * unit(rng);
         }
     return layer;
 }
@@ -234,8 +234,8 @@ long long depthMismatches(const Image& a, const Image& b) {
 
 std::string describe(const Case& c, int size) {
     char text[160];
-    std::snprintf(text, sizeof text, "%dx%d depth=%d folds=%s actives=%d seed=%u ranks=%d",
-                  c.width, c.height, c.withDepth, c.explicitFolds ? "given" : "default",
+    std::snprintf(text, sizeof text, "%dx%d depth=%d folds=%s actives=%d seed=%u ranks=%d", c.width,
+                  c.height, c.withDepth, c.explicitFolds ? "given" : "default",
                   static_cast<int>(c.actives), c.seed, size);
     return text;
 }
@@ -282,8 +282,10 @@ TEST(BinarySwap, MatchesSerialReference) {
         EXPECT_EQ(depthMismatches(out.gathered, reference), 0) << describe(c, comm.size());
     }
     if (comm.rank() == 0)
-        std::printf("binary swap vs serial at %d ranks: max |difference| %.3g (bound vs exact "
-                    "%.3g)\n", comm.size(), worstPair, bound);
+        std::printf(
+            "binary swap vs serial at %d ranks: max |difference| %.3g (bound vs exact "
+            "%.3g)\n",
+            comm.size(), worstPair, bound);
 }
 
 TEST(BinarySwap, PiecesPartitionTheFrame) {
@@ -412,8 +414,8 @@ TEST(GatherPieces, UncoveredPixelsAreTransparent) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const bool covered = y < comm.size();
-            const glm::vec4 want = covered ? glm::vec4(0.5f, 0.25f, float(x) / w, 1.0f)
-                                           : glm::vec4(0.0f);
+            const glm::vec4 want =
+                covered ? glm::vec4(0.5f, 0.25f, float(x) / w, 1.0f) : glm::vec4(0.0f);
             const float wantZ = covered ? float(y) : kNoDepth;
             bad += out.at(x, y) != want || out.depthAt(x, y) != wantZ;
         }

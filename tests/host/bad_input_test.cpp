@@ -1,7 +1,6 @@
 // Bad input: every case gets one error line naming the file or flag, a non-zero exit from
 // every rank within 30 s (no rank left blocked in a collective), and no output file.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <fstream>
@@ -48,8 +47,8 @@ void expectFailure(const std::string& name, const std::string& args, const std::
         EXPECT_NE(r.rankCodes[rank], 0) << "rank " << rank << " exited with success";
     EXPECT_LT(r.seconds, 30.0);
     EXPECT_NE(r.output.find("error: "), std::string::npos);
-    EXPECT_NE(r.output.find(needle), std::string::npos) << "expected the message to name '"
-                                                       << needle << "'";
+    EXPECT_NE(r.output.find(needle), std::string::npos)
+        << "expected the message to name '" << needle << "'";
     // One error line: the host reports once.
     std::size_t lines = 0;
     for (std::size_t p = r.output.find("error: "); p != std::string::npos;
@@ -60,7 +59,7 @@ void expectFailure(const std::string& name, const std::string& args, const std::
 }
 
 class BadInput : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override { dir_ = freshDir("bad_inputs"); }
     std::string path(const std::string& name) const { return dir_ + "/" + name; }
     std::string dir_;
@@ -116,8 +115,9 @@ TEST_F(BadInput, ZeroNegativeAndAbsurdDims) {
     writeText(path("v.raw"), std::string(1000, 'x'));
     expectFailure("zero_dims", "--volume " + path("v.raw") + " --raw-dims 0,10,10", "dims");
     expectFailure("negative_dims", "--volume " + path("v.raw") + " --raw-dims 10,-10,10", "dims");
-    writeText(path("neg.nhdr"), "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 10 -5 10\n"
-                                "encoding: raw\ndata file: v.raw\n\n");
+    writeText(path("neg.nhdr"),
+              "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 10 -5 10\n"
+              "encoding: raw\ndata file: v.raw\n\n");
     expectFailure("negative_nrrd", "--volume " + path("neg.nhdr"), "neg.nhdr");
     expectFailure("absurd_dims", "--volume " + path("v.raw") + " --raw-dims 100000,100000,100000",
                   "dims");
@@ -125,10 +125,11 @@ TEST_F(BadInput, ZeroNegativeAndAbsurdDims) {
 
 TEST_F(BadInput, UnknownType) {
     writeText(path("v.raw"), std::string(1000, 'x'));
-    expectFailure("unknown_type", "--volume " + path("v.raw") + " --raw-dims 10,10,10 --raw-type u7",
-                  "--raw-type");
-    writeText(path("t.nhdr"), "NRRD0004\ntype: complex\ndimension: 3\nsizes: 10 10 10\n"
-                              "encoding: raw\ndata file: v.raw\n\n");
+    expectFailure("unknown_type",
+                  "--volume " + path("v.raw") + " --raw-dims 10,10,10 --raw-type u7", "--raw-type");
+    writeText(path("t.nhdr"),
+              "NRRD0004\ntype: complex\ndimension: 3\nsizes: 10 10 10\n"
+              "encoding: raw\ndata file: v.raw\n\n");
     expectFailure("unknown_nrrd_type", "--volume " + path("t.nhdr"), "t.nhdr");
 }
 
@@ -152,8 +153,9 @@ TEST_F(BadInput, TransferFunctionUnsorted) {
 TEST_F(BadInput, TransferFunctionOutOfRange) {
     writeText(path("tf.json"), "[{\"RGBPoints\": [0, 0, 0, 0, 1, 1.5, 1, 1]}]");
     expectFailure("tf_range", "--volume sphere:16 --tf " + path("tf.json"), "tf.json");
-    writeText(path("tf2.json"), "[{\"RGBPoints\": [0, 0, 0, 0, 1, 1, 1, 1], \"Points\": "
-                                "[0, 0, 0.5, 0, 1, 2, 0.5, 0]}]");
+    writeText(path("tf2.json"),
+              "[{\"RGBPoints\": [0, 0, 0, 0, 1, 1, 1, 1], \"Points\": "
+              "[0, 0, 0.5, 0, 1, 2, 0.5, 0]}]");
     expectFailure("tf_opacity_range", "--volume sphere:16 --tf " + path("tf2.json"), "tf2.json");
 }
 
@@ -163,8 +165,9 @@ TEST_F(BadInput, MalformedTransferFunctionJson) {
 }
 
 TEST_F(BadInput, ViewUpParallelToViewDirection) {
-    expectFailure("view_up", "--volume sphere:16 --camera-position 0,0,10 "
-                             "--camera-focal-point 0,0,0 --camera-view-up 0,0,1",
+    expectFailure("view_up",
+                  "--volume sphere:16 --camera-position 0,0,10 "
+                  "--camera-focal-point 0,0,0 --camera-view-up 0,0,1",
                   "view_up");
 }
 

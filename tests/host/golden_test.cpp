@@ -26,7 +26,8 @@ std::string goldenVolume() {
 // Renders two frames of an orbit (the default camera, then 40° round) into `dir`.
 std::vector<Image> render(int np, const std::string& args, const std::string& dir) {
     const std::string out = dir + "/np" + std::to_string(np) + ".exr";
-    const RunResult r = runKdswap(np, "render " + args + " --frames 2 --orbit 80 --quiet --out " + out, 300);
+    const RunResult r =
+        runKdswap(np, "render " + args + " --frames 2 --orbit 80 --quiet --out " + out, 300);
     EXPECT_EQ(r.status, 0) << r.output;
     for (int rank = 0; rank < np; ++rank) EXPECT_EQ(r.rankCodes[rank], 0) << r.output;
     EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
@@ -80,8 +81,9 @@ TEST(Golden, ResampledBricksMatchTheSingleRankRender) {
 }
 
 TEST(Golden, OrthographicNativeBricksMatch) {
-    compareRankCounts("ortho", "--volume sphere:48 --brick-res native --size 96x80 "
-                               "--parallel-scale 1.2 --sample-distance 0.03",
+    compareRankCounts("ortho",
+                      "--volume sphere:48 --brick-res native --size 96x80 "
+                      "--parallel-scale 1.2 --sample-distance 0.03",
                       50.0, 2.0 / 255.0);
 }
 

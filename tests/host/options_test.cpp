@@ -1,13 +1,13 @@
 // Command-line and scene parsing: flags override the scene, ParaView camera names, sequences.
+#include "host/options.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "host/options.h"
 #include "src/log.h"
 #include "tests/host/run_kdswap.h"
 
@@ -22,10 +22,10 @@ Command parse(std::vector<std::string> args) {
 }
 
 TEST(UnitOptions, FlagsParse) {
-    const Command c = parse({"render", "--volume", "sphere:32", "--size", "640x480",
-                             "--camera-position", "1,2,3", "--parallel-scale", "2.5",
-                             "--brick-res", "native", "--frames", "4", "--orbit", "90",
-                             "--background", "0.1,0.2,0.3", "--out", "x.exr"});
+    const Command c =
+        parse({"render", "--volume", "sphere:32", "--size", "640x480", "--camera-position", "1,2,3",
+               "--parallel-scale", "2.5", "--brick-res", "native", "--frames", "4", "--orbit", "90",
+               "--background", "0.1,0.2,0.3", "--out", "x.exr"});
     ASSERT_EQ(c.kind, CommandKind::Render);
     const RenderOptions& o = c.render;
     EXPECT_EQ(o.volume, "sphere:32");
@@ -113,10 +113,11 @@ TEST(UnitInfo, PrintsDimsTypeSpacingOriginAndRange) {
 
 TEST(UnitStats, OrbitWritesEveryFrameAndPerPhaseTimings) {
     const std::string dir = test::freshDir("stats");
-    const test::RunResult r = test::runKdswap(
-        3, "render --volume sphere:24 --size 64x48 --frames 3 --orbit 90 --out " + dir +
-               "/o.png --stats " + dir + "/s.json",
-        120);
+    const test::RunResult r =
+        test::runKdswap(3,
+                        "render --volume sphere:24 --size 64x48 --frames 3 --orbit 90 --out " +
+                            dir + "/o.png --stats " + dir + "/s.json",
+                        120);
     ASSERT_EQ(r.status, 0) << r.output;
     for (const char* f : {"/o_0000.png", "/o_0001.png", "/o_0002.png"})
         EXPECT_TRUE(test::fileExists(dir + f)) << f;

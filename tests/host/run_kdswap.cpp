@@ -16,12 +16,13 @@ namespace kdswap::test {
 RunResult runKdswap(int np, const std::string& args, int timeoutSeconds) {
     // Each rank reports its own exit code, so the test can check that every rank failed.
     const std::string wrapped =
-        std::string("sh -c '\"$0\" \"$@\"; code=$?; echo \"kdswap-exit ${OMPI_COMM_WORLD_RANK} "
-                    "$code\"; exit $code' ") +
+        std::string(
+            "sh -c '\"$0\" \"$@\"; code=$?; echo \"kdswap-exit ${OMPI_COMM_WORLD_RANK} "
+            "$code\"; exit $code' ") +
         KDSWAP_BINARY + " " + args;
-    const std::string command = "timeout " + std::to_string(timeoutSeconds) + " " +
-                                KDSWAP_MPIEXEC + " " + KDSWAP_MPIEXEC_FLAGS + " -n " +
-                                std::to_string(np) + " " + wrapped + " 2>&1";
+    const std::string command = "timeout " + std::to_string(timeoutSeconds) + " " + KDSWAP_MPIEXEC +
+                                " " + KDSWAP_MPIEXEC_FLAGS + " -n " + std::to_string(np) + " " +
+                                wrapped + " 2>&1";
     RunResult r;
     r.rankCodes.assign(np, -1);
     const auto start = std::chrono::steady_clock::now();
@@ -66,8 +67,6 @@ std::vector<std::string> listDir(const std::string& dir) {
     return names;
 }
 
-void writeText(const std::string& path, const std::string& text) {
-    std::ofstream(path) << text;
-}
+void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 }  // namespace kdswap::test

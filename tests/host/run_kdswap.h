@@ -8,9 +8,9 @@
 namespace kdswap::test {
 
 struct RunResult {
-    int status = -1;              // mpiexec's exit status (124: timed out)
-    std::string output;           // stdout and stderr together
-    std::vector<int> rankCodes;   // exit code per rank, in rank order (missing: -1)
+    int status = -1;             // mpiexec's exit status (124: timed out)
+    std::string output;          // stdout and stderr together
+    std::vector<int> rankCodes;  // exit code per rank, in rank order (missing: -1)
     double seconds = 0.0;
 };
 

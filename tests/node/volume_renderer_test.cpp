@@ -105,9 +105,9 @@ TransferFunction rampTf(double alphaStart, float alphaMax) {
     for (int i = 0; i < TransferFunction::kTableSize; ++i) {
         const double x = static_cast<double>(i) / (TransferFunction::kTableSize - 1);
         const double a = std::max(0.0, (x - alphaStart) / (1.0 - alphaStart)) * alphaMax;
-        table[i] = glm::vec4(static_cast<float>(x), static_cast<float>(1.0 - x),
-                             static_cast<float>(0.5 + 0.5 * std::sin(9.0 * x)),
-                             static_cast<float>(a));
+        table[i] =
+            glm::vec4(static_cast<float>(x), static_cast<float>(1.0 - x),
+                      static_cast<float>(0.5 + 0.5 * std::sin(9.0 * x)), static_cast<float>(a));
     }
     return TransferFunction(0.0, 1.0, table);
 }
@@ -156,8 +156,8 @@ Image compositeBricks(VolumeRenderer& renderer, const Grid& g, int bricks,
         for (int y = 0; y < params.height; ++y)
             for (int x = 0; x < params.width; ++x) {
                 const glm::vec4 v = b.image.at(x, y);
-                const bool inside = x >= b.rect.x0 && x < b.rect.x1 && y >= b.rect.y0 &&
-                                    y < b.rect.y1;
+                const bool inside =
+                    x >= b.rect.x0 && x < b.rect.x1 && y >= b.rect.y0 && y < b.rect.y1;
                 if (!inside) {
                     EXPECT_EQ(v, glm::vec4(0.0f)) << "outside rect at " << x << "," << y;
                 }
@@ -184,9 +184,8 @@ void reportWorstPixel(const Image& a, const Image& b) {
             if (m > worst) worst = m, wx = x, wy = y;
         }
     const glm::vec4 p = a.at(wx, wy), q = b.at(wx, wy);
-    ADD_FAILURE() << "worst pixel (" << wx << "," << wy << "): (" << p.r << " " << p.g << " "
-                  << p.b << " " << p.a << ") vs (" << q.r << " " << q.g << " " << q.b << " "
-                  << q.a << ")";
+    ADD_FAILURE() << "worst pixel (" << wx << "," << wy << "): (" << p.r << " " << p.g << " " << p.b
+                  << " " << p.a << ") vs (" << q.r << " " << q.g << " " << q.b << " " << q.a << ")";
 }
 
 VolumeRenderer& sharedRenderer() {
@@ -214,10 +213,9 @@ TEST(VolumeRenderer, MatchesTheCpuReference) {
     for (bool ortho : {true, false}) {
         const RenderParams params = viewOf(g, ortho);
         const Image gl = renderer.render(params, tf).image;
-        const Image ref =
-            renderReference(referenceParams(params), tf,
-                            [&](const glm::dvec3& p) { return g.trilinear(p); },
-                            g.info().worldBox());
+        const Image ref = renderReference(
+            referenceParams(params), tf, [&](const glm::dvec3& p) { return g.trilinear(p); },
+            g.info().worldBox());
         EXPECT_GT(maxAlpha(ref), 0.5) << "the view must see the blob";
         const double err = maxAbsDifference(gl, ref);
         std::cout << (ortho ? "orthographic" : "perspective") << ": max |GL − ref| = " << err
@@ -238,9 +236,9 @@ TEST(VolumeRenderer, SkipsEmptySpaceExactly) {
     const TransferFunction core = rampTf(0.8, 0.9f);
     const BrickImage b = renderer.render(params, core);
     EXPECT_LT(b.rect.area() * 2, everywhere.area()) << "the visible core should need less";
-    const Image ref = renderReference(referenceParams(params), core,
-                                      [&](const glm::dvec3& p) { return g.trilinear(p); },
-                                      g.info().worldBox());
+    const Image ref = renderReference(
+        referenceParams(params), core, [&](const glm::dvec3& p) { return g.trilinear(p); },
+        g.info().worldBox());
     EXPECT_GT(maxAlpha(ref), 0.2) << "the view must see the core";
     const double err = maxAbsDifference(b.image, ref);
     EXPECT_LT(err, 2e-5);
@@ -258,9 +256,9 @@ TEST(VolumeRenderer, MatchesTheReferenceWithTheEyeInsideTheVolume) {
     params.camera.position = centre + glm::dvec3(3.1, -2.3, 9.7);
     params.camera.focalPoint = centre + glm::dvec3(0.4, 0.2, -1.0);
     params.camera.viewAngle = 70.0;
-    const Image ref = renderReference(referenceParams(params), tf,
-                                      [&](const glm::dvec3& p) { return g.trilinear(p); },
-                                      g.info().worldBox());
+    const Image ref = renderReference(
+        referenceParams(params), tf, [&](const glm::dvec3& p) { return g.trilinear(p); },
+        g.info().worldBox());
     renderer.setBrick(wholeGrid(g), g.info());
     const BrickImage one = renderer.render(params, tf);
     EXPECT_EQ(one.rect, one.image.bounds());
@@ -289,9 +287,9 @@ TEST(VolumeRenderer, SkipsNonFiniteSamplesLikeTheReference) {
     renderer.setBrick(wholeGrid(g), g.info());
     const Image gl = renderer.render(params, tf).image;
     EXPECT_GT(maxAbsDifference(gl, clean), 0.01) << "the non-finite voxels must show";
-    const Image ref = renderReference(referenceParams(params), tf,
-                                      [&](const glm::dvec3& p) { return g.trilinear(p); },
-                                      g.info().worldBox());
+    const Image ref = renderReference(
+        referenceParams(params), tf, [&](const glm::dvec3& p) { return g.trilinear(p); },
+        g.info().worldBox());
     for (int i = 0; i < gl.width() * gl.height(); ++i)
         ASSERT_TRUE(std::isfinite(gl.rgba()[i].r) && std::isfinite(gl.rgba()[i].a));
     const double err = maxAbsDifference(gl, ref);
@@ -348,9 +346,9 @@ TEST(VolumeRenderer, SamplesOnSeamsAndFacesAreDrawnOnce) {
     VolumeRenderer& renderer = sharedRenderer();
     renderer.setBrick(wholeGrid(g), g.info());
     const Image one = renderer.render(params, tf).image;
-    const Image ref = renderReference(referenceParams(params), tf,
-                                      [&](const glm::dvec3& p) { return g.trilinear(p); },
-                                      g.info().worldBox());
+    const Image ref = renderReference(
+        referenceParams(params), tf, [&](const glm::dvec3& p) { return g.trilinear(p); },
+        g.info().worldBox());
     const double errRef = maxAbsDifference(one, ref);
     std::cout << "axis-aligned: max |GL − ref| = " << errRef << "\n";
     EXPECT_LT(errRef, 2e-5);

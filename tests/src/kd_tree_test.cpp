@@ -80,8 +80,8 @@ TEST(KdTree, VisibilityOrderPutsTheNearerNeighbourFirst) {
             const double reach = trial % 4 == 1 ? 20.0 : 120.0;
             cam.position = center + reach * glm::dvec3(u(rng), u(rng), u(rng));
             cam.focalPoint = center + 5.0 * glm::dvec3(u(rng), u(rng), u(rng));
-            cam.viewUp = glm::normalize(glm::cross(cam.focalPoint - cam.position,
-                                                   glm::dvec3(u(rng), u(rng), u(rng))));
+            cam.viewUp = glm::normalize(
+                glm::cross(cam.focalPoint - cam.position, glm::dvec3(u(rng), u(rng), u(rng))));
             const CameraFrame frame = cameraFrame(cam, 1.0);
             const auto order = tree.visibilityOrder(frame, origin, spacing);
             ASSERT_EQ(static_cast<int>(order.size()), n);
@@ -95,8 +95,8 @@ TEST(KdTree, VisibilityOrderPutsTheNearerNeighbourFirst) {
                     if (tree.leafBox(a).hi[axis] != tree.leafBox(b).lo[axis]) continue;
                     const double plane =
                         origin[axis] + (tree.leafBox(b).lo[axis] - 0.5) * spacing[axis];
-                    const bool aNearer = frame.orthographic ? frame.forward[axis] > 0.0
-                                                            : frame.eye[axis] < plane;
+                    const bool aNearer =
+                        frame.orthographic ? frame.forward[axis] > 0.0 : frame.eye[axis] < plane;
                     EXPECT_EQ(position[a] < position[b], aNearer)
                         << "n=" << n << " trial=" << trial << " leaves " << a << "," << b;
                 }

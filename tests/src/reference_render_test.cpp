@@ -29,7 +29,8 @@ TEST(ReferenceRender, ConstantSlabMatchesTheClosedForm) {
     p.opacityUnitDistance = 0.5;
     p.withDepth = true;
     p.depthThreshold = 0.1f;
-    const Image im = renderReference(p, constantTf(c), [](const glm::dvec3&) { return 0.5; }, box);
+    const Image im = renderReference(
+        p, constantTf(c), [](const glm::dvec3&) { return 0.5; }, box);
     // View depths 9 … 12 inside the box: planes t = 9, 9.25, …, 12 (closed box): 13.
     const int n = 13;
     const double alpha = 1.0 - std::pow(1.0 - c.a, n * p.sampleDistance / p.opacityUnitDistance);
@@ -54,7 +55,8 @@ TEST(ReferenceRender, PerspectiveCorrectsForTheRayLength) {
     p.camera.position = {0.0, 0.0, 4.0};
     p.camera.viewAngle = 60.0;
     p.sampleDistance = 0.5;
-    const Image im = renderReference(p, constantTf(c), [](const glm::dvec3&) { return 0.5; }, box);
+    const Image im = renderReference(
+        p, constantTf(c), [](const glm::dvec3&) { return 0.5; }, box);
     const CameraFrame f = cameraFrame(p.camera, 9.0 / 7.0);
     for (int y = 0; y < p.height; ++y)
         for (int x = 0; x < p.width; ++x) {
@@ -69,8 +71,8 @@ TEST(ReferenceRender, NonFiniteSamplesAreTransparent) {
     p.width = 8;
     p.height = 8;
     p.camera.position = {0.0, 0.0, 5.0};
-    const Image im = renderReference(p, constantTf(glm::vec4(1.0f)),
-                                     [](const glm::dvec3&) { return std::nan(""); }, box);
+    const Image im = renderReference(
+        p, constantTf(glm::vec4(1.0f)), [](const glm::dvec3&) { return std::nan(""); }, box);
     EXPECT_EQ(maxAbsDifference(im, Image(8, 8)), 0.0);
 }
 

@@ -244,8 +244,8 @@ TEST(TransferFunctionIo, ShippedPresetsParseAndShowWhatTheyPromise) {
     EXPECT_GT(white.a, 0.1f);
     EXPECT_GT(std::min({white.r, white.g, white.b}), 0.85f);
     EXPECT_NEAR(mri.maxOpacity(0, 255), white.a, 1e-6);
-    EXPECT_LT(mri.lookup(80).a, skin.a);   // grey matter: nearly clear, the brain shows
-    EXPECT_EQ(mri.lookup(200).a, 0.0f);    // scalp fat: clear, or it would hide the brain
+    EXPECT_LT(mri.lookup(80).a, skin.a);  // grey matter: nearly clear, the brain shows
+    EXPECT_EQ(mri.lookup(200).a, 0.0f);   // scalp fat: clear, or it would hide the brain
 
     const TransferFunctionSpec ctSpec = readTransferFunction(KDSWAP_SOURCE_DIR "/presets/ct.json");
     EXPECT_FALSE(ctSpec.name.empty());
