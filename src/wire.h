@@ -34,6 +34,7 @@ class ByteWriter {
 
   private:
     void append(const void* data, std::size_t size) {
+        if (size == 0) return;
         const char* p = static_cast<const char*>(data);
         bytes_.insert(bytes_.end(), p, p + size);
     }
@@ -60,7 +61,7 @@ class ByteReader {
         const std::uint64_t size = header(tag);
         KDSWAP_CHECK_EQ(size % sizeof(T), 0u);
         std::vector<T> values(size / sizeof(T));
-        std::memcpy(values.data(), bytes_.data() + pos_, size);
+        if (size) std::memcpy(values.data(), bytes_.data() + pos_, size);
         pos_ += size;
         return values;
     }
