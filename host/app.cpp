@@ -356,7 +356,9 @@ int run(int argc, char** argv) {
     int exitCode = 0;
     for (;;) {
         const auto frameStart = Clock::now();
-        PhaseTimes times;
+        const double cpuStart = processCpuSeconds();
+        RankFrameTimes rankTimes;
+        PhaseTimes& times = rankTimes.phases;
         times.fill(std::numeric_limits<double>::quiet_NaN());
 
         // Take input and update parameters (host), then broadcast them.
@@ -420,9 +422,10 @@ int run(int argc, char** argv) {
             times[kWrite] = secondsSince(t);
         }
 
-        // Record timings: min/median/max over ranks, on the host.
-        std::vector<PhaseTimes> all(isHost ? world.size() : 0);
-        KDSWAP_MPI(MPI_Gather(times.data(), kPhaseCount, MPI_DOUBLE, all.data(), kPhaseCount,
+        // Record timings: min/median/max over ranks, on the host, with each rank's CPU seconds.
+        rankTimes.cpuSeconds = processCpuSeconds() - cpuStart;
+        std::vector<RankFrameTimes> all(isHost ? world.size() : 0);
+        KDSWAP_MPI(MPI_Gather(&rankTimes, kPhaseCount + 1, MPI_DOUBLE, all.data(), kPhaseCount + 1,
                               MPI_DOUBLE, kHost, MPI_COMM_WORLD));
         if (isHost) {
             frames.push_back(summarise(frame, secondsSince(frameStart), all));

@@ -1,6 +1,7 @@
 // Per-phase timing summaries and the --stats JSON file.
 #include "host/stats.h"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -42,6 +43,28 @@ FrameStats summarise(int frame, double totalSeconds, const std::vector<PhaseTime
         ps.median = median(v);
     }
     return s;
+}
+
+FrameStats summarise(int frame, double totalSeconds, const std::vector<RankFrameTimes>& perRank) {
+    std::vector<PhaseTimes> phases;
+    std::vector<double> cpu;
+    for (const RankFrameTimes& r : perRank) {
+        phases.push_back(r.phases);
+        cpu.push_back(r.cpuSeconds);
+    }
+    FrameStats s = summarise(frame, totalSeconds, phases);
+    if (cpu.empty()) return s;
+    s.cpu.min = *std::min_element(cpu.begin(), cpu.end());
+    s.cpu.max = *std::max_element(cpu.begin(), cpu.end());
+    s.cpu.median = median(cpu);
+    for (double c : cpu) s.cpu.sum += c;
+    return s;
+}
+
+double processCpuSeconds() {
+    timespec t{};
+    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t) != 0) return 0.0;
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 std::string formatFrameLine(const FrameStats& s) {
@@ -86,7 +109,12 @@ void writeStatsJson(const std::string& path, const std::vector<FrameStats>& fram
             phases[phaseName(p)] = {
                 {"min", ps.min}, {"median", ps.median}, {"max", ps.max}, {"ranks", ps.ranks}};
         }
-        list.push_back({{"frame", f.frame}, {"total_s", f.totalSeconds}, {"phases", phases}});
+        const nlohmann::json cpu = {
+            {"min", f.cpu.min}, {"median", f.cpu.median}, {"max", f.cpu.max}, {"sum", f.cpu.sum}};
+        list.push_back({{"frame", f.frame},
+                        {"total_s", f.totalSeconds},
+                        {"phases", phases},
+                        {"cpu_s", cpu}});
     }
     root["frames"] = list;
     const std::string tmp = fmt(path, ".tmp.", getpid());

@@ -1,6 +1,9 @@
 // Per-phase frame timings: each rank measures its phases, the host gathers them and reports
 // min/median/max over the ranks that take part in each phase, on stdout and as JSON
-// ({"frames": [{"frame": 0, "total_s": 0.41, "phases": {"render": {"min", "median", "max"}}}]}).
+// ({"frames": [{"frame": 0, "total_s": 0.41, "phases": {"render": {"min", "median", "max"}},
+// "cpu_s": {"min", "median", "max", "sum"}}]}). The CPU seconds are each process's
+// CLOCK_PROCESS_CPUTIME_ID over the frame, so they include llvmpipe's worker threads: on an
+// oversubscribed machine they show the work a rank did where wall times only show the sharing.
 #pragma once
 
 #include <array>
@@ -22,14 +25,37 @@ struct PhaseSummary {
     int ranks = 0;  // ranks that took part
 };
 
+// One rank's frame: its wall seconds per phase and the CPU seconds its process used. Gathered
+// as kPhaseCount + 1 doubles per rank.
+struct RankFrameTimes {
+    PhaseTimes phases;
+    double cpuSeconds = 0.0;
+};
+static_assert(sizeof(RankFrameTimes) == (kPhaseCount + 1) * sizeof(double),
+              "RankFrameTimes is gathered as plain doubles");
+
+// CPU seconds over every rank of the world (the host included).
+struct CpuSummary {
+    double min = 0.0;
+    double median = 0.0;
+    double max = 0.0;
+    double sum = 0.0;
+};
+
 struct FrameStats {
     int frame = 0;
     double totalSeconds = 0.0;  // the host's wall time for the whole frame
     std::array<PhaseSummary, kPhaseCount> phases;
+    CpuSummary cpu;  // zero when only phase times were summarised
 };
 
 // Summarises the per-rank times (NaN entries are skipped).
 FrameStats summarise(int frame, double totalSeconds, const std::vector<PhaseTimes>& perRank);
+// The same, plus each rank's CPU seconds.
+FrameStats summarise(int frame, double totalSeconds, const std::vector<RankFrameTimes>& perRank);
+
+// This process's CPU seconds so far, all threads (CLOCK_PROCESS_CPUTIME_ID).
+double processCpuSeconds();
 
 // "frame 3  0.412 s  broadcast 0.000/0.000/0.000  render 0.20/0.25/0.31 ..." (min/median/max).
 std::string formatFrameLine(const FrameStats& stats);

@@ -137,6 +137,14 @@ TEST(UnitStats, OrbitWritesEveryFrameAndPerPhaseTimings) {
         EXPECT_EQ(frame["phases"]["render"]["ranks"], 2);  // render ranks only
         EXPECT_EQ(frame["phases"]["write"]["ranks"], 1);   // the host only
         EXPECT_EQ(frame["phases"]["gather"]["ranks"], 3);  // everyone
+        // CPU seconds over all 3 ranks: ordered, and the sum at least 3 times the minimum.
+        const nlohmann::json& cpu = frame["cpu_s"];
+        EXPECT_GE(cpu["min"].get<double>(), 0.0);
+        EXPECT_LE(cpu["min"].get<double>(), cpu["median"].get<double>());
+        EXPECT_LE(cpu["median"].get<double>(), cpu["max"].get<double>());
+        EXPECT_GE(cpu["sum"].get<double>(), 3 * cpu["min"].get<double>());
+        EXPECT_LE(cpu["sum"].get<double>(), 3 * cpu["max"].get<double>() + 1e-12);
+        EXPECT_GT(cpu["max"].get<double>(), 0.0);  // the render ranks did work
     }
     EXPECT_EQ(stats["render_ranks"], 2);
 }
