@@ -1,0 +1,316 @@
+#!/usr/bin/python3
+"""Strong and weak scaling of `kdswap render`: runs it under mpirun with --stats for each
+configuration, writes a CSV of per-phase medians and draws PNG plots.
+
+    scripts/scaling.py [--ranks 1,2,4,8] [--volumes ch2,sphere:512] [--weak sphere:128]
+                       [--sizes 512] [--frames 5] [--binding none|core] [--tcp]
+                       [--out scaling-out] [--kdswap build/kdswap] [--smoke]
+
+Runs (every run uses N render ranks plus the host, so mpirun -np N+1):
+- strong: each volume of --volumes at every N of --ranks, every size of --sizes. `ch2` means
+  scenes/ch2.json (the ch2 MRI, 181x217x181, mri transfer function); anything else is passed as
+  --volume with the ct preset (`sphere:512`: a generated 512^3 radial field). Bricks are sampled at
+  the data's resolution (--brick-res native) so every N renders the same voxels.
+- weak: the generator of --weak (GEN:B, default sphere:128) at N render ranks is GEN:round(B*N^(1/3)),
+  so the voxel count, and with it each rank's share, stays about B^3 per rank (128^3, 161^3,
+  203^3, 256^3 for N = 1, 2, 4, 8). The image size stays fixed.
+
+Per run, each phase's figure is the median over frames (the first --warmup frames dropped) of the
+median over the ranks that take part; `total` is the host's wall time a frame; `cpu` is the
+median over frames of the CPU seconds summed over all ranks (cpu_s.sum in the stats, each
+process's CLOCK_PROCESS_CPUTIME_ID, llvmpipe's threads included).
+
+Speed-up and efficiency, with T(N) the median total and w(N) the work of the run relative to the
+N = 1 run of the same series (1 for strong scaling; the voxel ratio V(N)/V(1) for weak scaling):
+- from wall time:  S(N) = w(N)*T(1)/T(N),   E(N) = S(N)/N.
+- from CPU time:   E_cpu(N) = w(N)*C(1)/C(N),   S_cpu(N) = N*E_cpu(N),
+  with C(N) the CPU seconds a frame summed over all ranks. E_cpu is the efficiency the run would
+  have if every rank had its own cores, the load were balanced and waiting cost no CPU (kdswap's
+  ranks yield while they wait): it charges the extra work of the parallel run (ghost voxels,
+  more slices, compositing, messages) but not load imbalance, so it is an upper bound on the
+  dedicated-machine efficiency. Wall-time efficiency is meaningless when ranks share cores, so
+  when a run has more render ranks than this process may use cores (os.sched_getaffinity), the
+  plots and the report use E_cpu, and say so; the CSV always holds both.
+
+Outputs under --out: scaling.csv (one row per run), phases.png (time per phase against N, one
+panel per series), speedup.png (speed-up and efficiency against N), report.txt (which
+efficiency was used, and why), and each run's stats JSON under json/. Progress goes to stderr, one
+line per run. A failed run stops the script with one line naming the run and exit status 1.
+"""
+
+import argparse
+import csv
+import json
+import os
+import re
+import shlex
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+PHASES = ["broadcast", "render", "composite", "gather", "write"]
+COLUMNS = (["kind", "volume", "dims", "voxels", "ranks", "size", "frames", "total"] + PHASES +
+           ["render_max", "cpu", "cpu_max", "speedup", "efficiency", "speedup_cpu",
+            "efficiency_cpu"])
+REPO = Path(__file__).resolve().parent.parent
+
+
+class RunFailed(Exception):
+    pass
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--ranks", default="1,2,4,8", help="render rank counts, comma-separated")
+    p.add_argument("--volumes", default="ch2,sphere:512",
+                   help="strong-scaling volumes: ch2 or a generator/file, comma-separated")
+    p.add_argument("--weak", default="sphere:128",
+                   help="weak-scaling generator GEN:B (GEN:round(B*N^(1/3)) at N ranks); "
+                        "'none' skips weak scaling")
+    p.add_argument("--sizes", default="512", help="image sizes (square), comma-separated")
+    p.add_argument("--frames", type=int, default=5, help="frames a run (an orbit)")
+    p.add_argument("--warmup", type=int, default=1, help="first frames left out of the medians")
+    p.add_argument("--binding", choices=["none", "core"], default="none",
+                   help="mpirun --bind-to")
+    p.add_argument("--tcp", action="store_true",
+                   help="force MPI's TCP transport (--mca pml ob1 --mca btl tcp,self)")
+    p.add_argument("--out", default="scaling-out", help="output folder")
+    p.add_argument("--kdswap", default=str(REPO / "build" / "kdswap"), help="kdswap binary")
+    p.add_argument("--mpirun", default="mpirun", help="mpirun command")
+    p.add_argument("--timeout", type=float, default=900, help="seconds a run may take")
+    p.add_argument("--smoke", action="store_true",
+                   help="a tiny configuration: sphere:32 strong and weak, 64x64, ranks 1 and 2, "
+                        "2 frames")
+    a = p.parse_args(argv)
+    if a.smoke:
+        a.ranks, a.volumes, a.weak, a.sizes, a.frames = "1,2", "sphere:32", "sphere:32", "64", 2
+    try:
+        a.ranks = [int(n) for n in a.ranks.split(",")]
+        a.sizes = [int(s) for s in a.sizes.split(",")]
+    except ValueError:
+        p.error("--ranks and --sizes take comma-separated integers, e.g. 1,2,4,8")
+    if not a.ranks or min(a.ranks) < 1 or 1 not in a.ranks:
+        p.error("--ranks must be positive and include 1 (the baseline of speed-up)")
+    if min(a.sizes) < 1:
+        p.error("--sizes must be positive")
+    if a.frames < 1 or a.warmup < 0:
+        p.error("--frames must be at least 1 and --warmup at least 0")
+    a.warmup = min(a.warmup, a.frames - 1)  # keep at least one frame
+    a.volumes = [v for v in a.volumes.split(",") if v]
+    if a.weak != "none" and not re.fullmatch(r"[a-z-]+:\d+", a.weak):
+        p.error("--weak expects GEN:B, e.g. sphere:128, or 'none'")
+    return a
+
+
+def weak_volume(spec, n):
+    gen, base = spec.rsplit(":", 1)
+    return f"{gen}:{round(int(base) * n ** (1.0 / 3.0))}"
+
+
+def plan(a):
+    """The runs, in order: (kind, volume, ranks, size)."""
+    runs = []
+    for vol in a.volumes:
+        for size in a.sizes:
+            for n in a.ranks:
+                runs.append(("strong", vol, n, size))
+    if a.weak != "none":
+        for size in a.sizes:
+            for n in a.ranks:
+                runs.append(("weak", weak_volume(a.weak, n), n, size))
+    return runs
+
+
+def mpirun_prefix(a, processes, cores):
+    cmd = [a.mpirun, "--oversubscribe"]
+    if os.geteuid() == 0:
+        cmd.append("--allow-run-as-root")
+    # Binding more processes than cores to cores needs overload-allowed.
+    bind = a.binding if a.binding == "none" or processes <= cores else "core:overload-allowed"
+    cmd += ["--bind-to", bind]
+    if a.tcp:
+        cmd += ["--mca", "pml", "ob1", "--mca", "btl", "tcp,self"]
+    return cmd + ["-np", str(processes)]
+
+
+def volume_args(vol):
+    if vol == "ch2":
+        return ["--scene", str(REPO / "scenes" / "ch2.json")]
+    return ["--volume", vol, "--tf", str(REPO / "presets" / "ct.json")]
+
+
+def run_one(a, kind, vol, n, size, cores, out):
+    name = f"{kind}_{re.sub(r'[^A-Za-z0-9]+', '_', vol)}_n{n}_{size}"
+    stats = out / "json" / f"{name}.json"
+    cmd = mpirun_prefix(a, n + 1, cores) + [
+        a.kdswap, "render", *volume_args(vol), "--brick-res", "native",
+        "--size", f"{size}x{size}", "--frames", str(a.frames), "--orbit", "90",
+        "--out", str(out / "frames" / "frame.png"), "--stats", str(stats), "--quiet"]
+    env = dict(os.environ, OMPI_MCA_rmaps_base_oversubscribe="1")
+    try:
+        r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           timeout=a.timeout, env=env)
+    except subprocess.TimeoutExpired:
+        raise RunFailed(f"{kind} {vol} n={n} {size}²: no result after {a.timeout:g} s "
+                        f"({shlex.join(cmd)})")
+    except OSError as e:
+        raise RunFailed(f"{kind} {vol} n={n} {size}²: cannot start {cmd[0]}: {e.strerror}")
+    if r.returncode != 0 or not stats.exists():
+        lines = [l for l in r.stdout.splitlines() if l.strip()]
+        errors = [l for l in lines if "error" in l.lower()]
+        why = (errors or lines or ["no output"])[-1].strip()
+        raise RunFailed(f"{kind} {vol} n={n} {size}²: exit {r.returncode}: {why} "
+                        f"({shlex.join(cmd)})")
+    return json.loads(stats.read_text())
+
+
+def summarise(a, kind, vol, n, size, stats):
+    frames = stats["frames"][a.warmup:] or stats["frames"]
+    med = lambda f: statistics.median(f(fr) for fr in frames)
+    dims = stats.get("dims", [0, 0, 0])
+    row = {"kind": kind, "volume": vol, "dims": "x".join(str(d) for d in dims),
+           "voxels": dims[0] * dims[1] * dims[2], "ranks": n, "size": size,
+           "frames": len(frames), "total": med(lambda f: f["total_s"])}
+    for ph in PHASES:
+        row[ph] = med(lambda f: f["phases"][ph]["median"])
+    row["render_max"] = med(lambda f: f["phases"]["render"]["max"])
+    row["cpu"] = med(lambda f: f["cpu_s"]["sum"])
+    row["cpu_max"] = med(lambda f: f["cpu_s"]["max"])
+    return row
+
+
+def add_efficiency(rows):
+    """Speed-up and efficiency against the N = 1 run of the same series (see the docstring)."""
+    for r in rows:
+        key = (r["kind"], r["volume"] if r["kind"] == "strong" else "", r["size"])
+        base = next(b for b in rows if b["ranks"] == 1 and b["kind"] == key[0]
+                    and (b["kind"] == "weak" or b["volume"] == key[1]) and b["size"] == key[2])
+        w = 1.0 if r["kind"] == "strong" else r["voxels"] / base["voxels"]
+        n = r["ranks"]
+        r["speedup"] = w * base["total"] / r["total"]
+        r["efficiency"] = r["speedup"] / n
+        r["efficiency_cpu"] = w * base["cpu"] / r["cpu"] if r["cpu"] > 0 else float("nan")
+        r["speedup_cpu"] = n * r["efficiency_cpu"]
+
+
+def series(rows):
+    """Rows grouped by (kind, volume-or-generator, size), each sorted by ranks."""
+    groups = {}
+    for r in rows:
+        label = r["volume"] if r["kind"] == "strong" else r["volume"].split(":")[0] + " (grows)"
+        groups.setdefault((r["kind"], label, r["size"]), []).append(r)
+    return {k: sorted(v, key=lambda r: r["ranks"]) for k, v in groups.items()}
+
+
+def plot(rows, out, use_cpu, title_note):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups = series(rows)
+    cols = min(3, len(groups))
+    nrows = (len(groups) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(5 * cols, 3.8 * nrows), squeeze=False)
+    for ax, ((kind, label, size), rs) in zip(axes.flat, groups.items()):
+        ns = [r["ranks"] for r in rs]
+        for key, style in [("total", "k-o")] + [(p, "-o") for p in PHASES] + [("cpu", "k:s")]:
+            ax.plot(ns, [max(r[key], 1e-5) for r in rs], style, label=key, markersize=4)
+        ax.set(xscale="log", yscale="log", xlabel="render ranks N", ylabel="seconds a frame",
+               title=f"{kind}: {label}, {size}²")
+        ax.set_xticks(ns, [str(n) for n in ns])
+        ax.grid(True, which="both", alpha=0.3)
+    for ax in list(axes.flat)[len(groups):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle(f"kdswap: time per phase (medians){title_note}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / "phases.png", dpi=90)
+    plt.close(fig)
+
+    fig, (ax_s, ax_e) = plt.subplots(1, 2, figsize=(11, 4))
+    all_n = sorted({r["ranks"] for r in rows})
+    ax_s.plot(all_n, all_n, "k--", label="ideal", linewidth=0.8)
+    ax_e.axhline(1.0, color="k", linestyle="--", linewidth=0.8)
+    for (kind, label, size), rs in groups.items():
+        ns = [r["ranks"] for r in rs]
+        s_key, e_key = ("speedup_cpu", "efficiency_cpu") if use_cpu else ("speedup", "efficiency")
+        line, = ax_s.plot(ns, [r[s_key] for r in rs], "-o", label=f"{kind} {label} {size}²")
+        ax_e.plot(ns, [r[e_key] for r in rs], "-o", color=line.get_color())
+        if use_cpu:  # the wall-time figures, faint, for reference
+            ax_e.plot(ns, [r["efficiency"] for r in rs], ":", color=line.get_color(), alpha=0.5)
+    basis = "CPU time (dotted: wall time)" if use_cpu else "wall time"
+    ax_s.set(xlabel="render ranks N", ylabel="speed-up", title=f"speed-up from {basis}")
+    ax_e.set(xlabel="render ranks N", ylabel="efficiency", title=f"efficiency from {basis}",
+             ylim=(0, 1.2))
+    for ax in (ax_s, ax_e):
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(all_n, [str(n) for n in all_n])
+        ax.grid(True, alpha=0.3)
+    ax_s.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "speedup.png", dpi=90)
+    plt.close(fig)
+
+
+def main(argv):
+    a = parse_args(argv)
+    out = Path(a.out)
+    (out / "json").mkdir(parents=True, exist_ok=True)
+    (out / "frames").mkdir(exist_ok=True)
+    if not os.access(a.kdswap, os.X_OK):
+        print(f"scaling.py: --kdswap {a.kdswap}: not an executable (build it: cmake --build "
+              f"build --target kdswap)", file=sys.stderr)
+        return 1
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    runs = plan(a)
+    rows = []
+    start = time.monotonic()
+    for i, (kind, vol, n, size) in enumerate(runs):
+        print(f"[{i + 1}/{len(runs)}] {kind} {vol} n={n} {size}² … "
+              f"({i} done, {len(runs) - i} to go, {time.monotonic() - start:.0f} s so far)",
+              file=sys.stderr, flush=True)
+        try:
+            stats = run_one(a, kind, vol, n, size, cores, out)
+        except RunFailed as e:
+            print(f"scaling.py: run failed: {e}", file=sys.stderr)
+            return 1
+        rows.append(summarise(a, kind, vol, n, size, stats))
+    add_efficiency(rows)
+
+    with open(out / "scaling.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+    max_n = max(a.ranks)
+    use_cpu = max_n > cores
+    if use_cpu:
+        why = (f"efficiency from per-rank CPU time (E_cpu = w*C(1)/C(N)): up to {max_n} render "
+               f"ranks share {cores} usable cores, so wall time measures the sharing")
+    else:
+        why = (f"efficiency from wall time (E = w*T(1)/(N*T(N))): {cores} usable cores for at "
+               f"most {max_n} render ranks")
+    note = " — ranks share cores; efficiency from CPU time" if use_cpu else ""
+    plot(rows, out, use_cpu, note)
+    transport = "tcp (--mca btl tcp,self)" if a.tcp else "Open MPI default (shared memory)"
+    report = [f"kdswap scaling: {len(rows)} runs, {a.frames} frames each ({a.warmup} warm-up), "
+              f"binding {a.binding}, transport {transport}", why, f"csv: {out / 'scaling.csv'}",
+              f"plots: {out / 'phases.png'} {out / 'speedup.png'}", "",
+              "| kind | volume | N | image | total s | render | composite | cpu s | E | E_cpu |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        report.append(f"| {r['kind']} | {r['volume']} | {r['ranks']} | {r['size']}² | "
+                      f"{r['total']:.3f} | {r['render']:.3f} | {r['composite']:.4f} | "
+                      f"{r['cpu']:.3f} | {r['efficiency']:.2f} | {r['efficiency_cpu']:.2f} |")
+    (out / "report.txt").write_text("\n".join(report) + "\n")
+    print("\n".join(report))
+    print(f"done: {len(rows)} runs in {time.monotonic() - start:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
