@@ -159,9 +159,10 @@ def run_one(a, kind, vol, n, size, cores, out):
     except OSError as e:
         raise RunFailed(f"{kind} {vol} n={n} {size}²: cannot start {cmd[0]}: {e.strerror}")
     if r.returncode != 0 or not stats.exists():
-        lines = [l for l in r.stdout.splitlines() if l.strip()]
-        errors = [l for l in lines if "error" in l.lower()]
-        why = (errors or lines or ["no output"])[-1].strip()
+        # kdswap's own "kdswap[R] error:" line if there is one, else mpirun's first sentence.
+        lines = [l.strip() for l in r.stdout.splitlines() if re.search(r"[A-Za-z]", l)]
+        errors = [l for l in lines if re.match(r"kdswap\[\d+\] error:", l)]
+        why = errors[0] if errors else lines[0] if lines else "no output"
         raise RunFailed(f"{kind} {vol} n={n} {size}²: exit {r.returncode}: {why} "
                         f"({shlex.join(cmd)})")
     return json.loads(stats.read_text())
@@ -209,6 +210,7 @@ def plot(rows, out, use_cpu, title_note):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     groups = series(rows)
     cols = min(3, len(groups))
@@ -218,9 +220,11 @@ def plot(rows, out, use_cpu, title_note):
         ns = [r["ranks"] for r in rs]
         for key, style in [("total", "k-o")] + [(p, "-o") for p in PHASES] + [("cpu", "k:s")]:
             ax.plot(ns, [max(r[key], 1e-5) for r in rs], style, label=key, markersize=4)
-        ax.set(xscale="log", yscale="log", xlabel="render ranks N", ylabel="seconds a frame",
+        ax.set(yscale="log", xlabel="render ranks N", ylabel="seconds a frame",
                title=f"{kind}: {label}, {size}²")
+        ax.set_xscale("log", base=2)
         ax.set_xticks(ns, [str(n) for n in ns])
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.grid(True, which="both", alpha=0.3)
     for ax in list(axes.flat)[len(groups):]:
         ax.axis("off")
@@ -248,6 +252,7 @@ def plot(rows, out, use_cpu, title_note):
     for ax in (ax_s, ax_e):
         ax.set_xscale("log", base=2)
         ax.set_xticks(all_n, [str(n) for n in all_n])
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.grid(True, alpha=0.3)
     ax_s.legend(fontsize=7)
     fig.tight_layout()

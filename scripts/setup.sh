@@ -16,6 +16,7 @@ packages=(
     libnifti2-dev                       # NIfTI-1/2 headers
     nlohmann-json3-dev libcli11-dev     # scene/TF JSON, command line
     libgtest-dev clang-format           # tests, the format check
+    python3-numpy python3-matplotlib    # scripts/scaling.py (/usr/bin/python3)
     mricron-data                        # ch2 MRI and atlases (demo, golden tests)
 )
 

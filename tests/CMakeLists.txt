@@ -61,3 +61,14 @@ if(KDSWAP_CLANG_FORMAT)
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(format_check PROPERTIES LABELS format TIMEOUT 120)
 endif()
+
+# scripts/scaling.py --smoke, checked by a python script; Debian's /usr/bin/python3 because it
+# needs python3-numpy and python3-matplotlib (setup.sh installs them; skipped, exit 77, without).
+if(EXISTS /usr/bin/python3)
+    add_test(NAME scaling_smoke
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_scaling_smoke.py
+                     --kdswap $<TARGET_FILE:kdswap>
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/scaling-smoke)
+    set_tests_properties(scaling_smoke PROPERTIES LABELS smoke TIMEOUT 600 SKIP_RETURN_CODE 77
+                         ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+endif()

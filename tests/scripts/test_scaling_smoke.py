@@ -1,0 +1,110 @@
+#!/usr/bin/python3
+"""Smoke test of scripts/scaling.py: runs its --smoke configuration against a built kdswap and
+checks the CSV (one row per planned run, the documented columns, sane numbers), the plots (PNG
+files, not empty) and the report; then checks that a failing run stops the script with one
+`scaling.py: run failed` line and a non-zero status.
+
+    /usr/bin/python3 tests/scripts/test_scaling_smoke.py --kdswap build/kdswap --out DIR
+
+Exits 77 (ctest's skip code here) when this python lacks numpy or matplotlib.
+"""
+
+import argparse
+import csv
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent.parent
+SCRIPT = REPO / "scripts" / "scaling.py"
+
+
+def fail(msg):
+    print(f"test_scaling_smoke: FAIL: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--kdswap", required=True)
+    p.add_argument("--out", required=True)
+    a = p.parse_args()
+    try:
+        import matplotlib  # noqa: F401
+        import numpy  # noqa: F401
+    except ImportError as e:
+        print(f"test_scaling_smoke: skipped: {sys.executable} lacks {e.name} "
+              f"(scripts/setup.sh installs python3-numpy and python3-matplotlib)")
+        return 77
+
+    sys.path.insert(0, str(SCRIPT.parent))
+    import scaling  # the plan and the columns come from the script itself
+
+    out = Path(a.out)
+    r = subprocess.run([sys.executable, str(SCRIPT), "--smoke", "--kdswap", a.kdswap,
+                        "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       text=True, timeout=300)
+    if r.returncode != 0:
+        fail(f"scaling.py --smoke exited {r.returncode}: {r.stderr.strip()}")
+    smoke = scaling.parse_args(["--smoke"])
+    runs = scaling.plan(smoke)
+    for i, (kind, vol, n, size) in enumerate(runs):
+        line = f"[{i + 1}/{len(runs)}] {kind} {vol} n={n} {size}²"
+        if line not in r.stderr:
+            fail(f"no progress line '{line}' in stderr:\n{r.stderr}")
+
+    csv_path = out / "scaling.csv"
+    if not csv_path.is_file():
+        fail(f"{csv_path} missing")
+    with open(csv_path, newline="") as f:
+        reader = csv.DictReader(f)
+        header = reader.fieldnames
+        rows = list(reader)
+    if header != scaling.COLUMNS:
+        fail(f"CSV columns {header}, expected {scaling.COLUMNS}")
+    got = [(row["kind"], row["volume"], int(row["ranks"]), int(row["size"])) for row in rows]
+    if got != runs:
+        fail(f"CSV rows {got}, expected {runs}")
+    for row in rows:
+        for key in ["total", "render", "cpu", "speedup", "efficiency", "efficiency_cpu"]:
+            v = float(row[key])
+            if not (math.isfinite(v) and v > 0):
+                fail(f"{key} = {row[key]} in row {row}")
+        for key in scaling.PHASES:
+            if not float(row[key]) >= 0:
+                fail(f"{key} = {row[key]} in row {row}")
+        if float(row["render_max"]) < float(row["render"]):
+            fail(f"render_max below the render median in row {row}")
+        n = int(row["ranks"])
+        if n == 1 and not (float(row["efficiency"]) == 1 and float(row["efficiency_cpu"]) == 1):
+            fail(f"the N = 1 baseline must have efficiency 1: {row}")
+        if abs(float(row["speedup"]) - n * float(row["efficiency"])) > 1e-4 * n:
+            fail(f"speedup != N * efficiency in row {row}")
+        dims = [int(d) for d in row["dims"].split("x")]
+        if dims[0] * dims[1] * dims[2] != int(row["voxels"]):
+            fail(f"voxels disagree with dims in row {row}")
+
+    for png in ["phases.png", "speedup.png"]:
+        path = out / png
+        if not path.is_file() or path.stat().st_size < 1000:
+            fail(f"{path} missing or too small")
+        if path.read_bytes()[:8] != b"\x89PNG\r\n\x1a\n":
+            fail(f"{path} is not a PNG")
+    report = (out / "report.txt").read_text()
+    if "efficiency from" not in report:
+        fail(f"report.txt does not say which efficiency it used:\n{report}")
+
+    # A failing run: one clear line, non-zero exit.
+    r = subprocess.run([sys.executable, str(SCRIPT), "--smoke", "--kdswap", "/bin/false",
+                        "--out", str(out / "failing")], stdout=subprocess.PIPE,
+                       stderr=subprocess.PIPE, text=True, timeout=120)
+    last = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ""
+    if r.returncode == 0 or not last.startswith("scaling.py: run failed: strong sphere:32 n=1"):
+        fail(f"a failing run gave exit {r.returncode} and last line '{last}'")
+    print(f"test_scaling_smoke: ok ({len(rows)} rows, plots and report checked)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
