@@ -11,9 +11,12 @@ Runs (every run uses N render ranks plus the host, so mpirun -np N+1):
   scenes/ch2.json (the ch2 MRI, 181x217x181, mri transfer function); anything else is passed as
   --volume with the ct preset (`sphere:512`: a generated 512^3 radial field). Bricks are sampled at
   the data's resolution (--brick-res native) so every N renders the same voxels.
-- weak: the generator of --weak (GEN:B, default sphere:128) at N render ranks is GEN:round(B*N^(1/3)),
-  so the voxel count, and with it each rank's share, stays about B^3 per rank (128^3, 161^3,
-  203^3, 256^3 for N = 1, 2, 4, 8). The image size stays fixed.
+- weak: the problem grows with N so that each rank's share of the work stays the same. The
+  renderer's work is its samples, (image pixels) x (samples along a ray), and a ray takes about
+  one sample per voxel it crosses; so both grow: the volume of --weak (GEN:B, default sphere:128)
+  is GEN:round(B*N^(1/3)) and the image side round(S*N^(1/3)) for each S of --sizes. At
+  N = 1, 2, 4, 8 that is 128^3, 161^3, 203^3, 256^3 voxels (about B^3 a rank) and 512^2, 645^2,
+  813^2, 1024^2 pixels; the samples grow as D*S^2, that is as N.
 
 Per run, each phase's figure is the median over frames (the first --warmup frames dropped) of the
 median over the ranks that take part; `total` is the host's wall time a frame; `cpu` is the
@@ -21,8 +24,10 @@ median over frames of the CPU seconds summed over all ranks (cpu_s.sum in the st
 process's CLOCK_PROCESS_CPUTIME_ID, llvmpipe's threads included).
 
 Speed-up and efficiency, with T(N) the median total and w(N) the work of the run relative to the
-N = 1 run of the same series (1 for strong scaling; the voxel ratio V(N)/V(1) for weak scaling):
+N = 1 run of the same series:
 - from wall time:  S(N) = w(N)*T(1)/T(N),   E(N) = S(N)/N.
+  w(N) = 1 for strong scaling; for weak scaling the sample ratio (D(N)/D(1))*(pixels(N)/pixels(1))
+  with D the volume's longest side, about N (so E(N) is about T(1)/T(N), the usual weak form).
 - from CPU time:   E_cpu(N) = w(N)*C(1)/C(N),   S_cpu(N) = N*E_cpu(N),
   with C(N) the CPU seconds a frame summed over all ranks. E_cpu is the efficiency the run would
   have if every rank had its own cores, the load were balanced and waiting cost no CPU (kdswap's
@@ -66,7 +71,8 @@ def parse_args(argv):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--ranks", default="1,2,4,8", help="render rank counts, comma-separated")
     p.add_argument("--volumes", default="ch2,sphere:512",
-                   help="strong-scaling volumes: ch2 or a generator/file, comma-separated")
+                   help="strong-scaling volumes: ch2 or a generator/file, comma-separated; "
+                        "'none' skips strong scaling")
     p.add_argument("--weak", default="sphere:128",
                    help="weak-scaling generator GEN:B (GEN:round(B*N^(1/3)) at N ranks); "
                         "'none' skips weak scaling")
@@ -99,7 +105,7 @@ def parse_args(argv):
     if a.frames < 1 or a.warmup < 0:
         p.error("--frames must be at least 1 and --warmup at least 0")
     a.warmup = min(a.warmup, a.frames - 1)  # keep at least one frame
-    a.volumes = [v for v in a.volumes.split(",") if v]
+    a.volumes = [v for v in a.volumes.split(",") if v and v != "none"]
     if a.weak != "none" and not re.fullmatch(r"[a-z-]+:\d+", a.weak):
         p.error("--weak expects GEN:B, e.g. sphere:128, or 'none'")
     return a
@@ -113,14 +119,14 @@ def weak_volume(spec, n):
 def plan(a):
     """The runs, in order: (kind, volume, ranks, size)."""
     runs = []
-    for vol in a.volumes:
+    for vol in a.volumes:  # may be empty: weak scaling only
         for size in a.sizes:
             for n in a.ranks:
                 runs.append(("strong", vol, n, size))
     if a.weak != "none":
         for size in a.sizes:
             for n in a.ranks:
-                runs.append(("weak", weak_volume(a.weak, n), n, size))
+                runs.append(("weak", weak_volume(a.weak, n), n, round(size * n ** (1.0 / 3.0))))
     return runs
 
 
@@ -186,10 +192,11 @@ def summarise(a, kind, vol, n, size, stats):
 def add_efficiency(rows):
     """Speed-up and efficiency against the N = 1 run of the same series (see the docstring)."""
     for r in rows:
-        key = (r["kind"], r["volume"] if r["kind"] == "strong" else "", r["size"])
-        base = next(b for b in rows if b["ranks"] == 1 and b["kind"] == key[0]
-                    and (b["kind"] == "weak" or b["volume"] == key[1]) and b["size"] == key[2])
-        w = 1.0 if r["kind"] == "strong" else r["voxels"] / base["voxels"]
+        base = next(b for b in rows if b["ranks"] == 1 and series_key(b) == series_key(r))
+        w = 1.0
+        if r["kind"] == "weak":
+            side = lambda row: max(int(d) for d in row["dims"].split("x"))
+            w = (side(r) / side(base)) * (r["size"] / base["size"]) ** 2
         n = r["ranks"]
         r["speedup"] = w * base["total"] / r["total"]
         r["efficiency"] = r["speedup"] / n
@@ -197,12 +204,19 @@ def add_efficiency(rows):
         r["speedup_cpu"] = n * r["efficiency_cpu"]
 
 
+def series_key(r):
+    """(kind, volume, size) for strong runs; weak runs by generator and the size at N = 1."""
+    if r["kind"] == "strong":
+        return ("strong", r["volume"], r["size"])
+    base_size = round(r["size"] / r["ranks"] ** (1.0 / 3.0))
+    return ("weak", r["volume"].split(":")[0] + " (grows)", base_size)
+
+
 def series(rows):
-    """Rows grouped by (kind, volume-or-generator, size), each sorted by ranks."""
+    """Rows grouped by series_key, each sorted by ranks."""
     groups = {}
     for r in rows:
-        label = r["volume"] if r["kind"] == "strong" else r["volume"].split(":")[0] + " (grows)"
-        groups.setdefault((r["kind"], label, r["size"]), []).append(r)
+        groups.setdefault(series_key(r), []).append(r)
     return {k: sorted(v, key=lambda r: r["ranks"]) for k, v in groups.items()}
 
 
@@ -221,7 +235,7 @@ def plot(rows, out, use_cpu, title_note):
         for key, style in [("total", "k-o")] + [(p, "-o") for p in PHASES] + [("cpu", "k:s")]:
             ax.plot(ns, [max(r[key], 1e-5) for r in rs], style, label=key, markersize=4)
         ax.set(yscale="log", xlabel="render ranks N", ylabel="seconds a frame",
-               title=f"{kind}: {label}, {size}²")
+               title=f"{kind}: {label}, {size}²" + (" (grows)" if kind == "weak" else ""))
         ax.set_xscale("log", base=2)
         ax.set_xticks(ns, [str(n) for n in ns])
         ax.xaxis.set_minor_formatter(NullFormatter())
