@@ -111,10 +111,8 @@ void writeStatsJson(const std::string& path, const std::vector<FrameStats>& fram
         }
         const nlohmann::json cpu = {
             {"min", f.cpu.min}, {"median", f.cpu.median}, {"max", f.cpu.max}, {"sum", f.cpu.sum}};
-        list.push_back({{"frame", f.frame},
-                        {"total_s", f.totalSeconds},
-                        {"phases", phases},
-                        {"cpu_s", cpu}});
+        list.push_back(
+            {{"frame", f.frame}, {"total_s", f.totalSeconds}, {"phases", phases}, {"cpu_s", cpu}});
     }
     root["frames"] = list;
     const std::string tmp = fmt(path, ".tmp.", getpid());

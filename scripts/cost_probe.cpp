@@ -38,19 +38,20 @@ double medianSeconds(int reps, F body) {
 double oneWaySeconds(int rank, std::vector<char>& buf, int bytes, int inner, int reps) {
     const int peer = 1 - rank;
     MPI_Barrier(MPI_COMM_WORLD);
-    return medianSeconds(reps, [&] {
-               for (int i = 0; i < inner; ++i) {
-                   if (rank == 0) {
-                       MPI_Send(buf.data(), bytes, MPI_BYTE, peer, 1, MPI_COMM_WORLD);
-                       MPI_Recv(buf.data(), bytes, MPI_BYTE, peer, 1, MPI_COMM_WORLD,
-                                MPI_STATUS_IGNORE);
-                   } else {
-                       MPI_Recv(buf.data(), bytes, MPI_BYTE, peer, 1, MPI_COMM_WORLD,
-                                MPI_STATUS_IGNORE);
-                       MPI_Send(buf.data(), bytes, MPI_BYTE, peer, 1, MPI_COMM_WORLD);
-                   }
-               }
-           }) /
+    return medianSeconds(reps,
+                         [&] {
+                             for (int i = 0; i < inner; ++i) {
+                                 if (rank == 0) {
+                                     MPI_Send(buf.data(), bytes, MPI_BYTE, peer, 1, MPI_COMM_WORLD);
+                                     MPI_Recv(buf.data(), bytes, MPI_BYTE, peer, 1, MPI_COMM_WORLD,
+                                              MPI_STATUS_IGNORE);
+                                 } else {
+                                     MPI_Recv(buf.data(), bytes, MPI_BYTE, peer, 1, MPI_COMM_WORLD,
+                                              MPI_STATUS_IGNORE);
+                                     MPI_Send(buf.data(), bytes, MPI_BYTE, peer, 1, MPI_COMM_WORLD);
+                                 }
+                             }
+                         }) /
            (2.0 * inner);
 }
 
@@ -121,7 +122,8 @@ int main(int argc, char** argv) {
         });
         const double gamma = double(w) * h / blend;
         std::printf(
-            "{\"ranks\": 2, \"swap_512_s\": %.3e, \"swap_1024_s\": %.3e, \"alpha_s\": %.3e, \"beta_bytes_per_s\": %.3e, \"one_way_1MiB_s\": %.3e, "
+            "{\"ranks\": 2, \"swap_512_s\": %.3e, \"swap_1024_s\": %.3e, \"alpha_s\": %.3e, "
+            "\"beta_bytes_per_s\": %.3e, \"one_way_1MiB_s\": %.3e, "
             "\"one_way_16MiB_s\": %.3e, \"gamma_pixels_per_s\": %.3e, \"pixel_bytes\": 16}\n",
             swap512, swap1024, alpha, beta, t1, t16, gamma);
     }
