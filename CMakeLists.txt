@@ -65,6 +65,30 @@ target_link_libraries(kdswap_host PUBLIC kdswap_core kdswap_compositor kdswap_no
 target_compile_definitions(kdswap_host PRIVATE
                            KDSWAP_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
 
+# Optional: IceT (Debian's paraview-dev headers, ParaView's IceT 2.2 libraries) as the reference
+# compositor for `kdswap bench composite --vs-icet`. Off by default; CI does not use it.
+option(KDSWAP_WITH_ICET "Compare with IceT (needs Debian's paraview-dev)" OFF)
+if(KDSWAP_WITH_ICET)
+    find_path(ICET_INCLUDE_DIR IceTMPI.h PATHS /usr/include/paraview-5.11/vtkicet/src/include
+              PATH_SUFFIXES paraview-5.11/vtkicet/src/include)
+    find_library(ICET_CORE_LIBRARY NAMES vtkIceTCore-pv5.11 libvtkIceTCore-pv5.11.so.5.11)
+    find_library(ICET_MPI_LIBRARY NAMES vtkIceTMPI-pv5.11 libvtkIceTMPI-pv5.11.so.5.11)
+    if(NOT ICET_INCLUDE_DIR OR NOT ICET_CORE_LIBRARY OR NOT ICET_MPI_LIBRARY)
+        message(FATAL_ERROR "KDSWAP_WITH_ICET=ON needs IceT: IceT.h/IceTMPI.h (found: "
+                "${ICET_INCLUDE_DIR}), libvtkIceTCore-pv5.11 (${ICET_CORE_LIBRARY}) and "
+                "libvtkIceTMPI-pv5.11 (${ICET_MPI_LIBRARY}); install them with "
+                "scripts/setup.sh --with-icet (Debian 12: apt-get install paraview-dev paraview)")
+    endif()
+    file(GLOB KDSWAP_ICET_SOURCES CONFIGURE_DEPENDS compositor/icet/*.cpp)
+    add_library(kdswap_icet STATIC ${KDSWAP_ICET_SOURCES})
+    # IceT's headers are C and not ours: include them as system headers (no warnings).
+    target_include_directories(kdswap_icet SYSTEM PRIVATE ${ICET_INCLUDE_DIR})
+    target_link_libraries(kdswap_icet PUBLIC kdswap_compositor MPI::MPI_CXX
+                          PRIVATE kdswap_warnings ${ICET_MPI_LIBRARY} ${ICET_CORE_LIBRARY})
+    target_compile_definitions(kdswap_icet PUBLIC KDSWAP_WITH_ICET=1)
+    target_link_libraries(kdswap_host PUBLIC kdswap_icet)
+endif()
+
 add_executable(kdswap host/main.cpp)
 target_link_libraries(kdswap PRIVATE kdswap_host kdswap_warnings)
 

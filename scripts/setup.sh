@@ -3,6 +3,8 @@
 # configures and builds into build/. Idempotent. Options:
 #   --sanitize address,undefined   build with sanitizers (into build/ too)
 #   --werror                       warnings as errors (CI)
+#   --with-icet                    also install ParaView's IceT (paraview-dev, paraview) and
+#                                  build the IceT comparison (-DKDSWAP_WITH_ICET=ON)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,12 +21,13 @@ packages=(
     mricron-data                        # ch2 MRI and atlases (demo, golden tests)
 )
 
-cmake_flags=(-DCMAKE_BUILD_TYPE=Release -DKDSWAP_SANITIZE= -DKDSWAP_WERROR=OFF)
+cmake_flags=(-DCMAKE_BUILD_TYPE=Release -DKDSWAP_SANITIZE= -DKDSWAP_WERROR=OFF -DKDSWAP_WITH_ICET=OFF)
 while [ $# -gt 0 ]; do
     case "$1" in
         --sanitize) cmake_flags+=("-DKDSWAP_SANITIZE=$2" -DCMAKE_BUILD_TYPE=RelWithDebInfo); shift 2 ;;
         --werror) cmake_flags+=(-DKDSWAP_WERROR=ON); shift ;;
-        *) echo "setup.sh: unknown option '$1'; expected --sanitize LIST or --werror" >&2; exit 2 ;;
+        --with-icet) cmake_flags+=(-DKDSWAP_WITH_ICET=ON); packages+=(paraview-dev paraview); shift ;;
+        *) echo "setup.sh: unknown option '$1'; expected --sanitize LIST, --werror or --with-icet" >&2; exit 2 ;;
     esac
 done
 

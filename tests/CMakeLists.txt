@@ -61,3 +61,10 @@ if(KDSWAP_CLANG_FORMAT)
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(format_check PROPERTIES LABELS format TIMEOUT 120)
 endif()
+
+# IceT against the serial reference (only with -DKDSWAP_WITH_ICET=ON; tests/compositor/icet/ is
+# a subfolder, so the compositor glob above does not take it).
+if(KDSWAP_WITH_ICET)
+    kdswap_test_binary(test_icet compositor/icet kdswap_icet mpi_test_main.cpp)
+    kdswap_mpi_test(icet_mpi test_icet "*" mpi 1 2 3 4 5 7 8 9)
+endif()

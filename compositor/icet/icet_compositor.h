@@ -6,8 +6,9 @@
 // kdswap_icet defines KDSWAP_WITH_ICET=1 for whoever links it. No IceT type appears here.
 #pragma once
 
-#include <map>
 #include <mpi.h>
+
+#include <map>
 #include <string>
 #include <vector>
 
@@ -23,13 +24,13 @@ enum class IcetSingleImage { BinarySwap, RadixK, Best };
 const char* icetSingleImageName(IcetSingleImage s);  // "bswap", "radixk", "best"
 
 struct IcetRun {
-    bool supported = false;           // false for rgba16f (IceT has no half colour format)
-    std::string unsupportedReason;    // one line when !supported
+    bool supported = false;         // false for rgba16f (IceT has no half colour format)
+    std::string unsupportedReason;  // one line when !supported
     IcetSingleImage used = IcetSingleImage::BinarySwap;  // the strategy measured (Best resolved)
-    std::vector<double> frameMs;      // per timed frame: wall ms, the slowest rank, all ranks alike
-    double medianMs = 0.0;            // median of frameMs
-    double bytesSentPerRank = 0.0;    // ICET_BYTES_SENT a frame, mean over ranks and frames
-    double bytesSentMaxRank = 0.0;    // the same, the busiest rank (mean over frames)
+    std::vector<double> frameMs;    // per timed frame: wall ms, the slowest rank, all ranks alike
+    double medianMs = 0.0;          // median of frameMs
+    double bytesSentPerRank = 0.0;  // ICET_BYTES_SENT a frame, mean over ranks and frames
+    double bytesSentMaxRank = 0.0;  // the same, the busiest rank (mean over frames)
     // IceT's own timers, ms a frame: the median over frames of the slowest rank. Keys:
     // "blend" (ICET_BLEND_TIME), "compress" (ICET_COMPRESS_TIME: run-length encode and
     // decode), "collect" (ICET_COLLECT_TIME: gather onto the display rank), "composite"
