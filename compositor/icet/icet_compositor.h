@@ -29,7 +29,9 @@ struct IcetRun {
     IcetSingleImage used = IcetSingleImage::BinarySwap;  // the strategy measured (Best resolved)
     std::vector<double> frameMs;    // per timed frame: wall ms, the slowest rank, all ranks alike
     double medianMs = 0.0;          // median of frameMs
-    double bytesSentPerRank = 0.0;  // ICET_BYTES_SENT a frame, mean over ranks and frames
+    // ICET_BYTES_SENT a frame (every send, the final collect onto rank 0 included), mean
+    // over ranks and frames.
+    double bytesSentPerRank = 0.0;
     double bytesSentMaxRank = 0.0;  // the same, the busiest rank (mean over frames)
     // IceT's own timers, ms a frame: the median over frames of the slowest rank. Keys:
     // "blend" (ICET_BLEND_TIME), "compress" (ICET_COMPRESS_TIME: run-length encode and
@@ -58,6 +60,7 @@ struct IcetRun {
 //  - It runs `warmup` untimed frames, then `frames` timed ones; each timed frame starts after
 //    a barrier and ends when icetCompositeImage returns (final gather onto rank 0 included);
 //    the frame time is the maximum over ranks. With Best it does all of that per strategy.
+//  - IceT's other defaults stay as they are (image interlacing, radix-k's magic k).
 //  - An IceT context is created on `comm` and destroyed before returning; collective over comm.
 // Unsupported formats return supported = false on every rank without communicating. Bad
 // arguments (order not a permutation, sizes that differ) abort through KDSWAP_CHECK; an IceT
