@@ -27,8 +27,8 @@ struct IcetRun {
     bool supported = false;         // false for rgba16f (IceT has no half colour format)
     std::string unsupportedReason;  // one line when !supported
     IcetSingleImage used = IcetSingleImage::BinarySwap;  // the strategy measured (Best resolved)
-    std::vector<double> frameMs;    // per timed frame: wall ms, the slowest rank, all ranks alike
-    double medianMs = 0.0;          // median of frameMs
+    std::vector<double> frameMs;  // per timed frame: wall ms, the slowest rank, all ranks alike
+    double medianMs = 0.0;        // median of frameMs
     // ICET_BYTES_SENT a frame (every send, the final collect onto rank 0 included), mean
     // over ranks and frames.
     double bytesSentPerRank = 0.0;
