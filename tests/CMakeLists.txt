@@ -72,3 +72,10 @@ if(EXISTS /usr/bin/python3)
     set_tests_properties(scaling_smoke PROPERTIES LABELS smoke TIMEOUT 600 SKIP_RETURN_CODE 77
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
+
+# IceT against the serial reference (only with -DKDSWAP_WITH_ICET=ON; tests/compositor/icet/ is
+# a subfolder, so the compositor glob above does not take it).
+if(KDSWAP_WITH_ICET)
+    kdswap_test_binary(test_icet compositor/icet kdswap_icet mpi_test_main.cpp)
+    kdswap_mpi_test(icet_mpi test_icet "*" mpi 1 2 3 4 5 7 8 9)
+endif()
