@@ -48,7 +48,9 @@ target_include_directories(kdswap_core PRIVATE ${NIFTI2_INCLUDE_DIR})
 # Compositor: serial reference and binary swap, MPI behind a thin communicator seam. No GL.
 file(GLOB KDSWAP_COMPOSITOR_SOURCES CONFIGURE_DEPENDS compositor/*.cpp)
 add_library(kdswap_compositor STATIC ${KDSWAP_COMPOSITOR_SOURCES})
-target_link_libraries(kdswap_compositor PUBLIC kdswap_core MPI::MPI_CXX PRIVATE kdswap_warnings)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+target_link_libraries(kdswap_compositor PUBLIC kdswap_core MPI::MPI_CXX PRIVATE kdswap_warnings
+                      PkgConfig::LZ4)
 
 # Node: every OpenGL/OSMesa type lives here.
 file(GLOB KDSWAP_NODE_SOURCES CONFIGURE_DEPENDS node/*.cpp)

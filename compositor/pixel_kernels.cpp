@@ -1,0 +1,169 @@
+// Pixel kernels: plain loops the compiler vectorises, cloned for AVX2 and baseline x86-64
+// (GCC target_clones picks one at load time), and an F16C path for rgba16f behind
+// __builtin_cpu_supports. `#pragma GCC ivdep` tells the vectoriser that the only overlap
+// allowed (out == front or out == back, element for element) carries no dependence.
+#include "compositor/pixel_kernels.h"
+
+#include <algorithm>
+#include <cstring>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#define KDSWAP_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define KDSWAP_CLONES
+#endif
+
+namespace kdswap::comp {
+namespace {
+
+KDSWAP_CLONES void overF32(const float* f, const float* b, float* out, int n) {
+#pragma GCC ivdep
+    for (int i = 0; i < n; ++i) {
+        const float t = 1.0f - f[4 * i + 3];
+        out[4 * i + 0] = f[4 * i + 0] + t * b[4 * i + 0];
+        out[4 * i + 1] = f[4 * i + 1] + t * b[4 * i + 1];
+        out[4 * i + 2] = f[4 * i + 2] + t * b[4 * i + 2];
+        out[4 * i + 3] = f[4 * i + 3] + t * b[4 * i + 3];
+    }
+}
+
+KDSWAP_CLONES void overU8(const std::uint8_t* f, const std::uint8_t* b, std::uint8_t* out,
+                          int n) {
+#pragma GCC ivdep
+    for (int i = 0; i < n; ++i) {
+        const std::uint32_t t = 255u - f[4 * i + 3];
+        for (int c = 0; c < 4; ++c) {
+            const std::uint32_t x = b[4 * i + c] * t + 128u;
+            const std::uint32_t r = f[4 * i + c] + ((x + (x >> 8)) >> 8);
+            out[4 * i + c] = static_cast<std::uint8_t>(r < 255u ? r : 255u);
+        }
+    }
+}
+
+KDSWAP_CLONES void minF32(const float* f, const float* b, float* out, int n) {
+#pragma GCC ivdep
+    for (int i = 0; i < n; ++i) out[i] = f[i] < b[i] ? f[i] : b[i];
+}
+
+// Half → float for all 65536 codes, built once (the generic rgba16f path).
+struct HalfTable {
+    float value[65536];
+    HalfTable() {
+        for (int h = 0; h < 65536; ++h) {
+            const std::uint32_t sign = (h & 0x8000u) << 16;
+            const int exponent = (h >> 10) & 0x1f;
+            const std::uint32_t mantissa = h & 0x3ffu;
+            std::uint32_t bits;
+            if (exponent == 0) {
+                // Zero or subnormal: m·2^−24, exact in float.
+                float v = static_cast<float>(mantissa) * (1.0f / 16777216.0f);
+                std::memcpy(&bits, &v, 4);
+                bits |= sign;
+            } else if (exponent == 31) {
+                bits = sign | 0x7f800000u | (mantissa << 13);
+            } else {
+                bits = sign | static_cast<std::uint32_t>(exponent + 112) << 23 | (mantissa << 13);
+            }
+            std::memcpy(&value[h], &bits, 4);
+        }
+    }
+};
+
+const HalfTable& halfTable() {
+    static const HalfTable table;
+    return table;
+}
+
+void overF16Generic(const std::uint16_t* f, const std::uint16_t* b, std::uint16_t* out, int n) {
+    const float* h = halfTable().value;
+    for (int i = 0; i < n; ++i) {
+        const float t = 1.0f - h[f[4 * i + 3]];
+        float r[4];
+        for (int c = 0; c < 4; ++c) r[c] = h[f[4 * i + c]] + t * h[b[4 * i + c]];
+        for (int c = 0; c < 4; ++c) out[4 * i + c] = floatToHalf(r[c]);
+    }
+}
+
+#if defined(__x86_64__)
+// Two pixels per iteration: 8 halves → 8 floats, over, back to halves (nearest even).
+__attribute__((target("avx2,f16c,fma"))) void overF16C(const std::uint16_t* f,
+                                                       const std::uint16_t* b,
+                                                       std::uint16_t* out, int n) {
+    int i = 0;
+    const __m256 one = _mm256_set1_ps(1.0f);
+    for (; i + 2 <= n; i += 2) {
+        const __m256 vf = _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(f + 4 * i)));
+        const __m256 vb = _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 4 * i)));
+        // Broadcast each pixel's alpha to its four lanes.
+        const __m256 alpha = _mm256_permute_ps(vf, _MM_SHUFFLE(3, 3, 3, 3));
+        const __m256 r = _mm256_add_ps(vf, _mm256_mul_ps(_mm256_sub_ps(one, alpha), vb));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 4 * i),
+                         _mm256_cvtps_ph(r, _MM_FROUND_TO_NEAREST_INT));
+    }
+    if (i < n) overF16Generic(f + 4 * i, b + 4 * i, out + 4 * i, n - i);
+}
+
+bool hasF16C() {
+    static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+    return has;
+}
+#endif
+
+}  // namespace
+
+float halfToFloat(std::uint16_t h) { return halfTable().value[h]; }
+
+std::uint16_t floatToHalf(float value) {
+    std::uint32_t x;
+    std::memcpy(&x, &value, 4);
+    const std::uint32_t sign = (x >> 16) & 0x8000u;
+    x &= 0x7fffffffu;
+    if (x >= 0x7f800000u) return static_cast<std::uint16_t>(sign | 0x7c00u | (x > 0x7f800000u ? 0x200u : 0));
+    if (x >= 0x477ff000u) return static_cast<std::uint16_t>(sign | 0x7c00u);  // overflow → inf
+    if (x < 0x38800000u) {
+        // Subnormal half (or zero): round m·2^(e−150) to a multiple of 2^−24, nearest even.
+        if (x < 0x33000000u) return static_cast<std::uint16_t>(sign);
+        const std::uint32_t m = (x & 0x7fffffu) | 0x800000u;
+        const int shift = 126 - static_cast<int>(x >> 23);  // 14..24
+        std::uint32_t r = m >> shift;
+        const std::uint32_t rem = m & ((1u << shift) - 1), half = 1u << (shift - 1);
+        if (rem > half || (rem == half && (r & 1))) ++r;
+        return static_cast<std::uint16_t>(sign | r);
+    }
+    // Normal: drop 13 mantissa bits, nearest even (a carry into the exponent is correct).
+    std::uint32_t r = x - 0x38000000u;
+    r += 0xfffu + ((r >> 13) & 1u);
+    return static_cast<std::uint16_t>(sign | (r >> 13));
+}
+
+void overRow(PixelFormat format, const std::uint8_t* front, const std::uint8_t* back,
+             std::uint8_t* out, int n) {
+    if (n <= 0) return;
+    switch (format) {
+        case PixelFormat::Rgba32f:
+            overF32(reinterpret_cast<const float*>(front), reinterpret_cast<const float*>(back),
+                    reinterpret_cast<float*>(out), n);
+            return;
+        case PixelFormat::Rgba8:
+            overU8(front, back, out, n);
+            return;
+        case PixelFormat::Rgba16f: {
+            const auto* f = reinterpret_cast<const std::uint16_t*>(front);
+            const auto* b = reinterpret_cast<const std::uint16_t*>(back);
+            auto* o = reinterpret_cast<std::uint16_t*>(out);
+#if defined(__x86_64__)
+            if (hasF16C()) {
+                overF16C(f, b, o, n);
+                return;
+            }
+#endif
+            overF16Generic(f, b, o, n);
+            return;
+        }
+    }
+}
+
+void minDepthRow(const float* f, const float* b, float* out, int n) { minF32(f, b, out, n); }
+
+}  // namespace kdswap::comp

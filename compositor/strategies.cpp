@@ -1,0 +1,760 @@
+// The benchmark's compositing engine (contract in compositor/strategies.h). One schedule of
+// rounds serves every strategy: a fold round (the member behind hands its pixels to the one in
+// front and drops out) and group rounds of k members (the common region split across its
+// longer side into k strips, strip j kept by the member j-th in visibility order). Each round:
+// encode what leaves (optional), swap small headers, post every receive, send (raw rows go
+// straight from the frame buffer), then blend each message into the kept strip as it arrives:
+// members in front compose as acc ← m over acc in order d−1 … 0, members behind as
+// acc ← acc over m in order d+1 … k−1. Over is associative, so the two chains interleave
+// freely and the result is m0 over m1 over … over m(k−1).
+#include "compositor/strategies.h"
+
+#include <lz4.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include "compositor/pixel_kernels.h"
+#include "src/log.h"
+
+namespace kdswap::comp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// Tags: four per round, above the renderer's binary swap (7000…) and gather (7900).
+constexpr int kTagBase = 8000;
+int tagOf(int round, int kind) { return kTagBase + 4 * round + kind; }
+enum TagKind { kHeaderTag = 0, kColourTag = 1, kDepthTag = 2, kEncodedTag = 3 };
+
+enum Encoding : int { kRaw = 0, kRle = 1, kLz4 = 2 };  // kLz4 is a flag on top of kRaw/kRle
+
+struct Header {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    int width = 0, height = 0, format = 0, withDepth = 0;
+    std::uint32_t orderHash = 0;
+    int encoding = kRaw;
+    long long payload = 0;   // bytes on the wire (encoded messages)
+    long long rawBytes = 0;  // lz4: bytes after decompression
+    Rect rect() const { return {x0, y0, x1, y1}; }
+};
+
+struct Round {
+    std::vector<int> members;  // comm ranks in visibility order
+    std::vector<Rect> parts;   // kept part of each member
+    int mine = 0;              // this rank's index in members
+};
+
+std::uint32_t hashOrder(const std::vector<int>& order, int strategy) {
+    std::uint32_t h = 2166136261u;
+    auto mix = [&h](int v) {
+        h ^= static_cast<std::uint32_t>(v);
+        h *= 16777619u;
+    };
+    for (int v : order) mix(v);
+    mix(strategy);
+    return h;
+}
+
+// k strips across the longer side; strip i = [lo + i·n/k, lo + (i+1)·n/k). For k = 2 this is
+// the renderer's binary-swap split.
+std::vector<Rect> splitInto(const Rect& r, int k) {
+    std::vector<Rect> parts(k);
+    const bool alongX = r.width() >= r.height();
+    const int n = alongX ? r.width() : r.height();
+    for (int i = 0; i < k; ++i) {
+        const int a = static_cast<int>(static_cast<long long>(n) * i / k);
+        const int b = static_cast<int>(static_cast<long long>(n) * (i + 1) / k);
+        parts[i] = alongX ? Rect{r.x0 + a, r.y0, r.x0 + b, r.y1}
+                          : Rect{r.x0, r.y0 + a, r.x1, r.y0 + b};
+    }
+    return parts;
+}
+
+bool transparent(const std::uint8_t* c, std::size_t bpp, const float* z) {
+    if (z && *z != kNoDepth) return false;
+    for (std::size_t i = 0; i < bpp; ++i)
+        if (c[i]) return false;
+    return true;
+}
+
+// The per-thread engine: buffers reused across frames.
+class Engine {
+  public:
+    Rect run(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
+             const std::vector<std::pair<int, int>>& foldPairs, const CompositeOptions& options,
+             CompositeStats& st);
+
+  private:
+    void runRound(const Round& round, int roundIndex);
+    std::size_t encode(const Rect& rect, std::vector<std::uint8_t>& out);
+    void blendPacked(const std::uint8_t* colour, const float* depth, const Rect& rect,
+                     bool inFront);
+    void blendRle(const std::uint8_t* data, std::size_t bytes, const Rect& rect, bool inFront);
+    void blendMessage(int j, bool inFront);
+    void blendSpan(const std::uint8_t* colour, const float* depth, int x, int y, int n,
+                   bool inFront);
+
+    const Communicator* comm_ = nullptr;
+    BenchImage* image_ = nullptr;
+    CompositeOptions options_;
+    CompositeStats* st_ = nullptr;
+    std::uint32_t orderHash_ = 0;
+    std::size_t bpp_ = 0;
+    Rect active_;
+    std::size_t lastRawBytes_ = 0;  // what encode() produced before lz4
+
+    std::vector<Header> headersOut_, headersIn_;
+    std::vector<std::vector<std::uint8_t>> sendBufs_, recvBufs_;
+    std::vector<std::uint8_t> packBuf_, decodeBuf_;
+};
+
+std::size_t Engine::encode(const Rect& rect, std::vector<std::uint8_t>& out) {
+    const BenchImage& im = *image_;
+    const bool withDepth = !im.depth.empty();
+    const std::size_t bpp = bpp_;
+    const std::size_t zBytes = withDepth ? sizeof(float) : 0;
+    const std::size_t area = static_cast<std::size_t>(rect.area());
+    std::vector<std::uint8_t>& raw = options_.lz4 ? packBuf_ : out;
+    std::size_t used = 0;
+    if (options_.rle) {
+        // Records: u32 skip, u32 count, count colours, count depths. Active runs stay within
+        // a row; a skip may span rows. Worst case: one record per active pixel.
+        const std::size_t capacity = area * (bpp + zBytes + 8) + 8;
+        if (raw.size() < capacity) raw.resize(capacity);
+        std::uint8_t* p = raw.data();
+        std::uint32_t skip = 0;
+        for (int y = rect.y0; y < rect.y1; ++y) {
+            const std::size_t rowStart = static_cast<std::size_t>(y) * im.width;
+            int x = rect.x0;
+            while (x < rect.x1) {
+                const std::uint8_t* c = im.color.data() + (rowStart + x) * bpp;
+                const float* z = withDepth ? im.depth.data() + rowStart + x : nullptr;
+                if (transparent(c, bpp, z)) {
+                    ++skip, ++x;
+                    continue;
+                }
+                int end = x + 1;
+                while (end < rect.x1 &&
+                       !transparent(im.color.data() + (rowStart + end) * bpp, bpp,
+                                    withDepth ? im.depth.data() + rowStart + end : nullptr))
+                    ++end;
+                const std::uint32_t count = static_cast<std::uint32_t>(end - x);
+                std::memcpy(p, &skip, 4);
+                std::memcpy(p + 4, &count, 4);
+                p += 8;
+                std::memcpy(p, c, count * bpp);
+                p += count * bpp;
+                if (withDepth) {
+                    std::memcpy(p, z, count * zBytes);
+                    p += count * zBytes;
+                }
+                skip = 0;
+                x = end;
+            }
+        }
+        used = static_cast<std::size_t>(p - raw.data());
+    } else {
+        // Packed rows: colours, then depths.
+        const std::size_t capacity = area * (bpp + zBytes);
+        if (raw.size() < capacity) raw.resize(capacity);
+        std::uint8_t* p = raw.data();
+        const std::size_t rowBytes = rect.width() * bpp;
+        for (int y = rect.y0; y < rect.y1; ++y, p += rowBytes)
+            std::memcpy(p, im.color.data() + (static_cast<std::size_t>(y) * im.width + rect.x0) * bpp,
+                        rowBytes);
+        if (withDepth)
+            for (int y = rect.y0; y < rect.y1; ++y, p += rect.width() * zBytes)
+                std::memcpy(p, im.depth.data() + static_cast<std::size_t>(y) * im.width + rect.x0,
+                            rect.width() * zBytes);
+        used = capacity;
+    }
+    lastRawBytes_ = used;
+    if (!options_.lz4) return used;
+    const int bound = LZ4_compressBound(static_cast<int>(used));
+    if (out.size() < static_cast<std::size_t>(bound)) out.resize(bound);
+    const int n = LZ4_compress_default(reinterpret_cast<const char*>(raw.data()),
+                                       reinterpret_cast<char*>(out.data()), static_cast<int>(used),
+                                       bound);
+    KDSWAP_CHECK(n > 0);
+    return static_cast<std::size_t>(n);
+}
+
+void Engine::blendSpan(const std::uint8_t* colour, const float* depth, int x, int y, int n,
+                       bool inFront) {
+    BenchImage& im = *image_;
+    const std::size_t at = static_cast<std::size_t>(y) * im.width + x;
+    std::uint8_t* fc = im.color.data() + at * bpp_;
+    if (inFront)
+        overRow(im.format, colour, fc, fc, n);
+    else
+        overRow(im.format, fc, colour, fc, n);
+    if (depth && !im.depth.empty()) minDepthRow(depth, im.depth.data() + at, im.depth.data() + at, n);
+}
+
+void Engine::blendPacked(const std::uint8_t* colour, const float* depth, const Rect& rect,
+                         bool inFront) {
+    const int w = rect.width();
+    for (int y = rect.y0; y < rect.y1; ++y) {
+        const std::size_t row = static_cast<std::size_t>(y - rect.y0) * w;
+        blendSpan(colour + row * bpp_, depth ? depth + row : nullptr, rect.x0, y, w, inFront);
+    }
+    st_->pixelsBlended += rect.area();
+}
+
+void Engine::blendRle(const std::uint8_t* p, std::size_t bytes, const Rect& rect, bool inFront) {
+    const bool withDepth = !image_->depth.empty();
+    const std::uint8_t* end = p + bytes;
+    const long long w = rect.width();
+    long long i = 0;
+    while (p + 8 <= end) {
+        std::uint32_t skip, count;
+        std::memcpy(&skip, p, 4);
+        std::memcpy(&count, p + 4, 4);
+        p += 8;
+        i += skip;
+        const int x = static_cast<int>(i % w), y = static_cast<int>(i / w);
+        KDSWAP_CHECK(x + static_cast<long long>(count) <= w && y < rect.height());
+        const std::uint8_t* colour = p;
+        p += count * bpp_;
+        const float* depth = nullptr;
+        if (withDepth) {
+            depth = reinterpret_cast<const float*>(p);  // records keep 4-byte alignment
+            p += count * sizeof(float);
+        }
+        blendSpan(colour, depth, rect.x0 + x, rect.y0 + y, static_cast<int>(count), inFront);
+        st_->pixelsBlended += count;
+        i += count;
+    }
+    KDSWAP_CHECK(p == end);
+}
+
+void Engine::blendMessage(int j, bool inFront) {
+    const Header& h = headersIn_[j];
+    const Rect rect = h.rect();
+    if (rect.empty() || (h.encoding != kRaw && h.payload == 0)) return;
+    const std::uint8_t* data = recvBufs_[j].data();
+    std::size_t bytes = static_cast<std::size_t>(h.payload);
+    if (h.encoding & kLz4) {
+        const auto t = Clock::now();
+        if (decodeBuf_.size() < static_cast<std::size_t>(h.rawBytes)) decodeBuf_.resize(h.rawBytes);
+        const int n = LZ4_decompress_safe(reinterpret_cast<const char*>(data),
+                                          reinterpret_cast<char*>(decodeBuf_.data()),
+                                          static_cast<int>(h.payload), static_cast<int>(h.rawBytes));
+        KDSWAP_CHECK_EQ(n, static_cast<int>(h.rawBytes));
+        data = decodeBuf_.data();
+        bytes = static_cast<std::size_t>(n);
+        st_->encodeSeconds += secondsSince(t);
+    }
+    const auto t = Clock::now();
+    if (h.encoding & kRle) {
+        blendRle(data, bytes, rect, inFront);
+    } else {
+        const bool withDepth = !image_->depth.empty();
+        const float* depth =
+            withDepth ? reinterpret_cast<const float*>(data + rect.area() * bpp_) : nullptr;
+        blendPacked(data, depth, rect, inFront);
+    }
+    st_->blendSeconds += secondsSince(t);
+}
+
+void Engine::runRound(const Round& round, int roundIndex) {
+    const Communicator& comm = *comm_;
+    BenchImage& im = *image_;
+    const int k = static_cast<int>(round.members.size());
+    const int d = round.mine;
+    const bool withDepth = !im.depth.empty();
+    const std::size_t zBytes = withDepth ? sizeof(float) : 0;
+    const Rect kept = round.parts[d];
+    const Rect keptActive = active_.intersect(kept);
+    const bool encoded = options_.rle || options_.lz4;
+    ++st_->rounds;
+
+    headersOut_.assign(k, Header{});
+    headersIn_.assign(k, Header{});
+    if (static_cast<int>(sendBufs_.size()) < k) sendBufs_.resize(k), recvBufs_.resize(k);
+
+    // 1. What leaves: this rank's active pixels of each other member's part.
+    for (int j = 0; j < k; ++j) {
+        if (j == d) continue;
+        const Rect r = active_.intersect(round.parts[j]);
+        Header& h = headersOut_[j];
+        if (!r.empty()) h.x0 = r.x0, h.y0 = r.y0, h.x1 = r.x1, h.y1 = r.y1;
+        h.width = im.width, h.height = im.height;
+        h.format = static_cast<int>(im.format), h.withDepth = withDepth;
+        h.orderHash = orderHash_;
+        if (encoded && !r.empty()) {
+            const auto t = Clock::now();
+            h.encoding = (options_.rle ? kRle : kRaw) | (options_.lz4 ? kLz4 : 0);
+            h.payload = static_cast<long long>(encode(r, sendBufs_[j]));
+            h.rawBytes = static_cast<long long>(lastRawBytes_);  // before lz4
+            st_->encodeSeconds += secondsSince(t);
+        } else {
+            h.payload = r.area() * static_cast<long long>(bpp_ + zBytes);
+        }
+    }
+    // 2. Headers both ways.
+    {
+        std::vector<MPI_Request> reqs;
+        reqs.reserve(2 * k);
+        for (int j = 0; j < k; ++j) {
+            if (j == d) continue;
+            MPI_Request r;
+            KDSWAP_MPI(MPI_Irecv(&headersIn_[j], sizeof(Header), MPI_BYTE, round.members[j],
+                                 tagOf(roundIndex, kHeaderTag), comm.handle(), &r));
+            reqs.push_back(r);
+            KDSWAP_MPI(MPI_Isend(&headersOut_[j], sizeof(Header), MPI_BYTE, round.members[j],
+                                 tagOf(roundIndex, kHeaderTag), comm.handle(), &r));
+            reqs.push_back(r);
+        }
+        KDSWAP_MPI(MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE));
+    }
+    Rect grown = keptActive;
+    for (int j = 0; j < k; ++j) {
+        if (j == d) continue;
+        const Header& h = headersIn_[j];
+        KDSWAP_CHECK_EQ(h.width, im.width);
+        KDSWAP_CHECK_EQ(h.height, im.height);
+        KDSWAP_CHECK_EQ(h.format, static_cast<int>(im.format));
+        KDSWAP_CHECK_EQ(h.withDepth, withDepth ? 1 : 0);
+        KDSWAP_CHECK_EQ(h.orderHash, orderHash_);
+        const Rect r = h.rect();
+        KDSWAP_CHECK(r.empty() || r.intersect(kept) == r);
+        grown = grown.unite(r);
+    }
+
+    // 3. Post every receive, then every send.
+    std::vector<MPI_Request> recvs;
+    std::vector<int> recvOwner, pending(k, 0);
+    for (int j = 0; j < k; ++j) {
+        if (j == d) continue;
+        const Header& h = headersIn_[j];
+        if (h.rect().empty() || h.payload == 0) continue;
+        std::vector<std::uint8_t>& buf = recvBufs_[j];
+        if (buf.size() < static_cast<std::size_t>(h.payload)) buf.resize(h.payload);
+        auto post = [&](void* data, std::size_t bytes, int kind) {
+            MPI_Request r;
+            KDSWAP_MPI(MPI_Irecv(data, static_cast<int>(bytes), MPI_BYTE, round.members[j],
+                                 tagOf(roundIndex, kind), comm.handle(), &r));
+            recvs.push_back(r);
+            recvOwner.push_back(j);
+            ++pending[j];
+        };
+        if (h.encoding == kRaw) {
+            const std::size_t colourBytes = h.rect().area() * bpp_;
+            post(buf.data(), colourBytes, kColourTag);
+            if (withDepth) post(buf.data() + colourBytes, h.rect().area() * zBytes, kDepthTag);
+        } else {
+            post(buf.data(), h.payload, kEncodedTag);
+        }
+        st_->bytesReceived += h.payload;
+    }
+    Requests sends;
+    for (int j = 0; j < k; ++j) {
+        if (j == d) continue;
+        const Header& h = headersOut_[j];
+        const Rect r = h.rect();
+        if (r.empty() || h.payload == 0) continue;
+        const int dest = round.members[j];
+        if (h.encoding == kRaw) {
+            const std::size_t start = static_cast<std::size_t>(r.y0) * im.width + r.x0;
+            comm.isendRows(im.color.data() + start * bpp_, r.height(), r.width() * bpp_,
+                           im.width * bpp_, dest, tagOf(roundIndex, kColourTag), sends);
+            if (withDepth)
+                comm.isendRows(im.depth.data() + start, r.height(), r.width() * zBytes,
+                               im.width * zBytes, dest, tagOf(roundIndex, kDepthTag), sends);
+        } else {
+            comm.isend(sendBufs_[j].data(), h.payload, dest, tagOf(roundIndex, kEncodedTag), sends);
+        }
+        st_->bytesSent += h.payload;
+    }
+
+    // 4. Pixels new to the active rectangle start transparent (only the kept part is touched:
+    // the sends still read the others). Then blend as messages arrive, in chain order.
+    {
+        BenchImage& m = im;
+        const Rect outer = grown, inner = keptActive.intersect(grown);
+        auto clear = [&](const Rect& r) {
+            if (r.empty()) return;
+            for (int y = r.y0; y < r.y1; ++y) {
+                const std::size_t at = static_cast<std::size_t>(y) * m.width + r.x0;
+                std::memset(m.color.data() + at * bpp_, 0, r.width() * bpp_);
+                if (withDepth) std::fill_n(m.depth.data() + at, r.width(), kNoDepth);
+            }
+        };
+        if (inner.empty()) {
+            clear(outer);
+        } else {
+            clear({outer.x0, outer.y0, outer.x1, inner.y0});
+            clear({outer.x0, inner.y1, outer.x1, outer.y1});
+            clear({outer.x0, inner.y0, inner.x0, inner.y1});
+            clear({inner.x1, inner.y0, outer.x1, inner.y1});
+        }
+    }
+    int nextFront = d - 1, nextBack = d + 1;
+    auto advance = [&]() {
+        while (nextFront >= 0 && pending[nextFront] == 0) blendMessage(nextFront--, true);
+        while (nextBack < k && pending[nextBack] == 0) blendMessage(nextBack++, false);
+    };
+    advance();
+    for (std::size_t done = 0; done < recvs.size(); ++done) {
+        int index = MPI_UNDEFINED;
+        KDSWAP_MPI(MPI_Waitany(static_cast<int>(recvs.size()), recvs.data(), &index,
+                               MPI_STATUS_IGNORE));
+        KDSWAP_CHECK(index != MPI_UNDEFINED);
+        --pending[recvOwner[index]];
+        advance();
+    }
+    KDSWAP_CHECK(nextFront < 0 && nextBack >= k);
+    sends.wait();
+    active_ = grown;
+}
+
+Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
+                 const std::vector<std::pair<int, int>>& foldPairs, const CompositeOptions& options,
+                 CompositeStats& st) {
+    const auto start = Clock::now();
+    comm_ = &comm, image_ = &image, options_ = options, st_ = &st;
+    bpp_ = bytesPerPixel(image.format);
+    const int size = comm.size(), me = comm.rank();
+    const Rect frame{0, 0, image.width, image.height};
+    KDSWAP_CHECK_EQ(image.color.size(), frame.area() * bpp_);
+    KDSWAP_CHECK(image.depth.empty() || image.depth.size() == static_cast<std::size_t>(frame.area()));
+    KDSWAP_CHECK(options.radixK >= 2);
+
+    KDSWAP_CHECK_EQ(static_cast<int>(order.size()), size);
+    std::vector<int> position(size, -1);
+    for (int i = 0; i < size; ++i) {
+        KDSWAP_CHECK(order[i] >= 0 && order[i] < size);
+        KDSWAP_CHECK_EQ(position[order[i]], -1);
+        position[order[i]] = i;
+    }
+    orderHash_ = hashOrder(order, static_cast<int>(options.strategy));
+    active_ = image.active.intersect(frame);
+    if (!options.activeRects) {
+        clearOutsideActive(image);
+        active_ = frame;
+    }
+
+    int folds = 0;
+    const std::vector<int> factors = roundFactors(options, size, &folds);
+    std::vector<int> foldPartner(size, -1);
+    auto link = [&](int a, int b) {
+        KDSWAP_CHECK(a >= 0 && a < size && b >= 0 && b < size);
+        KDSWAP_CHECK(foldPartner[a] == -1 && foldPartner[b] == -1);
+        KDSWAP_CHECK_EQ(std::abs(position[a] - position[b]), 1);
+        foldPartner[a] = b, foldPartner[b] = a;
+    };
+    if (options.strategy == Strategy::BinarySwap && !foldPairs.empty()) {
+        KDSWAP_CHECK_EQ(static_cast<int>(foldPairs.size()), folds);
+        for (const auto& [a, b] : foldPairs) link(a, b);
+    } else {
+        for (int f = 0; f < folds; ++f) link(order[2 * f], order[2 * f + 1]);
+    }
+    std::vector<int> survivor;
+    for (int i = 0; i < size; ++i) {
+        survivor.push_back(order[i]);
+        if (foldPartner[order[i]] >= 0) ++i;
+    }
+
+    int roundIndex = 0;
+    if (const int partner = foldPartner[me]; partner >= 0) {
+        Round fold;
+        const bool front = position[me] < position[partner];
+        fold.members = front ? std::vector<int>{me, partner} : std::vector<int>{partner, me};
+        fold.parts = {frame, Rect{}};  // by member: the front one keeps the frame
+        fold.mine = front ? 0 : 1;
+        runRound(fold, roundIndex);
+        if (!front) {
+            st.totalSeconds = secondsSince(start);
+            return {};
+        }
+    }
+    ++roundIndex;
+
+    // Mixed radix: digit r of the survivor position has weight Π_{s<r} factor_s; a round's
+    // group differs only in its digit, so its members hold adjacent runs of the order.
+    int pos = 0;
+    while (survivor[pos] != me) ++pos;
+    Rect region = frame;
+    int stride = 1;
+    for (const int k : factors) {
+        const int digit = (pos / stride) % k;
+        const int base = pos - digit * stride;
+        Round round;
+        for (int j = 0; j < k; ++j) round.members.push_back(survivor[base + j * stride]);
+        round.parts = splitInto(region, k);
+        round.mine = digit;
+        runRound(round, roundIndex++);
+        region = round.parts[digit];
+        stride *= k;
+    }
+
+    // Exact on the whole region: what no rank drew is transparent.
+    const Rect inner = active_.intersect(region);
+    BenchImage& m = image;
+    auto clear = [&](const Rect& r) {
+        for (int y = r.y0; y < r.y1 && !r.empty(); ++y) {
+            const std::size_t at = static_cast<std::size_t>(y) * m.width + r.x0;
+            std::memset(m.color.data() + at * bpp_, 0, r.width() * bpp_);
+            if (!m.depth.empty()) std::fill_n(m.depth.data() + at, r.width(), kNoDepth);
+        }
+    };
+    if (inner.empty()) {
+        clear(region);
+    } else {
+        clear({region.x0, region.y0, region.x1, inner.y0});
+        clear({region.x0, inner.y1, region.x1, region.y1});
+        clear({region.x0, inner.y0, inner.x0, inner.y1});
+        clear({inner.x1, inner.y0, region.x1, inner.y1});
+    }
+    st.totalSeconds = secondsSince(start);
+    return region;
+}
+
+}  // namespace
+
+const char* strategyName(Strategy s) {
+    switch (s) {
+        case Strategy::BinarySwap: return "binary-swap";
+        case Strategy::BinarySwap23: return "binary-swap-23";
+        case Strategy::RadixK: return "radix-k";
+        case Strategy::DirectSend: return "direct-send";
+    }
+    return "?";
+}
+
+std::vector<int> roundFactors(const CompositeOptions& options, int count, int* folded) {
+    std::vector<int> factors;
+    int f = 0;
+    switch (options.strategy) {
+        case Strategy::BinarySwap: {
+            int p = 1;
+            while (p * 2 <= count) p *= 2, factors.push_back(2);
+            f = count - p;
+            break;
+        }
+        case Strategy::BinarySwap23: {
+            // The largest 2^a·3^b ≤ count.
+            int best = 1, bestA = 0, bestB = 0;
+            for (int b = 0, p3 = 1; p3 <= count; ++b, p3 *= 3)
+                for (int a = 0, p = p3; p <= count; ++a, p *= 2)
+                    if (p > best) best = p, bestA = a, bestB = b;
+            factors.assign(bestA, 2);
+            factors.insert(factors.end(), bestB, 3);
+            f = count - best;
+            break;
+        }
+        case Strategy::RadixK: {
+            int n = count;
+            while (n > 1) {
+                int pick = 0;
+                for (int d = std::min(n, options.radixK); d >= 2 && !pick; --d)
+                    if (n % d == 0) pick = d;
+                if (!pick)
+                    for (int d = 2; d <= n && !pick; ++d)
+                        if (n % d == 0) pick = d;
+                factors.push_back(pick);
+                n /= pick;
+            }
+            break;
+        }
+        case Strategy::DirectSend:
+            if (count > 1) factors.push_back(count);
+            break;
+    }
+    if (folded) *folded = f;
+    return factors;
+}
+
+Rect composite(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
+               const std::vector<std::pair<int, int>>& foldPairs, const CompositeOptions& options,
+               CompositeStats* stats) {
+    thread_local Engine engine;
+    CompositeStats unused;
+    CompositeStats& st = stats ? *stats : unused;
+    st = {};
+    return engine.run(comm, image, order, foldPairs, options, st);
+}
+
+void clearOutsideActive(BenchImage& image) {
+    const std::size_t bpp = bytesPerPixel(image.format);
+    const Rect a = image.active.intersect({0, 0, image.width, image.height});
+    for (int y = 0; y < image.height; ++y) {
+        const std::size_t row = static_cast<std::size_t>(y) * image.width;
+        const bool inRow = y >= a.y0 && y < a.y1 && !a.empty();
+        const int x0 = inRow ? a.x0 : image.width, x1 = inRow ? a.x1 : image.width;
+        std::memset(image.color.data() + row * bpp, 0, x0 * bpp);
+        std::memset(image.color.data() + (row + x1) * bpp, 0, (image.width - x1) * bpp);
+        if (!image.depth.empty()) {
+            std::fill_n(image.depth.data() + row, x0, kNoDepth);
+            std::fill_n(image.depth.data() + row + x1, image.width - x1, kNoDepth);
+        }
+    }
+    image.active = {0, 0, image.width, image.height};
+}
+
+BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
+                       const BenchImage& image) {
+    constexpr int kTagColour = 8900, kTagDepth = 8901;
+    const std::size_t bpp = bytesPerPixel(image.format);
+    const int w = image.width;
+    const bool withDepth = !image.depth.empty();
+    const Rect mine = region.empty() ? Rect{} : region;
+    std::vector<Rect> regions(comm.rank() == root ? comm.size() : 0);
+    comm.gather(&mine, sizeof mine, regions.data(), root);
+    if (comm.rank() != root) {
+        if (mine.empty()) return {};
+        Requests sending;
+        const std::size_t start = static_cast<std::size_t>(mine.y0) * w + mine.x0;
+        comm.isendRows(image.color.data() + start * bpp, mine.height(), mine.width() * bpp, w * bpp,
+                       root, kTagColour, sending);
+        if (withDepth)
+            comm.isendRows(image.depth.data() + start, mine.height(), mine.width() * 4, w * 4,
+                           root, kTagDepth, sending);
+        sending.wait();
+        return {};
+    }
+    BenchImage out;
+    out.format = image.format, out.width = w, out.height = image.height;
+    out.active = {0, 0, w, image.height};
+    out.color.assign(static_cast<std::size_t>(w) * image.height * bpp, 0);
+    if (withDepth) out.depth.assign(static_cast<std::size_t>(w) * image.height, kNoDepth);
+    Requests receiving;
+    for (int r = 0; r < comm.size(); ++r) {
+        const Rect& a = regions[r];
+        if (a.empty()) continue;
+        KDSWAP_CHECK(a.intersect(out.active) == a);
+        for (int s = r + 1; s < comm.size(); ++s) KDSWAP_CHECK(a.intersect(regions[s]).empty());
+        const std::size_t start = static_cast<std::size_t>(a.y0) * w + a.x0;
+        if (r == root) {
+            for (int y = a.y0; y < a.y1; ++y) {
+                const std::size_t at = static_cast<std::size_t>(y) * w + a.x0;
+                std::memcpy(out.color.data() + at * bpp, image.color.data() + at * bpp,
+                            a.width() * bpp);
+                if (withDepth)
+                    std::copy_n(image.depth.data() + at, a.width(), out.depth.data() + at);
+            }
+            continue;
+        }
+        comm.irecvRows(out.color.data() + start * bpp, a.height(), a.width() * bpp, w * bpp, r,
+                       kTagColour, receiving);
+        if (withDepth)
+            comm.irecvRows(out.depth.data() + start, a.height(), a.width() * 4, w * 4, r,
+                           kTagDepth, receiving);
+    }
+    receiving.wait();
+    return out;
+}
+
+BenchImage compositeSerial(const std::vector<BenchImage>& frontToBack) {
+    if (frontToBack.empty()) return {};
+    BenchImage acc = frontToBack.front();
+    clearOutsideActive(acc);
+    const std::size_t bpp = bytesPerPixel(acc.format);
+    for (std::size_t i = 1; i < frontToBack.size(); ++i) {
+        const BenchImage& b = frontToBack[i];
+        KDSWAP_CHECK_EQ(b.width, acc.width);
+        KDSWAP_CHECK_EQ(b.height, acc.height);
+        KDSWAP_CHECK(b.format == acc.format);
+        KDSWAP_CHECK_EQ(b.depth.empty(), acc.depth.empty());
+        // acc ← acc over b on b's active rectangle (elsewhere b is transparent).
+        const Rect a = b.active.intersect(acc.active);
+        for (int y = a.y0; y < a.y1 && !a.empty(); ++y) {
+            const std::size_t at = static_cast<std::size_t>(y) * acc.width + a.x0;
+            overRow(acc.format, acc.color.data() + at * bpp, b.color.data() + at * bpp,
+                    acc.color.data() + at * bpp, a.width());
+            if (!acc.depth.empty())
+                minDepthRow(acc.depth.data() + at, b.depth.data() + at, acc.depth.data() + at,
+                            a.width());
+        }
+    }
+    return acc;
+}
+
+BenchImage toBench(const Image& image, const Rect& active, PixelFormat format, bool withDepth) {
+    BenchImage out;
+    out.format = format, out.width = image.width(), out.height = image.height();
+    out.active = active.intersect(image.bounds());
+    const std::size_t n = static_cast<std::size_t>(out.width) * out.height;
+    out.color.resize(n * bytesPerPixel(format));
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::vec4 p = image.rgba()[i];
+        for (int c = 0; c < 4; ++c) {
+            const float v = p[c];
+            if (format == PixelFormat::Rgba32f) {
+                std::memcpy(out.color.data() + (4 * i + c) * 4, &v, 4);
+            } else if (format == PixelFormat::Rgba16f) {
+                const std::uint16_t h = floatToHalf(v);
+                std::memcpy(out.color.data() + (4 * i + c) * 2, &h, 2);
+            } else {
+                const float s = std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f;
+                out.color[4 * i + c] = static_cast<std::uint8_t>(s);
+            }
+        }
+    }
+    if (withDepth) {
+        out.depth.assign(n, kNoDepth);
+        if (image.hasDepth()) std::copy_n(image.depth(), n, out.depth.data());
+    }
+    return out;
+}
+
+Image toImage(const BenchImage& image) {
+    Image out(image.width, image.height, !image.depth.empty());
+    const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
+    for (std::size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 4; ++c) {
+            float v = 0.0f;
+            if (image.format == PixelFormat::Rgba32f) {
+                std::memcpy(&v, image.color.data() + (4 * i + c) * 4, 4);
+            } else if (image.format == PixelFormat::Rgba16f) {
+                std::uint16_t h;
+                std::memcpy(&h, image.color.data() + (4 * i + c) * 2, 2);
+                v = halfToFloat(h);
+            } else {
+                v = image.color[4 * i + c] / 255.0f;
+            }
+            out.rgba()[i][c] = v;
+        }
+    if (!image.depth.empty()) std::copy_n(image.depth.data(), n, out.depth());
+    return out;
+}
+
+double measureBlendRate(PixelFormat format, bool withDepth, int pixels) {
+    Image a(pixels, 1, withDepth), b(pixels, 1, withDepth);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    for (int i = 0; i < pixels; ++i) {
+        const float fa = unit(rng), ba = unit(rng);
+        a.rgba()[i] = glm::vec4(fa * unit(rng), fa * unit(rng), fa * unit(rng), fa);
+        b.rgba()[i] = glm::vec4(ba * unit(rng), ba * unit(rng), ba * unit(rng), ba);
+    }
+    const BenchImage fa = toBench(a, a.bounds(), format, withDepth);
+    BenchImage fb = toBench(b, b.bounds(), format, withDepth);
+    double best = std::numeric_limits<double>::infinity();
+    for (int rep = 0; rep < 7; ++rep) {
+        const auto t = Clock::now();
+        overRow(format, fa.color.data(), fb.color.data(), fb.color.data(), pixels);
+        if (withDepth) minDepthRow(fa.depth.data(), fb.depth.data(), fb.depth.data(), pixels);
+        best = std::min(best, secondsSince(t));
+    }
+    return pixels / std::max(best, 1e-9);
+}
+
+const char* blendKernelName() {
+#if defined(__x86_64__)
+    return __builtin_cpu_supports("avx2") ? (__builtin_cpu_supports("f16c") ? "avx2+f16c" : "avx2")
+                                          : "generic";
+#else
+    return "generic";
+#endif
+}
+
+}  // namespace kdswap::comp
