@@ -3,6 +3,7 @@
 // then each frame reads top to bottom: take input, update parameters, broadcast, render,
 // composite, deliver, record timings.
 #include "host/app.h"
+#include "host/bench_composite.h"
 
 #include <mpi.h>
 #include <sched.h>
@@ -256,6 +257,8 @@ std::string runMetadata(const HostState& s, int worldSize, int renderRanks) {
 }  // namespace
 
 int run(int argc, char** argv) {
+    // `kdswap bench ...` is its own program (host/bench_composite.cpp): every rank composites.
+    if (argc > 1 && std::string(argv[1]) == "bench") return runBench(argc, argv);
     // Ranks waiting in MPI yield the core instead of spinning: on a workstation the host and
     // render ranks share cores with llvmpipe's threads. (Open MPI reads this at MPI_Init; a
     // user's own setting wins.)

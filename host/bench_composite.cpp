@@ -1,0 +1,504 @@
+// `kdswap bench composite`: every rank holds one image (k-d brick footprints for a camera,
+// full-screen, or images dumped by `kdswap render --dump-images`) and all ranks composite all
+// of them with each chosen strategy; rank 0 prints a table and optionally writes JSON.
+//
+// A frame: barrier; the rank's image is copied into the working buffer (untimed); composite;
+// gather onto rank 0. Frame time = the slowest rank's composite + gather. Per-phase times are
+// the slowest rank's, per frame; reported figures are medians over frames (p95 for the total).
+//
+// The ideal (docs/PERFORMANCE.md): binary swap on dense images with this run's measured
+// latency L and bandwidth B (ping-pong between ranks 0 and 1) and blend rate R (the over
+// kernel on one core), for P ranks, Q = 2^⌊log2 P⌋, n = W·H pixels of b bytes:
+//   ideal = [P > Q]·(L + n·b/B + n/R)                         fold
+//         + Σ_{r=1..log2 Q} (L + (n/2^r)·b/B + (n/2^r)/R)      swap rounds
+//         + L + n·b·(Q − 1)/Q / B                              gather onto rank 0
+#include "host/bench_composite.h"
+
+#include <mpi.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+
+#include "compositor/pixel_kernels.h"
+#include "compositor/strategies.h"
+#include "src/kd_tree.h"
+#include "src/log.h"
+#ifdef KDSWAP_WITH_ICET
+#include "compositor/icet/icet_compositor.h"
+#endif
+
+namespace kdswap::host {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Json = nlohmann::json;
+using namespace kdswap::comp;
+
+double now() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
+
+struct BenchOptions {
+    std::string fill = "kd", from, size = "512x512", format = "rgba8", strategy = "binary-swap";
+    std::string camera = "30,20", volumeDims = "512,512,512", json;
+    bool depth = false, activeRects = true, rle = false, lz4 = false, check = false;
+    bool vsIcet = false;
+    int radixK = 4, frames = 11;
+    int width = 512, height = 512;
+};
+
+std::vector<double> numbers(const std::string& text, const char* flag, std::size_t count) {
+    std::vector<double> v;
+    std::stringstream in(text);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+        char* end = nullptr;
+        v.push_back(std::strtod(item.c_str(), &end));
+        if (item.empty() || *end) v.clear(), v.resize(count + 1);
+    }
+    if (v.size() != count)
+        throw Error(fmt(flag, " '", text, "': expected ", count, " comma-separated numbers"));
+    return v;
+}
+
+PixelFormat parseFormat(const std::string& s) {
+    if (s == "rgba8") return PixelFormat::Rgba8;
+    if (s == "rgba16f") return PixelFormat::Rgba16f;
+    if (s == "rgba32f") return PixelFormat::Rgba32f;
+    throw Error(fmt("--format '", s, "': expected rgba8, rgba16f or rgba32f"));
+}
+
+std::vector<Strategy> parseStrategies(const std::string& s) {
+    if (s == "binary-swap") return {Strategy::BinarySwap};
+    if (s == "binary-swap-23") return {Strategy::BinarySwap23};
+    if (s == "radix-k") return {Strategy::RadixK};
+    if (s == "direct-send") return {Strategy::DirectSend};
+    if (s == "all")
+        return {Strategy::BinarySwap, Strategy::BinarySwap23, Strategy::RadixK,
+                Strategy::DirectSend};
+    throw Error(fmt("--strategy '", s,
+                    "': expected binary-swap, binary-swap-23, radix-k, direct-send or all"));
+}
+
+// The k-d brick footprint of rank `rank`: rays through each pixel of its projected bounding
+// rectangle against the brick's box; alpha = 1 − e^(−0.004·length), a per-rank colour,
+// depth = view depth of the entry point.
+Image kdImage(const BenchOptions& o, int rank, int ranks, Rect& active, std::vector<int>& order,
+              std::vector<std::pair<int, int>>& folds) {
+    const auto d = numbers(o.volumeDims, "--volume-dims", 3);
+    const auto ang = numbers(o.camera, "--camera", 2);
+    const glm::ivec3 dims{static_cast<int>(d[0]), static_cast<int>(d[1]), static_cast<int>(d[2])};
+    const KdTree tree(dims, ranks);
+    const Box3d world{glm::dvec3(0.0), glm::dvec3(dims - 1)};
+    Camera cam = azimuth(resetCamera(world, Camera{}, CameraOverrides{}), ang[0]);
+    {
+        // Elevation: rotate the position about the focal point around the camera's right axis.
+        const CameraFrame f = cameraFrame(cam, 1.0);
+        const glm::dvec3 v = cam.position - cam.focalPoint, axis = f.right;
+        const double a = glm::radians(ang[1]);
+        cam.position = cam.focalPoint + v * std::cos(a) + glm::cross(axis, v) * std::sin(a) +
+                       axis * glm::dot(axis, v) * (1.0 - std::cos(a));
+        cam.viewUp = glm::normalize(glm::cross(f.right, cam.focalPoint - cam.position));
+    }
+    const CameraFrame frame = cameraFrame(cam, double(o.width) / o.height);
+    order = tree.visibilityOrder(frame, glm::dvec3(0.0), glm::dvec3(1.0));
+    folds = tree.deepestSiblingPairs();
+    const Box3d box = tree.brick(rank, 0).ownedIndexRegion;
+    Image image(o.width, o.height, o.depth);
+    std::mt19937 rng(rank + 1);
+    std::uniform_real_distribution<float> unit(0.3f, 1.0f);
+    const glm::vec3 colour(unit(rng), unit(rng), unit(rng));
+    active = {o.width, o.height, 0, 0};
+    for (int y = 0; y < o.height; ++y)
+        for (int x = 0; x < o.width; ++x) {
+            const glm::dvec2 ndc = pixelNdc(x, y, o.width, o.height);
+            const glm::dvec3 p0 = frame.pointAt(ndc, 0.0), dir = frame.pointAt(ndc, 1.0) - p0;
+            double t0 = 0.0, t1 = 1e30;
+            for (int k = 0; k < 3; ++k) {
+                const double inv = 1.0 / dir[k];
+                double a = (box.lo[k] - p0[k]) * inv, b = (box.hi[k] - p0[k]) * inv;
+                if (a > b) std::swap(a, b);
+                t0 = std::max(t0, a), t1 = std::min(t1, b);
+            }
+            if (!(t1 > t0)) continue;
+            const float alpha = 1.0f - std::exp(-0.004f * float((t1 - t0) * glm::length(dir)));
+            image.at(x, y) = glm::vec4(colour * alpha, alpha);
+            if (o.depth) image.depthAt(x, y) = float(t0);
+            active = {std::min(active.x0, x), std::min(active.y0, y), std::max(active.x1, x + 1),
+                      std::max(active.y1, y + 1)};
+        }
+    if (active.empty()) active = {};
+    return image;
+}
+
+Image denseImage(const BenchOptions& o, int rank, Rect& active) {
+    Image image(o.width, o.height, o.depth);
+    std::mt19937 rng(rank + 1);
+    std::uniform_real_distribution<float> unit(0.1f, 0.9f);
+    for (int y = 0; y < o.height; ++y)
+        for (int x = 0; x < o.width; ++x) {
+            const float a = unit(rng);
+            image.at(x, y) = glm::vec4(a * unit(rng), a * unit(rng), a * unit(rng), a);
+            if (o.depth) image.depthAt(x, y) = 10.0f * unit(rng);
+        }
+    active = image.bounds();
+    return image;
+}
+
+// DIR/rank_<r>.exr and DIR/rank_<r>.json ({"active": [x0, y0, x1, y1], "position": i}).
+Image dumpedImage(const BenchOptions& o, int rank, int ranks, Rect& active,
+                  std::vector<int>& order) {
+    order.assign(ranks, -1);
+    Image mine;
+    for (int r = 0; r < ranks; ++r) {
+        const std::string json = fmt(o.from, "/rank_", r, ".json");
+        std::ifstream in(json);
+        if (!in) throw Error(fmt(json, ": cannot open (--from needs one dump per rank)"));
+        Json j;
+        try {
+            in >> j;
+            const int pos = j.at("position").get<int>();
+            if (pos < 0 || pos >= ranks || order[pos] != -1)
+                throw Error(fmt(json, ": field 'position': expected a distinct 0..", ranks - 1));
+            order[pos] = r;
+            if (r == rank) {
+                const auto a = j.at("active").get<std::vector<int>>();
+                if (a.size() != 4) throw Error(fmt(json, ": field 'active': expected 4 ints"));
+                active = {a[0], a[1], a[2], a[3]};
+            }
+        } catch (const Json::exception& e) {
+            throw Error(fmt(json, ": ", e.what()));
+        }
+    }
+    mine = readImage(fmt(o.from, "/rank_", rank, ".exr"));
+    return mine;
+}
+
+struct Result {
+    std::string name;
+    std::vector<double> frameMs;
+    double medianMs = 0, p95Ms = 0, bytesPerRank = 0;
+    Json phases;
+    bool checked = false, checkPassed = true;
+    double checkError = 0, checkBound = 0;
+};
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+double percentile95(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * v.size())) - 1)];
+}
+
+// Max channel difference of two frames of the same format, in float.
+double maxDifference(const BenchImage& a, const BenchImage& b) {
+    const Image fa = toImage(a), fb = toImage(b);
+    return maxAbsDifference(fa, fb);
+}
+
+int benchComposite(const BenchOptions& o) {
+    const Communicator comm(MPI_COMM_WORLD);
+    const int P = comm.size(), me = comm.rank();
+    const PixelFormat format = parseFormat(o.format);
+    const std::vector<Strategy> strategies = parseStrategies(o.strategy);
+
+    // 1. This rank's image and the visibility order.
+    Rect active;
+    std::vector<int> order(P);
+    std::vector<std::pair<int, int>> folds;
+    for (int i = 0; i < P; ++i) order[i] = i;
+    Image source;
+    if (!o.from.empty())
+        source = dumpedImage(o, me, P, active, order);
+    else if (o.fill == "kd")
+        source = kdImage(o, me, P, active, order, folds);
+    else if (o.fill == "dense")
+        source = denseImage(o, me, active);
+    else
+        throw Error(fmt("--fill '", o.fill, "': expected kd or dense"));
+    const BenchImage original = toBench(source, active, format, o.depth);
+    BenchImage work = original;
+
+    // 2. Microbenchmarks: ping-pong between ranks 0 and 1, and the blend kernel.
+    double latency = 0.0, bandwidth = 1e30;
+    if (P >= 2) {
+        std::vector<char> buf(4 << 20);
+        auto pingPong = [&](std::size_t bytes, int reps) {
+            double best = 1e30;
+            for (int rep = 0; rep < reps; ++rep) {
+                comm.barrier();
+                const double t = now();
+                if (me == 0) {
+                    comm.send(buf.data(), bytes, 1, 1);
+                    comm.recv(buf.data(), bytes, 1, 2);
+                } else if (me == 1) {
+                    comm.recv(buf.data(), bytes, 0, 1);
+                    comm.send(buf.data(), bytes, 0, 2);
+                }
+                best = std::min(best, (now() - t) / 2);
+            }
+            comm.broadcast(&best, sizeof best, 0);
+            return best;
+        };
+        latency = pingPong(8, 50);
+        bandwidth = buf.size() / std::max(pingPong(buf.size(), 8) - latency, 1e-9);
+    }
+    const double blendRate = measureBlendRate(format, o.depth, 1 << 18);
+    const double n = double(o.width) * o.height;
+    const double b = double(bytesPerPixel(format) + (o.depth ? 4 : 0));
+    int Q = 1;
+    while (Q * 2 <= P) Q *= 2;
+    double ideal = 0.0;
+    if (P > Q) ideal += latency + n * b / bandwidth + n / blendRate;
+    for (int r = 1; (1 << r) <= Q; ++r)
+        ideal += latency + (n / (1 << r)) * b / bandwidth + (n / (1 << r)) / blendRate;
+    if (Q > 1) ideal += latency + n * b * (Q - 1) / Q / bandwidth;
+    const double idealMs = 1e3 * ideal;
+
+    // 3. Each strategy: one warm-up frame, then the timed ones.
+    std::vector<Result> results;
+    for (const Strategy s : strategies) {
+        CompositeOptions co;
+        co.strategy = s;
+        co.radixK = o.radixK;
+        co.activeRects = o.activeRects;
+        co.rle = o.rle;
+        co.lz4 = o.lz4;
+        Result res;
+        res.name = strategyName(s);
+        if (s == Strategy::RadixK) res.name += fmt(" k=", o.radixK);
+        std::vector<double> blend, encode, communicate, gather, bytes;
+        for (int f = -1; f < o.frames; ++f) {
+            std::copy(original.color.begin(), original.color.end(), work.color.begin());
+            std::copy(original.depth.begin(), original.depth.end(), work.depth.begin());
+            work.active = original.active;
+            CompositeStats st;
+            comm.barrier();
+            const double t0 = now();
+            const Rect region = composite(comm, work, order, folds, co, &st);
+            const double t1 = now();
+            const BenchImage out = gatherBench(comm, 0, region, work);
+            const double t2 = now();
+            double local[6] = {t2 - t0, st.blendSeconds, st.encodeSeconds,
+                               st.totalSeconds - st.blendSeconds - st.encodeSeconds, t2 - t1,
+                               double(st.bytesSent)};
+            double worst[6];
+            KDSWAP_MPI(MPI_Allreduce(local, worst, 6, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD));
+            if (f < 0) continue;
+            res.frameMs.push_back(1e3 * worst[0]);
+            blend.push_back(1e3 * worst[1]), encode.push_back(1e3 * worst[2]);
+            communicate.push_back(1e3 * worst[3]), gather.push_back(1e3 * worst[4]);
+            bytes.push_back(worst[5]);
+        }
+        res.medianMs = median(res.frameMs);
+        res.p95Ms = percentile95(res.frameMs);
+        res.bytesPerRank = median(bytes);
+        res.phases = {{"blend", median(blend)},
+                      {"encode", median(encode)},
+                      {"communicate", median(communicate)},
+                      {"gather", median(gather)}};
+
+        // --check: one more composite against the serial reference of every rank's image.
+        if (o.check) {
+            std::copy(original.color.begin(), original.color.end(), work.color.begin());
+            std::copy(original.depth.begin(), original.depth.end(), work.depth.begin());
+            work.active = original.active;
+            const Rect region = composite(comm, work, order, folds, co);
+            const BenchImage out = gatherBench(comm, 0, region, work);
+            BenchImage clean = original;
+            clearOutsideActive(clean);
+            std::vector<std::uint8_t> colours(me == 0 ? clean.color.size() * P : 0);
+            std::vector<float> depths(me == 0 ? clean.depth.size() * P : 0);
+            comm.gather(clean.color.data(), clean.color.size(), colours.data(), 0);
+            if (o.depth)
+                comm.gather(clean.depth.data(), clean.depth.size() * 4, depths.data(), 0);
+            if (me == 0) {
+                std::vector<BenchImage> layers;
+                for (int r : order) {
+                    BenchImage l = clean;
+                    std::copy_n(colours.data() + r * clean.color.size(), clean.color.size(),
+                                l.color.data());
+                    if (o.depth)
+                        std::copy_n(depths.data() + r * clean.depth.size(), clean.depth.size(),
+                                    l.depth.data());
+                    layers.push_back(std::move(l));
+                }
+                const BenchImage reference = compositeSerial(layers);
+                // Both within 2r·(P − 1) of the exact composite (tests/compositor).
+                const double r = format == PixelFormat::Rgba8     ? 0.5 / 255
+                                 : format == PixelFormat::Rgba16f ? 1.0 / 4096 + 3.0 / (1 << 24)
+                                                                  : 3.0 / (1 << 24);
+                res.checked = true;
+                res.checkBound = 2 * 2 * r * std::max(1, P - 1);
+                res.checkError = maxDifference(out, reference);
+                res.checkPassed = res.checkError <= res.checkBound &&
+                                  (!o.depth || out.depth == reference.depth);
+            }
+            int ok = res.checkPassed ? 1 : 0;
+            comm.broadcast(&ok, sizeof ok, 0);
+            res.checkPassed = ok != 0;
+        }
+        results.push_back(res);
+    }
+
+    // 4. --vs-icet.
+    // >>> IceT comparison plugs in here: comp::runIcet(MPI_COMM_WORLD, original, order,
+    // IcetSingleImage::Best, o.frames) on the same image, ratio = kdswap median / IceT median.
+    Json icetJson;
+#ifdef KDSWAP_WITH_ICET
+    double icetMs = 0.0;
+    if (o.vsIcet) {
+        const IcetRun icet = runIcet(MPI_COMM_WORLD, original, order, IcetSingleImage::Best,
+                                     o.frames);
+        if (icet.supported) {
+            icetMs = icet.medianMs;
+            icetJson = {{"median_ms", icet.medianMs},
+                        {"bytes_per_rank", icet.bytesSentMaxRank},
+                        {"strategy", icetSingleImageName(icet.used)},
+                        {"phases", icet.phases}};
+        } else if (me == 0) {
+            logWarning(fmt("--vs-icet: ", icet.unsupportedReason));
+        }
+    }
+#endif
+    // <<<
+
+    // 5. Report.
+    int exitCode = 0;
+    if (me == 0) {
+        std::printf("kdswap bench composite: P=%d %dx%d %s%s fill=%s active-rects=%d rle=%d "
+                    "lz4=%d frames=%d kernel=%s\n",
+                    P, o.width, o.height, o.format.c_str(), o.depth ? "+depth" : "",
+                    o.from.empty() ? o.fill.c_str() : o.from.c_str(), o.activeRects, o.rle,
+                    o.lz4, o.frames, blendKernelName());
+        std::printf("ping-pong: latency %.2f us, bandwidth %.2f GB/s; blend %.0f Mpix/s\n",
+                    latency * 1e6, bandwidth / 1e9, blendRate / 1e6);
+        std::printf("%-16s %9s %9s %12s %8s %8s %8s %8s %9s\n", "strategy", "median_ms",
+                    "p95_ms", "bytes/rank", "blend", "encode", "comm", "gather", "ideal_ms");
+        for (const Result& r : results) {
+            std::printf("%-16s %9.3f %9.3f %12.0f %8.3f %8.3f %8.3f %8.3f %9.3f%s\n",
+                        r.name.c_str(), r.medianMs, r.p95Ms, r.bytesPerRank,
+                        r.phases["blend"].get<double>(), r.phases["encode"].get<double>(),
+                        r.phases["communicate"].get<double>(), r.phases["gather"].get<double>(),
+                        idealMs,
+                        r.checked ? (r.checkPassed ? "  check ok" : "  CHECK FAILED") : "");
+#ifdef KDSWAP_WITH_ICET
+            if (icetMs > 0) std::printf("%-16s kdswap/IceT %.2f\n", "", r.medianMs / icetMs);
+#endif
+            if (r.checked && !r.checkPassed) {
+                logError(fmt("--check: ", r.name, " differs from the serial reference by ",
+                             r.checkError, " (bound ", r.checkBound, ")"));
+                exitCode = 1;
+            }
+        }
+        if (!o.json.empty()) {
+            auto one = [&](const Result& r) {
+                Json j = {{"median_ms", r.medianMs},     {"p95_ms", r.p95Ms},
+                          {"bytes_per_rank", r.bytesPerRank}, {"ideal_ms", idealMs},
+                          {"phases", r.phases},          {"frame_ms", r.frameMs},
+                          {"strategy", r.name},          {"ranks", P},
+                          {"width", o.width},            {"height", o.height},
+                          {"format", o.format},          {"depth", o.depth},
+                          {"fill", o.from.empty() ? o.fill : "from"},
+                          {"latency_us", latency * 1e6}, {"bandwidth_gbs", bandwidth / 1e9},
+                          {"blend_mpix_s", blendRate / 1e6}};
+                if (r.checked) j["check"] = {{"passed", r.checkPassed}, {"error", r.checkError}};
+                if (!icetJson.is_null()) {
+                    j["icet"] = icetJson;
+                    j["ratio_vs_icet"] = r.medianMs / icetJson["median_ms"].get<double>();
+                }
+                return j;
+            };
+            Json out;
+            if (results.size() == 1) {
+                out = one(results[0]);
+            } else {
+                for (const Result& r : results) out[r.name] = one(r);
+            }
+            std::ofstream f(o.json);
+            f << out.dump(2) << "\n";
+            if (!f) {
+                logError(fmt("--json ", o.json, ": cannot write"));
+                exitCode = 1;
+            }
+        }
+    }
+    comm.broadcast(&exitCode, sizeof exitCode, 0);
+    return exitCode;
+}
+
+}  // namespace
+
+int runBench(int argc, char** argv) {
+    setenv("OMPI_MCA_mpi_yield_when_idle", "1", 0);
+    MPI_Init(&argc, &argv);
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    setLogRank(rank, rank == 0);
+    BenchOptions o;
+    CLI::App app{"kdswap bench: compositing benchmarks", "kdswap bench"};
+    app.require_subcommand(1);
+    CLI::App* c = app.add_subcommand("composite", "Time the compositing strategies");
+    c->add_option("--fill", o.fill, "kd (k-d brick footprints) or dense (all pixels)");
+    c->add_option("--from", o.from, "Folder of images dumped by kdswap render --dump-images");
+    c->add_option("--size", o.size, "WxH, 256x256 to 4096x4096");
+    c->add_option("--format", o.format, "rgba8, rgba16f or rgba32f");
+    c->add_flag("--depth", o.depth, "Images carry depth (composited as the nearest)");
+    c->add_option("--strategy", o.strategy,
+                  "binary-swap, binary-swap-23, radix-k, direct-send or all");
+    c->add_option("--radix-k", o.radixK, "k for radix-k (2 or more)");
+    c->add_flag("--active-rects,!--no-active-rects", o.activeRects,
+                "Only active rectangles travel (default on)");
+    c->add_flag("--rle", o.rle, "Run-length encode transparent runs");
+    c->add_flag("--lz4", o.lz4, "lz4-compress every message");
+    c->add_option("--frames", o.frames, "Timed frames (after one warm-up)");
+    c->add_option("--json", o.json, "Write the results as JSON to FILE");
+    c->add_option("--camera", o.camera, "Azimuth,elevation in degrees from the reset camera");
+    c->add_option("--volume-dims", o.volumeDims, "Volume dims X,Y,Z of the k-d decomposition");
+    c->add_flag("--check", o.check, "Check one composite against the serial reference");
+    c->add_flag("--vs-icet", o.vsIcet, "Also composite with IceT and print kdswap/IceT");
+    int code = 0;
+    try {
+        try {
+            app.parse(argc - 1, argv + 1);
+        } catch (const CLI::ParseError& e) {
+            if (e.get_exit_code() == 0) {
+                if (rank == 0) std::printf("%s", app.help().c_str());
+                MPI_Finalize();
+                return 0;
+            }
+            throw Error(fmt("kdswap bench: ", e.what()));
+        }
+        const auto x = o.size.find_first_of("xX");
+        if (x == std::string::npos) throw Error(fmt("--size '", o.size, "': expected WxH"));
+        o.width = std::atoi(o.size.substr(0, x).c_str());
+        o.height = std::atoi(o.size.substr(x + 1).c_str());
+        if (o.width < 1 || o.height < 1 || o.width > 4096 || o.height > 4096)
+            throw Error(fmt("--size '", o.size, "': expected WxH from 1 to 4096"));
+        if (o.radixK < 2) throw Error(fmt("--radix-k ", o.radixK, ": expected 2 or more"));
+        if (o.frames < 1) throw Error(fmt("--frames ", o.frames, ": expected 1 or more"));
+#ifndef KDSWAP_WITH_ICET
+        if (o.vsIcet) throw Error("--vs-icet: this kdswap was built without IceT "
+                                  "(configure with -DKDSWAP_WITH_ICET=ON)");
+#endif
+        code = benchComposite(o);
+    } catch (const Error& e) {
+        // Every rank parses the same arguments, so every rank fails alike here.
+        logError(e.what());
+        code = 1;
+    }
+    MPI_Finalize();
+    return code;
+}
+
+}  // namespace kdswap::host
