@@ -1,0 +1,44 @@
+// `kdswap bench composite` end to end at three ranks: every strategy checked once against the
+// serial reference (--check fails the run otherwise), the JSON holding the documented keys.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/host/run_kdswap.h"
+
+namespace kdswap::test {
+namespace {
+
+TEST(UnitBenchComposite, AllStrategiesCheckAndWriteJson) {
+    const std::string dir = freshDir("bench_composite");
+    const std::string json = dir + "/out.json";
+    const RunResult r = runKdswap(
+        3, "bench composite --frames 2 --size 256x256 --strategy all --rle --depth --check "
+           "--json " + json);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
+    std::ifstream in(json);
+    ASSERT_TRUE(in) << json;
+    nlohmann::json j;
+    in >> j;
+    for (const char* s : {"binary-swap", "binary-swap-23", "radix-k k=4", "direct-send"}) {
+        ASSERT_TRUE(j.contains(s)) << s;
+        const auto& c = j[s];
+        for (const char* key : {"median_ms", "p95_ms", "bytes_per_rank", "ideal_ms", "phases"})
+            EXPECT_TRUE(c.contains(key)) << s << " " << key;
+        for (const char* phase : {"blend", "encode", "communicate", "gather"})
+            EXPECT_TRUE(c["phases"].contains(phase)) << s << " " << phase;
+        EXPECT_TRUE(c["check"]["passed"].get<bool>()) << s;
+        EXPECT_GT(c["bytes_per_rank"].get<double>(), 0.0) << s;
+    }
+}
+
+TEST(BadInputBenchComposite, UnknownFormatIsOneLine) {
+    const RunResult r = runKdswap(1, "bench composite --format rgb9");
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.output.find("--format 'rgb9'"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace kdswap::test
