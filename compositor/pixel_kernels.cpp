@@ -28,8 +28,7 @@ KDSWAP_CLONES void overF32(const float* f, const float* b, float* out, int n) {
     }
 }
 
-KDSWAP_CLONES void overU8(const std::uint8_t* f, const std::uint8_t* b, std::uint8_t* out,
-                          int n) {
+KDSWAP_CLONES void overU8(const std::uint8_t* f, const std::uint8_t* b, std::uint8_t* out, int n) {
 #pragma GCC ivdep
     for (int i = 0; i < n; ++i) {
         const std::uint32_t t = 255u - f[4 * i + 3];
@@ -88,13 +87,15 @@ void overF16Generic(const std::uint16_t* f, const std::uint16_t* b, std::uint16_
 #if defined(__x86_64__)
 // Two pixels per iteration: 8 halves → 8 floats, over, back to halves (nearest even).
 __attribute__((target("avx2,f16c,fma"))) void overF16C(const std::uint16_t* f,
-                                                       const std::uint16_t* b,
-                                                       std::uint16_t* out, int n) {
+                                                       const std::uint16_t* b, std::uint16_t* out,
+                                                       int n) {
     int i = 0;
     const __m256 one = _mm256_set1_ps(1.0f);
     for (; i + 2 <= n; i += 2) {
-        const __m256 vf = _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(f + 4 * i)));
-        const __m256 vb = _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 4 * i)));
+        const __m256 vf =
+            _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(f + 4 * i)));
+        const __m256 vb =
+            _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 4 * i)));
         // Broadcast each pixel's alpha to its four lanes.
         const __m256 alpha = _mm256_permute_ps(vf, _MM_SHUFFLE(3, 3, 3, 3));
         const __m256 r = _mm256_add_ps(vf, _mm256_mul_ps(_mm256_sub_ps(one, alpha), vb));
@@ -119,7 +120,8 @@ std::uint16_t floatToHalf(float value) {
     std::memcpy(&x, &value, 4);
     const std::uint32_t sign = (x >> 16) & 0x8000u;
     x &= 0x7fffffffu;
-    if (x >= 0x7f800000u) return static_cast<std::uint16_t>(sign | 0x7c00u | (x > 0x7f800000u ? 0x200u : 0));
+    if (x >= 0x7f800000u)
+        return static_cast<std::uint16_t>(sign | 0x7c00u | (x > 0x7f800000u ? 0x200u : 0));
     if (x >= 0x477ff000u) return static_cast<std::uint16_t>(sign | 0x7c00u);  // overflow → inf
     if (x < 0x38800000u) {
         // Subnormal half (or zero): round m·2^(e−150) to a multiple of 2^−24, nearest even.

@@ -71,8 +71,8 @@ std::vector<Rect> splitInto(const Rect& r, int k) {
     for (int i = 0; i < k; ++i) {
         const int a = static_cast<int>(static_cast<long long>(n) * i / k);
         const int b = static_cast<int>(static_cast<long long>(n) * (i + 1) / k);
-        parts[i] = alongX ? Rect{r.x0 + a, r.y0, r.x0 + b, r.y1}
-                          : Rect{r.x0, r.y0 + a, r.x1, r.y0 + b};
+        parts[i] =
+            alongX ? Rect{r.x0 + a, r.y0, r.x0 + b, r.y1} : Rect{r.x0, r.y0 + a, r.x1, r.y0 + b};
     }
     return parts;
 }
@@ -167,7 +167,8 @@ std::size_t Engine::encode(const Rect& rect, std::vector<std::uint8_t>& out) {
         std::uint8_t* p = raw.data();
         const std::size_t rowBytes = rect.width() * bpp;
         for (int y = rect.y0; y < rect.y1; ++y, p += rowBytes)
-            std::memcpy(p, im.color.data() + (static_cast<std::size_t>(y) * im.width + rect.x0) * bpp,
+            std::memcpy(p,
+                        im.color.data() + (static_cast<std::size_t>(y) * im.width + rect.x0) * bpp,
                         rowBytes);
         if (withDepth)
             for (int y = rect.y0; y < rect.y1; ++y, p += rect.width() * zBytes)
@@ -179,9 +180,9 @@ std::size_t Engine::encode(const Rect& rect, std::vector<std::uint8_t>& out) {
     if (!options_.lz4) return used;
     const int bound = LZ4_compressBound(static_cast<int>(used));
     if (out.size() < static_cast<std::size_t>(bound)) out.resize(bound);
-    const int n = LZ4_compress_default(reinterpret_cast<const char*>(raw.data()),
-                                       reinterpret_cast<char*>(out.data()), static_cast<int>(used),
-                                       bound);
+    const int n =
+        LZ4_compress_default(reinterpret_cast<const char*>(raw.data()),
+                             reinterpret_cast<char*>(out.data()), static_cast<int>(used), bound);
     KDSWAP_CHECK(n > 0);
     return static_cast<std::size_t>(n);
 }
@@ -195,7 +196,8 @@ void Engine::blendSpan(const std::uint8_t* colour, const float* depth, int x, in
         overRow(im.format, colour, fc, fc, n);
     else
         overRow(im.format, fc, colour, fc, n);
-    if (depth && !im.depth.empty()) minDepthRow(depth, im.depth.data() + at, im.depth.data() + at, n);
+    if (depth && !im.depth.empty())
+        minDepthRow(depth, im.depth.data() + at, im.depth.data() + at, n);
 }
 
 void Engine::blendPacked(const std::uint8_t* colour, const float* depth, const Rect& rect,
@@ -244,9 +246,9 @@ void Engine::blendMessage(int j, bool inFront) {
     if (h.encoding & kLz4) {
         const auto t = Clock::now();
         if (decodeBuf_.size() < static_cast<std::size_t>(h.rawBytes)) decodeBuf_.resize(h.rawBytes);
-        const int n = LZ4_decompress_safe(reinterpret_cast<const char*>(data),
-                                          reinterpret_cast<char*>(decodeBuf_.data()),
-                                          static_cast<int>(h.payload), static_cast<int>(h.rawBytes));
+        const int n = LZ4_decompress_safe(
+            reinterpret_cast<const char*>(data), reinterpret_cast<char*>(decodeBuf_.data()),
+            static_cast<int>(h.payload), static_cast<int>(h.rawBytes));
         KDSWAP_CHECK_EQ(n, static_cast<int>(h.rawBytes));
         data = decodeBuf_.data();
         bytes = static_cast<std::size_t>(n);
@@ -405,8 +407,8 @@ void Engine::runRound(const Round& round, int roundIndex) {
     advance();
     for (std::size_t done = 0; done < recvs.size(); ++done) {
         int index = MPI_UNDEFINED;
-        KDSWAP_MPI(MPI_Waitany(static_cast<int>(recvs.size()), recvs.data(), &index,
-                               MPI_STATUS_IGNORE));
+        KDSWAP_MPI(
+            MPI_Waitany(static_cast<int>(recvs.size()), recvs.data(), &index, MPI_STATUS_IGNORE));
         KDSWAP_CHECK(index != MPI_UNDEFINED);
         --pending[recvOwner[index]];
         advance();
@@ -425,7 +427,8 @@ Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<
     const int size = comm.size(), me = comm.rank();
     const Rect frame{0, 0, image.width, image.height};
     KDSWAP_CHECK_EQ(image.color.size(), frame.area() * bpp_);
-    KDSWAP_CHECK(image.depth.empty() || image.depth.size() == static_cast<std::size_t>(frame.area()));
+    KDSWAP_CHECK(image.depth.empty() ||
+                 image.depth.size() == static_cast<std::size_t>(frame.area()));
     KDSWAP_CHECK(options.radixK >= 2);
 
     KDSWAP_CHECK_EQ(static_cast<int>(order.size()), size);
@@ -522,10 +525,14 @@ Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<
 
 const char* strategyName(Strategy s) {
     switch (s) {
-        case Strategy::BinarySwap: return "binary-swap";
-        case Strategy::BinarySwap23: return "binary-swap-23";
-        case Strategy::RadixK: return "radix-k";
-        case Strategy::DirectSend: return "direct-send";
+        case Strategy::BinarySwap:
+            return "binary-swap";
+        case Strategy::BinarySwap23:
+            return "binary-swap-23";
+        case Strategy::RadixK:
+            return "radix-k";
+        case Strategy::DirectSend:
+            return "direct-send";
     }
     return "?";
 }
@@ -616,8 +623,8 @@ BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
         comm.isendRows(image.color.data() + start * bpp, mine.height(), mine.width() * bpp, w * bpp,
                        root, kTagColour, sending);
         if (withDepth)
-            comm.isendRows(image.depth.data() + start, mine.height(), mine.width() * 4, w * 4,
-                           root, kTagDepth, sending);
+            comm.isendRows(image.depth.data() + start, mine.height(), mine.width() * 4, w * 4, root,
+                           kTagDepth, sending);
         sending.wait();
         return {};
     }
@@ -646,8 +653,8 @@ BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
         comm.irecvRows(out.color.data() + start * bpp, a.height(), a.width() * bpp, w * bpp, r,
                        kTagColour, receiving);
         if (withDepth)
-            comm.irecvRows(out.depth.data() + start, a.height(), a.width() * 4, w * 4, r,
-                           kTagDepth, receiving);
+            comm.irecvRows(out.depth.data() + start, a.height(), a.width() * 4, w * 4, r, kTagDepth,
+                           receiving);
     }
     receiving.wait();
     return out;

@@ -28,10 +28,10 @@ const char* strategyName(Strategy s);  // "binary-swap", "binary-swap-23", "radi
 
 struct CompositeOptions {
     Strategy strategy = Strategy::BinarySwap;
-    int radixK = 4;            // RadixK only; k = 2 is binary swap without the fold
-    bool activeRects = true;   // only active rectangles travel (off: whole parts travel)
-    bool rle = false;          // run-length encode transparent runs (IceT active pixels)
-    bool lz4 = false;          // lz4-compress every pixel message (for slow networks)
+    int radixK = 4;           // RadixK only; k = 2 is binary swap without the fold
+    bool activeRects = true;  // only active rectangles travel (off: whole parts travel)
+    bool rle = false;         // run-length encode transparent runs (IceT active pixels)
+    bool lz4 = false;         // lz4-compress every pixel message (for slow networks)
 };
 
 // What one rank did in one composite.

@@ -3,7 +3,6 @@
 // then each frame reads top to bottom: take input, update parameters, broadcast, render,
 // composite, deliver, record timings.
 #include "host/app.h"
-#include "host/bench_composite.h"
 
 #include <mpi.h>
 #include <sched.h>
@@ -19,6 +18,7 @@
 
 #include "compositor/communicator.h"
 #include "compositor/compositor.h"
+#include "host/bench_composite.h"
 #include "host/options.h"
 #include "host/stats.h"
 #include "node/volume_renderer.h"

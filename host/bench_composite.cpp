@@ -289,9 +289,10 @@ int benchComposite(const BenchOptions& o) {
             const double t1 = now();
             const BenchImage out = gatherBench(comm, 0, region, work);
             const double t2 = now();
-            double local[6] = {t2 - t0, st.blendSeconds, st.encodeSeconds,
-                               st.totalSeconds - st.blendSeconds - st.encodeSeconds, t2 - t1,
-                               double(st.bytesSent)};
+            double local[6] = {
+                t2 - t0,          st.blendSeconds,
+                st.encodeSeconds, st.totalSeconds - st.blendSeconds - st.encodeSeconds,
+                t2 - t1,          double(st.bytesSent)};
             double worst[6];
             KDSWAP_MPI(MPI_Allreduce(local, worst, 6, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD));
             if (f < 0) continue;
@@ -320,8 +321,7 @@ int benchComposite(const BenchOptions& o) {
             std::vector<std::uint8_t> colours(me == 0 ? clean.color.size() * P : 0);
             std::vector<float> depths(me == 0 ? clean.depth.size() * P : 0);
             comm.gather(clean.color.data(), clean.color.size(), colours.data(), 0);
-            if (o.depth)
-                comm.gather(clean.depth.data(), clean.depth.size() * 4, depths.data(), 0);
+            if (o.depth) comm.gather(clean.depth.data(), clean.depth.size() * 4, depths.data(), 0);
             if (me == 0) {
                 std::vector<BenchImage> layers;
                 for (int r : order) {
@@ -341,8 +341,8 @@ int benchComposite(const BenchOptions& o) {
                 res.checked = true;
                 res.checkBound = 2 * 2 * r * std::max(1, P - 1);
                 res.checkError = maxDifference(out, reference);
-                res.checkPassed = res.checkError <= res.checkBound &&
-                                  (!o.depth || out.depth == reference.depth);
+                res.checkPassed =
+                    res.checkError <= res.checkBound && (!o.depth || out.depth == reference.depth);
             }
             int ok = res.checkPassed ? 1 : 0;
             comm.broadcast(&ok, sizeof ok, 0);
@@ -358,8 +358,8 @@ int benchComposite(const BenchOptions& o) {
 #ifdef KDSWAP_WITH_ICET
     double icetMs = 0.0;
     if (o.vsIcet) {
-        const IcetRun icet = runIcet(MPI_COMM_WORLD, original, order, IcetSingleImage::Best,
-                                     o.frames);
+        const IcetRun icet =
+            runIcet(MPI_COMM_WORLD, original, order, IcetSingleImage::Best, o.frames);
         if (icet.supported) {
             icetMs = icet.medianMs;
             icetJson = {{"median_ms", icet.medianMs},
@@ -376,15 +376,16 @@ int benchComposite(const BenchOptions& o) {
     // 5. Report.
     int exitCode = 0;
     if (me == 0) {
-        std::printf("kdswap bench composite: P=%d %dx%d %s%s fill=%s active-rects=%d rle=%d "
-                    "lz4=%d frames=%d kernel=%s\n",
-                    P, o.width, o.height, o.format.c_str(), o.depth ? "+depth" : "",
-                    o.from.empty() ? o.fill.c_str() : o.from.c_str(), o.activeRects, o.rle,
-                    o.lz4, o.frames, blendKernelName());
+        std::printf(
+            "kdswap bench composite: P=%d %dx%d %s%s fill=%s active-rects=%d rle=%d "
+            "lz4=%d frames=%d kernel=%s\n",
+            P, o.width, o.height, o.format.c_str(), o.depth ? "+depth" : "",
+            o.from.empty() ? o.fill.c_str() : o.from.c_str(), o.activeRects, o.rle, o.lz4, o.frames,
+            blendKernelName());
         std::printf("ping-pong: latency %.2f us, bandwidth %.2f GB/s; blend %.0f Mpix/s\n",
                     latency * 1e6, bandwidth / 1e9, blendRate / 1e6);
-        std::printf("%-16s %9s %9s %12s %8s %8s %8s %8s %9s\n", "strategy", "median_ms",
-                    "p95_ms", "bytes/rank", "blend", "encode", "comm", "gather", "ideal_ms");
+        std::printf("%-16s %9s %9s %12s %8s %8s %8s %8s %9s\n", "strategy", "median_ms", "p95_ms",
+                    "bytes/rank", "blend", "encode", "comm", "gather", "ideal_ms");
         for (const Result& r : results) {
             std::printf("%-16s %9.3f %9.3f %12.0f %8.3f %8.3f %8.3f %8.3f %9.3f%s\n",
                         r.name.c_str(), r.medianMs, r.p95Ms, r.bytesPerRank,
@@ -403,14 +404,21 @@ int benchComposite(const BenchOptions& o) {
         }
         if (!o.json.empty()) {
             auto one = [&](const Result& r) {
-                Json j = {{"median_ms", r.medianMs},     {"p95_ms", r.p95Ms},
-                          {"bytes_per_rank", r.bytesPerRank}, {"ideal_ms", idealMs},
-                          {"phases", r.phases},          {"frame_ms", r.frameMs},
-                          {"strategy", r.name},          {"ranks", P},
-                          {"width", o.width},            {"height", o.height},
-                          {"format", o.format},          {"depth", o.depth},
+                Json j = {{"median_ms", r.medianMs},
+                          {"p95_ms", r.p95Ms},
+                          {"bytes_per_rank", r.bytesPerRank},
+                          {"ideal_ms", idealMs},
+                          {"phases", r.phases},
+                          {"frame_ms", r.frameMs},
+                          {"strategy", r.name},
+                          {"ranks", P},
+                          {"width", o.width},
+                          {"height", o.height},
+                          {"format", o.format},
+                          {"depth", o.depth},
                           {"fill", o.from.empty() ? o.fill : "from"},
-                          {"latency_us", latency * 1e6}, {"bandwidth_gbs", bandwidth / 1e9},
+                          {"latency_us", latency * 1e6},
+                          {"bandwidth_gbs", bandwidth / 1e9},
                           {"blend_mpix_s", blendRate / 1e6}};
                 if (r.checked) j["check"] = {{"passed", r.checkPassed}, {"error", r.checkError}};
                 if (!icetJson.is_null()) {
@@ -488,8 +496,10 @@ int runBench(int argc, char** argv) {
         if (o.radixK < 2) throw Error(fmt("--radix-k ", o.radixK, ": expected 2 or more"));
         if (o.frames < 1) throw Error(fmt("--frames ", o.frames, ": expected 1 or more"));
 #ifndef KDSWAP_WITH_ICET
-        if (o.vsIcet) throw Error("--vs-icet: this kdswap was built without IceT "
-                                  "(configure with -DKDSWAP_WITH_ICET=ON)");
+        if (o.vsIcet)
+            throw Error(
+                "--vs-icet: this kdswap was built without IceT "
+                "(configure with -DKDSWAP_WITH_ICET=ON)");
 #endif
         code = benchComposite(o);
     } catch (const Error& e) {

@@ -13,6 +13,8 @@
 //  - rgba8: the integer over rounds once to the nearest step, r = 0.5/255, so the bound is
 //    (N − 1)/255; for two layers that is the issue's ±1/255.
 // Depth is a min: exact.
+#include "compositor/strategies.h"
+
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -25,7 +27,6 @@
 #include <string>
 
 #include "compositor/pixel_kernels.h"
-#include "compositor/strategies.h"
 
 namespace kdswap::comp {
 namespace {
@@ -34,9 +35,12 @@ constexpr double kU = 1.0 / (1 << 24);
 
 double roundingOf(PixelFormat f) {
     switch (f) {
-        case PixelFormat::Rgba32f: return 3 * kU;
-        case PixelFormat::Rgba16f: return 1.0 / 4096 + 3 * kU;
-        case PixelFormat::Rgba8: return 0.5 / 255;
+        case PixelFormat::Rgba32f:
+            return 3 * kU;
+        case PixelFormat::Rgba16f:
+            return 1.0 / 4096 + 3 * kU;
+        case PixelFormat::Rgba8:
+            return 0.5 / 255;
     }
     return 1.0;
 }
@@ -72,8 +76,8 @@ BenchImage makeLayer(const Layout& c, int rank) {
             if (unit(rng) < 0.1f) run = !run;  // transparent runs for the encoder
             const float pick = unit(rng);
             const float a = run ? 0.0f : pick < 0.1f ? 1.0f : unit(rng);
-            f.at(x, y) = run ? glm::vec4(0.0f)
-                             : glm::vec4(a * unit(rng), a * unit(rng), a * unit(rng), a);
+            f.at(x, y) =
+                run ? glm::vec4(0.0f) : glm::vec4(a * unit(rng), a * unit(rng), a * unit(rng), a);
             if (c.withDepth)
                 f.depthAt(x, y) = run || unit(rng) < 0.2f ? kNoDepth : 10.0f * unit(rng);
         }
@@ -190,12 +194,11 @@ TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
             const BenchImage gathered = gatherBench(comm, 0, region, image);
             long long sums[2] = {0, 0}, mine[2] = {st.bytesSent, st.bytesReceived};
             MPI_Allreduce(mine, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-            const std::string what = config.name + " " + std::to_string(c.width) + "x" +
-                                     std::to_string(c.height) + " format=" +
-                                     std::to_string(static_cast<int>(format)) +
-                                     " depth=" + std::to_string(c.withDepth) +
-                                     " dense=" + std::to_string(c.dense) +
-                                     " ranks=" + std::to_string(comm.size());
+            const std::string what =
+                config.name + " " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                " format=" + std::to_string(static_cast<int>(format)) +
+                " depth=" + std::to_string(c.withDepth) + " dense=" + std::to_string(c.dense) +
+                " ranks=" + std::to_string(comm.size());
             EXPECT_EQ(sums[0], sums[1]) << what;
             long long area = 0;
             for (const Rect& r : regions) area += r.area();
@@ -245,8 +248,8 @@ TEST(Strategies, BytesFollowTheOptions) {
 
 TEST(Strategies, RoundFactorsMultiplyToTheSurvivors) {
     for (int n = 1; n <= 64; ++n)
-        for (Strategy s : {Strategy::BinarySwap, Strategy::BinarySwap23, Strategy::RadixK,
-                           Strategy::DirectSend})
+        for (Strategy s :
+             {Strategy::BinarySwap, Strategy::BinarySwap23, Strategy::RadixK, Strategy::DirectSend})
             for (int k : {2, 3, 4, 8}) {
                 CompositeOptions o;
                 o.strategy = s;

@@ -13,9 +13,11 @@ namespace {
 TEST(UnitBenchComposite, AllStrategiesCheckAndWriteJson) {
     const std::string dir = freshDir("bench_composite");
     const std::string json = dir + "/out.json";
-    const RunResult r = runKdswap(
-        3, "bench composite --frames 2 --size 256x256 --strategy all --rle --depth --check "
-           "--json " + json);
+    const RunResult r =
+        runKdswap(3,
+                  "bench composite --frames 2 --size 256x256 --strategy all --rle --depth --check "
+                  "--json " +
+                      json);
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
     std::ifstream in(json);
