@@ -85,6 +85,45 @@ void overF16Generic(const std::uint16_t* f, const std::uint16_t* b, std::uint16_
 }
 
 #if defined(__x86_64__)
+// Eight pixels per iteration, in 16-bit lanes, the same arithmetic as overU8 bit for bit:
+// x = b·(255 − αf) + 128 ≤ 65153 and x + (x >> 8) ≤ 65407 both fit 16 bits; packus saturates.
+// f + round(b·(255 − a)/255) in 16-bit lanes.
+__attribute__((target("avx2"))) inline __m256i overU16(__m256i c255, __m256i c128, __m256i f16,
+                                                       __m256i b16, __m256i a16) {
+    const __m256i t = _mm256_sub_epi16(c255, a16);
+    const __m256i x = _mm256_add_epi16(_mm256_mullo_epi16(b16, t), c128);
+    const __m256i r = _mm256_srli_epi16(_mm256_add_epi16(x, _mm256_srli_epi16(x, 8)), 8);
+    return _mm256_add_epi16(f16, r);
+}
+
+__attribute__((target("avx2"))) void overU8Avx2(const std::uint8_t* f, const std::uint8_t* b,
+                                                std::uint8_t* out, int n) {
+    const __m256i zero = _mm256_setzero_si256();
+    const __m256i c255 = _mm256_set1_epi16(255);
+    const __m256i c128 = _mm256_set1_epi16(128);
+    // Each pixel's alpha byte (3, 7, 11, 15 of each 128-bit lane) to its four channels.
+    const __m256i alphaMask =
+        _mm256_setr_epi8(3, 3, 3, 3, 7, 7, 7, 7, 11, 11, 11, 11, 15, 15, 15, 15, 3, 3, 3, 3, 7, 7,
+                         7, 7, 11, 11, 11, 11, 15, 15, 15, 15);
+    int i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const __m256i vf = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(f + 4 * i));
+        const __m256i vb = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + 4 * i));
+        const __m256i va = _mm256_shuffle_epi8(vf, alphaMask);
+        const __m256i lo = overU16(c255, c128, _mm256_unpacklo_epi8(vf, zero),
+                                   _mm256_unpacklo_epi8(vb, zero), _mm256_unpacklo_epi8(va, zero));
+        const __m256i hi = overU16(c255, c128, _mm256_unpackhi_epi8(vf, zero),
+                                   _mm256_unpackhi_epi8(vb, zero), _mm256_unpackhi_epi8(va, zero));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + 4 * i), _mm256_packus_epi16(lo, hi));
+    }
+    if (i < n) overU8(f + 4 * i, b + 4 * i, out + 4 * i, n - i);
+}
+
+bool hasAvx2() {
+    static const bool has = __builtin_cpu_supports("avx2");
+    return has;
+}
+
 // Two pixels per iteration: 8 halves → 8 floats, over, back to halves (nearest even).
 __attribute__((target("avx2,f16c,fma"))) void overF16C(const std::uint16_t* f,
                                                        const std::uint16_t* b, std::uint16_t* out,
@@ -148,6 +187,12 @@ void overRow(PixelFormat format, const std::uint8_t* front, const std::uint8_t* 
                     reinterpret_cast<float*>(out), n);
             return;
         case PixelFormat::Rgba8:
+#if defined(__x86_64__)
+            if (hasAvx2()) {
+                overU8Avx2(front, back, out, n);
+                return;
+            }
+#endif
             overU8(front, back, out, n);
             return;
         case PixelFormat::Rgba16f: {
