@@ -8,9 +8,11 @@
 #include <sched.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -52,6 +54,7 @@ struct Setup {
     bool hasRaw = false;
     RawLayout raw;
     BrickResolution brickRes;
+    std::string dumpDir;  // render --dump-images
 };
 
 enum SetupTag : std::uint32_t {
@@ -60,7 +63,8 @@ enum SetupTag : std::uint32_t {
     kTagVolume,
     kTagHasRaw,
     kTagRaw,
-    kTagRes
+    kTagRes,
+    kTagDump
 };
 
 std::vector<char> encode(const Setup& s) {
@@ -71,6 +75,7 @@ std::vector<char> encode(const Setup& s) {
     w.put(kTagHasRaw, static_cast<int>(s.hasRaw));
     w.put(kTagRaw, s.raw);
     w.put(kTagRes, s.brickRes);
+    w.putVector(kTagDump, std::vector<char>(s.dumpDir.begin(), s.dumpDir.end()));
     return w.bytes();
 }
 
@@ -84,7 +89,27 @@ Setup decode(const std::vector<char>& bytes) {
     s.hasRaw = r.get<int>(kTagHasRaw) != 0;
     s.raw = r.get<RawLayout>(kTagRaw);
     s.brickRes = r.get<BrickResolution>(kTagRes);
+    const auto d = r.getVector<char>(kTagDump);
+    s.dumpDir.assign(d.begin(), d.end());
     return s;
+}
+
+// `render --dump-images DIR`: this render rank's first-frame brick image as DIR/rank_<r>.exr
+// (float RGBA, premultiplied) and DIR/rank_<r>.json ({"active": [x0, y0, x1, y1], "position":
+// visibility position}), the input of `kdswap bench composite --from DIR`.
+void dumpBrickImage(const std::string& dir, const comp::Communicator& renderComm,
+                    const node::BrickImage& brick, const std::vector<int>& order) {
+    const int r = renderComm.rank();
+    const int position = static_cast<int>(std::find(order.begin(), order.end(), r) - order.begin());
+    writeImage(fmt(dir, "/rank_", r, ".exr"), brick.image);
+    const nlohmann::json meta = {
+        {"active", {brick.rect.x0, brick.rect.y0, brick.rect.x1, brick.rect.y1}},
+        {"position", position}};
+    const std::string path = fmt(dir, "/rank_", r, ".json");
+    const std::string tmp = path + ".tmp";
+    std::ofstream(tmp) << meta.dump() << "\n";
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+        throw Error(fmt("--dump-images ", dir, ": cannot write ", path));
 }
 
 void broadcastBytes(const comp::Communicator& comm, std::vector<char>& bytes, int root) {
@@ -186,6 +211,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     setup.hasRaw = o.raw.has_value();
     if (o.raw) setup.raw = *o.raw;
     setup.brickRes = o.brickRes;
+    setup.dumpDir = o.dumpImages;
     return setup;
 }
 
@@ -400,6 +426,8 @@ int run(int argc, char** argv) {
                 cameraFrame(params.camera, double(params.width) / params.height);
             const std::vector<int> order =
                 rank.tree->visibilityOrder(camera, rank.volume.origin, rank.volume.spacing);
+            if (frame == 0 && !setup.dumpDir.empty())
+                dumpBrickImage(setup.dumpDir, *renderComm, brick, order);
             piece = comp::binarySwap(*renderComm, std::move(brick.image), brick.rect, order,
                                      rank.folds);
             times[kComposite] = secondsSince(t);

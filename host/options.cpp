@@ -308,6 +308,13 @@ void validateOptions(const RenderOptions& o) {
     if (ext != ".png" && ext != ".exr")
         throw Error(fmt("--out ", o.out, ": unknown image format; expected a .png or .exr path"));
     if (o.depth && ext != ".exr") throw Error("--depth: needs an .exr output");
+    if (!o.dumpImages.empty()) {
+        struct stat dumpStat {};
+        if (stat(o.dumpImages.c_str(), &dumpStat) != 0 || !S_ISDIR(dumpStat.st_mode) ||
+            access(o.dumpImages.c_str(), W_OK) != 0)
+            throw Error(
+                fmt("--dump-images ", o.dumpImages, ": expected an existing, writable folder"));
+    }
     const std::string folder = folderOf(o.out);
     struct stat st {};
     if (stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(folder.c_str(), W_OK) != 0)
@@ -367,6 +374,14 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_option("--exr-pixel", exrPixel, "EXR pixel type: half or float (default float)");
     render->add_flag("--depth", depth, "EXR: add the depth of the first opaque sample (Z)");
     render->add_flag("--quiet", quiet, "No per-frame timing lines");
+    std::string dumpImages;
+    render->add_option("--dump-images", dumpImages,
+                       "Write each render rank's first-frame brick image to DIR (for "
+                       "kdswap bench composite --from DIR)");
+
+    // bench: host/app.cpp hands `kdswap bench ...` to runBench before this parser; listed
+    // here so that `kdswap --help` shows it.
+    app.add_subcommand("bench", "Benchmarks: kdswap bench composite --help")->allow_extras();
 
     // info
     CLI::App* info =
@@ -470,6 +485,7 @@ Command parseCommandLine(int argc, char** argv) {
     }
     if (depth) o.depth = true;
     o.quiet = quiet;
+    if (render->count("--dump-images")) o.dumpImages = dumpImages;
     return command;
 }
 

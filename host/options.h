@@ -36,7 +36,8 @@ struct RenderOptions {
     ExrPixel exrPixel = ExrPixel::Float;
     bool depth = false;  // EXR Z channel
     float depthThreshold = 0.5f;
-    bool quiet = false;  // no per-frame lines on stdout
+    bool quiet = false;      // no per-frame lines on stdout
+    std::string dumpImages;  // folder for each render rank's first-frame brick image
 };
 
 struct InfoOptions {

@@ -36,6 +36,23 @@ TEST(UnitBenchComposite, AllStrategiesCheckAndWriteJson) {
     }
 }
 
+// Images dumped from a real render (render --dump-images) composite, checked, with --from.
+TEST(UnitBenchComposite, FromARendersDumpedImages) {
+    const std::string dir = freshDir("bench_from");
+    const RunResult render =
+        runKdswap(4, "render --volume sphere:32 --size 96x64 --quiet --dump-images " + dir +
+                         " --out " + dir + "/frame.png");
+    ASSERT_EQ(render.status, 0) << render.output;
+    for (int r = 0; r < 3; ++r) {
+        EXPECT_TRUE(fileExists(dir + "/rank_" + std::to_string(r) + ".exr")) << r;
+        EXPECT_TRUE(fileExists(dir + "/rank_" + std::to_string(r) + ".json")) << r;
+    }
+    const RunResult bench =
+        runKdswap(3, "bench composite --from " + dir + " --format rgba32f --frames 2 --check");
+    ASSERT_EQ(bench.status, 0) << bench.output;
+    EXPECT_NE(bench.output.find("check ok"), std::string::npos) << bench.output;
+}
+
 TEST(BadInputBenchComposite, UnknownFormatIsOneLine) {
     const RunResult r = runKdswap(1, "bench composite --format rgb9");
     EXPECT_NE(r.status, 0);
