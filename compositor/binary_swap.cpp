@@ -68,9 +68,11 @@ std::uint32_t hashOrder(const std::vector<int>& order,
     return h;
 }
 
-// Halves `region` across its longer side (ties: split x).
-std::pair<Rect, Rect> splitLonger(const Rect& r) {
-    if (r.width() >= r.height()) {
+// Halves `region` into top and bottom rows while it has two rows or more, so the halves of a
+// full-width region are contiguous in memory (strided pieces cost MPI a pack and an unpack);
+// left and right only for a single row.
+std::pair<Rect, Rect> splitRows(const Rect& r) {
+    if (r.height() < 2) {
         const int mid = r.x0 + r.width() / 2;
         return {{r.x0, r.y0, mid, r.y1}, {mid, r.y0, r.x1, r.y1}};
     }
@@ -203,7 +205,7 @@ Piece binarySwap(const Communicator& comm, Image image, Rect active, const std::
         st.pixelBytesSentPerExchange.push_back(0);
         const int partnerPos = pos ^ bit;
         const int partner = survivor[partnerPos];
-        const auto [first, second] = splitLonger(region);
+        const auto [first, second] = splitRows(region);
         const bool keepFirst = (pos & bit) == 0;
         const Rect kept = keepFirst ? first : second;
         const Rect given = keepFirst ? second : first;

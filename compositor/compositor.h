@@ -45,10 +45,10 @@ struct SwapStats {
 // (front over back) and goes on; the sender returns an empty piece. The P survivors, taken in
 // visibility order, get positions p = 0..P−1 (each stands for a contiguous run of `order`). In
 // round k = 0..log2 P − 1 the partner is p XOR 2^k: both halve the current region (first the
-// whole frame) across its longer side, the one whose bit k is 0 keeping the first half;
-// partners swap rectangle headers (16 bytes plus checks), then each sends (own active ∩ given
-// half) and blends what it receives with the lower position in front. The new active
-// rectangle is the bounding box of (own active ∩ kept half) ∪ (partner active ∩ kept half);
+// whole frame) into top and bottom rows (left and right for one row), the one whose bit k is 0
+// keeping the first half; partners swap rectangle headers (16 bytes plus checks), then each sends
+// (own active ∩ given half) and blends what it receives with the lower position in front. The new
+// active rectangle is the bounding box of (own active ∩ kept half) ∪ (partner active ∩ kept half);
 // pixels newly inside it are cleared first. The returned piece is exact on its whole region:
 // pixels of the region outside the final active rectangle are transparent.
 //

@@ -1,8 +1,8 @@
 // The benchmark's compositing engine (contract in compositor/strategies.h). One schedule of
 // rounds serves every strategy: a fold round (the member behind hands its pixels to the one in
 // front and drops out) and group rounds of k members (the common region split across its
-// longer side into k strips, strip j kept by the member j-th in visibility order). Each round:
-// encode what leaves (optional), swap small headers, post every receive, send (raw rows go
+// rows into k strips of whole rows, strip j kept by the member j-th in visibility order). Each
+// round: encode what leaves (optional), swap small headers, post every receive, send (raw rows go
 // straight from the frame buffer), then blend each message into the kept strip as it arrives:
 // members in front compose as acc ← m over acc in order d−1 … 0, members behind as
 // acc ← acc over m in order d+1 … k−1. Over is associative, so the two chains interleave
@@ -62,11 +62,13 @@ std::uint32_t hashOrder(const std::vector<int>& order, int strategy) {
     return h;
 }
 
-// k strips across the longer side; strip i = [lo + i·n/k, lo + (i+1)·n/k). For k = 2 this is
-// the renderer's binary-swap split.
+// k strips of whole rows while the region has at least k rows, so that every piece of a
+// full-width region is one contiguous block of memory (a strided piece costs MPI a pack and an
+// unpack: about 1 GB/s here against 5–10 GB/s contiguous); columns only for a region shorter
+// than k rows. Strip i = [lo + i·n/k, lo + (i+1)·n/k).
 std::vector<Rect> splitInto(const Rect& r, int k) {
     std::vector<Rect> parts(k);
-    const bool alongX = r.width() >= r.height();
+    const bool alongX = r.height() < k;
     const int n = alongX ? r.width() : r.height();
     for (int i = 0; i < k; ++i) {
         const int a = static_cast<int>(static_cast<long long>(n) * i / k);
