@@ -519,6 +519,8 @@ Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<
         clear({region.x0, inner.y0, inner.x0, inner.y1});
         clear({inner.x1, inner.y0, region.x1, inner.y1});
     }
+    // What the gather needs to move: the rest of the region is transparent.
+    image.active = inner;
     st.totalSeconds = secondsSince(start);
     return region;
 }
@@ -615,7 +617,8 @@ BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
     const std::size_t bpp = bytesPerPixel(image.format);
     const int w = image.width;
     const bool withDepth = !image.depth.empty();
-    const Rect mine = region.empty() ? Rect{} : region;
+    // Only the active part of the region travels; the root's frame starts transparent.
+    const Rect mine = region.intersect(image.active);
     std::vector<Rect> regions(comm.rank() == root ? comm.size() : 0);
     comm.gather(&mine, sizeof mine, regions.data(), root);
     if (comm.rank() != root) {

@@ -58,7 +58,8 @@ std::vector<int> roundFactors(const CompositeOptions& options, int count, int* f
 //  - `foldPairs`: for BinarySwap, the size − 2^⌊log2 size⌋ pairs to fold first (adjacent in
 //    `order`), or empty to fold the first adjacent pairs of `order`; other strategies ignore
 //    it and fold the first adjacent pairs.
-// Buffers (receive, encode) are kept in a per-thread engine and reused across calls.
+// Buffers (receive, encode) are kept in a per-thread engine and reused across calls. On return
+// image.active is the part of the returned region that any rank drew (the rest is cleared).
 // Preconditions, checked with KDSWAP_CHECK on every rank alike: `order` is a permutation;
 // every rank passes images of the same size, format and depth layout (partners compare them
 // and the order hash in every header and abort on a mismatch).
@@ -67,8 +68,9 @@ Rect composite(const Communicator& comm, BenchImage& image, const std::vector<in
                CompositeStats* stats = nullptr);
 
 // Gathers every rank's region of `image` onto `root`: the assembled frame there (transparent
-// where no region covers; active = the whole frame), an empty BenchImage elsewhere. Regions
-// must not overlap.
+// where no region covers; active = the whole frame), an empty BenchImage elsewhere. Only
+// region ∩ image.active travels (composite() leaves image.active at the part of its region
+// that any rank drew). Regions must not overlap.
 BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
                        const BenchImage& image);
 

@@ -283,12 +283,12 @@ std::string runMetadata(const HostState& s, int worldSize, int renderRanks) {
 }  // namespace
 
 int run(int argc, char** argv) {
+    // Ranks waiting in MPI yield the core instead of spinning: on a workstation the host and
+    // render ranks share cores with llvmpipe's threads, and oversubscribed benchmark ranks
+    // share them with each other. (Open MPI reads this at MPI_Init; a user's setting wins.)
+    setenv("OMPI_MCA_mpi_yield_when_idle", "1", 0);
     // `kdswap bench ...` is its own program (host/bench_composite.cpp): every rank composites.
     if (argc > 1 && std::string(argv[1]) == "bench") return runBench(argc, argv);
-    // Ranks waiting in MPI yield the core instead of spinning: on a workstation the host and
-    // render ranks share cores with llvmpipe's threads. (Open MPI reads this at MPI_Init; a
-    // user's own setting wins.)
-    setenv("OMPI_MCA_mpi_yield_when_idle", "1", 0);
     MPI_Init(&argc, &argv);
     const comp::Communicator world(MPI_COMM_WORLD);
     setLogRank(world.rank(), world.rank() == kHost);
