@@ -267,6 +267,7 @@ int benchComposite(const BenchOptions& o) {
 
     // 3. Each strategy: one warm-up frame, then the timed ones.
     std::vector<Result> results;
+    BenchImage serialReference;  // rank 0, with --check: what every compositor must produce
     for (const Strategy s : strategies) {
         CompositeOptions co;
         co.strategy = s;
@@ -334,6 +335,7 @@ int benchComposite(const BenchOptions& o) {
                     layers.push_back(std::move(l));
                 }
                 const BenchImage reference = compositeSerial(layers);
+                serialReference = reference;
                 // Both within 2r·(P − 1) of the exact composite (tests/compositor).
                 const double r = format == PixelFormat::Rgba8     ? 0.5 / 255
                                  : format == PixelFormat::Rgba16f ? 1.0 / 4096 + 3.0 / (1 << 24)
@@ -355,6 +357,7 @@ int benchComposite(const BenchOptions& o) {
     // >>> IceT comparison plugs in here: comp::runIcet(MPI_COMM_WORLD, original, order,
     // IcetSingleImage::Best, o.frames) on the same image, ratio = kdswap median / IceT median.
     Json icetJson;
+    bool icetFailed = false;
 #ifdef KDSWAP_WITH_ICET
     double icetMs = 0.0;
     if (o.vsIcet) {
@@ -366,6 +369,24 @@ int benchComposite(const BenchOptions& o) {
                         {"bytes_per_rank", icet.bytesSentMaxRank},
                         {"strategy", icetSingleImageName(icet.used)},
                         {"phases", icet.phases}};
+            // --check holds IceT to the same reference. IceT's 8-bit blend truncates, so each
+            // of its P − 1 blends may be up to 1/255 low, plus the exact composite's rounding
+            // (tests/compositor/icet derive the same bound); float: 2·3u per blend.
+            int icetOk = 1;
+            if (o.check && me == 0 && !serialReference.color.empty()) {
+                const double bound = format == PixelFormat::Rgba8
+                                         ? (std::max(1, P - 1) + 0.5) / 255.0
+                                         : 2 * 2 * 3.0 / (1 << 24) * std::max(1, P - 1);
+                const double error = maxDifference(icet.result, serialReference);
+                icetOk = error <= bound ? 1 : 0;
+                icetJson["check"] = {
+                    {"passed", icetOk != 0}, {"max_error", error}, {"bound", bound}};
+                if (!icetOk)
+                    logError(fmt("--check: IceT differs from the serial reference by ", error,
+                                 " (bound ", bound, ")"));
+            }
+            comm.broadcast(&icetOk, sizeof icetOk, 0);
+            if (!icetOk) icetFailed = true;
         } else if (me == 0) {
             logWarning(fmt("--vs-icet: ", icet.unsupportedReason));
         }
@@ -374,7 +395,7 @@ int benchComposite(const BenchOptions& o) {
     // <<<
 
     // 5. Report.
-    int exitCode = 0;
+    int exitCode = icetFailed ? 1 : 0;
     if (me == 0) {
         std::printf(
             "kdswap bench composite: P=%d %dx%d %s%s fill=%s active-rects=%d rle=%d "
@@ -394,7 +415,9 @@ int benchComposite(const BenchOptions& o) {
                         idealMs,
                         r.checked ? (r.checkPassed ? "  check ok" : "  CHECK FAILED") : "");
 #ifdef KDSWAP_WITH_ICET
-            if (icetMs > 0) std::printf("%-16s kdswap/IceT %.2f\n", "", r.medianMs / icetMs);
+            if (icetMs > 0)
+                std::printf("%-16s kdswap/IceT %.2f%s\n", "", r.medianMs / icetMs,
+                            icetJson.contains("check") ? "  (IceT check ok)" : "");
 #endif
             if (r.checked && !r.checkPassed) {
                 logError(fmt("--check: ", r.name, " differs from the serial reference by ",
