@@ -17,10 +17,6 @@ find_package(glm REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-# Debian 12's NIFTIConfig.cmake names files that are not installed: find the library directly.
-find_path(NIFTI2_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
-find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
-find_library(ZNZ_LIBRARY znz REQUIRED)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
@@ -42,8 +38,7 @@ file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(kdswap_core STATIC ${KDSWAP_CORE_SOURCES})
 target_include_directories(kdswap_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kdswap_core PUBLIC glm::glm PRIVATE kdswap_warnings OpenEXR::OpenEXR
-                      ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
-target_include_directories(kdswap_core PRIVATE ${NIFTI2_INCLUDE_DIR})
+                      PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
 
 # Compositor: serial reference and binary swap, MPI behind a thin communicator seam. No GL.
 file(GLOB KDSWAP_COMPOSITOR_SOURCES CONFIGURE_DEPENDS compositor/*.cpp)

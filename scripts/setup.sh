@@ -15,7 +15,7 @@ packages=(
     libglm-dev                          # vector maths
     libopenexr-dev                      # EXR output
     libpng-dev zlib1g-dev               # PNG output, gzip'd NIfTI/NRRD
-    libnifti2-dev                       # NIfTI-1/2 headers
+    liblz4-dev                          # lz4 compression in the compositing benchmark
     nlohmann-json3-dev libcli11-dev     # scene/TF JSON, command line
     libgtest-dev clang-format           # tests, the format check
     python3-numpy python3-matplotlib    # scripts/scaling.py (/usr/bin/python3)
