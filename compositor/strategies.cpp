@@ -611,57 +611,101 @@ void clearOutsideActive(BenchImage& image) {
     image.active = {0, 0, image.width, image.height};
 }
 
-BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
-                       const BenchImage& image) {
+namespace {
+void clearRect(BenchImage& image, const Rect& r) {
+    const std::size_t bpp = bytesPerPixel(image.format);
+    for (int y = r.y0; y < r.y1 && !r.empty(); ++y) {
+        const std::size_t at = static_cast<std::size_t>(y) * image.width + r.x0;
+        std::memset(image.color.data() + at * bpp, 0, r.width() * bpp);
+        if (!image.depth.empty()) std::fill_n(image.depth.data() + at, r.width(), kNoDepth);
+    }
+}
+}  // namespace
+
+void gatherBench(const Communicator& comm, int root, const Rect& region, const BenchImage& image,
+                 BenchImage& out) {
     constexpr int kTagColour = 8900, kTagDepth = 8901;
     const std::size_t bpp = bytesPerPixel(image.format);
     const int w = image.width;
     const bool withDepth = !image.depth.empty();
-    // Only the active part of the region travels; the root's frame starts transparent.
-    const Rect mine = region.intersect(image.active);
-    std::vector<Rect> regions(comm.rank() == root ? comm.size() : 0);
-    comm.gather(&mine, sizeof mine, regions.data(), root);
+    // Only the active part of the region travels; the rest of the region is transparent.
+    struct Parts {
+        Rect region, sent;
+    };
+    const Parts mine{region.empty() ? Rect{} : region, region.intersect(image.active)};
+    std::vector<Parts> parts(comm.rank() == root ? comm.size() : 0);
+    comm.gather(&mine, sizeof mine, parts.data(), root);
     if (comm.rank() != root) {
-        if (mine.empty()) return {};
+        const Rect& s = mine.sent;
+        if (s.empty()) return;
         Requests sending;
-        const std::size_t start = static_cast<std::size_t>(mine.y0) * w + mine.x0;
-        comm.isendRows(image.color.data() + start * bpp, mine.height(), mine.width() * bpp, w * bpp,
-                       root, kTagColour, sending);
+        const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
+        comm.isendRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, root,
+                       kTagColour, sending);
         if (withDepth)
-            comm.isendRows(image.depth.data() + start, mine.height(), mine.width() * 4, w * 4, root,
+            comm.isendRows(image.depth.data() + start, s.height(), s.width() * 4, w * 4, root,
                            kTagDepth, sending);
         sending.wait();
-        return {};
+        return;
     }
-    BenchImage out;
-    out.format = image.format, out.width = w, out.height = image.height;
+    // The frame is reused across calls: no allocation and no page faults on the hot path, and
+    // only what the received pieces do not cover is cleared.
+    const std::size_t pixels = static_cast<std::size_t>(w) * image.height;
+    const bool reuse = out.format == image.format && out.width == w && out.height == image.height &&
+                       out.color.size() == pixels * bpp &&
+                       out.depth.size() == (withDepth ? pixels : 0);
+    if (!reuse) {
+        out.format = image.format, out.width = w, out.height = image.height;
+        out.color.assign(pixels * bpp, 0);
+        out.depth.assign(withDepth ? pixels : 0, kNoDepth);
+    }
     out.active = {0, 0, w, image.height};
-    out.color.assign(static_cast<std::size_t>(w) * image.height * bpp, 0);
-    if (withDepth) out.depth.assign(static_cast<std::size_t>(w) * image.height, kNoDepth);
+    long long covered = 0;
+    for (int r = 0; r < comm.size(); ++r) {
+        KDSWAP_CHECK(parts[r].region.intersect(out.active) == parts[r].region);
+        for (int q = r + 1; q < comm.size(); ++q)
+            KDSWAP_CHECK(parts[r].region.intersect(parts[q].region).empty());
+        covered += parts[r].region.area();
+    }
+    // Regions that do not tile the frame leave stale pixels in a reused frame.
+    if (reuse && covered != out.active.area()) clearRect(out, out.active);
     Requests receiving;
     for (int r = 0; r < comm.size(); ++r) {
-        const Rect& a = regions[r];
+        const Rect& a = parts[r].region;
+        const Rect& s = parts[r].sent;
         if (a.empty()) continue;
-        KDSWAP_CHECK(a.intersect(out.active) == a);
-        for (int s = r + 1; s < comm.size(); ++s) KDSWAP_CHECK(a.intersect(regions[s]).empty());
-        const std::size_t start = static_cast<std::size_t>(a.y0) * w + a.x0;
+        if (s.empty()) {
+            clearRect(out, a);
+            continue;
+        }
+        clearRect(out, {a.x0, a.y0, a.x1, s.y0});
+        clearRect(out, {a.x0, s.y1, a.x1, a.y1});
+        clearRect(out, {a.x0, s.y0, s.x0, s.y1});
+        clearRect(out, {s.x1, s.y0, a.x1, s.y1});
+        const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
         if (r == root) {
-            for (int y = a.y0; y < a.y1; ++y) {
-                const std::size_t at = static_cast<std::size_t>(y) * w + a.x0;
+            for (int y = s.y0; y < s.y1; ++y) {
+                const std::size_t at = static_cast<std::size_t>(y) * w + s.x0;
                 std::memcpy(out.color.data() + at * bpp, image.color.data() + at * bpp,
-                            a.width() * bpp);
+                            s.width() * bpp);
                 if (withDepth)
-                    std::copy_n(image.depth.data() + at, a.width(), out.depth.data() + at);
+                    std::copy_n(image.depth.data() + at, s.width(), out.depth.data() + at);
             }
             continue;
         }
-        comm.irecvRows(out.color.data() + start * bpp, a.height(), a.width() * bpp, w * bpp, r,
+        comm.irecvRows(out.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, r,
                        kTagColour, receiving);
         if (withDepth)
-            comm.irecvRows(out.depth.data() + start, a.height(), a.width() * 4, w * 4, r, kTagDepth,
+            comm.irecvRows(out.depth.data() + start, s.height(), s.width() * 4, w * 4, r, kTagDepth,
                            receiving);
     }
     receiving.wait();
+}
+
+BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
+                       const BenchImage& image) {
+    BenchImage out;
+    gatherBench(comm, root, region, image, out);
     return out;
 }
 

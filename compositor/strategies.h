@@ -73,6 +73,10 @@ Rect composite(const Communicator& comm, BenchImage& image, const std::vector<in
 // that any rank drew). Regions must not overlap.
 BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
                        const BenchImage& image);
+// The same into `out`, reused across frames on root (reallocated only when the size, format or
+// depth layout changes); untouched elsewhere.
+void gatherBench(const Communicator& comm, int root, const Rect& region, const BenchImage& image,
+                 BenchImage& out);
 
 // The serial reference: front-to-back over of the images, each taken as transparent outside
 // its active rectangle (depth: the nearest). All of the same size, format and depth layout.

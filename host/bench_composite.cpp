@@ -268,6 +268,7 @@ int benchComposite(const BenchOptions& o) {
     // 3. Each strategy: one warm-up frame, then the timed ones.
     std::vector<Result> results;
     BenchImage serialReference;  // rank 0, with --check: what every compositor must produce
+    BenchImage frameOut;         // rank 0: the gathered frame, reused like a display buffer
     for (const Strategy s : strategies) {
         CompositeOptions co;
         co.strategy = s;
@@ -288,7 +289,7 @@ int benchComposite(const BenchOptions& o) {
             const double t0 = now();
             const Rect region = composite(comm, work, order, folds, co, &st);
             const double t1 = now();
-            const BenchImage out = gatherBench(comm, 0, region, work);
+            gatherBench(comm, 0, region, work, frameOut);
             const double t2 = now();
             double local[6] = {
                 t2 - t0,          st.blendSeconds,
