@@ -23,6 +23,28 @@
 namespace kdswap::comp {
 namespace {
 
+// Transparent black (depth kNoDepth) on `r`.
+void clearRect(BenchImage& image, const Rect& r) {
+    const std::size_t bpp = bytesPerPixel(image.format);
+    for (int y = r.y0; y < r.y1 && !r.empty(); ++y) {
+        const std::size_t at = static_cast<std::size_t>(y) * image.width + r.x0;
+        std::memset(image.color.data() + at * bpp, 0, r.width() * bpp);
+        if (!image.depth.empty()) std::fill_n(image.depth.data() + at, r.width(), kNoDepth);
+    }
+}
+
+// Clears outer − inner (inner ⊆ outer, or empty: all of outer) as four strips.
+void clearAround(BenchImage& image, const Rect& outer, const Rect& inner) {
+    if (inner.empty()) {
+        clearRect(image, outer);
+        return;
+    }
+    clearRect(image, {outer.x0, outer.y0, outer.x1, inner.y0});
+    clearRect(image, {outer.x0, inner.y1, outer.x1, outer.y1});
+    clearRect(image, {outer.x0, inner.y0, inner.x0, inner.y1});
+    clearRect(image, {inner.x1, inner.y0, outer.x1, inner.y1});
+}
+
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
@@ -381,26 +403,7 @@ void Engine::runRound(const Round& round, int roundIndex) {
 
     // 4. Pixels new to the active rectangle start transparent (only the kept part is touched:
     // the sends still read the others). Then blend as messages arrive, in chain order.
-    {
-        BenchImage& m = im;
-        const Rect outer = grown, inner = keptActive.intersect(grown);
-        auto clear = [&](const Rect& r) {
-            if (r.empty()) return;
-            for (int y = r.y0; y < r.y1; ++y) {
-                const std::size_t at = static_cast<std::size_t>(y) * m.width + r.x0;
-                std::memset(m.color.data() + at * bpp_, 0, r.width() * bpp_);
-                if (withDepth) std::fill_n(m.depth.data() + at, r.width(), kNoDepth);
-            }
-        };
-        if (inner.empty()) {
-            clear(outer);
-        } else {
-            clear({outer.x0, outer.y0, outer.x1, inner.y0});
-            clear({outer.x0, inner.y1, outer.x1, outer.y1});
-            clear({outer.x0, inner.y0, inner.x0, inner.y1});
-            clear({inner.x1, inner.y0, outer.x1, inner.y1});
-        }
-    }
+    { clearAround(im, grown, keptActive.intersect(grown)); }
     int nextFront = d - 1, nextBack = d + 1;
     auto advance = [&]() {
         while (nextFront >= 0 && pending[nextFront] == 0) blendMessage(nextFront--, true);
@@ -503,22 +506,7 @@ Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<
 
     // Exact on the whole region: what no rank drew is transparent.
     const Rect inner = active_.intersect(region);
-    BenchImage& m = image;
-    auto clear = [&](const Rect& r) {
-        for (int y = r.y0; y < r.y1 && !r.empty(); ++y) {
-            const std::size_t at = static_cast<std::size_t>(y) * m.width + r.x0;
-            std::memset(m.color.data() + at * bpp_, 0, r.width() * bpp_);
-            if (!m.depth.empty()) std::fill_n(m.depth.data() + at, r.width(), kNoDepth);
-        }
-    };
-    if (inner.empty()) {
-        clear(region);
-    } else {
-        clear({region.x0, region.y0, region.x1, inner.y0});
-        clear({region.x0, inner.y1, region.x1, region.y1});
-        clear({region.x0, inner.y0, inner.x0, inner.y1});
-        clear({inner.x1, inner.y0, region.x1, inner.y1});
-    }
+    clearAround(image, region, inner);
     // What the gather needs to move: the rest of the region is transparent.
     image.active = inner;
     st.totalSeconds = secondsSince(start);
@@ -595,32 +583,10 @@ Rect composite(const Communicator& comm, BenchImage& image, const std::vector<in
 }
 
 void clearOutsideActive(BenchImage& image) {
-    const std::size_t bpp = bytesPerPixel(image.format);
-    const Rect a = image.active.intersect({0, 0, image.width, image.height});
-    for (int y = 0; y < image.height; ++y) {
-        const std::size_t row = static_cast<std::size_t>(y) * image.width;
-        const bool inRow = y >= a.y0 && y < a.y1 && !a.empty();
-        const int x0 = inRow ? a.x0 : image.width, x1 = inRow ? a.x1 : image.width;
-        std::memset(image.color.data() + row * bpp, 0, x0 * bpp);
-        std::memset(image.color.data() + (row + x1) * bpp, 0, (image.width - x1) * bpp);
-        if (!image.depth.empty()) {
-            std::fill_n(image.depth.data() + row, x0, kNoDepth);
-            std::fill_n(image.depth.data() + row + x1, image.width - x1, kNoDepth);
-        }
-    }
+    const Rect frame{0, 0, image.width, image.height};
+    clearAround(image, frame, image.active.intersect(frame));
     image.active = {0, 0, image.width, image.height};
 }
-
-namespace {
-void clearRect(BenchImage& image, const Rect& r) {
-    const std::size_t bpp = bytesPerPixel(image.format);
-    for (int y = r.y0; y < r.y1 && !r.empty(); ++y) {
-        const std::size_t at = static_cast<std::size_t>(y) * image.width + r.x0;
-        std::memset(image.color.data() + at * bpp, 0, r.width() * bpp);
-        if (!image.depth.empty()) std::fill_n(image.depth.data() + at, r.width(), kNoDepth);
-    }
-}
-}  // namespace
 
 void gatherBench(const Communicator& comm, int root, const Rect& region, const BenchImage& image,
                  BenchImage& out) {
@@ -674,14 +640,8 @@ void gatherBench(const Communicator& comm, int root, const Rect& region, const B
         const Rect& a = parts[r].region;
         const Rect& s = parts[r].sent;
         if (a.empty()) continue;
-        if (s.empty()) {
-            clearRect(out, a);
-            continue;
-        }
-        clearRect(out, {a.x0, a.y0, a.x1, s.y0});
-        clearRect(out, {a.x0, s.y1, a.x1, a.y1});
-        clearRect(out, {a.x0, s.y0, s.x0, s.y1});
-        clearRect(out, {s.x1, s.y0, a.x1, s.y1});
+        clearAround(out, a, s);
+        if (s.empty()) continue;
         const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
         if (r == root) {
             for (int y = s.y0; y < s.y1; ++y) {
