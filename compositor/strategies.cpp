@@ -7,6 +7,9 @@
 // members in front compose as acc ← m over acc in order d−1 … 0, members behind as
 // acc ← acc over m in order d+1 … k−1. Over is associative, so the two chains interleave
 // freely and the result is m0 over m1 over … over m(k−1).
+// A round whose members share a node's window (compositor/shared_frames.h) sends headers only
+// and composes the kept strip in one pass from the members' frames where they lie
+// (composeRows); its last round may write into the root's frame instead of its own.
 #include "compositor/strategies.h"
 
 #include <lz4.h>
@@ -108,15 +111,26 @@ bool transparent(const std::uint8_t* c, std::size_t bpp, const float* z) {
     return true;
 }
 
+// One input of a round read in place: a frame of the image's layout and the rectangle of it
+// that counts (elsewhere transparent).
+struct Source {
+    const std::uint8_t* colour = nullptr;
+    const float* depth = nullptr;
+    Rect rect;
+};
+
 // The per-thread engine: buffers reused across frames.
 class Engine {
   public:
-    Rect run(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
-             const std::vector<std::pair<int, int>>& foldPairs, const CompositeOptions& options,
-             CompositeStats& st);
+    CompositeResult run(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
+                        const std::vector<std::pair<int, int>>& foldPairs,
+                        const CompositeOptions& options, CompositeStats& st);
 
   private:
-    void runRound(const Round& round, int roundIndex);
+    // Returns whether the result went into options_.deliverTo's frame (`deliver` asks for it).
+    bool runRound(const Round& round, int roundIndex, bool deliver);
+    void composeRows(const std::vector<Source>& chain, const Rect& grown, std::uint8_t* outColour,
+                     float* outDepth);
     std::size_t encode(const Rect& rect, std::vector<std::uint8_t>& out);
     void blendPacked(const std::uint8_t* colour, const float* depth, const Rect& rect,
                      bool inFront);
@@ -127,6 +141,7 @@ class Engine {
 
     const Communicator* comm_ = nullptr;
     BenchImage* image_ = nullptr;
+    std::vector<int> cuts_, covering_;  // composeRows, per row
     CompositeOptions options_;
     CompositeStats* st_ = nullptr;
     std::uint32_t orderHash_ = 0;
@@ -290,7 +305,75 @@ void Engine::blendMessage(int j, bool inFront) {
     st_->blendSeconds += secondsSince(t);
 }
 
-void Engine::runRound(const Round& round, int roundIndex) {
+// out = chain[0] over chain[1] over … on `grown`, one pass: each row splits at the sources'
+// edges into runs covered by the same sources; a run no source covers becomes transparent, a
+// run one source covers is copied (nothing to do when that source is `out` itself), and two or
+// more are blended, each pixel read once from every source and written once per blend.
+void Engine::composeRows(const std::vector<Source>& chain, const Rect& grown,
+                         std::uint8_t* outColour, float* outDepth) {
+    const BenchImage& im = *image_;
+    const std::size_t w = static_cast<std::size_t>(im.width);
+    const std::size_t bpp = bpp_;
+    for (int y = grown.y0; y < grown.y1; ++y) {
+        cuts_.assign({grown.x0, grown.x1});
+        for (const Source& src : chain)
+            if (!src.rect.empty() && y >= src.rect.y0 && y < src.rect.y1)
+                cuts_.push_back(src.rect.x0), cuts_.push_back(src.rect.x1);
+        std::sort(cuts_.begin(), cuts_.end());
+        cuts_.erase(std::unique(cuts_.begin(), cuts_.end()), cuts_.end());
+        for (std::size_t c = 0; c + 1 < cuts_.size(); ++c) {
+            const int a = cuts_[c], n = cuts_[c + 1] - a;
+            covering_.clear();
+            for (int i = 0; i < static_cast<int>(chain.size()); ++i) {
+                const Rect& r = chain[i].rect;
+                if (!r.empty() && y >= r.y0 && y < r.y1 && a >= r.x0 && a < r.x1)
+                    covering_.push_back(i);
+            }
+            const std::size_t at = static_cast<std::size_t>(y) * w + a;
+            std::uint8_t* oc = outColour + at * bpp;
+            float* oz = outDepth ? outDepth + at : nullptr;
+            if (covering_.empty()) {
+                std::memset(oc, 0, n * bpp);
+                if (oz) std::fill_n(oz, n, kNoDepth);
+                continue;
+            }
+            // `out` may be one of the sources (this rank's own frame, or the root's when the
+            // root is a member): that source is consumed by the first blend, before `out` is
+            // written, and the chain grows from it to both sides (over is associative).
+            const int m = static_cast<int>(covering_.size());
+            int alias = 0;
+            for (int i = 0; i < m; ++i)
+                if (chain[covering_[i]].colour == outColour) alias = i;
+            auto colourOf = [&](int i) { return chain[covering_[i]].colour + at * bpp; };
+            auto depthOf = [&](int i) { return chain[covering_[i]].depth + at; };
+            if (m == 1) {
+                if (colourOf(0) != oc) {
+                    std::memcpy(oc, colourOf(0), n * bpp);
+                    if (oz) std::copy_n(depthOf(0), n, oz);
+                }
+                continue;
+            }
+            int lo = alias, hi = alias;  // sources lo..hi are composited in `out`
+            if (hi + 1 < m)
+                ++hi;
+            else
+                --lo;
+            overRow(im.format, colourOf(lo), colourOf(hi), oc, n);
+            if (oz) minDepthRow(depthOf(lo), depthOf(hi), oz, n);
+            while (hi + 1 < m) {
+                overRow(im.format, oc, colourOf(++hi), oc, n);  // behind: out ← out over c
+                if (oz) minDepthRow(oz, depthOf(hi), oz, n);
+            }
+            while (lo > 0) {
+                overRow(im.format, colourOf(--lo), oc, oc, n);  // in front: out ← c over out
+                if (oz) minDepthRow(depthOf(lo), oz, oz, n);
+            }
+            st_->pixelsBlended += static_cast<long long>(n) * (m - 1);
+        }
+    }
+}
+
+bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     const Communicator& comm = *comm_;
     BenchImage& im = *image_;
     const int k = static_cast<int>(round.members.size());
@@ -300,6 +383,10 @@ void Engine::runRound(const Round& round, int roundIndex) {
     const Rect kept = round.parts[d];
     const Rect keptActive = active_.intersect(kept);
     const bool encoded = options_.rle || options_.lz4;
+    const SharedFrames* shared = options_.shared;
+    // In place when every member shares this node's window and nothing is encoded.
+    bool direct = shared && !encoded;
+    for (int j = 0; j < k && direct; ++j) direct = shared->local(round.members[j]);
     ++st_->rounds;
 
     headersOut_.assign(k, Header{});
@@ -325,7 +412,10 @@ void Engine::runRound(const Round& round, int roundIndex) {
             h.payload = r.area() * static_cast<long long>(bpp_ + zBytes);
         }
     }
-    // 2. Headers both ways.
+    // 2. Headers both ways. In place, a header also says "my frame is written up to this
+    // round": the sync before sending publishes the stores, the one after receiving orders the
+    // loads that follow.
+    if (shared) shared->sync();
     {
         std::vector<MPI_Request> reqs;
         reqs.reserve(2 * k);
@@ -341,6 +431,7 @@ void Engine::runRound(const Round& round, int roundIndex) {
         }
         KDSWAP_MPI(MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE));
     }
+    if (shared) shared->sync();
     Rect grown = keptActive;
     for (int j = 0; j < k; ++j) {
         if (j == d) continue;
@@ -353,6 +444,29 @@ void Engine::runRound(const Round& round, int roundIndex) {
         const Rect r = h.rect();
         KDSWAP_CHECK(r.empty() || r.intersect(kept) == r);
         grown = grown.unite(r);
+    }
+
+    if (direct) {
+        // 3'. Compose the kept strip from the members' frames, front first; into the root's
+        // frame when delivering (its pixels here were read by whoever took them over, before
+        // the chain of headers that led to this round).
+        std::vector<Source> chain(k);
+        for (int j = 0; j < k; ++j) {
+            const int m = round.members[j];
+            chain[j] = {shared->colourOf(m), shared->depthOf(m),
+                        j == d ? keptActive : headersIn_[j].rect()};
+            if (j != d) {
+                st_->bytesReceived += headersIn_[j].payload;
+                st_->bytesSent += headersOut_[j].payload;
+            }
+        }
+        ++st_->roundsInPlace;
+        const int target = deliver ? options_.deliverTo : comm.rank();
+        const auto t = Clock::now();
+        composeRows(chain, grown, shared->colourOf(target), shared->depthOf(target));
+        st_->blendSeconds += secondsSince(t);
+        active_ = grown;
+        return deliver;
     }
 
     // 3. Post every receive, then every send.
@@ -421,11 +535,13 @@ void Engine::runRound(const Round& round, int roundIndex) {
     KDSWAP_CHECK(nextFront < 0 && nextBack >= k);
     sends.wait();
     active_ = grown;
+    return false;
 }
 
-Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
-                 const std::vector<std::pair<int, int>>& foldPairs, const CompositeOptions& options,
-                 CompositeStats& st) {
+CompositeResult Engine::run(const Communicator& comm, BenchImage& image,
+                            const std::vector<int>& order,
+                            const std::vector<std::pair<int, int>>& foldPairs,
+                            const CompositeOptions& options, CompositeStats& st) {
     const auto start = Clock::now();
     comm_ = &comm, image_ = &image, options_ = options, st_ = &st;
     bpp_ = bytesPerPixel(image.format);
@@ -435,6 +551,8 @@ Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<
     KDSWAP_CHECK(image.depth.empty() ||
                  image.depth.size() == static_cast<std::size_t>(frame.area()));
     KDSWAP_CHECK(options.radixK >= 2);
+    KDSWAP_CHECK(!options.shared || options.shared->holds(image));
+    KDSWAP_CHECK(options.deliverTo >= -1 && options.deliverTo < size);
 
     KDSWAP_CHECK_EQ(static_cast<int>(order.size()), size);
     std::vector<int> position(size, -1);
@@ -478,7 +596,7 @@ Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<
         fold.members = front ? std::vector<int>{me, partner} : std::vector<int>{partner, me};
         fold.parts = {frame, Rect{}};  // by member: the front one keeps the frame
         fold.mine = front ? 0 : 1;
-        runRound(fold, roundIndex);
+        runRound(fold, roundIndex, false);
         if (!front) {
             st.totalSeconds = secondsSince(start);
             return {};
@@ -492,25 +610,27 @@ Rect Engine::run(const Communicator& comm, BenchImage& image, const std::vector<
     while (survivor[pos] != me) ++pos;
     Rect region = frame;
     int stride = 1;
-    for (const int k : factors) {
+    bool delivered = false;
+    const bool deliver = options.shared && options.deliverTo >= 0 && options.deliverTo != me &&
+                         options.shared->local(options.deliverTo);
+    for (std::size_t f = 0; f < factors.size(); ++f) {
+        const int k = factors[f];
         const int digit = (pos / stride) % k;
         const int base = pos - digit * stride;
         Round round;
         for (int j = 0; j < k; ++j) round.members.push_back(survivor[base + j * stride]);
         round.parts = splitInto(region, k);
         round.mine = digit;
-        runRound(round, roundIndex++);
+        delivered = runRound(round, roundIndex++, deliver && f + 1 == factors.size());
         region = round.parts[digit];
         stride *= k;
     }
 
-    // Exact on the whole region: what no rank drew is transparent.
-    const Rect inner = active_.intersect(region);
-    clearAround(image, region, inner);
-    // What the gather needs to move: the rest of the region is transparent.
-    image.active = inner;
+    // What the gather needs to move: the rest of the region is transparent, and not written.
+    image.active = active_.intersect(region);
+    if (options.shared) options.shared->sync();
     st.totalSeconds = secondsSince(start);
-    return region;
+    return {region, delivered};
 }
 
 }  // namespace
@@ -572,9 +692,10 @@ std::vector<int> roundFactors(const CompositeOptions& options, int count, int* f
     return factors;
 }
 
-Rect composite(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
-               const std::vector<std::pair<int, int>>& foldPairs, const CompositeOptions& options,
-               CompositeStats* stats) {
+CompositeResult composite(const Communicator& comm, BenchImage& image,
+                          const std::vector<int>& order,
+                          const std::vector<std::pair<int, int>>& foldPairs,
+                          const CompositeOptions& options, CompositeStats* stats) {
     thread_local Engine engine;
     CompositeStats unused;
     CompositeStats& st = stats ? *stats : unused;
@@ -588,8 +709,8 @@ void clearOutsideActive(BenchImage& image) {
     image.active = {0, 0, image.width, image.height};
 }
 
-void gatherBench(const Communicator& comm, int root, const Rect& region, const BenchImage& image,
-                 BenchImage& out) {
+void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result,
+                   BenchImage& image, const SharedFrames* shared) {
     constexpr int kTagColour = 8900, kTagDepth = 8901;
     const std::size_t bpp = bytesPerPixel(image.format);
     const int w = image.width;
@@ -597,13 +718,18 @@ void gatherBench(const Communicator& comm, int root, const Rect& region, const B
     // Only the active part of the region travels; the rest of the region is transparent.
     struct Parts {
         Rect region, sent;
+        int delivered = 0;
     };
-    const Parts mine{region.empty() ? Rect{} : region, region.intersect(image.active)};
+    const Rect region = result.region.empty() ? Rect{} : result.region;
+    const Parts mine{region, region.intersect(image.active), result.delivered ? 1 : 0};
+    KDSWAP_CHECK(!result.delivered || shared);
     std::vector<Parts> parts(comm.rank() == root ? comm.size() : 0);
+    // Also the "done" signal of delivered results: sent after their last stores (composite()
+    // ends with a sync), so root may read them after its own sync.
     comm.gather(&mine, sizeof mine, parts.data(), root);
     if (comm.rank() != root) {
         const Rect& s = mine.sent;
-        if (s.empty()) return;
+        if (s.empty() || mine.delivered) return;
         Requests sending;
         const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
         comm.isendRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, root,
@@ -614,59 +740,44 @@ void gatherBench(const Communicator& comm, int root, const Rect& region, const B
         sending.wait();
         return;
     }
-    // The frame is reused across calls: no allocation and no page faults on the hot path, and
-    // only what the received pieces do not cover is cleared.
-    const std::size_t pixels = static_cast<std::size_t>(w) * image.height;
-    const bool reuse = out.format == image.format && out.width == w && out.height == image.height &&
-                       out.color.size() == pixels * bpp &&
-                       out.depth.size() == (withDepth ? pixels : 0);
-    if (!reuse) {
-        out.format = image.format, out.width = w, out.height = image.height;
-        out.color.assign(pixels * bpp, 0);
-        out.depth.assign(withDepth ? pixels : 0, kNoDepth);
-    }
-    out.active = {0, 0, w, image.height};
+    if (shared) shared->sync();
+    const Rect frame{0, 0, w, image.height};
     long long covered = 0;
+    bool anyDelivered = false;
     for (int r = 0; r < comm.size(); ++r) {
-        KDSWAP_CHECK(parts[r].region.intersect(out.active) == parts[r].region);
+        KDSWAP_CHECK(parts[r].region.intersect(frame) == parts[r].region);
         for (int q = r + 1; q < comm.size(); ++q)
             KDSWAP_CHECK(parts[r].region.intersect(parts[q].region).empty());
         covered += parts[r].region.area();
+        anyDelivered = anyDelivered || parts[r].delivered;
     }
-    // Regions that do not tile the frame leave stale pixels in a reused frame.
-    if (reuse && covered != out.active.area()) clearRect(out, out.active);
+    // Regions that do not tile the frame: what none covers is transparent. (composite()'s
+    // regions always tile it; delivered pixels would be lost to this clear.)
+    if (covered != frame.area()) {
+        KDSWAP_CHECK(!anyDelivered);
+        clearAround(image, frame, parts[root].region);
+    }
+    // Receives first, straight into place; then the clears, which touch other pixels.
     Requests receiving;
     for (int r = 0; r < comm.size(); ++r) {
-        const Rect& a = parts[r].region;
         const Rect& s = parts[r].sent;
-        if (a.empty()) continue;
-        clearAround(out, a, s);
-        if (s.empty()) continue;
+        if (r == root || parts[r].delivered || s.empty()) continue;
         const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
-        if (r == root) {
-            for (int y = s.y0; y < s.y1; ++y) {
-                const std::size_t at = static_cast<std::size_t>(y) * w + s.x0;
-                std::memcpy(out.color.data() + at * bpp, image.color.data() + at * bpp,
-                            s.width() * bpp);
-                if (withDepth)
-                    std::copy_n(image.depth.data() + at, s.width(), out.depth.data() + at);
-            }
-            continue;
-        }
-        comm.irecvRows(out.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, r,
+        comm.irecvRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, r,
                        kTagColour, receiving);
         if (withDepth)
-            comm.irecvRows(out.depth.data() + start, s.height(), s.width() * 4, w * 4, r, kTagDepth,
-                           receiving);
+            comm.irecvRows(image.depth.data() + start, s.height(), s.width() * 4, w * 4, r,
+                           kTagDepth, receiving);
     }
+    for (int r = 0; r < comm.size(); ++r)
+        if (!parts[r].region.empty()) clearAround(image, parts[r].region, parts[r].sent);
     receiving.wait();
+    image.active = frame;
 }
 
-BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
-                       const BenchImage& image) {
-    BenchImage out;
-    gatherBench(comm, root, region, image, out);
-    return out;
+BenchImage gatherBench(const Communicator& comm, int root, const Rect& region, BenchImage image) {
+    gatherInPlace(comm, root, {region, false}, image);
+    return comm.rank() == root ? std::move(image) : BenchImage{};
 }
 
 BenchImage compositeSerial(const std::vector<BenchImage>& frontToBack) {

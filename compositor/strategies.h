@@ -14,6 +14,7 @@
 
 #include "compositor/bench_image.h"
 #include "compositor/communicator.h"
+#include "compositor/shared_frames.h"
 
 namespace kdswap::comp {
 
@@ -32,14 +33,31 @@ struct CompositeOptions {
     bool activeRects = true;  // only active rectangles travel (off: whole parts travel)
     bool rle = false;         // run-length encode transparent runs (IceT active pixels)
     bool lz4 = false;         // lz4-compress every pixel message (for slow networks)
+    // The frames live in a node's shared window (`image` must be the frame it holds): a round
+    // whose members all share this node reads their pixels in place, raw. rle and lz4 are
+    // message encodings; with either, every round sends messages.
+    const SharedFrames* shared = nullptr;
+    // With `shared`: the last round writes this rank's result straight into comm rank
+    // `deliverTo`'s frame when that rank shares this node and the round is read in place
+    // (gatherInPlace onto that root then moves nothing for it). −1: every result stays home.
+    int deliverTo = -1;
+};
+
+// What a composite left on this rank.
+struct CompositeResult {
+    Rect region;             // the part of the frame this rank owns (empty when folded away)
+    bool delivered = false;  // its pixels are in the root's frame already (options.deliverTo)
 };
 
 // What one rank did in one composite.
 struct CompositeStats {
-    long long bytesSent = 0;  // pixel messages as sent (encoded), headers excluded
+    // Pixel bytes that left this rank for its partners, as sent (encoded) or as read in place
+    // from its frame by partners on its node; headers excluded.
+    long long bytesSent = 0;
     long long bytesReceived = 0;
     long long pixelsBlended = 0;
     int rounds = 0;              // rounds this rank took part in (fold included)
+    int roundsInPlace = 0;       // of which read the partners' frames in place (shared)
     double blendSeconds = 0.0;   // over-blend and depth min
     double encodeSeconds = 0.0;  // rle/lz4 encode and lz4 decode
     double totalSeconds = 0.0;   // the whole composite; communicate = total − blend − encode
@@ -50,33 +68,34 @@ struct CompositeStats {
 std::vector<int> roundFactors(const CompositeOptions& options, int count, int* folded);
 
 // Composites `image` (this rank's full frame, meaningful inside image.active) with every rank
-// of `comm` in visibility order and returns the region of the frame this rank now owns; the
-// composited pixels of that region are in `image` (exact on the whole region: what no rank
-// drew is transparent). Folded-away ranks return an empty region.
+// of `comm` in visibility order and returns the region of the frame this rank now owns. On
+// return image.active is the part of that region that any rank drew, and its composited pixels
+// are in `image` (or, when result.delivered, in the deliverTo rank's frame); the rest of the
+// region is transparent and left unwritten (gatherInPlace clears it on the root). Folded-away
+// ranks return an empty region.
 //  - `order[i]` is the comm rank at visibility position i, front first (a permutation, the
 //    same on every rank).
 //  - `foldPairs`: for BinarySwap, the size − 2^⌊log2 size⌋ pairs to fold first (adjacent in
 //    `order`), or empty to fold the first adjacent pairs of `order`; other strategies ignore
 //    it and fold the first adjacent pairs.
-// Buffers (receive, encode) are kept in a per-thread engine and reused across calls. On return
-// image.active is the part of the returned region that any rank drew (the rest is cleared).
+// Buffers (receive, encode) are kept in a per-thread engine and reused across calls.
 // Preconditions, checked with KDSWAP_CHECK on every rank alike: `order` is a permutation;
 // every rank passes images of the same size, format and depth layout (partners compare them
 // and the order hash in every header and abort on a mismatch).
-Rect composite(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
-               const std::vector<std::pair<int, int>>& foldPairs, const CompositeOptions& options,
-               CompositeStats* stats = nullptr);
+CompositeResult composite(const Communicator& comm, BenchImage& image,
+                          const std::vector<int>& order,
+                          const std::vector<std::pair<int, int>>& foldPairs,
+                          const CompositeOptions& options, CompositeStats* stats = nullptr);
 
-// Gathers every rank's region of `image` onto `root`: the assembled frame there (transparent
-// where no region covers; active = the whole frame), an empty BenchImage elsewhere. Only
-// region ∩ image.active travels (composite() leaves image.active at the part of its region
-// that any rank drew). Regions must not overlap.
-BenchImage gatherBench(const Communicator& comm, int root, const Rect& region,
-                       const BenchImage& image);
-// The same into `out`, reused across frames on root (reallocated only when the size, format or
-// depth layout changes); untouched elsewhere.
-void gatherBench(const Communicator& comm, int root, const Rect& region, const BenchImage& image,
-                 BenchImage& out);
+// Gathers every rank's result onto `root`'s own `image`, in place: there it becomes the whole
+// frame (transparent where no region covers; active = the frame); other ranks' images are
+// untouched. Only region ∩ image.active travels, straight into place (root's own region does
+// not move, and delivered results are there already: pass the `shared` of the composite).
+// Regions must not overlap.
+void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result,
+                   BenchImage& image, const SharedFrames* shared = nullptr);
+// The same on a copy: the frame on root, an empty BenchImage elsewhere; for tests.
+BenchImage gatherBench(const Communicator& comm, int root, const Rect& region, BenchImage image);
 
 // The serial reference: front-to-back over of the images, each taken as transparent outside
 // its active rectangle (depth: the nearest). All of the same size, format and depth layout.

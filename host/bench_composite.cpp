@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -48,7 +49,9 @@ struct BenchOptions {
     std::string camera = "30,20", volumeDims = "512,512,512", json;
     bool depth = false, activeRects = true, rle = false, lz4 = false, check = false;
     bool vsIcet = false;
+    bool shared = true;  // frames in a node-shared window: same-node rounds read in place
     int radixK = 4, frames = 11;
+    int nodeSize = 0;  // > 0: pretend nodes of that many consecutive ranks (SharedFrames)
     int width = 512, height = 512;
 };
 
@@ -228,6 +231,10 @@ int benchComposite(const BenchOptions& o) {
         throw Error(fmt("--fill '", o.fill, "': expected kd or dense"));
     const BenchImage original = toBench(source, active, format, o.depth);
     BenchImage work = original;
+    // Rank 0's work frame doubles as the display frame: the gather assembles it in place.
+    std::unique_ptr<SharedFrames> shared;
+    if (o.shared && !o.rle && !o.lz4)
+        shared = std::make_unique<SharedFrames>(comm, work, o.nodeSize);
 
     // 2. Microbenchmarks: ping-pong between ranks 0 and 1, and the blend kernel.
     double latency = 0.0, bandwidth = 1e30;
@@ -268,7 +275,15 @@ int benchComposite(const BenchOptions& o) {
     // 3. Each strategy: one warm-up frame, then the timed ones.
     std::vector<Result> results;
     BenchImage serialReference;  // rank 0, with --check: what every compositor must produce
-    BenchImage frameOut;         // rank 0: the gathered frame, reused like a display buffer
+    // Refill the work frames once nobody reads them any more (partners read them in place).
+    auto refill = [&]() {
+        comm.barrier();
+        std::copy(original.color.begin(), original.color.end(), work.color.begin());
+        std::copy(original.depth.begin(), original.depth.end(), work.depth.begin());
+        work.active = original.active;
+        if (shared) shared->sync();
+        comm.barrier();
+    };
     for (const Strategy s : strategies) {
         CompositeOptions co;
         co.strategy = s;
@@ -276,20 +291,19 @@ int benchComposite(const BenchOptions& o) {
         co.activeRects = o.activeRects;
         co.rle = o.rle;
         co.lz4 = o.lz4;
+        co.shared = shared.get();
+        co.deliverTo = shared ? 0 : -1;
         Result res;
         res.name = strategyName(s);
         if (s == Strategy::RadixK) res.name += fmt(" k=", o.radixK);
         std::vector<double> blend, encode, communicate, gather, bytes;
         for (int f = -1; f < o.frames; ++f) {
-            std::copy(original.color.begin(), original.color.end(), work.color.begin());
-            std::copy(original.depth.begin(), original.depth.end(), work.depth.begin());
-            work.active = original.active;
+            refill();
             CompositeStats st;
-            comm.barrier();
             const double t0 = now();
-            const Rect region = composite(comm, work, order, folds, co, &st);
+            const CompositeResult mine = composite(comm, work, order, folds, co, &st);
             const double t1 = now();
-            gatherBench(comm, 0, region, work, frameOut);
+            gatherInPlace(comm, 0, mine, work, shared.get());
             const double t2 = now();
             double local[6] = {
                 t2 - t0,          st.blendSeconds,
@@ -313,11 +327,9 @@ int benchComposite(const BenchOptions& o) {
 
         // --check: one more composite against the serial reference of every rank's image.
         if (o.check) {
-            std::copy(original.color.begin(), original.color.end(), work.color.begin());
-            std::copy(original.depth.begin(), original.depth.end(), work.depth.begin());
-            work.active = original.active;
-            const Rect region = composite(comm, work, order, folds, co);
-            const BenchImage out = gatherBench(comm, 0, region, work);
+            refill();
+            gatherInPlace(comm, 0, composite(comm, work, order, folds, co), work, shared.get());
+            const BenchImage& out = work;  // the frame, on rank 0
             BenchImage clean = original;
             clearOutsideActive(clean);
             std::vector<std::uint8_t> colours(me == 0 ? clean.color.size() * P : 0);
@@ -400,10 +412,11 @@ int benchComposite(const BenchOptions& o) {
     if (me == 0) {
         std::printf(
             "kdswap bench composite: P=%d %dx%d %s%s fill=%s active-rects=%d rle=%d "
-            "lz4=%d frames=%d kernel=%s\n",
+            "lz4=%d frames=%d kernel=%s shared=%s\n",
             P, o.width, o.height, o.format.c_str(), o.depth ? "+depth" : "",
             o.from.empty() ? o.fill.c_str() : o.from.c_str(), o.activeRects, o.rle, o.lz4, o.frames,
-            blendKernelName());
+            blendKernelName(),
+            shared ? fmt(shared->localCount(), "/", P, " ranks on this node").c_str() : "off");
         std::printf("ping-pong: latency %.2f us, bandwidth %.2f GB/s; blend %.0f Mpix/s\n",
                     latency * 1e6, bandwidth / 1e9, blendRate / 1e6);
         std::printf("%-16s %9s %9s %12s %8s %8s %8s %8s %9s\n", "strategy", "median_ms", "p95_ms",
@@ -443,7 +456,8 @@ int benchComposite(const BenchOptions& o) {
                           {"fill", o.from.empty() ? o.fill : "from"},
                           {"latency_us", latency * 1e6},
                           {"bandwidth_gbs", bandwidth / 1e9},
-                          {"blend_mpix_s", blendRate / 1e6}};
+                          {"blend_mpix_s", blendRate / 1e6},
+                          {"shared", shared ? shared->localCount() : 0}};
                 if (r.checked) j["check"] = {{"passed", r.checkPassed}, {"error", r.checkError}};
                 if (!icetJson.is_null()) {
                     j["icet"] = icetJson;
@@ -493,6 +507,12 @@ int runBench(int argc, char** argv) {
                 "Only active rectangles travel (default on)");
     c->add_flag("--rle", o.rle, "Run-length encode transparent runs");
     c->add_flag("--lz4", o.lz4, "lz4-compress every message");
+    c->add_flag("--shared,!--no-shared", o.shared,
+                "Ranks on one node read each other's frames in place (default on; off with "
+                "--rle or --lz4, which are message encodings)");
+    c->add_option("--node-size", o.nodeSize,
+                  "With --shared: pretend nodes of N consecutive ranks, messages between them "
+                  "(a cluster's placement on one machine)");
     c->add_option("--frames", o.frames, "Timed frames (after one warm-up)");
     c->add_option("--json", o.json, "Write the results as JSON to FILE");
     c->add_option("--camera", o.camera, "Azimuth,elevation in degrees from the reset camera");
@@ -519,6 +539,24 @@ int runBench(int argc, char** argv) {
             throw Error(fmt("--size '", o.size, "': expected WxH from 1 to 4096"));
         if (o.radixK < 2) throw Error(fmt("--radix-k ", o.radixK, ": expected 2 or more"));
         if (o.frames < 1) throw Error(fmt("--frames ", o.frames, ": expected 1 or more"));
+        if (o.nodeSize < 0)
+            throw Error(
+                fmt("--node-size ", o.nodeSize, ": expected 1 or more (0: the real nodes)"));
+        if (o.nodeSize > 0) {
+            // Pretend nodes live inside one real node (every rank must see every other).
+            MPI_Comm node;
+            MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node);
+            int nodeRanks = 0, worldRanks = 0;
+            MPI_Comm_size(node, &nodeRanks);
+            MPI_Comm_size(MPI_COMM_WORLD, &worldRanks);
+            MPI_Comm_free(&node);
+            int fewest = 0;
+            MPI_Allreduce(&nodeRanks, &fewest, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+            if (fewest != worldRanks)
+                throw Error(fmt("--node-size ", o.nodeSize,
+                                ": needs every rank on one machine (pretend nodes share its "
+                                "memory); on a cluster, leave it out"));
+        }
 #ifndef KDSWAP_WITH_ICET
         if (o.vsIcet)
             throw Error(

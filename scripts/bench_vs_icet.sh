@@ -5,10 +5,11 @@
 # Needs a kdswap built with IceT: scripts/setup.sh --with-icet.
 #   scripts/bench_vs_icet.sh [--kdswap build/kdswap] [--ranks "2 4 8"] [--sizes "512 1024"]
 #                            [--formats "rgba8 rgba32f"] [--fills "kd dense"] [--strategy binary-swap]
+#                            [--no-shared]   (kdswap by messages only, as between nodes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kdswap=build/kdswap ranks="2 4 8" sizes="512 1024" formats="rgba8 rgba32f" fills="kd dense"
-strategy=binary-swap
+strategy=binary-swap shared=--shared
 while [ $# -gt 0 ]; do
     case "$1" in
         --kdswap) kdswap=$2; shift 2 ;;
@@ -17,6 +18,7 @@ while [ $# -gt 0 ]; do
         --formats) formats=$2; shift 2 ;;
         --fills) fills=$2; shift 2 ;;
         --strategy) strategy=$2; shift 2 ;;
+        --no-shared) shared=--no-shared; shift ;;
         *) echo "bench_vs_icet.sh: unknown option '$1'" >&2; exit 2 ;;
     esac
 done
@@ -31,7 +33,7 @@ for fill in $fills; do
       for p in $ranks; do
         json="bench-out/icet_${fill}_${format}_${s}_p${p}.json"
         "${mpi[@]}" -np "$p" "$kdswap" bench composite --fill "$fill" --format "$format" \
-            --size "${s}x${s}" --frames 11 --strategy "$strategy" --vs-icet --check --json "$json" \
+            --size "${s}x${s}" --frames 11 --strategy "$strategy" "$shared" --vs-icet --check --json "$json" \
             >/dev/null
         /usr/bin/python3 - "$json" "$p" "$s" "$format" "$fill" <<'PY'
 import json, sys

@@ -188,7 +188,7 @@ TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
             BenchImage image = makeLayer(c, comm.rank());
             const std::vector<int> order = makeOrder(c.seed, comm.size());
             CompositeStats st;
-            const Rect region = composite(comm, image, order, {}, config.options, &st);
+            const Rect region = composite(comm, image, order, {}, config.options, &st).region;
             std::vector<Rect> regions(comm.size());
             comm.allGather(&region, sizeof region, regions.data());
             const BenchImage gathered = gatherBench(comm, 0, region, image);
@@ -219,6 +219,72 @@ TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
         }
     if (comm.rank() == 0)
         std::printf("strategies at %d ranks: worst error / bound %.3g\n", comm.size(), worstRatio);
+}
+
+// The same against the exact composite with the frames in a shared window: rounds among ranks
+// of one (pretend) node read in place, the others send messages, and with delivery the last
+// round writes into rank 0's frame; gathered in place onto rank 0. Node sizes 1 (all messages),
+// 2 and 3 (mixed rounds, nodes of unequal luck in the order) and the whole machine.
+TEST(Strategies, InPlaceRoundsMatchTheReference) {
+    const Communicator comm(MPI_COMM_WORLD);
+    const PixelFormat formats[] = {PixelFormat::Rgba8, PixelFormat::Rgba16f, PixelFormat::Rgba32f};
+    unsigned seed = 500;
+    int index = 0;
+    for (const Config& config : allConfigs()) {
+        if (config.options.rle || config.options.lz4) continue;  // message encodings
+        for (PixelFormat format : formats)
+            for (int nodeSize : {0, 1, 2, 3}) {
+                ++index;
+                Layout c;
+                c.width = 29 + index % 11;
+                c.height = 17 + index % 13;
+                c.format = format;
+                c.withDepth = index % 2 == 1;
+                c.dense = index % 5 == 0;
+                c.seed = seed++;
+                BenchImage image = makeLayer(c, comm.rank());
+                const std::vector<int> order = makeOrder(c.seed, comm.size());
+                CompositeStats st;
+                CompositeResult result;
+                {
+                    SharedFrames shared(comm, image, nodeSize);
+                    CompositeOptions o = config.options;
+                    o.shared = &shared;
+                    o.deliverTo = index % 3 == 0 ? -1 : 0;
+                    result = composite(comm, image, order, {}, o, &st);
+                    gatherInPlace(comm, 0, result, image, &shared);
+                    comm.barrier();  // nobody reads a frame any more
+                    // Every rank reads its partners in place when the whole machine is a node.
+                    if (nodeSize == 0) {
+                        EXPECT_EQ(st.roundsInPlace, st.rounds);
+                    }
+                    if (nodeSize == 1) {
+                        EXPECT_EQ(st.roundsInPlace, 0);
+                    }
+                    // ... and then delivers every piece but the root's into the root's frame.
+                    if (nodeSize == 0 && o.deliverTo == 0 && comm.rank() != 0 &&
+                        !result.region.empty()) {
+                        EXPECT_TRUE(result.delivered);
+                    }
+                }
+                long long sums[2] = {0, 0}, mine[2] = {st.bytesSent, st.bytesReceived};
+                MPI_Allreduce(mine, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+                const std::string what = config.name + " node-size=" + std::to_string(nodeSize) +
+                                         " format=" + std::to_string(static_cast<int>(format)) +
+                                         " depth=" + std::to_string(c.withDepth) +
+                                         " dense=" + std::to_string(c.dense) +
+                                         " ranks=" + std::to_string(comm.size());
+                EXPECT_EQ(sums[0], sums[1]) << what;
+                if (comm.rank() != 0) continue;
+                std::vector<BenchImage> layers;
+                for (int r : order) layers.push_back(makeLayer(c, r));
+                const double bound = 2.0 * roundingOf(format) * std::max(1, comm.size() - 1);
+                long long depthBad = 0;
+                EXPECT_LE(errorAgainstExact(image, layers, &depthBad), bound) << what;
+                EXPECT_EQ(depthBad, 0) << what;
+                EXPECT_FALSE(image.color.lent()) << what;  // given back with the window
+            }
+    }
 }
 
 // Active rectangles only shrink what travels; rle never sends more than the raw rectangles
