@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-#include "compositor/bench_image.h"
+#include "compositor/frame.h"
 
 namespace kdswap::comp {
 

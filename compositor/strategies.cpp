@@ -27,7 +27,7 @@ namespace kdswap::comp {
 namespace {
 
 // Transparent black (depth kNoDepth) on `r`.
-void clearRect(BenchImage& image, const Rect& r) {
+void clearRect(Frame& image, const Rect& r) {
     const std::size_t bpp = bytesPerPixel(image.format);
     for (int y = r.y0; y < r.y1 && !r.empty(); ++y) {
         const std::size_t at = static_cast<std::size_t>(y) * image.width + r.x0;
@@ -37,7 +37,7 @@ void clearRect(BenchImage& image, const Rect& r) {
 }
 
 // Clears outer − inner (inner ⊆ outer, or empty: all of outer) as four strips.
-void clearAround(BenchImage& image, const Rect& outer, const Rect& inner) {
+void clearAround(Frame& image, const Rect& outer, const Rect& inner) {
     if (inner.empty()) {
         clearRect(image, outer);
         return;
@@ -53,7 +53,7 @@ double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-// Tags: four per round, above the renderer's binary swap (7000…) and gather (7900).
+// Tags: four per round from 8000; the gather uses 8900 and 8901.
 constexpr int kTagBase = 8000;
 int tagOf(int round, int kind) { return kTagBase + 4 * round + kind; }
 enum TagKind { kHeaderTag = 0, kColourTag = 1, kDepthTag = 2, kEncodedTag = 3 };
@@ -122,7 +122,7 @@ struct Source {
 // The per-thread engine: buffers reused across frames.
 class Engine {
   public:
-    CompositeResult run(const Communicator& comm, BenchImage& image, const std::vector<int>& order,
+    CompositeResult run(const Communicator& comm, Frame& image, const std::vector<int>& order,
                         const std::vector<std::pair<int, int>>& foldPairs,
                         const CompositeOptions& options, CompositeStats& st);
 
@@ -140,8 +140,9 @@ class Engine {
                    bool inFront);
 
     const Communicator* comm_ = nullptr;
-    BenchImage* image_ = nullptr;
+    Frame* image_ = nullptr;
     std::vector<int> cuts_, covering_;  // composeRows, per row
+    std::vector<int> toWindow_;         // comm rank → rank of options_.shared's window
     CompositeOptions options_;
     CompositeStats* st_ = nullptr;
     std::uint32_t orderHash_ = 0;
@@ -155,7 +156,7 @@ class Engine {
 };
 
 std::size_t Engine::encode(const Rect& rect, std::vector<std::uint8_t>& out) {
-    const BenchImage& im = *image_;
+    const Frame& im = *image_;
     const bool withDepth = !im.depth.empty();
     const std::size_t bpp = bpp_;
     const std::size_t zBytes = withDepth ? sizeof(float) : 0;
@@ -228,7 +229,7 @@ std::size_t Engine::encode(const Rect& rect, std::vector<std::uint8_t>& out) {
 
 void Engine::blendSpan(const std::uint8_t* colour, const float* depth, int x, int y, int n,
                        bool inFront) {
-    BenchImage& im = *image_;
+    Frame& im = *image_;
     const std::size_t at = static_cast<std::size_t>(y) * im.width + x;
     std::uint8_t* fc = im.color.data() + at * bpp_;
     if (inFront)
@@ -311,7 +312,7 @@ void Engine::blendMessage(int j, bool inFront) {
 // more are blended, each pixel read once from every source and written once per blend.
 void Engine::composeRows(const std::vector<Source>& chain, const Rect& grown,
                          std::uint8_t* outColour, float* outDepth) {
-    const BenchImage& im = *image_;
+    const Frame& im = *image_;
     const std::size_t w = static_cast<std::size_t>(im.width);
     const std::size_t bpp = bpp_;
     for (int y = grown.y0; y < grown.y1; ++y) {
@@ -375,7 +376,7 @@ void Engine::composeRows(const std::vector<Source>& chain, const Rect& grown,
 
 bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     const Communicator& comm = *comm_;
-    BenchImage& im = *image_;
+    Frame& im = *image_;
     const int k = static_cast<int>(round.members.size());
     const int d = round.mine;
     const bool withDepth = !im.depth.empty();
@@ -386,8 +387,9 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     const SharedFrames* shared = options_.shared;
     // In place when every member shares this node's window and nothing is encoded.
     bool direct = shared && !encoded;
-    for (int j = 0; j < k && direct; ++j) direct = shared->local(round.members[j]);
+    for (int j = 0; j < k && direct; ++j) direct = shared->local(toWindow_[round.members[j]]);
     ++st_->rounds;
+    const long long sentBefore = st_->bytesSent;
 
     headersOut_.assign(k, Header{});
     headersIn_.assign(k, Header{});
@@ -452,7 +454,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
         // the chain of headers that led to this round).
         std::vector<Source> chain(k);
         for (int j = 0; j < k; ++j) {
-            const int m = round.members[j];
+            const int m = toWindow_[round.members[j]];
             chain[j] = {shared->colourOf(m), shared->depthOf(m),
                         j == d ? keptActive : headersIn_[j].rect()};
             if (j != d) {
@@ -461,10 +463,11 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
             }
         }
         ++st_->roundsInPlace;
-        const int target = deliver ? options_.deliverTo : comm.rank();
+        const int target = deliver ? options_.deliverTo : toWindow_[comm.rank()];
         const auto t = Clock::now();
         composeRows(chain, grown, shared->colourOf(target), shared->depthOf(target));
         st_->blendSeconds += secondsSince(t);
+        st_->bytesSentPerRound.push_back(st_->bytesSent - sentBefore);
         active_ = grown;
         return deliver;
     }
@@ -534,12 +537,12 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     }
     KDSWAP_CHECK(nextFront < 0 && nextBack >= k);
     sends.wait();
+    st_->bytesSentPerRound.push_back(st_->bytesSent - sentBefore);
     active_ = grown;
     return false;
 }
 
-CompositeResult Engine::run(const Communicator& comm, BenchImage& image,
-                            const std::vector<int>& order,
+CompositeResult Engine::run(const Communicator& comm, Frame& image, const std::vector<int>& order,
                             const std::vector<std::pair<int, int>>& foldPairs,
                             const CompositeOptions& options, CompositeStats& st) {
     const auto start = Clock::now();
@@ -551,8 +554,12 @@ CompositeResult Engine::run(const Communicator& comm, BenchImage& image,
     KDSWAP_CHECK(image.depth.empty() ||
                  image.depth.size() == static_cast<std::size_t>(frame.area()));
     KDSWAP_CHECK(options.radixK >= 2);
-    KDSWAP_CHECK(!options.shared || options.shared->holds(image));
-    KDSWAP_CHECK(options.deliverTo >= -1 && options.deliverTo < size);
+    toWindow_.clear();
+    if (options.shared) {
+        KDSWAP_CHECK(options.shared->holds(image));
+        KDSWAP_CHECK(options.deliverTo >= -1 && options.deliverTo < options.shared->size());
+        toWindow_ = options.shared->windowRanks(comm);
+    }
 
     KDSWAP_CHECK_EQ(static_cast<int>(order.size()), size);
     std::vector<int> position(size, -1);
@@ -611,7 +618,8 @@ CompositeResult Engine::run(const Communicator& comm, BenchImage& image,
     Rect region = frame;
     int stride = 1;
     bool delivered = false;
-    const bool deliver = options.shared && options.deliverTo >= 0 && options.deliverTo != me &&
+    const bool deliver = options.shared && options.deliverTo >= 0 &&
+                         options.deliverTo != toWindow_[me] &&
                          options.shared->local(options.deliverTo);
     for (std::size_t f = 0; f < factors.size(); ++f) {
         const int k = factors[f];
@@ -630,7 +638,7 @@ CompositeResult Engine::run(const Communicator& comm, BenchImage& image,
     image.active = active_.intersect(region);
     if (options.shared) options.shared->sync();
     st.totalSeconds = secondsSince(start);
-    return {region, delivered};
+    return {region, delivered && !region.empty()};
 }
 
 }  // namespace
@@ -692,8 +700,7 @@ std::vector<int> roundFactors(const CompositeOptions& options, int count, int* f
     return factors;
 }
 
-CompositeResult composite(const Communicator& comm, BenchImage& image,
-                          const std::vector<int>& order,
+CompositeResult composite(const Communicator& comm, Frame& image, const std::vector<int>& order,
                           const std::vector<std::pair<int, int>>& foldPairs,
                           const CompositeOptions& options, CompositeStats* stats) {
     thread_local Engine engine;
@@ -703,14 +710,14 @@ CompositeResult composite(const Communicator& comm, BenchImage& image,
     return engine.run(comm, image, order, foldPairs, options, st);
 }
 
-void clearOutsideActive(BenchImage& image) {
+void clearOutsideActive(Frame& image) {
     const Rect frame{0, 0, image.width, image.height};
     clearAround(image, frame, image.active.intersect(frame));
     image.active = {0, 0, image.width, image.height};
 }
 
-void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result,
-                   BenchImage& image, const SharedFrames* shared) {
+void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result, Frame& image,
+                   const SharedFrames* shared) {
     constexpr int kTagColour = 8900, kTagDepth = 8901;
     const std::size_t bpp = bytesPerPixel(image.format);
     const int w = image.width;
@@ -775,18 +782,18 @@ void gatherInPlace(const Communicator& comm, int root, const CompositeResult& re
     image.active = frame;
 }
 
-BenchImage gatherBench(const Communicator& comm, int root, const Rect& region, BenchImage image) {
+Frame gatherBench(const Communicator& comm, int root, const Rect& region, Frame image) {
     gatherInPlace(comm, root, {region, false}, image);
-    return comm.rank() == root ? std::move(image) : BenchImage{};
+    return comm.rank() == root ? std::move(image) : Frame{};
 }
 
-BenchImage compositeSerial(const std::vector<BenchImage>& frontToBack) {
+Frame compositeSerial(const std::vector<Frame>& frontToBack) {
     if (frontToBack.empty()) return {};
-    BenchImage acc = frontToBack.front();
+    Frame acc = frontToBack.front();
     clearOutsideActive(acc);
     const std::size_t bpp = bytesPerPixel(acc.format);
     for (std::size_t i = 1; i < frontToBack.size(); ++i) {
-        const BenchImage& b = frontToBack[i];
+        const Frame& b = frontToBack[i];
         KDSWAP_CHECK_EQ(b.width, acc.width);
         KDSWAP_CHECK_EQ(b.height, acc.height);
         KDSWAP_CHECK(b.format == acc.format);
@@ -805,8 +812,8 @@ BenchImage compositeSerial(const std::vector<BenchImage>& frontToBack) {
     return acc;
 }
 
-BenchImage toBench(const Image& image, const Rect& active, PixelFormat format, bool withDepth) {
-    BenchImage out;
+Frame toFrame(const Image& image, const Rect& active, PixelFormat format, bool withDepth) {
+    Frame out;
     out.format = format, out.width = image.width(), out.height = image.height();
     out.active = active.intersect(image.bounds());
     const std::size_t n = static_cast<std::size_t>(out.width) * out.height;
@@ -833,9 +840,31 @@ BenchImage toBench(const Image& image, const Rect& active, PixelFormat format, b
     return out;
 }
 
-Image toImage(const BenchImage& image) {
+void copyInto(const Image& image, const Rect& active, Frame& frame) {
+    static_assert(sizeof(glm::vec4) == 16, "an Image pixel is rgba32f");
+    KDSWAP_CHECK(frame.format == PixelFormat::Rgba32f);
+    KDSWAP_CHECK_EQ(frame.width, image.width());
+    KDSWAP_CHECK_EQ(frame.height, image.height());
+    KDSWAP_CHECK(frame.depth.empty() || image.hasDepth());
+    const Rect a = active.intersect(image.bounds());
+    const std::size_t w = static_cast<std::size_t>(frame.width);
+    for (int y = a.y0; y < a.y1 && !a.empty(); ++y) {
+        const std::size_t at = y * w + a.x0;
+        std::memcpy(frame.color.data() + at * 16, image.rgba() + at, a.width() * 16);
+        if (!frame.depth.empty())
+            std::copy_n(image.depth() + at, a.width(), frame.depth.data() + at);
+    }
+    frame.active = a;
+}
+
+Image toImage(const Frame& image) {
     Image out(image.width, image.height, !image.depth.empty());
     const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
+    if (image.format == PixelFormat::Rgba32f) {
+        std::memcpy(out.rgba(), image.color.data(), n * 16);
+        if (!image.depth.empty()) std::copy_n(image.depth.data(), n, out.depth());
+        return out;
+    }
     for (std::size_t i = 0; i < n; ++i)
         for (int c = 0; c < 4; ++c) {
             float v = 0.0f;
@@ -863,8 +892,8 @@ double measureBlendRate(PixelFormat format, bool withDepth, int pixels) {
         a.rgba()[i] = glm::vec4(fa * unit(rng), fa * unit(rng), fa * unit(rng), fa);
         b.rgba()[i] = glm::vec4(ba * unit(rng), ba * unit(rng), ba * unit(rng), ba);
     }
-    const BenchImage fa = toBench(a, a.bounds(), format, withDepth);
-    BenchImage fb = toBench(b, b.bounds(), format, withDepth);
+    const Frame fa = toFrame(a, a.bounds(), format, withDepth);
+    Frame fb = toFrame(b, b.bounds(), format, withDepth);
     double best = std::numeric_limits<double>::infinity();
     for (int rep = 0; rep < 7; ++rep) {
         const auto t = Clock::now();

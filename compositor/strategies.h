@@ -1,5 +1,5 @@
 // The compositing engine of the benchmark (`kdswap bench composite`): ordered premultiplied
-// over of BenchImages in any pixel format (rgba8, rgba16f, rgba32f, optional depth) with a
+// over of Frames in any pixel format (rgba8, rgba16f, rgba32f, optional depth) with a
 // choice of strategies (binary swap with a fold, 2-3 swap, radix-k, direct send) and message
 // options (active rectangles, run-length active-pixel encoding, lz4). All strategies are one
 // schedule of rounds (Peterka et al.'s radix-k view; IceT src/strategies/radixk.c): in a round,
@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "compositor/bench_image.h"
 #include "compositor/communicator.h"
+#include "compositor/frame.h"
 #include "compositor/shared_frames.h"
 
 namespace kdswap::comp {
@@ -37,9 +37,10 @@ struct CompositeOptions {
     // whose members all share this node reads their pixels in place, raw. rle and lz4 are
     // message encodings; with either, every round sends messages.
     const SharedFrames* shared = nullptr;
-    // With `shared`: the last round writes this rank's result straight into comm rank
-    // `deliverTo`'s frame when that rank shares this node and the round is read in place
-    // (gatherInPlace onto that root then moves nothing for it). −1: every result stays home.
+    // With `shared`: the last round writes this rank's result straight into the frame of
+    // `deliverTo` (a rank of the window's communicator, which may hold more processes than
+    // `comm`: the renderer's host) when that rank shares this node and the round is read in
+    // place (gatherInPlace onto that root then moves nothing for it). −1: results stay home.
     int deliverTo = -1;
 };
 
@@ -56,11 +57,12 @@ struct CompositeStats {
     long long bytesSent = 0;
     long long bytesReceived = 0;
     long long pixelsBlended = 0;
-    int rounds = 0;              // rounds this rank took part in (fold included)
-    int roundsInPlace = 0;       // of which read the partners' frames in place (shared)
-    double blendSeconds = 0.0;   // over-blend and depth min
-    double encodeSeconds = 0.0;  // rle/lz4 encode and lz4 decode
-    double totalSeconds = 0.0;   // the whole composite; communicate = total − blend − encode
+    int rounds = 0;         // rounds this rank took part in (fold included)
+    int roundsInPlace = 0;  // of which read the partners' frames in place (shared)
+    std::vector<long long> bytesSentPerRound;  // bytesSent by round, in order (fold first)
+    double blendSeconds = 0.0;                 // over-blend and depth min
+    double encodeSeconds = 0.0;                // rle/lz4 encode and lz4 decode
+    double totalSeconds = 0.0;  // the whole composite; communicate = total − blend − encode
 };
 
 // The group factors each strategy uses for `count` ranks after its fold, and the number of
@@ -82,8 +84,7 @@ std::vector<int> roundFactors(const CompositeOptions& options, int count, int* f
 // Preconditions, checked with KDSWAP_CHECK on every rank alike: `order` is a permutation;
 // every rank passes images of the same size, format and depth layout (partners compare them
 // and the order hash in every header and abort on a mismatch).
-CompositeResult composite(const Communicator& comm, BenchImage& image,
-                          const std::vector<int>& order,
+CompositeResult composite(const Communicator& comm, Frame& image, const std::vector<int>& order,
                           const std::vector<std::pair<int, int>>& foldPairs,
                           const CompositeOptions& options, CompositeStats* stats = nullptr);
 
@@ -92,22 +93,25 @@ CompositeResult composite(const Communicator& comm, BenchImage& image,
 // untouched. Only region ∩ image.active travels, straight into place (root's own region does
 // not move, and delivered results are there already: pass the `shared` of the composite).
 // Regions must not overlap.
-void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result,
-                   BenchImage& image, const SharedFrames* shared = nullptr);
-// The same on a copy: the frame on root, an empty BenchImage elsewhere; for tests.
-BenchImage gatherBench(const Communicator& comm, int root, const Rect& region, BenchImage image);
+void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result, Frame& image,
+                   const SharedFrames* shared = nullptr);
+// The same on a copy: the frame on root, an empty Frame elsewhere; for tests.
+Frame gatherBench(const Communicator& comm, int root, const Rect& region, Frame image);
 
 // The serial reference: front-to-back over of the images, each taken as transparent outside
 // its active rectangle (depth: the nearest). All of the same size, format and depth layout.
-BenchImage compositeSerial(const std::vector<BenchImage>& frontToBack);
+Frame compositeSerial(const std::vector<Frame>& frontToBack);
 
 // Transparent black (and kNoDepth) outside image.active, then active = the whole frame.
-void clearOutsideActive(BenchImage& image);
+void clearOutsideActive(Frame& image);
 
-// Conversions between the renderer's float Image and BenchImage (rgba16f: round to nearest
+// Conversions between the renderer's float Image and Frame (rgba16f: round to nearest
 // even; rgba8: round(255·v) clamped).
-BenchImage toBench(const Image& image, const Rect& active, PixelFormat format, bool withDepth);
-Image toImage(const BenchImage& image);
+Frame toFrame(const Image& image, const Rect& active, PixelFormat format, bool withDepth);
+Image toImage(const Frame& image);
+// The renderer's brick: `active` of `image` into the rgba32f `frame` of the same size (depth
+// too when the frame has it), frame.active = active; the rest of the frame is left as it was.
+void copyInto(const Image& image, const Rect& active, Frame& frame);
 
 // Over-blend kernel throughput for `format` (pixels per second, best of a few runs on a
 // `pixels`-pixel row set), for the ideal-time model.

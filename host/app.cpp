@@ -19,7 +19,8 @@
 #include <optional>
 
 #include "compositor/communicator.h"
-#include "compositor/compositor.h"
+#include "compositor/shared_frames.h"
+#include "compositor/strategies.h"
 #include "host/bench_composite.h"
 #include "host/options.h"
 #include "host/stats.h"
@@ -381,6 +382,12 @@ int run(int argc, char** argv) {
     const int renderRanks = world.size() == 1 ? 1 : world.size() - 1;
     std::vector<FrameStats> frames;
     std::vector<float> tableBytes;
+    // Every rank's frame for the compositing engine (rgba32f, + depth), the host's included, in
+    // the node's shared window: render ranks of one node composite in place and the last round
+    // writes into the host's frame, which the gather then only completes. Made again (all ranks
+    // alike, from the broadcast parameters) when the size or the depth layout changes.
+    comp::Frame composited;
+    std::unique_ptr<comp::SharedFrames> shared;
     int frame = 0;
     int exitCode = 0;
     for (;;) {
@@ -412,9 +419,21 @@ int run(int argc, char** argv) {
         table.resize(TransferFunction::kTableSize);
         world.broadcast(table.data(), table.size() * sizeof(glm::vec4), kHost);
         times[kBroadcast] = secondsSince(t);
+        if (!shared || composited.width != params.width || composited.height != params.height ||
+            composited.depth.empty() == params.withDepth) {
+            shared.reset();
+            const std::size_t pixels = static_cast<std::size_t>(params.width) * params.height;
+            composited = comp::Frame{};
+            composited.format = comp::PixelFormat::Rgba32f;
+            composited.width = params.width, composited.height = params.height;
+            composited.color.assign(pixels * 16, 0);
+            composited.depth.assign(params.withDepth ? pixels : 0, kNoDepth);
+            shared = std::make_unique<comp::SharedFrames>(world, composited);
+        }
 
-        // Render this rank's brick, then composite in visibility order.
-        comp::Piece piece;
+        // Render this rank's brick, then composite in visibility order: binary swap with the
+        // k-d tree's deepest siblings folded first, active rectangles only.
+        comp::CompositeResult piece;
         if (isRenderRank) {
             t = Clock::now();
             const TransferFunction frameTf(params.tfRangeMin, params.tfRangeMax, table);
@@ -428,15 +447,18 @@ int run(int argc, char** argv) {
                 rank.tree->visibilityOrder(camera, rank.volume.origin, rank.volume.spacing);
             if (frame == 0 && !setup.dumpDir.empty())
                 dumpBrickImage(setup.dumpDir, *renderComm, brick, order);
-            piece = comp::binarySwap(*renderComm, std::move(brick.image), brick.rect, order,
-                                     rank.folds);
+            comp::copyInto(brick.image, brick.rect, composited);
+            comp::CompositeOptions co;
+            co.shared = shared.get();
+            co.deliverTo = kHost;
+            piece = comp::composite(*renderComm, composited, order, rank.folds, co);
             times[kComposite] = secondsSince(t);
         }
 
-        // Deliver: the host gathers the pieces and writes the image.
+        // Deliver: the host gathers the pieces into its frame and writes the image.
         t = Clock::now();
-        const Image image =
-            comp::gatherPieces(world, kHost, piece, params.width, params.height, params.withDepth);
+        comp::gatherInPlace(world, kHost, piece, composited, shared.get());
+        const Image image = isHost ? comp::toImage(composited) : Image();
         times[kGather] = secondsSince(t);
         if (isHost) {
             t = Clock::now();
@@ -477,6 +499,7 @@ int run(int argc, char** argv) {
             }
         }
     }
+    shared.reset();  // collective: every rank left the loop on the same broadcast
     rank.renderer.reset();
     if (renderHandle != MPI_COMM_NULL) MPI_Comm_free(&renderHandle);
     MPI_Finalize();

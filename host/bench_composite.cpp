@@ -204,7 +204,7 @@ double percentile95(std::vector<double> v) {
 }
 
 // Max channel difference of two frames of the same format, in float.
-double maxDifference(const BenchImage& a, const BenchImage& b) {
+double maxDifference(const Frame& a, const Frame& b) {
     const Image fa = toImage(a), fb = toImage(b);
     return maxAbsDifference(fa, fb);
 }
@@ -229,8 +229,8 @@ int benchComposite(const BenchOptions& o) {
         source = denseImage(o, me, active);
     else
         throw Error(fmt("--fill '", o.fill, "': expected kd or dense"));
-    const BenchImage original = toBench(source, active, format, o.depth);
-    BenchImage work = original;
+    const Frame original = toFrame(source, active, format, o.depth);
+    Frame work = original;
     // Rank 0's work frame doubles as the display frame: the gather assembles it in place.
     std::unique_ptr<SharedFrames> shared;
     if (o.shared && !o.rle && !o.lz4)
@@ -274,7 +274,7 @@ int benchComposite(const BenchOptions& o) {
 
     // 3. Each strategy: one warm-up frame, then the timed ones.
     std::vector<Result> results;
-    BenchImage serialReference;  // rank 0, with --check: what every compositor must produce
+    Frame serialReference;  // rank 0, with --check: what every compositor must produce
     // Refill the work frames once nobody reads them any more (partners read them in place).
     auto refill = [&]() {
         comm.barrier();
@@ -329,17 +329,17 @@ int benchComposite(const BenchOptions& o) {
         if (o.check) {
             refill();
             gatherInPlace(comm, 0, composite(comm, work, order, folds, co), work, shared.get());
-            const BenchImage& out = work;  // the frame, on rank 0
-            BenchImage clean = original;
+            const Frame& out = work;  // the frame, on rank 0
+            Frame clean = original;
             clearOutsideActive(clean);
             std::vector<std::uint8_t> colours(me == 0 ? clean.color.size() * P : 0);
             std::vector<float> depths(me == 0 ? clean.depth.size() * P : 0);
             comm.gather(clean.color.data(), clean.color.size(), colours.data(), 0);
             if (o.depth) comm.gather(clean.depth.data(), clean.depth.size() * 4, depths.data(), 0);
             if (me == 0) {
-                std::vector<BenchImage> layers;
+                std::vector<Frame> layers;
                 for (int r : order) {
-                    BenchImage l = clean;
+                    Frame l = clean;
                     std::copy_n(colours.data() + r * clean.color.size(), clean.color.size(),
                                 l.color.data());
                     if (o.depth)
@@ -347,7 +347,7 @@ int benchComposite(const BenchOptions& o) {
                                     l.depth.data());
                     layers.push_back(std::move(l));
                 }
-                const BenchImage reference = compositeSerial(layers);
+                const Frame reference = compositeSerial(layers);
                 serialReference = reference;
                 // Both within 2r·(P − 1) of the exact composite (tests/compositor).
                 const double r = format == PixelFormat::Rgba8     ? 0.5 / 255

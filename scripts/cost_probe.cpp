@@ -2,11 +2,12 @@
 // runs on: α (one-way latency of a small message), β (one-way bandwidth of large messages) by a
 // ping-pong between world ranks 0 and 1, and γ (pixels a second of kdswap's premultiplied-over
 // blend, comp::blendRect on RGBA float, in place as in the swap) on rank 0; and, at any rank
-// count, the time of kdswap's binary swap (comp::binarySwap) on dense 512² and 1024² frames, the
-// points the model is checked against. Prints one JSON line.
+// count, the time of kdswap's binary swap (comp::composite, by messages: the model's case) on
+// dense 512² and 1024² rgba32f frames, the points the model is checked against. Prints one JSON
+// line.
 // Not part of the build (the top-level CMake is not ours to change); build it by hand:
 //   mpicxx -O2 -std=c++17 -DOMPI_SKIP_MPICXX -I. scripts/cost_probe.cpp
-//       build/libkdswap_compositor.a build/libkdswap_core.a -o build/cost_probe
+//       build/libkdswap_compositor.a build/libkdswap_core.a -llz4 -o build/cost_probe
 //   mpirun -np 2 build/cost_probe       (α, β, γ and the P = 2 swap; -np 4, 8: the swap only)
 //   mpirun --mca pml ob1 --mca btl tcp,self -np 2 build/cost_probe     (over TCP)
 #include <mpi.h>
@@ -16,7 +17,7 @@
 #include <vector>
 
 #include "compositor/blend.h"
-#include "compositor/compositor.h"
+#include "compositor/strategies.h"
 #include "src/image.h"
 
 namespace {
@@ -67,12 +68,14 @@ double swapSeconds(int w, int h) {
     kdswap::Image image(w, h);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) image.at(x, y) = glm::vec4(0.1f, 0.2f, 0.3f, 0.5f);
+    const kdswap::comp::Frame frame =
+        kdswap::comp::toFrame(image, image.bounds(), kdswap::comp::PixelFormat::Rgba32f, false);
     std::vector<double> t;
     for (int i = 0; i < 11; ++i) {
-        kdswap::Image copy = image;
+        kdswap::comp::Frame copy = frame;
         MPI_Barrier(MPI_COMM_WORLD);
         const double start = MPI_Wtime();
-        kdswap::comp::binarySwap(comm, std::move(copy), kdswap::Rect{0, 0, w, h}, order);
+        kdswap::comp::composite(comm, copy, order, {}, kdswap::comp::CompositeOptions{});
         double mine = MPI_Wtime() - start, slowest = 0.0;
         MPI_Allreduce(&mine, &slowest, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
         t.push_back(slowest);

@@ -1,9 +1,37 @@
-// GoogleTest main for MPI test binaries: every rank runs every test, only rank 0 prints, and
-// all ranks agree on the verdict (a failure on any rank fails the run on every rank).
+// GoogleTest main for MPI test binaries: every rank runs every test, rank 0 prints the usual
+// report, other ranks print only their failed assertions (prefixed with the rank), and all
+// ranks agree on the verdict (a failure on any rank fails the run on every rank).
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <cstdio>
+#include <string>
+
 #include "src/log.h"
+
+namespace {
+
+class FailurePrinter : public ::testing::EmptyTestEventListener {
+  public:
+    explicit FailurePrinter(int rank) : rank_(rank) {}
+    // The name is kept here: asking UnitTest for it inside OnTestPartResult would take the
+    // lock that AddTestPartResult already holds.
+    void OnTestStart(const ::testing::TestInfo& test) override {
+        name_ = std::string(test.test_suite_name()) + "." + test.name();
+    }
+    void OnTestPartResult(const ::testing::TestPartResult& result) override {
+        if (!result.failed()) return;
+        std::fprintf(stderr, "kdswap[%d] test failure in %s at %s:%d:\n%s\n", rank_, name_.c_str(),
+                     result.file_name() ? result.file_name() : "?", result.line_number(),
+                     result.message());
+    }
+
+  private:
+    int rank_;
+    std::string name_;
+};
+
+}  // namespace
 
 int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);
@@ -14,6 +42,7 @@ int main(int argc, char** argv) {
     if (rank != 0) {
         auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
         delete listeners.Release(listeners.default_result_printer());
+        listeners.Append(new FailurePrinter(rank));
     }
     int failed = RUN_ALL_TESTS() != 0 ? 1 : 0;
     int anyFailed = 0;

@@ -44,7 +44,7 @@ constexpr const char* kPhaseNames[] = {"blend", "compress", "collect", "composit
 constexpr int kNumPhases = 5;
 
 // One strategy measured on an IceT context that is already set up.
-IcetRun measure(MPI_Comm comm, const BenchImage& mine, IcetSingleImage strategy, int frames,
+IcetRun measure(MPI_Comm comm, const Frame& mine, IcetSingleImage strategy, int frames,
                 int warmup) {
     int rank = 0, size = 1;
     MPI_Comm_rank(comm, &rank);
@@ -54,7 +54,7 @@ IcetRun measure(MPI_Comm comm, const BenchImage& mine, IcetSingleImage strategy,
     checkIcet("icetSingleImageStrategy");
 
     // IceT's viewport is (x, y, width, height) with y counted from the first row of the
-    // buffer; BenchImage rows run top down, and since the blend is per pixel and the result
+    // buffer; Frame rows run top down, and since the blend is per pixel and the result
     // comes back in the same layout, no flip is needed in either direction.
     Rect a = mine.active.intersect({0, 0, mine.width, mine.height});
     IceTInt valid[4] = {a.x0, a.y0, a.width(), a.height()};
@@ -109,7 +109,7 @@ IcetRun measure(MPI_Comm comm, const BenchImage& mine, IcetSingleImage strategy,
     if (rank == 0 && !icetImageIsNull(image)) {
         KDSWAP_CHECK_EQ(static_cast<int>(icetImageGetWidth(image)), mine.width);
         KDSWAP_CHECK_EQ(static_cast<int>(icetImageGetHeight(image)), mine.height);
-        BenchImage& out = run.result;
+        Frame& out = run.result;
         out.format = mine.format;
         out.width = mine.width;
         out.height = mine.height;
@@ -139,7 +139,7 @@ const char* icetSingleImageName(IcetSingleImage s) {
     return "?";
 }
 
-IcetRun runIcet(MPI_Comm comm, const BenchImage& mine, const std::vector<int>& order,
+IcetRun runIcet(MPI_Comm comm, const Frame& mine, const std::vector<int>& order,
                 IcetSingleImage strategy, int frames, int warmup) {
     if (mine.format == PixelFormat::Rgba16f) {
         IcetRun run;

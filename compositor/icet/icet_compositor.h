@@ -1,5 +1,5 @@
 // IceT as the reference compositor for `kdswap bench composite --vs-icet`: composites the same
-// BenchImage every rank holds with IceT's ordered blend (binary swap or radix-k), in the same
+// Frame every rank holds with IceT's ordered blend (binary swap or radix-k), in the same
 // process run and on the same communicator as kdswap's own strategies, and reports IceT's
 // frame times, its own per-phase timers and its bytes sent. Built only with
 // -DKDSWAP_WITH_ICET=ON (Debian's paraview-dev: IceT 2.2 inside ParaView 5.11); the target
@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "compositor/bench_image.h"
+#include "compositor/frame.h"
 
 namespace kdswap::comp {
 
@@ -40,8 +40,8 @@ struct IcetRun {
     // communication included), "total" (ICET_TOTAL_DRAW_TIME).
     std::map<std::string, double> phases;
     // On rank 0 of `comm`: the composited full frame in mine.format (row 0 at the top like
-    // every BenchImage, active = the whole frame, no depth); elsewhere empty (width 0).
-    BenchImage result;
+    // every Frame, active = the whole frame, no depth); elsewhere empty (width 0).
+    Frame result;
 };
 
 // Composites `mine` (this rank's image, premultiplied, meaningful inside mine.active) over all
@@ -65,7 +65,7 @@ struct IcetRun {
 // Unsupported formats return supported = false on every rank without communicating. Bad
 // arguments (order not a permutation, sizes that differ) abort through KDSWAP_CHECK; an IceT
 // error reported by icetGetError aborts with its code.
-IcetRun runIcet(MPI_Comm comm, const BenchImage& mine, const std::vector<int>& order,
+IcetRun runIcet(MPI_Comm comm, const Frame& mine, const std::vector<int>& order,
                 IcetSingleImage strategy, int frames, int warmup = 1);
 
 }  // namespace kdswap::comp

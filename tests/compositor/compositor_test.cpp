@@ -1,4 +1,7 @@
-// Compositor tests on synthetic images with no GL (IceT PreRender.c style). Every rank runs
+// Compositor tests on synthetic images with no GL (IceT PreRender.c style), in the renderer's
+// configuration: float RGBA layers (Image) composited as rgba32f frames by binary swap with
+// k-d style folds, over messages, in a shared window, and in pretend two-rank nodes (mixed
+// rounds), then gathered onto a root, with or without a host that holds no piece. Every rank runs
 // every test and takes part in every collective whatever its own checks found, so a failure on
 // one rank never leaves another blocked (no ASSERT before a collective).
 //
@@ -25,11 +28,15 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "compositor/blend.h"
+#include "compositor/shared_frames.h"
+#include "compositor/strategies.h"
 
 namespace kdswap::comp {
 namespace {
@@ -170,22 +177,45 @@ std::vector<Case> allCases() {
     return cases;
 }
 
+// How the frames travel: by message in every round, in the machine's shared window (every
+// round in place, the last one into the root's frame), or in pretend nodes of two ranks
+// (rounds in place inside a pair, by message between pairs).
+enum class Transport { Messages, Shared, PairNodes };
+constexpr Transport kTransports[] = {Transport::Messages, Transport::Shared, Transport::PairNodes};
+
+const char* transportName(Transport t) {
+    return t == Transport::Messages ? "messages" : t == Transport::Shared ? "shared" : "pair-nodes";
+}
+
 struct Outcome {
-    Piece piece;
-    SwapStats stats;
+    CompositeResult result;
+    CompositeStats stats;
     Rect active;
     Image gathered;  // root only
 };
 
-Outcome runCase(const Case& c, const Communicator& comm) {
+// The renderer's composite: the layer as an rgba32f frame, binary swap with the given folds,
+// gathered in place onto rank 0.
+Outcome runCase(const Case& c, const Communicator& comm, Transport transport) {
     Layer layer = makeLayer(c, comm.rank());
     const std::vector<int> order = makeOrder(c, comm.size());
     const std::vector<std::pair<int, int>> folds =
         c.explicitFolds ? makeFolds(c, order) : std::vector<std::pair<int, int>>{};
     Outcome out;
     out.active = layer.active;
-    out.piece = binarySwap(comm, std::move(layer.image), layer.active, order, folds, &out.stats);
-    out.gathered = gatherPieces(comm, 0, out.piece, c.width, c.height, c.withDepth);
+    Frame frame = toFrame(layer.image, layer.active, PixelFormat::Rgba32f, c.withDepth);
+    std::unique_ptr<SharedFrames> shared;
+    if (transport != Transport::Messages)
+        shared =
+            std::make_unique<SharedFrames>(comm, frame, transport == Transport::PairNodes ? 2 : 0);
+    CompositeOptions o;
+    o.shared = shared.get();
+    o.deliverTo = shared ? 0 : -1;
+    out.result = composite(comm, frame, order, folds, o, &out.stats);
+    gatherInPlace(comm, 0, out.result, frame, shared.get());
+    comm.barrier();  // nobody reads a frame any more
+    shared.reset();
+    if (comm.rank() == 0) out.gathered = toImage(frame);
     return out;
 }
 
@@ -240,6 +270,10 @@ std::string describe(const Case& c, int size) {
     return text;
 }
 
+std::string describe(const Case& c, int size, Transport t) {
+    return describe(c, size) + " transport=" + transportName(t);
+}
+
 TEST(CompositeSerial, MatchesExactOverAndNearestDepth) {
     // Local to each rank: four layers, composited by the reference.
     const Case c{29, 17, true, false, Actives::Mixed, 1000u + static_cast<unsigned>(worldRank())};
@@ -257,30 +291,29 @@ TEST(CompositeSerial, MatchesExactOverAndNearestDepth) {
             bad += result.depthAt(x, y) != z;
         }
     EXPECT_EQ(bad, 0);
-    EXPECT_EQ(compositeSerial({}).width(), 0);
+    EXPECT_EQ(compositeSerial(std::vector<Image>{}).width(), 0);
 }
 
 TEST(BinarySwap, MatchesSerialReference) {
     const Communicator comm(MPI_COMM_WORLD);
     const double bound = 6.0 * kUnitRoundoff * std::max(1, comm.size() - 1);
     double worstPair = 0.0;
-    for (const Case& c : allCases()) {
-        const Outcome out = runCase(c, comm);
-        if (comm.rank() != 0) {
-            EXPECT_EQ(out.gathered.width(), 0);
-            continue;
+    for (const Transport t : kTransports)
+        for (const Case& c : allCases()) {
+            const Outcome out = runCase(c, comm, t);
+            if (comm.rank() != 0) continue;
+            std::vector<Image> layers;
+            for (int r : makeOrder(c, comm.size())) layers.push_back(cleanLayer(c, r));
+            const Image reference = compositeSerial(layers);
+            const double pairError = maxError(out.gathered, reference);
+            worstPair = std::max(worstPair, pairError);
+            const std::string what = describe(c, comm.size(), t);
+            EXPECT_LE(pairError, kIssueTolerance) << what;
+            EXPECT_LE(errorAgainstExact(out.gathered, layers), bound) << what;
+            EXPECT_LE(errorAgainstExact(reference, layers), bound) << what;
+            EXPECT_EQ(out.gathered.hasDepth(), c.withDepth);
+            EXPECT_EQ(depthMismatches(out.gathered, reference), 0) << what;
         }
-        std::vector<Image> layers;
-        for (int r : makeOrder(c, comm.size())) layers.push_back(cleanLayer(c, r));
-        const Image reference = compositeSerial(layers);
-        const double pairError = maxError(out.gathered, reference);
-        worstPair = std::max(worstPair, pairError);
-        EXPECT_LE(pairError, kIssueTolerance) << describe(c, comm.size());
-        EXPECT_LE(errorAgainstExact(out.gathered, layers), bound) << describe(c, comm.size());
-        EXPECT_LE(errorAgainstExact(reference, layers), bound) << describe(c, comm.size());
-        EXPECT_EQ(out.gathered.hasDepth(), c.withDepth);
-        EXPECT_EQ(depthMismatches(out.gathered, reference), 0) << describe(c, comm.size());
-    }
     if (comm.rank() == 0)
         std::printf(
             "binary swap vs serial at %d ranks: max |difference| %.3g (bound vs exact "
@@ -291,125 +324,158 @@ TEST(BinarySwap, MatchesSerialReference) {
 TEST(BinarySwap, PiecesPartitionTheFrame) {
     const Communicator comm(MPI_COMM_WORLD);
     const int pow2 = largestPowerOfTwo(comm.size());
-    for (const Case& c : allCases()) {
-        const Outcome out = runCase(c, comm);
-        std::vector<Rect> regions(comm.size());
-        comm.allGather(&out.piece.region, sizeof(Rect), regions.data());
-        // Folded-away ranks: the back member of each pair.
-        const std::vector<int> order = makeOrder(c, comm.size());
-        std::vector<int> position(comm.size());
-        for (int i = 0; i < comm.size(); ++i) position[order[i]] = i;
-        std::vector<std::pair<int, int>> pairs = makeFolds(c, order);
-        if (!c.explicitFolds)
-            for (int f = 0; f < comm.size() - pow2; ++f)
-                pairs[f] = {order[2 * f], order[2 * f + 1]};
-        std::vector<bool> folded(comm.size(), false), inPair(comm.size(), false);
-        for (const auto& [a, b] : pairs) {
-            folded[position[a] > position[b] ? a : b] = true;
-            inPair[a] = inPair[b] = true;
-        }
-        long long area = 0;
-        for (int r = 0; r < comm.size(); ++r) {
-            const Rect& a = regions[r];
-            area += a.area();
-            if (folded[r]) {
-                EXPECT_TRUE(a.empty()) << "rank " << r << " " << describe(c, comm.size());
+    for (const Transport t : kTransports)
+        for (const Case& c : allCases()) {
+            const Outcome out = runCase(c, comm, t);
+            std::vector<Rect> regions(comm.size());
+            comm.allGather(&out.result.region, sizeof(Rect), regions.data());
+            // Folded-away ranks: the back member of each pair.
+            const std::vector<int> order = makeOrder(c, comm.size());
+            std::vector<int> position(comm.size());
+            for (int i = 0; i < comm.size(); ++i) position[order[i]] = i;
+            std::vector<std::pair<int, int>> pairs = makeFolds(c, order);
+            if (!c.explicitFolds)
+                for (int f = 0; f < comm.size() - pow2; ++f)
+                    pairs[f] = {order[2 * f], order[2 * f + 1]};
+            std::vector<bool> folded(comm.size(), false), inPair(comm.size(), false);
+            for (const auto& [a, b] : pairs) {
+                folded[position[a] > position[b] ? a : b] = true;
+                inPair[a] = inPair[b] = true;
             }
-            EXPECT_TRUE(a.empty() || a.intersect({0, 0, c.width, c.height}) == a);
-            for (int s = r + 1; s < comm.size(); ++s)
-                EXPECT_TRUE(a.intersect(regions[s]).empty())
-                    << "ranks " << r << ", " << s << " " << describe(c, comm.size());
+            const std::string what = describe(c, comm.size(), t);
+            long long area = 0;
+            for (int r = 0; r < comm.size(); ++r) {
+                const Rect& a = regions[r];
+                area += a.area();
+                if (folded[r]) {
+                    EXPECT_TRUE(a.empty()) << "rank " << r << " " << what;
+                }
+                EXPECT_TRUE(a.empty() || a.intersect({0, 0, c.width, c.height}) == a);
+                for (int q = r + 1; q < comm.size(); ++q)
+                    EXPECT_TRUE(a.intersect(regions[q]).empty())
+                        << "ranks " << r << ", " << q << " " << what;
+            }
+            EXPECT_EQ(area, static_cast<long long>(c.width) * c.height) << what;
+            // Log2 P rounds, after the fold for the ranks in a pair.
+            int rounds = 0;
+            while ((1 << rounds) < pow2) ++rounds;
+            const int me = comm.rank();
+            const int expected = folded[me] ? 1 : rounds + (inPair[me] ? 1 : 0);
+            EXPECT_EQ(out.stats.rounds, expected) << what;
+            // In place exactly where every member shares the (pretend) node.
+            if (t == Transport::Messages) {
+                EXPECT_EQ(out.stats.roundsInPlace, 0) << what;
+            }
+            if (t == Transport::Shared) {
+                EXPECT_EQ(out.stats.roundsInPlace, out.stats.rounds) << what;
+                EXPECT_EQ(out.result.delivered, me != 0 && !out.result.region.empty()) << what;
+            }
         }
-        EXPECT_EQ(area, static_cast<long long>(c.width) * c.height) << describe(c, comm.size());
-        // Log2 P rounds, after the fold for the ranks in a pair.
-        int rounds = 0;
-        while ((1 << rounds) < pow2) ++rounds;
-        const int me = comm.rank();
-        const int expected = folded[me] ? 1 : rounds + (inPair[me] ? 1 : 0);
-        EXPECT_EQ(out.stats.exchanges, expected) << describe(c, comm.size());
-    }
 }
 
 TEST(BinarySwap, OnlyActivePixelsTravel) {
     const Communicator comm(MPI_COMM_WORLD);
-    for (const Case& c : allCases()) {
-        const Outcome out = runCase(c, comm);
-        const SwapStats& st = out.stats;
-        // A rank's first exchange sends from its own active rectangle: nothing if it is empty.
-        if (out.active.intersect({0, 0, c.width, c.height}).empty() && st.exchanges > 0) {
-            EXPECT_EQ(st.pixelBytesSentPerExchange[0], 0) << describe(c, comm.size());
+    for (const Transport t : kTransports)
+        for (const Case& c : allCases()) {
+            const Outcome out = runCase(c, comm, t);
+            const CompositeStats& st = out.stats;
+            const std::string what = describe(c, comm.size(), t);
+            // A rank's first round sends from its own active rectangle: nothing if it is empty.
+            if (out.active.intersect({0, 0, c.width, c.height}).empty() && st.rounds > 0) {
+                EXPECT_EQ(st.bytesSentPerRound[0], 0) << what;
+            }
+            EXPECT_EQ(static_cast<int>(st.bytesSentPerRound.size()), st.rounds);
+            EXPECT_EQ(
+                std::accumulate(st.bytesSentPerRound.begin(), st.bytesSentPerRound.end(), 0LL),
+                st.bytesSent);
+            if (c.actives == Actives::AllEmpty) {
+                EXPECT_EQ(st.bytesSent, 0);
+                EXPECT_EQ(st.bytesReceived, 0);
+            }
+            if (comm.size() == 1) {
+                EXPECT_EQ(st.rounds, 0);
+            }
+            // What leaves some rank arrives at another.
+            long long totals[2] = {st.bytesSent, st.bytesReceived}, sums[2] = {0, 0};
+            MPI_Allreduce(totals, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+            EXPECT_EQ(sums[0], sums[1]) << what;
+            // A full frame travels at most once per round from any one rank.
+            const long long pixelBytes = 16 + (c.withDepth ? 4 : 0);
+            EXPECT_LE(st.bytesSent,
+                      static_cast<long long>(c.width) * c.height * pixelBytes * st.rounds);
         }
-        EXPECT_EQ(static_cast<int>(st.pixelBytesSentPerExchange.size()), st.exchanges);
-        EXPECT_EQ(std::accumulate(st.pixelBytesSentPerExchange.begin(),
-                                  st.pixelBytesSentPerExchange.end(), 0LL),
-                  st.pixelBytesSent);
-        if (c.actives == Actives::AllEmpty) {
-            EXPECT_EQ(st.pixelBytesSent, 0);
-            EXPECT_EQ(st.pixelBytesReceived, 0);
-        }
-        if (comm.size() == 1) {
-            EXPECT_EQ(st.exchanges, 0);
-        }
-        // What leaves some rank arrives at another.
-        long long totals[2] = {st.pixelBytesSent, st.pixelBytesReceived}, sums[2] = {0, 0};
-        MPI_Allreduce(totals, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-        EXPECT_EQ(sums[0], sums[1]) << describe(c, comm.size());
-        // A full frame travels at most once per exchange from any one rank.
-        const long long pixelBytes = 16 + (c.withDepth ? 4 : 0);
-        EXPECT_LE(st.pixelBytesSent,
-                  static_cast<long long>(c.width) * c.height * pixelBytes * st.exchanges);
-    }
 }
 
 // The renderer's layout: the host (world rank 0) holds no piece, the render ranks (1..n−1)
-// composite among themselves, and the pieces are gathered over the world onto the host.
+// composite among themselves, and the pieces are gathered over the world onto the host. With
+// a shared window over the world, the render ranks' last round writes into the host's frame.
 TEST(GatherPieces, HostWithoutPieceAssemblesRenderRanks) {
     const int rank = worldRank(), size = worldSize();
     if (size < 2) GTEST_SKIP() << "needs a host and a render rank";
     MPI_Comm renderComm;
     MPI_Comm_split(MPI_COMM_WORLD, rank == 0 ? MPI_UNDEFINED : 0, rank, &renderComm);
     const Communicator world(MPI_COMM_WORLD);
-    for (const Case& c : allCases()) {
-        Piece piece;  // the host's: empty
-        if (rank != 0) {
-            const Communicator render(renderComm);
-            const Layer layer = makeLayer(c, render.rank());
-            piece = binarySwap(render, layer.image, layer.active, makeOrder(c, render.size()));
+    for (const bool inPlace : {false, true})
+        for (const Case& c : allCases()) {
+            Layer layer = makeLayer(c, rank == 0 ? 0 : rank - 1);
+            Frame frame = toFrame(layer.image, layer.active, PixelFormat::Rgba32f, c.withDepth);
+            std::unique_ptr<SharedFrames> shared;
+            if (inPlace) shared = std::make_unique<SharedFrames>(world, frame);
+            CompositeResult piece;  // the host's: empty
+            CompositeStats st;
+            if (rank != 0) {
+                const Communicator render(renderComm);
+                CompositeOptions o;
+                o.shared = shared.get();
+                o.deliverTo = shared ? 0 : -1;  // a world rank: the host
+                piece = composite(render, frame, makeOrder(c, render.size()), {}, o, &st);
+            }
+            gatherInPlace(world, 0, piece, frame, shared.get());
+            world.barrier();
+            shared.reset();
+            const std::string what = describe(c, size - 1) + (inPlace ? " shared" : " messages");
+            if (rank != 0) {
+                if (inPlace) {
+                    EXPECT_EQ(st.roundsInPlace, st.rounds) << what;
+                    EXPECT_EQ(piece.delivered, !piece.region.empty() && size > 2) << what;
+                }
+                continue;
+            }
+            const Image gathered = toImage(frame);
+            std::vector<Image> layers;
+            for (int r : makeOrder(c, size - 1)) layers.push_back(cleanLayer(c, r));
+            const Image reference = compositeSerial(layers);
+            EXPECT_LE(maxError(gathered, reference), kIssueTolerance) << what;
+            EXPECT_EQ(depthMismatches(gathered, reference), 0) << what;
         }
-        const Image gathered = gatherPieces(world, 0, piece, c.width, c.height, c.withDepth);
-        if (rank != 0) {
-            EXPECT_EQ(gathered.width(), 0);
-            continue;
-        }
-        std::vector<Image> layers;
-        for (int r : makeOrder(c, size - 1)) layers.push_back(cleanLayer(c, r));
-        const Image reference = compositeSerial(layers);
-        EXPECT_LE(maxError(gathered, reference), kIssueTolerance) << describe(c, size - 1);
-        EXPECT_EQ(depthMismatches(gathered, reference), 0) << describe(c, size - 1);
-    }
     if (renderComm != MPI_COMM_NULL) MPI_Comm_free(&renderComm);
 }
 
-// Where no piece covers, the gathered image is transparent (and the depth kNoDepth).
+// Where no region covers, the gathered frame is transparent (and the depth kNoDepth).
 TEST(GatherPieces, UncoveredPixelsAreTransparent) {
     const Communicator comm(MPI_COMM_WORLD);
     const int w = 31, h = 13;
     // Rank r owns row r (rows past the rank count stay uncovered); values encode the rank.
-    Piece piece;
-    piece.image = Image(w, h, true);
+    // Everything else of every frame is poison.
+    Image image(w, h, true);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            image.at(x, y) = glm::vec4(std::numeric_limits<float>::quiet_NaN());
+            image.depthAt(x, y) = -1.0f;
+        }
+    CompositeResult piece;
     if (comm.rank() < h) {
         piece.region = {0, comm.rank(), w, comm.rank() + 1};
         for (int x = 0; x < w; ++x) {
-            piece.image.at(x, comm.rank()) = glm::vec4(0.5f, 0.25f, float(x) / w, 1.0f);
-            piece.image.depthAt(x, comm.rank()) = float(comm.rank());
+            image.at(x, comm.rank()) = glm::vec4(0.5f, 0.25f, float(x) / w, 1.0f);
+            image.depthAt(x, comm.rank()) = float(comm.rank());
         }
     }
+    Frame frame = toFrame(image, piece.region, PixelFormat::Rgba32f, true);
     const int root = comm.size() - 1;
-    const Image out = gatherPieces(comm, root, piece, w, h, true);
-    if (comm.rank() != root) {
-        EXPECT_EQ(out.width(), 0);
-        return;
-    }
+    gatherInPlace(comm, root, piece, frame);
+    if (comm.rank() != root) return;
+    const Image out = toImage(frame);
     long long bad = 0;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {

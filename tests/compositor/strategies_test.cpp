@@ -55,7 +55,7 @@ struct Layout {
 
 // Rank `rank`'s layer: premultiplied (colour ≤ alpha) with transparent runs inside the
 // active rectangle, poison outside it (NaN / 255 bytes, depth −1) so that any read shows.
-BenchImage makeLayer(const Layout& c, int rank) {
+Frame makeLayer(const Layout& c, int rank) {
     std::mt19937 rng(c.seed * 7919u + static_cast<unsigned>(rank) * 104729u + 3u);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
     Image f(c.width, c.height, c.withDepth);
@@ -81,7 +81,7 @@ BenchImage makeLayer(const Layout& c, int rank) {
             if (c.withDepth)
                 f.depthAt(x, y) = run || unit(rng) < 0.2f ? kNoDepth : 10.0f * unit(rng);
         }
-    BenchImage b = toBench(f, active, c.format, c.withDepth);
+    Frame b = toFrame(f, active, c.format, c.withDepth);
     const std::size_t bpp = bytesPerPixel(c.format);
     for (int y = 0; y < c.height; ++y)
         for (int x = 0; x < c.width; ++x) {
@@ -112,11 +112,11 @@ std::vector<int> makeOrder(unsigned seed, int size) {
 
 // Largest channel error of `result` against the exact composite of `layers` (front first);
 // NaN counts as infinite. Also counts depth mismatches against the exact min.
-double errorAgainstExact(const BenchImage& result, const std::vector<BenchImage>& layers,
+double errorAgainstExact(const Frame& result, const std::vector<Frame>& layers,
                          long long* depthBad) {
     const Image r = toImage(result);
     std::vector<Image> f;
-    for (BenchImage l : layers) {
+    for (Frame l : layers) {
         clearOutsideActive(l);
         f.push_back(toImage(l));
     }
@@ -185,13 +185,13 @@ TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
             c.withDepth = (index / 3) % 2 == 1;
             c.dense = index % 7 == 0;
             c.seed = seed++;
-            BenchImage image = makeLayer(c, comm.rank());
+            Frame image = makeLayer(c, comm.rank());
             const std::vector<int> order = makeOrder(c.seed, comm.size());
             CompositeStats st;
             const Rect region = composite(comm, image, order, {}, config.options, &st).region;
             std::vector<Rect> regions(comm.size());
             comm.allGather(&region, sizeof region, regions.data());
-            const BenchImage gathered = gatherBench(comm, 0, region, image);
+            const Frame gathered = gatherBench(comm, 0, region, image);
             long long sums[2] = {0, 0}, mine[2] = {st.bytesSent, st.bytesReceived};
             MPI_Allreduce(mine, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
             const std::string what =
@@ -204,14 +204,14 @@ TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
             for (const Rect& r : regions) area += r.area();
             EXPECT_EQ(area, static_cast<long long>(c.width) * c.height) << what;
             if (comm.rank() != 0) continue;
-            std::vector<BenchImage> layers;
+            std::vector<Frame> layers;
             for (int r : order) layers.push_back(makeLayer(c, r));
             const double bound = 2.0 * roundingOf(format) * std::max(1, comm.size() - 1);
             long long depthBad = 0;
             const double error = errorAgainstExact(gathered, layers, &depthBad);
             EXPECT_LE(error, bound) << what;
             EXPECT_EQ(depthBad, 0) << what;
-            const BenchImage serial = compositeSerial(layers);
+            const Frame serial = compositeSerial(layers);
             const double serialError = errorAgainstExact(serial, layers, &depthBad);
             EXPECT_LE(serialError, bound) << what;
             EXPECT_EQ(depthBad, 0) << what;
@@ -242,7 +242,7 @@ TEST(Strategies, InPlaceRoundsMatchTheReference) {
                 c.withDepth = index % 2 == 1;
                 c.dense = index % 5 == 0;
                 c.seed = seed++;
-                BenchImage image = makeLayer(c, comm.rank());
+                Frame image = makeLayer(c, comm.rank());
                 const std::vector<int> order = makeOrder(c.seed, comm.size());
                 CompositeStats st;
                 CompositeResult result;
@@ -276,7 +276,7 @@ TEST(Strategies, InPlaceRoundsMatchTheReference) {
                                          " ranks=" + std::to_string(comm.size());
                 EXPECT_EQ(sums[0], sums[1]) << what;
                 if (comm.rank() != 0) continue;
-                std::vector<BenchImage> layers;
+                std::vector<Frame> layers;
                 for (int r : order) layers.push_back(makeLayer(c, r));
                 const double bound = 2.0 * roundingOf(format) * std::max(1, comm.size() - 1);
                 long long depthBad = 0;
@@ -293,7 +293,7 @@ TEST(Strategies, BytesFollowTheOptions) {
     const Communicator comm(MPI_COMM_WORLD);
     Layout c{48, 40, PixelFormat::Rgba8, true, false, 77};
     auto bytesOf = [&](const CompositeOptions& o, bool empty) {
-        BenchImage image = makeLayer(c, comm.rank());
+        Frame image = makeLayer(c, comm.rank());
         if (empty) image.active = {};
         CompositeStats st;
         composite(comm, image, makeOrder(c.seed, comm.size()), {}, o, &st);

@@ -71,9 +71,9 @@ Rect randomActive(std::mt19937& rng, int width, int height) {
     return {std::min(xa, xb), std::min(ya, yb), std::max(xa, xb), std::max(ya, yb)};
 }
 
-// The layer of `rank` in case `c`, as a BenchImage (garbage outside active) and as the
+// The layer of `rank` in case `c`, as a Frame (garbage outside active) and as the
 // kdswap Image the reference composites (transparent outside active).
-void makeLayer(const Case& c, int rank, BenchImage* bench, Image* image) {
+void makeLayer(const Case& c, int rank, Frame* bench, Image* image) {
     std::mt19937 rng(c.seed * 7919u + static_cast<unsigned>(rank) * 104729u + 17u);
     bench->format = c.format;
     bench->width = c.width;
@@ -126,7 +126,7 @@ std::vector<int> randomOrder(unsigned seed, int size) {
 }
 
 // The result's pixel (x, y) as float RGBA.
-glm::vec4 pixelOf(const BenchImage& b, int x, int y) {
+glm::vec4 pixelOf(const Frame& b, int x, int y) {
     std::size_t i = static_cast<std::size_t>(y) * b.width + x;
     if (b.format == PixelFormat::Rgba8) {
         const std::uint8_t* p = &b.color[4 * i];
@@ -150,7 +150,7 @@ double toleranceFor(PixelFormat format, int n) {
 // and records gtest failures there.
 double runCase(const Case& c) {
     int rank = worldRank(), size = worldSize();
-    BenchImage mine;
+    Frame mine;
     Image unused;
     makeLayer(c, rank, &mine, &unused);
     std::vector<int> order = randomOrder(c.seed, size);
@@ -170,7 +170,7 @@ double runCase(const Case& c) {
 
     std::vector<Image> frontToBack(size);
     for (int i = 0; i < size; ++i) {
-        BenchImage b;
+        Frame b;
         makeLayer(c, order[i], &b, &frontToBack[i]);
     }
     Image reference = compositeSerial(frontToBack);
@@ -240,7 +240,7 @@ TEST(Icet, BestOfBothStrategies) {
 }
 
 TEST(Icet, HalfFloatIsUnsupported) {
-    BenchImage b;
+    Frame b;
     b.format = PixelFormat::Rgba16f;
     b.width = 4;
     b.height = 4;

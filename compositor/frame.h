@@ -1,7 +1,7 @@
-// Images for the compositing benchmark (`kdswap bench composite`): one rank's premultiplied
-// RGBA in a chosen pixel format, optionally with depth, meaningful inside `active`. The
-// renderer's own path composites RGBA32F Image objects; the benchmark compares strategies and
-// formats (and IceT) on these.
+// The compositing engine's frame (compositor/strategies.h): one rank's premultiplied RGBA in a
+// chosen pixel format, optionally with depth, meaningful inside `active`. The renderer
+// composites rgba32f frames (the layout of an Image's glm::vec4 pixels); the benchmark
+// (`kdswap bench composite`) also rgba8 and rgba16f.
 #pragma once
 
 #include <algorithm>
@@ -95,7 +95,7 @@ class Pixels {
     std::size_t size_ = 0;
 };
 
-struct BenchImage {
+struct Frame {
     PixelFormat format = PixelFormat::Rgba32f;
     int width = 0;
     int height = 0;
