@@ -3,7 +3,8 @@
 // front and drops out) and group rounds of k members (the common region split across its
 // rows into k strips of whole rows, strip j kept by the member j-th in visibility order). Each
 // round: encode what leaves (optional), swap small headers, post every receive, send (raw rows go
-// straight from the frame buffer), then blend each message into the kept strip as it arrives:
+// straight from the frame buffer, in up to 4 bands of rows), then blend each band into the kept
+// strip as it arrives:
 // members in front compose as acc ← m over acc in order d−1 … 0, members behind as
 // acc ← acc over m in order d+1 … k−1. Over is associative, so the two chains interleave
 // freely and the result is m0 over m1 over … over m(k−1).
@@ -102,6 +103,25 @@ std::vector<Rect> splitInto(const Rect& r, int k) {
             alongX ? Rect{r.x0 + a, r.y0, r.x0 + b, r.y1} : Rect{r.x0, r.y0 + a, r.x1, r.y0 + b};
     }
     return parts;
+}
+
+// Band b of `bands` of a kept strip: rows [y0 + b·n/bands, y0 + (b+1)·n/bands), full width.
+Rect bandOf(const Rect& part, int b, int bands) {
+    const int n = part.height();
+    const int a = static_cast<int>(static_cast<long long>(n) * b / bands);
+    const int e = static_cast<int>(static_cast<long long>(n) * (b + 1) / bands);
+    return {part.x0, part.y0 + a, part.x1, part.y0 + e};
+}
+
+// How many bands raw pixels for a member keeping `part` travel in: up to 4, none under
+// `minBytes` of the strip (a band's own latency must stay small against its transfer). Both
+// sides compute it from the same strip.
+int bandCount(const Rect& part, std::size_t pixelBytes, long long minBytes) {
+    constexpr long long kMaxBands = 4;
+    const long long bytes = static_cast<long long>(part.area()) * pixelBytes;
+    const long long byRows = std::max(1, part.height());
+    return static_cast<int>(
+        std::clamp(bytes / std::max(1LL, minBytes), 1LL, std::min(kMaxBands, byRows)));
 }
 
 bool transparent(const std::uint8_t* c, std::size_t bpp, const float* z) {
@@ -472,29 +492,42 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
         return deliver;
     }
 
-    // 3. Post every receive, then every send.
+    // 3. Post every receive, then every send. Raw pixels travel in bands of the receiver's
+    // kept strip (the same rows for every member), so that a band is blended while the next
+    // ones are still on the wire; encoded messages travel whole.
+    const int bands = encoded ? 1 : bandCount(kept, bpp_ + zBytes, options_.bandBytes);
     std::vector<MPI_Request> recvs;
-    std::vector<int> recvOwner, pending(k, 0);
+    std::vector<std::pair<int, int>> recvOwner;                        // (member, band)
+    std::vector<int> pending(static_cast<std::size_t>(k) * bands, 0);  // [band·k + member]
     for (int j = 0; j < k; ++j) {
         if (j == d) continue;
         const Header& h = headersIn_[j];
-        if (h.rect().empty() || h.payload == 0) continue;
+        const Rect r = h.rect();
+        if (r.empty() || h.payload == 0) continue;
         std::vector<std::uint8_t>& buf = recvBufs_[j];
         if (buf.size() < static_cast<std::size_t>(h.payload)) buf.resize(h.payload);
-        auto post = [&](void* data, std::size_t bytes, int kind) {
-            MPI_Request r;
+        auto post = [&](void* data, std::size_t bytes, int kind, int band) {
+            MPI_Request q;
             KDSWAP_MPI(MPI_Irecv(data, static_cast<int>(bytes), MPI_BYTE, round.members[j],
-                                 tagOf(roundIndex, kind), comm.handle(), &r));
-            recvs.push_back(r);
-            recvOwner.push_back(j);
-            ++pending[j];
+                                 tagOf(roundIndex, kind), comm.handle(), &q));
+            recvs.push_back(q);
+            recvOwner.emplace_back(j, band);
+            ++pending[static_cast<std::size_t>(band) * k + j];
         };
         if (h.encoding == kRaw) {
-            const std::size_t colourBytes = h.rect().area() * bpp_;
-            post(buf.data(), colourBytes, kColourTag);
-            if (withDepth) post(buf.data() + colourBytes, h.rect().area() * zBytes, kDepthTag);
+            // Packed rows: colours, then depths; band b is rows rb.y0 − r.y0 … of each.
+            const std::size_t colourBytes = r.area() * bpp_;
+            for (int band = 0; band < bands; ++band) {
+                const Rect rb = r.intersect(bandOf(kept, band, bands));
+                if (rb.empty()) continue;
+                const std::size_t row0 = static_cast<std::size_t>(rb.y0 - r.y0) * r.width();
+                post(buf.data() + row0 * bpp_, rb.area() * bpp_, kColourTag, band);
+                if (withDepth)
+                    post(buf.data() + colourBytes + row0 * zBytes, rb.area() * zBytes, kDepthTag,
+                         band);
+            }
         } else {
-            post(buf.data(), h.payload, kEncodedTag);
+            post(buf.data(), h.payload, kEncodedTag, 0);
         }
         st_->bytesReceived += h.payload;
     }
@@ -506,12 +539,18 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
         if (r.empty() || h.payload == 0) continue;
         const int dest = round.members[j];
         if (h.encoding == kRaw) {
-            const std::size_t start = static_cast<std::size_t>(r.y0) * im.width + r.x0;
-            comm.isendRows(im.color.data() + start * bpp_, r.height(), r.width() * bpp_,
-                           im.width * bpp_, dest, tagOf(roundIndex, kColourTag), sends);
-            if (withDepth)
-                comm.isendRows(im.depth.data() + start, r.height(), r.width() * zBytes,
-                               im.width * zBytes, dest, tagOf(roundIndex, kDepthTag), sends);
+            // The bands of the receiver's strip, in order (MPI keeps same-tag order).
+            const int theirBands = bandCount(round.parts[j], bpp_ + zBytes, options_.bandBytes);
+            for (int band = 0; band < theirBands; ++band) {
+                const Rect sb = r.intersect(bandOf(round.parts[j], band, theirBands));
+                if (sb.empty()) continue;
+                const std::size_t start = static_cast<std::size_t>(sb.y0) * im.width + sb.x0;
+                comm.isendRows(im.color.data() + start * bpp_, sb.height(), sb.width() * bpp_,
+                               im.width * bpp_, dest, tagOf(roundIndex, kColourTag), sends);
+                if (withDepth)
+                    comm.isendRows(im.depth.data() + start, sb.height(), sb.width() * zBytes,
+                                   im.width * zBytes, dest, tagOf(roundIndex, kDepthTag), sends);
+            }
         } else {
             comm.isend(sendBufs_[j].data(), h.payload, dest, tagOf(roundIndex, kEncodedTag), sends);
         }
@@ -519,23 +558,45 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     }
 
     // 4. Pixels new to the active rectangle start transparent (only the kept part is touched:
-    // the sends still read the others). Then blend as messages arrive, in chain order.
+    // the sends still read the others). Then blend as bands arrive, in chain order per band.
     { clearAround(im, grown, keptActive.intersect(grown)); }
-    int nextFront = d - 1, nextBack = d + 1;
-    auto advance = [&]() {
-        while (nextFront >= 0 && pending[nextFront] == 0) blendMessage(nextFront--, true);
-        while (nextBack < k && pending[nextBack] == 0) blendMessage(nextBack++, false);
+    auto blendBand = [&](int j, int band, bool inFront) {
+        const Header& h = headersIn_[j];
+        if (h.encoding != kRaw) {
+            blendMessage(j, inFront);
+            return;
+        }
+        const Rect r = h.rect();
+        const Rect rb = r.intersect(bandOf(kept, band, bands));
+        if (rb.empty() || h.payload == 0) return;
+        const auto t = Clock::now();
+        const std::uint8_t* data = recvBufs_[j].data();
+        const std::size_t row0 = static_cast<std::size_t>(rb.y0 - r.y0) * r.width();
+        const float* depth =
+            withDepth ? reinterpret_cast<const float*>(data + r.area() * bpp_) + row0 : nullptr;
+        blendPacked(data + row0 * bpp_, depth, rb, inFront);
+        st_->blendSeconds += secondsSince(t);
     };
-    advance();
+    std::vector<int> nextFront(bands, d - 1), nextBack(bands, d + 1);
+    auto advance = [&](int band) {
+        const int* p = pending.data() + static_cast<std::size_t>(band) * k;
+        while (nextFront[band] >= 0 && p[nextFront[band]] == 0)
+            blendBand(nextFront[band]--, band, true);
+        while (nextBack[band] < k && p[nextBack[band]] == 0)
+            blendBand(nextBack[band]++, band, false);
+    };
+    for (int band = 0; band < bands; ++band) advance(band);
     for (std::size_t done = 0; done < recvs.size(); ++done) {
         int index = MPI_UNDEFINED;
         KDSWAP_MPI(
             MPI_Waitany(static_cast<int>(recvs.size()), recvs.data(), &index, MPI_STATUS_IGNORE));
         KDSWAP_CHECK(index != MPI_UNDEFINED);
-        --pending[recvOwner[index]];
-        advance();
+        const auto [j, band] = recvOwner[index];
+        --pending[static_cast<std::size_t>(band) * k + j];
+        advance(band);
     }
-    KDSWAP_CHECK(nextFront < 0 && nextBack >= k);
+    for (int band = 0; band < bands; ++band)
+        KDSWAP_CHECK(nextFront[band] < 0 && nextBack[band] >= k);
     sends.wait();
     st_->bytesSentPerRound.push_back(st_->bytesSent - sentBefore);
     active_ = grown;

@@ -33,6 +33,10 @@ struct CompositeOptions {
     bool activeRects = true;  // only active rectangles travel (off: whole parts travel)
     bool rle = false;         // run-length encode transparent runs (IceT active pixels)
     bool lz4 = false;         // lz4-compress every pixel message (for slow networks)
+    // Raw pixel messages travel in up to 4 bands of rows, each blended while the next ones are
+    // on the wire, none of less than this many bytes of the receiver's strip (every rank must
+    // pass the same value).
+    long long bandBytes = 256 << 10;
     // The frames live in a node's shared window (`image` must be the frame it holds): a round
     // whose members all share this node reads their pixels in place, raw. rle and lz4 are
     // message encodings; with either, every round sends messages.

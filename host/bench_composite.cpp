@@ -51,7 +51,8 @@ struct BenchOptions {
     bool vsIcet = false;
     bool shared = true;  // frames in a node-shared window: same-node rounds read in place
     int radixK = 4, frames = 11;
-    int nodeSize = 0;  // > 0: pretend nodes of that many consecutive ranks (SharedFrames)
+    int nodeSize = 0;   // > 0: pretend nodes of that many consecutive ranks (SharedFrames)
+    int bandKib = 256;  // raw messages in up to 4 bands of at least this many KiB
     int width = 512, height = 512;
 };
 
@@ -291,6 +292,7 @@ int benchComposite(const BenchOptions& o) {
         co.activeRects = o.activeRects;
         co.rle = o.rle;
         co.lz4 = o.lz4;
+        co.bandBytes = static_cast<long long>(o.bandKib) << 10;
         co.shared = shared.get();
         co.deliverTo = shared ? 0 : -1;
         Result res;
@@ -513,6 +515,9 @@ int runBench(int argc, char** argv) {
     c->add_option("--node-size", o.nodeSize,
                   "With --shared: pretend nodes of N consecutive ranks, messages between them "
                   "(a cluster's placement on one machine)");
+    c->add_option("--band-kib", o.bandKib,
+                  "Message rounds: raw pixels travel in up to 4 bands of rows of at least N KiB, "
+                  "each blended while the next arrive (default 256; a large N: whole messages)");
     c->add_option("--frames", o.frames, "Timed frames (after one warm-up)");
     c->add_option("--json", o.json, "Write the results as JSON to FILE");
     c->add_option("--camera", o.camera, "Azimuth,elevation in degrees from the reset camera");
@@ -539,6 +544,7 @@ int runBench(int argc, char** argv) {
             throw Error(fmt("--size '", o.size, "': expected WxH from 1 to 4096"));
         if (o.radixK < 2) throw Error(fmt("--radix-k ", o.radixK, ": expected 2 or more"));
         if (o.frames < 1) throw Error(fmt("--frames ", o.frames, ": expected 1 or more"));
+        if (o.bandKib < 1) throw Error(fmt("--band-kib ", o.bandKib, ": expected 1 or more"));
         if (o.nodeSize < 0)
             throw Error(
                 fmt("--node-size ", o.nodeSize, ": expected 1 or more (0: the real nodes)"));

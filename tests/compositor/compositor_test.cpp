@@ -211,6 +211,7 @@ Outcome runCase(const Case& c, const Communicator& comm, Transport transport) {
     CompositeOptions o;
     o.shared = shared.get();
     o.deliverTo = shared ? 0 : -1;
+    o.bandBytes = 2048;  // message rounds in bands of rows, as a 1024² frame's would be
     out.result = composite(comm, frame, order, folds, o, &out.stats);
     gatherInPlace(comm, 0, out.result, frame, shared.get());
     comm.barrier();  // nobody reads a frame any more

@@ -159,10 +159,13 @@ std::vector<Config> allConfigs() {
             c.options.activeRects = (bits & 1) == 0;
             c.options.rle = (bits & 2) != 0;
             c.options.lz4 = (bits & 4) != 0;
+            // Raw messages in bands of rows (the images here are small: bands of 1 KiB).
+            if (bits % 2 == 0) c.options.bandBytes = 1024;
             c.name = std::string(strategyName(s)) + " k=" + std::to_string(k) +
                      " active=" + std::to_string(c.options.activeRects) +
                      " rle=" + std::to_string(c.options.rle) +
-                     " lz4=" + std::to_string(c.options.lz4);
+                     " lz4=" + std::to_string(c.options.lz4) +
+                     " band-bytes=" + std::to_string(c.options.bandBytes);
             configs.push_back(c);
         }
     return configs;

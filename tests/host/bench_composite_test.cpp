@@ -53,6 +53,41 @@ TEST(UnitBenchComposite, FromARendersDumpedImages) {
     EXPECT_NE(bench.output.find("check ok"), std::string::npos) << bench.output;
 }
 
+// The transports: frames in the machine's shared window (every round in place), pretend
+// two-rank nodes (in place inside, messages between) and messages only; each checked against
+// the serial reference, and the first line and the JSON say which one ran.
+TEST(UnitBenchComposite, TransportsCheckAndSayWhichRan) {
+    const std::string dir = freshDir("bench_transports");
+    struct Run {
+        const char* flags;
+        const char* says;
+        int shared;
+    };
+    for (const Run& run : {Run{"", "shared=4/4 ranks on this node", 4},
+                           Run{"--node-size 2", "shared=2/4 ranks on this node", 2},
+                           Run{"--no-shared", "shared=off", 0}}) {
+        const std::string json = dir + "/out.json";
+        const RunResult r = runKdswap(4, std::string("bench composite --frames 2 --size 200x120 "
+                                                     "--format rgba32f --depth --check --json ") +
+                                             json + " " + run.flags);
+        ASSERT_EQ(r.status, 0) << r.output;
+        EXPECT_NE(r.output.find(run.says), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find("check ok"), std::string::npos) << r.output;
+        std::ifstream in(json);
+        ASSERT_TRUE(in) << json;
+        nlohmann::json j;
+        in >> j;
+        EXPECT_EQ(j["shared"].get<int>(), run.shared) << run.flags;
+        EXPECT_TRUE(j["check"]["passed"].get<bool>()) << run.flags;
+    }
+}
+
+TEST(BadInputBenchComposite, NegativeNodeSizeIsOneLine) {
+    const RunResult r = runKdswap(2, "bench composite --node-size -1");
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.output.find("--node-size -1: expected 1 or more"), std::string::npos) << r.output;
+}
+
 TEST(BadInputBenchComposite, UnknownFormatIsOneLine) {
     const RunResult r = runKdswap(1, "bench composite --format rgb9");
     EXPECT_NE(r.status, 0);
