@@ -56,6 +56,7 @@ struct Setup {
     RawLayout raw;
     BrickResolution brickRes;
     std::string dumpDir;  // render --dump-images
+    bool sharedFrames = true;
 };
 
 enum SetupTag : std::uint32_t {
@@ -65,7 +66,8 @@ enum SetupTag : std::uint32_t {
     kTagHasRaw,
     kTagRaw,
     kTagRes,
-    kTagDump
+    kTagDump,
+    kTagShared
 };
 
 std::vector<char> encode(const Setup& s) {
@@ -77,6 +79,7 @@ std::vector<char> encode(const Setup& s) {
     w.put(kTagRaw, s.raw);
     w.put(kTagRes, s.brickRes);
     w.putVector(kTagDump, std::vector<char>(s.dumpDir.begin(), s.dumpDir.end()));
+    w.put(kTagShared, static_cast<int>(s.sharedFrames));
     return w.bytes();
 }
 
@@ -92,6 +95,7 @@ Setup decode(const std::vector<char>& bytes) {
     s.brickRes = r.get<BrickResolution>(kTagRes);
     const auto d = r.getVector<char>(kTagDump);
     s.dumpDir.assign(d.begin(), d.end());
+    s.sharedFrames = r.get<int>(kTagShared) != 0;
     return s;
 }
 
@@ -213,6 +217,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     if (o.raw) setup.raw = *o.raw;
     setup.brickRes = o.brickRes;
     setup.dumpDir = o.dumpImages;
+    setup.sharedFrames = o.sharedFrames;
     return setup;
 }
 
@@ -277,6 +282,7 @@ std::string runMetadata(const HostState& s, int worldSize, int renderRanks) {
         {"size", {o.width, o.height}},
         {"brick_res",
          o.brickRes.native ? nlohmann::json("native") : nlohmann::json(o.brickRes.res)},
+        {"compositing", o.sharedFrames ? "shared window" : "messages"},
     };
     return meta.dump();
 }
@@ -386,8 +392,10 @@ int run(int argc, char** argv) {
     // the node's shared window: render ranks of one node composite in place and the last round
     // writes into the host's frame, which the gather then only completes. Made again (all ranks
     // alike, from the broadcast parameters) when the size or the depth layout changes.
+    // `render --no-shared`: no window, every round and the gather by message.
     comp::Frame composited;
     std::unique_ptr<comp::SharedFrames> shared;
+    bool haveFrame = false;
     int frame = 0;
     int exitCode = 0;
     for (;;) {
@@ -419,7 +427,7 @@ int run(int argc, char** argv) {
         table.resize(TransferFunction::kTableSize);
         world.broadcast(table.data(), table.size() * sizeof(glm::vec4), kHost);
         times[kBroadcast] = secondsSince(t);
-        if (!shared || composited.width != params.width || composited.height != params.height ||
+        if (!haveFrame || composited.width != params.width || composited.height != params.height ||
             composited.depth.empty() == params.withDepth) {
             shared.reset();
             const std::size_t pixels = static_cast<std::size_t>(params.width) * params.height;
@@ -428,7 +436,9 @@ int run(int argc, char** argv) {
             composited.width = params.width, composited.height = params.height;
             composited.color.assign(pixels * 16, 0);
             composited.depth.assign(params.withDepth ? pixels : 0, kNoDepth);
-            shared = std::make_unique<comp::SharedFrames>(world, composited);
+            if (setup.sharedFrames)
+                shared = std::make_unique<comp::SharedFrames>(world, composited);
+            haveFrame = true;
         }
 
         // Render this rank's brick, then composite in visibility order: binary swap with the
@@ -450,7 +460,7 @@ int run(int argc, char** argv) {
             comp::copyInto(brick.image, brick.rect, composited);
             comp::CompositeOptions co;
             co.shared = shared.get();
-            co.deliverTo = kHost;
+            co.deliverTo = shared ? kHost : -1;
             piece = comp::composite(*renderComm, composited, order, rank.folds, co);
             times[kComposite] = secondsSince(t);
         }

@@ -375,6 +375,10 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_flag("--depth", depth, "EXR: add the depth of the first opaque sample (Z)");
     render->add_flag("--quiet", quiet, "No per-frame timing lines");
     std::string dumpImages;
+    bool sharedFrames = true;
+    render->add_flag("--shared,!--no-shared", sharedFrames,
+                     "Ranks on one node composite in a shared window (default on; off: by "
+                     "messages in every round, as between nodes)");
     render->add_option("--dump-images", dumpImages,
                        "Write each render rank's first-frame brick image to DIR (for "
                        "kdswap bench composite --from DIR)");
@@ -486,6 +490,7 @@ Command parseCommandLine(int argc, char** argv) {
     if (depth) o.depth = true;
     o.quiet = quiet;
     if (render->count("--dump-images")) o.dumpImages = dumpImages;
+    o.sharedFrames = sharedFrames;
     return command;
 }
 

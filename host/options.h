@@ -36,8 +36,9 @@ struct RenderOptions {
     ExrPixel exrPixel = ExrPixel::Float;
     bool depth = false;  // EXR Z channel
     float depthThreshold = 0.5f;
-    bool quiet = false;      // no per-frame lines on stdout
-    std::string dumpImages;  // folder for each render rank's first-frame brick image
+    bool quiet = false;        // no per-frame lines on stdout
+    std::string dumpImages;    // folder for each render rank's first-frame brick image
+    bool sharedFrames = true;  // ranks of one node composite in place (--no-shared: messages)
 };
 
 struct InfoOptions {

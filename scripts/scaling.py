@@ -82,7 +82,8 @@ def parse_args(argv):
     p.add_argument("--binding", choices=["none", "core"], default="none",
                    help="mpirun --bind-to")
     p.add_argument("--tcp", action="store_true",
-                   help="force MPI's TCP transport (--mca pml ob1 --mca btl tcp,self)")
+                   help="force MPI's TCP transport (--mca pml ob1 --mca btl tcp,self) and "
+                        "composite by messages (render --no-shared)")
     p.add_argument("--out", default="scaling-out", help="output folder")
     p.add_argument("--kdswap", default=str(REPO / "build" / "kdswap"), help="kdswap binary")
     p.add_argument("--mpirun", default="mpirun", help="mpirun command")
@@ -155,6 +156,8 @@ def run_one(a, kind, vol, n, size, cores, out):
         a.kdswap, "render", *volume_args(vol), "--brick-res", "native",
         "--size", f"{size}x{size}", "--frames", str(a.frames), "--orbit", "90",
         "--out", str(out / "frames" / "frame.png"), "--stats", str(stats), "--quiet"]
+    if a.tcp:
+        cmd.append("--no-shared")  # no shared window either: every byte over the TCP stack
     env = dict(os.environ, OMPI_MCA_rmaps_base_oversubscribe="1")
     try:
         r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -315,7 +318,8 @@ def main(argv):
                f"most {max_n} render ranks")
     note = " — ranks share cores; efficiency from CPU time" if use_cpu else ""
     plot(rows, out, use_cpu, note)
-    transport = "tcp (--mca btl tcp,self)" if a.tcp else "Open MPI default (shared memory)"
+    transport = ("tcp (--mca btl tcp,self, render --no-shared)" if a.tcp
+                 else "Open MPI default (shared memory; compositing in a shared window)")
     report = [f"kdswap scaling: {len(rows)} runs, {a.frames} frames each ({a.warmup} warm-up), "
               f"binding {a.binding}, transport {transport}", why, f"csv: {out / 'scaling.csv'}",
               f"plots: {out / 'phases.png'} {out / 'speedup.png'}", "",

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -85,6 +87,41 @@ TEST(Golden, OrthographicNativeBricksMatch) {
                       "--volume sphere:48 --brick-res native --size 96x80 "
                       "--parallel-scale 1.2 --sample-distance 0.03",
                       50.0, 2.0 / 255.0);
+}
+
+// The two transports of the compositor give the same image bit for bit: in binary swap every
+// pixel sees the same blends in the same order whether the partner's pixels arrive by message
+// or are read in its frame. 3 and 4 render ranks (with and without the fold), depth on; the
+// --stats metadata says which ran.
+TEST(Golden, SharedWindowAndMessagesAgreeExactly) {
+    const std::string dir = freshDir("golden_transports");
+    for (int np : {4, 5}) {
+        std::vector<Image> images;
+        for (const char* transport : {"", "--no-shared"}) {
+            const std::string stats = dir + "/stats.json";
+            const std::string out = dir + "/t" + std::to_string(images.size()) + ".exr";
+            const RunResult r = runKdswap(np,
+                                          std::string("render --volume sphere:40 --size 90x70 "
+                                                      "--depth --exr-pixel float --quiet --out ") +
+                                              out + " --stats " + stats + " " + transport,
+                                          120);
+            ASSERT_EQ(r.status, 0) << r.output;
+            images.push_back(readImage(out));
+            std::ifstream in(stats);
+            nlohmann::json j;
+            in >> j;
+            EXPECT_EQ(j["compositing"].get<std::string>(),
+                      *transport ? "messages" : "shared window")
+                << j.dump();
+        }
+        EXPECT_EQ(maxAbsDifference(images[0], images[1]), 0.0) << "np=" << np;
+        ASSERT_TRUE(images[0].hasDepth() && images[1].hasDepth());
+        long long depthDiffers = 0;
+        for (int y = 0; y < images[0].height(); ++y)
+            for (int x = 0; x < images[0].width(); ++x)
+                depthDiffers += images[0].depthAt(x, y) != images[1].depthAt(x, y);
+        EXPECT_EQ(depthDiffers, 0) << "np=" << np;
+    }
 }
 
 }  // namespace
