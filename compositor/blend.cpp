@@ -14,10 +14,6 @@ ConstPixelView viewOf(const Image& image) {
     return {image.rgba(), image.hasDepth() ? image.depth() : nullptr, 0, 0, image.width()};
 }
 
-PixelView packedView(glm::vec4* rgba, float* depth, const Rect& rect) {
-    return {rgba, depth, rect.x0, rect.y0, rect.width()};
-}
-
 namespace {
 
 template <typename View>
@@ -53,6 +49,9 @@ void blendRect(ConstPixelView front, ConstPixelView back, const Rect& rect, Pixe
     }
 }
 
+namespace {
+
+// Transparent black (depth kNoDepth) on `rect`.
 void clearRect(PixelView into, const Rect& rect) {
     if (rect.empty()) return;
     for (int y = rect.y0; y < rect.y1; ++y) {
@@ -64,6 +63,8 @@ void clearRect(PixelView into, const Rect& rect) {
         }
     }
 }
+
+}  // namespace
 
 void clearOutside(PixelView into, const Rect& outer, const Rect& inner) {
     if (outer.empty()) return;

@@ -1,7 +1,7 @@
-// Blend kernels of the compositor: premultiplied over and nearest depth on pixel rectangles
-// addressed in frame coordinates, whatever buffer holds them (a full frame, or a packed
-// rectangle received from a partner). Every compositing strategy blends through these, so a
-// faster kernel (explicit SIMD, threads) replaces them in one place.
+// The float blend of the serial reference (compositeSerial over Image): premultiplied over and
+// nearest depth on pixel rectangles addressed in frame coordinates. Deliberately apart from the
+// parallel engine's kernels (compositor/pixel_kernels.h: SIMD, rgba8/16f/32f), so that the
+// reference the engine is tested against does not share its code.
 #pragma once
 
 #include <cstddef>
@@ -37,18 +37,14 @@ struct ConstPixelView {
 // The whole frame of `image` (depth included when it has one).
 PixelView viewOf(Image& image);
 ConstPixelView viewOf(const Image& image);
-// A packed buffer holding exactly `rect`, row by row.
-PixelView packedView(glm::vec4* rgba, float* depth, const Rect& rect);
 
 // into = front over back on `rect`: C = Cf + (1 − αf)·Cb per channel, depth = min(zf, zb)
 // when all three views carry depth. `into` may be the very same pixels as `front` or `back`
-// (the in-place blend of the swap); any other overlap is not allowed.
+// (an in-place blend); any other overlap is not allowed.
 void blendRect(ConstPixelView front, ConstPixelView back, const Rect& rect, PixelView into);
 
-// Sets `rect` of `into` to transparent black (and depth to kNoDepth).
-void clearRect(PixelView into, const Rect& rect);
-
-// Clears the part of `outer` that lies outside `inner` (at most four bands).
+// Clears the part of `outer` that lies outside `inner` (at most four bands) to transparent
+// black and depth kNoDepth.
 void clearOutside(PixelView into, const Rect& outer, const Rect& inner);
 
 }  // namespace kdswap::comp
