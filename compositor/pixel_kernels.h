@@ -1,11 +1,13 @@
-// Per-format pixel kernels of the benchmark engine (compositor/strategies.h): premultiplied
-// over on rows of packed pixels, depth min, and the half-float conversions. The row kernels
-// are compiled for AVX2 (+F16C) and for baseline x86-64 and picked at run time, so the binary
-// runs on any x86-64 and uses the wide units where the CPU has them.
+// Per-format pixel kernels of the compositing engine (compositor/strategies.h): the blend
+// operators of compositor/blend_op.h (premultiplied over, coverage-aware max and min, sum) on
+// rows of packed pixels, depth min, and the half-float conversions. The row kernels are
+// compiled for AVX2 (+F16C) and for baseline x86-64 and picked at run time, so the binary runs
+// on any x86-64 and uses the wide units where the CPU has them.
 #pragma once
 
 #include <cstdint>
 
+#include "compositor/blend_op.h"
 #include "compositor/frame.h"
 
 namespace kdswap::comp {
@@ -19,8 +21,22 @@ namespace kdswap::comp {
 void overRow(PixelFormat format, const std::uint8_t* front, const std::uint8_t* back,
              std::uint8_t* out, int n);
 
+// out = front `op` back for n pixels of `format` (compositor/blend_op.h):
+//  - Over: overRow.
+//  - Max, Min: front empty (α = 0) → back, else back empty → front, else the channelwise
+//    max (min) — a selection, so exact in every format (rgba16f keeps the input halves).
+//  - Sum: the channelwise sum; rgba32f in float, rgba16f in float rounded to half (nearest
+//    even; the float sum of two halves is exact or far from a half tie, so this is the
+//    correctly rounded half sum), rgba8 saturating at 255 (exact).
+// `out` may be exactly `front` or `back`; no other overlap. NaN inputs: unspecified.
+void blendRow(BlendOp op, PixelFormat format, const std::uint8_t* front, const std::uint8_t* back,
+              std::uint8_t* out, int n);
+
 // out = min(f, b) for n depths (out may be f or b).
 void minDepthRow(const float* f, const float* b, float* out, int n);
+
+// Which kernels the runtime dispatch picked ("avx2+f16c", "avx2" or "generic").
+const char* blendKernelName();
 
 float halfToFloat(std::uint16_t h);
 std::uint16_t floatToHalf(float f);

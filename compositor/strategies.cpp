@@ -5,9 +5,11 @@
 // round: encode what leaves (optional), swap small headers, post every receive, send (raw rows go
 // straight from the frame buffer, in up to 4 bands of rows), then blend each band into the kept
 // strip as it arrives:
-// members in front compose as acc ← m over acc in order d−1 … 0, members behind as
-// acc ← acc over m in order d+1 … k−1. Over is associative, so the two chains interleave
-// freely and the result is m0 over m1 over … over m(k−1).
+// members in front compose as acc ← m ∘ acc in order d−1 … 0, members behind as
+// acc ← acc ∘ m in order d+1 … k−1, where ∘ is options.op (compositor/blend_op.h: over, max,
+// min, sum). Every op is associative, so the two chains interleave freely and the result is
+// m0 ∘ m1 ∘ … ∘ m(k−1); transparent black, the clear of pixels new to an active rectangle, is
+// the empty pixel of every op.
 // A round whose members share a node's window (compositor/shared_frames.h) sends headers only
 // and composes the kept strip in one pass from the members' frames where they lie
 // (composeRows); its last round may write into the root's frame instead of its own.
@@ -18,36 +20,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
-#include <limits>
-#include <random>
 
+#include "compositor/frame_clear.h"
+#include "compositor/frame_convert.h"
 #include "compositor/pixel_kernels.h"
 #include "src/log.h"
 
 namespace kdswap::comp {
 namespace {
-
-// Transparent black (depth kNoDepth) on `r`.
-void clearRect(Frame& image, const Rect& r) {
-    const std::size_t bpp = bytesPerPixel(image.format);
-    for (int y = r.y0; y < r.y1 && !r.empty(); ++y) {
-        const std::size_t at = static_cast<std::size_t>(y) * image.width + r.x0;
-        std::memset(image.color.data() + at * bpp, 0, r.width() * bpp);
-        if (!image.depth.empty()) std::fill_n(image.depth.data() + at, r.width(), kNoDepth);
-    }
-}
-
-// Clears outer − inner (inner ⊆ outer, or empty: all of outer) as four strips.
-void clearAround(Frame& image, const Rect& outer, const Rect& inner) {
-    if (inner.empty()) {
-        clearRect(image, outer);
-        return;
-    }
-    clearRect(image, {outer.x0, outer.y0, outer.x1, inner.y0});
-    clearRect(image, {outer.x0, inner.y1, outer.x1, outer.y1});
-    clearRect(image, {outer.x0, inner.y0, inner.x0, inner.y1});
-    clearRect(image, {inner.x1, inner.y0, outer.x1, inner.y1});
-}
 
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) {
@@ -64,6 +44,7 @@ enum Encoding : int { kRaw = 0, kRle = 1, kLz4 = 2 };  // kLz4 is a flag on top 
 struct Header {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
     int width = 0, height = 0, format = 0, withDepth = 0;
+    int op = 0;  // BlendOp: every rank must blend alike
     std::uint32_t orderHash = 0;
     int encoding = kRaw;
     long long payload = 0;   // bytes on the wire (encoded messages)
@@ -253,9 +234,9 @@ void Engine::blendSpan(const std::uint8_t* colour, const float* depth, int x, in
     const std::size_t at = static_cast<std::size_t>(y) * im.width + x;
     std::uint8_t* fc = im.color.data() + at * bpp_;
     if (inFront)
-        overRow(im.format, colour, fc, fc, n);
+        blendRow(options_.op, im.format, colour, fc, fc, n);
     else
-        overRow(im.format, fc, colour, fc, n);
+        blendRow(options_.op, im.format, fc, colour, fc, n);
     if (depth && !im.depth.empty())
         minDepthRow(depth, im.depth.data() + at, im.depth.data() + at, n);
 }
@@ -326,9 +307,9 @@ void Engine::blendMessage(int j, bool inFront) {
     st_->blendSeconds += secondsSince(t);
 }
 
-// out = chain[0] over chain[1] over … on `grown`, one pass: each row splits at the sources'
-// edges into runs covered by the same sources; a run no source covers becomes transparent, a
-// run one source covers is copied (nothing to do when that source is `out` itself), and two or
+// out = chain[0] ∘ chain[1] ∘ … on `grown` (∘ = options_.op), one pass: each row splits at the
+// sources' edges into runs covered by the same sources; a run no source covers becomes transparent,
+// a run one source covers is copied (nothing to do when that source is `out` itself), and two or
 // more are blended, each pixel read once from every source and written once per blend.
 void Engine::composeRows(const std::vector<Source>& chain, const Rect& grown,
                          std::uint8_t* outColour, float* outDepth) {
@@ -360,7 +341,7 @@ void Engine::composeRows(const std::vector<Source>& chain, const Rect& grown,
             }
             // `out` may be one of the sources (this rank's own frame, or the root's when the
             // root is a member): that source is consumed by the first blend, before `out` is
-            // written, and the chain grows from it to both sides (over is associative).
+            // written, and the chain grows from it to both sides (every op is associative).
             const int m = static_cast<int>(covering_.size());
             int alias = 0;
             for (int i = 0; i < m; ++i)
@@ -379,14 +360,15 @@ void Engine::composeRows(const std::vector<Source>& chain, const Rect& grown,
                 ++hi;
             else
                 --lo;
-            overRow(im.format, colourOf(lo), colourOf(hi), oc, n);
+            const BlendOp op = options_.op;
+            blendRow(op, im.format, colourOf(lo), colourOf(hi), oc, n);
             if (oz) minDepthRow(depthOf(lo), depthOf(hi), oz, n);
             while (hi + 1 < m) {
-                overRow(im.format, oc, colourOf(++hi), oc, n);  // behind: out ← out over c
+                blendRow(op, im.format, oc, colourOf(++hi), oc, n);  // behind: out ← out ∘ c
                 if (oz) minDepthRow(oz, depthOf(hi), oz, n);
             }
             while (lo > 0) {
-                overRow(im.format, colourOf(--lo), oc, oc, n);  // in front: out ← c over out
+                blendRow(op, im.format, colourOf(--lo), oc, oc, n);  // in front: out ← c ∘ out
                 if (oz) minDepthRow(depthOf(lo), oz, oz, n);
             }
             st_->pixelsBlended += static_cast<long long>(n) * (m - 1);
@@ -423,6 +405,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
         if (!r.empty()) h.x0 = r.x0, h.y0 = r.y0, h.x1 = r.x1, h.y1 = r.y1;
         h.width = im.width, h.height = im.height;
         h.format = static_cast<int>(im.format), h.withDepth = withDepth;
+        h.op = static_cast<int>(options_.op);
         h.orderHash = orderHash_;
         if (encoded && !r.empty()) {
             const auto t = Clock::now();
@@ -462,6 +445,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
         KDSWAP_CHECK_EQ(h.height, im.height);
         KDSWAP_CHECK_EQ(h.format, static_cast<int>(im.format));
         KDSWAP_CHECK_EQ(h.withDepth, withDepth ? 1 : 0);
+        KDSWAP_CHECK_EQ(h.op, static_cast<int>(options_.op));
         KDSWAP_CHECK_EQ(h.orderHash, orderHash_);
         const Rect r = h.rect();
         KDSWAP_CHECK(r.empty() || r.intersect(kept) == r);
@@ -769,209 +753,6 @@ CompositeResult composite(const Communicator& comm, Frame& image, const std::vec
     CompositeStats& st = stats ? *stats : unused;
     st = {};
     return engine.run(comm, image, order, foldPairs, options, st);
-}
-
-void clearOutsideActive(Frame& image) {
-    const Rect frame{0, 0, image.width, image.height};
-    clearAround(image, frame, image.active.intersect(frame));
-    image.active = {0, 0, image.width, image.height};
-}
-
-void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result, Frame& image,
-                   const SharedFrames* shared) {
-    constexpr int kTagColour = 8900, kTagDepth = 8901;
-    const std::size_t bpp = bytesPerPixel(image.format);
-    const int w = image.width;
-    const bool withDepth = !image.depth.empty();
-    // Only the active part of the region travels; the rest of the region is transparent.
-    struct Parts {
-        Rect region, sent;
-        int delivered = 0;
-    };
-    const Rect region = result.region.empty() ? Rect{} : result.region;
-    const Parts mine{region, region.intersect(image.active), result.delivered ? 1 : 0};
-    KDSWAP_CHECK(!result.delivered || shared);
-    std::vector<Parts> parts(comm.rank() == root ? comm.size() : 0);
-    // Also the "done" signal of delivered results: sent after their last stores (composite()
-    // ends with a sync), so root may read them after its own sync.
-    comm.gather(&mine, sizeof mine, parts.data(), root);
-    if (comm.rank() != root) {
-        const Rect& s = mine.sent;
-        if (s.empty() || mine.delivered) return;
-        Requests sending;
-        const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
-        comm.isendRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, root,
-                       kTagColour, sending);
-        if (withDepth)
-            comm.isendRows(image.depth.data() + start, s.height(), s.width() * 4, w * 4, root,
-                           kTagDepth, sending);
-        sending.wait();
-        return;
-    }
-    if (shared) shared->sync();
-    const Rect frame{0, 0, w, image.height};
-    long long covered = 0;
-    bool anyDelivered = false;
-    for (int r = 0; r < comm.size(); ++r) {
-        KDSWAP_CHECK(parts[r].region.intersect(frame) == parts[r].region);
-        for (int q = r + 1; q < comm.size(); ++q)
-            KDSWAP_CHECK(parts[r].region.intersect(parts[q].region).empty());
-        covered += parts[r].region.area();
-        anyDelivered = anyDelivered || parts[r].delivered;
-    }
-    // Regions that do not tile the frame: what none covers is transparent. (composite()'s
-    // regions always tile it; delivered pixels would be lost to this clear.)
-    if (covered != frame.area()) {
-        KDSWAP_CHECK(!anyDelivered);
-        clearAround(image, frame, parts[root].region);
-    }
-    // Receives first, straight into place; then the clears, which touch other pixels.
-    Requests receiving;
-    for (int r = 0; r < comm.size(); ++r) {
-        const Rect& s = parts[r].sent;
-        if (r == root || parts[r].delivered || s.empty()) continue;
-        const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
-        comm.irecvRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, r,
-                       kTagColour, receiving);
-        if (withDepth)
-            comm.irecvRows(image.depth.data() + start, s.height(), s.width() * 4, w * 4, r,
-                           kTagDepth, receiving);
-    }
-    for (int r = 0; r < comm.size(); ++r)
-        if (!parts[r].region.empty()) clearAround(image, parts[r].region, parts[r].sent);
-    receiving.wait();
-    image.active = frame;
-}
-
-Frame gatherBench(const Communicator& comm, int root, const Rect& region, Frame image) {
-    gatherInPlace(comm, root, {region, false}, image);
-    return comm.rank() == root ? std::move(image) : Frame{};
-}
-
-Frame compositeSerial(const std::vector<Frame>& frontToBack) {
-    if (frontToBack.empty()) return {};
-    Frame acc = frontToBack.front();
-    clearOutsideActive(acc);
-    const std::size_t bpp = bytesPerPixel(acc.format);
-    for (std::size_t i = 1; i < frontToBack.size(); ++i) {
-        const Frame& b = frontToBack[i];
-        KDSWAP_CHECK_EQ(b.width, acc.width);
-        KDSWAP_CHECK_EQ(b.height, acc.height);
-        KDSWAP_CHECK(b.format == acc.format);
-        KDSWAP_CHECK_EQ(b.depth.empty(), acc.depth.empty());
-        // acc ← acc over b on b's active rectangle (elsewhere b is transparent).
-        const Rect a = b.active.intersect(acc.active);
-        for (int y = a.y0; y < a.y1 && !a.empty(); ++y) {
-            const std::size_t at = static_cast<std::size_t>(y) * acc.width + a.x0;
-            overRow(acc.format, acc.color.data() + at * bpp, b.color.data() + at * bpp,
-                    acc.color.data() + at * bpp, a.width());
-            if (!acc.depth.empty())
-                minDepthRow(acc.depth.data() + at, b.depth.data() + at, acc.depth.data() + at,
-                            a.width());
-        }
-    }
-    return acc;
-}
-
-Frame toFrame(const Image& image, const Rect& active, PixelFormat format, bool withDepth) {
-    Frame out;
-    out.format = format, out.width = image.width(), out.height = image.height();
-    out.active = active.intersect(image.bounds());
-    const std::size_t n = static_cast<std::size_t>(out.width) * out.height;
-    out.color.resize(n * bytesPerPixel(format));
-    for (std::size_t i = 0; i < n; ++i) {
-        const glm::vec4 p = image.rgba()[i];
-        for (int c = 0; c < 4; ++c) {
-            const float v = p[c];
-            if (format == PixelFormat::Rgba32f) {
-                std::memcpy(out.color.data() + (4 * i + c) * 4, &v, 4);
-            } else if (format == PixelFormat::Rgba16f) {
-                const std::uint16_t h = floatToHalf(v);
-                std::memcpy(out.color.data() + (4 * i + c) * 2, &h, 2);
-            } else {
-                const float s = std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f;
-                out.color[4 * i + c] = static_cast<std::uint8_t>(s);
-            }
-        }
-    }
-    if (withDepth) {
-        out.depth.assign(n, kNoDepth);
-        if (image.hasDepth()) std::copy_n(image.depth(), n, out.depth.data());
-    }
-    return out;
-}
-
-void copyInto(const Image& image, const Rect& active, Frame& frame) {
-    static_assert(sizeof(glm::vec4) == 16, "an Image pixel is rgba32f");
-    KDSWAP_CHECK(frame.format == PixelFormat::Rgba32f);
-    KDSWAP_CHECK_EQ(frame.width, image.width());
-    KDSWAP_CHECK_EQ(frame.height, image.height());
-    KDSWAP_CHECK(frame.depth.empty() || image.hasDepth());
-    const Rect a = active.intersect(image.bounds());
-    const std::size_t w = static_cast<std::size_t>(frame.width);
-    for (int y = a.y0; y < a.y1 && !a.empty(); ++y) {
-        const std::size_t at = y * w + a.x0;
-        std::memcpy(frame.color.data() + at * 16, image.rgba() + at, a.width() * 16);
-        if (!frame.depth.empty())
-            std::copy_n(image.depth() + at, a.width(), frame.depth.data() + at);
-    }
-    frame.active = a;
-}
-
-Image toImage(const Frame& image) {
-    Image out(image.width, image.height, !image.depth.empty());
-    const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
-    if (image.format == PixelFormat::Rgba32f) {
-        std::memcpy(out.rgba(), image.color.data(), n * 16);
-        if (!image.depth.empty()) std::copy_n(image.depth.data(), n, out.depth());
-        return out;
-    }
-    for (std::size_t i = 0; i < n; ++i)
-        for (int c = 0; c < 4; ++c) {
-            float v = 0.0f;
-            if (image.format == PixelFormat::Rgba32f) {
-                std::memcpy(&v, image.color.data() + (4 * i + c) * 4, 4);
-            } else if (image.format == PixelFormat::Rgba16f) {
-                std::uint16_t h;
-                std::memcpy(&h, image.color.data() + (4 * i + c) * 2, 2);
-                v = halfToFloat(h);
-            } else {
-                v = image.color[4 * i + c] / 255.0f;
-            }
-            out.rgba()[i][c] = v;
-        }
-    if (!image.depth.empty()) std::copy_n(image.depth.data(), n, out.depth());
-    return out;
-}
-
-double measureBlendRate(PixelFormat format, bool withDepth, int pixels) {
-    Image a(pixels, 1, withDepth), b(pixels, 1, withDepth);
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-    for (int i = 0; i < pixels; ++i) {
-        const float fa = unit(rng), ba = unit(rng);
-        a.rgba()[i] = glm::vec4(fa * unit(rng), fa * unit(rng), fa * unit(rng), fa);
-        b.rgba()[i] = glm::vec4(ba * unit(rng), ba * unit(rng), ba * unit(rng), ba);
-    }
-    const Frame fa = toFrame(a, a.bounds(), format, withDepth);
-    Frame fb = toFrame(b, b.bounds(), format, withDepth);
-    double best = std::numeric_limits<double>::infinity();
-    for (int rep = 0; rep < 7; ++rep) {
-        const auto t = Clock::now();
-        overRow(format, fa.color.data(), fb.color.data(), fb.color.data(), pixels);
-        if (withDepth) minDepthRow(fa.depth.data(), fb.depth.data(), fb.depth.data(), pixels);
-        best = std::min(best, secondsSince(t));
-    }
-    return pixels / std::max(best, 1e-9);
-}
-
-const char* blendKernelName() {
-#if defined(__x86_64__)
-    return __builtin_cpu_supports("avx2") ? (__builtin_cpu_supports("f16c") ? "avx2+f16c" : "avx2")
-                                          : "generic";
-#else
-    return "generic";
-#endif
 }
 
 }  // namespace kdswap::comp

@@ -1,17 +1,21 @@
-// The compositing engine of the benchmark (`kdswap bench composite`): ordered premultiplied
-// over of Frames in any pixel format (rgba8, rgba16f, rgba32f, optional depth) with a
-// choice of strategies (binary swap with a fold, 2-3 swap, radix-k, direct send) and message
+// The compositing engine of the renderer and the benchmark (`kdswap bench composite`): Frames
+// in any pixel format (rgba8, rgba16f, rgba32f, optional depth) blended in visibility order
+// with one of the operators of compositor/blend_op.h (premultiplied over, max, min, sum), with
+// a choice of strategies (binary swap with a fold, 2-3 swap, radix-k, direct send) and message
 // options (active rectangles, run-length active-pixel encoding, lz4). All strategies are one
 // schedule of rounds (Peterka et al.'s radix-k view; IceT src/strategies/radixk.c): in a round,
 // a group of ranks holding adjacent runs of the visibility order splits its common region into
 // one part per member; every member sends each other member its pixels of that member's part
-// and blends what it receives into its own part, as the messages arrive.
+// and blends what it receives into its own part, as the messages arrive. The gather of the
+// results is compositor/gather.h; conversions from and to Image, compositor/frame_convert.h;
+// the serial reference, compositor/compositor.h.
 #pragma once
 
 #include <cstdint>
 #include <utility>
 #include <vector>
 
+#include "compositor/blend_op.h"
 #include "compositor/communicator.h"
 #include "compositor/frame.h"
 #include "compositor/shared_frames.h"
@@ -29,6 +33,9 @@ const char* strategyName(Strategy s);  // "binary-swap", "binary-swap-23", "radi
 
 struct CompositeOptions {
     Strategy strategy = Strategy::BinarySwap;
+    // The blend (compositor/blend_op.h); depth, where frames carry it, is the nearest for every
+    // op. Every rank must pass the same op (checked in every round header).
+    BlendOp op = BlendOp::Over;
     int radixK = 4;           // RadixK only; k = 2 is binary swap without the fold
     bool activeRects = true;  // only active rectangles travel (off: whole parts travel)
     bool rle = false;         // run-length encode transparent runs (IceT active pixels)
@@ -64,7 +71,7 @@ struct CompositeStats {
     int rounds = 0;         // rounds this rank took part in (fold included)
     int roundsInPlace = 0;  // of which read the partners' frames in place (shared)
     std::vector<long long> bytesSentPerRound;  // bytesSent by round, in order (fold first)
-    double blendSeconds = 0.0;                 // over-blend and depth min
+    double blendSeconds = 0.0;                 // the blend (options.op) and depth min
     double encodeSeconds = 0.0;                // rle/lz4 encode and lz4 decode
     double totalSeconds = 0.0;  // the whole composite; communicate = total − blend − encode
 };
@@ -74,11 +81,11 @@ struct CompositeStats {
 std::vector<int> roundFactors(const CompositeOptions& options, int count, int* folded);
 
 // Composites `image` (this rank's full frame, meaningful inside image.active) with every rank
-// of `comm` in visibility order and returns the region of the frame this rank now owns. On
-// return image.active is the part of that region that any rank drew, and its composited pixels
-// are in `image` (or, when result.delivered, in the deliverTo rank's frame); the rest of the
-// region is transparent and left unwritten (gatherInPlace clears it on the root). Folded-away
-// ranks return an empty region.
+// of `comm` in visibility order, blending with options.op, and returns the region of the frame
+// this rank now owns. On return image.active is the part of that region that any rank drew,
+// and its composited pixels are in `image` (or, when result.delivered, in the deliverTo rank's
+// frame); the rest of the region is transparent and left unwritten (gatherInPlace clears it on the
+// root). Folded-away ranks return an empty region.
 //  - `order[i]` is the comm rank at visibility position i, front first (a permutation, the
 //    same on every rank).
 //  - `foldPairs`: for BinarySwap, the size − 2^⌊log2 size⌋ pairs to fold first (adjacent in
@@ -86,42 +93,10 @@ std::vector<int> roundFactors(const CompositeOptions& options, int count, int* f
 //    it and fold the first adjacent pairs.
 // Buffers (receive, encode) are kept in a per-thread engine and reused across calls.
 // Preconditions, checked with KDSWAP_CHECK on every rank alike: `order` is a permutation;
-// every rank passes images of the same size, format and depth layout (partners compare them
-// and the order hash in every header and abort on a mismatch).
+// every rank passes images of the same size, format and depth layout and the same op
+// (partners compare them and the order hash in every header and abort on a mismatch).
 CompositeResult composite(const Communicator& comm, Frame& image, const std::vector<int>& order,
                           const std::vector<std::pair<int, int>>& foldPairs,
                           const CompositeOptions& options, CompositeStats* stats = nullptr);
-
-// Gathers every rank's result onto `root`'s own `image`, in place: there it becomes the whole
-// frame (transparent where no region covers; active = the frame); other ranks' images are
-// untouched. Only region ∩ image.active travels, straight into place (root's own region does
-// not move, and delivered results are there already: pass the `shared` of the composite).
-// Regions must not overlap.
-void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result, Frame& image,
-                   const SharedFrames* shared = nullptr);
-// The same on a copy: the frame on root, an empty Frame elsewhere; for tests.
-Frame gatherBench(const Communicator& comm, int root, const Rect& region, Frame image);
-
-// The serial reference: front-to-back over of the images, each taken as transparent outside
-// its active rectangle (depth: the nearest). All of the same size, format and depth layout.
-Frame compositeSerial(const std::vector<Frame>& frontToBack);
-
-// Transparent black (and kNoDepth) outside image.active, then active = the whole frame.
-void clearOutsideActive(Frame& image);
-
-// Conversions between the renderer's float Image and Frame (rgba16f: round to nearest
-// even; rgba8: round(255·v) clamped).
-Frame toFrame(const Image& image, const Rect& active, PixelFormat format, bool withDepth);
-Image toImage(const Frame& image);
-// The renderer's brick: `active` of `image` into the rgba32f `frame` of the same size (depth
-// too when the frame has it), frame.active = active; the rest of the frame is left as it was.
-void copyInto(const Image& image, const Rect& active, Frame& frame);
-
-// Over-blend kernel throughput for `format` (pixels per second, best of a few runs on a
-// `pixels`-pixel row set), for the ideal-time model.
-double measureBlendRate(PixelFormat format, bool withDepth, int pixels);
-
-// Which kernels the runtime dispatch picked ("avx2+f16c" or "generic").
-const char* blendKernelName();
 
 }  // namespace kdswap::comp

@@ -19,6 +19,8 @@
 #include <optional>
 
 #include "compositor/communicator.h"
+#include "compositor/frame_convert.h"
+#include "compositor/gather.h"
 #include "compositor/shared_frames.h"
 #include "compositor/strategies.h"
 #include "host/bench_composite.h"

@@ -7,8 +7,8 @@
 // the slowest rank's, per frame; reported figures are medians over frames (p95 for the total).
 //
 // The ideal (docs/PERFORMANCE.md): binary swap on dense images with this run's measured
-// latency L and bandwidth B (ping-pong between ranks 0 and 1) and blend rate R (the over
-// kernel on one core), for P ranks, Q = 2^⌊log2 P⌋, n = W·H pixels of b bytes:
+// latency L and bandwidth B (ping-pong between ranks 0 and 1) and blend rate R (the kernel of
+// the chosen --op on one core), for P ranks, Q = 2^⌊log2 P⌋, n = W·H pixels of b bytes:
 //   ideal = [P > Q]·(L + n·b/B + n/R)                         fold
 //         + Σ_{r=1..log2 Q} (L + (n/2^r)·b/B + (n/2^r)/R)      swap rounds
 //         + L + n·b·(Q − 1)/Q / B                              gather onto rank 0
@@ -24,9 +24,14 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <sstream>
 
+#include "compositor/blend_rate.h"
+#include "compositor/compositor.h"
+#include "compositor/frame_convert.h"
+#include "compositor/gather.h"
 #include "compositor/pixel_kernels.h"
 #include "compositor/strategies.h"
 #include "src/kd_tree.h"
@@ -46,6 +51,7 @@ double now() { return std::chrono::duration<double>(Clock::now().time_since_epoc
 
 struct BenchOptions {
     std::string fill = "kd", from, size = "512x512", format = "rgba8", strategy = "binary-swap";
+    std::string op = "over";
     std::string camera = "30,20", volumeDims = "512,512,512", json;
     bool depth = false, activeRects = true, rle = false, lz4 = false, check = false;
     bool vsIcet = false;
@@ -77,6 +83,11 @@ PixelFormat parseFormat(const std::string& s) {
     throw Error(fmt("--format '", s, "': expected rgba8, rgba16f or rgba32f"));
 }
 
+BlendOp parseOp(const std::string& s) {
+    if (const std::optional<BlendOp> op = parseBlendOp(s)) return *op;
+    throw Error(fmt("--op '", s, "': expected over, max, min or sum"));
+}
+
 std::vector<Strategy> parseStrategies(const std::string& s) {
     if (s == "binary-swap") return {Strategy::BinarySwap};
     if (s == "binary-swap-23") return {Strategy::BinarySwap23};
@@ -89,9 +100,17 @@ std::vector<Strategy> parseStrategies(const std::string& s) {
                     "': expected binary-swap, binary-swap-23, radix-k, direct-send or all"));
 }
 
+// A covered pixel in the renderer's encoding for `op`: over, premultiplied colour·α; the
+// projections (max, min, sum), a signed value in r (4·(colour.r − 0.65)·α, so that ranks
+// differ in sign and the coverage rule matters), α in g, colour.b in b and α = 1 (a sample).
+glm::vec4 coveredPixel(const BenchOptions& o, const glm::vec3& colour, float alpha) {
+    if (o.op == "over") return glm::vec4(colour * alpha, alpha);
+    return glm::vec4(4.0f * (colour.r - 0.65f) * alpha, alpha, colour.b, 1.0f);
+}
+
 // The k-d brick footprint of rank `rank`: rays through each pixel of its projected bounding
-// rectangle against the brick's box; alpha = 1 − e^(−0.004·length), a per-rank colour,
-// depth = view depth of the entry point.
+// rectangle against the brick's box; alpha = 1 − e^(−0.004·length), a per-rank colour
+// (coveredPixel), depth = view depth of the entry point.
 Image kdImage(const BenchOptions& o, int rank, int ranks, Rect& active, std::vector<int>& order,
               std::vector<std::pair<int, int>>& folds) {
     const auto d = numbers(o.volumeDims, "--volume-dims", 3);
@@ -131,7 +150,7 @@ Image kdImage(const BenchOptions& o, int rank, int ranks, Rect& active, std::vec
             }
             if (!(t1 > t0)) continue;
             const float alpha = 1.0f - std::exp(-0.004f * float((t1 - t0) * glm::length(dir)));
-            image.at(x, y) = glm::vec4(colour * alpha, alpha);
+            image.at(x, y) = coveredPixel(o, colour, alpha);
             if (o.depth) image.depthAt(x, y) = float(t0);
             active = {std::min(active.x0, x), std::min(active.y0, y), std::max(active.x1, x + 1),
                       std::max(active.y1, y + 1)};
@@ -147,7 +166,7 @@ Image denseImage(const BenchOptions& o, int rank, Rect& active) {
     for (int y = 0; y < o.height; ++y)
         for (int x = 0; x < o.width; ++x) {
             const float a = unit(rng);
-            image.at(x, y) = glm::vec4(a * unit(rng), a * unit(rng), a * unit(rng), a);
+            image.at(x, y) = coveredPixel(o, glm::vec3(unit(rng), unit(rng), unit(rng)), a);
             if (o.depth) image.depthAt(x, y) = 10.0f * unit(rng);
         }
     active = image.bounds();
@@ -204,16 +223,56 @@ double percentile95(std::vector<double> v) {
     return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * v.size())) - 1)];
 }
 
+// How far --check lets a composite lie from the serial reference of the same `layers` (front
+// first, cleared outside their active rectangles), in float units: both lie within the bound
+// that tests/compositor/strategies_test.cpp derives from the exact composite, so twice that.
+//  - over: 2r·(P − 1), r the rounding of one over (rgba8 0.5/255, rgba16f 2^−12 + 3u,
+//    rgba32f 3u; u = 2^−24);
+//  - max, min, and sum in rgba8 (saturating): 0, exact;
+//  - sum in float: (P − 1)·(ρ·S + η)/(1 − (P − 1)·ρ), S the largest Σ|x| of a channel over the
+//    layers, ρ = 2^−24, η = 0 (rgba32f) or ρ = 2^−11, η = 2^−25 (rgba16f).
+double checkBound(BlendOp op, PixelFormat format, const std::vector<Frame>& layers) {
+    const int additions = std::max(0, static_cast<int>(layers.size()) - 1);
+    if (op == BlendOp::Max || op == BlendOp::Min) return 0.0;
+    if (op == BlendOp::Over) {
+        const double r = format == PixelFormat::Rgba8     ? 0.5 / 255
+                         : format == PixelFormat::Rgba16f ? 1.0 / 4096 + 3.0 / (1 << 24)
+                                                          : 3.0 / (1 << 24);
+        return 2 * 2 * r * std::max(1, additions);
+    }
+    if (format == PixelFormat::Rgba8) return 0.0;
+    std::vector<double> absSum;
+    for (const Frame& layer : layers) {
+        const Image image = toImage(layer);
+        const glm::vec4* p = image.rgba();
+        absSum.resize(4 * static_cast<std::size_t>(image.width()) * image.height(), 0.0);
+        for (std::size_t i = 0; i < absSum.size(); ++i) absSum[i] += std::abs(p[i / 4][i % 4]);
+    }
+    const double S = absSum.empty() ? 0.0 : *std::max_element(absSum.begin(), absSum.end());
+    const double rho = format == PixelFormat::Rgba32f ? 1.0 / (1 << 24) : 1.0 / 2048;
+    const double eta = format == PixelFormat::Rgba32f ? 0.0 : 1.0 / (1 << 25);
+    return 2 * additions * (rho * S + eta) / (1.0 - additions * rho);
+}
+
 // Max channel difference of two frames of the same format, in float.
+// NaN counts as infinite.
 double maxDifference(const Frame& a, const Frame& b) {
     const Image fa = toImage(a), fb = toImage(b);
-    return maxAbsDifference(fa, fb);
+    const std::size_t n = static_cast<std::size_t>(fa.width()) * fa.height();
+    double worst = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 4; ++c) {
+            const double d = std::abs(double(fa.rgba()[i][c]) - double(fb.rgba()[i][c]));
+            if (!(d <= worst)) worst = std::isnan(d) ? HUGE_VAL : d;
+        }
+    return worst;
 }
 
 int benchComposite(const BenchOptions& o) {
     const Communicator comm(MPI_COMM_WORLD);
     const int P = comm.size(), me = comm.rank();
     const PixelFormat format = parseFormat(o.format);
+    const BlendOp op = parseOp(o.op);
     const std::vector<Strategy> strategies = parseStrategies(o.strategy);
 
     // 1. This rank's image and the visibility order.
@@ -261,7 +320,7 @@ int benchComposite(const BenchOptions& o) {
         latency = pingPong(8, 50);
         bandwidth = buf.size() / std::max(pingPong(buf.size(), 8) - latency, 1e-9);
     }
-    const double blendRate = measureBlendRate(format, o.depth, 1 << 18);
+    const double blendRate = measureBlendRate(format, o.depth, 1 << 18, op);
     const double n = double(o.width) * o.height;
     const double b = double(bytesPerPixel(format) + (o.depth ? 4 : 0));
     int Q = 1;
@@ -288,6 +347,7 @@ int benchComposite(const BenchOptions& o) {
     for (const Strategy s : strategies) {
         CompositeOptions co;
         co.strategy = s;
+        co.op = op;
         co.radixK = o.radixK;
         co.activeRects = o.activeRects;
         co.rle = o.rle;
@@ -349,14 +409,10 @@ int benchComposite(const BenchOptions& o) {
                                     l.depth.data());
                     layers.push_back(std::move(l));
                 }
-                const Frame reference = compositeSerial(layers);
+                const Frame reference = compositeSerial(layers, op);
                 serialReference = reference;
-                // Both within 2r·(P − 1) of the exact composite (tests/compositor).
-                const double r = format == PixelFormat::Rgba8     ? 0.5 / 255
-                                 : format == PixelFormat::Rgba16f ? 1.0 / 4096 + 3.0 / (1 << 24)
-                                                                  : 3.0 / (1 << 24);
                 res.checked = true;
-                res.checkBound = 2 * 2 * r * std::max(1, P - 1);
+                res.checkBound = checkBound(op, format, layers);
                 res.checkError = maxDifference(out, reference);
                 res.checkPassed =
                     res.checkError <= res.checkBound && (!o.depth || out.depth == reference.depth);
@@ -413,9 +469,9 @@ int benchComposite(const BenchOptions& o) {
     int exitCode = icetFailed ? 1 : 0;
     if (me == 0) {
         std::printf(
-            "kdswap bench composite: P=%d %dx%d %s%s fill=%s active-rects=%d rle=%d "
+            "kdswap bench composite: P=%d %dx%d %s%s op=%s fill=%s active-rects=%d rle=%d "
             "lz4=%d frames=%d kernel=%s shared=%s\n",
-            P, o.width, o.height, o.format.c_str(), o.depth ? "+depth" : "",
+            P, o.width, o.height, o.format.c_str(), o.depth ? "+depth" : "", blendOpName(op),
             o.from.empty() ? o.fill.c_str() : o.from.c_str(), o.activeRects, o.rle, o.lz4, o.frames,
             blendKernelName(),
             shared ? fmt(shared->localCount(), "/", P, " ranks on this node").c_str() : "off");
@@ -454,6 +510,7 @@ int benchComposite(const BenchOptions& o) {
                           {"width", o.width},
                           {"height", o.height},
                           {"format", o.format},
+                          {"op", blendOpName(op)},
                           {"depth", o.depth},
                           {"fill", o.from.empty() ? o.fill : "from"},
                           {"latency_us", latency * 1e6},
@@ -501,6 +558,9 @@ int runBench(int argc, char** argv) {
     c->add_option("--from", o.from, "Folder of images dumped by kdswap render --dump-images");
     c->add_option("--size", o.size, "WxH, 256x256 to 4096x4096");
     c->add_option("--format", o.format, "rgba8, rgba16f or rgba32f");
+    c->add_option("--op", o.op,
+                  "Blend: over (premultiplied, in visibility order), max or min (MIP / MinIP: "
+                  "coverage-aware, alpha 0 = empty) or sum (average numerator)");
     c->add_flag("--depth", o.depth, "Images carry depth (composited as the nearest)");
     c->add_option("--strategy", o.strategy,
                   "binary-swap, binary-swap-23, radix-k, direct-send or all");
@@ -563,6 +623,8 @@ int runBench(int argc, char** argv) {
                                 ": needs every rank on one machine (pretend nodes share its "
                                 "memory); on a cluster, leave it out"));
         }
+        if (o.vsIcet && parseOp(o.op) != BlendOp::Over)
+            throw Error(fmt("--vs-icet: IceT composites with over only, not --op ", o.op));
 #ifndef KDSWAP_WITH_ICET
         if (o.vsIcet)
             throw Error(

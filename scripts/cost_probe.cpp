@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "compositor/blend.h"
+#include "compositor/frame_convert.h"
 #include "compositor/strategies.h"
 #include "src/image.h"
 

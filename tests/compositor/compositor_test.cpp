@@ -35,6 +35,8 @@
 #include <vector>
 
 #include "compositor/blend.h"
+#include "compositor/frame_convert.h"
+#include "compositor/gather.h"
 #include "compositor/shared_frames.h"
 #include "compositor/strategies.h"
 

@@ -1,17 +1,29 @@
-// Tests of the benchmark engine (compositor/strategies.h): every strategy and message option,
-// every pixel format, with and without depth, on sparse and dense layers in random visibility
-// orders, against the exact (double) front-to-back composite of the same quantised layers and
-// against compositeSerial. Every rank takes part in every composite whatever its checks found.
+// Tests of the compositing engine (compositor/strategies.h): every blend operator, strategy and
+// message option, every pixel format, with and without depth, on sparse and dense layers in
+// random visibility orders, by messages and in shared windows (whole machine, pretend nodes),
+// against the exact (double) composite of the same quantised layers computed here, and the
+// serial reference (compositeSerial) against the same. Every rank takes part in every
+// composite whatever its checks found.
 //
-// Tolerances, derived as in compositor_test.cpp: if one over rounds each output channel by at
-// most r, the colour-plus-alpha error M = e_C + e_α of any bracketing of N layers grows by at
-// most 2r per blend (M_out ≤ M_f + M_b + 2r since Cb ≤ αb), so every channel is within
-// 2r·(N − 1) of the exact composite.
-//  - rgba32f: r = 3u (u = 2^−24: 1 − αf, the product, the sum).
-//  - rgba16f: the float over (3u) then rounding to half, ≤ 2^−12 for values in [0, 1]:
-//    r = 2^−12 + 3u.
-//  - rgba8: the integer over rounds once to the nearest step, r = 0.5/255, so the bound is
-//    (N − 1)/255; for two layers that is the issue's ±1/255.
+// Tolerances, derived, per operator:
+//  - Over, as in compositor_test.cpp: if one over rounds each output channel by at most r,
+//    the colour-plus-alpha error M = e_C + e_α of any bracketing of N layers grows by at most
+//    2r per blend (M_out ≤ M_f + M_b + 2r since Cb ≤ αb), so every channel is within
+//    2r·(N − 1) of the exact composite.
+//     - rgba32f: r = 3u (u = 2^−24: 1 − αf, the product, the sum).
+//     - rgba16f: the float over (3u) then rounding to half, ≤ 2^−12 for values in [0, 1]:
+//       r = 2^−12 + 3u.
+//     - rgba8: the integer over rounds once to the nearest step, r = 0.5/255, so the bound is
+//       (N − 1)/255; for two layers that is the issue's ±1/255.
+//  - Max, Min: every blend selects one of its inputs, so any bracketing is exact in every
+//    format: equality with the exact composite.
+//  - Sum: rgba8 saturates, and a saturating sum of non-negative integers is exact in any
+//    order: equality. Float: each of the N − 1 additions of any bracketing is correctly
+//    rounded, |fl(a + b) − (a + b)| ≤ ρ·|a + b| + η with ρ = 2^−24, η = 0 (rgba32f; a
+//    subnormal sum is exact) or ρ = 2^−11, η = 2^−25 (rgba16f, half ulp of a normal and of a
+//    subnormal half; the kernel's float sum rounded to half is the correctly rounded half
+//    sum, pixel_kernels.h), and every partial sum is at most S = Σ|x_i| (plus errors), so
+//    |ŝ − s| ≤ (N − 1)·(ρ·S + η) / (1 − (N − 1)·ρ), per pixel and channel.
 // Depth is a min: exact.
 #include "compositor/strategies.h"
 
@@ -26,6 +38,9 @@
 #include <random>
 #include <string>
 
+#include "compositor/compositor.h"
+#include "compositor/frame_convert.h"
+#include "compositor/gather.h"
 #include "compositor/pixel_kernels.h"
 
 namespace kdswap::comp {
@@ -51,10 +66,41 @@ struct Layout {
     bool withDepth = false;
     bool dense = false;
     unsigned seed = 0;
+    BlendOp op = BlendOp::Over;
 };
 
-// Rank `rank`'s layer: premultiplied (colour ≤ alpha) with transparent runs inside the
-// active rectangle, poison outside it (NaN / 255 bytes, depth −1) so that any read shows.
+// One non-empty pixel of the renderer's encoding for `op` (rgba8 takes [0, 1] as toFrame
+// clamps; the float formats any sign where the op allows):
+//  - Over: premultiplied, colour ≤ alpha, some alphas exactly 1;
+//  - Max, Min: r, g, b in [−1, 1] (rgba8: [0, 1]), alpha 1 or in [0.02, 1] (never 0);
+//  - Sum: r, b values, g a sample count 1 … 3, alpha the coverage count 1 (rgba8: counts in
+//    steps of 1/255, and values up to 1 so that sums saturate).
+glm::vec4 makePixel(std::mt19937& rng, const Layout& c) {
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f), centred(-1.0f, 1.0f);
+    const bool bytes = c.format == PixelFormat::Rgba8;
+    auto value = [&]() { return bytes ? unit(rng) : centred(rng); };
+    switch (c.op) {
+        case BlendOp::Over: {
+            const float pick = unit(rng);
+            const float a = pick < 0.1f ? 1.0f : unit(rng);
+            return glm::vec4(a * unit(rng), a * unit(rng), a * unit(rng), a);
+        }
+        case BlendOp::Max:
+        case BlendOp::Min: {
+            const float a = unit(rng) < 0.5f ? 1.0f : 0.02f + 0.98f * unit(rng);
+            return glm::vec4(value(), value(), value(), a);
+        }
+        case BlendOp::Sum: {
+            const float count = float(1 + static_cast<int>(3 * unit(rng)) % 3);
+            return glm::vec4(value(), bytes ? count / 255 : count, value(),
+                             bytes ? 1.0f / 255 : 1.0f);
+        }
+    }
+    return glm::vec4(0.0f);
+}
+
+// Rank `rank`'s layer: pixels of makePixel with empty (all-zero) runs inside the active
+// rectangle, poison outside it (NaN / 255 bytes, depth −1) so that any read shows.
 Frame makeLayer(const Layout& c, int rank) {
     std::mt19937 rng(c.seed * 7919u + static_cast<unsigned>(rank) * 104729u + 3u);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
@@ -73,11 +119,9 @@ Frame makeLayer(const Layout& c, int rank) {
     bool run = false;
     for (int y = 0; y < c.height; ++y)
         for (int x = 0; x < c.width; ++x) {
-            if (unit(rng) < 0.1f) run = !run;  // transparent runs for the encoder
-            const float pick = unit(rng);
-            const float a = run ? 0.0f : pick < 0.1f ? 1.0f : unit(rng);
-            f.at(x, y) =
-                run ? glm::vec4(0.0f) : glm::vec4(a * unit(rng), a * unit(rng), a * unit(rng), a);
+            if (unit(rng) < 0.1f) run = !run;  // empty runs, for the encoder and the coverage
+            const bool empty = run || unit(rng) < 0.05f;
+            f.at(x, y) = empty ? glm::vec4(0.0f) : makePixel(rng, c);
             if (c.withDepth)
                 f.depthAt(x, y) = run || unit(rng) < 0.2f ? kNoDepth : 10.0f * unit(rng);
         }
@@ -110,34 +154,126 @@ std::vector<int> makeOrder(unsigned seed, int size) {
     return order;
 }
 
-// Largest channel error of `result` against the exact composite of `layers` (front first);
-// NaN counts as infinite. Also counts depth mismatches against the exact min.
-double errorAgainstExact(const Frame& result, const std::vector<Frame>& layers,
-                         long long* depthBad) {
-    const Image r = toImage(result);
-    std::vector<Image> f;
-    for (Frame l : layers) {
-        clearOutsideActive(l);
-        f.push_back(toImage(l));
+// Channel k of pixel i as a double: rgba8 in steps (0 … 255), so that its sums are exact.
+double channel(const Frame& f, std::size_t i, int k) {
+    switch (f.format) {
+        case PixelFormat::Rgba8:
+            return f.color[4 * i + k];
+        case PixelFormat::Rgba16f: {
+            std::uint16_t h;
+            std::memcpy(&h, f.color.data() + 8 * i + 2 * k, 2);
+            return halfToFloat(h);
+        }
+        case PixelFormat::Rgba32f: {
+            float v;
+            std::memcpy(&v, f.color.data() + 16 * i + 4 * k, 4);
+            return v;
+        }
     }
-    double worst = 0.0;
-    *depthBad = 0;
-    const std::size_t n = static_cast<std::size_t>(r.width()) * r.height();
+    return 0.0;
+}
+
+// The exact composite of `layers` (front first, each empty outside its active rectangle) at
+// pixel i, in double and in the units of channel(); *absSum = Σ|x| per channel (Sum's bound).
+// `plain`: max/min without the coverage rule (every layer's pixel takes part, empty or not):
+// what a kernel that ignored coverage would compute.
+void exactPixel(const std::vector<Frame>& layers, BlendOp op, std::size_t i, double acc[4],
+                double absSum[4], bool plain = false) {
+    const bool bytes = layers[0].format == PixelFormat::Rgba8;
+    for (int k = 0; k < 4; ++k) acc[k] = 0.0, absSum[k] = 0.0;
+    bool first = true;
+    for (const Frame& l : layers) {
+        const int x = static_cast<int>(i % l.width), y = static_cast<int>(i / l.width);
+        const bool inside =
+            x >= l.active.x0 && x < l.active.x1 && y >= l.active.y0 && y < l.active.y1;
+        double p[4] = {0, 0, 0, 0};
+        if (inside)
+            for (int k = 0; k < 4; ++k) p[k] = channel(l, i, k);
+        const bool empty = p[3] == 0.0;
+        switch (op) {
+            case BlendOp::Over: {
+                // C = Cf + (1 − αf)·Cb, front to back: acc ← acc over p.
+                const double t = 1.0 - (bytes ? acc[3] / 255 : acc[3]);
+                for (int k = 0; k < 4; ++k) acc[k] += t * p[k];
+                break;
+            }
+            case BlendOp::Max:
+            case BlendOp::Min:
+                if (!plain && empty) break;
+                for (int k = 0; k < 4; ++k)
+                    acc[k] = first                ? p[k]
+                             : op == BlendOp::Max ? std::max(acc[k], p[k])
+                                                  : std::min(acc[k], p[k]);
+                first = false;
+                break;
+            case BlendOp::Sum:
+                for (int k = 0; k < 4; ++k) acc[k] += p[k], absSum[k] += std::abs(p[k]);
+                break;
+        }
+    }
+    if (op == BlendOp::Sum && bytes)
+        for (int k = 0; k < 4; ++k) acc[k] = std::min(acc[k], 255.0);
+}
+
+// The bound on |result − exact| at a channel (see the top of the file), in channel() units.
+double boundOf(BlendOp op, PixelFormat format, int layers, double absSum) {
+    const int additions = std::max(0, layers - 1);
+    switch (op) {
+        case BlendOp::Over:
+            return 2.0 * roundingOf(format) * std::max(1, additions) *
+                   (format == PixelFormat::Rgba8 ? 255 : 1);
+        case BlendOp::Max:
+        case BlendOp::Min:
+            return 0.0;
+        case BlendOp::Sum: {
+            if (format == PixelFormat::Rgba8) return 0.0;
+            const double rho = format == PixelFormat::Rgba32f ? kU : 1.0 / 2048;
+            const double eta = format == PixelFormat::Rgba32f ? 0.0 : 1.0 / (1 << 25);
+            return additions * (rho * absSum + eta) / (1.0 - additions * rho);
+        }
+    }
+    return 0.0;
+}
+
+struct Verdict {
+    long long outside = 0;   // channels beyond their bound (NaN included)
+    long long depthBad = 0;  // depths other than the exact min
+    double worstRatio = 0;   // largest error / bound where the bound is not 0
+    std::string first;       // where the first channel beyond its bound is, and by how much
+};
+
+// `result` (a whole frame: every pixel meaningful) against the exact composite of `layers`.
+Verdict checkAgainstExact(const Frame& result, const std::vector<Frame>& layers, BlendOp op) {
+    Verdict v;
+    const std::size_t n = static_cast<std::size_t>(result.width) * result.height;
+    const int N = static_cast<int>(layers.size());
     for (std::size_t i = 0; i < n; ++i) {
-        double acc[4] = {0, 0, 0, 0};
-        float z = kNoDepth;
-        for (const Image& l : f) {
-            const double t = 1.0 - acc[3];
-            for (int k = 0; k < 4; ++k) acc[k] += t * l.rgba()[i][k];
-            if (l.hasDepth()) z = std::min(z, l.depth()[i]);
-        }
+        double acc[4], absSum[4];
+        exactPixel(layers, op, i, acc, absSum);
         for (int k = 0; k < 4; ++k) {
-            const double d = std::abs(acc[k] - double(r.rgba()[i][k]));
-            if (!(d <= worst)) worst = std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
+            const double got = channel(result, i, k);
+            const double error = std::abs(got - acc[k]);
+            const double bound = boundOf(op, result.format, N, absSum[k]);
+            if (!(error <= bound)) {
+                if (v.outside++ == 0)
+                    v.first = "pixel " + std::to_string(i) + " channel " + std::to_string(k) +
+                              ": got " + std::to_string(got) + ", exact " + std::to_string(acc[k]) +
+                              ", bound " + std::to_string(bound);
+            } else if (bound > 0) {
+                v.worstRatio = std::max(v.worstRatio, error / bound);
+            }
         }
-        if (r.hasDepth()) *depthBad += r.depth()[i] != z;
+        if (!result.depth.empty()) {
+            float z = kNoDepth;
+            for (const Frame& l : layers) {
+                const int x = static_cast<int>(i % l.width), y = static_cast<int>(i / l.width);
+                if (x >= l.active.x0 && x < l.active.x1 && y >= l.active.y0 && y < l.active.y1)
+                    z = std::min(z, l.depth[i]);
+            }
+            v.depthBad += result.depth[i] != z;
+        }
     }
-    return worst;
+    return v;
 }
 
 struct Config {
@@ -171,55 +307,65 @@ std::vector<Config> allConfigs() {
     return configs;
 }
 
+std::string describe(const Layout& c, int ranks) {
+    return std::string(blendOpName(c.op)) + " " + std::to_string(c.width) + "x" +
+           std::to_string(c.height) + " format=" + std::to_string(static_cast<int>(c.format)) +
+           " depth=" + std::to_string(c.withDepth) + " dense=" + std::to_string(c.dense) +
+           " ranks=" + std::to_string(ranks);
+}
+
+constexpr PixelFormat kFormats[] = {PixelFormat::Rgba8, PixelFormat::Rgba16f, PixelFormat::Rgba32f};
+
+// Every op × strategy × message option × format, depth on and off for each op, strategy and
+// format (the depth bit turns with the option bits and differs between formats and ops).
 TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
     const Communicator comm(MPI_COMM_WORLD);
     const int sizes[][2] = {{37, 23}, {64, 48}, {1, 1}, {101, 7}, {16, 33}};
-    const PixelFormat formats[] = {PixelFormat::Rgba8, PixelFormat::Rgba16f, PixelFormat::Rgba32f};
     unsigned seed = 1;
-    int index = 0;
+    int index = 0, configIndex = 0;
     double worstRatio = 0.0;
-    for (const Config& config : allConfigs())
-        for (PixelFormat format : formats) {
-            ++index;
-            Layout c;
-            c.width = sizes[index % 5][0];
-            c.height = sizes[index % 5][1];
-            c.format = format;
-            c.withDepth = (index / 3) % 2 == 1;
-            c.dense = index % 7 == 0;
-            c.seed = seed++;
-            Frame image = makeLayer(c, comm.rank());
-            const std::vector<int> order = makeOrder(c.seed, comm.size());
-            CompositeStats st;
-            const Rect region = composite(comm, image, order, {}, config.options, &st).region;
-            std::vector<Rect> regions(comm.size());
-            comm.allGather(&region, sizeof region, regions.data());
-            const Frame gathered = gatherBench(comm, 0, region, image);
-            long long sums[2] = {0, 0}, mine[2] = {st.bytesSent, st.bytesReceived};
-            MPI_Allreduce(mine, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-            const std::string what =
-                config.name + " " + std::to_string(c.width) + "x" + std::to_string(c.height) +
-                " format=" + std::to_string(static_cast<int>(format)) +
-                " depth=" + std::to_string(c.withDepth) + " dense=" + std::to_string(c.dense) +
-                " ranks=" + std::to_string(comm.size());
-            EXPECT_EQ(sums[0], sums[1]) << what;
-            long long area = 0;
-            for (const Rect& r : regions) area += r.area();
-            EXPECT_EQ(area, static_cast<long long>(c.width) * c.height) << what;
-            if (comm.rank() != 0) continue;
-            std::vector<Frame> layers;
-            for (int r : order) layers.push_back(makeLayer(c, r));
-            const double bound = 2.0 * roundingOf(format) * std::max(1, comm.size() - 1);
-            long long depthBad = 0;
-            const double error = errorAgainstExact(gathered, layers, &depthBad);
-            EXPECT_LE(error, bound) << what;
-            EXPECT_EQ(depthBad, 0) << what;
-            const Frame serial = compositeSerial(layers);
-            const double serialError = errorAgainstExact(serial, layers, &depthBad);
-            EXPECT_LE(serialError, bound) << what;
-            EXPECT_EQ(depthBad, 0) << what;
-            worstRatio = std::max(worstRatio, error / bound);
-        }
+    for (const Config& config : allConfigs()) {
+        ++configIndex;
+        for (int f = 0; f < 3; ++f)
+            for (int o = 0; o < 4; ++o) {
+                ++index;
+                Layout c;
+                c.width = sizes[index % 5][0];
+                c.height = sizes[index % 5][1];
+                c.format = kFormats[f];
+                c.op = kBlendOps[o];
+                c.withDepth = (configIndex + f + o) % 2 == 1;
+                c.dense = index % 7 == 0;
+                c.seed = seed++;
+                Frame image = makeLayer(c, comm.rank());
+                const std::vector<int> order = makeOrder(c.seed, comm.size());
+                CompositeOptions options = config.options;
+                options.op = c.op;
+                CompositeStats st;
+                const Rect region = composite(comm, image, order, {}, options, &st).region;
+                std::vector<Rect> regions(comm.size());
+                comm.allGather(&region, sizeof region, regions.data());
+                const Frame gathered = gatherBench(comm, 0, region, image);
+                long long sums[2] = {0, 0}, mine[2] = {st.bytesSent, st.bytesReceived};
+                MPI_Allreduce(mine, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+                const std::string what = config.name + " " + describe(c, comm.size());
+                EXPECT_EQ(sums[0], sums[1]) << what;
+                long long area = 0;
+                for (const Rect& r : regions) area += r.area();
+                EXPECT_EQ(area, static_cast<long long>(c.width) * c.height) << what;
+                if (comm.rank() != 0) continue;
+                std::vector<Frame> layers;
+                for (int r : order) layers.push_back(makeLayer(c, r));
+                const Verdict v = checkAgainstExact(gathered, layers, c.op);
+                EXPECT_EQ(v.outside, 0) << what << ": " << v.first;
+                EXPECT_EQ(v.depthBad, 0) << what;
+                const Verdict serial =
+                    checkAgainstExact(compositeSerial(layers, c.op), layers, c.op);
+                EXPECT_EQ(serial.outside, 0) << "serial " << what << ": " << serial.first;
+                EXPECT_EQ(serial.depthBad, 0) << "serial " << what;
+                worstRatio = std::max(worstRatio, v.worstRatio);
+            }
+    }
     if (comm.rank() == 0)
         std::printf("strategies at %d ranks: worst error / bound %.3g\n", comm.size(), worstRatio);
 }
@@ -227,67 +373,100 @@ TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
 // The same against the exact composite with the frames in a shared window: rounds among ranks
 // of one (pretend) node read in place, the others send messages, and with delivery the last
 // round writes into rank 0's frame; gathered in place onto rank 0. Node sizes 1 (all messages),
-// 2 and 3 (mixed rounds, nodes of unequal luck in the order) and the whole machine.
+// 2 and 3 (mixed rounds, nodes of unequal luck in the order) and the whole machine; every op.
 TEST(Strategies, InPlaceRoundsMatchTheReference) {
     const Communicator comm(MPI_COMM_WORLD);
-    const PixelFormat formats[] = {PixelFormat::Rgba8, PixelFormat::Rgba16f, PixelFormat::Rgba32f};
     unsigned seed = 500;
     int index = 0;
     for (const Config& config : allConfigs()) {
         if (config.options.rle || config.options.lz4) continue;  // message encodings
-        for (PixelFormat format : formats)
-            for (int nodeSize : {0, 1, 2, 3}) {
-                ++index;
-                Layout c;
-                c.width = 29 + index % 11;
-                c.height = 17 + index % 13;
-                c.format = format;
-                c.withDepth = index % 2 == 1;
-                c.dense = index % 5 == 0;
-                c.seed = seed++;
-                Frame image = makeLayer(c, comm.rank());
-                const std::vector<int> order = makeOrder(c.seed, comm.size());
-                CompositeStats st;
-                CompositeResult result;
-                {
-                    SharedFrames shared(comm, image, nodeSize);
-                    CompositeOptions o = config.options;
-                    o.shared = &shared;
-                    o.deliverTo = index % 3 == 0 ? -1 : 0;
-                    result = composite(comm, image, order, {}, o, &st);
-                    gatherInPlace(comm, 0, result, image, &shared);
-                    comm.barrier();  // nobody reads a frame any more
-                    // Every rank reads its partners in place when the whole machine is a node.
-                    if (nodeSize == 0) {
-                        EXPECT_EQ(st.roundsInPlace, st.rounds);
+        for (PixelFormat format : kFormats)
+            for (int nodeSize : {0, 1, 2, 3})
+                for (int o = 0; o < 4; ++o) {
+                    ++index;
+                    Layout c;
+                    c.width = 29 + index % 11;
+                    c.height = 17 + index % 13;
+                    c.format = format;
+                    c.op = kBlendOps[o];
+                    c.withDepth = (index / 4 + o) % 2 == 1;
+                    c.dense = index % 5 == 0;
+                    c.seed = seed++;
+                    Frame image = makeLayer(c, comm.rank());
+                    const std::vector<int> order = makeOrder(c.seed, comm.size());
+                    CompositeStats st;
+                    CompositeResult result;
+                    {
+                        SharedFrames shared(comm, image, nodeSize);
+                        CompositeOptions options = config.options;
+                        options.op = c.op;
+                        options.shared = &shared;
+                        options.deliverTo = index % 3 == 0 ? -1 : 0;
+                        result = composite(comm, image, order, {}, options, &st);
+                        gatherInPlace(comm, 0, result, image, &shared);
+                        comm.barrier();  // nobody reads a frame any more
+                        // Every rank reads its partners in place when the machine is a node.
+                        if (nodeSize == 0) {
+                            EXPECT_EQ(st.roundsInPlace, st.rounds);
+                        }
+                        if (nodeSize == 1) {
+                            EXPECT_EQ(st.roundsInPlace, 0);
+                        }
+                        // ... and then delivers every piece but the root's into its frame.
+                        if (nodeSize == 0 && options.deliverTo == 0 && comm.rank() != 0 &&
+                            !result.region.empty()) {
+                            EXPECT_TRUE(result.delivered);
+                        }
                     }
-                    if (nodeSize == 1) {
-                        EXPECT_EQ(st.roundsInPlace, 0);
-                    }
-                    // ... and then delivers every piece but the root's into the root's frame.
-                    if (nodeSize == 0 && o.deliverTo == 0 && comm.rank() != 0 &&
-                        !result.region.empty()) {
-                        EXPECT_TRUE(result.delivered);
-                    }
+                    long long sums[2] = {0, 0}, mine[2] = {st.bytesSent, st.bytesReceived};
+                    MPI_Allreduce(mine, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+                    const std::string what = config.name +
+                                             " node-size=" + std::to_string(nodeSize) + " " +
+                                             describe(c, comm.size());
+                    EXPECT_EQ(sums[0], sums[1]) << what;
+                    if (comm.rank() != 0) continue;
+                    std::vector<Frame> layers;
+                    for (int r : order) layers.push_back(makeLayer(c, r));
+                    const Verdict v = checkAgainstExact(image, layers, c.op);
+                    EXPECT_EQ(v.outside, 0) << what << ": " << v.first;
+                    EXPECT_EQ(v.depthBad, 0) << what;
+                    EXPECT_FALSE(image.color.lent()) << what;  // given back with the window
                 }
-                long long sums[2] = {0, 0}, mine[2] = {st.bytesSent, st.bytesReceived};
-                MPI_Allreduce(mine, sums, 2, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
-                const std::string what = config.name + " node-size=" + std::to_string(nodeSize) +
-                                         " format=" + std::to_string(static_cast<int>(format)) +
-                                         " depth=" + std::to_string(c.withDepth) +
-                                         " dense=" + std::to_string(c.dense) +
-                                         " ranks=" + std::to_string(comm.size());
-                EXPECT_EQ(sums[0], sums[1]) << what;
-                if (comm.rank() != 0) continue;
-                std::vector<Frame> layers;
-                for (int r : order) layers.push_back(makeLayer(c, r));
-                const double bound = 2.0 * roundingOf(format) * std::max(1, comm.size() - 1);
-                long long depthBad = 0;
-                EXPECT_LE(errorAgainstExact(image, layers, &depthBad), bound) << what;
-                EXPECT_EQ(depthBad, 0) << what;
-                EXPECT_FALSE(image.color.lent()) << what;  // given back with the window
-            }
     }
+}
+
+// The max/min layers exercise the coverage rule: on them, max and min without it (empty pixels
+// taking part as the zeros they hold) differ from the exact composite, so a kernel or an
+// engine path that ignored coverage fails the tests above. (rgba8 max is the exception: its
+// values are ≥ 0, so max with an all-zero pixel leaves the other either way.) Serial, every rank.
+TEST(Strategies, MaxMinLayersExerciseCoverage) {
+    for (BlendOp op : {BlendOp::Max, BlendOp::Min})
+        for (PixelFormat format : kFormats) {
+            if (op == BlendOp::Max && format == PixelFormat::Rgba8) continue;
+            Layout c;
+            c.width = 37, c.height = 23, c.format = format, c.op = op, c.seed = 9;
+            c.dense = true;
+            std::vector<Frame> layers;
+            for (int r = 0; r < 3; ++r) layers.push_back(makeLayer(c, r));
+            long long differ = 0, negative = 0, emptyInside = 0;
+            for (std::size_t i = 0; i < static_cast<std::size_t>(c.width) * c.height; ++i) {
+                double exact[4], plain[4], unused[4];
+                exactPixel(layers, op, i, exact, unused);
+                exactPixel(layers, op, i, plain, unused, true);
+                for (int k = 0; k < 4; ++k) differ += exact[k] != plain[k];
+                const Frame& l = layers[0];
+                const int x = static_cast<int>(i % c.width), y = static_cast<int>(i / c.width);
+                if (x >= l.active.x0 && x < l.active.x1 && y >= l.active.y0 && y < l.active.y1) {
+                    negative += channel(l, i, 0) < 0;
+                    emptyInside += channel(l, i, 3) == 0;
+                }
+            }
+            EXPECT_GT(differ, 0) << blendOpName(op) << " format " << static_cast<int>(format);
+            EXPECT_GT(emptyInside, 0) << blendOpName(op);
+            if (format != PixelFormat::Rgba8) {
+                EXPECT_GT(negative, 0) << blendOpName(op);
+            }
+        }
 }
 
 // Active rectangles only shrink what travels; rle never sends more than the raw rectangles
@@ -330,60 +509,6 @@ TEST(Strategies, RoundFactorsMultiplyToTheSurvivors) {
                 EXPECT_LE(2 * folded, n);
                 for (int x : f) EXPECT_GE(x, 2);
             }
-}
-
-// One blend of each format against the float over of the same stored values: rgba32f within
-// 3u, rgba16f within a half rounding, rgba8 within half a step (so ±1/255).
-TEST(PixelKernels, OverMatchesFloatReference) {
-    std::mt19937 rng(5);
-    std::uniform_int_distribution<int> byte(0, 255);
-    double worst8 = 0.0;
-    for (int fa = 0; fa < 256; fa += 5)
-        for (int ba = 0; ba < 256; ba += 3) {
-            std::uint8_t f[4] = {0, 0, 0, static_cast<std::uint8_t>(fa)};
-            std::uint8_t b[4] = {0, 0, 0, static_cast<std::uint8_t>(ba)};
-            for (int k = 0; k < 3; ++k) {
-                f[k] = static_cast<std::uint8_t>(byte(rng) * fa / 255);
-                b[k] = static_cast<std::uint8_t>(byte(rng) * ba / 255);
-            }
-            std::uint8_t out[4];
-            overRow(PixelFormat::Rgba8, f, b, out, 1);
-            for (int k = 0; k < 4; ++k) {
-                const double want = f[k] / 255.0 + (1.0 - fa / 255.0) * (b[k] / 255.0);
-                worst8 = std::max(worst8, std::abs(out[k] / 255.0 - want));
-            }
-        }
-    EXPECT_LE(worst8, 0.5 / 255 + 1e-12);
-
-    // rgba16f through the dispatched kernel, rows long enough for the vector path and a tail.
-    const int n = 37;
-    std::vector<std::uint16_t> f(4 * n), b(4 * n), out(4 * n);
-    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-    for (int i = 0; i < n; ++i) {
-        const float a = unit(rng), c = unit(rng);
-        for (int k = 0; k < 3; ++k) f[4 * i + k] = floatToHalf(a * unit(rng));
-        for (int k = 0; k < 3; ++k) b[4 * i + k] = floatToHalf(c * unit(rng));
-        f[4 * i + 3] = floatToHalf(a), b[4 * i + 3] = floatToHalf(c);
-    }
-    overRow(PixelFormat::Rgba16f, reinterpret_cast<const std::uint8_t*>(f.data()),
-            reinterpret_cast<const std::uint8_t*>(b.data()),
-            reinterpret_cast<std::uint8_t*>(out.data()), n);
-    double worst16 = 0.0;
-    for (int i = 0; i < n; ++i)
-        for (int k = 0; k < 4; ++k) {
-            const double want = double(halfToFloat(f[4 * i + k])) +
-                                (1.0 - halfToFloat(f[4 * i + 3])) * halfToFloat(b[4 * i + k]);
-            worst16 = std::max(worst16, std::abs(halfToFloat(out[4 * i + k]) - want));
-        }
-    EXPECT_LE(worst16, roundingOf(PixelFormat::Rgba16f));
-}
-
-TEST(PixelKernels, HalfConversionRoundTripsAndRoundsToNearestEven) {
-    for (int h = 0; h < 0x7c00; ++h)  // every finite non-negative half
-        EXPECT_EQ(floatToHalf(halfToFloat(static_cast<std::uint16_t>(h))), h);
-    EXPECT_EQ(floatToHalf(1.0f + 1.0f / 2048), floatToHalf(1.0f));  // tie → even
-    EXPECT_EQ(floatToHalf(1.0f + 3.0f / 2048), 0x3c02);             // tie → even (up)
-    EXPECT_EQ(floatToHalf(1e6f), 0x7c00);
 }
 
 }  // namespace

@@ -82,6 +82,46 @@ TEST(UnitBenchComposite, TransportsCheckAndSayWhichRan) {
     }
 }
 
+// Every blend op end to end: checked against the serial reference (max and min exactly), the
+// first line and the JSON naming the op. Max and min by messages and in the shared window,
+// with depth, at an odd rank count.
+TEST(UnitBenchComposite, EveryOpChecksAndSaysWhichRan) {
+    const std::string dir = freshDir("bench_ops");
+    struct Run {
+        const char* op;
+        const char* flags;
+    };
+    for (const Run& run : {Run{"max", "--format rgba32f --depth"}, Run{"max", "--no-shared --rle"},
+                           Run{"min", "--format rgba16f --node-size 2"},
+                           Run{"sum", "--format rgba32f"}, Run{"sum", "--format rgba8"}}) {
+        const std::string json = dir + "/out.json";
+        const RunResult r =
+            runKdswap(3, std::string("bench composite --frames 2 --size 160x96 --check --op ") +
+                             run.op + " --json " + json + " " + run.flags);
+        const std::string what = std::string(run.op) + " " + run.flags;
+        ASSERT_EQ(r.status, 0) << what << "\n" << r.output;
+        EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find(std::string("op=") + run.op), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find("check ok"), std::string::npos) << r.output;
+        std::ifstream in(json);
+        ASSERT_TRUE(in) << json;
+        nlohmann::json j;
+        in >> j;
+        EXPECT_EQ(j["op"].get<std::string>(), run.op) << what;
+        EXPECT_TRUE(j["check"]["passed"].get<bool>()) << what;
+        if (std::string(run.op) != "sum") {
+            EXPECT_EQ(j["check"]["error"].get<double>(), 0.0) << what;  // a selection: exact
+        }
+    }
+}
+
+TEST(BadInputBenchComposite, UnknownOpIsOneLine) {
+    const RunResult r = runKdswap(1, "bench composite --op mean");
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.output.find("--op 'mean': expected over, max, min or sum"), std::string::npos)
+        << r.output;
+}
+
 TEST(BadInputBenchComposite, NegativeNodeSizeIsOneLine) {
     const RunResult r = runKdswap(2, "bench composite --node-size -1");
     EXPECT_NE(r.status, 0);
