@@ -11,41 +11,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "host/parse_helpers.h"
+#include "host/style_options.h"
 #include "src/log.h"
 
 namespace kdswap::host {
 namespace {
-
-using Json = nlohmann::json;
-
-std::vector<double> parseNumbers(const std::string& text, const std::string& what,
-                                 std::size_t count, const char* shape) {
-    std::vector<double> values;
-    std::stringstream in(text);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-        char* end = nullptr;
-        const double v = std::strtod(item.c_str(), &end);
-        if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(v))
-            throw Error(fmt(what, " '", text, "': expected ", shape));
-        values.push_back(v);
-    }
-    if (values.size() != count) throw Error(fmt(what, " '", text, "': expected ", shape));
-    return values;
-}
-
-glm::dvec3 parseVec3(const std::string& text, const std::string& what) {
-    const auto v = parseNumbers(text, what, 3, "three numbers x,y,z");
-    return {v[0], v[1], v[2]};
-}
-
-int parseInt(const std::string& text, const std::string& what, const char* expected) {
-    char* end = nullptr;
-    const long v = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || v < INT32_MIN || v > INT32_MAX)
-        throw Error(fmt(what, " '", text, "': expected ", expected));
-    return static_cast<int>(v);
-}
 
 void parseSize(const std::string& text, const std::string& what, RenderOptions& o) {
     const auto x = text.find_first_of("xX");
@@ -83,47 +54,6 @@ std::string sceneRelative(const std::string& sceneFolder, const std::string& pat
     return sceneFolder + "/" + path;
 }
 
-// Strict field access: unknown keys are typos, and typos must not pass silently.
-void checkKeys(const Json& object, const std::string& what,
-               std::initializer_list<const char*> allowed) {
-    if (!object.is_object()) throw Error(fmt(what, ": expected a JSON object"));
-    for (const auto& item : object.items()) {
-        bool known = false;
-        for (const char* a : allowed) known = known || item.key() == a;
-        if (!known) {
-            std::string list;
-            for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-            throw Error(fmt(what, ": unknown field '", item.key(), "'; expected one of ", list));
-        }
-    }
-}
-
-double number(const Json& j, const std::string& what) {
-    if (!j.is_number() || !std::isfinite(j.get<double>()))
-        throw Error(fmt(what, ": expected a number"));
-    return j.get<double>();
-}
-
-int integer(const Json& j, const std::string& what) {
-    if (!j.is_number_integer()) throw Error(fmt(what, ": expected an integer"));
-    return j.get<int>();
-}
-
-std::string string(const Json& j, const std::string& what) {
-    if (!j.is_string()) throw Error(fmt(what, ": expected a string"));
-    return j.get<std::string>();
-}
-
-bool boolean(const Json& j, const std::string& what) {
-    if (!j.is_boolean()) throw Error(fmt(what, ": expected true or false"));
-    return j.get<bool>();
-}
-
-glm::dvec3 vec3(const Json& j, const std::string& what) {
-    if (!j.is_array() || j.size() != 3) throw Error(fmt(what, ": expected [x, y, z]"));
-    return {number(j[0], what), number(j[1], what), number(j[2], what)};
-}
-
 }  // namespace
 
 std::string framePath(const std::string& out, int frame, int frames) {
@@ -154,14 +84,16 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     }
     const std::string folder = folderOf(path);
     checkKeys(scene, path,
-              {"volume", "transfer_function", "camera", "render", "image", "animation", "output"});
+              {"volume", "transfer_function", "camera", "render", "image", "animation", "output",
+               "clip"});
     if (scene.contains("volume")) {
         const Json& v = scene["volume"];
         const std::string what = path + ": volume";
         if (v.is_string()) {
             o.volume = sceneRelative(folder, v.get<std::string>());
         } else {
-            checkKeys(v, what, {"path", "raw", "brick_res"});
+            checkKeys(v, what, {"path", "raw", "brick_res", "style"});
+            if (v.contains("style")) applySceneStyle(v["style"], what + ".style", folder, o);
             if (v.contains("path"))
                 o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
             if (v.contains("brick_res")) {
@@ -233,7 +165,10 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     if (scene.contains("render")) {
         const Json& r = scene["render"];
         const std::string what = path + ": render";
-        checkKeys(r, what, {"sample_distance", "opacity_unit_distance", "depth_threshold"});
+        checkKeys(r, what,
+                  {"sample_distance", "opacity_unit_distance", "depth_threshold", "method",
+                   "classification", "early_termination", "empty_space_skipping"});
+        applySceneMethod(r, what, o);
         if (r.contains("sample_distance"))
             o.sampleDistance = number(r["sample_distance"], what + ".sample_distance");
         if (r.contains("opacity_unit_distance"))
@@ -243,6 +178,7 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
             o.depthThreshold =
                 static_cast<float>(number(r["depth_threshold"], what + ".depth_threshold"));
     }
+    if (scene.contains("clip")) applySceneClip(scene["clip"], path + ": clip", o);
     if (scene.contains("image")) {
         const Json& im = scene["image"];
         const std::string what = path + ": image";
@@ -308,6 +244,7 @@ void validateOptions(const RenderOptions& o) {
     if (ext != ".png" && ext != ".exr")
         throw Error(fmt("--out ", o.out, ": unknown image format; expected a .png or .exr path"));
     if (o.depth && ext != ".exr") throw Error("--depth: needs an .exr output");
+    validateStyle(o);
     if (!o.dumpImages.empty()) {
         struct stat dumpStat {};
         if (stat(o.dumpImages.c_str(), &dumpStat) != 0 || !S_ISDIR(dumpStat.st_mode) ||
@@ -382,6 +319,7 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_option("--dump-images", dumpImages,
                        "Write each render rank's first-frame brick image to DIR (for "
                        "kdswap bench composite --from DIR)");
+    const StyleFlags styleFlags(render);
 
     // bench: host/app.cpp hands `kdswap bench ...` to runBench before this parser; listed
     // here so that `kdswap --help` shows it.
@@ -491,6 +429,7 @@ Command parseCommandLine(int argc, char** argv) {
     o.quiet = quiet;
     if (render->count("--dump-images")) o.dumpImages = dumpImages;
     o.sharedFrames = sharedFrames;
+    styleFlags.apply(render, o);
     return command;
 }
 

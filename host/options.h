@@ -8,6 +8,7 @@
 
 #include "src/camera.h"
 #include "src/image.h"
+#include "src/render_style.h"
 #include "src/resample.h"
 #include "src/volume_io.h"
 
@@ -39,6 +40,21 @@ struct RenderOptions {
     bool quiet = false;        // no per-frame lines on stdout
     std::string dumpImages;    // folder for each render rank's first-frame brick image
     bool sharedFrames = true;  // ranks of one node composite in place (--no-shared: messages)
+
+    // How the volume is drawn (host/style_options.h).
+    RenderMethod method = RenderMethod::Raycast;
+    Classification classification = Classification::Pre;
+    float earlyTermination = 0.99f;
+    bool emptySpaceSkipping = true;
+    VolumeStyle style;
+    // Gradient opacity: a preset name or a file (`gradientOpacity`), or inline points from the
+    // scene (`gradientOpacityJson`, from `gradientOpacityWhat`); style.gradientOpacity says
+    // whether either is set. Evaluated on the host once the transfer function's range is known.
+    std::string gradientOpacity;
+    std::string gradientOpacityJson;
+    std::string gradientOpacityWhat;
+    bool depthCueRangeGiven = false;  // style.depthCue.near/far came from the user
+    Clipping clip;
 };
 
 struct InfoOptions {

@@ -1,7 +1,6 @@
 // Per-phase timing summaries and the --stats JSON file.
 #include "host/stats.h"
 
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -59,12 +58,6 @@ FrameStats summarise(int frame, double totalSeconds, const std::vector<RankFrame
     s.cpu.median = median(cpu);
     for (double c : cpu) s.cpu.sum += c;
     return s;
-}
-
-double processCpuSeconds() {
-    timespec t{};
-    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t) != 0) return 0.0;
-    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 std::string formatFrameLine(const FrameStats& s) {

@@ -10,13 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "src/frame_times.h"
+
 namespace kdswap::host {
 
-enum Phase { kBroadcast = 0, kRender, kComposite, kGather, kWrite, kPhaseCount };
 const char* phaseName(int phase);
-
-// One rank's seconds per phase; NaN for phases the rank does not take part in.
-using PhaseTimes = std::array<double, kPhaseCount>;
 
 struct PhaseSummary {
     double min = 0.0;
@@ -24,15 +22,6 @@ struct PhaseSummary {
     double max = 0.0;
     int ranks = 0;  // ranks that took part
 };
-
-// One rank's frame: its wall seconds per phase and the CPU seconds its process used. Gathered
-// as kPhaseCount + 1 doubles per rank.
-struct RankFrameTimes {
-    PhaseTimes phases;
-    double cpuSeconds = 0.0;
-};
-static_assert(sizeof(RankFrameTimes) == (kPhaseCount + 1) * sizeof(double),
-              "RankFrameTimes is gathered as plain doubles");
 
 // CPU seconds over every rank of the world (the host included).
 struct CpuSummary {
@@ -53,9 +42,6 @@ struct FrameStats {
 FrameStats summarise(int frame, double totalSeconds, const std::vector<PhaseTimes>& perRank);
 // The same, plus each rank's CPU seconds.
 FrameStats summarise(int frame, double totalSeconds, const std::vector<RankFrameTimes>& perRank);
-
-// This process's CPU seconds so far, all threads (CLOCK_PROCESS_CPUTIME_ID).
-double processCpuSeconds();
 
 // "frame 3  0.412 s  broadcast 0.000/0.000/0.000  render 0.20/0.25/0.31 ..." (min/median/max).
 std::string formatFrameLine(const FrameStats& stats);

@@ -116,9 +116,10 @@ std::vector<SliceVertex> sliceTriangles(const CameraFrame& frame, const IndexFra
                 const double w = frame.orthographic ? 1.0 : t;
                 const glm::dvec2 ndc(glm::dot(v, frame.right) / (w * frame.halfWidth),
                                      glm::dot(v, frame.up) / (w * frame.halfHeight));
-                // Viewport coordinates of the rectangle, y up (GL window convention).
+                // Viewport coordinates of the rectangle, FBO row j = frame row y0 + j (the
+                // read-back then lands in the frame in row order).
                 poly.emplace_back((ndc.x + 1.0) * 0.5 * width - rect.x0,
-                                  rect.y1 - (1.0 - ndc.y) * 0.5 * height);
+                                  (1.0 - ndc.y) * 0.5 * height - rect.y0);
             }
         }
         if (poly.size() < 3) continue;

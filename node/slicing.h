@@ -15,10 +15,11 @@
 namespace kdswap::node {
 
 // One vertex of a slice triangle. `position` is in clip coordinates of the rectangle's
-// viewport; the rest is the same for every vertex of a slice (flat): the plane's view depth
-// and the affine map from image-plane ndc to continuous index coordinates on that plane,
-// q = base + ndc.x·dx + ndc.y·dy, computed in double and rounded once — identical on every
-// rank for a given k, so that ownership tests agree bit for bit across bricks.
+// viewport, whose row j is frame row rect.y0 + j (y runs down the image); the rest is the same for
+// every vertex of a slice (flat): the plane's view depth and the affine map from image-plane ndc to
+// continuous index coordinates on that plane, q = base + ndc.x·dx + ndc.y·dy, computed in double
+// and rounded once — identical on every rank for a given k, so that ownership tests agree bit for
+// bit across bricks.
 struct SliceVertex {
     float position[2];
     float depth;

@@ -1,9 +1,10 @@
-// The brick renderer: a GL_R32F 3D texture of the brick, a 1024-entry RGBA32F transfer
-// function texture, and one draw call of view-aligned slice triangles, back to front, into a
-// float framebuffer object the size of the brick's screen rectangle. The fragment shader
-// recomputes the sample point q = base + ndc.x·dx + ndc.y·dy from the pixel centre, with
-// per-plane coefficients that do not depend on the brick, so neighbouring bricks test the
-// same float q against the same shared face and every sample is drawn exactly once.
+// The brick renderer: the brick as a GL_R32F 3D texture, its macro cells (value ranges, and
+// per frame their occupancy) as two small 3D textures, the transfer function as a 1024-entry
+// RGBA32F 1D texture, its pre-integration table as a 256² RGBA32F 2D texture (rebuilt only when
+// the table or the step changes), the gradient-opacity table as a 1D texture. A frame draws
+// either one quad over the brick's rectangle with the ray-casting program, or the slice
+// triangles back to front with the slicing program (then the caps), into a float framebuffer
+// object the size of the rectangle, and reads it back into the compositor's frame in place.
 #include "node/volume_renderer.h"
 
 #include <GL/gl.h>
@@ -13,13 +14,17 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include "node/empty_space.h"
 #include "node/osmesa_context.h"
+#include "node/program_cache.h"
 #include "node/slicing.h"
 #include "src/log.h"
+#include "src/preintegration.h"
 
 namespace kdswap::node {
 
@@ -30,93 +35,49 @@ void setRenderThreads(int threads) {
 
 namespace {
 
-const char* kVertexShader = R"(#version 450 core
-layout(location = 0) in vec2 position;
-layout(location = 1) in float depth;
-layout(location = 2) in vec3 base;
-layout(location = 3) in vec3 dx;
-layout(location = 4) in vec3 dy;
-flat out float vDepth;
-flat out vec3 vBase;
-flat out vec3 vDx;
-flat out vec3 vDy;
-void main() {
-    vDepth = depth;
-    vBase = base;
-    vDx = dx;
-    vDy = dy;
-    gl_Position = vec4(position, 0.0, 1.0);
-}
-)";
-
-// Per-fragment work is the sample point, the ownership test, two texture lookups and the
-// opacity correction; everything per frame or per plane is precomputed on the CPU.
-const char* kFragmentShader = R"(#version 450 core
-flat in float vDepth;
-flat in vec3 vBase;
-flat in vec3 vDx;
-flat in vec3 vDy;
-layout(location = 0) out vec4 outColor;
-layout(location = 1) out float outDepth;
-uniform sampler3D volume;
-uniform sampler1D transfer;
-uniform vec2 pixelOrigin;   // (x0, y1) of the rectangle in frame pixels, y down
-uniform vec2 ndcScale;      // (2/W, 2/H)
-uniform vec3 ownedLo;       // owned index region: lo ≤ q < hiTest per axis
-uniform vec3 ownedHiTest;   // hi, or the next float above hi where the face is closed
-uniform vec3 texScale;      // tex = q·texScale + texOffset
-uniform vec3 texOffset;
-uniform vec2 tfMap;         // lookup coordinate v·tfMap.x + tfMap.y
-uniform float alphaExponent;  // Δs/u
-uniform vec2 lateralScale;  // (hw, hh) for perspective, 0 for orthographic
-uniform float depthThreshold;
-void main() {
-    // pixelNdc of the frame pixel: (px + ½) = x0 + gl_FragCoord.x, (py + ½) = y1 − gl_FragCoord.y.
-    vec2 ndc = vec2((pixelOrigin.x + gl_FragCoord.x) * ndcScale.x - 1.0,
-                    1.0 - (pixelOrigin.y - gl_FragCoord.y) * ndcScale.y);
-    vec3 q = vBase + ndc.x * vDx + ndc.y * vDy;
-    if (any(lessThan(q, ownedLo)) || any(greaterThanEqual(q, ownedHiTest))) discard;
-    float v = textureLod(volume, q * texScale + texOffset, 0.0).r;
-    // NaN/Inf samples are transparent (bit test: immune to fast-math folding of isnan).
-    if ((floatBitsToUint(v) & 0x7f800000u) == 0x7f800000u) discard;
-    vec4 c = textureLod(transfer, v * tfMap.x + tfMap.y, 0.0);
-    if (!(c.a > 0.0)) discard;
-    // stepScale = |F + ndc.x·hw·R + ndc.y·hh·U| for an orthonormal frame.
-    vec2 lateral = ndc * lateralScale;
-    float stepScale = sqrt(1.0 + dot(lateral, lateral));
-    // α' = 1 − (1 − α)^(Δs·stepScale/u), premultiplied.
-    float a = 1.0 - pow(1.0 - c.a, alphaExponent * stepScale);
-    outColor = vec4(c.rgb * a, a);
-    outDepth = c.a >= depthThreshold ? vDepth : uintBitsToFloat(0x7f800000u);
-}
-)";
-
-GLuint compileShader(GLenum type, const char* source) {
-    const GLuint shader = glCreateShader(type);
-    glShaderSource(shader, 1, &source, nullptr);
-    glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[4096] = {0};
-        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-        throw Error(fmt("OSMesa: shader compilation failed: ", log));
-    }
-    return shader;
-}
-
 void checkGl(const char* what) {
     const GLenum e = glGetError();
     if (e == GL_OUT_OF_MEMORY) throw Error(fmt("OpenGL: out of memory in ", what));
-    if (e != GL_NO_ERROR)
-        checkFailed(__FILE__, __LINE__, fmt("GL error 0x", std::hex, e, " in ", what));
+    if (e != GL_NO_ERROR) throw Error(fmt("OpenGL: error 0x", std::hex, e, " in ", what));
 }
+
+// FNV-1a over bytes: tells whether a table changed since it was uploaded.
+std::uint64_t hashBytes(const void* data, std::size_t size,
+                        std::uint64_t h = 1469598103934665603u) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211u;
+    return h;
+}
+
+void textureParameters(GLenum target, GLint filter) {
+    glTexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
+    glTexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
+    glTexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    glTexParameteri(target, GL_TEXTURE_MAX_LEVEL, 0);
+}
+
+glm::vec3 v3(const glm::dvec3& v) { return glm::vec3(v); }
+
+// Texture units.
+enum Unit : int {
+    kVolumeUnit = 0,
+    kTransferUnit,
+    kPreintUnit,
+    kGradientUnit,
+    kOccupancyUnit,
+    kCellRangeUnit
+};
 
 }  // namespace
 
 struct VolumeRenderer::Impl {
     OsmesaContext context;
-    GLuint program = 0, vao = 0, vbo = 0, volumeTexture = 0, tfTexture = 0;
+    ProgramCache programs;
+    GLuint sliceVao = 0, sliceVbo = 0, quadVao = 0, quadVbo = 0;
+    GLuint volumeTexture = 0, tfTexture = 0, preintTexture = 0, gradientTexture = 0;
+    GLuint occupancyTexture = 0, cellRangeTexture = 0, counterBuffer = 0;
     GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
     int fboWidth = 0, fboHeight = 0;  // renderbuffer capacity (grows, never shrinks)
     bool fboHasDepth = false;
@@ -125,109 +86,26 @@ struct VolumeRenderer::Impl {
     // The brick.
     bool hasBrick = false;
     IndexFrame index;
+    glm::ivec3 volumeDims{0};
     Box3d ownedIndex;
     glm::bvec3 closedHi{false};
     glm::dvec3 texScale{0.0}, texOffset{0.0};
     float minValue = 0.0f, maxValue = 0.0f;
+    EmptySpaceGrid cells;
 
-    // Empty-space skipping: the brick's texels in cells of kCell³, each with the min/max of
-    // the texels any sample inside it can touch. A frame draws only the bounding box of the
-    // cells the transfer function makes visible: every sample outside it interpolates texels
-    // whose value range maps to zero opacity, so it would add exactly nothing.
-    static constexpr int kCell = 8;
-    glm::ivec3 cells{0};
-    std::vector<glm::vec2> cellRange;  // (min, max) per cell, x fastest; NaN-free
-    glm::ivec3 texDims{0};
-    Box3d indexDomain;
-
-    void buildCells(const ResampledBrick& brick) {
-        texDims = brick.dims;
-        indexDomain = brick.indexDomain;
-        cells = glm::max((brick.dims - 1 + kCell - 1) / kCell, glm::ivec3(1));
-        cellRange.assign(static_cast<std::size_t>(cells.x) * cells.y * cells.z,
-                         glm::vec2(std::numeric_limits<float>::infinity(),
-                                   -std::numeric_limits<float>::infinity()));
-        const glm::ivec3 d = brick.dims;
-        for (int z = 0; z < d.z; ++z)
-            for (int y = 0; y < d.y; ++y)
-                for (int x = 0; x < d.x; ++x) {
-                    const float v = brick.values[(static_cast<std::size_t>(z) * d.y + y) * d.x + x];
-                    if (!std::isfinite(v)) continue;
-                    // A sample in cell c touches texels kCell·c − 1 … kCell·(c + 1) + 1 (one
-                    // texel of slack for float rounding of the texture coordinate).
-                    const glm::ivec3 p(x, y, z);
-                    const glm::ivec3 c0 = glm::max((p - 2) / kCell, glm::ivec3(0));
-                    const glm::ivec3 c1 = glm::min((p + 1) / kCell, cells - 1);
-                    for (int cz = c0.z; cz <= c1.z; ++cz)
-                        for (int cy = c0.y; cy <= c1.y; ++cy)
-                            for (int cx = c0.x; cx <= c1.x; ++cx) {
-                                glm::vec2& r =
-                                    cellRange[(static_cast<std::size_t>(cz) * cells.y + cy) *
-                                                  cells.x +
-                                              cx];
-                                r.x = std::min(r.x, v);
-                                r.y = std::max(r.y, v);
-                            }
-                }
-    }
-
-    // The part of `owned` where `tf` can produce opacity; empty when none.
-    Box3d visibleRegion(const Box3d& owned, const TransferFunction& tf) const {
-        glm::ivec3 lo(std::numeric_limits<int>::max()), hi(-1);
-        for (int cz = 0; cz < cells.z; ++cz)
-            for (int cy = 0; cy < cells.y; ++cy)
-                for (int cx = 0; cx < cells.x; ++cx) {
-                    const glm::vec2 r =
-                        cellRange[(static_cast<std::size_t>(cz) * cells.y + cy) * cells.x + cx];
-                    if (!(r.x <= r.y) || !(tf.maxOpacity(r.x, r.y) > 0.0f)) continue;
-                    lo = glm::min(lo, glm::ivec3(cx, cy, cz));
-                    hi = glm::max(hi, glm::ivec3(cx, cy, cz));
-                }
-        if (hi.x < 0) return {glm::dvec3(1.0), glm::dvec3(0.0)};
-        Box3d box = owned;
-        for (int a = 0; a < 3; ++a) {
-            // Texel j sits at index position lo + j·(hi − lo)/(dims − 1).
-            const double step =
-                texDims[a] > 1 ? (indexDomain.hi[a] - indexDomain.lo[a]) / (texDims[a] - 1) : 0.0;
-            box.lo[a] = std::max(owned.lo[a], indexDomain.lo[a] + lo[a] * kCell * step);
-            box.hi[a] = std::min(owned.hi[a], indexDomain.lo[a] + (hi[a] + 1) * kCell * step);
-        }
-        return box;
-    }
-
-    struct {
-        GLint pixelOrigin, ndcScale, ownedLo, ownedHiTest, texScale, texOffset, tfMap,
-            alphaExponent, lateralScale, depthThreshold, volume, transfer;
-    } loc{};
+    // What the textures hold now, so unchanged tables are not uploaded or rebuilt again.
+    std::uint64_t tfHash = 0, preintKey = 0, gradientHash = 0, occupancyKey = 0;
+    std::vector<std::uint8_t> occupancy;
 
     Impl() {
         glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &maxRenderbuffer);
         glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3dTexture);
         glGetIntegerv(GL_MAX_VIEWPORT_DIMS, maxViewport);
-        const GLuint vs = compileShader(GL_VERTEX_SHADER, kVertexShader);
-        const GLuint fs = compileShader(GL_FRAGMENT_SHADER, kFragmentShader);
-        program = glCreateProgram();
-        glAttachShader(program, vs);
-        glAttachShader(program, fs);
-        glLinkProgram(program);
-        glDeleteShader(vs);
-        glDeleteShader(fs);
-        GLint ok = 0;
-        glGetProgramiv(program, GL_LINK_STATUS, &ok);
-        if (!ok) {
-            char log[4096] = {0};
-            glGetProgramInfoLog(program, sizeof log, nullptr, log);
-            throw Error(fmt("OSMesa: shader link failed: ", log));
-        }
-        const auto u = [&](const char* name) { return glGetUniformLocation(program, name); };
-        loc = {u("pixelOrigin"),  u("ndcScale"),       u("ownedLo"), u("ownedHiTest"),
-               u("texScale"),     u("texOffset"),      u("tfMap"),   u("alphaExponent"),
-               u("lateralScale"), u("depthThreshold"), u("volume"),  u("transfer")};
 
-        glGenVertexArrays(1, &vao);
-        glBindVertexArray(vao);
-        glGenBuffers(1, &vbo);
-        glBindBuffer(GL_ARRAY_BUFFER, vbo);
+        glGenVertexArrays(1, &sliceVao);
+        glBindVertexArray(sliceVao);
+        glGenBuffers(1, &sliceVbo);
+        glBindBuffer(GL_ARRAY_BUFFER, sliceVbo);
         const GLsizei stride = sizeof(SliceVertex);
         const auto attrib = [&](GLuint i, GLint n, std::size_t offset) {
             glEnableVertexAttribArray(i);
@@ -240,22 +118,40 @@ struct VolumeRenderer::Impl {
         attrib(3, 3, offsetof(SliceVertex, dx));
         attrib(4, 3, offsetof(SliceVertex, dy));
 
-        // Trilinear, clamp to edge: the texture covers the owned region plus half a voxel.
+        // The whole viewport as two triangles.
+        glGenVertexArrays(1, &quadVao);
+        glBindVertexArray(quadVao);
+        glGenBuffers(1, &quadVbo);
+        glBindBuffer(GL_ARRAY_BUFFER, quadVbo);
+        const float quad[12] = {-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1};
+        glBufferData(GL_ARRAY_BUFFER, sizeof quad, quad, GL_STATIC_DRAW);
+        glEnableVertexAttribArray(0);
+        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+
+        // Trilinear, clamp to edge: the texture covers the owned region plus its margin.
         glGenTextures(1, &volumeTexture);
         glBindTexture(GL_TEXTURE_3D, volumeTexture);
-        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
+        textureParameters(GL_TEXTURE_3D, GL_LINEAR);
         // Linear between table entries, clamped at the ends: TransferFunction::lookup.
         glGenTextures(1, &tfTexture);
         glBindTexture(GL_TEXTURE_1D, tfTexture);
-        glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAX_LEVEL, 0);
+        textureParameters(GL_TEXTURE_1D, GL_LINEAR);
+        glGenTextures(1, &preintTexture);
+        glBindTexture(GL_TEXTURE_2D, preintTexture);
+        textureParameters(GL_TEXTURE_2D, GL_LINEAR);
+        glGenTextures(1, &gradientTexture);
+        glBindTexture(GL_TEXTURE_1D, gradientTexture);
+        textureParameters(GL_TEXTURE_1D, GL_LINEAR);
+        glGenTextures(1, &occupancyTexture);
+        glBindTexture(GL_TEXTURE_3D, occupancyTexture);
+        textureParameters(GL_TEXTURE_3D, GL_NEAREST);
+        glGenTextures(1, &cellRangeTexture);
+        glBindTexture(GL_TEXTURE_3D, cellRangeTexture);
+        textureParameters(GL_TEXTURE_3D, GL_NEAREST);
+        glGenBuffers(1, &counterBuffer);
+        glBindBuffer(GL_ATOMIC_COUNTER_BUFFER, counterBuffer);
+        const GLuint zero = 0;
+        glBufferData(GL_ATOMIC_COUNTER_BUFFER, sizeof zero, &zero, GL_DYNAMIC_READ);
 
         glGenFramebuffers(1, &fbo);
         glGenRenderbuffers(1, &colorBuffer);
@@ -272,17 +168,19 @@ struct VolumeRenderer::Impl {
         glDeleteFramebuffers(1, &fbo);
         glDeleteRenderbuffers(1, &colorBuffer);
         glDeleteRenderbuffers(1, &depthBuffer);
-        glDeleteTextures(1, &volumeTexture);
-        glDeleteTextures(1, &tfTexture);
-        glDeleteBuffers(1, &vbo);
-        glDeleteVertexArrays(1, &vao);
-        glDeleteProgram(program);
+        const GLuint textures[] = {volumeTexture,   tfTexture,        preintTexture,
+                                   gradientTexture, occupancyTexture, cellRangeTexture};
+        glDeleteTextures(6, textures);
+        glDeleteBuffers(1, &counterBuffer);
+        glDeleteBuffers(1, &sliceVbo);
+        glDeleteBuffers(1, &quadVbo);
+        glDeleteVertexArrays(1, &sliceVao);
+        glDeleteVertexArrays(1, &quadVao);
     }
 
     // Grows the renderbuffers to hold w×h (they are reused across frames).
     void ensureFramebuffer(int w, int h, bool withDepth) {
-        const bool grow = w > fboWidth || h > fboHeight || (withDepth && !fboHasDepth);
-        if (!grow) return;
+        if (w <= fboWidth && h <= fboHeight && (!withDepth || fboHasDepth)) return;
         fboWidth = std::max(fboWidth, w);
         fboHeight = std::max(fboHeight, h);
         fboHasDepth = fboHasDepth || withDepth;
@@ -297,11 +195,202 @@ struct VolumeRenderer::Impl {
             glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER,
                                       depthBuffer);
         }
-        checkGl("framebuffer allocation");
-        const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-        if (status != GL_FRAMEBUFFER_COMPLETE)
-            throw Error(fmt("OpenGL: framebuffer of ", fboWidth, "x", fboHeight,
-                            " RGBA32F is incomplete (status 0x", std::hex, status, ")"));
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw Error(
+                fmt("OSMesa: cannot make a ", fboWidth, "x", fboHeight, " float framebuffer"));
+        checkGl("framebuffer");
+    }
+
+    // The per-frame tables, uploaded or rebuilt only when they changed.
+    void updateTables(const RenderParams& params, const TransferFunction& tf,
+                      const GradientOpacity* go) {
+        constexpr int n = TransferFunction::kTableSize;
+        const std::uint64_t h = hashBytes(tf.table().data(), n * sizeof(glm::vec4),
+                                          hashBytes(&params.tfRangeMin, 2 * sizeof(double)));
+        if (h != tfHash) {
+            glActiveTexture(GL_TEXTURE0 + kTransferUnit);
+            glBindTexture(GL_TEXTURE_1D, tfTexture);
+            glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, n, 0, GL_RGBA, GL_FLOAT, tf.table().data());
+            tfHash = h;
+        }
+        if (params.classification == Classification::Pre &&
+            params.style.projection == Projection::Composite) {
+            const double length = params.sampleDistance, unit = params.opacityUnitDistance;
+            const std::uint64_t key =
+                hashBytes(&unit, sizeof unit, hashBytes(&length, sizeof length, h));
+            if (key != preintKey) {
+                const PreintegrationTable table(tf, length, unit);
+                constexpr int m = PreintegrationTable::kSize;
+                glActiveTexture(GL_TEXTURE0 + kPreintUnit);
+                glBindTexture(GL_TEXTURE_2D, preintTexture);
+                glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, m, m, 0, GL_RGBA, GL_FLOAT,
+                             table.table().data());
+                preintKey = key;
+            }
+        }
+        if (params.style.gradientOpacity) {
+            KDSWAP_CHECK(go != nullptr);
+            KDSWAP_CHECK_EQ(static_cast<int>(go->table.size()), GradientOpacity::kTableSize);
+            const std::uint64_t g = hashBytes(go->table.data(), go->table.size() * sizeof(float));
+            if (g != gradientHash) {
+                glActiveTexture(GL_TEXTURE0 + kGradientUnit);
+                glBindTexture(GL_TEXTURE_1D, gradientTexture);
+                glTexImage1D(GL_TEXTURE_1D, 0, GL_R32F, GradientOpacity::kTableSize, 0, GL_RED,
+                             GL_FLOAT, go->table.data());
+                gradientHash = g;
+            }
+        }
+        glActiveTexture(GL_TEXTURE0);
+        checkGl("tables");
+    }
+
+    // The cells the frame's classification can show, uploaded when they changed.
+    void updateOccupancy(const RenderParams& params, const TransferFunction& tf, double widen) {
+        const VolumeStyle& st = params.style;
+        std::uint64_t key = hashBytes(&widen, sizeof widen, tfHash);
+        key = hashBytes(&st.projection, sizeof st.projection, key);
+        float isos[kMaxIsosurfaces] = {};
+        const int isoCount = st.projection == Projection::Composite ? st.isoCount : 0;
+        for (int i = 0; i < isoCount; ++i) isos[i] = st.iso[i].value;
+        key = hashBytes(isos, sizeof isos, hashBytes(&isoCount, sizeof isoCount, key));
+        if (key == occupancyKey) return;
+        occupancy = st.projection == Projection::Composite
+                        ? cells.occupancy(tf, widen, isos, isoCount)
+                        : cells.finiteCells();
+        const glm::ivec3 c = cells.cells();
+        glActiveTexture(GL_TEXTURE0 + kOccupancyUnit);
+        glBindTexture(GL_TEXTURE_3D, occupancyTexture);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_R8, c.x, c.y, c.z, 0, GL_RED, GL_UNSIGNED_BYTE,
+                     occupancy.data());
+        glActiveTexture(GL_TEXTURE0);
+        checkGl("occupancy");
+        occupancyKey = key;
+    }
+
+    void setUniforms(Program& prog, const RenderParams& params, const CameraFrame& frame,
+                     const TransferFunction& tf, const GradientOpacity* go, const Rect& rect,
+                     const Box3d& rayBox) {
+        const GLuint id = prog.id();
+        const auto u1f = [&](const char* name, double v) {
+            glProgramUniform1f(id, prog.location(name), static_cast<float>(v));
+        };
+        const auto u2f = [&](const char* name, double a, double b) {
+            glProgramUniform2f(id, prog.location(name), static_cast<float>(a),
+                               static_cast<float>(b));
+        };
+        const auto u3f = [&](const char* name, const glm::vec3& v) {
+            glProgramUniform3f(id, prog.location(name), v.x, v.y, v.z);
+        };
+        const auto u1i = [&](const char* name, int v) {
+            glProgramUniform1i(id, prog.location(name), v);
+        };
+        const int W = params.width, H = params.height;
+        const glm::dvec3 s = index.spacing;
+        const VolumeStyle& st = params.style;
+
+        u1i("volume", kVolumeUnit);
+        u1i("transfer", kTransferUnit);
+        u1i("preint", kPreintUnit);
+        u1i("gradOpacity", kGradientUnit);
+        u1i("occupancy", kOccupancyUnit);
+        u1i("cellRange", kCellRangeUnit);
+
+        u2f("pixelOrigin", rect.x0, rect.y0);
+        u2f("ndcScale", 2.0 / W, 2.0 / H);
+        // Index coordinates of p = pointAt(ndc, t): q = (p − origin)/spacing.
+        u3f("qEye", v3((frame.eye - index.origin) / s));
+        u3f("qForward", v3(frame.forward / s));
+        u3f("qRight", v3(frame.halfWidth * frame.right / s));
+        u3f("qUp", v3(frame.halfHeight * frame.up / s));
+        u3f("wForward", v3(frame.forward));
+        u3f("wRight", v3(frame.halfWidth * frame.right));
+        u3f("wUp", v3(frame.halfHeight * frame.up));
+        u1f("ds", params.sampleDistance);
+
+        const glm::vec3 lo(ownedIndex.lo);
+        glm::vec3 hi(ownedIndex.hi);
+        // q ≤ hi ⇔ q < nextafter(hi): one comparison for closed and open faces alike.
+        for (int a = 0; a < 3; ++a)
+            if (closedHi[a]) hi[a] = std::nextafter(hi[a], std::numeric_limits<float>::infinity());
+        u3f("ownedLo", lo);
+        u3f("ownedHiTest", hi);
+        u3f("volumeHi", glm::vec3(volumeDims - 1));
+        u3f("texScale", v3(texScale));
+        u3f("texOffset", v3(texOffset));
+
+        // The table as a texture: ((v − min)/(max − min)·(N − 1) + ½)/N hits entry i exactly at
+        // its value, as TransferFunction::lookup does.
+        constexpr int n = TransferFunction::kTableSize;
+        const double tfScale = (n - 1) / ((tf.rangeMax() - tf.rangeMin()) * n);
+        u2f("tfMap", tfScale, 0.5 / n - tf.rangeMin() * tfScale);
+        u1f("alphaExponent", params.sampleDistance / params.opacityUnitDistance);
+        constexpr int m = PreintegrationTable::kSize;
+        const double preScale = (m - 1) / ((tf.rangeMax() - tf.rangeMin()) * m);
+        u2f("preMap", preScale, 0.5 / m - tf.rangeMin() * preScale);
+        u1f("depthThreshold", params.depthThreshold);
+
+        u3f("invTwoSpacing", v3(0.5 / s));
+        u1f("gradientEpsilon", params.gradientEpsilon);
+        const Lighting& l = st.lighting;
+        u3f("lightDir", l.headlight ? v3(-frame.forward) : glm::normalize(l.direction));
+        glProgramUniform4f(id, prog.location("lightTerms"), l.ambient, l.diffuse, l.specular,
+                           l.shininess);
+        u3f("goochCool", st.gooch.cool);
+        u3f("goochWarm", st.gooch.warm);
+        u2f("goochAB", st.gooch.alpha, st.gooch.beta);
+        u3f("silColour", st.silhouettes.colour);
+        u3f("silParams",
+            glm::vec3(st.silhouettes.threshold, st.silhouettes.sharpness, st.silhouettes.gradient));
+        u3f("cueNear", st.depthCue.nearColour);
+        u3f("cueFar", st.depthCue.farColour);
+        u3f("cueParams", glm::vec3(st.depthCue.near, st.depthCue.far, st.depthCue.strength));
+        if (st.gradientOpacity && go) {
+            constexpr int g = GradientOpacity::kTableSize;
+            const double goScale = (g - 1) / (go->max * g);
+            u2f("goMap", goScale, 0.5 / g);
+        }
+        float isoValues[kMaxIsosurfaces] = {};
+        glm::vec4 isoColours[kMaxIsosurfaces];
+        for (int i = 0; i < st.isoCount; ++i)
+            isoValues[i] = st.iso[i].value, isoColours[i] = st.iso[i].rgba;
+        if (st.isoCount > 0) {
+            glProgramUniform1fv(id, prog.location("isoValue[0]"), st.isoCount, isoValues);
+            glProgramUniform4fv(id, prog.location("isoColour[0]"), st.isoCount, &isoColours[0].x);
+        }
+
+        // Clipping in index space: (p − o)·n ≥ 0 with p = origin + q·s is
+        // q·(s·n) + (origin − o)·n ≥ 0.
+        const Clipping& c = params.clip;
+        if (c.planeCount > 0) {
+            glm::vec4 planes[kMaxClipPlanes];
+            glm::vec3 normals[kMaxClipPlanes];
+            for (int i = 0; i < c.planeCount; ++i) {
+                const ClipPlane& pl = c.planes[i];
+                planes[i] =
+                    glm::vec4(v3(s * pl.normal),
+                              static_cast<float>(glm::dot(index.origin - pl.point, pl.normal)));
+                normals[i] = v3(pl.normal);
+            }
+            glProgramUniform4fv(id, prog.location("clipPlane[0]"), c.planeCount, &planes[0].x);
+            glProgramUniform3fv(id, prog.location("clipNormal[0]"), c.planeCount, &normals[0].x);
+        }
+        if (c.box) {
+            const glm::dvec3 a = (c.boxWorld.lo - index.origin) / s;
+            const glm::dvec3 b = (c.boxWorld.hi - index.origin) / s;
+            u3f("clipBoxLo", v3(glm::min(a, b)));
+            u3f("clipBoxHi", v3(glm::max(a, b)));
+        }
+        u3f("spacingSign",
+            glm::vec3(s.x < 0 ? -1.0f : 1.0f, s.y < 0 ? -1.0f : 1.0f, s.z < 0 ? -1.0f : 1.0f));
+        u1f("capGain", c.capGain);
+
+        u1f("ertThreshold", params.earlyTermination);
+        u3f("rayLo", v3(rayBox.lo));
+        u3f("rayHi", v3(rayBox.hi));
+        u3f("cellOrigin", v3(cells.origin()));
+        u3f("cellSize", v3(cells.size()));
+        const glm::ivec3 cc = cells.cells();
+        glProgramUniform3i(id, prog.location("cellCount"), cc.x, cc.y, cc.z);
     }
 };
 
@@ -312,27 +401,26 @@ std::string VolumeRenderer::glDescription() const { return impl_->context.descri
 
 void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& volume) {
     Impl& r = *impl_;
-    const glm::ivec3 d = brick.dims;
-    KDSWAP_CHECK(d.x >= 1 && d.y >= 1 && d.z >= 1);
-    KDSWAP_CHECK_EQ(brick.values.size(), static_cast<std::size_t>(d.x) * d.y * d.z);
-    if (d.x > r.max3dTexture || d.y > r.max3dTexture || d.z > r.max3dTexture)
-        throw Error(fmt(volume.path, ": brick texture ", d.x, "x", d.y, "x", d.z,
-                        " exceeds GL_MAX_3D_TEXTURE_SIZE ", r.max3dTexture,
-                        "; expected more render ranks or a lower brick resolution"));
-    for (int a = 0; a < 3; ++a)
-        if (!(volume.spacing[a] != 0.0) || !std::isfinite(volume.spacing[a]))
-            throw Error(fmt(volume.path, ": spacing ", volume.spacing[a],
-                            ": expected a finite non-zero number"));
     r.context.makeCurrent();
+    const glm::ivec3 d = brick.dims;
+    KDSWAP_CHECK_EQ(static_cast<long long>(brick.values.size()),
+                    static_cast<long long>(d.x) * d.y * d.z);
+    if (d.x > r.max3dTexture || d.y > r.max3dTexture || d.z > r.max3dTexture)
+        throw Error(fmt("brick texture ", d.x, "x", d.y, "x", d.z,
+                        ": exceeds GL_MAX_3D_TEXTURE_SIZE ", r.max3dTexture,
+                        "; use a smaller --brick-res or more ranks"));
+    glActiveTexture(GL_TEXTURE0 + kVolumeUnit);
     glBindTexture(GL_TEXTURE_3D, r.volumeTexture);
     glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, d.x, d.y, d.z, 0, GL_RED, GL_FLOAT,
                  brick.values.data());
-    checkGl("brick texture upload");
+    checkGl("brick upload");
 
-    r.index = {volume.origin, volume.spacing};
+    r.index.origin = volume.origin;
+    r.index.spacing = volume.spacing;
+    r.volumeDims = volume.dims;
     r.ownedIndex = brick.ownedIndexRegion;
-    // The upper face is closed where it is the volume's boundary, so the last voxel plane is
-    // drawn; elsewhere the neighbour owns it.
+    // A sample exactly on the volume's upper face belongs to the brick at that face; every
+    // other face is half-open, so a sample on a face shared by two bricks is drawn once.
     for (int a = 0; a < 3; ++a) r.closedHi[a] = brick.ownedIndexRegion.hi[a] >= volume.dims[a] - 1;
     // tex = ((q − lo)/(hi − lo)·(dims − 1) + ½)/dims, the texel centres spanning the domain.
     for (int a = 0; a < 3; ++a) {
@@ -347,39 +435,103 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     }
     r.minValue = brick.minValue;
     r.maxValue = brick.maxValue;
-    r.buildCells(brick);
+    r.cells = EmptySpaceGrid(brick);
+    // The cells' value ranges, for the projections' leaps.
+    const glm::ivec3 c = r.cells.cells();
+    glActiveTexture(GL_TEXTURE0 + kCellRangeUnit);
+    glBindTexture(GL_TEXTURE_3D, r.cellRangeTexture);
+    glTexImage3D(GL_TEXTURE_3D, 0, GL_RG32F, c.x, c.y, c.z, 0, GL_RG, GL_FLOAT,
+                 r.cells.ranges().data());
+    glActiveTexture(GL_TEXTURE0);
+    checkGl("cell ranges");
+    r.occupancyKey = 0;
     r.hasBrick = true;
 }
 
-BrickImage VolumeRenderer::render(const RenderParams& params, const TransferFunction& tf) {
+void VolumeRenderer::render(const RenderParams& params, const TransferFunction& tf,
+                            const GradientOpacity* gradientOpacity, comp::Frame& frame,
+                            RenderCounters* counters, bool countSamples) {
     Impl& r = *impl_;
     KDSWAP_CHECK(r.hasBrick);
     KDSWAP_CHECK(params.sampleDistance > 0.0);
     KDSWAP_CHECK(params.opacityUnitDistance > 0.0);
     KDSWAP_CHECK_EQ(static_cast<int>(tf.table().size()), TransferFunction::kTableSize);
     const int W = params.width, H = params.height;
+    KDSWAP_CHECK(frame.format == comp::PixelFormat::Rgba32f);
+    KDSWAP_CHECK_EQ(frame.width, W);
+    KDSWAP_CHECK_EQ(frame.height, H);
+    KDSWAP_CHECK_EQ(frame.depth.empty(), !params.withDepth);
     const int maxSize = std::min({r.maxRenderbuffer, r.maxViewport[0], r.maxViewport[1]});
     if (W < 1 || H < 1 || W > maxSize || H > maxSize)
         throw Error(fmt("image size ", W, "x", H, ": expected 1 to ", maxSize,
                         " pixels per side (GL_MAX_RENDERBUFFER_SIZE)"));
-    BrickImage out{Image(W, H, params.withDepth), Rect{}};
+    KDSWAP_CHECK_EQ(frame.color.size(), static_cast<std::size_t>(W) * H * 16);
+    RenderCounters unused;
+    RenderCounters& count = counters ? *counters : unused;
+    count = {};
+    count.empty = true;
+    frame.active = {};
 
-    // Nothing the transfer function can make visible: no GL work at all.
-    if (!(tf.maxOpacity(r.minValue, r.maxValue) > 0.0f)) return out;
-    // Draw only where the transfer function can show something; ownership still follows the
-    // whole owned region, so the samples drawn are exactly those of the full brick.
-    const Box3d visible = r.visibleRegion(r.ownedIndex, tf);
-    if (visible.hi.x < visible.lo.x || visible.hi.y < visible.lo.y || visible.hi.z < visible.lo.z)
-        return out;
-    const CameraFrame frame = cameraFrame(params.camera, static_cast<double>(W) / H);
-    const Rect rect = screenRect(frame, worldFromIndex(r.index, visible), W, H);
-    if (rect.empty()) return out;
-    const std::vector<SliceVertex> vertices =
-        sliceTriangles(frame, r.index, visible, params.sampleDistance, W, H, rect);
-    if (vertices.empty()) return out;
-    const int w = rect.width(), h = rect.height();
+    const VolumeStyle& st = params.style;
+    const bool composite = st.projection == Projection::Composite;
+    const bool pre = composite && params.classification == Classification::Pre;
+    const int isoCount = composite ? st.isoCount : 0;
+    // Pre-integration looks the table up bilinearly, a bin beyond the segment's values.
+    const double widen =
+        pre ? (tf.rangeMax() - tf.rangeMin()) / (PreintegrationTable::kSize - 1) : 0.0;
+    // A brick the classification cannot make visible does no GL work (projections look at
+    // every finite value).
+    if (composite && params.emptySpaceSkipping) {
+        bool visible = tf.maxOpacity(r.minValue - widen, r.maxValue + widen) > 0.0f;
+        for (int i = 0; i < isoCount && !visible; ++i)
+            visible = st.iso[i].value >= r.minValue && st.iso[i].value <= r.maxValue;
+        if (!visible) return;
+    }
 
     r.context.makeCurrent();
+    r.updateTables(params, tf, gradientOpacity);
+    r.updateOccupancy(params, tf, widen);
+    Box3d box =
+        params.emptySpaceSkipping ? r.cells.occupiedBox(r.occupancy, r.ownedIndex) : r.ownedIndex;
+    if (box.hi.x < box.lo.x || box.hi.y < box.lo.y || box.hi.z < box.lo.z) return;
+    const CameraFrame camera = cameraFrame(params.camera, static_cast<double>(W) / H);
+    // Segments (pre-integration) and isosurface crossings reach one step beyond a sample:
+    // those starting in an empty cell next to an occupied one still count.
+    if (pre || isoCount > 0) {
+        const double maxStepScale =
+            camera.orthographic ? 1.0 : camera.stepScale(glm::dvec2(1.0, 1.0));
+        const glm::dvec3 reach = params.sampleDistance * maxStepScale / glm::abs(r.index.spacing);
+        box = {glm::max(box.lo - reach - 1.0, r.ownedIndex.lo),
+               glm::min(box.hi + reach + 1.0, r.ownedIndex.hi)};
+    }
+    const Rect rect = screenRect(camera, worldFromIndex(r.index, box), W, H);
+    if (rect.empty()) return;
+    const bool slicing = params.method == RenderMethod::Slice;
+    std::vector<SliceVertex> vertices;
+    if (slicing) {
+        vertices = sliceTriangles(camera, r.index, box, params.sampleDistance, W, H, rect);
+        if (vertices.empty() && !(params.clip.active() && params.clip.capping && composite)) return;
+    }
+    const int w = rect.width(), h = rect.height();
+
+    ShaderVariant variant;
+    variant.method = params.method;
+    variant.orthographic = camera.orthographic;
+    variant.preintegrated = pre;
+    variant.projection = st.projection;
+    variant.shading = composite ? st.shading : Shading::None;
+    variant.silhouettes = composite && st.silhouettes.enabled;
+    variant.gradientOpacity = composite && st.gradientOpacity;
+    variant.depthCue = composite && st.depthCue.enabled;
+    variant.isoCount = isoCount;
+    variant.clipPlanes = params.clip.planeCount;
+    variant.clipBox = params.clip.box;
+    variant.capping = composite && params.clip.active() && params.clip.capping;
+    variant.withDepth = params.withDepth;
+    // A projection's depth is its first sample over the threshold: no leaps past it.
+    variant.leap = params.emptySpaceSkipping && (composite || !params.withDepth);
+    variant.countSamples = countSamples;
+
     r.ensureFramebuffer(w, h, params.withDepth);
     glBindFramebuffer(GL_FRAMEBUFFER, r.fbo);
     const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
@@ -387,81 +539,112 @@ BrickImage VolumeRenderer::render(const RenderParams& params, const TransferFunc
     glViewport(0, 0, w, h);
     glScissor(0, 0, w, h);
     glEnable(GL_SCISSOR_TEST);
-    const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-    const float far[4] = {kNoDepth, 0.0f, 0.0f, 0.0f};
-    glClearBufferfv(GL_COLOR, 0, zero);
-    if (params.withDepth) glClearBufferfv(GL_COLOR, 1, far);
-
-    // Back to front: C = Cs + (1 − αs)·Cd; depth keeps the nearest qualifying plane.
-    glEnable(GL_BLEND);
-    glBlendEquationi(0, GL_FUNC_ADD);
-    glBlendFunci(0, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    glBlendEquationi(1, GL_MIN);
-    glBlendFunci(1, GL_ONE, GL_ONE);
-
-    // The table as a texture; the lookup coordinate ((v − min)/(max − min)·(N − 1) + ½)/N
-    // hits entry i exactly at its value, as TransferFunction::lookup does.
-    constexpr int n = TransferFunction::kTableSize;
-    glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_1D, r.tfTexture);
-    glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, n, 0, GL_RGBA, GL_FLOAT, tf.table().data());
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_3D, r.volumeTexture);
-    const double tfScale = (n - 1) / ((tf.rangeMax() - tf.rangeMin()) * n);
-    const double tfOffset = 0.5 / n - tf.rangeMin() * tfScale;
-
-    glUseProgram(r.program);
-    glUniform1i(r.loc.volume, 0);
-    glUniform1i(r.loc.transfer, 1);
-    glUniform2f(r.loc.pixelOrigin, static_cast<float>(rect.x0), static_cast<float>(rect.y1));
-    glUniform2f(r.loc.ndcScale, static_cast<float>(2.0 / W), static_cast<float>(2.0 / H));
-    const glm::vec3 lo(r.ownedIndex.lo);
-    glm::vec3 hi(r.ownedIndex.hi);
-    // q ≤ hi ⇔ q < nextafter(hi): one comparison for closed and open faces alike.
-    for (int a = 0; a < 3; ++a)
-        if (r.closedHi[a]) hi[a] = std::nextafter(hi[a], std::numeric_limits<float>::infinity());
-    glUniform3f(r.loc.ownedLo, lo.x, lo.y, lo.z);
-    glUniform3f(r.loc.ownedHiTest, hi.x, hi.y, hi.z);
-    const glm::vec3 ts(r.texScale), to(r.texOffset);
-    glUniform3f(r.loc.texScale, ts.x, ts.y, ts.z);
-    glUniform3f(r.loc.texOffset, to.x, to.y, to.z);
-    glUniform2f(r.loc.tfMap, static_cast<float>(tfScale), static_cast<float>(tfOffset));
-    glUniform1f(r.loc.alphaExponent,
-                static_cast<float>(params.sampleDistance / params.opacityUnitDistance));
-    if (frame.orthographic)
-        glUniform2f(r.loc.lateralScale, 0.0f, 0.0f);
-    else
-        glUniform2f(r.loc.lateralScale, static_cast<float>(frame.halfWidth),
-                    static_cast<float>(frame.halfHeight));
-    glUniform1f(r.loc.depthThreshold, params.depthThreshold);
-
-    glBindVertexArray(r.vao);
-    glBindBuffer(GL_ARRAY_BUFFER, r.vbo);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SliceVertex)),
-                 vertices.data(), GL_STREAM_DRAW);
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
-
-    // Read back the rectangle; GL rows go bottom up, image rows top down.
-    std::vector<glm::vec4> rgba(static_cast<std::size_t>(w) * h);
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, rgba.data());
-    for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i)
-            out.image.at(rect.x0 + i, rect.y1 - 1 - j) = rgba[static_cast<std::size_t>(j) * w + i];
-    if (params.withDepth) {
-        std::vector<float> depth(static_cast<std::size_t>(w) * h);
-        glReadBuffer(GL_COLOR_ATTACHMENT1);
-        glReadPixels(0, 0, w, h, GL_RED, GL_FLOAT, depth.data());
-        for (int j = 0; j < h; ++j)
-            for (int i = 0; i < w; ++i) {
-                const float t = depth[static_cast<std::size_t>(j) * w + i];
-                out.image.depthAt(rect.x0 + i, rect.y1 - 1 - j) = std::isfinite(t) ? t : kNoDepth;
-            }
+    const auto bindTextures = [&]() {
+        const std::pair<int, std::pair<GLenum, GLuint>> units[] = {
+            {kVolumeUnit, {GL_TEXTURE_3D, r.volumeTexture}},
+            {kTransferUnit, {GL_TEXTURE_1D, r.tfTexture}},
+            {kPreintUnit, {GL_TEXTURE_2D, r.preintTexture}},
+            {kGradientUnit, {GL_TEXTURE_1D, r.gradientTexture}},
+            {kOccupancyUnit, {GL_TEXTURE_3D, r.occupancyTexture}},
+            {kCellRangeUnit, {GL_TEXTURE_3D, r.cellRangeTexture}}};
+        for (const auto& [unit, tex] : units) {
+            glActiveTexture(GL_TEXTURE0 + unit);
+            glBindTexture(tex.first, tex.second);
+        }
+        glActiveTexture(GL_TEXTURE0);
+    };
+    bindTextures();
+    if (countSamples) {
+        const GLuint zero = 0;
+        glBindBuffer(GL_ATOMIC_COUNTER_BUFFER, r.counterBuffer);
+        glBufferSubData(GL_ATOMIC_COUNTER_BUFFER, 0, sizeof zero, &zero);
+        glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, 0, r.counterBuffer);
     }
+
+    const Projection proj = st.projection;
+    if (!slicing) {
+        // One fragment a pixel writes every pixel of the rectangle: nothing to clear or blend.
+        Program& prog = r.programs.get(variant);
+        r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+        glDisable(GL_BLEND);
+        glUseProgram(prog.id());
+        glBindVertexArray(r.quadVao);
+        glDrawArrays(GL_TRIANGLES, 0, 6);
+        count.pixels = static_cast<long long>(w) * h;
+    } else {
+        // Back to front: over, C = Cs + (1 − αs)·Cd; mip and minip (stored as −v) blend with
+        // max over a clear of −FLT_MAX, average adds; depth keeps the nearest.
+        const float lowest = -std::numeric_limits<float>::max();
+        const float clear[4] = {
+            proj == Projection::Mip || proj == Projection::Minip ? lowest : 0.0f, 0.0f, 0.0f, 0.0f};
+        const float far[4] = {kNoDepth, 0.0f, 0.0f, 0.0f};
+        glClearBufferfv(GL_COLOR, 0, clear);
+        if (params.withDepth) glClearBufferfv(GL_COLOR, 1, far);
+        glEnable(GL_BLEND);
+        if (proj == Projection::Composite) {
+            glBlendEquationi(0, GL_FUNC_ADD);
+            glBlendFunci(0, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+        } else {
+            glBlendEquationi(0, proj == Projection::Average ? GL_FUNC_ADD : GL_MAX);
+            glBlendFunci(0, GL_ONE, GL_ONE);
+        }
+        glBlendEquationi(1, GL_MIN);
+        glBlendFunci(1, GL_ONE, GL_ONE);
+        if (!vertices.empty()) {
+            Program& prog = r.programs.get(variant);
+            r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+            glUseProgram(prog.id());
+            glBindVertexArray(r.sliceVao);
+            glBindBuffer(GL_ARRAY_BUFFER, r.sliceVbo);
+            glBufferData(GL_ARRAY_BUFFER,
+                         static_cast<GLsizeiptr>(vertices.size() * sizeof(SliceVertex)),
+                         vertices.data(), GL_STREAM_DRAW);
+            glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
+        }
+        if (variant.capping) {
+            ShaderVariant capVariant = variant;
+            capVariant.capPass = true;
+            Program& prog = r.programs.get(capVariant);
+            r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+            glUseProgram(prog.id());
+            glBindVertexArray(r.quadVao);
+            glDrawArrays(GL_TRIANGLES, 0, 6);
+        }
+        count.pixels = static_cast<long long>(vertices.size() / 3);  // triangles
+    }
+
+    // Read back the rectangle straight into the frame: FBO row j is frame row y0 + j.
+    const std::size_t at = static_cast<std::size_t>(rect.y0) * W + rect.x0;
+    glPixelStorei(GL_PACK_ROW_LENGTH, W);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, frame.color.data() + at * 16);
+    if (params.withDepth) {
+        glReadBuffer(GL_COLOR_ATTACHMENT1);
+        glReadPixels(0, 0, w, h, GL_RED, GL_FLOAT, frame.depth.data() + at);
+    }
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
     glDisable(GL_SCISSOR_TEST);
+    if (countSamples) {
+        GLuint n = 0;
+        glGetBufferSubData(GL_ATOMIC_COUNTER_BUFFER, 0, sizeof n, &n);
+        count.samples = n;
+    }
     checkGl("brick render");
-    out.rect = rect;
-    return out;
+    if (slicing && (proj == Projection::Mip || proj == Projection::Minip)) {
+        // The compositor's encoding: empty pixels all zero, minip's value back to +v.
+        for (int y = rect.y0; y < rect.y1; ++y) {
+            float* p = reinterpret_cast<float*>(frame.color.data()) +
+                       (static_cast<std::size_t>(y) * W + rect.x0) * 4;
+            for (int x = 0; x < w; ++x, p += 4) {
+                if (!(p[3] > 0.0f))
+                    p[0] = p[1] = p[2] = p[3] = 0.0f;
+                else if (proj == Projection::Minip)
+                    p[0] = -p[0];
+            }
+        }
+    }
+    frame.active = rect;
+    count.empty = false;
 }
 
 }  // namespace kdswap::node

@@ -1,20 +1,26 @@
-// Renders one brick with OSMesa 3D-texture slicing. Every GL/OSMesa type stays inside the .cpp.
+// Renders one brick through OSMesa, by ray casting in the fragment shader or by 3D-texture
+// slicing (RenderParams::method), straight into the compositor's rgba32f frame. Every GL/OSMesa
+// type stays inside node/.
 //
-// Slices are view-aligned polygons where the global slicing planes — view depths t_k = k·Δs
-// for integer k, the same on every rank — cut the brick's owned region (grown by a quarter
-// voxel). The fragment shader recomputes the sample point from the pixel centre and t_k
-// exactly as CameraFrame::pointAt does, and keeps it only when it lies in the brick's owned
-// region (half-open, closed at the volume's upper faces), so every sample of the whole volume
-// is drawn by exactly one brick. Post-classification: interpolate, then look up the transfer
-// function; opacity is corrected for the ray step, α' = 1 − (1 − α)^(Δs_ray/u), and colour
-// premultiplied. Slices blend back to front with C = Cs + (1 − αs)·Cd into an RGBA32F target.
-// Empty space is skipped exactly: the polygons cover only the bounding box of the brick's 8³
-// texel cells whose value range the transfer function maps to non-zero opacity.
+// Both methods take the same global samples, view depths t_k = k·Δs with k integer, the same on
+// every rank: the shaders recompute each sample point from the pixel with the same float
+// arithmetic on every rank and keep it only when it lies in the brick's owned region
+// (half-open, closed at the volume's upper faces), so every sample of the whole volume is drawn
+// by exactly one brick and images are seamless at any rank count. The per-sample model —
+// classification, styles, isosurfaces, clipping — is docs/styles.md, the same as the CPU
+// reference (src/reference_render.h).
+//
+// Empty space costs nothing: a brick whose value range the classification maps to zero opacity
+// does no GL work; the rectangle drawn covers only the occupied macro cells
+// (node/empty_space.h); rays leap over empty cells and stop at the early-termination opacity.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <string>
 
-#include "src/image.h"
+#include "compositor/frame.h"
+#include "src/gradient_opacity.h"
 #include "src/render_params.h"
 #include "src/resample.h"
 #include "src/transfer_function.h"
@@ -25,9 +31,11 @@ namespace kdswap::node {
 // Sets LP_NUM_THREADS to `threads` unless the user has set it. Call before the first context.
 void setRenderThreads(int threads);
 
-struct BrickImage {
-    Image image;  // full frame, premultiplied RGBA (+ depth when asked); zero outside `rect`
-    Rect rect;    // screen rectangle the brick covers; empty when the brick draws nothing
+// What one render did, for benchmarks.
+struct RenderCounters {
+    bool empty = false;     // nothing drawn (empty brick or off screen)
+    long long pixels = 0;   // fragments of the rectangle (ray casting) or all slices
+    long long samples = 0;  // volume texture samples (only when counting is asked)
 };
 
 class VolumeRenderer {
@@ -38,13 +46,20 @@ class VolumeRenderer {
     VolumeRenderer(const VolumeRenderer&) = delete;
     VolumeRenderer& operator=(const VolumeRenderer&) = delete;
 
-    // Uploads the brick's samples as a 3D texture (NaN samples become transparent).
-    // `volume` gives the world transform (origin, spacing) and the global dims.
+    // Uploads the brick's samples as a 3D texture and builds its macro cells. `volume` gives
+    // the world transform (origin, spacing) and the global dims.
     void setBrick(const ResampledBrick& brick, const VolumeInfo& volume);
 
-    // Renders the brick for `params` with `tf`. A brick whose value range maps to zero
-    // opacity returns an empty rect without GL work.
-    BrickImage render(const RenderParams& params, const TransferFunction& tf);
+    // Renders the brick for `params` into `frame` (rgba32f, params.width × params.height, with
+    // depth when params.withDepth): its pixels inside the brick's screen rectangle, and
+    // frame.active = that rectangle (empty when the brick draws nothing); the rest of the frame
+    // is left as it was. Composite pixels are premultiplied RGBA; projections write (value, count,
+    // 0, coverage) for the compositor's max/min/sum. `gradientOpacity` is needed when the style
+    // uses it. `countSamples` (slow) counts the volume samples into `counters`.
+    // Throws kdswap::Error on a GL error or an image larger than GL allows.
+    void render(const RenderParams& params, const TransferFunction& tf,
+                const GradientOpacity* gradientOpacity, comp::Frame& frame,
+                RenderCounters* counters = nullptr, bool countSamples = false);
 
     // "OpenGL 4.5 (Compatibility Profile) Mesa 22.3 ... llvmpipe" for logs.
     std::string glDescription() const;

@@ -1,16 +1,19 @@
-// CPU reference volume renderer: per pixel, the global slicing planes that cut the ray inside
-// the box, sampled and classified exactly as the GL renderer does, in double precision.
+// CPU reference volume renderer: per pixel, the global sample planes that cut the ray inside
+// the box and the kept region, sampled, classified, shaded and composited as docs/styles.md
+// defines, in double precision. Nothing here is shared with the GPU shaders.
 #include "src/reference_render.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "src/log.h"
 
 namespace kdswap {
 
-ReferenceParams referenceParams(const RenderParams& params, double sampleDistance) {
+ReferenceParams referenceParams(const RenderParams& params, glm::dvec3 gradientStep,
+                                double sampleDistance) {
     ReferenceParams r;
     r.camera = params.camera;
     r.width = params.width;
@@ -19,21 +22,30 @@ ReferenceParams referenceParams(const RenderParams& params, double sampleDistanc
     r.opacityUnitDistance = params.opacityUnitDistance;
     r.withDepth = params.withDepth;
     r.depthThreshold = params.depthThreshold;
+    r.classification = params.classification;
+    r.earlyTermination = params.earlyTermination;
+    r.gradientEpsilon = params.gradientEpsilon;
+    r.gradientStep = gradientStep;
+    r.style = params.style;
+    r.clip = params.clip;
     return r;
 }
 
 namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool insideClosed(const Box3d& box, const glm::dvec3& p) {
     return p.x >= box.lo.x && p.y >= box.lo.y && p.z >= box.lo.z && p.x <= box.hi.x &&
            p.y <= box.hi.y && p.z <= box.hi.z;
 }
 
-// The view-depth interval [t0, t1] where p(t) = a + t·b lies in the box (slab method);
-// empty when t0 > t1.
-void clipRay(const Box3d& box, const glm::dvec3& a, const glm::dvec3& b, double* t0, double* t1) {
-    double lo = -std::numeric_limits<double>::infinity();
-    double hi = std::numeric_limits<double>::infinity();
+// The interval [t0, t1] where p(t) = a + t·b lies in the box (slab method), empty when
+// t0 > t1; `entryNormal` is the outward normal of the face the ray enters through.
+void clipRay(const Box3d& box, const glm::dvec3& a, const glm::dvec3& b, double* t0, double* t1,
+             glm::dvec3* entryNormal = nullptr) {
+    double lo = -kInf, hi = kInf;
+    glm::dvec3 normal(0.0);
     for (int axis = 0; axis < 3; ++axis) {
         if (b[axis] == 0.0) {
             if (a[axis] < box.lo[axis] || a[axis] > box.hi[axis]) {
@@ -45,62 +57,353 @@ void clipRay(const Box3d& box, const glm::dvec3& a, const glm::dvec3& b, double*
         }
         double ta = (box.lo[axis] - a[axis]) / b[axis];
         double tb = (box.hi[axis] - a[axis]) / b[axis];
+        glm::dvec3 n(0.0);
+        n[axis] = b[axis] > 0.0 ? -1.0 : 1.0;  // the face met first faces the ray
         if (ta > tb) std::swap(ta, tb);
-        lo = std::max(lo, ta);
+        if (ta > lo) lo = ta, normal = n;
         hi = std::min(hi, tb);
     }
     *t0 = lo;
     *t1 = hi;
+    if (entryNormal) *entryNormal = normal;
 }
+
+// The kept region of the clipping along a ray: [in, out], with the outward normal of the
+// surface entered at `in` (zero when the ray starts inside every plane and the box).
+struct KeptInterval {
+    double in = -kInf, out = kInf;
+    glm::dvec3 entryNormal{0.0};
+};
+
+KeptInterval keptInterval(const Clipping& clip, const glm::dvec3& a, const glm::dvec3& b) {
+    KeptInterval k;
+    for (int i = 0; i < clip.planeCount; ++i) {
+        const ClipPlane& pl = clip.planes[i];
+        // (a + t·b − o)·n ≥ 0  ⇔  d0 + t·d1 ≥ 0.
+        const double d0 = glm::dot(a - pl.point, pl.normal), d1 = glm::dot(b, pl.normal);
+        if (d1 == 0.0) {
+            if (d0 < 0.0) k.in = kInf, k.out = -kInf;
+            continue;
+        }
+        const double t = -d0 / d1;
+        if (d1 > 0.0) {
+            if (t > k.in) k.in = t, k.entryNormal = -pl.normal;
+        } else {
+            k.out = std::min(k.out, t);
+        }
+    }
+    if (clip.box) {
+        double t0, t1;
+        glm::dvec3 n;
+        clipRay(clip.boxWorld, a, b, &t0, &t1, &n);
+        if (t0 > k.in) k.in = t0, k.entryNormal = n;
+        k.out = std::min(k.out, t1);
+    }
+    return k;
+}
+
+bool kept(const Clipping& clip, const glm::dvec3& p) {
+    for (int i = 0; i < clip.planeCount; ++i)
+        if (glm::dot(p - clip.planes[i].point, clip.planes[i].normal) < 0.0) return false;
+    return !clip.box || insideClosed(clip.boxWorld, p);
+}
+
+// The shading context of one ray.
+struct Ray {
+    glm::dvec3 view;   // V: towards the eye
+    glm::dvec3 light;  // L: towards the light
+    glm::dvec3 half;   // H = normalize(L + V)
+};
+
+// Lit colour of straight colour `c` with unit normal `n` (valid when `hasNormal`), per
+// docs/styles.md: two-sided (n faces the viewer), Blinn–Phong or Gooch, clamped to [0, 1].
+glm::dvec3 shade(const VolumeStyle& style, Shading shading, const glm::dvec3& c, bool hasNormal,
+                 glm::dvec3 n, const Ray& ray) {
+    if (shading == Shading::None) return c;
+    const Lighting& l = style.lighting;
+    double nl = 1.0, nh = 0.0;
+    if (hasNormal) {
+        if (glm::dot(n, ray.view) < 0.0) n = -n;
+        nl = glm::dot(n, ray.light);
+        nh = std::max(glm::dot(n, ray.half), 0.0);
+    }
+    const double spec =
+        hasNormal && l.specular > 0.0f ? l.specular * std::pow(nh, l.shininess) : 0.0;
+    glm::dvec3 out;
+    if (shading == Shading::Phong) {
+        out = c * (double(l.ambient) + double(l.diffuse) * std::max(nl, 0.0)) + spec;
+    } else {
+        const GoochTone& g = style.gooch;
+        const double w = 0.5 * (1.0 + nl);
+        const glm::dvec3 cool = glm::dvec3(g.cool) + double(g.alpha) * c;
+        const glm::dvec3 warm = glm::dvec3(g.warm) + double(g.beta) * c;
+        out = w * warm + (1.0 - w) * cool + spec;
+    }
+    return glm::clamp(out, 0.0, 1.0);
+}
+
+class PixelRenderer {
+  public:
+    PixelRenderer(const ReferenceParams& p, const TransferFunction& tf, const ScalarField& field,
+                  const Box3d& box, const GradientOpacity* go)
+        : p_(p), tf_(tf), field_(field), box_(box), go_(go) {
+        frame_ = cameraFrame(p.camera, static_cast<double>(p.width) / p.height);
+        if (p.style.gradientOpacity) KDSWAP_CHECK(go != nullptr);
+        isoShading_ = p.style.shading == Shading::None ? Shading::Phong : p.style.shading;
+    }
+
+    void render(int px, int py, Image& image) const {
+        const glm::dvec2 ndc = pixelNdc(px, py, p_.width, p_.height);
+        // p(t) = a + t·b, affine in the view depth for both projections.
+        const glm::dvec3 a = frame_.pointAt(ndc, 0.0);
+        const glm::dvec3 b = frame_.pointAt(ndc, 1.0) - a;
+        double t0, t1;
+        clipRay(box_, a, b, &t0, &t1);
+        if (!frame_.orthographic) t0 = std::max(t0, 0.0);
+        if (!(t0 <= t1)) return;
+        Ray ray;
+        ray.view = -glm::normalize(b);
+        const Lighting& l = p_.style.lighting;
+        ray.light = l.headlight ? -frame_.forward : glm::normalize(glm::dvec3(l.direction));
+        ray.half = glm::normalize(ray.light + ray.view);
+        const double ds = p_.sampleDistance;
+        // One plane beyond each end: the inside test below is the arbiter.
+        const long long k0 = static_cast<long long>(std::ceil(t0 / ds)) - 1;
+        const long long k1 = static_cast<long long>(std::floor(t1 / ds)) + 1;
+        const double stepScale = frame_.stepScale(ndc);
+        glm::dvec4 out(0.0);
+        float depth = kNoDepth;
+        if (p_.style.projection == Projection::Composite)
+            composite(a, b, t0, t1, k0, k1, stepScale, ray, &out, &depth);
+        else
+            project(a, b, k0, k1, &out, &depth);
+        image.at(px, py) = glm::vec4(out);
+        if (p_.withDepth) image.depthAt(px, py) = depth;
+    }
+
+  private:
+    // Where sample t of the ray counts, and the field there (NaN when it does not).
+    double valueAt(const glm::dvec3& a, const glm::dvec3& b, double t) const {
+        if (!frame_.orthographic && t <= 0.0) return std::nan("");
+        const glm::dvec3 pt = a + t * b;
+        if (!insideClosed(box_, pt) || !kept(p_.clip, pt)) return std::nan("");
+        const double v = field_(pt);
+        return std::isfinite(v) ? v : std::nan("");
+    }
+
+    // Central differences, world units (a non-finite neighbour gives no gradient).
+    glm::dvec3 gradient(const glm::dvec3& pt) const {
+        glm::dvec3 g(0.0);
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::dvec3 h(0.0);
+            h[axis] = p_.gradientStep[axis];
+            const double d = field_(pt + h) - field_(pt - h);
+            if (!std::isfinite(d)) return glm::dvec3(0.0);
+            g[axis] = d / (2.0 * p_.gradientStep[axis]);
+        }
+        return g;
+    }
+
+    void accumulate(const glm::dvec3& colour, double alpha, double classified, double t,
+                    glm::dvec4* out, float* depth) const {
+        if (p_.withDepth && *depth == kNoDepth && classified >= p_.depthThreshold && alpha > 0.0)
+            *depth = static_cast<float>(t);
+        *out += (1.0 - out->a) * glm::dvec4(colour * alpha, alpha);
+    }
+
+    // The lit colour of an isosurface crossing or a cap.
+    glm::dvec3 litSurface(const glm::dvec3& c, const glm::dvec3& normal, const Ray& ray,
+                          Shading shading) const {
+        const double len = glm::length(normal);
+        return shade(p_.style, shading, c, len > 0.0, len > 0.0 ? normal / len : normal, ray);
+    }
+
+    void composite(const glm::dvec3& a, const glm::dvec3& b, double t0, double t1, long long k0,
+                   long long k1, double stepScale, const Ray& ray, glm::dvec4* out,
+                   float* depth) const {
+        const VolumeStyle& st = p_.style;
+        const double ds = p_.sampleDistance;
+        const double exponent = ds * stepScale / p_.opacityUnitDistance;
+        const double ert = p_.earlyTermination;
+
+        // The cap where the ray enters the kept region through a clip surface inside the volume.
+        if (p_.clip.active() && p_.clip.capping) {
+            const KeptInterval k = keptInterval(p_.clip, a, b);
+            const bool entersInside =
+                k.in > t0 && k.in <= t1 && k.in <= k.out && (frame_.orthographic || k.in > 0.0);
+            if (entersInside) {
+                const double v = field_(a + k.in * b);
+                if (std::isfinite(v)) {
+                    const glm::vec4 c = tf_.lookup(v);
+                    const double alpha = std::min(1.0, double(c.a) * p_.clip.capGain);
+                    if (alpha > 0.0) {
+                        const glm::dvec3 col =
+                            litSurface(glm::dvec3(c), k.entryNormal, ray, st.shading);
+                        accumulate(col, alpha, alpha, k.in, out, depth);
+                    }
+                }
+            }
+        }
+
+        double prevV = std::nan(""), prevT = 0.0;
+        for (long long k = k0; k <= k1 && out->a < ert; ++k) {
+            const double t = static_cast<double>(k) * ds;
+            const double v = valueAt(a, b, t);
+            if (std::isnan(v)) {
+                prevV = v;
+                continue;
+            }
+            const glm::dvec3 pt = a + t * b;
+            // Isosurfaces crossed since the previous sample, nearest first.
+            if (st.isoCount > 0 && !std::isnan(prevV)) {
+                struct Hit {
+                    double t;
+                    int iso;
+                };
+                Hit hits[kMaxIsosurfaces];
+                int n = 0;
+                for (int i = 0; i < st.isoCount; ++i) {
+                    const double w = st.iso[i].value;
+                    if ((prevV < w) == (v < w)) continue;
+                    // Bisection on the field itself, to double precision.
+                    double lo = prevT, hi = t;
+                    const bool loBelow = prevV < w;
+                    for (int it = 0; it < 60; ++it) {
+                        const double mid = 0.5 * (lo + hi);
+                        const double fm = field_(a + mid * b);
+                        if ((fm < w) == loBelow)
+                            lo = mid;
+                        else
+                            hi = mid;
+                    }
+                    const double th = 0.5 * (lo + hi);
+                    if (!kept(p_.clip, a + th * b)) continue;
+                    // Insertion by depth.
+                    int j = n++;
+                    for (; j > 0 && hits[j - 1].t > th; --j) hits[j] = hits[j - 1];
+                    hits[j] = {th, i};
+                }
+                for (int h = 0; h < n && out->a < ert; ++h) {
+                    const Isosurface& iso = st.iso[hits[h].iso];
+                    const glm::dvec3 ph = a + hits[h].t * b;
+                    const glm::dvec3 col =
+                        litSurface(glm::dvec3(iso.rgba), -gradient(ph), ray, isoShading_);
+                    accumulate(col, iso.rgba.a, iso.rgba.a, hits[h].t, out, depth);
+                }
+                if (!(out->a < ert)) break;
+            }
+            prevV = v, prevT = t;
+
+            // Classification: straight colour and the step's opacity.
+            glm::dvec3 colour;
+            double alpha, classified;
+            if (p_.classification == Classification::Post) {
+                const glm::vec4 c = tf_.lookup(v);
+                if (!(c.a > 0.0f)) continue;
+                colour = glm::dvec3(c);
+                classified = c.a;
+                alpha = 1.0 - std::pow(1.0 - double(c.a), exponent);
+            } else {
+                // The segment to the next plane, integrated directly (not from a table): the
+                // value runs linearly from v to the next sample's (v where that one does not
+                // count), 256 sub-segments front to back.
+                const glm::dvec3 next = a + (t + ds) * b;
+                double vb = insideClosed(box_, next) ? field_(next) : v;
+                if (!std::isfinite(vb)) vb = v;
+                constexpr int kSubs = 256;
+                const double subExponent = ds / (kSubs * p_.opacityUnitDistance);
+                glm::dvec3 cs(0.0);
+                double as = 0.0;
+                for (int m = 0; m < kSubs; ++m) {
+                    const glm::vec4 c = tf_.lookup(v + (m + 0.5) / kSubs * (vb - v));
+                    if (!(c.a > 0.0f)) continue;
+                    const double am = 1.0 - std::pow(1.0 - double(c.a), subExponent);
+                    cs += (1.0 - as) * am * glm::dvec3(c);
+                    as += (1.0 - as) * am;
+                }
+                if (!(as > 0.0)) continue;
+                colour = cs / as;
+                classified = as;
+                // The table is for a segment of Δs; the ray's is Δs·stepScale.
+                alpha = 1.0 - std::pow(1.0 - as, stepScale);
+            }
+
+            if (st.needsGradient()) {
+                const glm::dvec3 g = gradient(pt);
+                const double gm = glm::length(g);
+                const bool hasNormal = gm > p_.gradientEpsilon;
+                const glm::dvec3 n = hasNormal ? -g / gm : glm::dvec3(0.0);
+                if (st.gradientOpacity) alpha *= go_->lookup(gm);
+                if (!(alpha > 0.0)) continue;
+                colour = shade(st, st.shading, colour, hasNormal, n, ray);
+                if (st.silhouettes.enabled && hasNormal) {
+                    const Silhouettes& s = st.silhouettes;
+                    const double e = std::clamp(
+                        s.sharpness * (1.0 - std::abs(glm::dot(n, ray.view)) / s.threshold), 0.0,
+                        1.0);
+                    const double m = std::clamp(2.0 * gm / s.gradient - 1.0, 0.0, 1.0);
+                    colour = glm::mix(colour, glm::dvec3(s.colour), e * m);
+                }
+            }
+            if (st.depthCue.enabled) {
+                const DepthCue& dc = st.depthCue;
+                const double d = std::clamp((t - dc.near) / (dc.far - dc.near), 0.0, 1.0);
+                const glm::dvec3 tint =
+                    glm::mix(glm::dvec3(dc.nearColour), glm::dvec3(dc.farColour), d);
+                colour *= glm::mix(glm::dvec3(1.0), tint, double(dc.strength));
+                alpha *= 1.0 - dc.strength * d;
+            }
+            accumulate(colour, alpha, classified, t, out, depth);
+        }
+    }
+
+    // MIP, MinIP, average: the value along the ray, then classified once.
+    void project(const glm::dvec3& a, const glm::dvec3& b, long long k0, long long k1,
+                 glm::dvec4* out, float* depth) const {
+        const Projection proj = p_.style.projection;
+        double acc = proj == Projection::Mip ? -kInf : proj == Projection::Minip ? kInf : 0.0;
+        long long count = 0;
+        for (long long k = k0; k <= k1; ++k) {
+            const double t = static_cast<double>(k) * p_.sampleDistance;
+            const double v = valueAt(a, b, t);
+            if (std::isnan(v)) continue;
+            ++count;
+            if (proj == Projection::Mip)
+                acc = std::max(acc, v);
+            else if (proj == Projection::Minip)
+                acc = std::min(acc, v);
+            else
+                acc += v;
+            if (p_.withDepth && *depth == kNoDepth && tf_.lookup(v).a >= p_.depthThreshold)
+                *depth = static_cast<float>(t);
+        }
+        if (count == 0) return;
+        if (proj == Projection::Average) acc /= static_cast<double>(count);
+        const glm::vec4 c = tf_.lookup(acc);
+        *out = glm::dvec4(glm::dvec3(c) * double(c.a), c.a);
+    }
+
+    const ReferenceParams& p_;
+    const TransferFunction& tf_;
+    const ScalarField& field_;
+    Box3d box_;
+    const GradientOpacity* go_;
+    CameraFrame frame_;
+    Shading isoShading_ = Shading::Phong;
+};
 
 }  // namespace
 
 Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
-                      const ScalarField& field, const Box3d& worldBox) {
+                      const ScalarField& field, const Box3d& worldBox,
+                      const GradientOpacity* gradientOpacity) {
     KDSWAP_CHECK(params.width > 0 && params.height > 0);
     KDSWAP_CHECK(params.sampleDistance > 0.0);
     KDSWAP_CHECK(params.opacityUnitDistance > 0.0);
-    const CameraFrame frame =
-        cameraFrame(params.camera, static_cast<double>(params.width) / params.height);
-    const double ds = params.sampleDistance;
+    const PixelRenderer renderer(params, tf, field, worldBox, gradientOpacity);
     Image image(params.width, params.height, params.withDepth);
-    for (int py = 0; py < params.height; ++py) {
-        for (int px = 0; px < params.width; ++px) {
-            const glm::dvec2 ndc = pixelNdc(px, py, params.width, params.height);
-            // p(t) = a + t·b, affine in the view depth for both projections.
-            const glm::dvec3 a = frame.pointAt(ndc, 0.0);
-            const glm::dvec3 b = frame.pointAt(ndc, 1.0) - a;
-            double t0, t1;
-            clipRay(worldBox, a, b, &t0, &t1);
-            if (!frame.orthographic) t0 = std::max(t0, 0.0);
-            if (!(t0 <= t1)) continue;
-            // One plane beyond each end: the inside test below is the arbiter.
-            const long long k0 = static_cast<long long>(std::ceil(t0 / ds)) - 1;
-            const long long k1 = static_cast<long long>(std::floor(t1 / ds)) + 1;
-            // Opacity correction exponent Δs·stepScale/u: the ray length between planes.
-            const double exponent = ds * frame.stepScale(ndc) / params.opacityUnitDistance;
-            glm::dvec4 sum(0.0);
-            float depth = kNoDepth;
-            for (long long k = k0; k <= k1 && sum.a < 1.0; ++k) {
-                const double t = static_cast<double>(k) * ds;
-                if (!frame.orthographic && t <= 0.0) continue;
-                const glm::dvec3 p = frame.pointAt(ndc, t);
-                if (!insideClosed(worldBox, p)) continue;
-                const double v = field(p);
-                if (!std::isfinite(v)) continue;
-                const glm::vec4 c = tf.lookup(v);
-                if (!(c.a > 0.0f)) continue;
-                if (params.withDepth && depth == kNoDepth && c.a >= params.depthThreshold)
-                    depth = static_cast<float>(t);
-                // α' = 1 − (1 − α)^(Δs·stepScale/u), premultiplied, front to back.
-                const double alpha = 1.0 - std::pow(1.0 - static_cast<double>(c.a), exponent);
-                const glm::dvec4 s(glm::dvec3(c) * alpha, alpha);
-                sum += (1.0 - sum.a) * s;
-            }
-            image.at(px, py) = glm::vec4(sum);
-            if (params.withDepth) image.depthAt(px, py) = depth;
-        }
-    }
+    for (int py = 0; py < params.height; ++py)
+        for (int px = 0; px < params.width; ++px) renderer.render(px, py, image);
     return image;
 }
 

@@ -1,8 +1,9 @@
-// The CPU reference renderer: the same rays and slicing planes as node/volume_renderer, in
-// double precision and without OpenGL, so tests can check the GL renderer against it and the
-// golden tests can integrate an analytic field at a fine step. For each pixel the ray is
-// CameraFrame::pointAt(pixelNdc(px, py), t) and samples sit on the global planes t_k = k·Δs;
-// a sample counts when its point lies in `worldBox` (closed) and the field there is finite.
+// The CPU reference renderer: the per-sample model of docs/styles.md in double precision and
+// without OpenGL, written apart from the GPU shaders so that tests can hold every method, style
+// and classification of node/volume_renderer to it, and the golden tests can integrate an
+// analytic field at a fine step. For each pixel the ray is CameraFrame::pointAt(pixelNdc(px,
+// py), t) and samples sit on the global planes t_k = k·Δs; a sample counts when its point lies
+// in `worldBox` (closed), in the kept region of the clipping, and the field there is finite.
 #pragma once
 
 #include <functional>
@@ -10,8 +11,10 @@
 
 #include "src/box.h"
 #include "src/camera.h"
+#include "src/gradient_opacity.h"
 #include "src/image.h"
 #include "src/render_params.h"
+#include "src/render_style.h"
 #include "src/transfer_function.h"
 
 namespace kdswap {
@@ -24,21 +27,30 @@ struct ReferenceParams {
     double opacityUnitDistance = 1.0;  // u in α' = 1 − (1 − α)^(Δs·stepScale/u)
     bool withDepth = false;
     float depthThreshold = 0.5f;  // first sample with α ≥ threshold (and α > 0)
+    Classification classification = Classification::Post;
+    float earlyTermination = 1.0f;  // stop at this accumulated opacity (≥ 1: never)
+    float gradientEpsilon = 0.0f;
+    // Central differences of the field step this far along each world axis (the voxel
+    // spacing of the grid the renderer samples).
+    glm::dvec3 gradientStep{1.0};
+    VolumeStyle style;
+    Clipping clip;
 };
 
 // The renderer's parameters; `sampleDistance` > 0 overrides params.sampleDistance (a finer
 // step for golden references: the opacity correction keeps the result step-independent up to
 // the discretisation error).
-ReferenceParams referenceParams(const RenderParams& params, double sampleDistance = 0.0);
+ReferenceParams referenceParams(const RenderParams& params, glm::dvec3 gradientStep,
+                                double sampleDistance = 0.0);
 
 using ScalarField = std::function<double(const glm::dvec3& world)>;
 
-// Premultiplied RGBA, accumulated front to back C += (1 − A)·(rgb·α', α'), with the opacity
-// of each sample corrected for the ray length per plane, α' = 1 − (1 − α)^(Δs·stepScale/u).
-// Depth (when asked) is the view depth t_k of the first sample with α ≥ depthThreshold,
-// kNoDepth where none. Non-finite field values are skipped (transparent). Perspective rays
-// only sample t > 0.
+// Premultiplied RGBA, the final image (projections classified), accumulated front to back
+// with the style of params.style (docs/styles.md). Depth (when asked) is the view depth of the
+// first sample, isosurface crossing or cap whose classified opacity reaches depthThreshold,
+// kNoDepth where none. `gradientOpacity` is needed when params.style.gradientOpacity.
 Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
-                      const ScalarField& field, const Box3d& worldBox);
+                      const ScalarField& field, const Box3d& worldBox,
+                      const GradientOpacity* gradientOpacity = nullptr);
 
 }  // namespace kdswap

@@ -1,12 +1,14 @@
 // The parameters of one frame, broadcast by the host at the top of every frame. RenderParams
 // is trivially copyable and goes as bytes; variable-size payloads (the transfer-function
-// table) follow as tagged, length-prefixed byte streams (see wire.h).
+// table, the gradient-opacity table) follow as tagged, length-prefixed byte streams (see
+// wire.h and src/frame_message.h).
 #pragma once
 
 #include <glm/glm.hpp>
 #include <type_traits>
 
 #include "src/camera.h"
+#include "src/render_style.h"
 
 namespace kdswap {
 
@@ -24,6 +26,17 @@ struct RenderParams {
     double tfRangeMax = 1.0;
     bool withDepth = false;
     float depthThreshold = 0.5f;  // sample opacity that counts as the first opaque hit
+    RenderMethod method = RenderMethod::Raycast;
+    Classification classification = Classification::Pre;
+    // A ray stops once its accumulated opacity reaches this (≥ 1: never; ray casting only).
+    float earlyTermination = 0.99f;
+    // Skip empty bricks, rectangles and macro cells (off: take every sample, for measurements).
+    bool emptySpaceSkipping = true;
+    // |∇f| (data units per world unit) at or below which a sample has no normal: lit as if it
+    // faced the light, never a silhouette. The host sets it from the transfer function.
+    float gradientEpsilon = 0.0f;
+    VolumeStyle style;
+    Clipping clip;
 };
 static_assert(std::is_trivially_copyable_v<RenderParams>);
 

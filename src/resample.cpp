@@ -139,25 +139,26 @@ ResampledBrick resampleNative(const VolumeRegion& data, const Brick& brick, glm:
 }  // namespace
 
 int ghostWidth(const Box3i& owned, const BrickResolution& resolution) {
-    // Native: the texture domain [lo − 1, hi] (owned voxel boundaries plus half a voxel)
-    // holds one voxel beyond the owned ones on each side.
-    if (resolution.native) return 1;
+    // Native: the texture domain [lo − 3, hi + 2] (owned voxel boundaries plus kTextureMargin)
+    // holds three voxels beyond the owned ones on each side.
+    const int margin = static_cast<int>(std::ceil(kTextureMargin + 0.5));
+    if (resolution.native) return margin;
     KDSWAP_CHECK_GE(resolution.res, 2);
-    // Resampled: samples lie in [lo − 1, hi]; Catmull–Rom reaches 2 voxels beyond a sample
-    // (1 more than needed, kept as margin) and the Gaussian ⌈3σ⌉ more. The factor uses the
-    // unclamped domain width, extent + 1, an upper bound of what resampleBrick uses.
+    // Resampled: samples lie in the texture domain; Catmull–Rom reaches 2 voxels beyond a
+    // sample (1 more than needed, kept as margin) and the Gaussian ⌈3σ⌉ more. The factor uses
+    // the unclamped domain width, an upper bound of what resampleBrick uses.
     int radius = 0;
     for (int a = 0; a < 3; ++a) {
-        const double factor = (owned.extent()[a] + 1.0) / (resolution.res - 1);
+        const double factor = (owned.extent()[a] + 2.0 * kTextureMargin) / (resolution.res - 1);
         radius = std::max(radius, gaussianRadius(factor));
     }
-    return 1 + 2 + radius;
+    return margin + 2 + radius;
 }
 
 Box3d textureIndexDomain(const Brick& brick, glm::ivec3 volumeDims) {
     const glm::dvec3 maxIndex(volumeDims - 1);
-    return {glm::clamp(brick.ownedIndexRegion.lo - 0.5, glm::dvec3(0.0), maxIndex),
-            glm::clamp(brick.ownedIndexRegion.hi + 0.5, glm::dvec3(0.0), maxIndex)};
+    return {glm::clamp(brick.ownedIndexRegion.lo - kTextureMargin, glm::dvec3(0.0), maxIndex),
+            glm::clamp(brick.ownedIndexRegion.hi + kTextureMargin, glm::dvec3(0.0), maxIndex)};
 }
 
 ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick, glm::ivec3 volumeDims,

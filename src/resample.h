@@ -1,6 +1,9 @@
 // Resampling a brick to the grid its texture holds. The texture covers the brick's owned
-// region plus half a voxel on each side (clamped to the volume), enough for trilinear
-// sampling anywhere in the owned region. Upsampling uses Catmull–Rom; downsampling first
+// region plus kTextureMargin voxels on each side (clamped to the volume): half a voxel for
+// trilinear sampling anywhere in the owned region, one more for the central differences of
+// the gradient, and one more for the neighbouring sample that pre-integration and isosurface
+// crossings read (a step of up to one voxel per axis beyond the owned region), so that normals,
+// segments and crossings agree across seams. Upsampling uses Catmull–Rom; downsampling first
 // low-passes with a discrete Gaussian (σ = factor/2) on the source grid, then interpolates
 // with Catmull–Rom. Both steps reproduce linear fields exactly; beyond the volume's edge the
 // data are extended antisymmetrically (v[−k] = 2·v[0] − v[k]), which keeps that property at
@@ -28,8 +31,11 @@ struct BrickResolution {
 // `resolution` needs; the same formula on every rank.
 int ghostWidth(const Box3i& owned, const BrickResolution& resolution);
 
-// The texture-domain of a brick in continuous index space: ownedIndexRegion grown by half a
-// voxel, clamped to [0, dims−1].
+// Voxels (index units) the texture domain reaches beyond the brick's owned region.
+constexpr double kTextureMargin = 2.5;
+
+// The texture-domain of a brick in continuous index space: ownedIndexRegion grown by
+// kTextureMargin, clamped to [0, dims−1].
 Box3d textureIndexDomain(const Brick& brick, glm::ivec3 volumeDims);
 
 struct ResampledBrick {

@@ -40,6 +40,13 @@ struct TransferFunctionSpec {
 TransferFunctionSpec readTransferFunction(const std::string& path);
 TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const std::string& what);
 
+// A file holding {"Points": [x, opacity, midpoint, sharpness, ...]} (or a list whose first
+// object does), validated as the preset's Points are. Throws kdswap::Error naming the file.
+std::vector<OpacityPoint> readOpacityPoints(const std::string& path);
+std::vector<OpacityPoint> parseOpacityPoints(const std::string& jsonText, const std::string& what);
+// vtkPiecewiseFunction's value at x (midpoint and sharpness honoured, clamped at the ends).
+double evaluateOpacity(const std::vector<OpacityPoint>& points, double x);
+
 class TransferFunction {
   public:
     static constexpr int kTableSize = 1024;

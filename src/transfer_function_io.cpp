@@ -279,12 +279,30 @@ ColorSpace parseColorSpace(const nlohmann::json& j, const std::string& what) {
         fmt(what, ": ColorSpace: unknown \"", s, "\"; expected RGB, Lab, HSV or Diverging"));
 }
 
-}  // namespace
+// "Points": [x, opacity, midpoint, sharpness, ...], validated.
+std::vector<OpacityPoint> opacityPoints(const nlohmann::json& preset, const std::string& what) {
+    const std::vector<double> pts = numberArray(preset, "Points", what);
+    if (pts.size() % 4 != 0 || pts.empty())
+        throw Error(fmt(what,
+                        ": Points: expected [x, opacity, midpoint, sharpness, ...] "
+                        "with a multiple of 4 numbers (at least one point), got ",
+                        pts.size(), " numbers"));
+    std::vector<OpacityPoint> out;
+    for (std::size_t i = 0; i < pts.size() / 4; ++i) {
+        OpacityPoint p{pts[4 * i], pts[4 * i + 1], pts[4 * i + 2], pts[4 * i + 3]};
+        checkUnit(what, "Points", i, "opacity", p.opacity);
+        checkUnit(what, "Points", i, "midpoint", p.midpoint);
+        checkUnit(what, "Points", i, "sharpness", p.sharpness);
+        out.push_back(p);
+    }
+    checkSorted(what, "Points", out);
+    return out;
+}
 
-TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const std::string& what) {
-    nlohmann::json doc;
+// The JSON document of `what`, one line on malformed JSON.
+nlohmann::json parseDocument(const std::string& jsonText, const std::string& what) {
     try {
-        doc = nlohmann::json::parse(jsonText);
+        return nlohmann::json::parse(jsonText);
     } catch (const nlohmann::json::parse_error& e) {
         // e.what() is "[json.exception.parse_error.101] parse error at line L, column C: …".
         std::string msg = e.what();
@@ -293,6 +311,21 @@ TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const st
         std::replace(msg.begin(), msg.end(), '\n', ' ');
         throw Error(fmt(what, ": malformed JSON: ", msg));
     }
+}
+
+std::string readText(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
+    return text.str();
+}
+
+}  // namespace
+
+TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const std::string& what) {
+    const nlohmann::json doc = parseDocument(jsonText, what);
     const nlohmann::json* preset = &doc;
     if (doc.is_array()) {
         if (doc.empty()) throw Error(fmt(what, ": expected a non-empty list of preset objects"));
@@ -333,32 +366,37 @@ TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const st
     }
     checkSorted(what, "RGBPoints", spec.colors);
 
-    if (preset->contains("Points")) {
-        const std::vector<double> pts = numberArray(*preset, "Points", what);
-        if (pts.size() % 4 != 0 || pts.empty())
-            throw Error(fmt(what,
-                            ": Points: expected [x, opacity, midpoint, sharpness, ...] "
-                            "with a multiple of 4 numbers (at least one point), got ",
-                            pts.size(), " numbers"));
-        for (std::size_t i = 0; i < pts.size() / 4; ++i) {
-            OpacityPoint p{pts[4 * i], pts[4 * i + 1], pts[4 * i + 2], pts[4 * i + 3]};
-            checkUnit(what, "Points", i, "opacity", p.opacity);
-            checkUnit(what, "Points", i, "midpoint", p.midpoint);
-            checkUnit(what, "Points", i, "sharpness", p.sharpness);
-            spec.opacities.push_back(p);
-        }
-        checkSorted(what, "Points", spec.opacities);
-    }
+    if (preset->contains("Points")) spec.opacities = opacityPoints(*preset, what);
     return spec;
 }
 
 TransferFunctionSpec readTransferFunction(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
-    return parseTransferFunction(text.str(), path);
+    return parseTransferFunction(readText(path), path);
+}
+
+std::vector<OpacityPoint> readOpacityPoints(const std::string& path) {
+    return parseOpacityPoints(readText(path), path);
+}
+
+std::vector<OpacityPoint> parseOpacityPoints(const std::string& jsonText, const std::string& path) {
+    const nlohmann::json doc = parseDocument(jsonText, path);
+    const nlohmann::json* object = &doc;
+    if (doc.is_array()) {
+        if (doc.empty() || !doc[0].is_object())
+            throw Error(fmt(path, ": expected an object with \"Points\" or a list of them"));
+        object = &doc[0];
+    }
+    if (!object->is_object())
+        throw Error(fmt(path, ": expected an object with \"Points\", got ", typeName(*object)));
+    if (!object->contains("Points"))
+        throw Error(
+            fmt(path, ": Points: missing; expected [g, opacity, midpoint, sharpness, ...]"));
+    return opacityPoints(*object, path);
+}
+
+double evaluateOpacity(const std::vector<OpacityPoint>& points, double x) {
+    KDSWAP_CHECK(!points.empty());
+    return evalOpacity(points, x);
 }
 
 TransferFunction::TransferFunction(const TransferFunctionSpec& spec) {

@@ -1,8 +1,12 @@
 // Golden tests: the same scene rendered with 1, 2, 3, 4, 7 and 8 render ranks matches the
 // single-process render. With --brick-res native every sample is the same trilinear value of
 // the same voxels on every rank count, so only float rounding differs (PSNR ≥ 50 dB, max
-// channel error ≤ 2/255). Resampled to 256³ each brick's grid differs with the decomposition,
-// so samples differ by the resampler's reconstruction error (PSNR ≥ 40 dB).
+// channel error ≤ 2/255); these runs take every sample (--early-termination 1), since a brick
+// cannot see that the bricks in front already made a pixel opaque. Resampled to 256³ each
+// brick's grid differs with the decomposition, so samples differ by the resampler's
+// reconstruction error (PSNR ≥ 40 dB). Every style of both methods, with the default early
+// termination at 0.99 (each brick stops on its own: up to 1% of a pixel behind an opaque
+// brick), holds ≥ 45 dB against the 1-rank image at 3 and 8 render ranks.
 // A failure writes the difference image next to the renders.
 #include <gtest/gtest.h>
 
@@ -13,6 +17,7 @@
 #include <vector>
 
 #include "src/image.h"
+#include "src/log.h"
 #include "tests/host/run_kdswap.h"
 
 namespace kdswap::test {
@@ -73,20 +78,76 @@ void compareRankCounts(const std::string& name, const std::string& args, double 
 }
 
 TEST(Golden, NativeBricksMatchTheSingleRankRender) {
-    compareRankCounts("native", "--volume " + goldenVolume() + " --brick-res native --size 160x160",
-                      50.0, 2.0 / 255.0);
+    compareRankCounts(
+        "native",
+        "--volume " + goldenVolume() + " --brick-res native --size 160x160 --early-termination 1",
+        50.0, 2.0 / 255.0);
 }
 
 TEST(Golden, ResampledBricksMatchTheSingleRankRender) {
-    compareRankCounts("resampled", "--volume " + goldenVolume() + " --brick-res 256 --size 160x160",
-                      40.0, 1.0);
+    compareRankCounts(
+        "resampled",
+        "--volume " + goldenVolume() + " --brick-res 256 --size 160x160 --early-termination 1",
+        40.0, 1.0);
 }
 
 TEST(Golden, OrthographicNativeBricksMatch) {
     compareRankCounts("ortho",
                       "--volume sphere:48 --brick-res native --size 96x80 "
-                      "--parallel-scale 1.2 --sample-distance 0.03",
+                      "--parallel-scale 1.2 --sample-distance 0.03 --early-termination 1",
                       50.0, 2.0 / 255.0);
+}
+
+// Every style and both methods are seamless: 3 and 8 render ranks against the 1-rank image,
+// native bricks, default early termination. PSNR ≥ 45 dB (the issue's bar; measured 50–70 dB).
+TEST(Golden, EveryStyleIsRankInvariant) {
+    const std::string dir = freshDir("golden_styles");
+    const std::string base =
+        "render --volume marschner-lobb:48 --brick-res native --size 96x96 --quiet";
+    // Opaque at every value, for the minimum-intensity projection.
+    writeText(dir + "/opaque.json",
+              R"({"RGBPoints": [0, 0.1, 0.2, 0.9, 1, 1, 0.8, 0.2],
+                  "Points": [0, 0.8, 0.5, 0, 1, 0.8, 0.5, 0]})");
+    const std::vector<std::pair<std::string, std::string>> styles = {
+        {"post", "--classification post"},
+        {"pre", "--classification pre"},
+        {"phong", "--shading phong"},
+        {"gooch", "--shading gooch --light 1,1,0.5"},
+        {"silhouettes", "--silhouettes --shading phong"},
+        {"gradient_opacity", "--gradient-opacity ramp"},
+        {"depth_cue", "--depth-cue"},
+        {"iso", "--iso 0.5:1,0.8,0.3,0.6 --iso 0.8:0.3,0.6,1,1 --shading phong"},
+        {"clip", "--clip-plane 0.1,0,0,-1,0.3,0.2 --clip-box -0.9,-0.9,-0.5,0.9,0.9,0.9"},
+        {"mip", "--projection mip"},
+        {"minip", "--projection minip --tf " + dir + "/opaque.json"},
+        {"average", "--projection average"},
+    };
+    for (const char* method : {"raycast", "slice"})
+        for (const auto& [name, flags] : styles) {
+            std::vector<Image> images;
+            for (int np : {1, 4, 9}) {
+                const std::string out = fmt(dir, "/", method, "_", name, "_np", np, ".exr");
+                const RunResult r =
+                    runKdswap(np, fmt(base, " --method ", method, " ", flags, " --out ", out), 120);
+                ASSERT_EQ(r.status, 0) << r.output;
+                EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
+                images.push_back(readImage(out));
+            }
+            double alpha = 0.0;
+            for (int i = 0; i < images[0].width() * images[0].height(); ++i)
+                alpha += images[0].rgba()[i].a;
+            EXPECT_GT(alpha / (96.0 * 96.0), 0.05) << method << " " << name << ": nearly empty";
+            for (int i = 1; i < 3; ++i) {
+                const double p = psnr(images[0], images[i]);
+                std::printf("%s %s: %d render ranks: PSNR %.1f dB\n", method, name.c_str(),
+                            i == 1 ? 3 : 8, p);
+                EXPECT_GE(p, 45.0)
+                    << method << " " << name << " at " << (i == 1 ? 3 : 8) << " render ranks";
+                if (p < 45.0)
+                    writeImage(fmt(dir, "/diff_", method, "_", name, "_", i, ".png"),
+                               differenceImage(images[0], images[i], 50.0f));
+            }
+        }
 }
 
 // The two transports of the compositor give the same image bit for bit: in binary swap every

@@ -4,9 +4,10 @@
 // How the bound is derived: at 41³ the Marschner–Lobb field is famously under-sampled, so
 // the intrinsic reconstruction error dominates and depends on the filter. The test computes
 // that error for the baseline every renderer can reach — trilinear interpolation of the same
-// 41³ samples, integrated along the same rays at the same fine step — and requires kdswap
-// (Catmull–Rom to 256³, then trilinear; slicing at kdswap's own step) to be at least as close
-// to the analytic image, less 1 dB for its coarser integration step. The PSNRs reached are
+// 41³ samples, integrated along the same rays at the same fine step — and requires kdswap,
+// both methods, native bricks (trilinear of the 41³ samples) and 256³ (Catmull–Rom, then
+// trilinear), post- and pre-classified, at its own step, to be at least as close to the
+// analytic image, less 1 dB for its coarser integration step. The PSNRs reached are
 // printed (docs/PERFORMANCE.md quotes them). A renderer with a seam, a wrong sample position
 // or a broken resampler falls far below the baseline.
 #include <gtest/gtest.h>
@@ -14,8 +15,10 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "src/image.h"
+#include "src/log.h"
 #include "src/reference_render.h"
 #include "src/transfer_function.h"
 #include "src/volume_io.h"
@@ -62,28 +65,53 @@ TEST(Golden, MarschnerLobbAgainstTheAnalyticIntegral) {
     const std::string args = "render --volume marschner-lobb:41 --tf " + dir +
                              "/tf.json --size 128x128 --camera-position 2.6,1.9,3.3 "
                              "--camera-focal-point 0,0,0 --camera-view-up 0,1,0 "
-                             "--sample-distance 0.02 --opacity-unit-distance 0.05 --quiet";
+                             "--sample-distance 0.02 --opacity-unit-distance 0.05 "
+                             "--early-termination 1 --quiet";
 
     const TransferFunction tf(parseTransferFunction(tfJson, "tf.json"));
     const Box3d box{glm::dvec3(-1.0), glm::dvec3(1.0)};
-    const ReferenceParams fine = referenceParams(params, params.sampleDistance / 10.0);
+    // Every sample on both sides: early termination (≤ 1% of a pixel, tested in tests/node)
+    // would blur what this test measures, the reconstruction.
+    ReferenceParams fine =
+        referenceParams(params, glm::dvec3(kSpacing), params.sampleDistance / 10.0);
+    fine.earlyTermination = 1.0f;
+    fine.classification = Classification::Post;  // at Δs/10 both converge to the same integral
     const Image analytic = renderReference(fine, tf, marschnerLobb, box);
     const Image baseline = renderReference(fine, tf, trilinearMl, box);
     const double baselinePsnr = psnr(analytic, baseline);
     std::printf("Marschner-Lobb 41^3: trilinear baseline PSNR %.2f dB\n", baselinePsnr);
 
-    for (int np : {1, 5}) {
-        const std::string out = dir + "/np" + std::to_string(np) + ".exr";
-        const RunResult r = runKdswap(np, args + " --out " + out, 300);
+    // Every method, brick resolution and classification at one render rank; the default
+    // (ray casting, 256³, pre-integrated) also at 4 render ranks.
+    struct Run {
+        int np;
+        const char* method;
+        const char* res;
+        const char* classification;
+    };
+    std::vector<Run> runs;
+    for (const char* m : {"raycast", "slice"})
+        for (const char* res : {"native", "256"})
+            for (const char* c : {"post", "pre"}) runs.push_back({1, m, res, c});
+    runs.push_back({5, "raycast", "256", "pre"});
+    for (const Run& run : runs) {
+        const std::string name =
+            fmt(run.method, "_", run.res, "_", run.classification, "_np", run.np);
+        const std::string out = dir + "/" + name + ".exr";
+        const RunResult r = runKdswap(run.np,
+                                      fmt(args, " --method ", run.method, " --brick-res ", run.res,
+                                          " --classification ", run.classification, " --out ", out),
+                                      300);
         ASSERT_EQ(r.status, 0) << r.output;
         const Image rendered = readImage(out);
         const double p = psnr(analytic, rendered);
-        std::printf("Marschner-Lobb 41^3: kdswap with %d render ranks PSNR %.2f dB\n",
-                    np == 1 ? 1 : np - 1, p);
-        EXPECT_GE(p, baselinePsnr - 1.0) << "np=" << np;
+        std::printf(
+            "Marschner-Lobb 41^3: %s, %s bricks, %s-classified, %d render ranks: PSNR "
+            "%.2f dB\n",
+            run.method, run.res, run.classification, run.np == 1 ? 1 : run.np - 1, p);
+        EXPECT_GE(p, baselinePsnr - 1.0) << name;
         if (p < baselinePsnr - 1.0)
-            writeImage(dir + "/diff_np" + std::to_string(np) + ".png",
-                       differenceImage(analytic, rendered, 10.0f));
+            writeImage(dir + "/diff_" + name + ".png", differenceImage(analytic, rendered, 10.0f));
     }
 }
 

@@ -109,20 +109,21 @@ TEST(Resample, LinearFieldsAreReproducedExactly) {
     }
 }
 
-TEST(Resample, TextureDomainIsTheOwnedRegionPlusHalfAVoxel) {
+TEST(Resample, TextureDomainIsTheOwnedRegionPlusItsMargin) {
+    // The owned region [lo − ½, hi − ½] grown by kTextureMargin = 2.5 voxels: [lo − 3, hi + 2].
     const KdTree tree({30, 20, 10}, 4);
     for (int leaf = 0; leaf < 4; ++leaf) {
-        const Brick b = tree.brick(leaf, 1);
+        const Brick b = tree.brick(leaf, 3);
         const Box3d d = textureIndexDomain(b, tree.dims());
         for (int a = 0; a < 3; ++a) {
-            EXPECT_EQ(d.lo[a], std::max(0.0, b.owned.lo[a] - 1.0));
-            EXPECT_EQ(d.hi[a], std::min(tree.dims()[a] - 1.0, b.owned.hi[a] * 1.0));
+            EXPECT_EQ(d.lo[a], std::max(0.0, b.owned.lo[a] - 3.0));
+            EXPECT_EQ(d.hi[a], std::min(tree.dims()[a] - 1.0, b.owned.hi[a] + 2.0));
         }
     }
-    EXPECT_EQ(ghostWidth({{0, 0, 0}, {100, 100, 100}}, {true, 0}), 1);
-    EXPECT_EQ(ghostWidth({{0, 0, 0}, {100, 100, 100}}, {false, 256}), 3);  // upsampling
-    // 101/15 ≈ 6.7 source voxels per sample: σ ≈ 3.4, radius ⌈3σ⌉ = 11.
-    EXPECT_EQ(ghostWidth({{0, 0, 0}, {100, 30, 30}}, {false, 16}), 3 + 11);
+    EXPECT_EQ(ghostWidth({{0, 0, 0}, {100, 100, 100}}, {true, 0}), 3);
+    EXPECT_EQ(ghostWidth({{0, 0, 0}, {100, 100, 100}}, {false, 256}), 5);  // upsampling
+    // (100 + 5)/15 = 7 source voxels per sample: σ = 3.5, radius ⌈3σ⌉ = 11.
+    EXPECT_EQ(ghostWidth({{0, 0, 0}, {100, 30, 30}}, {false, 16}), 5 + 11);
 }
 
 TEST(Resample, NativeModeKeepsTheVoxels) {
@@ -140,8 +141,9 @@ TEST(Resample, NativeModeKeepsTheVoxels) {
         for (int leaf = 0; leaf < n; ++leaf) {
             Brick brick;
             const ResampledBrick b = resampleLeaf(tree, leaf, {true, 0}, f, &brick);
-            const glm::ivec3 lo = glm::max(brick.owned.lo - 1, glm::ivec3(0));
-            const glm::ivec3 hi = glm::min(brick.owned.hi, dims - 1);
+            // The texture domain: the owned voxels, 3 below and 2 above (kTextureMargin).
+            const glm::ivec3 lo = glm::max(brick.owned.lo - 3, glm::ivec3(0));
+            const glm::ivec3 hi = glm::min(brick.owned.hi + 2, dims - 1);
             EXPECT_EQ(b.dims, hi - lo + 1);
             EXPECT_EQ(b.indexDomain.lo, glm::dvec3(lo));
             EXPECT_EQ(b.indexDomain.hi, glm::dvec3(hi));

@@ -1,0 +1,103 @@
+// Compiling and linking the renderer's program variants (see program_cache.h).
+#include "node/program_cache.h"
+
+#include <GL/glext.h>
+
+#include <vector>
+
+#include "node/shader_sources.h"
+#include "src/log.h"
+
+namespace kdswap::node {
+namespace {
+
+GLuint compile(GLenum type, const std::vector<const char*>& sources, const std::string& what) {
+    const GLuint shader = glCreateShader(type);
+    glShaderSource(shader, static_cast<GLsizei>(sources.size()), sources.data(), nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[8192] = {0};
+        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+        glDeleteShader(shader);
+        throw Error(fmt("OSMesa: compiling the ", what, " shader failed: ", log));
+    }
+    return shader;
+}
+
+}  // namespace
+
+std::string ShaderVariant::defines() const {
+    const auto line = [](const char* name, int value) {
+        return fmt("#define ", name, " ", value, "\n");
+    };
+    std::string s = "#version 450 core\n";
+    s += line("METHOD_SLICE", method == RenderMethod::Slice);
+    s += line("CAP_PASS", capPass);
+    s += line("ORTHO", orthographic);
+    s += line("PREINT", preintegrated);
+    s += line("PROJECTION", static_cast<int>(projection));
+    s += line("SHADING", static_cast<int>(shading));
+    s += line("SILHOUETTES", silhouettes);
+    s += line("GRADIENT_OPACITY", gradientOpacity);
+    s += line("DEPTH_CUE", depthCue);
+    s += line("ISO_COUNT", isoCount);
+    s += line("CLIP_PLANES", clipPlanes);
+    s += line("CLIP_BOX", clipBox);
+    s += line("CAPPING", capping);
+    s += line("WITH_DEPTH", withDepth);
+    s += line("LEAP", leap);
+    s += line("COUNT_SAMPLES", countSamples);
+    return s;
+}
+
+GLint Program::location(const char* name) {
+    const auto it = locations_.find(name);
+    if (it != locations_.end()) return it->second;
+    const GLint loc = glGetUniformLocation(id_, name);
+    locations_.emplace(name, loc);
+    return loc;
+}
+
+ProgramCache::~ProgramCache() {
+    for (auto& [key, program] : programs_) glDeleteProgram(program.id());
+}
+
+Program& ProgramCache::get(const ShaderVariant& variant) {
+    const std::string key = variant.defines();
+    const auto it = programs_.find(key);
+    if (it != programs_.end()) return it->second;
+    const bool slicing = variant.method == RenderMethod::Slice && !variant.capPass;
+    const char* header = key.c_str();
+    const GLuint vs = compile(
+        GL_VERTEX_SHADER, {header, slicing ? shaders::slice_vert : shaders::quad_vert}, "vertex");
+    const char* body =
+        variant.method == RenderMethod::Slice ? shaders::slice_frag : shaders::raycast_frag;
+    GLuint fs = 0;
+    try {
+        fs = compile(GL_FRAGMENT_SHADER, {header, shaders::common_glsl, body},
+                     methodName(variant.method));
+    } catch (...) {
+        glDeleteShader(vs);
+        throw;
+    }
+    const GLuint program = glCreateProgram();
+    glAttachShader(program, vs);
+    glAttachShader(program, fs);
+    glLinkProgram(program);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[8192] = {0};
+        glGetProgramInfoLog(program, sizeof log, nullptr, log);
+        glDeleteProgram(program);
+        throw Error(
+            fmt("OSMesa: linking the ", methodName(variant.method), " program failed: ", log));
+    }
+    return programs_.emplace(key, Program(program)).first->second;
+}
+
+}  // namespace kdswap::node

@@ -1,0 +1,68 @@
+// GL programs of the brick renderer, compiled on first use and kept, keyed by their variant:
+// one source per method (node/shaders/raycast.frag, slice.frag, over common.glsl) with the
+// variant's features as #defines, so each program carries only the code its frame needs.
+// Node-internal: GL types stay in node/.
+#pragma once
+
+#include <GL/gl.h>
+
+#include <map>
+#include <string>
+#include <unordered_map>
+
+#include "src/render_style.h"
+
+namespace kdswap::node {
+
+struct ShaderVariant {
+    RenderMethod method = RenderMethod::Raycast;
+    bool capPass = false;  // slicing: the caps, drawn after the slices
+    bool orthographic = false;
+    bool preintegrated = false;
+    Projection projection = Projection::Composite;
+    Shading shading = Shading::None;
+    bool silhouettes = false;
+    bool gradientOpacity = false;
+    bool depthCue = false;
+    int isoCount = 0;
+    int clipPlanes = 0;
+    bool clipBox = false;
+    bool capping = false;
+    bool withDepth = false;
+    bool leap = true;
+    bool countSamples = false;
+
+    // The #define lines, also the cache key.
+    std::string defines() const;
+};
+
+// A linked program and its uniform locations (looked up once each).
+class Program {
+  public:
+    Program() = default;
+    explicit Program(GLuint id) : id_(id) {}
+    GLuint id() const { return id_; }
+    GLint location(const char* name);
+
+  private:
+    GLuint id_ = 0;
+    std::unordered_map<std::string, GLint> locations_;
+};
+
+class ProgramCache {
+  public:
+    ProgramCache() = default;
+    ~ProgramCache();
+    ProgramCache(const ProgramCache&) = delete;
+    ProgramCache& operator=(const ProgramCache&) = delete;
+
+    // The program of `variant`, compiled and linked on first use. Throws kdswap::Error with
+    // the compiler's log when that fails.
+    Program& get(const ShaderVariant& variant);
+    std::size_t size() const { return programs_.size(); }
+
+  private:
+    std::map<std::string, Program> programs_;
+};
+
+}  // namespace kdswap::node

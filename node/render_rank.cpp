@@ -1,0 +1,182 @@
+// The render rank: brick loading, the per-frame render and composite, and the frame protocol
+// that the host shares (see render_rank.h).
+#include "node/render_rank.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "compositor/agreement.h"
+#include "compositor/frame_convert.h"
+#include "compositor/gather.h"
+#include "src/log.h"
+
+namespace kdswap::node {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// `render --dump-images DIR`: this render rank's first-frame brick image as DIR/rank_<r>.exr
+// (float RGBA, premultiplied) and DIR/rank_<r>.json ({"active": [x0, y0, x1, y1], "position":
+// visibility position}), the input of `kdswap bench composite --from DIR`.
+void dumpBrickImage(const std::string& dir, const comp::Communicator& renderComm,
+                    const comp::Frame& frame, const std::vector<int>& order) {
+    const int r = renderComm.rank();
+    const int position = static_cast<int>(std::find(order.begin(), order.end(), r) - order.begin());
+    comp::Frame copy = frame;
+    comp::clearOutsideActive(copy);
+    writeImage(fmt(dir, "/rank_", r, ".exr"), comp::toImage(copy));
+    const Rect& a = frame.active;
+    const nlohmann::json meta = {{"active", {a.x0, a.y0, a.x1, a.y1}}, {"position", position}};
+    const std::string path = fmt(dir, "/rank_", r, ".json");
+    const std::string tmp = path + ".tmp";
+    std::ofstream(tmp) << meta.dump() << "\n";
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+        throw Error(fmt("--dump-images ", dir, ": cannot write ", path));
+}
+
+void broadcastBytes(const comp::Communicator& comm, std::vector<char>& bytes, int root) {
+    std::uint64_t size = bytes.size();
+    comm.broadcast(&size, sizeof size, root);
+    bytes.resize(size);
+    if (size) comm.broadcast(bytes.data(), size, root);
+}
+
+}  // namespace
+
+void FrameBuffers::prepare(const comp::Communicator& world, const RenderParams& params) {
+    if (made_ && frame_.width == params.width && frame_.height == params.height &&
+        frame_.depth.empty() != params.withDepth)
+        return;
+    shared_.reset();
+    const std::size_t pixels = static_cast<std::size_t>(params.width) * params.height;
+    frame_ = comp::Frame{};
+    frame_.format = comp::PixelFormat::Rgba32f;
+    frame_.width = params.width, frame_.height = params.height;
+    frame_.color.assign(pixels * 16, 0);
+    frame_.depth.assign(params.withDepth ? pixels : 0, kNoDepth);
+    if (sharedFrames_) shared_ = std::make_unique<comp::SharedFrames>(world, frame_);
+    made_ = true;
+}
+
+RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup)
+    : comm_(renderComm), setup_(setup) {
+    auto source = openVolume(setup.volume, setup.hasRaw ? &setup.raw : nullptr);
+    volume_ = source->info();
+    tree_ = std::make_unique<KdTree>(volume_.dims, renderComm.size());
+    folds_ = tree_->deepestSiblingPairs();
+    const int leaf = renderComm.rank();
+    const int ghost = ghostWidth(tree_->leafBox(leaf), setup.brickRes);
+    const Brick brick = tree_->brick(leaf, ghost);
+    const VolumeRegion region = source->read(brick.ghosted);
+    for (int z = brick.owned.lo.z; z < brick.owned.hi.z; ++z)
+        for (int y = brick.owned.lo.y; y < brick.owned.hi.y; ++y)
+            for (int x = brick.owned.lo.x; x < brick.owned.hi.x; ++x)
+                if (!std::isfinite(region.at({x, y, z}))) ++nonFinite_;
+    const ResampledBrick resampled = resampleBrick(region, brick, volume_.dims, setup.brickRes);
+    minValue_ = resampled.minValue;
+    maxValue_ = resampled.maxValue;
+    renderer_ = std::make_unique<VolumeRenderer>();
+    renderer_->setBrick(resampled, volume_);
+}
+
+comp::BlendOp blendOpOf(Projection projection) {
+    switch (projection) {
+        case Projection::Mip:
+            return comp::BlendOp::Max;
+        case Projection::Minip:
+            return comp::BlendOp::Min;
+        case Projection::Average:
+            return comp::BlendOp::Sum;
+        case Projection::Composite:
+            break;
+    }
+    return comp::BlendOp::Over;
+}
+
+comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message,
+                                                     FrameBuffers& buffers, int deliverTo,
+                                                     PhaseTimes& times, std::string& failure) {
+    const RenderParams& params = message.params;
+    comp::Frame& frame = buffers.frame();
+    auto t = Clock::now();
+    try {
+        const TransferFunction tf = message.transferFunction();
+        renderer_->render(params, tf,
+                          params.style.gradientOpacity ? &message.gradientOpacity : nullptr, frame);
+    } catch (const Error& e) {
+        failure = e.what();
+        frame.active = {};
+    }
+    times[kRender] = secondsSince(t);
+
+    t = Clock::now();
+    const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
+    const std::vector<int> order = tree_->visibilityOrder(camera, volume_.origin, volume_.spacing);
+    if (frames_++ == 0 && !setup_.dumpDir.empty() && failure.empty()) {
+        try {
+            dumpBrickImage(setup_.dumpDir, comm_, frame, order);
+        } catch (const Error& e) {
+            failure = e.what();
+        }
+    }
+    comp::CompositeOptions co;
+    co.op = blendOpOf(params.style.projection);
+    co.shared = buffers.shared();
+    co.deliverTo = buffers.shared() ? deliverTo : -1;
+    const comp::CompositeResult piece = comp::composite(comm_, frame, order, folds_, co);
+    times[kComposite] = secondsSince(t);
+    return piece;
+}
+
+FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message) {
+    std::vector<char> bytes;
+    if (world.rank() == host) bytes = encodeFrame(message);
+    broadcastBytes(world, bytes, host);
+    return decodeFrame(bytes);
+}
+
+bool finishFrame(const comp::Communicator& world, int host, const comp::CompositeResult& piece,
+                 FrameBuffers& buffers, const std::string& failure, RankFrameTimes times,
+                 std::vector<RankFrameTimes>* all) {
+    const auto t = Clock::now();
+    comp::gatherInPlace(world, host, piece, buffers.frame(), buffers.shared());
+    times.phases[kGather] = secondsSince(t);
+    const bool ok = comp::agreeOnSuccess(world, host, failure);
+    if (world.rank() == host) all->resize(world.size());
+    KDSWAP_MPI(MPI_Gather(&times, kPhaseCount + 1, MPI_DOUBLE,
+                          world.rank() == host ? all->data() : nullptr, kPhaseCount + 1, MPI_DOUBLE,
+                          host, world.handle()));
+    return ok;
+}
+
+int runRenderLoop(const comp::Communicator& world, int host, RenderRank& render,
+                  FrameBuffers& buffers) {
+    for (;;) {
+        const double cpuStart = processCpuSeconds();
+        RankFrameTimes times;
+        times.phases.fill(std::numeric_limits<double>::quiet_NaN());
+        const auto t = Clock::now();
+        const FrameMessage message = exchangeFrame(world, host, FrameMessage{});
+        times.phases[kBroadcast] = secondsSince(t);
+        if (message.params.command != FrameCommand::Render)
+            return message.params.command == FrameCommand::Quit ? 0 : 1;
+        buffers.prepare(world, message.params);
+        std::string failure;
+        const comp::CompositeResult piece =
+            render.renderAndComposite(message, buffers, host, times.phases, failure);
+        times.cpuSeconds = processCpuSeconds() - cpuStart;
+        if (!finishFrame(world, host, piece, buffers, failure, times, nullptr)) return 1;
+    }
+}
+
+}  // namespace kdswap::node

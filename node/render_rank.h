@@ -1,0 +1,110 @@
+// A render rank's whole role: read and resample its brick, then each frame take the host's
+// parameters, render the brick into its compositing frame and composite it with the other
+// render ranks in visibility order, and hand its piece to the host. The host runs the same
+// per-frame collectives from its side (host/frame_loop.cpp), in the same order:
+//   exchangeFrame (broadcast of the frame message) → FrameBuffers::prepare → [render ranks:
+//   RenderRank::renderAndComposite] → finishFrame (gather onto the host, agreement, timings).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "compositor/communicator.h"
+#include "compositor/shared_frames.h"
+#include "compositor/strategies.h"
+#include "node/volume_renderer.h"
+#include "src/frame_message.h"
+#include "src/frame_times.h"
+#include "src/kd_tree.h"
+#include "src/resample.h"
+#include "src/volume_io.h"
+
+namespace kdswap::node {
+
+// What a render rank needs to load its brick.
+struct BrickSetup {
+    std::string volume;  // file path or generator spec
+    bool hasRaw = false;
+    RawLayout raw;
+    BrickResolution brickRes;
+    std::string dumpDir;  // render --dump-images: each rank's first-frame brick image
+};
+
+// Every rank's frame for the compositing engine (rgba32f, + depth), the host's included, in
+// the node's shared window (`shared`) so that render ranks of one node composite in place and
+// the last round writes into the host's frame; with `shared` off, every round and the gather
+// go by message.
+class FrameBuffers {
+  public:
+    explicit FrameBuffers(bool shared) : sharedFrames_(shared) {}
+    // Makes the frames for `params`' size and depth layout. Collective over `world` when they
+    // change: every rank calls it with the same params.
+    void prepare(const comp::Communicator& world, const RenderParams& params);
+    // Collective: gives the window back.
+    void release() { shared_.reset(); }
+
+    comp::Frame& frame() { return frame_; }
+    const comp::SharedFrames* shared() const { return shared_.get(); }
+    bool sharedFrames() const { return sharedFrames_; }
+
+  private:
+    bool sharedFrames_ = true;
+    bool made_ = false;
+    comp::Frame frame_;
+    std::unique_ptr<comp::SharedFrames> shared_;
+};
+
+class RenderRank {
+  public:
+    // Reads this rank's brick and its ghosts (render rank r of `renderComm` owns leaf r of the
+    // k-d tree over the volume), resamples it and uploads it. Throws kdswap::Error.
+    RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup);
+
+    const VolumeInfo& volume() const { return volume_; }
+    float minValue() const { return minValue_; }  // of the resampled brick's finite samples
+    float maxValue() const { return maxValue_; }
+    long long nonFinite() const { return nonFinite_; }  // NaN/Inf among the owned voxels
+
+    // Renders the brick for `message` into the buffers' frame and composites it (binary swap
+    // with the k-d tree's deepest siblings folded first, active rectangles only, the frame's
+    // blend operator: over, or max/min/sum for the projections). A failure while rendering is
+    // caught into `failure` and the rank composites an empty frame, so that every render rank
+    // still completes the composite; finishFrame then ends the run on every rank.
+    comp::CompositeResult renderAndComposite(const FrameMessage& message, FrameBuffers& buffers,
+                                             int deliverTo, PhaseTimes& times,
+                                             std::string& failure);
+
+  private:
+    const comp::Communicator& comm_;
+    BrickSetup setup_;
+    VolumeInfo volume_;
+    std::unique_ptr<KdTree> tree_;
+    std::vector<std::pair<int, int>> folds_;
+    std::unique_ptr<VolumeRenderer> renderer_;
+    float minValue_ = 0.0f, maxValue_ = 0.0f;
+    long long nonFinite_ = 0;
+    int frames_ = 0;
+};
+
+// The compositor's operator for a projection.
+comp::BlendOp blendOpOf(Projection projection);
+
+// The host broadcasts `message` (ignored elsewhere); every rank of `world` returns it.
+FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message);
+
+// A frame's closing collectives, on every rank of `world` alike: the pieces go into the host's
+// frame (comp::gatherInPlace, timed into times' gather phase), all agree on success (the first
+// failure's message printed once, by the host), then the timings reach the host (`all`:
+// world.size() entries there, ignored elsewhere). Returns whether every rank succeeded.
+bool finishFrame(const comp::Communicator& world, int host, const comp::CompositeResult& piece,
+                 FrameBuffers& buffers, const std::string& failure, RankFrameTimes times,
+                 std::vector<RankFrameTimes>* all);
+
+// The loop of every rank but the host: until the host's message says Quit (returns 0), Abort,
+// or a frame fails (returns 1). `render` is this rank's brick (render ranks always have one).
+int runRenderLoop(const comp::Communicator& world, int host, RenderRank& render,
+                  FrameBuffers& buffers);
+
+}  // namespace kdswap::node

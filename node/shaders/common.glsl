@@ -1,0 +1,369 @@
+// The per-sample model of docs/styles.md on the GPU, shared by raycast.frag and slice.frag
+// (the CPU reference, src/reference_render.cpp, is written apart on purpose). Prepended by
+// node/program_cache.cpp with "#version 450 core" and the variant's defines:
+//   ORTHO            orthographic camera (else perspective)
+//   PREINT           pre-integrated classification (else post)
+//   PROJECTION       0 composite, 1 mip, 2 minip, 3 average
+//   SHADING          0 none, 1 phong, 2 gooch
+//   SILHOUETTES, GRADIENT_OPACITY, DEPTH_CUE   0/1
+//   ISO_COUNT        isosurfaces, 0..4
+//   CLIP_PLANES      clip planes, 0..6;  CLIP_BOX 0/1;  CAPPING 0/1
+//   WITH_DEPTH       write the view depth of the first opaque sample to location 1
+//   LEAP             skip empty macro cells
+//   COUNT_SAMPLES    count the volume texture's samples in an atomic counter (benchmarks)
+// Positions are continuous index coordinates q of the global voxel grid, computed the same
+// way on every rank from the same uniforms, so that the half-open ownership test gives every
+// sample to exactly one brick.
+
+#define CLIP (CLIP_PLANES > 0 || CLIP_BOX)
+#define NEEDS_GRADIENT \
+    (PROJECTION == 0 && (SHADING != 0 || SILHOUETTES || GRADIENT_OPACITY || ISO_COUNT > 0))
+
+layout(location = 0) out vec4 outColor;
+#if WITH_DEPTH
+layout(location = 1) out float outDepth;
+#endif
+
+// Pixels and rays.
+uniform vec2 pixelOrigin;  // (x0, y0) of the brick's rectangle in frame pixels, y down
+uniform vec2 ndcScale;     // (2/W, 2/H)
+uniform vec3 qEye;         // the camera in index space: p(t) as CameraFrame::pointAt
+uniform vec3 qForward;
+uniform vec3 qRight;       // halfWidth·right/spacing
+uniform vec3 qUp;          // halfHeight·up/spacing
+uniform vec3 wForward;     // ... and in world space (direction and step length per unit t)
+uniform vec3 wRight;
+uniform vec3 wUp;
+uniform float ds;          // Δs between sample planes t_k = k·Δs
+
+// The brick and the volume.
+uniform vec3 ownedLo;      // owned: ownedLo ≤ q < ownedHiTest per axis
+uniform vec3 ownedHiTest;
+uniform vec3 volumeHi;     // the volume is the closed index box [0, volumeHi]
+uniform sampler3D volume;
+uniform vec3 texScale;     // texture coordinate = q·texScale + texOffset
+uniform vec3 texOffset;
+
+// Classification.
+uniform sampler1D transfer;
+uniform vec2 tfMap;           // lookup coordinate v·tfMap.x + tfMap.y
+uniform float alphaExponent;  // Δs/u
+uniform sampler2D preint;
+uniform vec2 preMap;          // table coordinate v·preMap.x + preMap.y
+uniform float depthThreshold;
+
+// Gradients and styles.
+uniform vec3 invTwoSpacing;   // world gradient = index central difference · 1/(2·spacing)
+uniform float gradientEpsilon;
+uniform vec3 lightDir;        // towards the light, world
+uniform vec4 lightTerms;      // ambient, diffuse, specular, shininess
+uniform vec3 goochCool;
+uniform vec3 goochWarm;
+uniform vec2 goochAB;         // α, β
+uniform vec3 silColour;
+uniform vec3 silParams;       // threshold, sharpness, gradient
+uniform vec3 cueNear;
+uniform vec3 cueFar;
+uniform vec3 cueParams;       // near, far, strength
+uniform sampler1D gradOpacity;
+uniform vec2 goMap;           // lookup coordinate |∇f|·goMap.x + goMap.y
+uniform float isoValue[4];
+uniform vec4 isoColour[4];
+
+// Clipping, in index space: a plane keeps dot(clipPlane.xyz, q) + clipPlane.w ≥ 0.
+uniform vec4 clipPlane[6];
+uniform vec3 clipNormal[6];   // world normals of the planes, into the kept side
+uniform vec3 clipBoxLo;
+uniform vec3 clipBoxHi;
+uniform vec3 spacingSign;     // sign of the spacing per axis (index axis → world axis)
+uniform float capGain;
+
+float infinity() { return uintBitsToFloat(0x7f800000u); }
+
+// pixelNdc of the fragment's frame pixel: FBO row j is frame row y0 + j, so the pixel centre
+// (px + ½, py + ½) is pixelOrigin + gl_FragCoord.xy.
+vec2 fragmentNdc() {
+    vec2 p = pixelOrigin + gl_FragCoord.xy;
+    return vec2(p.x * ndcScale.x - 1.0, 1.0 - p.y * ndcScale.y);
+}
+
+// q(t) = base + t·dir for the pixel at `ndc` (index space).
+void rayOf(vec2 ndc, out vec3 base, out vec3 dir) {
+#if ORTHO
+    base = qEye + ndc.x * qRight + ndc.y * qUp;
+    dir = qForward;
+#else
+    base = qEye;
+    dir = qForward + ndc.x * qRight + ndc.y * qUp;
+#endif
+}
+
+// ∂p/∂t in world space: its length is the ray length per unit of view depth (stepScale).
+vec3 worldDir(vec2 ndc) {
+#if ORTHO
+    return wForward;
+#else
+    return wForward + ndc.x * wRight + ndc.y * wUp;
+#endif
+}
+
+bool owned(vec3 q) { return all(greaterThanEqual(q, ownedLo)) && all(lessThan(q, ownedHiTest)); }
+
+bool insideVolume(vec3 q) {
+    return all(greaterThanEqual(q, vec3(0.0))) && all(lessThanEqual(q, volumeHi));
+}
+
+bool kept(vec3 q) {
+#if CLIP_PLANES > 0
+    for (int i = 0; i < CLIP_PLANES; ++i)
+        if (dot(clipPlane[i].xyz, q) + clipPlane[i].w < 0.0) return false;
+#endif
+#if CLIP_BOX
+    if (any(lessThan(q, clipBoxLo)) || any(greaterThan(q, clipBoxHi))) return false;
+#endif
+    return true;
+}
+
+#if COUNT_SAMPLES
+layout(binding = 0, offset = 0) uniform atomic_uint sampleCount;
+#endif
+
+// Every sample of the volume texture goes through here.
+float fetchTex(vec3 c) {
+#if COUNT_SAMPLES
+    atomicCounterIncrement(sampleCount);
+#endif
+    return textureLod(volume, c, 0.0).r;
+}
+
+float fetch(vec3 q) { return fetchTex(q * texScale + texOffset); }
+
+// NaN/Inf samples are transparent (bit test: immune to fast-math folding of isnan).
+bool finite(float v) { return (floatBitsToUint(v) & 0x7f800000u) != 0x7f800000u; }
+
+// [t0, t1] where base + t·dir lies in the box [lo, hi] (slab method); t0 > t1 when it misses.
+vec2 slab(vec3 base, vec3 dir, vec3 lo, vec3 hi) {
+    vec3 inv = 1.0 / dir;  // ±inf on axes the ray runs parallel to
+    vec3 ta = (lo - base) * inv, tb = (hi - base) * inv;
+    vec3 tmin = min(ta, tb), tmax = max(ta, tb);
+    // A parallel axis gives NaN when base sits exactly on a face: count it as inside.
+    tmin = mix(tmin, vec3(-infinity()), isnan(tmin));
+    tmax = mix(tmax, vec3(infinity()), isnan(tmax));
+    return vec2(max(max(tmin.x, tmin.y), tmin.z), min(min(tmax.x, tmax.y), tmax.z));
+}
+
+#if NEEDS_GRADIENT || CAPPING
+// Central differences one voxel either way along each index axis, in world units per world
+// unit; a non-finite neighbour gives no gradient.
+vec3 gradientAt(vec3 q) {
+    vec3 c = q * texScale + texOffset;
+    vec3 g = vec3(fetchTex(c + vec3(texScale.x, 0.0, 0.0)) - fetchTex(c - vec3(texScale.x, 0.0, 0.0)),
+                  fetchTex(c + vec3(0.0, texScale.y, 0.0)) - fetchTex(c - vec3(0.0, texScale.y, 0.0)),
+                  fetchTex(c + vec3(0.0, 0.0, texScale.z)) - fetchTex(c - vec3(0.0, 0.0, texScale.z)));
+    if (!finite(g.x) || !finite(g.y) || !finite(g.z)) return vec3(0.0);
+    return g * invTwoSpacing;
+}
+
+// Two-sided Blinn–Phong or Gooch of straight colour c with unit normal n (when hasNormal),
+// view direction V (towards the eye), clamped to [0, 1].
+vec3 shade(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V) {
+    if (shading == 0) return c;
+    float nl = 1.0, nh = 0.0;
+    if (hasNormal) {
+        if (dot(n, V) < 0.0) n = -n;
+        nl = dot(n, lightDir);
+        nh = max(dot(n, normalize(lightDir + V)), 0.0);
+    }
+    float spec = hasNormal && lightTerms.z > 0.0 ? lightTerms.z * pow(nh, lightTerms.w) : 0.0;
+    vec3 outColour;
+    if (shading == 1) {
+        outColour = c * (lightTerms.x + lightTerms.y * max(nl, 0.0)) + spec;
+    } else {
+        float w = 0.5 * (1.0 + nl);
+        outColour = w * (goochWarm + goochAB.y * c) + (1.0 - w) * (goochCool + goochAB.x * c) +
+                    spec;
+    }
+    return clamp(outColour, 0.0, 1.0);
+}
+
+vec3 litSurface(int shading, vec3 c, vec3 normal, vec3 V) {
+    float len = length(normal);
+    return shade(shading, c, len > 0.0, len > 0.0 ? normal / len : normal, V);
+}
+#endif
+
+// Front to back: acc += (1 − acc.a)·(C·α, α); depth at the first sample whose classified
+// opacity reaches the threshold.
+void accumulate(inout vec4 acc, inout float depth, vec3 colour, float alpha, float classified,
+                float t) {
+#if WITH_DEPTH
+    if (depth == infinity() && classified >= depthThreshold && alpha > 0.0) depth = t;
+#endif
+    acc += (1.0 - acc.a) * vec4(colour * alpha, alpha);
+}
+
+#if PROJECTION == 0
+// Classification and styles of the composite sample at q (view depth t, value v, the next
+// sample's value vb for pre-integration): straight colour and the step's opacity; alpha 0
+// contributes nothing.
+void classifySample(vec3 q, float t, float v, float vb, float stepScale, vec3 V, out vec3 colour,
+                    out float alpha, out float classified) {
+#if PREINT
+    vec4 e = textureLod(preint, vec2(v, vb) * preMap.x + preMap.y, 0.0);
+    classified = e.a;
+    if (!(e.a > 0.0)) {
+        alpha = 0.0;
+        colour = vec3(0.0);
+        return;
+    }
+    colour = e.rgb / e.a;
+#if ORTHO
+    alpha = e.a;
+#else
+    // The table is for a segment of Δs; this ray's is Δs·stepScale.
+    alpha = 1.0 - pow(1.0 - e.a, stepScale);
+#endif
+#else
+    vec4 c = textureLod(transfer, v * tfMap.x + tfMap.y, 0.0);
+    classified = c.a;
+    colour = c.rgb;
+    if (!(c.a > 0.0)) {
+        alpha = 0.0;
+        return;
+    }
+    // α' = 1 − (1 − α)^(Δs·stepScale/u).
+    alpha = 1.0 - pow(1.0 - c.a, alphaExponent * stepScale);
+#endif
+#if NEEDS_GRADIENT
+    vec3 g = gradientAt(q);
+    float gm = length(g);
+    bool hasNormal = gm > gradientEpsilon;
+    vec3 n = hasNormal ? -g / gm : vec3(0.0);
+#if GRADIENT_OPACITY
+    alpha *= textureLod(gradOpacity, gm * goMap.x + goMap.y, 0.0).r;
+    if (!(alpha > 0.0)) return;
+#endif
+    colour = shade(SHADING, colour, hasNormal, n, V);
+#if SILHOUETTES
+    if (hasNormal) {
+        float e = clamp(silParams.y * (1.0 - abs(dot(n, V)) / silParams.x), 0.0, 1.0);
+        float m = clamp(2.0 * gm / silParams.z - 1.0, 0.0, 1.0);
+        colour = mix(colour, silColour, e * m);
+    }
+#endif
+#endif
+#if DEPTH_CUE
+    float d = clamp((t - cueParams.x) / (cueParams.y - cueParams.x), 0.0, 1.0);
+    colour *= mix(vec3(1.0), mix(cueNear, cueFar, d), cueParams.z);
+    alpha *= 1.0 - cueParams.z * d;
+#endif
+}
+#endif
+
+#if ISO_COUNT > 0
+// Isosurfaces crossed between the previous sample (tp, vp) and this one (t, v), composited
+// nearest first: a bracketed secant on the texture along the ray (regula falsi with the
+// Illinois step, 6 iterations: from a bracket of one step to ~1e-6 of it).
+void isoCrossings(inout vec4 acc, inout float depth, vec3 base, vec3 dir, float tp, float vp,
+                  float t, float v, vec3 V) {
+    float hitT[ISO_COUNT];
+    int hitIso[ISO_COUNT];
+    int n = 0;
+    for (int i = 0; i < ISO_COUNT; ++i) {
+        float w = isoValue[i];
+        if ((vp < w) == (v < w)) continue;
+        float a = tp, b = t, fa = vp - w, fb = v - w;
+        int held = 0;  // which end the last step held: −1 a, +1 b
+        for (int it = 0; it < 6; ++it) {
+            float m = (a * fb - b * fa) / (fb - fa);
+            float fm = fetch(base + m * dir) - w;
+            if ((fm < 0.0) == (fa < 0.0)) {
+                a = m;
+                fa = fm;
+                if (held == 1) fb *= 0.5;  // b held twice: Illinois
+                held = 1;
+            } else {
+                b = m;
+                fb = fm;
+                if (held == -1) fa *= 0.5;
+                held = -1;
+            }
+        }
+        float th = (a * fb - b * fa) / (fb - fa);
+        if (!kept(base + th * dir)) continue;
+        // Insertion by depth.
+        int j = n++;
+        while (j > 0 && hitT[j - 1] > th) {
+            hitT[j] = hitT[j - 1];
+            hitIso[j] = hitIso[j - 1];
+            --j;
+        }
+        hitT[j] = th;
+        hitIso[j] = i;
+    }
+    for (int h = 0; h < n; ++h) {
+        vec4 c = isoColour[hitIso[h]];
+        vec3 lit = litSurface(SHADING == 0 ? 1 : SHADING, c.rgb, -gradientAt(base + hitT[h] * dir), V);
+        accumulate(acc, depth, lit, c.a, c.a, hitT[h]);
+    }
+}
+#endif
+
+#if CAPPING
+// Where the ray enters the kept region through a clip surface while inside the volume, the
+// data there, opacity min(1, α·capGain), lit with the surface's normal. Only the brick that
+// owns the entry point draws it.
+void cap(inout vec4 acc, inout float depth, vec3 base, vec3 dir, vec3 V) {
+    float tIn = -infinity(), tOut = infinity();
+    vec3 normal = vec3(0.0);
+#if CLIP_PLANES > 0
+    for (int i = 0; i < CLIP_PLANES; ++i) {
+        float d0 = dot(clipPlane[i].xyz, base) + clipPlane[i].w;
+        float d1 = dot(clipPlane[i].xyz, dir);
+        if (d1 == 0.0) {
+            if (d0 < 0.0) return;
+            continue;
+        }
+        float t = -d0 / d1;
+        if (d1 > 0.0) {
+            if (t > tIn) {
+                tIn = t;
+                normal = -clipNormal[i];
+            }
+        } else {
+            tOut = min(tOut, t);
+        }
+    }
+#endif
+#if CLIP_BOX
+    vec3 inv = 1.0 / dir;
+    vec3 ta = (clipBoxLo - base) * inv, tb = (clipBoxHi - base) * inv;
+    vec3 tmin = min(ta, tb), tmax = max(ta, tb);
+    for (int a = 0; a < 3; ++a) {
+        if (isnan(tmin[a]) || isinf(inv[a])) continue;
+        if (tmin[a] > tIn) {
+            tIn = tmin[a];
+            normal = vec3(0.0);
+            normal[a] = (dir[a] > 0.0 ? -1.0 : 1.0) * spacingSign[a];
+        }
+        tOut = min(tOut, tmax[a]);
+    }
+    if (any(isinf(inv)) && (any(lessThan(base, clipBoxLo)) || any(greaterThan(base, clipBoxHi))))
+        return;
+#endif
+    vec2 vol = slab(base, dir, vec3(0.0), volumeHi);
+#if !ORTHO
+    vol.x = max(vol.x, 0.0);
+    if (!(tIn > 0.0)) return;
+#endif
+    if (!(tIn > vol.x && tIn <= vol.y && tIn <= tOut)) return;
+    vec3 q = base + tIn * dir;
+    if (!owned(q)) return;
+    float v = fetch(q);
+    if (!finite(v)) return;
+    vec4 c = textureLod(transfer, v * tfMap.x + tfMap.y, 0.0);
+    float alpha = min(1.0, c.a * capGain);
+    if (!(alpha > 0.0)) return;
+    accumulate(acc, depth, litSurface(SHADING, c.rgb, normal, V), alpha, alpha, tIn);
+}
+#endif

@@ -1,0 +1,183 @@
+// Ray casting one brick, one fragment a pixel of the brick's rectangle. The samples are the
+// global ones, t_k = k·Δs, each drawn by the brick that owns it; front to back, with early
+// termination at `ertThreshold` and leaps over empty macro cells: a cell whose value range the
+// classification maps to zero opacity (and that holds no isovalue) is left at its far side
+// after its first sample; for projections, a cell that cannot change the ray's max/min.
+
+uniform float ertThreshold;
+uniform vec3 rayLo;      // the samples worth taking lie in the index box [rayLo, rayHi]
+uniform vec3 rayHi;
+uniform sampler3D occupancy;  // per macro cell: > 0 where the classification can show something
+uniform sampler3D cellRange;  // per macro cell: (min, max) of the texels its samples touch
+uniform vec3 cellOrigin;      // cell c spans cellOrigin + [c, c + 1)·cellSize (index space)
+uniform vec3 cellSize;
+uniform ivec3 cellCount;
+
+ivec3 cellOf(vec3 q) {
+    return clamp(ivec3(floor((q - cellOrigin) / cellSize)), ivec3(0), cellCount - 1);
+}
+
+// The first sample index past the far side of `cell` along the ray.
+int pastCell(ivec3 cell, vec3 base, vec3 dir) {
+    vec3 lo = cellOrigin + vec3(cell) * cellSize;
+    return int(ceil(slab(base, dir, lo, lo + cellSize).y / ds));
+}
+
+void main() {
+    vec2 ndc = fragmentNdc();
+    vec3 base, dir;
+    rayOf(ndc, base, dir);
+    vec3 wdir = worldDir(ndc);
+    float stepScale = length(wdir);
+    vec3 V = -wdir / stepScale;
+    vec2 tr = slab(base, dir, rayLo, rayHi);
+#if !ORTHO
+    tr.x = max(tr.x, 0.0);
+#endif
+    vec4 acc = vec4(0.0);
+    float depth = infinity();
+#if CAPPING
+    cap(acc, depth, base, dir, V);
+#endif
+    // One plane beyond each end: the ownership test is the arbiter.
+    int k0 = int(ceil(tr.x / ds)) - 1, k1 = int(floor(tr.y / ds)) + 1;
+#if !ORTHO
+    k0 = max(k0, 1);  // t > 0 only
+#endif
+    if (tr.x > tr.y) k1 = k0 - 1;
+
+#if PROJECTION == 0
+    // Carried between iterations: this sample's value when the last one fetched it (as the
+    // next sample of pre-integration), and the previous sample's for the isosurfaces.
+    bool haveV = false;
+    float carriedV = 0.0;
+#if ISO_COUNT > 0
+    bool havePrev = false;
+    float prevV = 0.0;
+#endif
+    for (int k = k0; k <= k1; ++k) {
+        float t = float(k) * ds;
+        vec3 q = base + t * dir;
+        if (!owned(q)) {
+            haveV = false;
+#if ISO_COUNT > 0
+            havePrev = false;
+#endif
+            continue;
+        }
+        bool empty = false;
+#if LEAP
+        ivec3 cell = cellOf(q);
+        empty = texelFetch(occupancy, cell, 0).r == 0.0;
+#if !PREINT && ISO_COUNT == 0
+        if (empty) {
+            // Nothing in this cell can show: go to its far side unfetched.
+            int next = pastCell(cell, base, dir);
+            if (next > k + 1) k = next - 1;
+            haveV = false;
+            continue;
+        }
+#endif
+#endif
+        float v = haveV ? carriedV : fetch(q);
+        haveV = false;
+        bool counts = finite(v) && kept(q);
+#if ISO_COUNT > 0
+        if (counts) {
+            if (!havePrev) {
+                // The previous sample counts when it lies in the volume, is kept and finite.
+                vec3 qp = base + float(k - 1) * ds * dir;
+                prevV = fetch(qp);
+                havePrev = insideVolume(qp) && kept(qp) && finite(prevV);
+            }
+            if (havePrev) isoCrossings(acc, depth, base, dir, float(k - 1) * ds, prevV, t, v, V);
+        }
+        havePrev = counts;
+        prevV = v;
+#endif
+        float vb = v;
+#if PREINT
+        {
+            // The segment to the next plane: its value, carried to the next iteration.
+            vec3 qn = base + float(k + 1) * ds * dir;
+            float vn = fetch(qn);
+            carriedV = vn;
+            haveV = true;
+            if (insideVolume(qn) && finite(vn)) vb = vn;
+        }
+#endif
+        if (counts) {
+            vec3 colour;
+            float alpha, classified;
+            classifySample(q, t, v, vb, stepScale, V, colour, alpha, classified);
+            if (alpha > 0.0) accumulate(acc, depth, colour, alpha, classified, t);
+            if (acc.a >= ertThreshold) break;
+        }
+#if LEAP && (PREINT || ISO_COUNT > 0)
+        if (empty) {
+            // Leave the cell; with pre-integration its last sample still starts a segment into
+            // the next cell.
+            int next = pastCell(cell, base, dir);
+#if PREINT
+            next -= 1;
+#endif
+            if (next > k + 1) {
+                k = next - 1;
+                haveV = false;
+#if ISO_COUNT > 0
+                havePrev = false;
+#endif
+            }
+        }
+#endif
+    }
+#else
+    // Projections: r = max/min/sum of the values, g = count (average), a = 1 where any counted.
+#if PROJECTION == 1
+    float best = -infinity();
+#elif PROJECTION == 2
+    float best = infinity();
+#else
+    float best = 0.0;
+#endif
+    float count = 0.0;
+    for (int k = k0; k <= k1; ++k) {
+        float t = float(k) * ds;
+        vec3 q = base + t * dir;
+        if (!owned(q)) continue;
+#if LEAP && (PROJECTION == 1 || PROJECTION == 2)
+        ivec3 cell = cellOf(q);
+        vec2 range = texelFetch(cellRange, cell, 0).rg;
+#if PROJECTION == 1
+        bool useless = !(range.y > best);
+#else
+        bool useless = !(range.x < best);
+#endif
+        if (useless) {
+            int next = pastCell(cell, base, dir);
+            if (next > k + 1) k = next - 1;
+            continue;
+        }
+#endif
+        float v = fetch(q);
+        if (!finite(v) || !kept(q)) continue;
+        count += 1.0;
+#if PROJECTION == 1
+        best = max(best, v);
+#elif PROJECTION == 2
+        best = min(best, v);
+#else
+        best += v;
+#endif
+#if WITH_DEPTH
+        if (depth == infinity() && textureLod(transfer, v * tfMap.x + tfMap.y, 0.0).a >= depthThreshold)
+            depth = t;
+#endif
+    }
+    acc = count > 0.0 ? vec4(best, PROJECTION == 3 ? count : 0.0, 0.0, 1.0) : vec4(0.0);
+#endif
+    outColor = acc;
+#if WITH_DEPTH
+    outDepth = depth;
+#endif
+}

@@ -1,0 +1,81 @@
+// 3D-texture slicing of one brick: one fragment per sample plane t_k = k·Δs and pixel, drawn
+// back to front and blended with over (projections: max, or sum). The fragment recomputes its
+// sample point from per-plane coefficients that do not depend on the brick, so neighbouring
+// bricks test the same float q against the same shared face and every sample is drawn once.
+// Styles as in ray casting; isosurfaces crossed since the previous plane go in front of the
+// plane's sample in one premultiplied output. Caps come in a pass of their own (CAP_PASS),
+// drawn last: nothing kept lies in front of a cap.
+
+#if !CAP_PASS
+flat in float vDepth;
+flat in vec3 vBase;
+flat in vec3 vDx;
+flat in vec3 vDy;
+#endif
+
+uniform sampler3D occupancy;
+uniform vec3 cellOrigin;
+uniform vec3 cellSize;
+uniform ivec3 cellCount;
+
+void main() {
+    vec2 ndc = fragmentNdc();
+    vec3 wdir = worldDir(ndc);
+    float stepScale = length(wdir);
+    vec3 V = -wdir / stepScale;
+    vec3 base, dir;
+    rayOf(ndc, base, dir);
+    vec4 acc = vec4(0.0);
+    float depth = infinity();
+#if CAP_PASS
+    cap(acc, depth, base, dir, V);
+    if (!(acc.a > 0.0)) discard;
+#else
+    vec3 q = vBase + ndc.x * vDx + ndc.y * vDy;
+    if (!owned(q)) discard;
+    float t = vDepth;
+#if LEAP && !PREINT && ISO_COUNT == 0
+    ivec3 cell = clamp(ivec3(floor((q - cellOrigin) / cellSize)), ivec3(0), cellCount - 1);
+    if (texelFetch(occupancy, cell, 0).r == 0.0) discard;
+#endif
+    float v = fetch(q);
+    if (!finite(v) || !kept(q)) discard;
+#if PROJECTION == 0
+#if ISO_COUNT > 0
+    {
+        vec3 qp = q - ds * dir;
+        float vp = fetch(qp);
+        if (insideVolume(qp) && kept(qp) && finite(vp))
+            isoCrossings(acc, depth, base, dir, t - ds, vp, t, v, V);
+    }
+#endif
+    float vb = v;
+#if PREINT
+    {
+        vec3 qn = q + ds * dir;
+        float vn = fetch(qn);
+        if (insideVolume(qn) && finite(vn)) vb = vn;
+    }
+#endif
+    vec3 colour;
+    float alpha, classified;
+    classifySample(q, t, v, vb, stepScale, V, colour, alpha, classified);
+    if (alpha > 0.0) accumulate(acc, depth, colour, alpha, classified, t);
+    if (!(acc.a > 0.0)) discard;
+#else
+    // Blended with max (mip: +v, minip: −v) or add (average: v, count 1); a = coverage.
+#if PROJECTION == 2
+    acc = vec4(-v, 0.0, 0.0, 1.0);
+#else
+    acc = vec4(v, PROJECTION == 3 ? 1.0 : 0.0, 0.0, 1.0);
+#endif
+#if WITH_DEPTH
+    if (textureLod(transfer, v * tfMap.x + tfMap.y, 0.0).a >= depthThreshold) depth = t;
+#endif
+#endif
+#endif
+    outColor = acc;
+#if WITH_DEPTH
+    outDepth = depth;
+#endif
+}

@@ -1,0 +1,14 @@
+// The process CPU clock for per-frame timings.
+#include "src/frame_times.h"
+
+#include <time.h>
+
+namespace kdswap {
+
+double processCpuSeconds() {
+    timespec t{};
+    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t) != 0) return 0.0;
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+}  // namespace kdswap
