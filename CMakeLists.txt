@@ -75,6 +75,7 @@ file(GLOB KDSWAP_HOST_SOURCES CONFIGURE_DEPENDS host/*.cpp)
 list(FILTER KDSWAP_HOST_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(kdswap_host STATIC ${KDSWAP_HOST_SOURCES})
 target_link_libraries(kdswap_host PUBLIC kdswap_core kdswap_compositor kdswap_node
+                      Threads::Threads
                       PRIVATE kdswap_warnings nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(kdswap_host PRIVATE
                            KDSWAP_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")

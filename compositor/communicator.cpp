@@ -1,6 +1,9 @@
 // MPI behind the compositor's communicator seam.
 #include "compositor/communicator.h"
 
+#include <time.h>
+
+#include <chrono>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
@@ -41,14 +44,51 @@ MPI_Datatype rowsType(int rows, std::size_t rowBytes, std::size_t strideBytes) {
 }
 }  // namespace
 
+namespace {
+
+// Polls `done` until it says so: a short spin, then sleeps that grow from 20 µs to 400 µs.
+template <typename Done>
+void pollQuietly(Done done) {
+    using Clock = std::chrono::steady_clock;
+    const auto spinUntil = Clock::now() + std::chrono::microseconds(50);
+    while (Clock::now() < spinUntil)
+        if (done()) return;
+    long sleepNs = 20000;
+    while (!done()) {
+        const timespec pause{0, sleepNs};
+        nanosleep(&pause, nullptr);
+        sleepNs = std::min(sleepNs * 2, 400000L);
+    }
+}
+
+}  // namespace
+
+void waitAllQuietly(int count, MPI_Request* requests) {
+    if (count <= 0) return;
+    pollQuietly([&] {
+        int flag = 0;
+        KDSWAP_MPI(MPI_Testall(count, requests, &flag, MPI_STATUSES_IGNORE));
+        return flag != 0;
+    });
+}
+
+int waitAnyQuietly(int count, MPI_Request* requests) {
+    int index = MPI_UNDEFINED;
+    pollQuietly([&] {
+        int flag = 0;
+        KDSWAP_MPI(MPI_Testany(count, requests, &index, &flag, MPI_STATUS_IGNORE));
+        return flag != 0;
+    });
+    return index;
+}
+
 Requests::~Requests() {
     if (!pending_.empty()) wait();
 }
 
 void Requests::wait() {
     if (pending_.empty()) return;
-    KDSWAP_MPI(
-        MPI_Waitall(static_cast<int>(pending_.size()), pending_.data(), MPI_STATUSES_IGNORE));
+    waitAllQuietly(static_cast<int>(pending_.size()), pending_.data());
     pending_.clear();
 }
 
@@ -67,17 +107,23 @@ void Communicator::recv(void* data, std::size_t bytes, int source, int tag) cons
 }
 
 void Communicator::broadcast(void* data, std::size_t bytes, int root) const {
-    KDSWAP_MPI(MPI_Bcast(data, byteCount(bytes), MPI_BYTE, root, comm_));
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Ibcast(data, byteCount(bytes), MPI_BYTE, root, comm_, &request));
+    waitAllQuietly(1, &request);
 }
 
 void Communicator::gather(const void* sendData, std::size_t bytes, void* recvData, int root) const {
-    KDSWAP_MPI(MPI_Gather(sendData, byteCount(bytes), MPI_BYTE, recvData, byteCount(bytes),
-                          MPI_BYTE, root, comm_));
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Igather(sendData, byteCount(bytes), MPI_BYTE, recvData, byteCount(bytes),
+                           MPI_BYTE, root, comm_, &request));
+    waitAllQuietly(1, &request);
 }
 
 void Communicator::allGather(const void* sendData, std::size_t bytes, void* recvData) const {
-    KDSWAP_MPI(MPI_Allgather(sendData, byteCount(bytes), MPI_BYTE, recvData, byteCount(bytes),
-                             MPI_BYTE, comm_));
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Iallgather(sendData, byteCount(bytes), MPI_BYTE, recvData, byteCount(bytes),
+                              MPI_BYTE, comm_, &request));
+    waitAllQuietly(1, &request);
 }
 
 void Communicator::isend(const void* data, std::size_t bytes, int dest, int tag,
@@ -124,11 +170,17 @@ void Communicator::irecvRows(void* data, int rows, std::size_t rowBytes, std::si
     requests.pending_.push_back(request);
 }
 
-void Communicator::barrier() const { KDSWAP_MPI(MPI_Barrier(comm_)); }
+void Communicator::barrier() const {
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Ibarrier(comm_, &request));
+    waitAllQuietly(1, &request);
+}
 
 int Communicator::allMin(int value) const {
     int result = value;
-    KDSWAP_MPI(MPI_Allreduce(&value, &result, 1, MPI_INT, MPI_MIN, comm_));
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Iallreduce(&value, &result, 1, MPI_INT, MPI_MIN, comm_, &request));
+    waitAllQuietly(1, &request);
     return result;
 }
 

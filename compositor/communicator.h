@@ -18,6 +18,16 @@ namespace kdswap::comp {
             ::kdswap::comp::mpiFailed(#call, kdswapCode_, __FILE__, __LINE__); \
     } while (0)
 
+// Waiting without holding a core. Open MPI's waits spin (with mpi_yield_when_idle through
+// sched_yield, which still takes the core's time slices); on a workstation the ranks share the
+// cores with llvmpipe's threads, so a rank waiting for a partner that is still rendering slows
+// that partner down. These poll for ~50 µs, then sleep between polls (20 µs, doubling to
+// 400 µs): a wait costs the others nothing, at most ~0.4 ms of added latency on a long one.
+void waitAllQuietly(int count, MPI_Request* requests);
+// Waits until one of `count` requests completes; returns its index (MPI_UNDEFINED when none
+// was active).
+int waitAnyQuietly(int count, MPI_Request* requests);
+
 // Pending non-blocking operations; wait() completes them all. Destroying a set that still holds
 // pending requests waits for them first, so buffers are never released under MPI's feet.
 class Requests {

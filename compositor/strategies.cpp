@@ -434,7 +434,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
                                  tagOf(roundIndex, kHeaderTag), comm.handle(), &r));
             reqs.push_back(r);
         }
-        KDSWAP_MPI(MPI_Waitall(static_cast<int>(reqs.size()), reqs.data(), MPI_STATUSES_IGNORE));
+        waitAllQuietly(static_cast<int>(reqs.size()), reqs.data());
     }
     if (shared) shared->sync();
     Rect grown = keptActive;
@@ -571,9 +571,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     };
     for (int band = 0; band < bands; ++band) advance(band);
     for (std::size_t done = 0; done < recvs.size(); ++done) {
-        int index = MPI_UNDEFINED;
-        KDSWAP_MPI(
-            MPI_Waitany(static_cast<int>(recvs.size()), recvs.data(), &index, MPI_STATUS_IGNORE));
+        const int index = waitAnyQuietly(static_cast<int>(recvs.size()), recvs.data());
         KDSWAP_CHECK(index != MPI_UNDEFINED);
         const auto [j, band] = recvOwner[index];
         --pending[static_cast<std::size_t>(band) * k + j];

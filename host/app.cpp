@@ -17,6 +17,7 @@
 #include "compositor/agreement.h"
 #include "compositor/communicator.h"
 #include "host/bench_composite.h"
+#include "host/bench_render.h"
 #include "host/frame_loop.h"
 #include "host/setup.h"
 #include "node/render_rank.h"
@@ -60,6 +61,8 @@ int run(int argc, char** argv) {
     // share them with each other. (Open MPI reads this at MPI_Init; a user's setting wins.)
     setenv("OMPI_MCA_mpi_yield_when_idle", "1", 0);
     // `kdswap bench ...` is its own program (host/bench_composite.cpp): every rank composites.
+    if (argc > 2 && std::string(argv[1]) == "bench" && std::string(argv[2]) == "render")
+        return runBenchRender(argc, argv);
     if (argc > 1 && std::string(argv[1]) == "bench") return runBench(argc, argv);
     MPI_Init(&argc, &argv);
     const comp::Communicator world(MPI_COMM_WORLD);

@@ -7,7 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "compositor/frame_convert.h"
+#include "host/image_writer.h"
 #include "host/stats.h"
 #include "src/log.h"
 #include "src/projection.h"
@@ -95,6 +95,7 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
     p.classification = o.classification;
     p.earlyTermination = o.earlyTermination;
     p.emptySpaceSkipping = o.emptySpaceSkipping;
+    p.occlusionPass = o.occlusionPass;
     p.style = o.style;
     p.clip = o.clip;
 
@@ -133,6 +134,7 @@ int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& s
     const int renderRanks = world.size() == 1 ? 1 : world.size() - 1;
     std::vector<FrameStats> frames;
     int exitCode = 0;
+    ImageWriter writer;
     for (int frame = 0;; ++frame) {
         const auto frameStart = Clock::now();
         const double cpuStart = processCpuSeconds();
@@ -178,15 +180,15 @@ int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& s
         classifyProjected(message.params.style.projection,
                           reinterpret_cast<glm::vec4*>(composited.color.data()),
                           static_cast<std::size_t>(composited.width) * composited.height, scene.tf);
-        try {
-            WriteOptions w;
-            w.background = o.background;
-            w.exrPixel = o.exrPixel;
-            w.exrDepth = o.depth;
-            writeImage(framePath(o.out, frame, o.frames), comp::toImage(composited), w);
-        } catch (const Error& e) {
-            // The next frame's message tells every rank to stop.
-            logError(e.what());
+        WriteOptions w;
+        w.background = o.background;
+        w.exrPixel = o.exrPixel;
+        w.exrDepth = o.depth;
+        // Written behind the next frame; a failed write shows here one frame later, and the
+        // next frame's message tells every rank to stop.
+        const std::string error = writer.submit(framePath(o.out, frame, o.frames), composited, w);
+        if (!error.empty()) {
+            logError(error);
             status = 1;
         }
         all[kHost].phases[kWrite] = secondsSince(t);
@@ -195,7 +197,9 @@ int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& s
         if (!o.quiet) logInfo(formatFrameLine(frames.back()));
     }
 
-    if (exitCode == 0) {
+    const std::string lastWrite = writer.finish();
+    if (exitCode == 0 && !lastWrite.empty()) *lastFailure = lastWrite;
+    if (exitCode == 0 && lastWrite.empty()) {
         logInfo(formatRunSummary(frames));
         if (!o.stats.empty()) {
             try {

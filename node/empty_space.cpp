@@ -90,4 +90,31 @@ Box3d EmptySpaceGrid::occupiedBox(const std::vector<std::uint8_t>& occupancy,
     return box;
 }
 
+std::vector<Box3d> EmptySpaceGrid::occupiedBlocks(const std::vector<std::uint8_t>& occupancy,
+                                                  int blockCells, double grow,
+                                                  const Box3d& clip) const {
+    std::vector<Box3d> out;
+    const glm::ivec3 blocks = (cells_ + blockCells - 1) / blockCells;
+    for (int bz = 0; bz < blocks.z; ++bz)
+        for (int by = 0; by < blocks.y; ++by)
+            for (int bx = 0; bx < blocks.x; ++bx) {
+                const glm::ivec3 c0 = glm::ivec3(bx, by, bz) * blockCells;
+                const glm::ivec3 c1 = glm::min(c0 + blockCells, cells_);
+                bool any = false;
+                for (int cz = c0.z; cz < c1.z && !any; ++cz)
+                    for (int cy = c0.y; cy < c1.y && !any; ++cy)
+                        for (int cx = c0.x; cx < c1.x && !any; ++cx)
+                            any = occupancy[(static_cast<std::size_t>(cz) * cells_.y + cy) *
+                                                cells_.x +
+                                            cx] != 0;
+                if (!any) continue;
+                Box3d b{origin_ + glm::dvec3(c0) * size_ - grow,
+                        origin_ + glm::dvec3(c1) * size_ + grow};
+                b.lo = glm::max(b.lo, clip.lo);
+                b.hi = glm::min(b.hi, clip.hi);
+                if (b.lo.x < b.hi.x && b.lo.y < b.hi.y && b.lo.z < b.hi.z) out.push_back(b);
+            }
+    return out;
+}
+
 }  // namespace kdswap::node

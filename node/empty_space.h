@@ -41,6 +41,11 @@ class EmptySpaceGrid {
     std::vector<std::uint8_t> finiteCells() const;
     // The index box of the occupied cells, intersected with `owned`; lo > hi when none is.
     Box3d occupiedBox(const std::vector<std::uint8_t>& occupancy, const Box3d& owned) const;
+    // Blocks of blockCells³ cells holding at least one occupied cell, as index boxes grown by
+    // `grow` index units and clipped to `clip` (empty ones dropped): proxy geometry whose
+    // faces bound where each ray has samples worth taking.
+    std::vector<Box3d> occupiedBlocks(const std::vector<std::uint8_t>& occupancy, int blockCells,
+                                      double grow, const Box3d& clip) const;
 
   private:
     glm::ivec3 cells_{0};

@@ -35,6 +35,8 @@ std::string ShaderVariant::defines() const {
     std::string s = "#version 450 core\n";
     s += line("METHOD_SLICE", method == RenderMethod::Slice);
     s += line("CAP_PASS", capPass);
+    s += line("PROXY_PASS", proxyPass);
+    s += line("PROXY", proxy);
     s += line("ORTHO", orthographic);
     s += line("PREINT", preintegrated);
     s += line("PROJECTION", static_cast<int>(projection));
@@ -49,6 +51,7 @@ std::string ShaderVariant::defines() const {
     s += line("WITH_DEPTH", withDepth);
     s += line("LEAP", leap);
     s += line("COUNT_SAMPLES", countSamples);
+    s += line("OCCLUSION", occlusion);
     return s;
 }
 
@@ -70,14 +73,19 @@ Program& ProgramCache::get(const ShaderVariant& variant) {
     if (it != programs_.end()) return it->second;
     const bool slicing = variant.method == RenderMethod::Slice && !variant.capPass;
     const char* header = key.c_str();
-    const GLuint vs = compile(
-        GL_VERTEX_SHADER, {header, slicing ? shaders::slice_vert : shaders::quad_vert}, "vertex");
+    const char* vertex = variant.proxyPass ? shaders::proxy_vert
+                         : slicing         ? shaders::slice_vert
+                                           : shaders::quad_vert;
+    const GLuint vs = compile(GL_VERTEX_SHADER, {header, vertex}, "vertex");
     const char* body =
         variant.method == RenderMethod::Slice ? shaders::slice_frag : shaders::raycast_frag;
     GLuint fs = 0;
     try {
-        fs = compile(GL_FRAGMENT_SHADER, {header, shaders::common_glsl, body},
-                     methodName(variant.method));
+        if (variant.proxyPass)
+            fs = compile(GL_FRAGMENT_SHADER, {header, shaders::proxy_frag}, "proxy");
+        else
+            fs = compile(GL_FRAGMENT_SHADER, {header, shaders::common_glsl, body},
+                         methodName(variant.method));
     } catch (...) {
         glDeleteShader(vs);
         throw;

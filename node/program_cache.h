@@ -16,7 +16,9 @@ namespace kdswap::node {
 
 struct ShaderVariant {
     RenderMethod method = RenderMethod::Raycast;
-    bool capPass = false;  // slicing: the caps, drawn after the slices
+    bool capPass = false;    // slicing: the caps, drawn after the slices
+    bool proxyPass = false;  // ray casting: the occupied blocks' faces (ray start and end)
+    bool proxy = false;      // ray casting: rays start and end where the proxy pass says
     bool orthographic = false;
     bool preintegrated = false;
     Projection projection = Projection::Composite;
@@ -31,6 +33,7 @@ struct ShaderVariant {
     bool withDepth = false;
     bool leap = true;
     bool countSamples = false;
+    bool occlusion = false;  // skip tiles opaque in front (the occlusion pass's result)
 
     // The #define lines, also the cache key.
     std::string defines() const;

@@ -15,6 +15,7 @@
 #include "compositor/agreement.h"
 #include "compositor/frame_convert.h"
 #include "compositor/gather.h"
+#include "node/occlusion.h"
 #include "src/log.h"
 
 namespace kdswap::node {
@@ -24,6 +25,9 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
+
+// Screen tiles of the occlusion pass: one corner ray per 8² pixels (1/64 of the rays).
+constexpr int kOcclusionTile = 8;
 
 // `render --dump-images DIR`: this render rank's first-frame brick image as DIR/rank_<r>.exr
 // (float RGBA, premultiplied) and DIR/rank_<r>.json ({"active": [x0, y0, x1, y1], "position":
@@ -69,12 +73,15 @@ void FrameBuffers::prepare(const comp::Communicator& world, const RenderParams& 
 }
 
 RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup)
+    : RenderRank(renderComm, setup, renderComm.size(), renderComm.rank()) {}
+
+RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup, int leafCount,
+                       int leaf)
     : comm_(renderComm), setup_(setup) {
     auto source = openVolume(setup.volume, setup.hasRaw ? &setup.raw : nullptr);
     volume_ = source->info();
-    tree_ = std::make_unique<KdTree>(volume_.dims, renderComm.size());
+    tree_ = std::make_unique<KdTree>(volume_.dims, leafCount);
     folds_ = tree_->deepestSiblingPairs();
-    const int leaf = renderComm.rank();
     const int ghost = ghostWidth(tree_->leafBox(leaf), setup.brickRes);
     const Brick brick = tree_->brick(leaf, ghost);
     const VolumeRegion region = source->read(brick.ghosted);
@@ -108,20 +115,45 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
                                                      PhaseTimes& times, std::string& failure) {
     const RenderParams& params = message.params;
     comp::Frame& frame = buffers.frame();
+    const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
+    const std::vector<int> order = tree_->visibilityOrder(camera, volume_.origin, volume_.spacing);
+    const GradientOpacity* go = params.style.gradientOpacity ? &message.gradientOpacity : nullptr;
     auto t = Clock::now();
+    const TransferFunction tf = message.transferFunction();
+    // The occlusion pass: every rank's tile opacities to every rank (all take part, a failed
+    // pass sends zeros), then each skips what the ranks in front already made opaque.
+    std::vector<std::uint8_t> occluded;
+    const TileGrid grid = tileGrid(params.width, params.height, kOcclusionTile);
+    if (params.occlusionPass && comm_.size() > 1 &&
+        params.style.projection == Projection::Composite) {
+        std::vector<std::uint8_t> mine(static_cast<std::size_t>(grid.tilesX) * grid.tilesY, 0);
+        try {
+            mine = tileOpacity(grid, renderer_->cornerOpacity(params, tf, go, grid.tileSize));
+        } catch (const Error& e) {
+            failure = e.what();
+        }
+        std::vector<std::uint8_t> all(mine.size() * comm_.size());
+        comm_.allGather(mine.data(), mine.size(), all.data());
+        std::vector<std::vector<std::uint8_t>> byRank(comm_.size());
+        for (int r = 0; r < comm_.size(); ++r)
+            byRank[r].assign(all.begin() + r * mine.size(), all.begin() + (r + 1) * mine.size());
+        const int position =
+            static_cast<int>(std::find(order.begin(), order.end(), comm_.rank()) - order.begin());
+        // Stricter than early termination: the corners only estimate a tile.
+        const float threshold = 1.0f - 0.5f * (1.0f - params.earlyTermination);
+        occluded = occludedTiles(grid, byRank, order, position, threshold);
+    }
     try {
-        const TransferFunction tf = message.transferFunction();
-        renderer_->render(params, tf,
-                          params.style.gradientOpacity ? &message.gradientOpacity : nullptr, frame);
+        if (failure.empty())
+            renderer_->render(params, tf, go, frame, nullptr, false,
+                              occluded.empty() ? nullptr : &occluded, grid.tileSize);
     } catch (const Error& e) {
         failure = e.what();
-        frame.active = {};
     }
+    if (!failure.empty()) frame.active = {};
     times[kRender] = secondsSince(t);
 
     t = Clock::now();
-    const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
-    const std::vector<int> order = tree_->visibilityOrder(camera, volume_.origin, volume_.spacing);
     if (frames_++ == 0 && !setup_.dumpDir.empty() && failure.empty()) {
         try {
             dumpBrickImage(setup_.dumpDir, comm_, frame, order);
@@ -136,6 +168,16 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     const comp::CompositeResult piece = comp::composite(comm_, frame, order, folds_, co);
     times[kComposite] = secondsSince(t);
     return piece;
+}
+
+RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& frame,
+                                      bool countSamples) {
+    const RenderParams& params = message.params;
+    RenderCounters counters;
+    renderer_->render(params, message.transferFunction(),
+                      params.style.gradientOpacity ? &message.gradientOpacity : nullptr, frame,
+                      &counters, countSamples);
+    return counters;
 }
 
 FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message) {
@@ -153,9 +195,7 @@ bool finishFrame(const comp::Communicator& world, int host, const comp::Composit
     times.phases[kGather] = secondsSince(t);
     const bool ok = comp::agreeOnSuccess(world, host, failure);
     if (world.rank() == host) all->resize(world.size());
-    KDSWAP_MPI(MPI_Gather(&times, kPhaseCount + 1, MPI_DOUBLE,
-                          world.rank() == host ? all->data() : nullptr, kPhaseCount + 1, MPI_DOUBLE,
-                          host, world.handle()));
+    world.gather(&times, sizeof times, world.rank() == host ? all->data() : nullptr, host);
     return ok;
 }
 

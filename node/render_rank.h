@@ -61,6 +61,10 @@ class RenderRank {
     // Reads this rank's brick and its ghosts (render rank r of `renderComm` owns leaf r of the
     // k-d tree over the volume), resamples it and uploads it. Throws kdswap::Error.
     RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup);
+    // Leaf `leaf` of a k-d tree of `leafCount` leaves instead (benchmarks render every brick
+    // of a decomposition in one process; such a rank only renders, it never composites).
+    RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup, int leafCount,
+               int leaf);
 
     const VolumeInfo& volume() const { return volume_; }
     float minValue() const { return minValue_; }  // of the resampled brick's finite samples
@@ -75,6 +79,10 @@ class RenderRank {
     comp::CompositeResult renderAndComposite(const FrameMessage& message, FrameBuffers& buffers,
                                              int deliverTo, PhaseTimes& times,
                                              std::string& failure);
+
+    // Renders the brick into `frame` alone, no composite (benchmarks); `countSamples` also
+    // counts the volume samples. Throws kdswap::Error.
+    RenderCounters renderOnly(const FrameMessage& message, comp::Frame& frame, bool countSamples);
 
   private:
     const comp::Communicator& comm_;

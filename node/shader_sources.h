@@ -9,5 +9,7 @@ extern const char* const raycast_frag;
 extern const char* const slice_frag;
 extern const char* const slice_vert;
 extern const char* const quad_vert;
+extern const char* const proxy_vert;
+extern const char* const proxy_frag;
 
 }  // namespace kdswap::node::shaders

@@ -67,8 +67,56 @@ enum Unit : int {
     kPreintUnit,
     kGradientUnit,
     kOccupancyUnit,
-    kCellRangeUnit
+    kCellRangeUnit,
+    kEnterUnit,
+    kLeaveUnit,
+    kOcclusionUnit
 };
+
+// Proxy blocks are this many macro cells a side (32 texels).
+constexpr int kProxyCells = 4;
+
+// One vertex of the proxy geometry: clip position (w = view depth in perspective) and the
+// view depth itself.
+struct ProxyVertex {
+    float position[4];
+    float depth;
+};
+
+// The 36 vertices (12 triangles) of each block's faces in the rectangle's viewport (row j =
+// frame row rect.y0 + j); false when a corner lies at or behind a perspective eye (the caller
+// then marches the whole ray box).
+bool proxyTriangles(const CameraFrame& camera, const IndexFrame& index,
+                    const std::vector<Box3d>& blocks, int width, int height, const Rect& rect,
+                    std::vector<ProxyVertex>& out) {
+    out.clear();
+    out.reserve(blocks.size() * 36);
+    const double rw = rect.width(), rh = rect.height();
+    ProxyVertex corner[8];
+    for (const Box3d& b : blocks) {
+        const Box3d world = worldFromIndex(index, b);
+        for (int i = 0; i < 8; ++i) {
+            const glm::dvec3 v = world.corner(i) - camera.eye;
+            const double t = glm::dot(v, camera.forward);
+            if (!camera.orthographic && !(t > 1e-6 * glm::length(v))) return false;
+            const double w = camera.orthographic ? 1.0 : t;
+            const glm::dvec2 ndc(glm::dot(v, camera.right) / (w * camera.halfWidth),
+                                 glm::dot(v, camera.up) / (w * camera.halfHeight));
+            const double px = (ndc.x + 1.0) * 0.5 * width - rect.x0;
+            const double py = (1.0 - ndc.y) * 0.5 * height - rect.y0;
+            corner[i] = {
+                {static_cast<float>((2.0 * px / rw - 1.0) * w),
+                 static_cast<float>((2.0 * py / rh - 1.0) * w), 0.0f, static_cast<float>(w)},
+                static_cast<float>(t)};
+        }
+        // Corner i has bit 0 = x, bit 1 = y, bit 2 = z (Box3d::corner).
+        static const int faces[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                                        {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
+        for (const auto& f : faces)
+            for (int k : {0, 1, 2, 0, 2, 3}) out.push_back(corner[f[k]]);
+    }
+    return true;
+}
 
 }  // namespace
 
@@ -79,6 +127,8 @@ struct VolumeRenderer::Impl {
     GLuint volumeTexture = 0, tfTexture = 0, preintTexture = 0, gradientTexture = 0;
     GLuint occupancyTexture = 0, cellRangeTexture = 0, counterBuffer = 0;
     GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
+    GLuint proxyFbo = 0, enterTexture = 0, leaveTexture = 0, proxyVao = 0, proxyVbo = 0;
+    GLuint occlusionTexture = 0;
     int fboWidth = 0, fboHeight = 0;  // renderbuffer capacity (grows, never shrinks)
     bool fboHasDepth = false;
     GLint maxRenderbuffer = 0, max3dTexture = 0, maxViewport[2] = {0, 0};
@@ -156,6 +206,26 @@ struct VolumeRenderer::Impl {
         glGenFramebuffers(1, &fbo);
         glGenRenderbuffers(1, &colorBuffer);
         glGenRenderbuffers(1, &depthBuffer);
+        glGenTextures(1, &occlusionTexture);
+        glBindTexture(GL_TEXTURE_2D, occlusionTexture);
+        textureParameters(GL_TEXTURE_2D, GL_NEAREST);
+        glGenFramebuffers(1, &proxyFbo);
+        glGenTextures(1, &enterTexture);
+        glGenTextures(1, &leaveTexture);
+        for (GLuint t : {enterTexture, leaveTexture}) {
+            glBindTexture(GL_TEXTURE_2D, t);
+            textureParameters(GL_TEXTURE_2D, GL_NEAREST);
+        }
+        glGenVertexArrays(1, &proxyVao);
+        glBindVertexArray(proxyVao);
+        glGenBuffers(1, &proxyVbo);
+        glBindBuffer(GL_ARRAY_BUFFER, proxyVbo);
+        glEnableVertexAttribArray(0);
+        glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(ProxyVertex),
+                              reinterpret_cast<const void*>(offsetof(ProxyVertex, position)));
+        glEnableVertexAttribArray(1);
+        glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, sizeof(ProxyVertex),
+                              reinterpret_cast<const void*>(offsetof(ProxyVertex, depth)));
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_CULL_FACE);
         glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -168,6 +238,12 @@ struct VolumeRenderer::Impl {
         glDeleteFramebuffers(1, &fbo);
         glDeleteRenderbuffers(1, &colorBuffer);
         glDeleteRenderbuffers(1, &depthBuffer);
+        glDeleteFramebuffers(1, &proxyFbo);
+        glDeleteTextures(1, &enterTexture);
+        glDeleteTextures(1, &leaveTexture);
+        glDeleteTextures(1, &occlusionTexture);
+        glDeleteBuffers(1, &proxyVbo);
+        glDeleteVertexArrays(1, &proxyVao);
         const GLuint textures[] = {volumeTexture,   tfTexture,        preintTexture,
                                    gradientTexture, occupancyTexture, cellRangeTexture};
         glDeleteTextures(6, textures);
@@ -198,6 +274,18 @@ struct VolumeRenderer::Impl {
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             throw Error(
                 fmt("OSMesa: cannot make a ", fboWidth, "x", fboHeight, " float framebuffer"));
+        // The proxy pass's two depth targets, sampled by the ray-casting pass.
+        glBindFramebuffer(GL_FRAMEBUFFER, proxyFbo);
+        GLenum attachment = GL_COLOR_ATTACHMENT0;
+        for (GLuint t : {enterTexture, leaveTexture}) {
+            glBindTexture(GL_TEXTURE_2D, t);
+            glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, fboWidth, fboHeight, 0, GL_RED, GL_FLOAT,
+                         nullptr);
+            glFramebufferTexture2D(GL_FRAMEBUFFER, attachment++, GL_TEXTURE_2D, t, 0);
+        }
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw Error(
+                fmt("OSMesa: cannot make a ", fboWidth, "x", fboHeight, " proxy framebuffer"));
         checkGl("framebuffer");
     }
 
@@ -267,6 +355,21 @@ struct VolumeRenderer::Impl {
         occupancyKey = key;
     }
 
+    void bindTextures() {
+        const std::pair<int, std::pair<GLenum, GLuint>> units[] = {
+            {kVolumeUnit, {GL_TEXTURE_3D, volumeTexture}},
+            {kTransferUnit, {GL_TEXTURE_1D, tfTexture}},
+            {kPreintUnit, {GL_TEXTURE_2D, preintTexture}},
+            {kGradientUnit, {GL_TEXTURE_1D, gradientTexture}},
+            {kOccupancyUnit, {GL_TEXTURE_3D, occupancyTexture}},
+            {kCellRangeUnit, {GL_TEXTURE_3D, cellRangeTexture}}};
+        for (const auto& [unit, tex] : units) {
+            glActiveTexture(GL_TEXTURE0 + unit);
+            glBindTexture(tex.first, tex.second);
+        }
+        glActiveTexture(GL_TEXTURE0);
+    }
+
     void setUniforms(Program& prog, const RenderParams& params, const CameraFrame& frame,
                      const TransferFunction& tf, const GradientOpacity* go, const Rect& rect,
                      const Box3d& rayBox) {
@@ -294,6 +397,10 @@ struct VolumeRenderer::Impl {
         u1i("gradOpacity", kGradientUnit);
         u1i("occupancy", kOccupancyUnit);
         u1i("cellRange", kCellRangeUnit);
+        u1i("rayEnter", kEnterUnit);
+        u1i("rayLeave", kLeaveUnit);
+        u1i("occludedTiles", kOcclusionUnit);
+        u1f("pixelStride", 1.0);
 
         u2f("pixelOrigin", rect.x0, rect.y0);
         u2f("ndcScale", 2.0 / W, 2.0 / H);
@@ -448,30 +555,28 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     r.hasBrick = true;
 }
 
-void VolumeRenderer::render(const RenderParams& params, const TransferFunction& tf,
-                            const GradientOpacity* gradientOpacity, comp::Frame& frame,
-                            RenderCounters* counters, bool countSamples) {
+// What a frame of this brick draws, decided before any GL work.
+struct VolumeRenderer::Plan {
+    bool draws = false;
+    CameraFrame camera;
+    Box3d box;  // index space: where samples worth taking lie
+    Rect rect;  // the pixels whose rays can meet it
+    ShaderVariant variant;
+};
+
+VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params, const TransferFunction& tf,
+                                          const GradientOpacity* gradientOpacity) {
     Impl& r = *impl_;
     KDSWAP_CHECK(r.hasBrick);
     KDSWAP_CHECK(params.sampleDistance > 0.0);
     KDSWAP_CHECK(params.opacityUnitDistance > 0.0);
     KDSWAP_CHECK_EQ(static_cast<int>(tf.table().size()), TransferFunction::kTableSize);
     const int W = params.width, H = params.height;
-    KDSWAP_CHECK(frame.format == comp::PixelFormat::Rgba32f);
-    KDSWAP_CHECK_EQ(frame.width, W);
-    KDSWAP_CHECK_EQ(frame.height, H);
-    KDSWAP_CHECK_EQ(frame.depth.empty(), !params.withDepth);
     const int maxSize = std::min({r.maxRenderbuffer, r.maxViewport[0], r.maxViewport[1]});
     if (W < 1 || H < 1 || W > maxSize || H > maxSize)
         throw Error(fmt("image size ", W, "x", H, ": expected 1 to ", maxSize,
                         " pixels per side (GL_MAX_RENDERBUFFER_SIZE)"));
-    KDSWAP_CHECK_EQ(frame.color.size(), static_cast<std::size_t>(W) * H * 16);
-    RenderCounters unused;
-    RenderCounters& count = counters ? *counters : unused;
-    count = {};
-    count.empty = true;
-    frame.active = {};
-
+    Plan plan;
     const VolumeStyle& st = params.style;
     const bool composite = st.projection == Projection::Composite;
     const bool pre = composite && params.classification == Classification::Pre;
@@ -485,7 +590,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
         bool visible = tf.maxOpacity(r.minValue - widen, r.maxValue + widen) > 0.0f;
         for (int i = 0; i < isoCount && !visible; ++i)
             visible = st.iso[i].value >= r.minValue && st.iso[i].value <= r.maxValue;
-        if (!visible) return;
+        if (!visible) return plan;
     }
 
     r.context.makeCurrent();
@@ -493,44 +598,123 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     r.updateOccupancy(params, tf, widen);
     Box3d box =
         params.emptySpaceSkipping ? r.cells.occupiedBox(r.occupancy, r.ownedIndex) : r.ownedIndex;
-    if (box.hi.x < box.lo.x || box.hi.y < box.lo.y || box.hi.z < box.lo.z) return;
-    const CameraFrame camera = cameraFrame(params.camera, static_cast<double>(W) / H);
+    if (box.hi.x < box.lo.x || box.hi.y < box.lo.y || box.hi.z < box.lo.z) return plan;
+    plan.camera = cameraFrame(params.camera, static_cast<double>(W) / H);
     // Segments (pre-integration) and isosurface crossings reach one step beyond a sample:
     // those starting in an empty cell next to an occupied one still count.
     if (pre || isoCount > 0) {
         const double maxStepScale =
-            camera.orthographic ? 1.0 : camera.stepScale(glm::dvec2(1.0, 1.0));
+            plan.camera.orthographic ? 1.0 : plan.camera.stepScale(glm::dvec2(1.0, 1.0));
         const glm::dvec3 reach = params.sampleDistance * maxStepScale / glm::abs(r.index.spacing);
         box = {glm::max(box.lo - reach - 1.0, r.ownedIndex.lo),
                glm::min(box.hi + reach + 1.0, r.ownedIndex.hi)};
     }
-    const Rect rect = screenRect(camera, worldFromIndex(r.index, box), W, H);
-    if (rect.empty()) return;
+    plan.box = box;
+    plan.rect = screenRect(plan.camera, worldFromIndex(r.index, box), W, H);
+    if (plan.rect.empty()) return plan;
+
+    ShaderVariant& v = plan.variant;
+    v.method = params.method;
+    v.orthographic = plan.camera.orthographic;
+    v.preintegrated = pre;
+    v.projection = st.projection;
+    v.shading = composite ? st.shading : Shading::None;
+    v.silhouettes = composite && st.silhouettes.enabled;
+    v.gradientOpacity = composite && st.gradientOpacity;
+    v.depthCue = composite && st.depthCue.enabled;
+    v.isoCount = isoCount;
+    v.clipPlanes = params.clip.planeCount;
+    v.clipBox = params.clip.box;
+    v.capping = composite && params.clip.active() && params.clip.capping;
+    v.withDepth = params.withDepth;
+    // A projection's depth is its first sample over the threshold: no leaps past it.
+    v.leap = params.emptySpaceSkipping && (composite || !params.withDepth);
+    plan.draws = true;
+    return plan;
+}
+
+std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
+                                                 const TransferFunction& tf,
+                                                 const GradientOpacity* gradientOpacity,
+                                                 int tileSize) {
+    Impl& r = *impl_;
+    KDSWAP_CHECK_GE(tileSize, 1);
+    // The corners of tileGrid(): ⌈W/tileSize⌉ + 1 by ⌈H/tileSize⌉ + 1.
+    const int cols = (params.width + tileSize - 1) / tileSize + 1;
+    const int rows = (params.height + tileSize - 1) / tileSize + 1;
+    std::vector<float> alpha(static_cast<std::size_t>(cols) * rows, 0.0f);
+    Plan p = plan(params, tf, gradientOpacity);
+    if (!p.draws || params.style.projection != Projection::Composite) return alpha;
+    // The corners of the tiles the brick's rectangle touches, one ray each: corner (i, j) is
+    // frame pixel (tileSize·i, tileSize·j).
+    const int c0 = p.rect.x0 / tileSize, r0 = p.rect.y0 / tileSize;
+    const int c1 = std::min(cols - 1, (p.rect.x1 + tileSize - 1) / tileSize);
+    const int r1 = std::min(rows - 1, (p.rect.y1 + tileSize - 1) / tileSize);
+    const int w = c1 - c0 + 1, h = r1 - r0 + 1;
+    ShaderVariant v = p.variant;
+    v.method = RenderMethod::Raycast;  // one ray a corner whatever the method
+    v.withDepth = false;
+    v.capping = false;
+    r.ensureFramebuffer(w, h, false);
+    glBindFramebuffer(GL_FRAMEBUFFER, r.fbo);
+    const GLenum buffer = GL_COLOR_ATTACHMENT0;
+    glDrawBuffers(1, &buffer);
+    glViewport(0, 0, w, h);
+    glScissor(0, 0, w, h);
+    glEnable(GL_SCISSOR_TEST);
+    r.bindTextures();
+    Program& prog = r.programs.get(v);
+    r.setUniforms(prog, params, p.camera, tf, gradientOpacity,
+                  Rect{c0 * tileSize, r0 * tileSize, 0, 0}, p.box);
+    glProgramUniform1f(prog.id(), prog.location("pixelStride"), static_cast<float>(tileSize));
+    glDisable(GL_BLEND);
+    glUseProgram(prog.id());
+    glBindVertexArray(r.quadVao);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    std::vector<glm::vec4> rgba(static_cast<std::size_t>(w) * h);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, rgba.data());
+    glDisable(GL_SCISSOR_TEST);
+    checkGl("occlusion pass");
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i)
+            alpha[static_cast<std::size_t>(r0 + j) * cols + c0 + i] =
+                rgba[static_cast<std::size_t>(j) * w + i].a;
+    return alpha;
+}
+
+void VolumeRenderer::render(const RenderParams& params, const TransferFunction& tf,
+                            const GradientOpacity* gradientOpacity, comp::Frame& frame,
+                            RenderCounters* counters, bool countSamples,
+                            const std::vector<std::uint8_t>* occludedTiles, int tileSize) {
+    Impl& r = *impl_;
+    const int W = params.width, H = params.height;
+    KDSWAP_CHECK(frame.format == comp::PixelFormat::Rgba32f);
+    KDSWAP_CHECK_EQ(frame.width, W);
+    KDSWAP_CHECK_EQ(frame.height, H);
+    KDSWAP_CHECK_EQ(frame.depth.empty(), !params.withDepth);
+    RenderCounters unused;
+    RenderCounters& count = counters ? *counters : unused;
+    count = {};
+    count.empty = true;
+    frame.active = {};
+    Plan p = plan(params, tf, gradientOpacity);
+    KDSWAP_CHECK_EQ(frame.color.size(), static_cast<std::size_t>(W) * H * 16);
+    if (!p.draws) return;
+    const CameraFrame& camera = p.camera;
+    const Rect& rect = p.rect;
+    const Box3d& box = p.box;
+    ShaderVariant& variant = p.variant;
+    variant.countSamples = countSamples;
+    const VolumeStyle& st = params.style;
+    const bool composite = st.projection == Projection::Composite;
     const bool slicing = params.method == RenderMethod::Slice;
     std::vector<SliceVertex> vertices;
     if (slicing) {
         vertices = sliceTriangles(camera, r.index, box, params.sampleDistance, W, H, rect);
-        if (vertices.empty() && !(params.clip.active() && params.clip.capping && composite)) return;
+        if (vertices.empty() && !variant.capping) return;
     }
     const int w = rect.width(), h = rect.height();
-
-    ShaderVariant variant;
-    variant.method = params.method;
-    variant.orthographic = camera.orthographic;
-    variant.preintegrated = pre;
-    variant.projection = st.projection;
-    variant.shading = composite ? st.shading : Shading::None;
-    variant.silhouettes = composite && st.silhouettes.enabled;
-    variant.gradientOpacity = composite && st.gradientOpacity;
-    variant.depthCue = composite && st.depthCue.enabled;
-    variant.isoCount = isoCount;
-    variant.clipPlanes = params.clip.planeCount;
-    variant.clipBox = params.clip.box;
-    variant.capping = composite && params.clip.active() && params.clip.capping;
-    variant.withDepth = params.withDepth;
-    // A projection's depth is its first sample over the threshold: no leaps past it.
-    variant.leap = params.emptySpaceSkipping && (composite || !params.withDepth);
-    variant.countSamples = countSamples;
 
     r.ensureFramebuffer(w, h, params.withDepth);
     glBindFramebuffer(GL_FRAMEBUFFER, r.fbo);
@@ -539,33 +723,72 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     glViewport(0, 0, w, h);
     glScissor(0, 0, w, h);
     glEnable(GL_SCISSOR_TEST);
-    const auto bindTextures = [&]() {
-        const std::pair<int, std::pair<GLenum, GLuint>> units[] = {
-            {kVolumeUnit, {GL_TEXTURE_3D, r.volumeTexture}},
-            {kTransferUnit, {GL_TEXTURE_1D, r.tfTexture}},
-            {kPreintUnit, {GL_TEXTURE_2D, r.preintTexture}},
-            {kGradientUnit, {GL_TEXTURE_1D, r.gradientTexture}},
-            {kOccupancyUnit, {GL_TEXTURE_3D, r.occupancyTexture}},
-            {kCellRangeUnit, {GL_TEXTURE_3D, r.cellRangeTexture}}};
-        for (const auto& [unit, tex] : units) {
-            glActiveTexture(GL_TEXTURE0 + unit);
-            glBindTexture(tex.first, tex.second);
-        }
-        glActiveTexture(GL_TEXTURE0);
-    };
-    bindTextures();
+    r.bindTextures();
     if (countSamples) {
         const GLuint zero = 0;
         glBindBuffer(GL_ATOMIC_COUNTER_BUFFER, r.counterBuffer);
         glBufferSubData(GL_ATOMIC_COUNTER_BUFFER, 0, sizeof zero, &zero);
         glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, 0, r.counterBuffer);
     }
+    if (occludedTiles && composite) {
+        // Tiles the bricks in front already made opaque (node/occlusion.h).
+        const int tx = (W + tileSize - 1) / tileSize, ty = (H + tileSize - 1) / tileSize;
+        KDSWAP_CHECK_EQ(occludedTiles->size(), static_cast<std::size_t>(tx) * ty);
+        glActiveTexture(GL_TEXTURE0 + kOcclusionUnit);
+        glBindTexture(GL_TEXTURE_2D, r.occlusionTexture);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, tx, ty, 0, GL_RED, GL_UNSIGNED_BYTE,
+                     occludedTiles->data());
+        glActiveTexture(GL_TEXTURE0);
+        variant.occlusion = true;
+    }
+    const auto uniforms = [&](Program& prog) {
+        r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+        if (variant.occlusion)
+            glProgramUniform1f(prog.id(), prog.location("tileSize"), static_cast<float>(tileSize));
+    };
 
     const Projection proj = st.projection;
     if (!slicing) {
+        // The proxy pass: where each pixel's ray enters the first occupied block and leaves
+        // the last, so rays start and stop there and pixels that meet none cost one lookup.
+        std::vector<ProxyVertex> proxy;
+        if (params.emptySpaceSkipping &&
+            proxyTriangles(camera, r.index,
+                           r.cells.occupiedBlocks(r.occupancy, kProxyCells, 0.0, box), W, H, rect,
+                           proxy)) {
+            ShaderVariant pv;
+            pv.proxyPass = true;
+            Program& pp = r.programs.get(pv);
+            glBindFramebuffer(GL_FRAMEBUFFER, r.proxyFbo);
+            glDrawBuffers(2, buffers);
+            const float enter[4] = {kNoDepth, 0.0f, 0.0f, 0.0f};
+            const float leave[4] = {-kNoDepth, 0.0f, 0.0f, 0.0f};
+            glClearBufferfv(GL_COLOR, 0, enter);
+            glClearBufferfv(GL_COLOR, 1, leave);
+            glEnable(GL_BLEND);
+            glBlendEquationi(0, GL_MIN);
+            glBlendEquationi(1, GL_MAX);
+            glBlendFunci(0, GL_ONE, GL_ONE);
+            glBlendFunci(1, GL_ONE, GL_ONE);
+            glUseProgram(pp.id());
+            glBindVertexArray(r.proxyVao);
+            glBindBuffer(GL_ARRAY_BUFFER, r.proxyVbo);
+            glBufferData(GL_ARRAY_BUFFER,
+                         static_cast<GLsizeiptr>(proxy.size() * sizeof(ProxyVertex)), proxy.data(),
+                         GL_STREAM_DRAW);
+            glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(proxy.size()));
+            glBindFramebuffer(GL_FRAMEBUFFER, r.fbo);
+            glDrawBuffers(params.withDepth ? 2 : 1, buffers);
+            glActiveTexture(GL_TEXTURE0 + kEnterUnit);
+            glBindTexture(GL_TEXTURE_2D, r.enterTexture);
+            glActiveTexture(GL_TEXTURE0 + kLeaveUnit);
+            glBindTexture(GL_TEXTURE_2D, r.leaveTexture);
+            glActiveTexture(GL_TEXTURE0);
+            variant.proxy = true;
+        }
         // One fragment a pixel writes every pixel of the rectangle: nothing to clear or blend.
         Program& prog = r.programs.get(variant);
-        r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+        uniforms(prog);
         glDisable(GL_BLEND);
         glUseProgram(prog.id());
         glBindVertexArray(r.quadVao);
@@ -592,7 +815,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
         glBlendFunci(1, GL_ONE, GL_ONE);
         if (!vertices.empty()) {
             Program& prog = r.programs.get(variant);
-            r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+            uniforms(prog);
             glUseProgram(prog.id());
             glBindVertexArray(r.sliceVao);
             glBindBuffer(GL_ARRAY_BUFFER, r.sliceVbo);
@@ -605,7 +828,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
             ShaderVariant capVariant = variant;
             capVariant.capPass = true;
             Program& prog = r.programs.get(capVariant);
-            r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+            uniforms(prog);
             glUseProgram(prog.id());
             glBindVertexArray(r.quadVao);
             glDrawArrays(GL_TRIANGLES, 0, 6);
@@ -633,13 +856,13 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     if (slicing && (proj == Projection::Mip || proj == Projection::Minip)) {
         // The compositor's encoding: empty pixels all zero, minip's value back to +v.
         for (int y = rect.y0; y < rect.y1; ++y) {
-            float* p = reinterpret_cast<float*>(frame.color.data()) +
-                       (static_cast<std::size_t>(y) * W + rect.x0) * 4;
-            for (int x = 0; x < w; ++x, p += 4) {
-                if (!(p[3] > 0.0f))
-                    p[0] = p[1] = p[2] = p[3] = 0.0f;
+            float* px = reinterpret_cast<float*>(frame.color.data()) +
+                        (static_cast<std::size_t>(y) * W + rect.x0) * 4;
+            for (int x = 0; x < w; ++x, px += 4) {
+                if (!(px[3] > 0.0f))
+                    px[0] = px[1] = px[2] = px[3] = 0.0f;
                 else if (proj == Projection::Minip)
-                    p[0] = -p[0];
+                    px[0] = -px[0];
             }
         }
     }

@@ -73,9 +73,9 @@ double CameraFrame::stepScale(glm::dvec2 ndc) const {
 }
 
 Camera azimuth(const Camera& camera, double degrees) {
-    const CameraFrame f = cameraFrame(camera, 1.0);
     const double a = radians(degrees);
-    const glm::dvec3 axis = f.up;
+    // vtkCamera::Azimuth: about the view-up vector as given (not orthogonalised to the view).
+    const glm::dvec3 axis = glm::normalize(camera.viewUp);
     const glm::dvec3 v = camera.position - camera.focalPoint;
     // Rodrigues: v' = v cos a + (k × v) sin a + k (k·v)(1 − cos a).
     const glm::dvec3 rotated = v * std::cos(a) + glm::cross(axis, v) * std::sin(a) +

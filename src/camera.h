@@ -66,8 +66,8 @@ inline glm::dvec2 pixelNdc(int px, int py, int width, int height) {
     return {(px + 0.5) / width * 2.0 - 1.0, 1.0 - (py + 0.5) / height * 2.0};
 }
 
-// Rotates the camera position about the focal point around the view-up axis (ParaView's
-// Azimuth).
+// Rotates the camera position about the focal point around the view-up vector as given, not
+// orthogonalised to the view (vtkCamera::Azimuth, which ParaView and VTK scripts use).
 Camera azimuth(const Camera& camera, double degrees);
 
 }  // namespace kdswap

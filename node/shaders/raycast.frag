@@ -12,6 +12,12 @@ uniform sampler3D cellRange;  // per macro cell: (min, max) of the texels its sa
 uniform vec3 cellOrigin;      // cell c spans cellOrigin + [c, c + 1)·cellSize (index space)
 uniform vec3 cellSize;
 uniform ivec3 cellCount;
+#if PROXY
+// Where the ray enters the first occupied block and leaves the last (node/empty_space.h,
+// rasterized by the proxy pass); +inf/−inf where it meets none.
+uniform sampler2D rayEnter;
+uniform sampler2D rayLeave;
+#endif
 
 ivec3 cellOf(vec3 q) {
     return clamp(ivec3(floor((q - cellOrigin) / cellSize)), ivec3(0), cellCount - 1);
@@ -24,6 +30,15 @@ int pastCell(ivec3 cell, vec3 base, vec3 dir) {
 }
 
 void main() {
+#if OCCLUSION
+    if (occluded()) {
+        outColor = vec4(0.0);
+#if WITH_DEPTH
+        outDepth = infinity();
+#endif
+        return;
+    }
+#endif
     vec2 ndc = fragmentNdc();
     vec3 base, dir;
     rayOf(ndc, base, dir);
@@ -31,6 +46,13 @@ void main() {
     float stepScale = length(wdir);
     vec3 V = -wdir / stepScale;
     vec2 tr = slab(base, dir, rayLo, rayHi);
+#if PROXY
+    {
+        ivec2 pixel = ivec2(gl_FragCoord.xy);
+        tr = vec2(max(tr.x, texelFetch(rayEnter, pixel, 0).r),
+                  min(tr.y, texelFetch(rayLeave, pixel, 0).r));
+    }
+#endif
 #if !ORTHO
     tr.x = max(tr.x, 0.0);
 #endif
@@ -45,6 +67,11 @@ void main() {
     k0 = max(k0, 1);  // t > 0 only
 #endif
     if (tr.x > tr.y) k1 = k0 - 1;
+    // Ownership: this ray's samples in the owned region are a run of consecutive k (float
+    // rounding is monotone, so each coordinate of q is monotone in k), found once at its two
+    // ends with the test every brick makes the same way; the march itself takes none.
+    while (k0 <= k1 && !owned(samplePoint(base, dir, k0))) ++k0;
+    while (k1 >= k0 && !owned(samplePoint(base, dir, k1))) --k1;
 
 #if PROJECTION == 0
     // Carried between iterations: this sample's value when the last one fetched it (as the
@@ -55,32 +82,36 @@ void main() {
     bool havePrev = false;
     float prevV = 0.0;
 #endif
+#if LEAP
+    // The macro cell the ray is in: every sample before cellExit lies in it.
+    float cellExit = -infinity();
+    bool empty = false;
+#endif
     for (int k = k0; k <= k1; ++k) {
         float t = float(k) * ds;
         vec3 q = base + t * dir;
-        if (!owned(q)) {
-            haveV = false;
-#if ISO_COUNT > 0
-            havePrev = false;
-#endif
-            continue;
-        }
-        bool empty = false;
 #if LEAP
-        ivec3 cell = cellOf(q);
-        empty = texelFetch(occupancy, cell, 0).r == 0.0;
+        if (t >= cellExit) {
+            ivec3 cell = cellOf(q);
+            vec3 lo = cellOrigin + vec3(cell) * cellSize;
+            cellExit = slab(base, dir, lo, lo + cellSize).y;
+            empty = texelFetch(occupancy, cell, 0).r == 0.0;
+        }
 #if !PREINT && ISO_COUNT == 0
         if (empty) {
             // Nothing in this cell can show: go to its far side unfetched.
-            int next = pastCell(cell, base, dir);
-            if (next > k + 1) k = next - 1;
+            k = max(k, int(ceil(cellExit / ds)) - 1);
             haveV = false;
             continue;
         }
 #endif
 #endif
+#if PREINT
         float v = haveV ? carriedV : fetch(q);
         haveV = false;
+#else
+        float v = fetch(q);
+#endif
         bool counts = finite(v) && kept(q);
 #if ISO_COUNT > 0
         if (counts) {
@@ -110,14 +141,14 @@ void main() {
             vec3 colour;
             float alpha, classified;
             classifySample(q, t, v, vb, stepScale, V, colour, alpha, classified);
-            if (alpha > 0.0) accumulate(acc, depth, colour, alpha, classified, t);
+            accumulate(acc, depth, colour, alpha, classified, t);
             if (acc.a >= ertThreshold) break;
         }
 #if LEAP && (PREINT || ISO_COUNT > 0)
         if (empty) {
-            // Leave the cell; with pre-integration its last sample still starts a segment into
-            // the next cell.
-            int next = pastCell(cell, base, dir);
+            // Leave the cell after its first sample; with pre-integration its last sample
+            // still starts a segment into the next cell.
+            int next = int(ceil(cellExit / ds));
 #if PREINT
             next -= 1;
 #endif
@@ -144,7 +175,6 @@ void main() {
     for (int k = k0; k <= k1; ++k) {
         float t = float(k) * ds;
         vec3 q = base + t * dir;
-        if (!owned(q)) continue;
 #if LEAP && (PROJECTION == 1 || PROJECTION == 2)
         ivec3 cell = cellOf(q);
         vec2 range = texelFetch(cellRange, cell, 0).rg;

@@ -19,6 +19,9 @@ uniform vec3 cellSize;
 uniform ivec3 cellCount;
 
 void main() {
+#if OCCLUSION
+    if (occluded()) discard;
+#endif
     vec2 ndc = fragmentNdc();
     vec3 wdir = worldDir(ndc);
     float stepScale = length(wdir);
