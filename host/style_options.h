@@ -32,11 +32,10 @@ class StyleFlags {
     double earlyTermination_ = 0.99, goochAlpha_ = 0, goochBeta_ = 0, silThreshold_ = 0;
     double silSharpness_ = 0, silGradient_ = 0, cueStrength_ = 0;
     bool silhouettes_ = false, depthCue_ = false, noCapping_ = false, noSkipping_ = false;
-    bool occlusion_ = true;
 };
 
 // Scene "render" fields of the method: method, classification, early_termination,
-// empty_space_skipping, occlusion_pass (the others are read by options.cpp).
+// empty_space_skipping (the others are read by options.cpp).
 void applySceneMethod(const Json& render, const std::string& what, RenderOptions& options);
 // Scene "volume.style" object; `folder` resolves a relative gradient-opacity file.
 void applySceneStyle(const Json& style, const std::string& what, const std::string& folder,

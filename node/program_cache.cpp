@@ -51,7 +51,6 @@ std::string ShaderVariant::defines() const {
     s += line("WITH_DEPTH", withDepth);
     s += line("LEAP", leap);
     s += line("COUNT_SAMPLES", countSamples);
-    s += line("OCCLUSION", occlusion);
     return s;
 }
 

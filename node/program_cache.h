@@ -33,7 +33,6 @@ struct ShaderVariant {
     bool withDepth = false;
     bool leap = true;
     bool countSamples = false;
-    bool occlusion = false;  // skip tiles opaque in front (the occlusion pass's result)
 
     // The #define lines, also the cache key.
     std::string defines() const;

@@ -32,9 +32,6 @@ struct RenderParams {
     float earlyTermination = 0.99f;
     // Skip empty bricks, rectangles and macro cells (off: take every sample, for measurements).
     bool emptySpaceSkipping = true;
-    // Before rendering, the render ranks exchange coarse tile opacities and each skips the
-    // tiles its front neighbours already made opaque (node/occlusion.h). Composite only.
-    bool occlusionPass = true;
     // |∇f| (data units per world unit) at or below which a sample has no normal: lit as if it
     // faced the light, never a silhouette. The host sets it from the transfer function.
     float gradientEpsilon = 0.0f;

@@ -11,7 +11,6 @@
 //   WITH_DEPTH       write the view depth of the first opaque sample to location 1
 //   LEAP             skip empty macro cells
 //   COUNT_SAMPLES    count the volume texture's samples in an atomic counter (benchmarks)
-//   OCCLUSION        skip the pixels of tiles that the bricks in front already made opaque
 // Positions are continuous index coordinates q of the global voxel grid, computed the same
 // way on every rank from the same uniforms, so that the half-open ownership test gives every
 // sample to exactly one brick.
@@ -28,7 +27,6 @@ layout(location = 1) out float outDepth;
 // Pixels and rays.
 uniform vec2 pixelOrigin;  // (x0, y0) of the brick's rectangle in frame pixels, y down
 uniform vec2 ndcScale;     // (2/W, 2/H)
-uniform float pixelStride; // frame pixels a fragment stands for (1; the occlusion pass's tiles)
 uniform vec3 qEye;         // the camera in index space: p(t) as CameraFrame::pointAt
 uniform vec3 qForward;
 uniform vec3 qRight;       // halfWidth·right/spacing
@@ -84,23 +82,12 @@ float infinity() { return uintBitsToFloat(0x7f800000u); }
 
 // pixelNdc of the fragment's frame pixel: FBO row j is frame row y0 + j, so the pixel centre
 // (px + ½, py + ½) is pixelOrigin + gl_FragCoord.xy.
-// With a stride s, fragment j stands for frame pixel s·j (the corner rays of s×s tiles).
-vec2 framePixelCentre() { return pixelOrigin + (gl_FragCoord.xy - 0.5) * pixelStride + 0.5; }
-
+// pixelNdc of the fragment's frame pixel: FBO row j is frame row y0 + j, so the pixel centre
+// (px + ½, py + ½) is pixelOrigin + gl_FragCoord.xy.
 vec2 fragmentNdc() {
-    vec2 p = framePixelCentre();
+    vec2 p = pixelOrigin + gl_FragCoord.xy;
     return vec2(p.x * ndcScale.x - 1.0, 1.0 - p.y * ndcScale.y);
 }
-
-#if OCCLUSION
-// Tiles of tileSize² frame pixels that the bricks in front of this one already made opaque
-// (node/occlusion.h): non-zero where this brick has nothing left to add.
-uniform sampler2D occludedTiles;
-uniform float tileSize;
-bool occluded() {
-    return texelFetch(occludedTiles, ivec2(framePixelCentre() / tileSize), 0).r > 0.0;
-}
-#endif
 
 // q(t) = base + t·dir for the pixel at `ndc` (index space).
 void rayOf(vec2 ndc, out vec3 base, out vec3 dir) {

@@ -30,15 +30,6 @@ int pastCell(ivec3 cell, vec3 base, vec3 dir) {
 }
 
 void main() {
-#if OCCLUSION
-    if (occluded()) {
-        outColor = vec4(0.0);
-#if WITH_DEPTH
-        outDepth = infinity();
-#endif
-        return;
-    }
-#endif
     vec2 ndc = fragmentNdc();
     vec3 base, dir;
     rayOf(ndc, base, dir);

@@ -19,9 +19,6 @@ uniform vec3 cellSize;
 uniform ivec3 cellCount;
 
 void main() {
-#if OCCLUSION
-    if (occluded()) discard;
-#endif
     vec2 ndc = fragmentNdc();
     vec3 wdir = worldDir(ndc);
     float stepScale = length(wdir);
