@@ -95,6 +95,7 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
     p.classification = o.classification;
     p.earlyTermination = o.earlyTermination;
     p.emptySpaceSkipping = o.emptySpaceSkipping;
+    p.occlusionPass = o.occlusionPass;
     p.style = o.style;
     p.clip = o.clip;
 

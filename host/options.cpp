@@ -165,9 +165,10 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     if (scene.contains("render")) {
         const Json& r = scene["render"];
         const std::string what = path + ": render";
-        checkKeys(r, what,
-                  {"sample_distance", "opacity_unit_distance", "depth_threshold", "method",
-                   "classification", "early_termination", "empty_space_skipping"});
+        checkKeys(
+            r, what,
+            {"sample_distance", "opacity_unit_distance", "depth_threshold", "method",
+             "classification", "early_termination", "empty_space_skipping", "occlusion_pass"});
         applySceneMethod(r, what, o);
         if (r.contains("sample_distance"))
             o.sampleDistance = number(r["sample_distance"], what + ".sample_distance");

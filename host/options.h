@@ -46,6 +46,7 @@ struct RenderOptions {
     Classification classification = Classification::Pre;
     float earlyTermination = 0.99f;
     bool emptySpaceSkipping = true;
+    bool occlusionPass = true;
     VolumeStyle style;
     // Gradient opacity: a preset name or a file (`gradientOpacity`), or inline points from the
     // scene (`gradientOpacityJson`, from `gradientOpacityWhat`); style.gradientOpacity says

@@ -63,6 +63,8 @@ StyleFlags::StyleFlags(CLI::App* r) {
                   "Stop a ray at this accumulated opacity (default 0.99; 1: never)");
     r->add_flag("--no-empty-space-skipping", noSkipping_,
                 "Take every sample, empty or not (for measurements)");
+    r->add_flag("--occlusion-pass,!--no-occlusion-pass", occlusion_,
+                "Ray casting: rays stop at the opacity the bricks in front leave (default on)");
     r->add_option("--projection", projection_, "composite (default), mip, minip or average");
     r->add_option("--shading", shading_, "Shading: none (default), phong or gooch");
     r->add_option("--lighting", lighting_,
@@ -105,6 +107,8 @@ void StyleFlags::apply(const CLI::App* r, RenderOptions& o) const {
         o.classification = parseClassification(classification_, "--classification");
     if (r->count("--early-termination")) o.earlyTermination = static_cast<float>(earlyTermination_);
     if (noSkipping_) o.emptySpaceSkipping = false;
+    if (r->count("--occlusion-pass") || r->count("--no-occlusion-pass"))
+        o.occlusionPass = occlusion_;
     if (r->count("--projection")) st.projection = parseProjection(projection_, "--projection");
     if (r->count("--shading")) st.shading = parseShading(shading_, "--shading");
     if (r->count("--lighting")) {
@@ -192,6 +196,8 @@ void applySceneMethod(const Json& r, const std::string& what, RenderOptions& o) 
             static_cast<float>(number(r["early_termination"], what + ".early_termination"));
     if (r.contains("empty_space_skipping"))
         o.emptySpaceSkipping = boolean(r["empty_space_skipping"], what + ".empty_space_skipping");
+    if (r.contains("occlusion_pass"))
+        o.occlusionPass = boolean(r["occlusion_pass"], what + ".occlusion_pass");
 }
 
 void applySceneStyle(const Json& s, const std::string& what, const std::string& folder,

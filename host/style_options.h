@@ -32,6 +32,7 @@ class StyleFlags {
     double earlyTermination_ = 0.99, goochAlpha_ = 0, goochBeta_ = 0, silThreshold_ = 0;
     double silSharpness_ = 0, silGradient_ = 0, cueStrength_ = 0;
     bool silhouettes_ = false, depthCue_ = false, noCapping_ = false, noSkipping_ = false;
+    bool occlusion_ = true;
 };
 
 // Scene "render" fields of the method: method, classification, early_termination,

@@ -51,6 +51,7 @@ std::string ShaderVariant::defines() const {
     s += line("WITH_DEPTH", withDepth);
     s += line("LEAP", leap);
     s += line("COUNT_SAMPLES", countSamples);
+    s += line("FRONT", front);
     return s;
 }
 

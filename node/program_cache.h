@@ -33,6 +33,7 @@ struct ShaderVariant {
     bool withDepth = false;
     bool leap = true;
     bool countSamples = false;
+    bool front = false;  // rays stop at the opacity the bricks in front leave
 
     // The #define lines, also the cache key.
     std::string defines() const;

@@ -15,6 +15,7 @@
 #include "compositor/agreement.h"
 #include "compositor/frame_convert.h"
 #include "compositor/gather.h"
+#include "node/occlusion.h"
 #include "src/log.h"
 
 namespace kdswap::node {
@@ -24,6 +25,9 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
+
+// Tiles of the occlusion pass: one corner ray per 8² pixels (1/64 of the rays).
+constexpr int kOcclusionTile = 8;
 
 // `render --dump-images DIR`: this render rank's first-frame brick image as DIR/rank_<r>.exr
 // (float RGBA, premultiplied) and DIR/rank_<r>.json ({"active": [x0, y0, x1, y1], "position":
@@ -116,8 +120,31 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     const GradientOpacity* go = params.style.gradientOpacity ? &message.gradientOpacity : nullptr;
     auto t = Clock::now();
     const TransferFunction tf = message.transferFunction();
+    // The occlusion pass: every rank's tile opacities to every rank (all take part; a failed
+    // pass sends zeros), then each ray stops at the opacity its front bricks leave.
+    std::vector<float> front;
+    const TileGrid grid = tileGrid(params.width, params.height, kOcclusionTile);
+    if (params.occlusionPass && comm_.size() > 1 && params.method == RenderMethod::Raycast &&
+        params.style.projection == Projection::Composite) {
+        std::vector<std::uint8_t> mine(static_cast<std::size_t>(grid.tilesX) * grid.tilesY, 0);
+        try {
+            mine = tileOpacity(grid, renderer_->cornerOpacity(params, tf, go, grid.tileSize));
+        } catch (const Error& e) {
+            failure = e.what();
+        }
+        std::vector<std::uint8_t> all(mine.size() * comm_.size());
+        comm_.allGather(mine.data(), mine.size(), all.data());
+        std::vector<std::vector<std::uint8_t>> byRank(comm_.size());
+        for (int r = 0; r < comm_.size(); ++r)
+            byRank[r].assign(all.begin() + r * mine.size(), all.begin() + (r + 1) * mine.size());
+        const int position =
+            static_cast<int>(std::find(order.begin(), order.end(), comm_.rank()) - order.begin());
+        front = frontTransmittance(grid, byRank, order, position);
+    }
     try {
-        renderer_->render(params, tf, go, frame);
+        if (failure.empty())
+            renderer_->render(params, tf, go, frame, nullptr, false,
+                              front.empty() ? nullptr : &front, grid.tileSize);
     } catch (const Error& e) {
         failure = e.what();
     }

@@ -69,7 +69,8 @@ enum Unit : int {
     kOccupancyUnit,
     kCellRangeUnit,
     kEnterUnit,
-    kLeaveUnit
+    kLeaveUnit,
+    kFrontUnit
 };
 
 // Proxy blocks are this many macro cells a side (32 texels).
@@ -127,6 +128,7 @@ struct VolumeRenderer::Impl {
     GLuint occupancyTexture = 0, cellRangeTexture = 0, counterBuffer = 0;
     GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
     GLuint proxyFbo = 0, enterTexture = 0, leaveTexture = 0, proxyVao = 0, proxyVbo = 0;
+    GLuint frontTexture = 0;
     int fboWidth = 0, fboHeight = 0;  // renderbuffer capacity (grows, never shrinks)
     bool fboHasDepth = false;
     GLint maxRenderbuffer = 0, max3dTexture = 0, maxViewport[2] = {0, 0};
@@ -204,6 +206,9 @@ struct VolumeRenderer::Impl {
         glGenFramebuffers(1, &fbo);
         glGenRenderbuffers(1, &colorBuffer);
         glGenRenderbuffers(1, &depthBuffer);
+        glGenTextures(1, &frontTexture);
+        glBindTexture(GL_TEXTURE_2D, frontTexture);
+        textureParameters(GL_TEXTURE_2D, GL_NEAREST);
         glGenFramebuffers(1, &proxyFbo);
         glGenTextures(1, &enterTexture);
         glGenTextures(1, &leaveTexture);
@@ -236,6 +241,7 @@ struct VolumeRenderer::Impl {
         glDeleteFramebuffers(1, &proxyFbo);
         glDeleteTextures(1, &enterTexture);
         glDeleteTextures(1, &leaveTexture);
+        glDeleteTextures(1, &frontTexture);
         glDeleteBuffers(1, &proxyVbo);
         glDeleteVertexArrays(1, &proxyVao);
         const GLuint textures[] = {volumeTexture,   tfTexture,        preintTexture,
@@ -393,6 +399,8 @@ struct VolumeRenderer::Impl {
         u1i("cellRange", kCellRangeUnit);
         u1i("rayEnter", kEnterUnit);
         u1i("rayLeave", kLeaveUnit);
+        u1i("frontTransmittance", kFrontUnit);
+        u1f("pixelStride", 1.0);
 
         u2f("pixelOrigin", rect.x0, rect.y0);
         u2f("ndcScale", 2.0 / W, 2.0 / H);
@@ -625,9 +633,61 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params, const Tran
     return plan;
 }
 
+std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
+                                                 const TransferFunction& tf,
+                                                 const GradientOpacity* gradientOpacity,
+                                                 int tileSize) {
+    Impl& r = *impl_;
+    KDSWAP_CHECK_GE(tileSize, 1);
+    // The corners of tileGrid(): ⌈W/tileSize⌉ + 1 by ⌈H/tileSize⌉ + 1.
+    const int cols = (params.width + tileSize - 1) / tileSize + 1;
+    const int rows = (params.height + tileSize - 1) / tileSize + 1;
+    std::vector<float> alpha(static_cast<std::size_t>(cols) * rows, 0.0f);
+    Plan p = plan(params, tf, gradientOpacity);
+    if (!p.draws || params.style.projection != Projection::Composite) return alpha;
+    // The corners of the tiles the brick's rectangle touches, one ray each: corner (i, j) is
+    // frame pixel (tileSize·i, tileSize·j).
+    const int c0 = p.rect.x0 / tileSize, r0 = p.rect.y0 / tileSize;
+    const int c1 = std::min(cols - 1, (p.rect.x1 + tileSize - 1) / tileSize);
+    const int r1 = std::min(rows - 1, (p.rect.y1 + tileSize - 1) / tileSize);
+    const int w = c1 - c0 + 1, h = r1 - r0 + 1;
+    ShaderVariant v = p.variant;
+    v.method = RenderMethod::Raycast;  // one ray a corner whatever the method
+    v.withDepth = false;
+    v.capping = false;
+    v.proxy = false;
+    r.ensureFramebuffer(w, h, false);
+    glBindFramebuffer(GL_FRAMEBUFFER, r.fbo);
+    const GLenum buffer = GL_COLOR_ATTACHMENT0;
+    glDrawBuffers(1, &buffer);
+    glViewport(0, 0, w, h);
+    glScissor(0, 0, w, h);
+    glEnable(GL_SCISSOR_TEST);
+    r.bindTextures();
+    Program& prog = r.programs.get(v);
+    r.setUniforms(prog, params, p.camera, tf, gradientOpacity,
+                  Rect{c0 * tileSize, r0 * tileSize, 0, 0}, p.box);
+    glProgramUniform1f(prog.id(), prog.location("pixelStride"), static_cast<float>(tileSize));
+    glDisable(GL_BLEND);
+    glUseProgram(prog.id());
+    glBindVertexArray(r.quadVao);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    std::vector<glm::vec4> rgba(static_cast<std::size_t>(w) * h);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, rgba.data());
+    glDisable(GL_SCISSOR_TEST);
+    checkGl("occlusion pass");
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i)
+            alpha[static_cast<std::size_t>(r0 + j) * cols + c0 + i] =
+                rgba[static_cast<std::size_t>(j) * w + i].a;
+    return alpha;
+}
+
 void VolumeRenderer::render(const RenderParams& params, const TransferFunction& tf,
                             const GradientOpacity* gradientOpacity, comp::Frame& frame,
-                            RenderCounters* counters, bool countSamples) {
+                            RenderCounters* counters, bool countSamples,
+                            const std::vector<float>* frontTransmittance, int tileSize) {
     Impl& r = *impl_;
     const int W = params.width, H = params.height;
     KDSWAP_CHECK(frame.format == comp::PixelFormat::Rgba32f);
@@ -670,8 +730,21 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
         glBufferSubData(GL_ATOMIC_COUNTER_BUFFER, 0, sizeof zero, &zero);
         glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, 0, r.counterBuffer);
     }
+    if (frontTransmittance && !slicing && st.projection == Projection::Composite) {
+        // The transmittance the bricks in front leave, per tile (node/occlusion.h).
+        const int tx = (W + tileSize - 1) / tileSize, ty = (H + tileSize - 1) / tileSize;
+        KDSWAP_CHECK_EQ(frontTransmittance->size(), static_cast<std::size_t>(tx) * ty);
+        glActiveTexture(GL_TEXTURE0 + kFrontUnit);
+        glBindTexture(GL_TEXTURE_2D, r.frontTexture);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, tx, ty, 0, GL_RED, GL_FLOAT,
+                     frontTransmittance->data());
+        glActiveTexture(GL_TEXTURE0);
+        variant.front = true;
+    }
     const auto uniforms = [&](Program& prog) {
         r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+        if (variant.front)
+            glProgramUniform1f(prog.id(), prog.location("tileSize"), static_cast<float>(tileSize));
     };
 
     const Projection proj = st.projection;

@@ -58,9 +58,20 @@ class VolumeRenderer {
     // 0, coverage) for the compositor's max/min/sum. `gradientOpacity` is needed when the style
     // uses it. `countSamples` (slow) counts the volume samples into `counters`.
     // Throws kdswap::Error on a GL error or an image larger than GL allows.
+    // `frontTransmittance` (optional, ray casting): per tileSize² pixel tile, ⌈W/tileSize⌉ ×
+    // ⌈H/tileSize⌉ row by row, the transmittance the bricks in front leave (node/occlusion.h);
+    // rays stop once it times their own is down to 1 − earlyTermination.
     void render(const RenderParams& params, const TransferFunction& tf,
                 const GradientOpacity* gradientOpacity, comp::Frame& frame,
-                RenderCounters* counters = nullptr, bool countSamples = false);
+                RenderCounters* counters = nullptr, bool countSamples = false,
+                const std::vector<float>* frontTransmittance = nullptr, int tileSize = 0);
+
+    // The occlusion pass: the opacity this brick gives the rays through the corners of the
+    // tileSize² pixel tiles — corner (i, j) is frame pixel (tileSize·i, tileSize·j),
+    // (⌈W/tileSize⌉ + 1) × (⌈H/tileSize⌉ + 1) values row by row, 0 where the brick draws
+    // nothing. One ray a tile, by ray casting whatever the method; composite projection only.
+    std::vector<float> cornerOpacity(const RenderParams& params, const TransferFunction& tf,
+                                     const GradientOpacity* gradientOpacity, int tileSize);
 
     // "OpenGL 4.5 (Compatibility Profile) Mesa 22.3 ... llvmpipe" for logs.
     std::string glDescription() const;

@@ -32,6 +32,9 @@ struct RenderParams {
     float earlyTermination = 0.99f;
     // Skip empty bricks, rectangles and macro cells (off: take every sample, for measurements).
     bool emptySpaceSkipping = true;
+    // Ray casting: before rendering, the render ranks exchange coarse tile opacities, and each
+    // ray stops at the opacity its front bricks leave (node/occlusion.h). Composite only.
+    bool occlusionPass = true;
     // |∇f| (data units per world unit) at or below which a sample has no normal: lit as if it
     // faced the light, never a silhouette. The host sets it from the transfer function.
     float gradientEpsilon = 0.0f;

@@ -11,6 +11,7 @@
 //   WITH_DEPTH       write the view depth of the first opaque sample to location 1
 //   LEAP             skip empty macro cells
 //   COUNT_SAMPLES    count the volume texture's samples in an atomic counter (benchmarks)
+//   FRONT            rays stop at the opacity the bricks in front leave (node/occlusion.h)
 // Positions are continuous index coordinates q of the global voxel grid, computed the same
 // way on every rank from the same uniforms, so that the half-open ownership test gives every
 // sample to exactly one brick.
@@ -27,6 +28,7 @@ layout(location = 1) out float outDepth;
 // Pixels and rays.
 uniform vec2 pixelOrigin;  // (x0, y0) of the brick's rectangle in frame pixels, y down
 uniform vec2 ndcScale;     // (2/W, 2/H)
+uniform float pixelStride; // frame pixels a fragment stands for (1; the occlusion pass's corners)
 uniform vec3 qEye;         // the camera in index space: p(t) as CameraFrame::pointAt
 uniform vec3 qForward;
 uniform vec3 qRight;       // halfWidth·right/spacing
@@ -82,12 +84,24 @@ float infinity() { return uintBitsToFloat(0x7f800000u); }
 
 // pixelNdc of the fragment's frame pixel: FBO row j is frame row y0 + j, so the pixel centre
 // (px + ½, py + ½) is pixelOrigin + gl_FragCoord.xy.
-// pixelNdc of the fragment's frame pixel: FBO row j is frame row y0 + j, so the pixel centre
-// (px + ½, py + ½) is pixelOrigin + gl_FragCoord.xy.
+// The fragment's frame pixel centre (px + ½, py + ½): FBO row j is frame row y0 + j; with a
+// stride s, fragment j stands for frame pixel s·j (the corners of the occlusion pass's tiles).
+vec2 framePixelCentre() { return pixelOrigin + (gl_FragCoord.xy - 0.5) * pixelStride + 0.5; }
+
 vec2 fragmentNdc() {
-    vec2 p = pixelOrigin + gl_FragCoord.xy;
+    vec2 p = framePixelCentre();
     return vec2(p.x * ndcScale.x - 1.0, 1.0 - p.y * ndcScale.y);
 }
+
+#if FRONT
+// Per tile of tileSize² frame pixels, the transmittance the bricks in front of this one leave
+// (an estimate from the tile's corners, node/occlusion.h).
+uniform sampler2D frontTransmittance;
+uniform float tileSize;
+float transmittanceInFront() {
+    return texelFetch(frontTransmittance, ivec2(framePixelCentre() / tileSize), 0).r;
+}
+#endif
 
 // q(t) = base + t·dir for the pixel at `ndc` (index space).
 void rayOf(vec2 ndc, out vec3 base, out vec3 dir) {

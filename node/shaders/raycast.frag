@@ -30,6 +30,22 @@ int pastCell(ivec3 cell, vec3 base, vec3 dir) {
 }
 
 void main() {
+    float ert = ertThreshold;
+#if FRONT
+    // Early termination across bricks: the ray stops once the light the front bricks let
+    // through, times this brick's, is down to 1 − ertThreshold.
+    {
+        float front = transmittanceInFront();
+        if (front <= 1.0 - ertThreshold) {
+            outColor = vec4(0.0);
+#if WITH_DEPTH
+            outDepth = infinity();
+#endif
+            return;
+        }
+        ert = 1.0 - (1.0 - ertThreshold) / front;
+    }
+#endif
     vec2 ndc = fragmentNdc();
     vec3 base, dir;
     rayOf(ndc, base, dir);
@@ -133,7 +149,7 @@ void main() {
             float alpha, classified;
             classifySample(q, t, v, vb, stepScale, V, colour, alpha, classified);
             accumulate(acc, depth, colour, alpha, classified, t);
-            if (acc.a >= ertThreshold) break;
+            if (acc.a >= ert) break;
         }
 #if LEAP && (PREINT || ISO_COUNT > 0)
         if (empty) {
