@@ -70,8 +70,13 @@ enum Unit : int {
     kCellRangeUnit,
     kEnterUnit,
     kLeaveUnit,
-    kFrontUnit
+    kFrontUnit,
+    kPreintHalfUnit
 };
+
+// Pre-integration: a second difference along the ray above this many table bins may hide a
+// segment whose midpoint is a bin off its chord (a quadratic's midpoint is off by d2/8).
+constexpr double kCurveBins = 4.0;
 
 // Proxy blocks are this many macro cells a side (32 texels).
 constexpr int kProxyCells = 4;
@@ -125,6 +130,7 @@ struct VolumeRenderer::Impl {
     ProgramCache programs;
     GLuint sliceVao = 0, sliceVbo = 0, quadVao = 0, quadVbo = 0;
     GLuint volumeTexture = 0, tfTexture = 0, preintTexture = 0, gradientTexture = 0;
+    GLuint preintHalfTexture = 0;
     GLuint occupancyTexture = 0, cellRangeTexture = 0, counterBuffer = 0;
     GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
     GLuint proxyFbo = 0, enterTexture = 0, leaveTexture = 0, proxyVao = 0, proxyVbo = 0;
@@ -186,6 +192,9 @@ struct VolumeRenderer::Impl {
         glGenTextures(1, &tfTexture);
         glBindTexture(GL_TEXTURE_1D, tfTexture);
         textureParameters(GL_TEXTURE_1D, GL_LINEAR);
+        glGenTextures(1, &preintHalfTexture);
+        glBindTexture(GL_TEXTURE_2D, preintHalfTexture);
+        textureParameters(GL_TEXTURE_2D, GL_LINEAR);
         glGenTextures(1, &preintTexture);
         glBindTexture(GL_TEXTURE_2D, preintTexture);
         textureParameters(GL_TEXTURE_2D, GL_LINEAR);
@@ -247,6 +256,7 @@ struct VolumeRenderer::Impl {
         const GLuint textures[] = {volumeTexture,   tfTexture,        preintTexture,
                                    gradientTexture, occupancyTexture, cellRangeTexture};
         glDeleteTextures(6, textures);
+        glDeleteTextures(1, &preintHalfTexture);
         glDeleteBuffers(1, &counterBuffer);
         glDeleteBuffers(1, &sliceVbo);
         glDeleteBuffers(1, &quadVbo);
@@ -307,12 +317,18 @@ struct VolumeRenderer::Impl {
             const std::uint64_t key =
                 hashBytes(&unit, sizeof unit, hashBytes(&length, sizeof length, h));
             if (key != preintKey) {
-                const PreintegrationTable table(tf, length, unit);
+                // Segments of the step, and of half of it for curved segments.
                 constexpr int m = PreintegrationTable::kSize;
-                glActiveTexture(GL_TEXTURE0 + kPreintUnit);
-                glBindTexture(GL_TEXTURE_2D, preintTexture);
-                glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, m, m, 0, GL_RGBA, GL_FLOAT,
-                             table.table().data());
+                const std::pair<double, std::pair<int, GLuint>> tables[] = {
+                    {length, {kPreintUnit, preintTexture}},
+                    {0.5 * length, {kPreintHalfUnit, preintHalfTexture}}};
+                for (const auto& [l, unitTexture] : tables) {
+                    const PreintegrationTable table(tf, l, unit);
+                    glActiveTexture(GL_TEXTURE0 + unitTexture.first);
+                    glBindTexture(GL_TEXTURE_2D, unitTexture.second);
+                    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, m, m, 0, GL_RGBA, GL_FLOAT,
+                                 table.table().data());
+                }
                 preintKey = key;
             }
         }
@@ -360,6 +376,7 @@ struct VolumeRenderer::Impl {
             {kVolumeUnit, {GL_TEXTURE_3D, volumeTexture}},
             {kTransferUnit, {GL_TEXTURE_1D, tfTexture}},
             {kPreintUnit, {GL_TEXTURE_2D, preintTexture}},
+            {kPreintHalfUnit, {GL_TEXTURE_2D, preintHalfTexture}},
             {kGradientUnit, {GL_TEXTURE_1D, gradientTexture}},
             {kOccupancyUnit, {GL_TEXTURE_3D, occupancyTexture}},
             {kCellRangeUnit, {GL_TEXTURE_3D, cellRangeTexture}}};
@@ -394,6 +411,7 @@ struct VolumeRenderer::Impl {
         u1i("volume", kVolumeUnit);
         u1i("transfer", kTransferUnit);
         u1i("preint", kPreintUnit);
+        u1i("preintHalf", kPreintHalfUnit);
         u1i("gradOpacity", kGradientUnit);
         u1i("occupancy", kOccupancyUnit);
         u1i("cellRange", kCellRangeUnit);
@@ -434,12 +452,15 @@ struct VolumeRenderer::Impl {
         constexpr int m = PreintegrationTable::kSize;
         const double preScale = (m - 1) / ((tf.rangeMax() - tf.rangeMin()) * m);
         u2f("preMap", preScale, 0.5 / m - tf.rangeMin() * preScale);
+        u1f("preLinear", (tf.rangeMax() - tf.rangeMin()) / (m - 1));
+        u1f("preCurve", kCurveBins * (tf.rangeMax() - tf.rangeMin()) / (m - 1));
         u1f("depthThreshold", params.depthThreshold);
 
         u3f("invTwoSpacing", v3(0.5 / s));
         u1f("gradientEpsilon", params.gradientEpsilon);
         const Lighting& l = st.lighting;
-        u3f("lightDir", l.headlight ? v3(-frame.forward) : glm::normalize(l.direction));
+        u3f("lightDir", glm::normalize(l.direction));
+        u1i("headlight", l.headlight ? 1 : 0);
         glProgramUniform4f(id, prog.location("lightTerms"), l.ambient, l.diffuse, l.specular,
                            l.shininess);
         u3f("goochCool", st.gooch.cool);

@@ -164,7 +164,8 @@ class PixelRenderer {
         Ray ray;
         ray.view = -glm::normalize(b);
         const Lighting& l = p_.style.lighting;
-        ray.light = l.headlight ? -frame_.forward : glm::normalize(glm::dvec3(l.direction));
+        // A headlight sits at the eye (VTK's): towards it is the view direction of the ray.
+        ray.light = l.headlight ? ray.view : glm::normalize(glm::dvec3(l.direction));
         ray.half = glm::normalize(ray.light + ray.view);
         const double ds = p_.sampleDistance;
         // One plane beyond each end: the inside test below is the arbiter.
@@ -294,7 +295,7 @@ class PixelRenderer {
             }
             prevV = v, prevT = t;
 
-            // Classification: straight colour and the step's opacity.
+            // Classification: straight colour and the step's opacity, then the styles.
             glm::dvec3 colour;
             double alpha, classified;
             if (p_.classification == Classification::Post) {
@@ -304,57 +305,102 @@ class PixelRenderer {
                 classified = c.a;
                 alpha = 1.0 - std::pow(1.0 - double(c.a), exponent);
             } else {
-                // The segment to the next plane, integrated directly (not from a table): the
-                // value runs linearly from v to the next sample's (v where that one does not
-                // count), 256 sub-segments front to back.
+                // The segment to the next plane. The one that leaves the volume stops at the
+                // exit face (at this sample's value); the first sample also takes the part from
+                // the entry face to it.
                 const glm::dvec3 next = a + (t + ds) * b;
-                double vb = insideClosed(box_, next) ? field_(next) : v;
-                if (!std::isfinite(vb)) vb = v;
-                constexpr int kSubs = 256;
-                const double subExponent = ds / (kSubs * p_.opacityUnitDistance);
-                glm::dvec3 cs(0.0);
-                double as = 0.0;
-                for (int m = 0; m < kSubs; ++m) {
-                    const glm::vec4 c = tf_.lookup(v + (m + 0.5) / kSubs * (vb - v));
-                    if (!(c.a > 0.0f)) continue;
-                    const double am = 1.0 - std::pow(1.0 - double(c.a), subExponent);
-                    cs += (1.0 - as) * am * glm::dvec3(c);
-                    as += (1.0 - as) * am;
+                double vb = v, vm = v, span = 1.0;
+                if (t + ds > t1) {
+                    span = std::clamp((t1 - t) / ds, 0.0, 1.0);
+                } else if (std::isfinite(field_(next))) {
+                    vb = field_(next);
+                    // The midpoint only where the second difference allows a curved segment
+                    // (more than 4 table bins; a quadratic's midpoint is off its chord by d2/8).
+                    vm = 0.5 * (v + vb);
+                    const double bin = (tf_.rangeMax() - tf_.rangeMin()) / 255.0;
+                    const double behind = field_(a + (t - ds) * b);
+                    if (!(std::abs(vb - 2.0 * v + behind) <= 4.0 * bin)) {
+                        const double mid = field_(a + (t + 0.5 * ds) * b);
+                        if (std::isfinite(mid)) vm = mid;
+                    }
                 }
-                if (!(as > 0.0)) continue;
-                colour = cs / as;
-                classified = as;
-                // The table is for a segment of Δs; the ray's is Δs·stepScale.
-                alpha = 1.0 - std::pow(1.0 - as, stepScale);
-            }
-
-            if (st.needsGradient()) {
-                const glm::dvec3 g = gradient(pt);
-                const double gm = glm::length(g);
-                const bool hasNormal = gm > p_.gradientEpsilon;
-                const glm::dvec3 n = hasNormal ? -g / gm : glm::dvec3(0.0);
-                if (st.gradientOpacity) alpha *= go_->lookup(gm);
-                if (!(alpha > 0.0)) continue;
-                colour = shade(st, st.shading, colour, hasNormal, n, ray);
-                if (st.silhouettes.enabled && hasNormal) {
-                    const Silhouettes& s = st.silhouettes;
-                    const double e = std::clamp(
-                        s.sharpness * (1.0 - std::abs(glm::dot(n, ray.view)) / s.threshold), 0.0,
-                        1.0);
-                    const double m = std::clamp(2.0 * gm / s.gradient - 1.0, 0.0, 1.0);
-                    colour = glm::mix(colour, glm::dvec3(s.colour), e * m);
+                if (t - ds < t0) {
+                    glm::dvec3 c0;
+                    double a0, cls0;
+                    if (integrateSegment(v, v, v, std::clamp((t - t0) / ds, 0.0, 1.0), stepScale,
+                                         &c0, &a0, &cls0) &&
+                        styleSample(pt, t, ray, &c0, &a0))
+                        accumulate(c0, a0, cls0, t, out, depth);
                 }
+                if (!integrateSegment(v, vm, vb, span, stepScale, &colour, &alpha, &classified))
+                    continue;
             }
-            if (st.depthCue.enabled) {
-                const DepthCue& dc = st.depthCue;
-                const double d = std::clamp((t - dc.near) / (dc.far - dc.near), 0.0, 1.0);
-                const glm::dvec3 tint =
-                    glm::mix(glm::dvec3(dc.nearColour), glm::dvec3(dc.farColour), d);
-                colour *= glm::mix(glm::dvec3(1.0), tint, double(dc.strength));
-                alpha *= 1.0 - dc.strength * d;
-            }
-            accumulate(colour, alpha, classified, t, out, depth);
+            if (styleSample(pt, t, ray, &colour, &alpha))
+                accumulate(colour, alpha, classified, t, out, depth);
         }
+    }
+
+    // Pre-integration, directly (not from a table): the segment's value runs linearly from v to
+    // vb, or — where the value halfway, vm, departs from that chord by more than a table bin
+    // (1/255 of the transfer function's range) — linearly through vm in two halves; 256
+    // sub-segments front to back over `span` of the step. False when it shows nothing.
+    bool integrateSegment(double v, double vm, double vb, double span, double stepScale,
+                          glm::dvec3* colour, double* alpha, double* classified) const {
+        const double bin = (tf_.rangeMax() - tf_.rangeMin()) / 255.0;
+        const bool curved = std::abs(vm - 0.5 * (v + vb)) > bin;
+        constexpr int kSubs = 256;
+        const double subExponent = p_.sampleDistance / (kSubs * p_.opacityUnitDistance);
+        glm::dvec3 cs(0.0);
+        double as = 0.0;
+        for (int m = 0; m < kSubs; ++m) {
+            const double x = (m + 0.5) / kSubs;  // position along the segment
+            const double s = !curved   ? v + x * (vb - v)
+                             : x < 0.5 ? v + 2.0 * x * (vm - v)
+                                       : vm + (2.0 * x - 1.0) * (vb - vm);
+            const glm::vec4 c = tf_.lookup(s);
+            if (!(c.a > 0.0f)) continue;
+            const double am = 1.0 - std::pow(1.0 - double(c.a), subExponent);
+            cs += (1.0 - as) * am * glm::dvec3(c);
+            as += (1.0 - as) * am;
+        }
+        if (!(as > 0.0)) return false;
+        *colour = cs / as;
+        *classified = as;
+        // The integral is over a segment of Δs; this one is Δs·stepScale·span long.
+        *alpha = 1.0 - std::pow(1.0 - as, stepScale * span);
+        return true;
+    }
+
+    // Gradient opacity, shading, silhouettes and depth cueing of the sample at pt (view depth
+    // t). False when nothing is left to show.
+    bool styleSample(const glm::dvec3& pt, double t, const Ray& ray, glm::dvec3* colour,
+                     double* alpha) const {
+        const VolumeStyle& st = p_.style;
+        if (st.needsGradient()) {
+            const glm::dvec3 g = gradient(pt);
+            const double gm = glm::length(g);
+            const bool hasNormal = gm > p_.gradientEpsilon;
+            const glm::dvec3 n = hasNormal ? -g / gm : glm::dvec3(0.0);
+            if (st.gradientOpacity) *alpha *= go_->lookup(gm);
+            if (!(*alpha > 0.0)) return false;
+            *colour = shade(st, st.shading, *colour, hasNormal, n, ray);
+            if (st.silhouettes.enabled && hasNormal) {
+                const Silhouettes& s = st.silhouettes;
+                const double e = std::clamp(
+                    s.sharpness * (1.0 - std::abs(glm::dot(n, ray.view)) / s.threshold), 0.0, 1.0);
+                const double m = std::clamp(2.0 * gm / s.gradient - 1.0, 0.0, 1.0);
+                *colour = glm::mix(*colour, glm::dvec3(s.colour), e * m);
+            }
+        }
+        if (st.depthCue.enabled) {
+            const DepthCue& dc = st.depthCue;
+            const double d = std::clamp((t - dc.near) / (dc.far - dc.near), 0.0, 1.0);
+            const glm::dvec3 tint =
+                glm::mix(glm::dvec3(dc.nearColour), glm::dvec3(dc.farColour), d);
+            *colour *= glm::mix(glm::dvec3(1.0), tint, double(dc.strength));
+            *alpha *= 1.0 - dc.strength * d;
+        }
+        return *alpha > 0.0;
     }
 
     // MIP, MinIP, average: the value along the ray, then classified once.

@@ -42,8 +42,9 @@ struct Lighting {
     float diffuse = 0.75f;
     float specular = 0.3f;
     float shininess = 24.0f;
-    // A headlight shines along the view direction (L = −forward, VTK's headlight); otherwise
-    // the light comes from the world direction `direction` (towards the light).
+    // A headlight sits at the eye (VTK's headlight): L = V, the direction back along each ray,
+    // so H = V too; otherwise the light comes from the world direction `direction` (towards
+    // the light).
     bool headlight = true;
     glm::vec3 direction{0.0f, 0.0f, 1.0f};
 };

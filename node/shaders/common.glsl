@@ -50,14 +50,18 @@ uniform vec3 texOffset;
 uniform sampler1D transfer;
 uniform vec2 tfMap;           // lookup coordinate v·tfMap.x + tfMap.y
 uniform float alphaExponent;  // Δs/u
-uniform sampler2D preint;
+uniform sampler2D preint;     // segments of Δs
+uniform sampler2D preintHalf; // segments of Δs/2, for the two halves of a curved segment
 uniform vec2 preMap;          // table coordinate v·preMap.x + preMap.y
+uniform float preLinear;      // a segment whose midpoint is this far off its chord is curved
+uniform float preCurve;       // a second difference above this may hide such a midpoint
 uniform float depthThreshold;
 
 // Gradients and styles.
 uniform vec3 invTwoSpacing;   // world gradient = index central difference · 1/(2·spacing)
 uniform float gradientEpsilon;
-uniform vec3 lightDir;        // towards the light, world
+uniform vec3 lightDir;        // towards the light, world (a world light)
+uniform bool headlight;       // the light sits at the eye: towards it is V, along every ray
 uniform vec4 lightTerms;      // ambient, diffuse, specular, shininess
 uniform vec3 goochCool;
 uniform vec3 goochWarm;
@@ -190,8 +194,9 @@ vec3 shade(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V) {
     float nl = 1.0, nh = 0.0;
     if (hasNormal) {
         if (dot(n, V) < 0.0) n = -n;
-        nl = dot(n, lightDir);
-        nh = max(dot(n, normalize(lightDir + V)), 0.0);
+        vec3 L = headlight ? V : lightDir;
+        nl = dot(n, L);
+        nh = max(dot(n, normalize(L + V)), 0.0);
     }
     float spec = hasNormal && lightTerms.z > 0.0 ? lightTerms.z * pow(nh, lightTerms.w) : 0.0;
     vec3 outColour;
@@ -222,13 +227,24 @@ void accumulate(inout vec4 acc, inout float depth, vec3 colour, float alpha, flo
 }
 
 #if PROJECTION == 0
-// Classification and styles of the composite sample at q (view depth t, value v, the next
-// sample's value vb for pre-integration): straight colour and the step's opacity; alpha 0
-// contributes nothing.
-void classifySample(vec3 q, float t, float v, float vb, float stepScale, vec3 V, out vec3 colour,
-                    out float alpha, out float classified) {
+// Classification and styles of the composite sample at q (view depth t, value v; for
+// pre-integration the next sample's value vb, the value vm halfway to it, and the share `span`
+// of the step the segment covers — less than 1 where it ends at the volume's face): straight
+// colour and the step's opacity; alpha 0 contributes nothing.
+void classifySample(vec3 q, float t, float v, float vb, float vm, float span, float stepScale,
+                    vec3 V, out vec3 colour, out float alpha, out float classified) {
 #if PREINT
-    vec4 e = textureLod(preint, vec2(v, vb) * preMap.x + preMap.y, 0.0);
+    // The table assumes the value runs linearly over the segment. Where the midpoint departs
+    // from the chord by more than a table bin, the segment is integrated as two halves
+    // through it: front half over back half, C = C1 + (1 − α1)·C2.
+    vec4 e;
+    if (abs(vm - 0.5 * (v + vb)) <= preLinear) {
+        e = textureLod(preint, vec2(v, vb) * preMap.x + preMap.y, 0.0);
+    } else {
+        vec4 e1 = textureLod(preintHalf, vec2(v, vm) * preMap.x + preMap.y, 0.0);
+        vec4 e2 = textureLod(preintHalf, vec2(vm, vb) * preMap.x + preMap.y, 0.0);
+        e = e1 + (1.0 - e1.a) * e2;
+    }
     classified = e.a;
     if (!(e.a > 0.0)) {
         alpha = 0.0;
@@ -236,12 +252,9 @@ void classifySample(vec3 q, float t, float v, float vb, float stepScale, vec3 V,
         return;
     }
     colour = e.rgb / e.a;
-#if ORTHO
-    alpha = e.a;
-#else
-    // The table is for a segment of Δs; this ray's is Δs·stepScale.
-    alpha = 1.0 - pow(1.0 - e.a, stepScale);
-#endif
+    // The table is for a segment of Δs; this one is Δs·stepScale·span long (exact for the
+    // constant segments that end at a face).
+    alpha = 1.0 - pow(1.0 - e.a, stepScale * span);
 #else
     vec4 c = textureLod(transfer, v * tfMap.x + tfMap.y, 0.0);
     classified = c.a;

@@ -81,10 +81,20 @@ void main() {
     while (k1 >= k0 && !owned(samplePoint(base, dir, k1))) --k1;
 
 #if PROJECTION == 0
+#if PREINT
+    // Where the ray enters and leaves the volume: segments stop at its faces.
+    vec2 through = slab(base, dir, vec3(0.0), volumeHi);
+#if !ORTHO
+    through.x = max(through.x, 0.0);
+#endif
+#endif
     // Carried between iterations: this sample's value when the last one fetched it (as the
     // next sample of pre-integration), and the previous sample's for the isosurfaces.
     bool haveV = false;
     float carriedV = 0.0;
+#if PREINT
+    float behind = 0.0;  // the previous sample's value, valid with haveV
+#endif
 #if ISO_COUNT > 0
     bool havePrev = false;
     float prevV = 0.0;
@@ -111,10 +121,22 @@ void main() {
             haveV = false;
             continue;
         }
+#elif PREINT && ISO_COUNT == 0
+        if (empty) {
+            // A segment with both ends in this cell shows nothing (its values lie in the cell's
+            // range): go unfetched to the cell's last sample, whose segment leaves the cell.
+            int last = int(ceil(cellExit / ds)) - 1;
+            if (last > k) {
+                k = last - 1;
+                haveV = false;
+                continue;
+            }
+        }
 #endif
 #endif
 #if PREINT
         float v = haveV ? carriedV : fetch(q);
+        const bool curveKnown = haveV;
         haveV = false;
 #else
         float v = fetch(q);
@@ -133,25 +155,48 @@ void main() {
         havePrev = counts;
         prevV = v;
 #endif
-        float vb = v;
+        float vb = v, vm = v, span = 1.0;
 #if PREINT
         {
-            // The segment to the next plane: its value, carried to the next iteration.
+            // The segment to the next plane: its value, carried to the next iteration, and
+            // the value halfway; the segment that leaves the volume stops at its face, at this
+            // sample's value.
             vec3 qn = base + float(k + 1) * ds * dir;
             float vn = fetch(qn);
             carriedV = vn;
             haveV = true;
-            if (insideVolume(qn) && finite(vn)) vb = vn;
+            if (t + ds > through.y) {
+                span = clamp((through.y - t) / ds, 0.0, 1.0);
+            } else if (finite(vn)) {
+                vb = vn;
+                // The second difference v_{k+1} − 2v_k + v_{k−1} points out a curved stretch of
+                // the ray without a fetch; only there (or where v_{k−1} is unknown) is the
+                // midpoint fetched to test the segment.
+                vm = 0.5 * (v + vb);
+                if (!curveKnown || !(abs(vb - 2.0 * v + behind) <= preCurve)) {
+                    float mid = fetch(base + (float(k) + 0.5) * ds * dir);
+                    if (finite(mid)) vm = mid;
+                }
+            }
+            behind = v;
         }
 #endif
         if (counts) {
             vec3 colour;
             float alpha, classified;
-            classifySample(q, t, v, vb, stepScale, V, colour, alpha, classified);
+#if PREINT
+            if (t - ds < through.x) {
+                // The first sample of the volume: the part from the face to it, at its value.
+                classifySample(q, t, v, v, v, clamp((t - through.x) / ds, 0.0, 1.0), stepScale, V,
+                               colour, alpha, classified);
+                accumulate(acc, depth, colour, alpha, classified, t);
+            }
+#endif
+            classifySample(q, t, v, vb, vm, span, stepScale, V, colour, alpha, classified);
             accumulate(acc, depth, colour, alpha, classified, t);
             if (acc.a >= ert) break;
         }
-#if LEAP && (PREINT || ISO_COUNT > 0)
+#if LEAP && ISO_COUNT > 0
         if (empty) {
             // Leave the cell after its first sample; with pre-integration its last sample
             // still starts a segment into the next cell.

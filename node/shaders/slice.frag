@@ -49,17 +49,38 @@ void main() {
             isoCrossings(acc, depth, base, dir, t - ds, vp, t, v, V);
     }
 #endif
-    float vb = v;
+    float vb = v, vm = v, span = 1.0;
+    vec3 colour;
+    float alpha, classified;
 #if PREINT
+    // As in ray casting: segments stop at the volume's faces.
+    vec2 through = slab(base, dir, vec3(0.0), volumeHi);
+#if !ORTHO
+    through.x = max(through.x, 0.0);
+#endif
     {
         vec3 qn = q + ds * dir;
         float vn = fetch(qn);
-        if (insideVolume(qn) && finite(vn)) vb = vn;
+        if (t + ds > through.y) {
+            span = clamp((through.y - t) / ds, 0.0, 1.0);
+        } else if (finite(vn)) {
+            vb = vn;
+            // As in ray casting: the midpoint only where the second difference allows a curve.
+            vm = 0.5 * (v + vb);
+            float vp = fetch(q - ds * dir);
+            if (!(abs(vb - 2.0 * v + vp) <= preCurve)) {
+                float mid = fetch(q + 0.5 * ds * dir);
+                if (finite(mid)) vm = mid;
+            }
+        }
+    }
+    if (t - ds < through.x) {
+        classifySample(q, t, v, v, v, clamp((t - through.x) / ds, 0.0, 1.0), stepScale, V, colour,
+                       alpha, classified);
+        if (alpha > 0.0) accumulate(acc, depth, colour, alpha, classified, t);
     }
 #endif
-    vec3 colour;
-    float alpha, classified;
-    classifySample(q, t, v, vb, stepScale, V, colour, alpha, classified);
+    classifySample(q, t, v, vb, vm, span, stepScale, V, colour, alpha, classified);
     if (alpha > 0.0) accumulate(acc, depth, colour, alpha, classified, t);
     if (!(acc.a > 0.0)) discard;
 #else
