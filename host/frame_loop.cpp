@@ -65,11 +65,12 @@ Scene resolveScene(HostState& host, double dataMin, double dataMax) {
         const double scale =
             0.1 * (scene.tf.rangeMax() - scene.tf.rangeMin()) / smallestSpacing(host.volume);
         if (!o.gradientOpacityJson.empty()) {
-            const std::string path = host.options.gradientOpacityWhat;
-            scene.gradientOpacity =
-                makeGradientOpacity(parseOpacityPoints(o.gradientOpacityJson, path));
+            const auto points = parseOpacityPoints(o.gradientOpacityJson, o.gradientOpacityWhat);
+            validateGradientPoints(points, o.gradientOpacityWhat);
+            scene.gradientOpacity = makeGradientOpacity(points);
         } else {
-            scene.gradientOpacity = readGradientOpacity(o.gradientOpacity, scale);
+            scene.gradientOpacity =
+                readGradientOpacity(o.gradientOpacity, scale, o.gradientOpacityWhat);
         }
     }
     return scene;

@@ -49,7 +49,8 @@ struct RenderOptions {
     bool occlusionPass = true;
     VolumeStyle style;
     // Gradient opacity: a preset name or a file (`gradientOpacity`), or inline points from the
-    // scene (`gradientOpacityJson`, from `gradientOpacityWhat`); style.gradientOpacity says
+    // scene (`gradientOpacityJson`), given by `gradientOpacityWhat` (the flag, or the scene file
+    // and field); style.gradientOpacity says
     // whether either is set. Evaluated on the host once the transfer function's range is known.
     std::string gradientOpacity;
     std::string gradientOpacityJson;

@@ -24,6 +24,31 @@ glm::vec3 colour3(const Json& j, const std::string& what) {
     return {v[0], v[1], v[2]};
 }
 
+// Range checks, made where each value is read so that the line names the flag or the scene
+// field it came from.
+float checked(double v, bool ok, const std::string& what, const char* expected) {
+    if (!ok || !std::isfinite(v)) throw Error(fmt(what, " ", v, ": expected ", expected));
+    return static_cast<float>(v);
+}
+float nonNegative(double v, const std::string& what) {
+    return checked(v, v >= 0.0, what, "a number ≥ 0");
+}
+float positive(double v, const std::string& what) {
+    return checked(v, v > 0.0, what, "a positive number");
+}
+float earlyTermination(double v, const std::string& what) {
+    return checked(v, v > 0.0 && v <= 1.0, what, "an opacity in (0, 1] (1: never)");
+}
+float silhouetteThreshold(double v, const std::string& what) {
+    return checked(v, v > 0.0 && v <= 1.0, what, "a number in (0, 1]");
+}
+float silhouetteGradient(double v, const std::string& what) {
+    return checked(v, v >= 0.0, what, "a |gradient| ≥ 0 (0: the default)");
+}
+float strength(double v, const std::string& what) {
+    return checked(v, v >= 0.0 && v <= 1.0, what, "a number in [0, 1]");
+}
+
 // "VALUE" or "VALUE:r,g,b,a" (default colour: white, opaque).
 Isosurface parseIso(const std::string& text, const std::string& what) {
     Isosurface iso;
@@ -31,7 +56,13 @@ Isosurface parseIso(const std::string& text, const std::string& what) {
     iso.value =
         static_cast<float>(parseNumber(text.substr(0, colon), what, "VALUE or VALUE:r,g,b,a"));
     if (colon != std::string::npos) {
-        const auto c = parseNumbers(text.substr(colon + 1), what, 4, "VALUE:r,g,b,a");
+        const std::string colour = text.substr(colon + 1);
+        std::vector<double> c;
+        try {
+            c = parseNumbers(colour, what, 4, "VALUE:r,g,b,a");
+        } catch (const Error&) {
+            throw Error(fmt(what, " '", text, "': expected VALUE:r,g,b,a"));
+        }
         for (double x : c)
             if (x < 0.0 || x > 1.0)
                 throw Error(fmt(what, " '", text, "': expected r,g,b,a in [0,1]"));
@@ -105,7 +136,8 @@ void StyleFlags::apply(const CLI::App* r, RenderOptions& o) const {
     if (r->count("--method")) o.method = parseMethod(method_, "--method");
     if (r->count("--classification"))
         o.classification = parseClassification(classification_, "--classification");
-    if (r->count("--early-termination")) o.earlyTermination = static_cast<float>(earlyTermination_);
+    if (r->count("--early-termination"))
+        o.earlyTermination = earlyTermination(earlyTermination_, "--early-termination");
     if (noSkipping_) o.emptySpaceSkipping = false;
     if (r->count("--occlusion-pass") || r->count("--no-occlusion-pass"))
         o.occlusionPass = occlusion_;
@@ -114,6 +146,9 @@ void StyleFlags::apply(const CLI::App* r, RenderOptions& o) const {
     if (r->count("--lighting")) {
         const auto v = parseNumbers(lighting_, "--lighting", 4,
                                     "four numbers ambient,diffuse,specular,shininess");
+        if (!(v[0] >= 0.0 && v[1] >= 0.0 && v[2] >= 0.0 && v[3] > 0.0))
+            throw Error(fmt("--lighting ", lighting_,
+                            ": expected ambient, diffuse, specular ≥ 0 and shininess > 0"));
         st.lighting.ambient = static_cast<float>(v[0]);
         st.lighting.diffuse = static_cast<float>(v[1]);
         st.lighting.specular = static_cast<float>(v[2]);
@@ -132,17 +167,21 @@ void StyleFlags::apply(const CLI::App* r, RenderOptions& o) const {
     }
     if (r->count("--gooch-cool")) st.gooch.cool = colour3(goochCool_, "--gooch-cool");
     if (r->count("--gooch-warm")) st.gooch.warm = colour3(goochWarm_, "--gooch-warm");
-    if (r->count("--gooch-alpha")) st.gooch.alpha = static_cast<float>(goochAlpha_);
-    if (r->count("--gooch-beta")) st.gooch.beta = static_cast<float>(goochBeta_);
+    if (r->count("--gooch-alpha")) st.gooch.alpha = nonNegative(goochAlpha_, "--gooch-alpha");
+    if (r->count("--gooch-beta")) st.gooch.beta = nonNegative(goochBeta_, "--gooch-beta");
     Silhouettes& sil = st.silhouettes;
     if (silhouettes_) sil.enabled = true;
     if (r->count("--silhouette-color")) sil.colour = colour3(silColor_, "--silhouette-color");
-    if (r->count("--silhouette-threshold")) sil.threshold = static_cast<float>(silThreshold_);
-    if (r->count("--silhouette-sharpness")) sil.sharpness = static_cast<float>(silSharpness_);
-    if (r->count("--silhouette-gradient")) sil.gradient = static_cast<float>(silGradient_);
+    if (r->count("--silhouette-threshold"))
+        sil.threshold = silhouetteThreshold(silThreshold_, "--silhouette-threshold");
+    if (r->count("--silhouette-sharpness"))
+        sil.sharpness = positive(silSharpness_, "--silhouette-sharpness");
+    if (r->count("--silhouette-gradient"))
+        sil.gradient = silhouetteGradient(silGradient_, "--silhouette-gradient");
     if (r->count("--gradient-opacity")) {
         o.gradientOpacity = gradient_;
         o.gradientOpacityJson.clear();
+        o.gradientOpacityWhat = "--gradient-opacity";
         st.gradientOpacity = true;
     }
     DepthCue& cue = st.depthCue;
@@ -157,7 +196,8 @@ void StyleFlags::apply(const CLI::App* r, RenderOptions& o) const {
         cue.far = static_cast<float>(v[1]);
         o.depthCueRangeGiven = true;
     }
-    if (r->count("--depth-cue-strength")) cue.strength = static_cast<float>(cueStrength_);
+    if (r->count("--depth-cue-strength"))
+        cue.strength = strength(cueStrength_, "--depth-cue-strength");
     if (!isos_.empty()) {
         if (isos_.size() > static_cast<std::size_t>(kMaxIsosurfaces))
             throw Error(
@@ -193,7 +233,8 @@ void applySceneMethod(const Json& r, const std::string& what, RenderOptions& o) 
             string(r["classification"], what + ".classification"), what + ".classification");
     if (r.contains("early_termination"))
         o.earlyTermination =
-            static_cast<float>(number(r["early_termination"], what + ".early_termination"));
+            earlyTermination(number(r["early_termination"], what + ".early_termination"),
+                             what + ".early_termination");
     if (r.contains("empty_space_skipping"))
         o.emptySpaceSkipping = boolean(r["empty_space_skipping"], what + ".empty_space_skipping");
     if (r.contains("occlusion_pass"))
@@ -217,13 +258,13 @@ void applySceneStyle(const Json& s, const std::string& what, const std::string& 
         checkKeys(l, w, {"ambient", "diffuse", "specular", "shininess", "light"});
         Lighting& lt = st.lighting;
         if (l.contains("ambient"))
-            lt.ambient = static_cast<float>(number(l["ambient"], w + ".ambient"));
+            lt.ambient = nonNegative(number(l["ambient"], w + ".ambient"), w + ".ambient");
         if (l.contains("diffuse"))
-            lt.diffuse = static_cast<float>(number(l["diffuse"], w + ".diffuse"));
+            lt.diffuse = nonNegative(number(l["diffuse"], w + ".diffuse"), w + ".diffuse");
         if (l.contains("specular"))
-            lt.specular = static_cast<float>(number(l["specular"], w + ".specular"));
+            lt.specular = nonNegative(number(l["specular"], w + ".specular"), w + ".specular");
         if (l.contains("shininess"))
-            lt.shininess = static_cast<float>(number(l["shininess"], w + ".shininess"));
+            lt.shininess = positive(number(l["shininess"], w + ".shininess"), w + ".shininess");
         if (l.contains("light")) {
             const Json& light = l["light"];
             if (light.is_string() && light.get<std::string>() == "headlight") {
@@ -246,8 +287,9 @@ void applySceneStyle(const Json& s, const std::string& what, const std::string& 
         if (g.contains("cool")) st.gooch.cool = colour3(g["cool"], w + ".cool");
         if (g.contains("warm")) st.gooch.warm = colour3(g["warm"], w + ".warm");
         if (g.contains("alpha"))
-            st.gooch.alpha = static_cast<float>(number(g["alpha"], w + ".alpha"));
-        if (g.contains("beta")) st.gooch.beta = static_cast<float>(number(g["beta"], w + ".beta"));
+            st.gooch.alpha = nonNegative(number(g["alpha"], w + ".alpha"), w + ".alpha");
+        if (g.contains("beta"))
+            st.gooch.beta = nonNegative(number(g["beta"], w + ".beta"), w + ".beta");
     }
     if (s.contains("silhouettes")) {
         const Json& j = s["silhouettes"];
@@ -260,11 +302,14 @@ void applySceneStyle(const Json& s, const std::string& what, const std::string& 
             sil.enabled = j.contains("enabled") ? boolean(j["enabled"], w + ".enabled") : true;
             if (j.contains("color")) sil.colour = colour3(j["color"], w + ".color");
             if (j.contains("threshold"))
-                sil.threshold = static_cast<float>(number(j["threshold"], w + ".threshold"));
+                sil.threshold =
+                    silhouetteThreshold(number(j["threshold"], w + ".threshold"), w + ".threshold");
             if (j.contains("sharpness"))
-                sil.sharpness = static_cast<float>(number(j["sharpness"], w + ".sharpness"));
+                sil.sharpness =
+                    positive(number(j["sharpness"], w + ".sharpness"), w + ".sharpness");
             if (j.contains("gradient"))
-                sil.gradient = static_cast<float>(number(j["gradient"], w + ".gradient"));
+                sil.gradient =
+                    silhouetteGradient(number(j["gradient"], w + ".gradient"), w + ".gradient");
         }
     }
     if (s.contains("gradient_opacity")) {
@@ -276,6 +321,7 @@ void applySceneStyle(const Json& s, const std::string& what, const std::string& 
                 spec.find('/') == std::string::npos && spec.find('.') == std::string::npos;
             o.gradientOpacity = preset || spec[0] == '/' ? spec : folder + "/" + spec;
             o.gradientOpacityJson.clear();
+            o.gradientOpacityWhat = w;
         } else if (g.is_object() || g.is_array()) {
             o.gradientOpacityJson = g.dump();
             o.gradientOpacityWhat = w;
@@ -306,7 +352,7 @@ void applySceneStyle(const Json& s, const std::string& what, const std::string& 
                 o.depthCueRangeGiven = true;
             }
             if (j.contains("strength"))
-                cue.strength = static_cast<float>(number(j["strength"], w + ".strength"));
+                cue.strength = strength(number(j["strength"], w + ".strength"), w + ".strength");
         }
     }
     if (s.contains("isosurfaces")) {
@@ -362,31 +408,9 @@ void applySceneClip(const Json& c, const std::string& what, RenderOptions& o) {
 
 void validateStyle(const RenderOptions& o) {
     const VolumeStyle& st = o.style;
-    const auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-    const auto unit = [](double v) { return v >= 0.0 && v <= 1.0; };
-    if (!(o.earlyTermination > 0.0f && o.earlyTermination <= 1.0f))
-        throw Error(fmt("--early-termination ", o.earlyTermination,
-                        ": expected an opacity in (0, 1] (1: never)"));
-    const Lighting& l = st.lighting;
-    if (!(l.ambient >= 0.0f && l.diffuse >= 0.0f && l.specular >= 0.0f) || !positive(l.shininess))
-        throw Error(fmt("--lighting ", l.ambient, ",", l.diffuse, ",", l.specular, ",", l.shininess,
-                        ": expected ambient, diffuse, specular ≥ 0 and shininess > 0"));
-    if (!(st.gooch.alpha >= 0.0f && st.gooch.beta >= 0.0f))
-        throw Error(fmt("--gooch-alpha/--gooch-beta ", st.gooch.alpha, ",", st.gooch.beta,
-                        ": expected numbers ≥ 0"));
-    const Silhouettes& s = st.silhouettes;
-    if (!(s.threshold > 0.0f && s.threshold <= 1.0f))
-        throw Error(fmt("--silhouette-threshold ", s.threshold, ": expected a number in (0, 1]"));
-    if (!positive(s.sharpness))
-        throw Error(fmt("--silhouette-sharpness ", s.sharpness, ": expected a positive number"));
-    if (!(s.gradient >= 0.0f) || !std::isfinite(s.gradient))
-        throw Error(fmt("--silhouette-gradient ", s.gradient,
-                        ": expected a |gradient| ≥ 0 (0: the default)"));
-    if (!unit(st.depthCue.strength))
-        throw Error(
-            fmt("--depth-cue-strength ", st.depthCue.strength, ": expected a number in [0, 1]"));
     if (st.projection != Projection::Composite && st.isoCount > 0)
-        throw Error(fmt("--iso: isosurfaces need --projection composite, not ",
+        throw Error(fmt("isosurfaces (--iso, volume.style.isosurfaces) need the composite ",
+                        "projection (--projection, volume.style.projection), not ",
                         projectionName(st.projection)));
 }
 

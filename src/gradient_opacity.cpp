@@ -29,9 +29,16 @@ GradientOpacity makeGradientOpacity(const std::vector<OpacityPoint>& points) {
     return g;
 }
 
-GradientOpacity readGradientOpacity(const std::string& spec, double scale) {
+void validateGradientPoints(const std::vector<OpacityPoint>& points, const std::string& what) {
+    for (const OpacityPoint& p : points)
+        if (p.x < 0.0)
+            throw Error(fmt(what, ": Points: |gradient| ", p.x, " is negative; expected ≥ 0"));
+}
+
+GradientOpacity readGradientOpacity(const std::string& spec, double scale,
+                                    const std::string& what) {
     if (!(scale > 0.0) || !std::isfinite(scale))
-        throw Error(fmt("--gradient-opacity ", spec, ": the transfer function's range gives no ",
+        throw Error(fmt(what, " ", spec, ": the transfer function's range gives no ",
                         "gradient scale; expected a file with explicit Points"));
     if (spec == "ramp") return makeGradientOpacity({{0.0, 0.0, 0.5, 0.0}, {scale, 1.0, 0.5, 0.0}});
     if (spec == "step")
@@ -40,12 +47,10 @@ GradientOpacity readGradientOpacity(const std::string& spec, double scale) {
                                     {0.25 * scale, 1.0, 0.5, 0.0},
                                     {scale, 1.0, 0.5, 0.0}});
     if (spec.find('/') == std::string::npos && spec.find('.') == std::string::npos)
-        throw Error(fmt("--gradient-opacity '", spec,
-                        "': unknown preset; expected 'ramp', 'step' or a JSON file"));
+        throw Error(
+            fmt(what, " '", spec, "': unknown preset; expected 'ramp', 'step' or a JSON file"));
     const std::vector<OpacityPoint> points = readOpacityPoints(spec);
-    for (const OpacityPoint& p : points)
-        if (p.x < 0.0)
-            throw Error(fmt(spec, ": Points: |gradient| ", p.x, " is negative; expected ≥ 0"));
+    validateGradientPoints(points, spec);
     return makeGradientOpacity(points);
 }
 

@@ -25,13 +25,17 @@ struct GradientOpacity {
 // vtkPiecewiseFunction), the table spanning the points' range from 0.
 GradientOpacity makeGradientOpacity(const std::vector<OpacityPoint>& points);
 
-// `spec` is a shipped preset or a JSON file:
+// Refuses a negative |∇f| (one line: `what`, the field, what was expected).
+void validateGradientPoints(const std::vector<OpacityPoint>& points, const std::string& what);
+
+// `spec` is a shipped preset or a JSON file, given by `what` (the flag, or the scene file and
+// field):
 //  - "ramp": 0 at |∇f| = 0 rising linearly to 1 at `scale`; "step": 0 below scale/4, 1 above.
 //    `scale` is 10% of the transfer function's range per smallest voxel spacing.
 //  - a file holding {"Points": [g, opacity, midpoint, sharpness, ...]} (or a list whose first
 //    object has "Points", as ParaView exports a preset's GradientOpacity), g in data units
 //    per world unit.
-// Throws kdswap::Error naming the file or preset and the field.
-GradientOpacity readGradientOpacity(const std::string& spec, double scale);
+// Throws kdswap::Error naming `what` (a bad preset) or the file (a bad file) and the field.
+GradientOpacity readGradientOpacity(const std::string& spec, double scale, const std::string& what);
 
 }  // namespace kdswap

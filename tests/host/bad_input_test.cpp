@@ -1,6 +1,8 @@
-// Bad input: every case gets one error line naming the file or flag, a non-zero exit from
-// every rank within 30 s (no rank left blocked in a collective), and no output file.
+// Bad input: every case gets one error line naming the file or flag, exit code 1 from every
+// rank within 30 s (no rank left blocked in a collective), and no output file. Also a failure
+// inside the frame loop on one render rank, which must end every rank the same way.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -44,7 +46,7 @@ void expectFailure(const std::string& name, const std::string& args, const std::
     EXPECT_NE(r.status, 0);
     EXPECT_NE(r.status, 124) << "timed out: a rank is blocked";
     for (int rank = 0; rank < kRanks; ++rank)
-        EXPECT_NE(r.rankCodes[rank], 0) << "rank " << rank << " exited with success";
+        EXPECT_EQ(r.rankCodes[rank], 1) << "rank " << rank << " (-1: it never reported)";
     EXPECT_LT(r.seconds, 30.0);
     EXPECT_NE(r.output.find("error: "), std::string::npos);
     EXPECT_NE(r.output.find(needle), std::string::npos)
@@ -216,6 +218,113 @@ TEST_F(BadInput, OutputFolderMissing) {
     EXPECT_NE(r.status, 0);
     for (int rank = 0; rank < kRanks; ++rank) EXPECT_NE(r.rankCodes[rank], 0);
     EXPECT_NE(r.output.find("missing"), std::string::npos) << r.output;
+}
+
+// ---- Methods and styles: each rejected with one line naming the flag or field ----
+
+TEST_F(BadInput, MethodAndStyleNames) {
+    expectFailure("method", "--volume sphere:16 --method bogus", "--method 'bogus'");
+    expectFailure("classification", "--volume sphere:16 --classification x",
+                  "--classification 'x'");
+    expectFailure("projection", "--volume sphere:16 --projection x", "--projection 'x'");
+    expectFailure("shading", "--volume sphere:16 --shading x", "--shading 'x'");
+}
+
+TEST_F(BadInput, Isosurfaces) {
+    expectFailure("iso_count", "--volume sphere:16 --iso 1 --iso 2 --iso 3 --iso 4 --iso 5",
+                  "--iso: 5 isosurfaces");
+    expectFailure("iso_bad", "--volume sphere:16 --iso bad", "--iso 'bad'");
+    expectFailure("iso_mip", "--volume sphere:16 --iso 0.5 --projection mip",
+                  "isosurfaces (--iso, volume.style.isosurfaces) need the composite projection");
+}
+
+TEST_F(BadInput, Clipping) {
+    expectFailure("clip_normal", "--volume sphere:16 --clip-plane 0,0,0,0,0,0",
+                  "--clip-plane '0,0,0,0,0,0': the normal is zero");
+    expectFailure("clip_box", "--volume sphere:16 --clip-box 2,0,0,1,1,1", "--clip-box '2,0,0");
+}
+
+TEST_F(BadInput, StyleRanges) {
+    expectFailure("early_zero", "--volume sphere:16 --early-termination 0",
+                  "--early-termination 0");
+    expectFailure("early_big", "--volume sphere:16 --early-termination 1.5",
+                  "--early-termination 1.5");
+    expectFailure("lighting", "--volume sphere:16 --lighting 0.2,0.7,0.3", "--lighting '0.2");
+    expectFailure("sil_threshold", "--volume sphere:16 --silhouette-threshold 0",
+                  "--silhouette-threshold 0");
+    expectFailure("cue_strength", "--volume sphere:16 --depth-cue-strength 2",
+                  "--depth-cue-strength 2");
+}
+
+// Gradient-opacity files are read once the transfer function's range is known, after the
+// bricks are loaded: the failure comes later than the others, and must end every rank all
+// the same.
+TEST_F(BadInput, GradientOpacityFiles) {
+    expectFailure("go_missing", "--volume sphere:16 --gradient-opacity " + path("missing.json"),
+                  "missing.json");
+    writeText(path("go.json"), "{\"Points\": [0, 0, 0.5, ");
+    expectFailure("go_malformed", "--volume sphere:16 --gradient-opacity " + path("go.json"),
+                  "go.json: malformed JSON");
+}
+
+TEST_F(BadInput, SceneStyleFieldOfTheWrongType) {
+    writeText(path("scene.json"),
+              "{\"volume\": {\"path\": \"sphere:16\", \"style\": {\"shading\": 3}}}");
+    expectFailure("scene_style", "--scene " + path("scene.json"),
+                  "scene.json: volume.style.shading: expected a string");
+}
+
+// ---- A failure inside the frame loop ----
+
+// `--dump-images DIR` makes every render rank write DIR/rank_<r>.exr during the first frame;
+// with DIR/rank_1.exr a folder, render rank 1 (world rank 2) fails there, after setup and the
+// bricks agreed on success. Every rank must still end with 1, one error line naming the file,
+// no image written for any frame, within the same bound as the input errors.
+TEST_F(BadInput, FrameLoopFailureOnOneRenderRankEndsEveryRank) {
+    const std::string dir = freshDir("bad_frame_loop");
+    const auto run = [&](const std::string& name, bool block) {
+        const std::string out = dir + "/" + name + "_out", dump = dir + "/" + name + "_dump";
+        EXPECT_EQ(::mkdir(out.c_str(), 0755), 0);
+        EXPECT_EQ(::mkdir(dump.c_str(), 0755), 0);
+        if (block) {
+            EXPECT_EQ(::mkdir((dump + "/rank_1.exr").c_str(), 0755), 0);
+        }
+        return runKdswap(kRanks,
+                         "render --volume sphere:24 --size 64x48 --frames 2 --dump-images " + dump +
+                             " --out " + out + "/o.png",
+                         30);
+    };
+    const std::string out = dir + "/blocked_out", dump = dir + "/blocked_dump";
+
+    // The control: the same run with nothing in the way succeeds and writes both dumps, so
+    // the failure below is the blocked write and nothing else.
+    const RunResult ok = run("control", false);
+    ASSERT_EQ(ok.status, 0) << ok.output;
+    EXPECT_TRUE(fileExists(dir + "/control_dump/rank_0.exr"));
+    EXPECT_TRUE(fileExists(dir + "/control_dump/rank_1.exr"));
+    EXPECT_TRUE(fileExists(dir + "/control_out/o_0001.png"));
+
+    const RunResult r = run("blocked", true);
+    SCOPED_TRACE(r.output);
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.status, 124) << "timed out: a rank is blocked";
+    for (int rank = 0; rank < kRanks; ++rank)
+        EXPECT_EQ(r.rankCodes[rank], 1) << "rank " << rank << " (-1: it never reported)";
+    EXPECT_LT(r.seconds, 30.0);
+    std::size_t lines = 0, at = std::string::npos;
+    for (std::size_t p = r.output.find("error: "); p != std::string::npos;
+         p = r.output.find("error: ", p + 1))
+        ++lines, at = p;
+    ASSERT_EQ(lines, 1u);
+    const std::string line = r.output.substr(at, r.output.find('\n', at) - at);
+    EXPECT_NE(line.find("rank_1.exr"), std::string::npos) << line;
+    // The error line carries the rank that failed (world rank 2), not the host's.
+    EXPECT_NE(r.output.find("kdswap[2] error: "), std::string::npos);
+    EXPECT_TRUE(listDir(out).empty()) << "an output image was written";
+    // Render rank 0 wrote its dump; rank 1 left no temporary file behind.
+    for (const std::string& name : listDir(dump))
+        EXPECT_TRUE(name == "rank_0.exr" || name == "rank_0.json" || name == "rank_1.exr")
+            << "left behind: " << name;
 }
 
 }  // namespace

@@ -20,9 +20,13 @@ RunResult runKdswap(int np, const std::string& args, int timeoutSeconds) {
             "sh -c '\"$0\" \"$@\"; code=$?; echo \"kdswap-exit ${OMPI_COMM_WORLD_RANK} "
             "$code\"; exit $code' ") +
         KDSWAP_BINARY + " " + args;
-    const std::string command = "timeout " + std::to_string(timeoutSeconds) + " " + KDSWAP_MPIEXEC +
-                                " " + KDSWAP_MPIEXEC_FLAGS + " -n " + std::to_string(np) + " " +
-                                wrapped + " 2>&1";
+    // Open MPI's mpiexec kills the other ranks once one exits non-zero, before they can report
+    // their own code; with the abort off it waits for every rank (a blocked one meets the
+    // timeout instead).
+    const std::string command = "OMPI_MCA_orte_abort_on_non_zero_status=0 timeout " +
+                                std::to_string(timeoutSeconds) + " " + KDSWAP_MPIEXEC + " " +
+                                KDSWAP_MPIEXEC_FLAGS + " -n " + std::to_string(np) + " " + wrapped +
+                                " 2>&1";
     RunResult r;
     r.rankCodes.assign(np, -1);
     const auto start = std::chrono::steady_clock::now();
@@ -41,6 +45,14 @@ RunResult runKdswap(int np, const std::string& args, int timeoutSeconds) {
             rank < np)
             r.rankCodes[rank] = code;
     }
+    // With the abort off, Open MPI 4's mpiexec returns 0 whatever the ranks returned: the
+    // status is then the first failing rank's code, as mpiexec reports by default.
+    if (r.status == 0)
+        for (const int code : r.rankCodes)
+            if (code != 0) {
+                r.status = code;
+                break;
+            }
     return r;
 }
 

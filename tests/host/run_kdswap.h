@@ -1,5 +1,6 @@
 // Runs the kdswap executable under mpiexec for the host tests, capturing its output and the
-// exit code of every rank (each rank runs inside `sh -c` that prints "kdswap-exit RANK CODE").
+// exit code of every rank (each rank runs inside `sh -c` that prints "kdswap-exit RANK CODE";
+// mpiexec is told not to kill the others when one rank fails, so that every rank reports).
 #pragma once
 
 #include <string>
@@ -8,7 +9,8 @@
 namespace kdswap::test {
 
 struct RunResult {
-    int status = -1;             // mpiexec's exit status (124: timed out)
+    int status = -1;             // mpiexec's exit status (124: timed out), else the first
+                                 // non-zero rank code (-1: a rank that never reported)
     std::string output;          // stdout and stderr together
     std::vector<int> rankCodes;  // exit code per rank, in rank order (missing: -1)
     double seconds = 0.0;

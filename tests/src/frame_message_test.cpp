@@ -1,0 +1,153 @@
+// The frame message's wire format: every field of the parameters (the style and the clipping
+// included) and both tables survive encode → decode bit for bit; a quit message carries no
+// tables; a render message without its tables, or with its bytes cut short, is refused.
+#include "src/frame_message.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+namespace kdswap {
+namespace {
+
+// Every field set away from its default, so that a field the format dropped would show.
+FrameMessage richMessage() {
+    FrameMessage m;
+    RenderParams& p = m.params;
+    p.frame = 17;
+    p.width = 321;
+    p.height = 123;
+    p.camera.position = {1.5, -2.25, 30.0};
+    p.camera.focalPoint = {0.5, 0.25, -1.0};
+    p.camera.viewUp = {0.0, 0.6, 0.8};
+    p.camera.parallelProjection = true;
+    p.camera.parallelScale = 7.5;
+    p.camera.viewAngle = 42.0;
+    p.sampleDistance = 0.375;
+    p.opacityUnitDistance = 1.75;
+    p.tfRangeMin = -3.0;
+    p.tfRangeMax = 1200.0;
+    p.withDepth = true;
+    p.depthThreshold = 0.3f;
+    p.method = RenderMethod::Slice;
+    p.classification = Classification::Post;
+    p.earlyTermination = 0.9f;
+    p.emptySpaceSkipping = false;
+    p.occlusionPass = false;
+    p.gradientEpsilon = 0.0125f;
+    VolumeStyle& s = p.style;
+    s.projection = Projection::Composite;
+    s.shading = Shading::Gooch;
+    s.lighting = {0.1f, 0.2f, 0.3f, 12.0f, false, {0.0f, 0.6f, 0.8f}};
+    s.gooch = {{0.1f, 0.2f, 0.3f}, {0.4f, 0.5f, 0.6f}, 0.7f, 0.8f};
+    s.silhouettes = {true, {0.9f, 0.8f, 0.7f}, 0.35f, 3.0f, 0.02f};
+    s.depthCue = {true, {0.1f, 0.1f, 0.2f}, {0.3f, 0.3f, 0.4f}, 0.6f, 2.0f, 9.0f};
+    s.gradientOpacity = true;
+    s.gradientOpacityMax = 4.5f;
+    s.isoCount = 3;
+    for (int i = 0; i < kMaxIsosurfaces; ++i)
+        s.iso[i] = {0.1f * (i + 1), glm::vec4(0.2f * i, 0.1f, 0.3f, 0.25f * (i + 1))};
+    Clipping& c = p.clip;
+    c.planeCount = 2;
+    c.planes[0] = {{1.0, 2.0, 3.0}, {0.0, 0.0, -1.0}};
+    c.planes[1] = {{-1.0, 0.5, 0.0}, {0.6, 0.8, 0.0}};
+    c.box = true;
+    c.boxWorld = {{-1.0, -2.0, -3.0}, {4.0, 5.0, 6.0}};
+    c.capping = false;
+    c.capGain = 1.6f;
+
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    m.transferTable.resize(TransferFunction::kTableSize);
+    for (glm::vec4& e : m.transferTable) e = {unit(rng), unit(rng), unit(rng), unit(rng)};
+    m.gradientOpacity.max = 4.5;
+    m.gradientOpacity.table.resize(GradientOpacity::kTableSize);
+    for (float& v : m.gradientOpacity.table) v = unit(rng);
+    return m;
+}
+
+TEST(FrameMessage, RoundTripKeepsEveryFieldAndTable) {
+    const FrameMessage m = richMessage();
+    const FrameMessage d = decodeFrame(encodeFrame(m));
+    // RenderParams travels as its bytes: the decoded copy is the same object representation.
+    EXPECT_EQ(std::memcmp(&d.params, &m.params, sizeof(RenderParams)), 0);
+    // And field by field, for a readable failure.
+    EXPECT_EQ(d.params.frame, 17);
+    EXPECT_EQ(d.params.width, 321);
+    EXPECT_EQ(d.params.camera.position, m.params.camera.position);
+    EXPECT_EQ(d.params.camera.viewUp, m.params.camera.viewUp);
+    EXPECT_TRUE(d.params.camera.parallelProjection);
+    EXPECT_EQ(d.params.method, RenderMethod::Slice);
+    EXPECT_EQ(d.params.classification, Classification::Post);
+    EXPECT_FALSE(d.params.emptySpaceSkipping);
+    EXPECT_FALSE(d.params.occlusionPass);
+    EXPECT_EQ(d.params.style.shading, Shading::Gooch);
+    EXPECT_EQ(d.params.style.lighting.direction, m.params.style.lighting.direction);
+    EXPECT_EQ(d.params.style.gooch.warm, m.params.style.gooch.warm);
+    EXPECT_EQ(d.params.style.silhouettes.colour, m.params.style.silhouettes.colour);
+    EXPECT_EQ(d.params.style.depthCue.far, 9.0f);
+    EXPECT_EQ(d.params.style.isoCount, 3);
+    for (int i = 0; i < kMaxIsosurfaces; ++i) {
+        EXPECT_EQ(d.params.style.iso[i].value, m.params.style.iso[i].value);
+        EXPECT_EQ(d.params.style.iso[i].rgba, m.params.style.iso[i].rgba);
+    }
+    EXPECT_EQ(d.params.clip.planeCount, 2);
+    EXPECT_EQ(d.params.clip.planes[1].normal, m.params.clip.planes[1].normal);
+    EXPECT_EQ(d.params.clip.boxWorld.hi, m.params.clip.boxWorld.hi);
+    EXPECT_FALSE(d.params.clip.capping);
+    EXPECT_EQ(d.params.clip.capGain, 1.6f);
+    EXPECT_EQ(d.transferTable, m.transferTable);
+    EXPECT_EQ(d.gradientOpacity.max, 4.5);
+    EXPECT_EQ(d.gradientOpacity.table, m.gradientOpacity.table);
+    // The transfer function rebuilt from the message covers the range it was sent with.
+    const TransferFunction tf = d.transferFunction();
+    EXPECT_EQ(tf.rangeMin(), -3.0);
+    EXPECT_EQ(tf.rangeMax(), 1200.0);
+    EXPECT_EQ(tf.table(), m.transferTable);
+}
+
+TEST(FrameMessage, QuitAndAbortCarryNoTables) {
+    for (FrameCommand command : {FrameCommand::Quit, FrameCommand::Abort}) {
+        FrameMessage m;
+        m.params.command = command;
+        const std::vector<char> bytes = encodeFrame(m);
+        const FrameMessage d = decodeFrame(bytes);
+        EXPECT_EQ(d.params.command, command);
+        EXPECT_TRUE(d.transferTable.empty());
+        EXPECT_TRUE(d.gradientOpacity.table.empty());
+        // Four records: params, the two tables (empty) and the gradient maximum.
+        const std::size_t header = sizeof(std::uint32_t) + sizeof(std::uint64_t);
+        EXPECT_EQ(bytes.size(), 4 * header + sizeof(RenderParams) + sizeof(double));
+    }
+}
+
+TEST(FrameMessage, GradientTableTravelsOnlyWhenTheStyleUsesIt) {
+    FrameMessage m = richMessage();
+    m.params.style.gradientOpacity = false;
+    m.gradientOpacity = GradientOpacity{};
+    const FrameMessage d = decodeFrame(encodeFrame(m));
+    EXPECT_TRUE(d.gradientOpacity.table.empty());
+    EXPECT_EQ(d.transferTable.size(), static_cast<std::size_t>(TransferFunction::kTableSize));
+}
+
+using FrameMessageDeathTest = ::testing::Test;
+
+TEST(FrameMessageDeathTest, RefusesARenderFrameWithoutItsTablesOrCutShort) {
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    FrameMessage m = richMessage();
+    m.transferTable.clear();
+    const std::vector<char> noTable = encodeFrame(m);
+    EXPECT_DEATH(decodeFrame(noTable), "transferTable");
+    m = richMessage();
+    m.gradientOpacity.table.resize(10);
+    const std::vector<char> shortGradient = encodeFrame(m);
+    EXPECT_DEATH(decodeFrame(shortGradient), "gradientOpacity");
+    std::vector<char> cut = encodeFrame(richMessage());
+    cut.resize(cut.size() - 1);
+    EXPECT_DEATH(decodeFrame(cut), "check");
+}
+
+}  // namespace
+}  // namespace kdswap
