@@ -71,7 +71,7 @@ kd_frames=$((frames + 1)) orbit=$((10 * (frames + 1)))
 declare -A scene step style peers
 scene[a]=scenes/ch2-peer.json step[a]=1 style[a]="" peers[a]=vtk
 scene[b-peer]=scenes/ch2-peer.json step[b-peer]=0.5 style[b-peer]=""
-scene[b-demo]=scenes/ch2.json step[b-demo]=0.5 style[b-demo]=""
+scene[b-demo]=scenes/ch2.json step[b-demo]=0.5 style[b-demo]="--shading none"  # the demo scene shades; pvbatch does not
 peers[b-peer]="" peers[b-demo]=""
 for np in $pv_ranks; do peers[b-peer]+=" pv$np" peers[b-demo]+=" pv$np"; done
 scene[c]=scenes/ch2-peer.json step[c]=1 style[c]="--shading phong --lighting $lighting"

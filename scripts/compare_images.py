@@ -41,10 +41,13 @@ def footprint(img):
 
 
 diff = np.abs(a - b)
+mse = float((diff ** 2).mean())
+psnr = 10.0 * np.log10(1.0 / mse) if mse > 0.0 else float("inf")
 mean = lambda img: ",".join(f"{v:.3f}" for v in img.reshape(-1, 3).mean(axis=0))  # noqa: E731
 print(f"{args.label}{' ' if args.label else ''}mean RGB {mean(a)} vs {mean(b)}; "
       f"covered {footprint(a)} vs {footprint(b)}; mean |diff| {diff.mean():.4f}, "
-      f"{100.0 * (diff.max(axis=2) > 8.0 / 255.0).mean():.1f} % of pixels differ > 8/255")
+      f"{100.0 * (diff.max(axis=2) > 8.0 / 255.0).mean():.1f} % of pixels differ > 8/255, "
+      f"PSNR {psnr:.1f} dB")
 if args.out:
     side = np.concatenate([a, b, np.clip(4.0 * diff, 0.0, 1.0)], axis=1)
     Image.fromarray((side * 255.0 + 0.5).astype(np.uint8)).save(args.out)
