@@ -337,6 +337,17 @@ Command parseCommandLine(int argc, char** argv) {
     info->add_option("--raw-endian", rawEndian, "Raw byte order");
     info->add_option("--raw-skip", rawSkip, "Raw header bytes to skip");
 
+    // compare
+    CLI::App* compare = app.add_subcommand(
+        "compare", "PSNR, largest difference and differing pixels of two images (PNG or EXR)");
+    CompareOptions compareOptions;
+    compare->add_option("a", compareOptions.a, "First image")->required();
+    compare->add_option("b", compareOptions.b, "Second image, of the same size")->required();
+    compare->add_option("--threshold", compareOptions.threshold,
+                        "Count pixels differing by more than this in some channel (0.01)");
+    compare->add_option("--diff", compareOptions.diff, "Write |a - b| x gain to this PNG");
+    compare->add_option("--diff-gain", compareOptions.diffGain, "Gain of --diff (10)");
+
     Command command;
     try {
         app.parse(argc, argv);
@@ -372,6 +383,16 @@ Command parseCommandLine(int argc, char** argv) {
         return layout;
     };
 
+    if (compare->parsed()) {
+        if (!(compareOptions.threshold >= 0.0))
+            throw Error(fmt("--threshold ", compareOptions.threshold, ": expected a number ≥ 0"));
+        if (!(compareOptions.diffGain > 0.0))
+            throw Error(
+                fmt("--diff-gain ", compareOptions.diffGain, ": expected a positive number"));
+        command.kind = CommandKind::Compare;
+        command.compare = compareOptions;
+        return command;
+    }
     if (info->parsed()) {
         command.kind = CommandKind::Info;
         command.info.volume = infoPath;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "host/compare.h"
 #include "src/camera.h"
 #include "src/image.h"
 #include "src/render_style.h"
@@ -64,12 +65,13 @@ struct InfoOptions {
     std::optional<RawLayout> raw;
 };
 
-enum class CommandKind { Render, Info, Exit };
+enum class CommandKind { Render, Info, Compare, Exit };
 
 struct Command {
     CommandKind kind = CommandKind::Exit;
     RenderOptions render;
     InfoOptions info;
+    CompareOptions compare;
     int exitCode = 0;         // for Exit (help, version)
     std::string exitMessage;  // printed by the host for Exit
 };

@@ -77,6 +77,11 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
         setup.exitCode = command.exitCode;
         return setup;
     }
+    if (command.kind == CommandKind::Compare) {
+        setup.status = kSetupExit;
+        setup.exitCode = runCompare(command.compare);
+        return setup;
+    }
     if (command.kind == CommandKind::Info) {
         setup.status = kSetupExit;
         setup.exitCode = runInfo(command.info);

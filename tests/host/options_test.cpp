@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "host/frame_loop.h"
 #include "host/setup.h"
 #include "host/style_options.h"
+#include "src/image.h"
 #include "src/log.h"
 #include "tests/host/run_kdswap.h"
 
@@ -116,6 +118,49 @@ TEST(UnitInfo, PrintsDimsTypeSpacingOriginAndRange) {
     EXPECT_NE(r.output.find("spacing: 0.05 0.05 0.05"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("origin:  -1 -1 -1"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("range:"), std::string::npos) << r.output;
+}
+
+// kdswap compare: PSNR over RGBA with a peak of 1, the largest channel difference and the
+// pixels beyond the threshold, for two images whose difference is known.
+TEST(UnitCompare, ReportsPsnrLargestDifferenceAndPixelsOverThreshold) {
+    const std::string dir = test::freshDir("compare");
+    Image a(4, 2), b(4, 2);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 4; ++x)
+            a.at(x, y) = b.at(x, y) = glm::vec4(0.25f * x, 0.5f, 0.1f, 1.0f);
+    b.at(1, 0).r += 0.5f;    // over the threshold
+    b.at(2, 1).g += 0.005f;  // under it
+    writeImage(dir + "/a.exr", a);
+    writeImage(dir + "/b.exr", b);
+    const double mse = (0.5 * 0.5 + 0.005 * 0.005) / (4.0 * 8.0);
+    char expected[160];
+    std::snprintf(expected, sizeof expected,
+                  "PSNR %.2f dB, max channel difference 0.50000, 1 of 8 pixels differ by more "
+                  "than 0.01",
+                  10.0 * std::log10(1.0 / mse));
+    const test::RunResult r = test::runKdswap(
+        1, "compare " + dir + "/a.exr " + dir + "/b.exr --diff " + dir + "/d.png", 60);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output << "\nexpected " << expected;
+    EXPECT_TRUE(test::fileExists(dir + "/d.png"));
+    // Two pixels over a threshold of 0.001; identical images: +inf.
+    EXPECT_NE(
+        test::runKdswap(1, "compare " + dir + "/a.exr " + dir + "/b.exr --threshold 0.001", 60)
+            .output.find("2 of 8 pixels"),
+        std::string::npos);
+    EXPECT_NE(test::runKdswap(1, "compare " + dir + "/a.exr " + dir + "/a.exr", 60)
+                  .output.find("PSNR inf dB, max channel difference 0.00000, 0 of 8"),
+              std::string::npos);
+    // Sizes that differ: one line naming the second file, every rank non-zero.
+    writeImage(dir + "/small.exr", Image(2, 2));
+    const test::RunResult bad =
+        test::runKdswap(2, "compare " + dir + "/a.exr " + dir + "/small.exr", 60);
+    EXPECT_NE(bad.status, 0);
+    for (const int code : bad.rankCodes) EXPECT_EQ(code, 1) << bad.output;
+    EXPECT_NE(
+        bad.output.find(dir + "/small.exr: 2x2; expected the size of " + dir + "/a.exr (4x2)"),
+        std::string::npos)
+        << bad.output;
 }
 
 TEST(UnitStats, OrbitWritesEveryFrameAndPerPhaseTimings) {
