@@ -28,6 +28,23 @@ GLuint compile(GLenum type, const std::vector<const char*>& sources, const std::
 
 }  // namespace
 
+GLuint linkComputeProgram(const char* source, const std::string& what) {
+    const GLuint cs = compile(GL_COMPUTE_SHADER, {"#version 450 core\n", source}, what);
+    const GLuint program = glCreateProgram();
+    glAttachShader(program, cs);
+    glLinkProgram(program);
+    glDeleteShader(cs);
+    GLint ok = 0;
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[8192] = {0};
+        glGetProgramInfoLog(program, sizeof log, nullptr, log);
+        glDeleteProgram(program);
+        throw Error(fmt("OSMesa: linking the ", what, " program failed: ", log));
+    }
+    return program;
+}
+
 std::string ShaderVariant::defines() const {
     const auto line = [](const char* name, int value) {
         return fmt("#define ", name, " ", value, "\n");

@@ -52,6 +52,10 @@ class Program {
     std::unordered_map<std::string, GLint> locations_;
 };
 
+// Compiles and links a compute program from `source` (after "#version 450 core"). Throws
+// kdswap::Error with the compiler's log, naming `what`, when that fails.
+GLuint linkComputeProgram(const char* source, const std::string& what);
+
 class ProgramCache {
   public:
     ProgramCache() = default;

@@ -11,5 +11,6 @@ extern const char* const slice_vert;
 extern const char* const quad_vert;
 extern const char* const proxy_vert;
 extern const char* const proxy_frag;
+extern const char* const gradient_comp;
 
 }  // namespace kdswap::node::shaders

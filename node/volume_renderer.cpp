@@ -1,8 +1,9 @@
-// The brick renderer: the brick as a GL_R32F 3D texture, its macro cells (value ranges, and
-// per frame their occupancy) as two small 3D textures, the transfer function as a 1024-entry
-// RGBA32F 1D texture, its pre-integration table as a 256² RGBA32F 2D texture (rebuilt only when
-// the table or the step changes), the gradient-opacity table as a 1D texture. A frame draws
-// either one quad over the brick's rectangle with the ray-casting program, or the slice
+// The brick renderer: the brick as a GL_R32F 3D texture, its gradient as a GL_RGBA16F one
+// (node/gradient_texture.h, built on the first frame whose style needs it), its macro cells (value
+// ranges, and per frame their occupancy) as two small 3D textures, the transfer function as a
+// 1024-entry RGBA32F 1D texture, its pre-integration table as a 256² RGBA32F 2D texture (rebuilt
+// only when the table or the step changes), the gradient-opacity table as a 1D texture. A frame
+// draws either one quad over the brick's rectangle with the ray-casting program, or the slice
 // triangles back to front with the slicing program (then the caps), into a float framebuffer
 // object the size of the rectangle, and reads it back into the compositor's frame in place.
 #include "node/volume_renderer.h"
@@ -16,10 +17,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "node/empty_space.h"
+#include "node/gradient_texture.h"
 #include "node/osmesa_context.h"
 #include "node/program_cache.h"
 #include "node/slicing.h"
@@ -71,7 +74,8 @@ enum Unit : int {
     kEnterUnit,
     kLeaveUnit,
     kFrontUnit,
-    kPreintHalfUnit
+    kPreintHalfUnit,
+    kGradientFieldUnit
 };
 
 // Pre-integration: a second difference along the ray above this many table bins may hide a
@@ -148,6 +152,10 @@ struct VolumeRenderer::Impl {
     glm::dvec3 texScale{0.0}, texOffset{0.0};
     float minValue = 0.0f, maxValue = 0.0f;
     EmptySpaceGrid cells;
+    // The brick's layout (its texels stay in the volume texture) for the gradient texture.
+    ResampledBrick brickLayout;
+    std::unique_ptr<GradientTexture> gradientField;
+    bool hasGradientField = false;
 
     // What the textures hold now, so unchanged tables are not uploaded or rebuilt again.
     std::uint64_t tfHash = 0, preintKey = 0, gradientHash = 0, occupancyKey = 0;
@@ -244,6 +252,7 @@ struct VolumeRenderer::Impl {
 
     ~Impl() {
         context.makeCurrent();
+        gradientField.reset();
         glDeleteFramebuffers(1, &fbo);
         glDeleteRenderbuffers(1, &colorBuffer);
         glDeleteRenderbuffers(1, &depthBuffer);
@@ -348,6 +357,15 @@ struct VolumeRenderer::Impl {
         checkGl("tables");
     }
 
+    // The gradient texture, built on the first frame that needs it after setBrick.
+    void ensureGradientField() {
+        if (hasGradientField) return;
+        if (!gradientField) gradientField = std::make_unique<GradientTexture>();
+        gradientField->build(volumeTexture, brickLayout.dims,
+                             gradientSteps(brickLayout, index.spacing));
+        hasGradientField = true;
+    }
+
     // The cells the frame's classification can show, uploaded when they changed.
     void updateOccupancy(const RenderParams& params, const TransferFunction& tf, double widen) {
         const VolumeStyle& st = params.style;
@@ -379,7 +397,9 @@ struct VolumeRenderer::Impl {
             {kPreintHalfUnit, {GL_TEXTURE_2D, preintHalfTexture}},
             {kGradientUnit, {GL_TEXTURE_1D, gradientTexture}},
             {kOccupancyUnit, {GL_TEXTURE_3D, occupancyTexture}},
-            {kCellRangeUnit, {GL_TEXTURE_3D, cellRangeTexture}}};
+            {kCellRangeUnit, {GL_TEXTURE_3D, cellRangeTexture}},
+            {kGradientFieldUnit,
+             {GL_TEXTURE_3D, hasGradientField ? gradientField->id() : GLuint(0)}}};
         for (const auto& [unit, tex] : units) {
             glActiveTexture(GL_TEXTURE0 + unit);
             glBindTexture(tex.first, tex.second);
@@ -418,6 +438,8 @@ struct VolumeRenderer::Impl {
         u1i("rayEnter", kEnterUnit);
         u1i("rayLeave", kLeaveUnit);
         u1i("frontTransmittance", kFrontUnit);
+        u1i("gradientField", kGradientFieldUnit);
+        u1f("gradientScale", hasGradientField ? gradientField->scale() : 1.0f);
         u1f("pixelStride", 1.0);
 
         u2f("pixelOrigin", rect.x0, rect.y0);
@@ -456,7 +478,6 @@ struct VolumeRenderer::Impl {
         u1f("preCurve", kCurveBins * (tf.rangeMax() - tf.rangeMin()) / (m - 1));
         u1f("depthThreshold", params.depthThreshold);
 
-        u3f("invTwoSpacing", v3(0.5 / s));
         u1f("gradientEpsilon", params.gradientEpsilon);
         const Lighting& l = st.lighting;
         u3f("lightDir", glm::normalize(l.direction));
@@ -525,6 +546,16 @@ struct VolumeRenderer::Impl {
 VolumeRenderer::VolumeRenderer() : impl_(std::make_unique<Impl>()) {}
 VolumeRenderer::~VolumeRenderer() = default;
 
+std::vector<glm::vec4> VolumeRenderer::gradientTexels() {
+    Impl& r = *impl_;
+    KDSWAP_CHECK(r.hasBrick);
+    r.context.makeCurrent();
+    r.ensureGradientField();
+    std::vector<glm::vec4> texels = r.gradientField->read();
+    checkGl("gradient read-back");
+    return texels;
+}
+
 std::string VolumeRenderer::glDescription() const { return impl_->context.description(); }
 
 void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& volume) {
@@ -573,6 +604,12 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     glActiveTexture(GL_TEXTURE0);
     checkGl("cell ranges");
     r.occupancyKey = 0;
+    r.brickLayout.dims = brick.dims;
+    r.brickLayout.indexDomain = brick.indexDomain;
+    r.brickLayout.ownedIndexRegion = brick.ownedIndexRegion;
+    r.brickLayout.minValue = brick.minValue;
+    r.brickLayout.maxValue = brick.maxValue;
+    r.hasGradientField = false;
     r.hasBrick = true;
 }
 
@@ -615,6 +652,7 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params, const Tran
     }
 
     r.context.makeCurrent();
+    if (st.needsGradient()) r.ensureGradientField();
     r.updateTables(params, tf, gradientOpacity);
     r.updateOccupancy(params, tf, widen);
     Box3d box =

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +73,10 @@ class VolumeRenderer {
     // nothing. One ray a tile, by ray casting whatever the method; composite projection only.
     std::vector<float> cornerOpacity(const RenderParams& params, const TransferFunction& tf,
                                      const GradientOpacity* gradientOpacity, int tileSize);
+
+    // The brick's gradient texture (node/gradient_texture.h), built if it is not yet, read back
+    // and decoded: (∇f in data units per world unit, w) per texel, x fastest. For tests.
+    std::vector<glm::vec4> gradientTexels();
 
     // "OpenGL 4.5 (Compatibility Profile) Mesa 22.3 ... llvmpipe" for logs.
     std::string glDescription() const;

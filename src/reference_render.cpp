@@ -298,6 +298,7 @@ class PixelRenderer {
             // Classification: straight colour and the step's opacity, then the styles.
             glm::dvec3 colour;
             double alpha, classified;
+            glm::dvec3 back = pt;  // the segment's back end (post: the sample itself)
             if (p_.classification == Classification::Post) {
                 const glm::vec4 c = tf_.lookup(v);
                 if (!(c.a > 0.0f)) continue;
@@ -327,15 +328,16 @@ class PixelRenderer {
                 if (t - ds < t0) {
                     glm::dvec3 c0;
                     double a0, cls0;
-                    if (integrateSegment(v, v, v, std::clamp((t - t0) / ds, 0.0, 1.0), stepScale,
-                                         &c0, &a0, &cls0) &&
-                        styleSample(pt, t, ray, &c0, &a0))
+                    const double part = std::clamp((t - t0) / ds, 0.0, 1.0);
+                    if (integrateSegment(v, v, v, part, stepScale, &c0, &a0, &cls0) &&
+                        styleSample(a + (t - part * ds) * b, pt, t, ray, &c0, &a0))
                         accumulate(c0, a0, cls0, t, out, depth);
                 }
                 if (!integrateSegment(v, vm, vb, span, stepScale, &colour, &alpha, &classified))
                     continue;
+                back = a + (t + span * ds) * b;
             }
-            if (styleSample(pt, t, ray, &colour, &alpha))
+            if (styleSample(pt, back, t, ray, &colour, &alpha))
                 accumulate(colour, alpha, classified, t, out, depth);
         }
     }
@@ -371,26 +373,53 @@ class PixelRenderer {
         return true;
     }
 
-    // Gradient opacity, shading, silhouettes and depth cueing of the sample at pt (view depth
-    // t). False when nothing is left to show.
-    bool styleSample(const glm::dvec3& pt, double t, const Ray& ray, glm::dvec3* colour,
-                     double* alpha) const {
+    // The gradient's styles at one point for straight colour c: rgb shaded and silhouetted, a
+    // the gradient-opacity factor (1 without).
+    glm::dvec4 styledPoint(const glm::dvec3& c, const glm::dvec3& pt, const Ray& ray) const {
+        const VolumeStyle& st = p_.style;
+        const glm::dvec3 g = gradient(pt);
+        const double gm = glm::length(g);
+        const bool hasNormal = gm > p_.gradientEpsilon;
+        const glm::dvec3 n = hasNormal ? -g / gm : glm::dvec3(0.0);
+        const double factor = st.gradientOpacity ? double(go_->lookup(gm)) : 1.0;
+        glm::dvec3 colour = shade(st, st.shading, c, hasNormal, n, ray);
+        if (st.silhouettes.enabled && hasNormal) {
+            const Silhouettes& s = st.silhouettes;
+            const double e = std::clamp(
+                s.sharpness * (1.0 - std::abs(glm::dot(n, ray.view)) / s.threshold), 0.0, 1.0);
+            const double m = std::clamp(2.0 * gm / s.gradient - 1.0, 0.0, 1.0);
+            colour = glm::mix(colour, glm::dvec3(s.colour), e * m);
+        }
+        return glm::dvec4(colour, factor);
+    }
+
+    // Gradient opacity, shading, silhouettes and depth cueing of the sample at view depth t
+    // whose segment runs from `front` to `back`: post-classified, the point itself (front ==
+    // back); pre-integrated, Simpson's rule over the segment's front, middle and back, each
+    // point's colour weighted by its gradient opacity. False when nothing is left to show.
+    bool styleSample(const glm::dvec3& front, const glm::dvec3& back, double t, const Ray& ray,
+                     glm::dvec3* colour, double* alpha) const {
         const VolumeStyle& st = p_.style;
         if (st.needsGradient()) {
-            const glm::dvec3 g = gradient(pt);
-            const double gm = glm::length(g);
-            const bool hasNormal = gm > p_.gradientEpsilon;
-            const glm::dvec3 n = hasNormal ? -g / gm : glm::dvec3(0.0);
-            if (st.gradientOpacity) *alpha *= go_->lookup(gm);
-            if (!(*alpha > 0.0)) return false;
-            *colour = shade(st, st.shading, *colour, hasNormal, n, ray);
-            if (st.silhouettes.enabled && hasNormal) {
-                const Silhouettes& s = st.silhouettes;
-                const double e = std::clamp(
-                    s.sharpness * (1.0 - std::abs(glm::dot(n, ray.view)) / s.threshold), 0.0, 1.0);
-                const double m = std::clamp(2.0 * gm / s.gradient - 1.0, 0.0, 1.0);
-                *colour = glm::mix(*colour, glm::dvec3(s.colour), e * m);
+            if (p_.classification == Classification::Post) {
+                const glm::dvec4 s = styledPoint(*colour, front, ray);
+                *colour = glm::dvec3(s);
+                *alpha *= s.a;
+            } else {
+                const glm::dvec3 points[3] = {front, 0.5 * (front + back), back};
+                const double weights[3] = {1.0, 4.0, 1.0};
+                glm::dvec3 sum(0.0);
+                double factor = 0.0;
+                for (int i = 0; i < 3; ++i) {
+                    const glm::dvec4 s = styledPoint(*colour, points[i], ray);
+                    sum += weights[i] * s.a * glm::dvec3(s);
+                    factor += weights[i] * s.a;
+                }
+                if (!(factor > 0.0)) return false;
+                *colour = sum / factor;
+                *alpha *= factor / 6.0;
             }
+            if (!(*alpha > 0.0)) return false;
         }
         if (st.depthCue.enabled) {
             const DepthCue& dc = st.depthCue;

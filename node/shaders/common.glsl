@@ -58,7 +58,8 @@ uniform float preCurve;       // a second difference above this may hide such a 
 uniform float depthThreshold;
 
 // Gradients and styles.
-uniform vec3 invTwoSpacing;   // world gradient = index central difference · 1/(2·spacing)
+uniform sampler3D gradientField;  // node/gradient_field.h: xyz = gradient/gradientScale
+uniform float gradientScale;
 uniform float gradientEpsilon;
 uniform vec3 lightDir;        // towards the light, world (a world light)
 uniform bool headlight;       // the light sits at the eye: towards it is V, along every ray
@@ -176,15 +177,15 @@ vec2 slab(vec3 base, vec3 dir, vec3 lo, vec3 hi) {
 }
 
 #if NEEDS_GRADIENT || CAPPING
-// Central differences one voxel either way along each index axis, in world units per world
-// unit; a non-finite neighbour gives no gradient.
+// Central differences one texel either way along each axis of the brick's texture, in data
+// units per world unit: one fetch of the gradient field (node/gradient_field.h), whose
+// trilinear filter gives exactly that; near a non-finite value (w < 1), no gradient.
 vec3 gradientAt(vec3 q) {
-    vec3 c = q * texScale + texOffset;
-    vec3 g = vec3(fetchTex(c + vec3(texScale.x, 0.0, 0.0)) - fetchTex(c - vec3(texScale.x, 0.0, 0.0)),
-                  fetchTex(c + vec3(0.0, texScale.y, 0.0)) - fetchTex(c - vec3(0.0, texScale.y, 0.0)),
-                  fetchTex(c + vec3(0.0, 0.0, texScale.z)) - fetchTex(c - vec3(0.0, 0.0, texScale.z)));
-    if (!finite(g.x) || !finite(g.y) || !finite(g.z)) return vec3(0.0);
-    return g * invTwoSpacing;
+#if COUNT_SAMPLES
+    atomicCounterIncrement(sampleCount);
+#endif
+    vec4 g = textureLod(gradientField, q * texScale + texOffset, 0.0);
+    return g.w < 0.999 ? vec3(0.0) : g.xyz * gradientScale;
 }
 
 // Two-sided Blinn–Phong or Gooch of straight colour c with unit normal n (when hasNormal),
@@ -227,12 +228,12 @@ void accumulate(inout vec4 acc, inout float depth, vec3 colour, float alpha, flo
 }
 
 #if PROJECTION == 0
-// Classification and styles of the composite sample at q (view depth t, value v; for
-// pre-integration the next sample's value vb, the value vm halfway to it, and the share `span`
-// of the step the segment covers — less than 1 where it ends at the volume's face): straight
-// colour and the step's opacity; alpha 0 contributes nothing.
-void classifySample(vec3 q, float t, float v, float vb, float vm, float span, float stepScale,
-                    vec3 V, out vec3 colour, out float alpha, out float classified) {
+// Classification of the composite sample at value v (for pre-integration the next sample's
+// value vb, the value vm halfway to it, and the share `span` of the step the segment covers —
+// less than 1 where it ends at the volume's face): straight colour and the step's opacity.
+// False when it shows nothing.
+bool classifySegment(float v, float vb, float vm, float span, float stepScale, out vec3 colour,
+                     out float alpha, out float classified) {
 #if PREINT
     // The table assumes the value runs linearly over the segment. Where the midpoint departs
     // from the chord by more than a table bin, the segment is integrated as two halves
@@ -246,12 +247,7 @@ void classifySample(vec3 q, float t, float v, float vb, float vm, float span, fl
         e = e1 + (1.0 - e1.a) * e2;
     }
     classified = e.a;
-    if (!(e.a > 0.0)) {
-        alpha = 0.0;
-        colour = vec3(0.0);
-        return;
-    }
-    colour = e.rgb / e.a;
+    colour = e.a > 0.0 ? e.rgb / e.a : vec3(0.0);
     // The table is for a segment of Δs; this one is Δs·stepScale·span long (exact for the
     // constant segments that end at a face).
     alpha = 1.0 - pow(1.0 - e.a, stepScale * span);
@@ -259,23 +255,24 @@ void classifySample(vec3 q, float t, float v, float vb, float vm, float span, fl
     vec4 c = textureLod(transfer, v * tfMap.x + tfMap.y, 0.0);
     classified = c.a;
     colour = c.rgb;
-    if (!(c.a > 0.0)) {
-        alpha = 0.0;
-        return;
-    }
     // α' = 1 − (1 − α)^(Δs·stepScale/u).
     alpha = 1.0 - pow(1.0 - c.a, alphaExponent * stepScale);
 #endif
+    return alpha > 0.0;
+}
+
 #if NEEDS_GRADIENT
-    vec3 g = gradientAt(q);
+// The gradient's styles at one point, for straight colour c: rgb shaded and silhouetted, a the
+// gradient-opacity factor (1 without).
+vec4 styledPoint(vec3 c, vec3 g, vec3 V) {
     float gm = length(g);
     bool hasNormal = gm > gradientEpsilon;
     vec3 n = hasNormal ? -g / gm : vec3(0.0);
+    float factor = 1.0;
 #if GRADIENT_OPACITY
-    alpha *= textureLod(gradOpacity, gm * goMap.x + goMap.y, 0.0).r;
-    if (!(alpha > 0.0)) return;
+    factor = textureLod(gradOpacity, gm * goMap.x + goMap.y, 0.0).r;
 #endif
-    colour = shade(SHADING, colour, hasNormal, n, V);
+    vec3 colour = shade(SHADING, c, hasNormal, n, V);
 #if SILHOUETTES
     if (hasNormal) {
         float e = clamp(silParams.y * (1.0 - abs(dot(n, V)) / silParams.x), 0.0, 1.0);
@@ -283,12 +280,36 @@ void classifySample(vec3 q, float t, float v, float vb, float vm, float span, fl
         colour = mix(colour, silColour, e * m);
     }
 #endif
+    return vec4(colour, factor);
+}
+#endif
+
+// The styles of a classified sample at view depth t: the gradient's (post: the gradient g0
+// at the sample; pre: Simpson's rule over the segment from the gradients at its front g0,
+// middle g1 and back g2, each point's colour weighted by its gradient opacity), then depth
+// cueing. False when nothing is left to show.
+bool styleSample(float t, vec3 g0, vec3 g1, vec3 g2, vec3 V, inout vec3 colour,
+                 inout float alpha) {
+#if NEEDS_GRADIENT
+#if PREINT
+    vec4 s0 = styledPoint(colour, g0, V), s1 = styledPoint(colour, g1, V);
+    vec4 s2 = styledPoint(colour, g2, V);
+    float f = (s0.a + 4.0 * s1.a + s2.a) / 6.0;
+    if (!(f > 0.0)) return false;
+    colour = (s0.a * s0.rgb + 4.0 * s1.a * s1.rgb + s2.a * s2.rgb) / (6.0 * f);
+    alpha *= f;
+#else
+    vec4 s = styledPoint(colour, g0, V);
+    colour = s.rgb;
+    alpha *= s.a;
+#endif
 #endif
 #if DEPTH_CUE
     float d = clamp((t - cueParams.x) / (cueParams.y - cueParams.x), 0.0, 1.0);
     colour *= mix(vec3(1.0), mix(cueNear, cueFar, d), cueParams.z);
     alpha *= 1.0 - cueParams.z * d;
 #endif
+    return alpha > 0.0;
 }
 #endif
 

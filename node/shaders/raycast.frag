@@ -99,6 +99,11 @@ void main() {
     bool havePrev = false;
     float prevV = 0.0;
 #endif
+#if NEEDS_GRADIENT && PREINT
+    // The gradient at sample carriedK, where the last segment ended.
+    vec3 carriedG = vec3(0.0);
+    int carriedK = k0 - 1;
+#endif
 #if LEAP
     // The macro cell the ray is in: every sample before cellExit lies in it.
     float cellExit = -infinity();
@@ -184,16 +189,39 @@ void main() {
         if (counts) {
             vec3 colour;
             float alpha, classified;
+            vec3 g0 = vec3(0.0), g1 = vec3(0.0), g2 = vec3(0.0);
 #if PREINT
             if (t - ds < through.x) {
                 // The first sample of the volume: the part from the face to it, at its value.
-                classifySample(q, t, v, v, v, clamp((t - through.x) / ds, 0.0, 1.0), stepScale, V,
-                               colour, alpha, classified);
-                accumulate(acc, depth, colour, alpha, classified, t);
+                float part = clamp((t - through.x) / ds, 0.0, 1.0);
+                if (classifySegment(v, v, v, part, stepScale, colour, alpha, classified)) {
+#if NEEDS_GRADIENT
+                    g0 = gradientAt(q - part * ds * dir);
+                    g1 = gradientAt(q - 0.5 * part * ds * dir);
+                    g2 = gradientAt(q);
+                    carriedG = g2;
+                    carriedK = k;
+#endif
+                    if (styleSample(t, g0, g1, g2, V, colour, alpha))
+                        accumulate(acc, depth, colour, alpha, classified, t);
+                }
             }
 #endif
-            classifySample(q, t, v, vb, vm, span, stepScale, V, colour, alpha, classified);
-            accumulate(acc, depth, colour, alpha, classified, t);
+            if (classifySegment(v, vb, vm, span, stepScale, colour, alpha, classified)) {
+#if NEEDS_GRADIENT && PREINT
+                // Simpson over the segment: its front (carried from the last segment's back
+                // where that ended here), middle and back.
+                g0 = carriedK == k ? carriedG : gradientAt(q);
+                g1 = gradientAt(q + (0.5 * span * ds) * dir);
+                g2 = gradientAt(q + (span * ds) * dir);
+                carriedG = g2;
+                carriedK = span == 1.0 ? k + 1 : k0 - 1;
+#elif NEEDS_GRADIENT
+                g0 = gradientAt(q);
+#endif
+                if (styleSample(t, g0, g1, g2, V, colour, alpha))
+                    accumulate(acc, depth, colour, alpha, classified, t);
+            }
             if (acc.a >= ert) break;
         }
 #if LEAP && ISO_COUNT > 0

@@ -74,14 +74,38 @@ void main() {
             }
         }
     }
+    vec3 g0 = vec3(0.0), g1 = vec3(0.0), g2 = vec3(0.0);
     if (t - ds < through.x) {
-        classifySample(q, t, v, v, v, clamp((t - through.x) / ds, 0.0, 1.0), stepScale, V, colour,
-                       alpha, classified);
-        if (alpha > 0.0) accumulate(acc, depth, colour, alpha, classified, t);
+        float part = clamp((t - through.x) / ds, 0.0, 1.0);
+        if (classifySegment(v, v, v, part, stepScale, colour, alpha, classified)) {
+#if NEEDS_GRADIENT
+            g0 = gradientAt(q - part * ds * dir);
+            g1 = gradientAt(q - 0.5 * part * ds * dir);
+            g2 = gradientAt(q);
+#endif
+            if (styleSample(t, g0, g1, g2, V, colour, alpha))
+                accumulate(acc, depth, colour, alpha, classified, t);
+        }
+    }
+    if (classifySegment(v, vb, vm, span, stepScale, colour, alpha, classified)) {
+#if NEEDS_GRADIENT
+        g0 = gradientAt(q);
+        g1 = gradientAt(q + (0.5 * span * ds) * dir);
+        g2 = gradientAt(q + (span * ds) * dir);
+#endif
+        if (styleSample(t, g0, g1, g2, V, colour, alpha))
+            accumulate(acc, depth, colour, alpha, classified, t);
+    }
+#else
+    vec3 g0 = vec3(0.0);
+    if (classifySegment(v, vb, vm, span, stepScale, colour, alpha, classified)) {
+#if NEEDS_GRADIENT
+        g0 = gradientAt(q);
+#endif
+        if (styleSample(t, g0, g0, g0, V, colour, alpha))
+            accumulate(acc, depth, colour, alpha, classified, t);
     }
 #endif
-    classifySample(q, t, v, vb, vm, span, stepScale, V, colour, alpha, classified);
-    if (alpha > 0.0) accumulate(acc, depth, colour, alpha, classified, t);
     if (!(acc.a > 0.0)) discard;
 #else
     // Blended with max (mip: +v, minip: −v) or add (average: v, count 1); a = coverage.

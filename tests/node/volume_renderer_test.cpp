@@ -339,6 +339,10 @@ TEST(VolumeRenderer, PreIntegrationMatchesTheDirectIntegral) {
 // an isosurface (the field along it peaks near the isovalue within one step) brackets three
 // roots, and the GPU's secant and the reference's bisection may settle on different ones: a few
 // pixels along the isosurface's silhouette, each off by at most that surface's α·ΔC ≤ 0.26.
+// Two-sided lighting under a world light turns the normal towards the viewer, so a sample
+// whose normal is within rounding of perpendicular to the view (the gradient texture's half
+// floats: ~5e-4 in n) may be lit from either side in GL and in the reference: n·L changes
+// sign, a pixel by up to one sample's α' (one such pixel in this image).
 struct StyleCase {
     const char* name;
     std::function<void(RenderParams&)> apply;
@@ -378,7 +382,7 @@ std::vector<StyleCase> styleCases(const Grid& g) {
              p.style.lighting.headlight = false;
              p.style.lighting.direction = glm::normalize(glm::vec3(-0.3f, 0.8f, 0.5f));
          },
-         1e-3},
+         1e-3, false, 2},
         {"gooch", [](RenderParams& p) { p.style.shading = Shading::Gooch; }, 1e-3},
         {"silhouettes",
          [](RenderParams& p) {
@@ -465,6 +469,52 @@ TEST(VolumeRenderer, EveryStyleMatchesTheCpuReference) {
                 const Image without = render(renderer, plain, tf).image;
                 EXPECT_GT(maxAbsDifference(gl, without), 0.02) << what << ": no effect";
                 expectCloseWithFlips(gl, ref, s.bound, s.flips, what);
+            }
+}
+
+// Pre-integrated styles: the segment's colour shaded by Simpson's rule over the gradients at
+// its front, middle and back (each weighted by its gradient opacity), in GL and in the
+// reference. Bound: the pre-integration table's 1e-2 (PreIntegrationMatchesTheDirectIntegral)
+// with the styles' own error on top (1e-3), and PSNR ≥ 80 dB: the table's error is smooth
+// over the image (measured 85–91 dB), a wrong rule is not. Shading each segment at its front
+// alone moves pixels by 0.05–0.07 (48–51 dB); the trapezoid-like weights 1, 2, 1 stay within
+// the max bound but fall to 67–78 dB.
+TEST(VolumeRenderer, PreIntegratedStylesMatchTheCpuReference) {
+    const Grid g = blobGrid();
+    const GradientOpacity go = gradientRamp();
+    VolumeRenderer& renderer = sharedRenderer();
+    renderer.setBrick(wholeGrid(g), g.info());
+    const TransferFunction tf = rampTf(0.25, 0.6f);
+    const std::vector<StyleCase> cases = {
+        {"phong", [](RenderParams& p) { p.style.shading = Shading::Phong; }, 1.1e-2},
+        {"gooch + silhouettes",
+         [](RenderParams& p) {
+             p.style.shading = Shading::Gooch;
+             p.style.silhouettes.enabled = true;
+         },
+         1.1e-2},
+        {"phong + gradient opacity",
+         [](RenderParams& p) {
+             p.style.shading = Shading::Phong;
+             p.style.gradientOpacity = true;
+         },
+         1.1e-2}};
+    for (const StyleCase& s : cases)
+        for (RenderMethod m : {RenderMethod::Raycast, RenderMethod::Slice})
+            for (bool ortho : {false, true}) {
+                RenderParams params = viewOf(g, ortho);
+                params.method = m;
+                params.classification = Classification::Pre;
+                params.sampleDistance = 1.2;  // coarse: the gradient turns within a segment
+                s.apply(params);
+                const Image gl = render(renderer, params, tf, &go).image;
+                const Image ref = renderReference(referenceParams(params, g.spacing), tf, g.field(),
+                                                  g.info().worldBox(), &go);
+                const std::string what = fmt(s.name, " pre-integrated, ", methodOf(params),
+                                             ortho ? ", orthographic" : ", perspective");
+                EXPECT_GT(maxAlpha(ref), 0.2) << what;
+                expectClose(gl, ref, s.bound, what);
+                EXPECT_GE(psnr(gl, ref), 80.0) << what;
             }
 }
 
