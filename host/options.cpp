@@ -10,10 +10,15 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "host/parse_helpers.h"
 #include "host/style_options.h"
+#include "src/json_document.h"
 #include "src/log.h"
+#include "src/memory_limit.h"
 
 namespace kdswap::host {
 namespace {
@@ -74,14 +79,12 @@ std::string resolvePreset(const std::string& name) {
 }
 
 void applySceneFile(const std::string& path, RenderOptions& o) {
-    std::ifstream in(path);
+    std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(fmt(path, ": cannot open scene file"));
-    Json scene;
-    try {
-        scene = Json::parse(in);
-    } catch (const Json::parse_error& e) {
-        throw Error(fmt(path, ": malformed JSON at byte ", e.byte, "; expected a scene object"));
-    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    const Json scene = parseJsonDocument(text.str(), path);
+    if (!scene.is_object()) throw Error(fmt(path, ": expected a scene object"));
     const std::string folder = folderOf(path);
     checkKeys(scene, path,
               {"volume", "transfer_function", "camera", "render", "image", "animation", "output",
@@ -219,6 +222,39 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     }
 }
 
+namespace {
+
+// An output that is one of the run's input files (the same file under any name: device and
+// inode) would destroy it; refused before anything is written.
+void checkOutputsAreNotInputs(const RenderOptions& o) {
+    struct Input {
+        std::string path, what;
+    };
+    const std::vector<Input> inputs = {{o.volume, "the input volume"},
+                                       {o.transferFunction, "the transfer function"},
+                                       {o.gradientOpacity, "the gradient-opacity file"},
+                                       {o.sceneFile, "the scene file"}};
+    std::vector<std::pair<struct stat, const Input*>> files;
+    for (const Input& in : inputs) {
+        struct stat st {};
+        if (!in.path.empty() && stat(in.path.c_str(), &st) == 0 && S_ISREG(st.st_mode))
+            files.emplace_back(st, &in);
+    }
+    const auto check = [&](const std::string& path, const char* flag) {
+        struct stat st {};
+        if (stat(path.c_str(), &st) != 0) return;
+        for (const auto& [in, input] : files)
+            if (in.st_dev == st.st_dev && in.st_ino == st.st_ino)
+                throw Error(fmt(flag, " ", path, ": is ", input->what, " '", input->path,
+                                "'; refusing to overwrite an input"));
+    };
+    if (files.empty()) return;
+    for (int f = 0; f < o.frames; ++f) check(framePath(o.out, f, o.frames), "--out");
+    if (!o.stats.empty()) check(o.stats, "--stats");
+}
+
+}  // namespace
+
 void validateOptions(const RenderOptions& o) {
     if (o.volume.empty())
         throw Error(
@@ -258,6 +294,7 @@ void validateOptions(const RenderOptions& o) {
     if (stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(folder.c_str(), W_OK) != 0)
         throw Error(
             fmt("--out ", o.out, ": folder '", folder, "' does not exist or is not writable"));
+    checkOutputsAreNotInputs(o);
     if (!o.stats.empty()) {
         const std::string statsFolder = folderOf(o.stats);
         if (stat(statsFolder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) ||
@@ -276,7 +313,7 @@ Command parseCommandLine(int argc, char** argv) {
     CLI::App* render = app.add_subcommand("render", "Render a volume across the MPI ranks");
     std::string volume, rawDims, rawType = "u8", rawSpacing = "1,1,1", rawEndian = "little";
     long long rawSkip = 0;
-    std::string scene, tf, size, position, focal, up, brickRes, background, out, stats;
+    std::string scene, tf, size, position, focal, up, brickRes, background, out, stats, maxMemory;
     std::string exrPixel;
     double parallelScale = 0, viewAngle = 0, sampleDistance = 0, unitDistance = 0;
     int frames = 1;
@@ -289,6 +326,9 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_option("--raw-endian", rawEndian, "Raw byte order: little or big");
     render->add_option("--raw-skip", rawSkip, "Raw header bytes to skip");
     render->add_option("--scene", scene, "Scene JSON file (flags override it)");
+    render->add_option("--max-memory", maxMemory,
+                       "Memory a render rank may use for its brick, e.g. 4G (default: 3/4 of "
+                       "physical memory shared by the node's ranks)");
     render->add_option("--tf", tf, "Transfer function: preset name (mri, ct) or ParaView JSON");
     render->add_option("--size", size, "Image size WxH (default 512x512)");
     render->add_option("--camera-position", position, "Camera position x,y,z");
@@ -402,7 +442,11 @@ Command parseCommandLine(int argc, char** argv) {
 
     command.kind = CommandKind::Render;
     RenderOptions& o = command.render;
-    if (!scene.empty()) applySceneFile(scene, o);
+    if (!scene.empty()) {
+        applySceneFile(scene, o);
+        o.sceneFile = scene;
+    }
+    if (render->count("--max-memory")) o.maxMemory = parseByteSize(maxMemory, "--max-memory");
     if (render->count("--volume")) o.volume = volume;
     if (auto raw = rawLayout(render)) o.raw = raw;
     if (render->count("--tf")) {

@@ -41,6 +41,8 @@ struct RenderOptions {
     bool quiet = false;        // no per-frame lines on stdout
     std::string dumpImages;    // folder for each render rank's first-frame brick image
     bool sharedFrames = true;  // ranks of one node composite in place (--no-shared: messages)
+    long long maxMemory = 0;   // bytes a render rank may use for its brick; 0: the default
+    std::string sceneFile;     // --scene, to refuse an output path that would overwrite it
 
     // How the volume is drawn (host/style_options.h).
     RenderMethod method = RenderMethod::Raycast;

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "src/log.h"
+#include "src/memory_limit.h"
 #include "src/volume_io.h"
 #include "src/wire.h"
 
@@ -18,7 +19,8 @@ enum SetupTag : std::uint32_t {
     kTagRaw,
     kTagRes,
     kTagDump,
-    kTagShared
+    kTagShared,
+    kTagMaxMemory
 };
 
 std::vector<char> chars(const std::string& s) { return {s.begin(), s.end()}; }
@@ -27,6 +29,9 @@ std::string text(const std::vector<char>& v) { return {v.begin(), v.end()}; }
 int runInfo(const InfoOptions& o) {
     auto source = openVolume(o.volume, o.raw ? &*o.raw : nullptr);
     const VolumeInfo& info = source->info();
+    // The whole volume as floats, and a compressed file's decoded bytes beside it.
+    checkMemory(info.voxelCount() * 4 + source->wholeDecodeBytes(), defaultMemoryLimit(1),
+                info.path, "the whole volume (kdswap info reads every voxel)");
     const VolumeRegion all = source->read(info.indexBox());
     const ValueRange range = valueRange(all);
     std::printf("path:    %s\nformat:  %s\ndims:    %d %d %d\ntype:    %s\n", info.path.c_str(),
@@ -51,6 +56,7 @@ std::vector<char> encodeSetup(const Setup& s) {
     w.put(kTagRes, s.brick.brickRes);
     w.putVector(kTagDump, chars(s.brick.dumpDir));
     w.put(kTagShared, static_cast<int>(s.sharedFrames));
+    w.put(kTagMaxMemory, s.brick.maxMemory);
     return w.bytes();
 }
 
@@ -65,6 +71,7 @@ Setup decodeSetup(const std::vector<char>& bytes) {
     s.brick.brickRes = r.get<BrickResolution>(kTagRes);
     s.brick.dumpDir = text(r.getVector<char>(kTagDump));
     s.sharedFrames = r.get<int>(kTagShared) != 0;
+    s.brick.maxMemory = r.get<long long>(kTagMaxMemory);
     return s;
 }
 
@@ -107,6 +114,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     if (o.raw) setup.brick.raw = *o.raw;
     setup.brick.brickRes = o.brickRes;
     setup.brick.dumpDir = o.dumpImages;
+    setup.brick.maxMemory = o.maxMemory;
     setup.sharedFrames = o.sharedFrames;
     return setup;
 }

@@ -17,6 +17,7 @@
 #include "compositor/gather.h"
 #include "node/occlusion.h"
 #include "src/log.h"
+#include "src/memory_limit.h"
 
 namespace kdswap::node {
 namespace {
@@ -84,6 +85,16 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
     folds_ = tree_->deepestSiblingPairs();
     const int ghost = ghostWidth(tree_->leafBox(leaf), setup.brickRes);
     const Brick brick = tree_->brick(leaf, ghost);
+    // What the brick will hold, before any of it is allocated: the ghosted region as floats, a
+    // compressed file's decoded bytes, and per texel the resampled float, the GL volume
+    // texture's copy and the gradient texture (4 + 4 + 8 bytes).
+    const long long texels = setup.brickRes.native ? brick.ghosted.voxelCount()
+                                                   : static_cast<long long>(setup.brickRes.res) *
+                                                         setup.brickRes.res * setup.brickRes.res;
+    const long long limit =
+        setup.maxMemory > 0 ? setup.maxMemory : defaultMemoryLimit(ranksOnThisNode());
+    checkMemory(brick.ghosted.voxelCount() * 4 + source->wholeDecodeBytes() + texels * 16, limit,
+                volume_.path, "a render rank's brick");
     const VolumeRegion region = source->read(brick.ghosted);
     for (int z = brick.owned.lo.z; z < brick.owned.hi.z; ++z)
         for (int y = brick.owned.lo.y; y < brick.owned.hi.y; ++y)

@@ -29,7 +29,8 @@ struct BrickSetup {
     bool hasRaw = false;
     RawLayout raw;
     BrickResolution brickRes;
-    std::string dumpDir;  // render --dump-images: each rank's first-frame brick image
+    std::string dumpDir;      // render --dump-images: each rank's first-frame brick image
+    long long maxMemory = 0;  // bytes for the brick (src/memory_limit.h); 0: the default
 };
 
 // Every rank's frame for the compositing engine (rgba32f, + depth), the host's included, in

@@ -46,5 +46,9 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 cmake -S . -B build "${cmake_flags[@]}" >/dev/null
-cmake --build build -j"$(nproc)" 2>&1 | grep -Ev '^\[ *[0-9]+%\]|^-- |Consolidate compiler|Built target' || true
-test -x build/kdswap || { echo "setup.sh: build failed" >&2; exit 1; }
+# The build's own status decides (a failed compile must not leave old binaries to test); the
+# log is shown without its progress lines.
+status=0
+cmake --build build -j"$(nproc)" >build/build.log 2>&1 || status=$?
+grep -Ev '^\[ *[0-9]+%\]|^-- |Consolidate compiler|Built target' build/build.log || true
+[ "$status" -eq 0 ] || { echo "setup.sh: the build failed (exit $status)" >&2; exit 1; }

@@ -12,4 +12,5 @@ if [ "$(id -u)" -eq 0 ]; then
     export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 fi
 cd build
-ctest --output-on-failure "$@"
+# No tests selected (a label typo, BUILD_TESTING=OFF) is a failure, not a pass.
+ctest --output-on-failure --no-tests=error "$@"

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "src/log.h"
 
@@ -50,7 +51,11 @@ double maxAbsDifference(const Image& a, const Image& b) {
     double m = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         const glm::vec4 d = glm::abs(a.rgba()[i] - b.rgba()[i]);
-        m = std::max({m, double(d.r), double(d.g), double(d.b), double(d.a)});
+        for (int c = 0; c < 4; ++c) {
+            // A NaN in either image is a difference no bound accepts (std::max would drop it).
+            if (std::isnan(d[c])) return std::numeric_limits<double>::quiet_NaN();
+            m = std::max(m, double(d[c]));
+        }
     }
     return m;
 }

@@ -82,7 +82,8 @@ void writeImage(const std::string& path, const Image& image, const WriteOptions&
 // Reads a PNG (as straight RGBA8 → premultiplied float) or an EXR (RGBA, and Z if present).
 Image readImage(const std::string& path);
 
-// Comparisons over RGBA channels, images of equal size.
+// Comparisons over RGBA channels, images of equal size. A NaN in either image makes each of
+// them NaN, which fails every bound (`d <= bound`, `psnr >= floor`).
 double meanSquaredError(const Image& a, const Image& b);
 double maxAbsDifference(const Image& a, const Image& b);
 // PSNR in dB for a peak value of 1; +inf for identical images.

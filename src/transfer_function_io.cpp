@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "src/json_document.h"
 #include "src/log.h"
 #include "src/transfer_function.h"
 
@@ -299,20 +300,6 @@ std::vector<OpacityPoint> opacityPoints(const nlohmann::json& preset, const std:
     return out;
 }
 
-// The JSON document of `what`, one line on malformed JSON.
-nlohmann::json parseDocument(const std::string& jsonText, const std::string& what) {
-    try {
-        return nlohmann::json::parse(jsonText);
-    } catch (const nlohmann::json::parse_error& e) {
-        // e.what() is "[json.exception.parse_error.101] parse error at line L, column C: …".
-        std::string msg = e.what();
-        const std::size_t close = msg.find("] ");
-        if (close != std::string::npos) msg = msg.substr(close + 2);
-        std::replace(msg.begin(), msg.end(), '\n', ' ');
-        throw Error(fmt(what, ": malformed JSON: ", msg));
-    }
-}
-
 std::string readText(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
@@ -325,7 +312,7 @@ std::string readText(const std::string& path) {
 }  // namespace
 
 TransferFunctionSpec parseTransferFunction(const std::string& jsonText, const std::string& what) {
-    const nlohmann::json doc = parseDocument(jsonText, what);
+    const nlohmann::json doc = parseJsonDocument(jsonText, what);
     const nlohmann::json* preset = &doc;
     if (doc.is_array()) {
         if (doc.empty()) throw Error(fmt(what, ": expected a non-empty list of preset objects"));
@@ -379,7 +366,7 @@ std::vector<OpacityPoint> readOpacityPoints(const std::string& path) {
 }
 
 std::vector<OpacityPoint> parseOpacityPoints(const std::string& jsonText, const std::string& path) {
-    const nlohmann::json doc = parseDocument(jsonText, path);
+    const nlohmann::json doc = parseJsonDocument(jsonText, path);
     const nlohmann::json* object = &doc;
     if (doc.is_array()) {
         if (doc.empty() || !doc[0].is_object())

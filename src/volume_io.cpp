@@ -68,6 +68,9 @@ std::string readPrefix(const std::string& path, std::size_t maxBytes) {
 
 namespace {
 
+// Deflate's largest expansion: a 258-byte match coded in about 2 bits.
+constexpr long long kDeflateMaxRatio = 1032;
+
 class StoredSource final : public VolumeSource {
   public:
     StoredSource(VolumeInfo info, StoredLayout layout)
@@ -85,6 +88,12 @@ class StoredSource final : public VolumeSource {
     StoredSource& operator=(const StoredSource&) = delete;
 
     const VolumeInfo& info() const override { return info_; }
+
+    long long wholeDecodeBytes() const override {
+        return layout_.gzip
+                   ? info_.voxelCount() * static_cast<long long>(scalarTypeSize(info_.type))
+                   : 0;
+    }
 
     VolumeRegion read(const Box3i& box) override {
         checkRegion(info_, box);
@@ -149,8 +158,17 @@ class StoredSource final : public VolumeSource {
             ::close(fd);
             throw Error(fmt(path, ": cannot open the gzip stream"));
         }
-        const long long expected =
-            info_.voxelCount() * static_cast<long long>(scalarTypeSize(info_.type));
+        const long long expected = wholeDecodeBytes();
+        // Deflate reaches at most 1032:1 (a maximal match of 258 bytes in about 2 bits): a
+        // header that claims more than that of the stream is refused before the allocation. A
+        // stream that holds more than the header claims stops at one byte over (below).
+        const long long stream = fileSize(path) - layout_.offset;
+        if (expected + layout_.skipAfterDecode > kDeflateMaxRatio * stream + 1024) {
+            ::gzclose(gz);
+            throw Error(fmt(path, ": the header claims ", expected,
+                            " bytes of voxel data, more than a gzip stream of ", stream,
+                            " bytes can hold (deflate reaches at most ", kDeflateMaxRatio, ":1)"));
+        }
         std::vector<unsigned char> buffer(static_cast<std::size_t>(expected) + 1);
         long long skipped = 0, got = 0;
         std::string failure;

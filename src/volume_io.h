@@ -31,6 +31,9 @@ class VolumeSource {
     // Reads the voxels of `box`, which must lie inside info().indexBox().
     // Non-finite voxels (NaN/Inf) are returned as NaN; the caller decides what they mean.
     virtual VolumeRegion read(const Box3i& box) = 0;
+    // Bytes the source holds beside the regions it returns, from the first read on: a
+    // compressed file's whole decoded voxel data; 0 for files read by byte ranges.
+    virtual long long wholeDecodeBytes() const { return 0; }
 };
 
 // Opens `spec`: a generator ("marschner-lobb[:N]", "sphere[:N]"), or a file chosen by

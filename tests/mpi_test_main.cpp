@@ -45,6 +45,13 @@ int main(int argc, char** argv) {
         listeners.Append(new FailurePrinter(rank));
     }
     int failed = RUN_ALL_TESTS() != 0 ? 1 : 0;
+    // A filter that selects no test is a failure, not a pass.
+    if (::testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
+        if (rank == 0)
+            std::fprintf(stderr, "kdswap[0] error: no test matches --gtest_filter=%s\n",
+                         ::testing::GTEST_FLAG(filter).c_str());
+        failed = 1;
+    }
     int anyFailed = 0;
     MPI_Allreduce(&failed, &anyFailed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0 && anyFailed && !failed)

@@ -1,7 +1,16 @@
-// GoogleTest main for the serial test binaries.
+// GoogleTest main for the serial test binaries. A filter that selects no test is a failure
+// (a typo in a ctest entry's --gtest_filter would otherwise pass with nothing run).
 #include <gtest/gtest.h>
+
+#include <cstdio>
 
 int main(int argc, char** argv) {
     ::testing::InitGoogleTest(&argc, argv);
-    return RUN_ALL_TESTS();
+    const int failed = RUN_ALL_TESTS();
+    if (::testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
+        std::fprintf(stderr, "error: no test matches --gtest_filter=%s\n",
+                     ::testing::GTEST_FLAG(filter).c_str());
+        return 1;
+    }
+    return failed;
 }

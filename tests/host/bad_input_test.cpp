@@ -6,10 +6,12 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
 
+#include "src/log.h"
 #include "src/volume_io.h"
 #include "tests/host/run_kdswap.h"
 
@@ -37,11 +39,11 @@ void truncateFile(const std::string& path, long keep) {
     ASSERT_EQ(::truncate(path.c_str(), keep), 0) << path;
 }
 
-// Runs `args` (plus an output path) and checks the failure contract.
-void expectFailure(const std::string& name, const std::string& args, const std::string& needle) {
-    const std::string dir = freshDir("bad_" + name);
-    const std::string out = dir + "/out.png";
-    const RunResult r = runKdswap(kRanks, "render " + args + " --out " + out, 30);
+// Runs `render ARGS` (which name the output) and checks the failure contract: exit code 1 from
+// every rank within 30 s, one error line holding `needle`, nothing written under `dir`.
+void expectFailureAt(const std::string& dir, const std::string& name, const std::string& args,
+                     const std::string& needle) {
+    const RunResult r = runKdswap(kRanks, "render " + args, 30);
     SCOPED_TRACE(name + ": " + r.output);
     EXPECT_NE(r.status, 0);
     EXPECT_NE(r.status, 124) << "timed out: a rank is blocked";
@@ -58,6 +60,12 @@ void expectFailure(const std::string& name, const std::string& args, const std::
         ++lines;
     EXPECT_EQ(lines, 1u);
     EXPECT_TRUE(listDir(dir).empty()) << "an output file was left behind";
+}
+
+// The same with an output path in a fresh folder of its own.
+void expectFailure(const std::string& name, const std::string& args, const std::string& needle) {
+    const std::string dir = freshDir("bad_" + name);
+    expectFailureAt(dir, name, args + " --out " + dir + "/out.png", needle);
 }
 
 class BadInput : public ::testing::Test {
@@ -99,6 +107,84 @@ TEST_F(BadInput, TruncatedCompressedNifti) {
     expectFailure("truncated_gz", "--volume " + p, "short.nii.gz");
 }
 
+// ---- Memory and input guards ----
+
+// A detached gzip NRRD whose header claims `claimed` voxels (uint8) for the gzip stream of
+// `stored` zero voxels.
+void writeGzipNrrd(const std::string& header, glm::ivec3 claimed, glm::ivec3 stored) {
+    VolumeInfo info = rampInfo(stored);
+    VolumeRegion zeros;
+    zeros.box = {glm::ivec3(0), stored};
+    zeros.values.assign(static_cast<std::size_t>(zeros.box.voxelCount()), 0.0f);
+    writeNrrd(header, info, zeros, true);  // header.nhdr + its gzip data file
+    std::ifstream in(header);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t at = text.find("sizes: ");
+    ASSERT_NE(at, std::string::npos) << text;
+    const std::size_t end = text.find('\n', at);
+    text.replace(at, end - at, fmt("sizes: ", claimed.x, " ", claimed.y, " ", claimed.z));
+    std::ofstream(header) << text;
+}
+
+TEST_F(BadInput, GzipBombStopsAtTheClaimedSize) {
+    // 16 MiB of zeros (~16 KiB of gzip) behind a header that claims 512 bytes: decoding stops
+    // one byte past the claim.
+    writeGzipNrrd(path("bomb.nhdr"), {8, 8, 8}, {256, 256, 256});
+    expectFailure("gzip_bomb", "--volume " + path("bomb.nhdr"),
+                  "holds more than the 512 bytes of voxel data the header expects");
+}
+
+TEST_F(BadInput, GzipHeaderClaimingMoreThanDeflateCanHoldIsRefusedBeforeAllocating) {
+    // 1000³ bytes claimed from a stream of ~100 bytes: refused before the 1 GB buffer exists.
+    writeGzipNrrd(path("claim.nhdr"), {1000, 1000, 1000}, {8, 8, 8});
+    expectFailure("gzip_claim", "--volume " + path("claim.nhdr") + " --max-memory 64G",
+                  "the header claims 1000000000 bytes of voxel data, more than a gzip stream of");
+}
+
+TEST_F(BadInput, MaxMemory) {
+    // 256³ texels alone take 256 MiB (resampled floats, the GL copy, the gradient texture).
+    expectFailure("max_memory", "--volume sphere:64 --max-memory 1M",
+                  "MiB for a render rank's brick, more than the limit of 1.0 MiB per rank "
+                  "(--max-memory)");
+    expectFailure("max_memory_value", "--volume sphere:16 --max-memory lots",
+                  "--max-memory 'lots': expected a size such as 4G, 512M or 1048576");
+}
+
+// An output that would overwrite an input (the same file, under any name) is refused, and the
+// input is left as it was.
+TEST_F(BadInput, OutputThatIsAnInput) {
+    const std::string raw = path("volume.png");  // a raw volume that happens to end in .png
+    writeText(raw, std::string(1000, 'x'));
+    const auto expectRefused = [&](const std::string& name, const std::string& args,
+                                   const std::string& needle, const std::string& input,
+                                   const std::string& before) {
+        const RunResult r = runKdswap(kRanks, "render " + args, 30);
+        SCOPED_TRACE(name + ": " + r.output);
+        for (int rank = 0; rank < kRanks; ++rank) EXPECT_EQ(r.rankCodes[rank], 1) << rank;
+        EXPECT_LT(r.seconds, 30.0);
+        EXPECT_NE(r.output.find(needle), std::string::npos) << "expected '" << needle << "'";
+        std::ifstream in(input);
+        const std::string after((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
+        EXPECT_EQ(after, before) << "the input was changed";
+    };
+    expectRefused(
+        "out_is_volume", "--volume " + raw + " --raw-dims 10,10,10 --out " + raw,
+        "--out " + raw + ": is the input volume '" + raw + "'; refusing to overwrite an input", raw,
+        std::string(1000, 'x'));
+    ASSERT_EQ(::symlink(raw.c_str(), path("link.png").c_str()), 0);
+    expectRefused("out_links_to_volume",
+                  "--volume " + raw + " --raw-dims 10,10,10 --out " + path("link.png"),
+                  "is the input volume", raw, std::string(1000, 'x'));
+    const std::string scene = "{\"volume\": \"sphere:16\"}";
+    writeText(path("scene.json"), scene);
+    expectRefused("stats_is_scene",
+                  "--scene " + path("scene.json") + " --out " + path("out.png") + " --stats " +
+                      path("scene.json"),
+                  "--stats " + path("scene.json") + ": is the scene file", path("scene.json"),
+                  scene);
+}
+
 TEST_F(BadInput, NrrdSizesDisagreeWithData) {
     writeText(path("bad.nhdr"),
               "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 10 10 10\nencoding: raw\n"
@@ -137,7 +223,27 @@ TEST_F(BadInput, UnknownType) {
 
 TEST_F(BadInput, MalformedSceneJson) {
     writeText(path("scene.json"), "{\"volume\": \"sphere:16\", \"camera\": {");
-    expectFailure("malformed_scene", "--scene " + path("scene.json"), "scene.json");
+    expectFailure("malformed_scene", "--scene " + path("scene.json"),
+                  "scene.json: malformed JSON: parse error at line 1");
+    writeText(path("array.json"), "[1, 2]");
+    expectFailure("scene_not_object", "--scene " + path("array.json"),
+                  "array.json: expected a scene object");
+}
+
+// A number beyond double's range makes nlohmann throw out_of_range, not parse_error: it used
+// to escape and abort the host (exit 134).
+TEST_F(BadInput, JsonNumberOverflow) {
+    writeText(path("big.json"),
+              "{\"volume\": \"sphere:16\", \"render\": {\"sample_distance\": 1e400}}");
+    expectFailure("scene_overflow", "--scene " + path("big.json"),
+                  "big.json: malformed JSON: number overflow parsing '1e400'");
+    writeText(path("bigtf.json"), "[{\"RGBPoints\": [0, 0, 0, 1e400, 1, 1, 1, 1]}]");
+    expectFailure("tf_overflow", "--volume sphere:16 --tf " + path("bigtf.json"),
+                  "bigtf.json: malformed JSON: number overflow");
+    writeText(path("biggo.json"), "{\"Points\": [0, 0, 0.5, 0, -1e999, 1, 0.5, 0]}");
+    expectFailure("go_overflow",
+                  "--volume sphere:16 --shading phong --gradient-opacity " + path("biggo.json"),
+                  "biggo.json: malformed JSON: number overflow");
 }
 
 TEST_F(BadInput, UnknownSceneField) {
@@ -149,21 +255,25 @@ TEST_F(BadInput, TransferFunctionUnsorted) {
     writeText(path("tf.json"),
               "[{\"RGBPoints\": [0, 0, 0, 0, 1, 1, 1, 1], \"Points\": [0.5, 0, 0.5, 0, "
               "0.2, 1, 0.5, 0]}]");
-    expectFailure("tf_unsorted", "--volume sphere:16 --tf " + path("tf.json"), "tf.json");
+    expectFailure("tf_unsorted", "--volume sphere:16 --tf " + path("tf.json"),
+                  "tf.json: Points point 1: x = 0.2 is below the previous point's x = 0.5");
 }
 
 TEST_F(BadInput, TransferFunctionOutOfRange) {
     writeText(path("tf.json"), "[{\"RGBPoints\": [0, 0, 0, 0, 1, 1.5, 1, 1]}]");
-    expectFailure("tf_range", "--volume sphere:16 --tf " + path("tf.json"), "tf.json");
+    expectFailure("tf_range", "--volume sphere:16 --tf " + path("tf.json"),
+                  "tf.json: RGBPoints point 1: r = 1.5 outside [0, 1]");
     writeText(path("tf2.json"),
               "[{\"RGBPoints\": [0, 0, 0, 0, 1, 1, 1, 1], \"Points\": "
               "[0, 0, 0.5, 0, 1, 2, 0.5, 0]}]");
-    expectFailure("tf_opacity_range", "--volume sphere:16 --tf " + path("tf2.json"), "tf2.json");
+    expectFailure("tf_opacity_range", "--volume sphere:16 --tf " + path("tf2.json"),
+                  "tf2.json: Points point 1: opacity = 2 outside [0, 1]");
 }
 
 TEST_F(BadInput, MalformedTransferFunctionJson) {
     writeText(path("tf.json"), "[{\"RGBPoints\": [0, 0, 0, ");
-    expectFailure("tf_malformed", "--volume sphere:16 --tf " + path("tf.json"), "tf.json");
+    expectFailure("tf_malformed", "--volume sphere:16 --tf " + path("tf.json"),
+                  "tf.json: malformed JSON: parse error");
 }
 
 TEST_F(BadInput, ViewUpParallelToViewDirection) {
@@ -213,11 +323,8 @@ TEST_F(BadInput, NonFiniteVoxelsWarnOnceAndRender) {
 
 TEST_F(BadInput, OutputFolderMissing) {
     const std::string dir = freshDir("bad_out_folder");
-    const RunResult r =
-        runKdswap(kRanks, "render --volume sphere:16 --out " + dir + "/missing/out.png", 30);
-    EXPECT_NE(r.status, 0);
-    for (int rank = 0; rank < kRanks; ++rank) EXPECT_NE(r.rankCodes[rank], 0);
-    EXPECT_NE(r.output.find("missing"), std::string::npos) << r.output;
+    expectFailureAt(dir, "out_folder", "--volume sphere:16 --out " + dir + "/missing/out.png",
+                    "folder '" + dir + "/missing' does not exist or is not writable");
 }
 
 // ---- Methods and styles: each rejected with one line naming the flag or field ----

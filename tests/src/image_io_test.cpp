@@ -221,6 +221,25 @@ TEST(ImageIo, ExrHalfRoundTripsWithinHalfPrecision) {
             }
 }
 
+// A NaN pixel must fail a comparison: std::max would skip it and report the other pixels'
+// difference, so a renderer that wrote NaN would pass every bound.
+TEST(ImageIo, ComparisonsFailOnNaN) {
+    Image a(4, 3), b(4, 3);
+    for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 4; ++x) a.at(x, y) = b.at(x, y) = glm::vec4(0.25f, 0.5f, 0.75f, 1.0f);
+    b.at(1, 2) = glm::vec4(0.3f, 0.5f, 0.75f, 1.0f);
+    EXPECT_NEAR(maxAbsDifference(a, b), 0.05, 1e-6);
+    EXPECT_GT(psnr(a, b), 30.0);
+    for (int c = 0; c < 4; ++c) {
+        Image n = b;
+        n.at(3, 0)[c] = std::nanf("");
+        EXPECT_TRUE(std::isnan(maxAbsDifference(a, n))) << "channel " << c;
+        EXPECT_TRUE(std::isnan(maxAbsDifference(n, a))) << "channel " << c;
+        EXPECT_FALSE(maxAbsDifference(a, n) <= 1.0) << "channel " << c;
+        EXPECT_FALSE(psnr(a, n) >= 0.0) << "channel " << c;
+    }
+}
+
 TEST(ImageIo, UnknownExtensionIsRefused) {
     const TmpDir tmp("ext");
     const std::string& dir = tmp.path;
