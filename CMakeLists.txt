@@ -11,6 +11,15 @@ endif()
 
 option(KDSWAP_WERROR "Treat warnings as errors" OFF)
 set(KDSWAP_SANITIZE "" CACHE STRING "Sanitizers to enable: address, undefined, or address,undefined")
+option(KDSWAP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(KDSWAP_FUZZ)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+        message(FATAL_ERROR "KDSWAP_FUZZ needs clang: CC=clang CXX=clang++ (scripts/fuzz.sh)")
+    endif()
+    if(NOT KDSWAP_SANITIZE)
+        set(KDSWAP_SANITIZE "fuzzer-no-link,address,undefined")
+    endif()
+endif()
 
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(glm REQUIRED)
@@ -30,6 +39,10 @@ if(KDSWAP_SANITIZE)
     target_compile_options(kdswap_warnings INTERFACE -fsanitize=${KDSWAP_SANITIZE}
                            -fno-omit-frame-pointer)
     target_link_options(kdswap_warnings INTERFACE -fsanitize=${KDSWAP_SANITIZE})
+    if(KDSWAP_SANITIZE MATCHES "undefined")
+        # Undefined behaviour stops the run (a finding), rather than printing and going on.
+        target_compile_options(kdswap_warnings INTERFACE -fno-sanitize-recover=undefined)
+    endif()
 endif()
 
 # Core library: volumes, readers, k-d tree, resampling, transfer functions, cameras, images.
@@ -108,6 +121,8 @@ add_executable(kdswap host/main.cpp)
 target_link_libraries(kdswap PRIVATE kdswap_host kdswap_warnings)
 
 include(CTest)
-if(BUILD_TESTING)
+if(KDSWAP_FUZZ)
+    add_subdirectory(tests/fuzz)
+elseif(BUILD_TESTING)
     add_subdirectory(tests)
 endif()

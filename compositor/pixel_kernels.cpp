@@ -10,6 +10,7 @@
 #include <cstring>
 
 #if defined(__x86_64__)
+#include <cpuid.h>
 #include <immintrin.h>
 #define KDSWAP_CLONES __attribute__((target_clones("avx2", "default")))
 #else
@@ -324,7 +325,12 @@ __attribute__((target("avx2,f16c,fma"))) void overF16C(const std::uint16_t* f,
 }
 
 bool hasF16C() {
-    static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+    // F16C is CPUID leaf 1, ECX bit 29 (clang's __builtin_cpu_supports does not know "f16c").
+    static const bool has = [] {
+        unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+        const bool f16c = __get_cpuid(1, &eax, &ebx, &ecx, &edx) && (ecx & (1u << 29)) != 0;
+        return __builtin_cpu_supports("avx2") && f16c;
+    }();
     return has;
 }
 

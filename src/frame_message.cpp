@@ -1,12 +1,25 @@
 // The frame message's byte layout: params, then the tables, each a tagged record.
 #include "src/frame_message.h"
 
+#include <cstddef>
+#include <cstring>
+
 #include "src/log.h"
 #include "src/wire.h"
 
 namespace kdswap {
 namespace {
 enum FrameTag : std::uint32_t { kTagParams = 100, kTagTransfer, kTagGradientMax, kTagGradient };
+
+// The byte of a bool or the int of an enum at `offset` of the params, read as bytes: a value
+// outside the type's range must be refused before it is loaded as that type (undefined
+// behaviour otherwise).
+template <typename T>
+T rawAt(const RenderParams& p, std::size_t offset) {
+    T v;
+    std::memcpy(&v, reinterpret_cast<const unsigned char*>(&p) + offset, sizeof v);
+    return v;
+}
 }  // namespace
 
 std::vector<char> encodeFrame(const FrameMessage& m) {
@@ -22,15 +35,28 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
     ByteReader r(bytes);
     FrameMessage m;
     m.params = r.get<RenderParams>(kTagParams);
+    // The fields this function reads itself. The rest of the params is trusted as our own
+    // host's (it wrote them from validated options); the records around them are not.
+    const int command = rawAt<int>(m.params, offsetof(RenderParams, command));
+    if (command < 0 || command > static_cast<int>(FrameCommand::Abort))
+        throw Error(fmt("wire: frame command ", command, ", expected 0 to 2"));
+    const unsigned char usesGradient = rawAt<unsigned char>(
+        m.params, offsetof(RenderParams, style) + offsetof(VolumeStyle, gradientOpacity));
+    if (usesGradient > 1)
+        throw Error(fmt("wire: gradient-opacity flag ", int(usesGradient), ", expected 0 or 1"));
     m.transferTable = r.getVector<glm::vec4>(kTagTransfer);
     m.gradientOpacity.max = r.get<double>(kTagGradientMax);
     m.gradientOpacity.table = r.getVector<float>(kTagGradient);
-    KDSWAP_CHECK(r.done());
+    if (!r.done()) throw Error("wire: bytes after the frame message's last record");
     if (m.params.command == FrameCommand::Render) {
-        KDSWAP_CHECK_EQ(static_cast<int>(m.transferTable.size()), TransferFunction::kTableSize);
-        if (m.params.style.gradientOpacity)
-            KDSWAP_CHECK_EQ(static_cast<int>(m.gradientOpacity.table.size()),
-                            GradientOpacity::kTableSize);
+        if (static_cast<int>(m.transferTable.size()) != TransferFunction::kTableSize)
+            throw Error(fmt("wire: the frame's transfer table has ", m.transferTable.size(),
+                            " entries, expected ", TransferFunction::kTableSize));
+        if (m.params.style.gradientOpacity &&
+            static_cast<int>(m.gradientOpacity.table.size()) != GradientOpacity::kTableSize)
+            throw Error(fmt("wire: the frame's gradient-opacity table has ",
+                            m.gradientOpacity.table.size(), " entries, expected ",
+                            GradientOpacity::kTableSize));
     }
     return m;
 }

@@ -23,7 +23,9 @@ struct FrameMessage {
 };
 
 std::vector<char> encodeFrame(const FrameMessage& message);
-// Checks every record's tag and size (KDSWAP_CHECK): the bytes come from our own host.
+// Checks every record's tag and size, the tables' lengths and the params' fields it reads
+// itself (the command, the gradient-opacity flag): malformed bytes throw kdswap::Error
+// ("wire: …"). The other params are trusted as written by our own host.
 FrameMessage decodeFrame(const std::vector<char>& bytes);
 
 }  // namespace kdswap

@@ -52,11 +52,20 @@ long long parseByteSize(const std::string& text, const std::string& what) {
         const std::string rest = text.substr(end + 1);
         if (rest != "" && rest != "B" && rest != "iB" && rest != "b") throw bad();
         switch (c) {
-            case 'K': unit = 1024.0; break;
-            case 'M': unit = 1024.0 * 1024; break;
-            case 'G': unit = 1024.0 * 1024 * 1024; break;
-            case 'T': unit = 1024.0 * 1024 * 1024 * 1024; break;
-            default: throw bad();
+            case 'K':
+                unit = 1024.0;
+                break;
+            case 'M':
+                unit = 1024.0 * 1024;
+                break;
+            case 'G':
+                unit = 1024.0 * 1024 * 1024;
+                break;
+            case 'T':
+                unit = 1024.0 * 1024 * 1024 * 1024;
+                break;
+            default:
+                throw bad();
         }
     }
     const double bytes = value * unit;

@@ -41,6 +41,9 @@ class ByteWriter {
     std::vector<char> bytes_;
 };
 
+// Reads what ByteWriter wrote. Bytes that are not such a stream (a wrong tag, a record larger
+// than what is left, a size that does not fit the type) throw kdswap::Error "wire: …", never
+// read past the end: the stream may come from another process.
 class ByteReader {
   public:
     explicit ByteReader(const std::vector<char>& bytes) : bytes_(bytes) {}
@@ -50,7 +53,8 @@ class ByteReader {
         static_assert(std::is_trivially_copyable_v<T>);
         T value;
         const std::uint64_t size = header(tag);
-        KDSWAP_CHECK_EQ(size, sizeof(T));
+        if (size != sizeof(T))
+            throw Error(fmt("wire: record ", tag, " holds ", size, " bytes, expected ", sizeof(T)));
         std::memcpy(&value, bytes_.data() + pos_, sizeof(T));
         pos_ += sizeof(T);
         return value;
@@ -59,7 +63,9 @@ class ByteReader {
     std::vector<T> getVector(std::uint32_t tag) {
         static_assert(std::is_trivially_copyable_v<T>);
         const std::uint64_t size = header(tag);
-        KDSWAP_CHECK_EQ(size % sizeof(T), 0u);
+        if (size % sizeof(T) != 0)
+            throw Error(fmt("wire: record ", tag, " holds ", size, " bytes, not a whole number of ",
+                            sizeof(T), "-byte values"));
         std::vector<T> values(size / sizeof(T));
         if (size) std::memcpy(values.data(), bytes_.data() + pos_, size);
         pos_ += size;
@@ -71,12 +77,16 @@ class ByteReader {
     std::uint64_t header(std::uint32_t tag) {
         std::uint32_t got = 0;
         std::uint64_t size = 0;
-        KDSWAP_CHECK_LE(pos_ + sizeof got + sizeof size, bytes_.size());
+        if (bytes_.size() - pos_ < sizeof got + sizeof size)
+            throw Error(fmt("wire: the stream ends before record ", tag));
         std::memcpy(&got, bytes_.data() + pos_, sizeof got);
         std::memcpy(&size, bytes_.data() + pos_ + sizeof got, sizeof size);
         pos_ += sizeof got + sizeof size;
-        KDSWAP_CHECK_EQ(got, tag);
-        KDSWAP_CHECK_LE(pos_ + size, bytes_.size());
+        if (got != tag) throw Error(fmt("wire: record ", got, " where ", tag, " was expected"));
+        // Compared against what is left, so that no size wraps the sum around.
+        if (size > bytes_.size() - pos_)
+            throw Error(fmt("wire: record ", tag, " claims ", size, " bytes, ",
+                            bytes_.size() - pos_, " are left"));
         return size;
     }
     const std::vector<char>& bytes_;

@@ -9,6 +9,8 @@
 #include <random>
 #include <vector>
 
+#include "src/log.h"
+
 namespace kdswap {
 namespace {
 
@@ -132,21 +134,45 @@ TEST(FrameMessage, GradientTableTravelsOnlyWhenTheStyleUsesIt) {
     EXPECT_EQ(d.transferTable.size(), static_cast<std::size_t>(TransferFunction::kTableSize));
 }
 
-using FrameMessageDeathTest = ::testing::Test;
+// The error a decode of `bytes` throws ("" when it decodes).
+std::string decodeError(const std::vector<char>& bytes) {
+    try {
+        decodeFrame(bytes);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
 
-TEST(FrameMessageDeathTest, RefusesARenderFrameWithoutItsTablesOrCutShort) {
-    GTEST_FLAG_SET(death_test_style, "threadsafe");
+TEST(FrameMessage, RefusesMalformedBytesWithAnError) {
     FrameMessage m = richMessage();
     m.transferTable.clear();
-    const std::vector<char> noTable = encodeFrame(m);
-    EXPECT_DEATH(decodeFrame(noTable), "transferTable");
+    EXPECT_NE(decodeError(encodeFrame(m)).find("wire: the frame's transfer table has 0 entries"),
+              std::string::npos);
     m = richMessage();
     m.gradientOpacity.table.resize(10);
-    const std::vector<char> shortGradient = encodeFrame(m);
-    EXPECT_DEATH(decodeFrame(shortGradient), "gradientOpacity");
-    std::vector<char> cut = encodeFrame(richMessage());
-    cut.resize(cut.size() - 1);
-    EXPECT_DEATH(decodeFrame(cut), "check");
+    EXPECT_NE(decodeError(encodeFrame(m)).find("gradient-opacity table has 10 entries"),
+              std::string::npos);
+    const std::vector<char> good = encodeFrame(richMessage());
+    // Cut anywhere: never a read past the end.
+    for (std::size_t n = 0; n < good.size(); n += 97) {
+        const std::vector<char> cut(good.begin(), good.begin() + static_cast<long>(n));
+        EXPECT_NE(decodeError(cut).find("wire: "), std::string::npos) << "cut at " << n;
+    }
+    std::vector<char> longer = good;
+    longer.push_back('x');
+    EXPECT_NE(decodeError(longer).find("bytes after the frame message's last record"),
+              std::string::npos);
+    // A record length that would wrap pos + size around (2^64 − 1) is refused.
+    std::vector<char> wrap = good;
+    const std::uint64_t huge = ~std::uint64_t(0);
+    std::memcpy(wrap.data() + sizeof(std::uint32_t), &huge, sizeof huge);
+    EXPECT_NE(decodeError(wrap).find("claims 18446744073709551615 bytes"), std::string::npos)
+        << decodeError(wrap);
+    std::vector<char> tag = good;
+    tag[0] ^= 0x40;
+    EXPECT_NE(decodeError(tag).find("was expected"), std::string::npos);
+    EXPECT_EQ(decodeError(good), "");
 }
 
 }  // namespace

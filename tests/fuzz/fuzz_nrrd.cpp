@@ -1,0 +1,8 @@
+// NRRD files (.nrrd): header and attached data, raw or gzip.
+#include "tests/fuzz/fuzz_input.h"
+#include "tests/fuzz/fuzz_volume.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    kdswap::fuzz::openAndRead(kdswap::fuzz::writeInput("input.nrrd", data, size), nullptr);
+    return 0;
+}

@@ -1,0 +1,133 @@
+// Writes the fuzz targets' seed corpus (tests/fuzz/corpus/<target>/) from the project's own
+// writers, presets and scenes: small valid inputs of every header variant the readers handle,
+// so that mutation starts from inputs that get past the first checks.
+//   fuzz_make_corpus SOURCE_DIR OUT_DIR
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "src/frame_message.h"
+#include "src/volume_io.h"
+
+namespace fs = std::filesystem;
+using namespace kdswap;
+
+namespace {
+
+VolumeRegion ramp(glm::ivec3 dims) {
+    VolumeRegion r;
+    r.box = {glm::ivec3(0), dims};
+    for (long long i = 0; i < r.box.voxelCount(); ++i) r.values.push_back(float(i % 7));
+    return r;
+}
+
+VolumeInfo infoOf(glm::ivec3 dims, ScalarType type) {
+    VolumeInfo info;
+    info.dims = dims;
+    info.type = type;
+    info.spacing = {1.0, 1.5, 2.0};
+    info.origin = {-3.0, 0.0, 4.0};
+    return info;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+void put(const fs::path& dir, const std::string& name, const std::string& bytes) {
+    fs::create_directories(dir);
+    std::ofstream(dir / name, std::ios::binary) << bytes;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc != 3) {
+        std::fprintf(stderr, "usage: fuzz_make_corpus SOURCE_DIR OUT_DIR\n");
+        return 2;
+    }
+    const fs::path source = argv[1], out = argv[2];
+    const fs::path tmp = fs::temp_directory_path() / "kdswap-make-corpus";
+    fs::create_directories(tmp);
+    const glm::ivec3 dims(4, 3, 2);
+
+    // NIfTI: versions, types, scaling, byte order, sform; the gz target compresses itself.
+    int n = 0;
+    for (int version : {1, 2})
+        for (ScalarType type : {ScalarType::U8, ScalarType::I16, ScalarType::F32, ScalarType::F64})
+            for (bool big : {false, true}) {
+                NiftiWriteOptions o;
+                o.version = version;
+                o.bigEndian = big;
+                o.sclSlope = type == ScalarType::I16 ? 0.5 : 0.0;
+                o.useSform = n % 2 == 1;
+                const fs::path p = tmp / "seed.nii";
+                writeNifti(p.string(), infoOf(dims, type), ramp(dims), o);
+                const std::string bytes = slurp(p);
+                put(out / "nifti", "seed" + std::to_string(n) + ".nii", bytes);
+                put(out / "nifti_gz", "seed" + std::to_string(n) + ".nii", bytes);
+                ++n;
+            }
+
+    // NRRD, attached: raw and gzip, both byte orders, space directions or spacings.
+    n = 0;
+    for (bool gzip : {false, true})
+        for (bool big : {false, true})
+            for (bool directions : {true, false}) {
+                NrrdWriteOptions o;
+                o.gzip = gzip;
+                o.bigEndian = big;
+                o.spaceDirections = directions;
+                const fs::path p = tmp / "seed.nrrd";
+                writeNrrd(p.string(), infoOf(dims, big ? ScalarType::U16 : ScalarType::F32),
+                          ramp(dims), o);
+                put(out / "nrrd", "seed" + std::to_string(n++) + ".nrrd", slurp(p));
+            }
+
+    // Raw: the 16-byte layout prefix of fuzz_raw.cpp, then the voxels.
+    for (int t = 0; t < 8; ++t) {
+        std::string bytes(16, '\0');
+        const std::int16_t d[3] = {4, 3, 2};
+        std::memcpy(&bytes[0], d, sizeof d);
+        bytes[6] = static_cast<char>(t);
+        bytes[7] = static_cast<char>(t % 2);
+        const float spacing = 1.0f;
+        std::memcpy(&bytes[10], &spacing, sizeof spacing);
+        static const int sizes[8] = {1, 1, 2, 2, 4, 4, 4, 8};
+        bytes += std::string(24 * static_cast<std::size_t>(sizes[t]), '\x01');
+        put(out / "raw", "seed" + std::to_string(t), bytes);
+    }
+
+    // Scenes, transfer functions: the shipped ones, and gradient-opacity points.
+    for (const auto& e : fs::directory_iterator(source / "scenes"))
+        put(out / "scene", e.path().filename().string(), slurp(e.path()));
+    for (const auto& e : fs::directory_iterator(source / "presets"))
+        put(out / "transfer_function", e.path().filename().string(), slurp(e.path()));
+    put(out / "transfer_function", "points.json",
+        R"({"Points": [0, 0, 0.5, 0, 0.4, 0.2, 0.5, 0.3, 1, 1, 0.5, 0]})");
+    put(out / "transfer_function", "lab.json",
+        R"([{"Name": "lab", "ColorSpace": "Lab", "RGBPoints": [0, 0, 0, 1, 1, 1, 0, 0],)"
+        R"( "Points": [0, 0, 0.5, 0, 1, 1, 0.5, 0]}])");
+
+    // Frame messages: a render frame with both tables, and a quit.
+    FrameMessage m;
+    m.transferTable.assign(TransferFunction::kTableSize, glm::vec4(0.5f));
+    m.params.style.gradientOpacity = true;
+    m.gradientOpacity.max = 2.0;
+    m.gradientOpacity.table.assign(GradientOpacity::kTableSize, 0.25f);
+    const std::vector<char> render = encodeFrame(m);
+    put(out / "frame_message", "render", std::string(render.begin(), render.end()));
+    FrameMessage quit;
+    quit.params.command = FrameCommand::Quit;
+    const std::vector<char> q = encodeFrame(quit);
+    put(out / "frame_message", "quit", std::string(q.begin(), q.end()));
+    fs::remove_all(tmp);
+    return 0;
+}
