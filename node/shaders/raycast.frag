@@ -175,10 +175,13 @@ void main() {
             } else if (finite(vn)) {
                 vb = vn;
                 // The second difference v_{k+1} − 2v_k + v_{k−1} points out a curved stretch of
-                // the ray without a fetch; only there (or where v_{k−1} is unknown) is the
-                // midpoint fetched to test the segment.
+                // the ray without a fetch; only there is the midpoint fetched to test the
+                // segment. Where v_{k−1} was not carried (the ray's first sample in this brick,
+                // or after a leap) it is fetched, so that the test, and so the segment, is the
+                // same whichever brick draws it.
                 vm = 0.5 * (v + vb);
-                if (!curveKnown || !(abs(vb - 2.0 * v + behind) <= preCurve)) {
+                if (!curveKnown) behind = fetch(base + float(k - 1) * ds * dir);
+                if (!(abs(vb - 2.0 * v + behind) <= preCurve)) {
                     float mid = fetch(base + (float(k) + 0.5) * ds * dir);
                     if (finite(mid)) vm = mid;
                 }

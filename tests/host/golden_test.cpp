@@ -1,12 +1,18 @@
 // Golden tests: the same scene rendered with 1, 2, 3, 4, 7 and 8 render ranks matches the
 // single-process render. With --brick-res native every sample is the same trilinear value of
-// the same voxels on every rank count, so only float rounding differs (PSNR ≥ 50 dB, max
-// channel error ≤ 2/255); these runs take every sample (--early-termination 1), since a brick
-// cannot see that the bricks in front already made a pixel opaque. Resampled to 256³ each
+// the same voxels on every rank count, so only float rounding differs (measured: max channel
+// error ≤ 6e-4, PSNR ≥ 105 dB — rounding that tips pre-integration's midpoint test in a few
+// pixels; the slicer's images differed by 3e-5); these runs take every sample (--early-termination
+// 1), since a brick cannot see that the bricks in front already made a pixel opaque. The bounds are
+// set by what they must catch: a sample missed or drawn twice along a seam moves the pixels on it
+// by one sample's opacity, ≥ 3e-3 here (tests/node cites the same), and a seam line of such pixels
+// in a 160² image is ~72 dB — so max error ≤ 1e-3 and PSNR ≥ 90 dB. Resampled to 256³ each
 // brick's grid differs with the decomposition, so samples differ by the resampler's
-// reconstruction error (PSNR ≥ 40 dB). Every style of both methods, with the default early
-// termination at 0.99 (each brick stops on its own: up to 1% of a pixel behind an opaque
-// brick), holds ≥ 45 dB against the 1-rank image at 3 and 8 render ranks.
+// reconstruction error (measured 47–54 dB, max 0.11): PSNR ≥ 40 dB and max ≤ 0.2, where a
+// brick missing or drawn twice moves its pixels by its opacity (0.3–0.9 for this transfer
+// function). Every style of both methods, with the default early termination at 0.99 (each
+// brick stops on its own: up to 1% of a pixel behind an opaque brick), holds ≥ 45 dB against
+// the 1-rank image at 3 and 8 render ranks.
 // A failure writes the difference image next to the renders.
 #include <gtest/gtest.h>
 
@@ -81,21 +87,21 @@ TEST(Golden, NativeBricksMatchTheSingleRankRender) {
     compareRankCounts(
         "native",
         "--volume " + goldenVolume() + " --brick-res native --size 160x160 --early-termination 1",
-        50.0, 2.0 / 255.0);
+        90.0, 1e-3);
 }
 
 TEST(Golden, ResampledBricksMatchTheSingleRankRender) {
     compareRankCounts(
         "resampled",
         "--volume " + goldenVolume() + " --brick-res 256 --size 160x160 --early-termination 1",
-        40.0, 1.0);
+        40.0, 0.2);
 }
 
 TEST(Golden, OrthographicNativeBricksMatch) {
     compareRankCounts("ortho",
                       "--volume sphere:48 --brick-res native --size 96x80 "
                       "--parallel-scale 1.2 --sample-distance 0.03 --early-termination 1",
-                      50.0, 2.0 / 255.0);
+                      90.0, 1e-3);
 }
 
 // Every style and both methods are seamless: 3 and 8 render ranks against the 1-rank image,
