@@ -26,14 +26,13 @@ GLuint compile(GLenum type, const std::vector<const char*>& sources, const std::
     return shader;
 }
 
-}  // namespace
-
-GLuint linkComputeProgram(const char* source, const std::string& what) {
-    const GLuint cs = compile(GL_COMPUTE_SHADER, {"#version 450 core\n", source}, what);
+// Links the compiled `shaders` into a program and deletes them. Throws kdswap::Error with the
+// linker's log, naming `what`, when that fails.
+GLuint link(const std::vector<GLuint>& shaders, const std::string& what) {
     const GLuint program = glCreateProgram();
-    glAttachShader(program, cs);
+    for (GLuint shader : shaders) glAttachShader(program, shader);
     glLinkProgram(program);
-    glDeleteShader(cs);
+    for (GLuint shader : shaders) glDeleteShader(shader);
     GLint ok = 0;
     glGetProgramiv(program, GL_LINK_STATUS, &ok);
     if (!ok) {
@@ -43,6 +42,12 @@ GLuint linkComputeProgram(const char* source, const std::string& what) {
         throw Error(fmt("OSMesa: linking the ", what, " program failed: ", log));
     }
     return program;
+}
+
+}  // namespace
+
+GLuint linkComputeProgram(const char* source, const std::string& what) {
+    return link({compile(GL_COMPUTE_SHADER, {"#version 450 core\n", source}, what)}, what);
 }
 
 std::string ShaderVariant::defines() const {
@@ -107,21 +112,7 @@ Program& ProgramCache::get(const ShaderVariant& variant) {
         glDeleteShader(vs);
         throw;
     }
-    const GLuint program = glCreateProgram();
-    glAttachShader(program, vs);
-    glAttachShader(program, fs);
-    glLinkProgram(program);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        char log[8192] = {0};
-        glGetProgramInfoLog(program, sizeof log, nullptr, log);
-        glDeleteProgram(program);
-        throw Error(
-            fmt("OSMesa: linking the ", methodName(variant.method), " program failed: ", log));
-    }
+    const GLuint program = link({vs, fs}, methodName(variant.method));
     return programs_.emplace(key, Program(program)).first->second;
 }
 

@@ -40,9 +40,11 @@ void truncateFile(const std::string& path, long keep) {
 }
 
 // Runs `render ARGS` (which name the output) and checks the failure contract: exit code 1 from
-// every rank within 30 s, one error line holding `needle`, nothing written under `dir`.
+// every rank within 30 s, one error line holding `needle`, nothing written under `dir` (its
+// listing as it was before the run).
 void expectFailureAt(const std::string& dir, const std::string& name, const std::string& args,
                      const std::string& needle) {
+    const std::vector<std::string> before = listDir(dir);
     const RunResult r = runKdswap(kRanks, "render " + args, 30);
     SCOPED_TRACE(name + ": " + r.output);
     EXPECT_NE(r.status, 0);
@@ -59,7 +61,7 @@ void expectFailureAt(const std::string& dir, const std::string& name, const std:
          p = r.output.find("error: ", p + 1))
         ++lines;
     EXPECT_EQ(lines, 1u);
-    EXPECT_TRUE(listDir(dir).empty()) << "an output file was left behind";
+    EXPECT_EQ(listDir(dir), before) << "an output file was left behind";
 }
 
 // The same with an output path in a fresh folder of its own.
@@ -158,11 +160,7 @@ TEST_F(BadInput, OutputThatIsAnInput) {
     const auto expectRefused = [&](const std::string& name, const std::string& args,
                                    const std::string& needle, const std::string& input,
                                    const std::string& before) {
-        const RunResult r = runKdswap(kRanks, "render " + args, 30);
-        SCOPED_TRACE(name + ": " + r.output);
-        for (int rank = 0; rank < kRanks; ++rank) EXPECT_EQ(r.rankCodes[rank], 1) << rank;
-        EXPECT_LT(r.seconds, 30.0);
-        EXPECT_NE(r.output.find(needle), std::string::npos) << "expected '" << needle << "'";
+        expectFailureAt(dir_, name, args, needle);
         std::ifstream in(input);
         const std::string after((std::istreambuf_iterator<char>(in)),
                                 std::istreambuf_iterator<char>());
