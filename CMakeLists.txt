@@ -28,6 +28,15 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
+# The reference NIfTI library (Debian's libnifti2-dev): qform quaternions to matrices and back.
+# Found by hand: Debian 12's NIFTIConfig.cmake names /usr/lib/libznz.so.3.0.0, which the
+# package installs under the multiarch folder instead.
+find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
+find_library(ZNZ_LIBRARY znz REQUIRED)
+find_path(NIFTI_INCLUDE_DIR nifti/nifti2_io.h REQUIRED)
+add_library(kdswap_nifti INTERFACE)
+target_include_directories(kdswap_nifti INTERFACE ${NIFTI_INCLUDE_DIR}/nifti)
+target_link_libraries(kdswap_nifti INTERFACE ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB m)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
@@ -51,7 +60,7 @@ file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(kdswap_core STATIC ${KDSWAP_CORE_SOURCES})
 target_include_directories(kdswap_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kdswap_core PUBLIC glm::glm PRIVATE kdswap_warnings OpenEXR::OpenEXR
-                      PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
+                      PNG::PNG ZLIB::ZLIB kdswap_nifti nlohmann_json::nlohmann_json)
 
 # Compositor: serial reference and binary swap, MPI behind a thin communicator seam. No GL.
 file(GLOB KDSWAP_COMPOSITOR_SOURCES CONFIGURE_DEPENDS compositor/*.cpp)

@@ -108,13 +108,31 @@ int run(int argc, char** argv) {
     }
     int exitCode = 1;
     if (comp::agreeOnSuccess(world, kHost, failure)) {
-        // The data range (for the default transfer function) and the non-finite count.
-        double range[2] = {rank ? -rank->minValue() : -HUGE_VAL,
-                           rank ? rank->maxValue() : -HUGE_VAL};
-        double globalRange[2] = {0.0, 0.0};
-        KDSWAP_MPI(MPI_Allreduce(range, globalRange, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD));
-        long long nonFinite = 0, mine = rank ? rank->nonFinite() : 0;
-        KDSWAP_MPI(MPI_Reduce(&mine, &nonFinite, 1, MPI_LONG_LONG, MPI_SUM, kHost, MPI_COMM_WORLD));
+        // Per volume: the data range (for the default transfer function), the non-finite
+        // count, and a label map's label values present.
+        const int volumes = static_cast<int>(setup.brick.volumes.size());
+        std::vector<VolumeData> data(static_cast<std::size_t>(volumes));
+        std::vector<long long> nonFinite(static_cast<std::size_t>(volumes), 0);
+        for (int i = 0; i < volumes; ++i) {
+            double range[2] = {rank ? -rank->minValue(i) : -HUGE_VAL,
+                               rank ? rank->maxValue(i) : -HUGE_VAL};
+            double globalRange[2] = {0.0, 0.0};
+            KDSWAP_MPI(MPI_Allreduce(range, globalRange, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD));
+            VolumeData& d = data[static_cast<std::size_t>(i)];
+            d.min = -globalRange[0];
+            d.max = globalRange[1];
+            long long mine = rank ? rank->nonFinite(i) : 0;
+            KDSWAP_MPI(MPI_Reduce(&mine, &nonFinite[static_cast<std::size_t>(i)], 1, MPI_LONG_LONG,
+                                  MPI_SUM, kHost, MPI_COMM_WORLD));
+            if (setup.brick.volumes[static_cast<std::size_t>(i)].label) {
+                std::vector<std::uint8_t> present(kMaxLabels / 8, 0);
+                if (rank) present = rank->labelsPresent(i);
+                d.labels.assign(present.size(), 0);
+                KDSWAP_MPI(MPI_Allreduce(present.data(), d.labels.data(),
+                                         static_cast<int>(present.size()), MPI_UNSIGNED_CHAR,
+                                         MPI_BOR, MPI_COMM_WORLD));
+            }
+        }
 
         // 3. The frames: the host drives, the render ranks follow its messages.
         node::FrameBuffers buffers(setup.sharedFrames);
@@ -123,10 +141,12 @@ int run(int argc, char** argv) {
             int status = 1;
             Scene scene;
             try {
-                if (nonFinite > 0)
-                    logWarning(fmt(host.options.volume, ": ", nonFinite,
-                                   " non-finite voxels (NaN/Inf) are treated as transparent"));
-                scene = resolveScene(host, -globalRange[0], globalRange[1]);
+                for (int i = 0; i < volumes; ++i)
+                    if (nonFinite[static_cast<std::size_t>(i)] > 0)
+                        logWarning(fmt(host.options.volumeAt(i).volume, ": ",
+                                       nonFinite[static_cast<std::size_t>(i)],
+                                       " non-finite voxels (NaN/Inf) are treated as transparent"));
+                scene = resolveScene(host, data);
                 status = 0;
             } catch (const Error& e) {
                 logError(e.what());

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -142,13 +143,19 @@ int bench(int argc, char** argv) {
     // The bricks of a k-d decomposition into `bricks`, rendered one after another here: what
     // the decomposition costs, apart from processes sharing cores.
     std::vector<std::unique_ptr<node::RenderRank>> ranks;
-    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    std::vector<VolumeData> data(setup.brick.volumes.size());
+    for (VolumeData& d : data) d.min = HUGE_VAL, d.max = -HUGE_VAL;
     for (int b = 0; b < bricks; ++b) {
         ranks.push_back(std::make_unique<node::RenderRank>(self, setup.brick, bricks, b));
-        lo = std::min(lo, ranks.back()->minValue());
-        hi = std::max(hi, ranks.back()->maxValue());
+        for (std::size_t i = 0; i < data.size(); ++i) {
+            data[i].min = std::min(data[i].min, double(ranks.back()->minValue(int(i))));
+            data[i].max = std::max(data[i].max, double(ranks.back()->maxValue(int(i))));
+            const auto& present = ranks.back()->labelsPresent(int(i));
+            data[i].labels.resize(present.size());
+            for (std::size_t k = 0; k < present.size(); ++k) data[i].labels[k] |= present[k];
+        }
     }
-    const Scene scene = resolveScene(host, lo, hi);
+    const Scene scene = resolveScene(host, data);
     std::printf("kdswap bench render: %s, %dx%d, %d brick(s) in one process, LP_NUM_THREADS=%s\n",
                 host.options.volume.c_str(), host.options.width, host.options.height, bricks,
                 std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "default");
@@ -163,11 +170,8 @@ int bench(int argc, char** argv) {
         v.apply(variant.options);
         validateOptions(variant.options);
         const Scene vs =
-            variant.options.style.gradientOpacity ? resolveScene(variant, lo, hi) : scene;
-        FrameMessage message;
-        message.params = frameParams(variant, vs, 0);
-        message.transferTable = vs.tf.table();
-        if (message.params.style.gradientOpacity) message.gradientOpacity = vs.gradientOpacity;
+            variant.options.style.gradientOpacity ? resolveScene(variant, data) : scene;
+        const FrameMessage message = frameMessage(variant, vs, 0);
         comp::Frame frame;
         frame.width = message.params.width, frame.height = message.params.height;
         const std::size_t pixels = static_cast<std::size_t>(frame.width) * frame.height;

@@ -5,29 +5,51 @@
 // record timings. The render ranks run the same collectives from node/render_rank.h.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "compositor/communicator.h"
 #include "host/setup.h"
 #include "node/render_rank.h"
 #include "src/camera.h"
+#include "src/frame_message.h"
 #include "src/gradient_opacity.h"
 #include "src/transfer_function.h"
 
 namespace kdswap::host {
 
-// What the frames are made of, resolved once on the host before the first frame.
-struct Scene {
-    TransferFunction tf;
-    GradientOpacity gradientOpacity;  // filled when the style uses it
-    Camera baseCamera;
+// One volume's tables in a fused scene.
+struct LayerScene {
+    TransferFunction tf;            // scalar volumes
+    std::vector<glm::vec4> labels;  // label maps: straight RGBA per label value
+    std::vector<float> weight;      // weight fusion: kWeightTableSize entries, else empty
+    double weightMin = 0.0, weightMax = 1.0;
 };
 
-// Resolves the scene from the options, the volume and the data range: the default grey ramp
-// when no transfer function was given, the camera, the gradient-opacity table. Throws
+// What the frames are made of, resolved once on the host before the first frame.
+struct Scene {
+    TransferFunction tf;              // the first volume's
+    GradientOpacity gradientOpacity;  // filled when the style uses it
+    Camera baseCamera;
+    std::vector<LayerScene> layers;  // every volume's, when host.fused()
+};
+
+// What the render ranks found in each volume's bricks.
+struct VolumeData {
+    double min = 0.0, max = 0.0;       // finite resampled values
+    std::vector<std::uint8_t> labels;  // label maps: the values present (RenderRank::labelsPresent)
+};
+
+// Resolves the scene from the options, the volumes and their data: the default grey ramp
+// when no transfer function was given, the label and weight tables, the camera, the
+// gradient-opacity table. Warns of labels present but missing from a table. Throws
 // kdswap::Error.
-Scene resolveScene(HostState& host, double dataMin, double dataMax);
+Scene resolveScene(HostState& host, const std::vector<VolumeData>& data);
 
 // The frame parameters of frame `frame` of the orbit.
 RenderParams frameParams(const HostState& host, const Scene& scene, int frame);
+// Those parameters with the tables they need: the message the host broadcasts.
+FrameMessage frameMessage(const HostState& host, const Scene& scene, int frame);
 
 // Runs the frames until the last one, a failure on any rank, or a failed write; returns the
 // exit code (the same every rank's loop returns). `status` ≠ 0 aborts before the first frame

@@ -16,6 +16,7 @@
 
 #include "host/parse_helpers.h"
 #include "host/style_options.h"
+#include "host/volume_flags.h"
 #include "src/json_document.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
@@ -59,6 +60,94 @@ std::string sceneRelative(const std::string& sceneFolder, const std::string& pat
     return sceneFolder + "/" + path;
 }
 
+// A 4×4 matrix written as four rows of four numbers (row-major, as printed).
+glm::dmat4 matrix4(const Json& j, const std::string& what) {
+    if (!j.is_array() || j.size() != 4)
+        throw Error(fmt(what, ": expected 4 rows of 4 numbers, [[...], [...], [...], [...]]"));
+    glm::dmat4 m(1.0);
+    for (int r = 0; r < 4; ++r) {
+        const Json& row = j[static_cast<std::size_t>(r)];
+        if (!row.is_array() || row.size() != 4)
+            throw Error(fmt(what, ": row ", r, ": expected 4 numbers"));
+        for (int c = 0; c < 4; ++c)
+            m[c][r] = number(row[static_cast<std::size_t>(c)], fmt(what, "[", r, "][", c, "]"));
+    }
+    return m;
+}
+
+void applySceneTransferFunction(const Json& t, const std::string& what, const std::string& folder,
+                                VolumeOptions& v) {
+    if (t.is_string()) {
+        const std::string name = t.get<std::string>();
+        const std::string resolved = resolvePreset(name);
+        v.transferFunction = resolved == name ? sceneRelative(folder, name) : resolved;
+        v.transferFunctionJson.clear();
+    } else {
+        v.transferFunctionJson = t.dump();
+        v.transferFunctionWhat = what;
+        v.transferFunction.clear();
+    }
+}
+
+RawLayout sceneRaw(const Json& r, const std::string& rw) {
+    checkKeys(r, rw, {"dims", "type", "spacing", "endian", "skip"});
+    RawLayout layout;
+    if (!r.contains("dims")) throw Error(fmt(rw, ": missing field 'dims'"));
+    const glm::dvec3 d = vec3(r["dims"], rw + ".dims");
+    layout.dims = glm::ivec3(d);
+    if (glm::dvec3(layout.dims) != d) throw Error(fmt(rw, ".dims: expected integers"));
+    if (r.contains("type"))
+        layout.type = parseScalarType(string(r["type"], rw + ".type"), rw + ".type");
+    if (r.contains("spacing")) layout.spacing = vec3(r["spacing"], rw + ".spacing");
+    if (r.contains("endian"))
+        layout.bigEndian = parseEndian(string(r["endian"], rw + ".endian"), rw + ".endian");
+    if (r.contains("skip")) layout.skipBytes = integer(r["skip"], rw + ".skip");
+    return layout;
+}
+
+// A volume object: "volume" (which may also give the global brick_res) or an entry of
+// "volumes".
+void applySceneVolume(const Json& v, const std::string& what, const std::string& folder,
+                      VolumeOptions& o) {
+    checkKeys(v, what,
+              {"path", "raw", "brick_res", "style", "transform", "transfer_function", "visible",
+               "label", "weight_by"});
+    if (v.contains("style")) applySceneStyle(v["style"], what + ".style", folder, o);
+    if (v.contains("path")) o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
+    if (v.contains("transform")) o.transform = matrix4(v["transform"], what + ".transform");
+    if (v.contains("raw")) o.raw = sceneRaw(v["raw"], what + ".raw");
+    if (v.contains("transfer_function"))
+        applySceneTransferFunction(v["transfer_function"], what + ".transfer_function", folder, o);
+    if (v.contains("visible")) o.visible = boolean(v["visible"], what + ".visible");
+    if (v.contains("label")) {
+        const Json& l = v["label"];
+        const std::string w = what + ".label";
+        if (l.is_boolean()) {
+            o.label = l.get<bool>();
+        } else {
+            if (!l.is_object()) throw Error(fmt(w, ": expected true, false or an object"));
+            checkKeys(l, w, {"table", "hide", "opacity"});
+            o.label = true;
+            if (l.contains("table"))
+                o.labelTable = sceneRelative(folder, string(l["table"], w + ".table"));
+            if (l.contains("hide")) {
+                if (!l["hide"].is_array()) throw Error(fmt(w, ".hide: expected a list of labels"));
+                for (const Json& h : l["hide"]) o.labelHide.push_back(integer(h, w + ".hide"));
+            }
+            if (l.contains("opacity")) o.labelOpacity = number(l["opacity"], w + ".opacity");
+        }
+    }
+    if (v.contains("weight_by")) {
+        const Json& wb = v["weight_by"];
+        const std::string w = what + ".weight_by";
+        checkKeys(wb, w, {"volume", "map"});
+        if (!wb.contains("volume") || !wb.contains("map"))
+            throw Error(fmt(w, ": expected {\"volume\": N (1-based), \"map\": FILE}"));
+        o.weightBy = integer(wb["volume"], w + ".volume") - 1;
+        o.weightFile = sceneRelative(folder, string(wb["map"], w + ".map"));
+    }
+}
+
 }  // namespace
 
 std::string framePath(const std::string& out, int frame, int frames) {
@@ -87,55 +176,46 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     if (!scene.is_object()) throw Error(fmt(path, ": expected a scene object"));
     const std::string folder = folderOf(path);
     checkKeys(scene, path,
-              {"volume", "transfer_function", "camera", "render", "image", "animation", "output",
-               "clip"});
+              {"volume", "volumes", "fusion", "transfer_function", "camera", "render", "image",
+               "animation", "output", "clip"});
+    if (scene.contains("volume") && scene.contains("volumes"))
+        throw Error(fmt(path, ": both 'volume' and 'volumes' given: expected one"));
     if (scene.contains("volume")) {
         const Json& v = scene["volume"];
         const std::string what = path + ": volume";
         if (v.is_string()) {
             o.volume = sceneRelative(folder, v.get<std::string>());
         } else {
-            checkKeys(v, what, {"path", "raw", "brick_res", "style"});
-            if (v.contains("style")) applySceneStyle(v["style"], what + ".style", folder, o);
-            if (v.contains("path"))
-                o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
+            applySceneVolume(v, what, folder, o);
             if (v.contains("brick_res")) {
                 const Json& b = v["brick_res"];
                 o.brickRes = parseBrickRes(b.is_string() ? b.get<std::string>() : b.dump(),
                                            what + ".brick_res");
             }
-            if (v.contains("raw")) {
-                const Json& r = v["raw"];
-                const std::string rw = what + ".raw";
-                checkKeys(r, rw, {"dims", "type", "spacing", "endian", "skip"});
-                RawLayout layout;
-                if (!r.contains("dims")) throw Error(fmt(rw, ": missing field 'dims'"));
-                const glm::dvec3 d = vec3(r["dims"], rw + ".dims");
-                layout.dims = glm::ivec3(d);
-                if (glm::dvec3(layout.dims) != d) throw Error(fmt(rw, ".dims: expected integers"));
-                if (r.contains("type"))
-                    layout.type = parseScalarType(string(r["type"], rw + ".type"), rw + ".type");
-                if (r.contains("spacing")) layout.spacing = vec3(r["spacing"], rw + ".spacing");
-                if (r.contains("endian"))
-                    layout.bigEndian =
-                        parseEndian(string(r["endian"], rw + ".endian"), rw + ".endian");
-                if (r.contains("skip")) layout.skipBytes = integer(r["skip"], rw + ".skip");
-                o.raw = layout;
-            }
         }
     }
+    if (scene.contains("volumes")) {
+        const Json& list = scene["volumes"];
+        const std::string what = path + ": volumes";
+        if (!list.is_array() || list.empty() || list.size() > kMaxVolumes)
+            throw Error(fmt(what, ": expected a list of 1 to ", kMaxVolumes, " volume objects"));
+        o.moreVolumes.assign(list.size() - 1, VolumeOptions{});
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            const std::string w = fmt(what, "[", i, "]");
+            if (!list[i].is_object()) throw Error(fmt(w, ": expected a volume object"));
+            if (!list[i].contains("path")) throw Error(fmt(w, ": missing field 'path'"));
+            if (list[i].contains("brick_res"))
+                throw Error(fmt(w,
+                                ".brick_res: one grid serves every volume: give it as "
+                                "render.brick_res"));
+            applySceneVolume(list[i], w, folder, o.volumeAt(static_cast<int>(i)));
+        }
+    }
+    if (scene.contains("fusion"))
+        o.fusion = parseFusion(string(scene["fusion"], path + ": fusion"), path + ": fusion");
     if (scene.contains("transfer_function")) {
         const Json& t = scene["transfer_function"];
-        if (t.is_string()) {
-            const std::string name = t.get<std::string>();
-            const std::string resolved = resolvePreset(name);
-            o.transferFunction = resolved == name ? sceneRelative(folder, name) : resolved;
-            o.transferFunctionJson.clear();
-        } else {
-            o.transferFunctionJson = t.dump();
-            o.transferFunctionWhat = path + ": transfer_function";
-            o.transferFunction.clear();
-        }
+        applySceneTransferFunction(t, path + ": transfer_function", folder, o);
     }
     if (scene.contains("camera")) {
         const Json& c = scene["camera"];
@@ -168,10 +248,15 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     if (scene.contains("render")) {
         const Json& r = scene["render"];
         const std::string what = path + ": render";
-        checkKeys(
-            r, what,
-            {"sample_distance", "opacity_unit_distance", "depth_threshold", "method",
-             "classification", "early_termination", "empty_space_skipping", "occlusion_pass"});
+        checkKeys(r, what,
+                  {"sample_distance", "opacity_unit_distance", "depth_threshold", "method",
+                   "classification", "early_termination", "empty_space_skipping", "occlusion_pass",
+                   "brick_res"});
+        if (r.contains("brick_res")) {
+            const Json& b = r["brick_res"];
+            o.brickRes =
+                parseBrickRes(b.is_string() ? b.get<std::string>() : b.dump(), what + ".brick_res");
+        }
         applySceneMethod(r, what, o);
         if (r.contains("sample_distance"))
             o.sampleDistance = number(r["sample_distance"], what + ".sample_distance");
@@ -230,10 +315,16 @@ void checkOutputsAreNotInputs(const RenderOptions& o) {
     struct Input {
         std::string path, what;
     };
-    const std::vector<Input> inputs = {{o.volume, "the input volume"},
-                                       {o.transferFunction, "the transfer function"},
-                                       {o.gradientOpacity, "the gradient-opacity file"},
-                                       {o.sceneFile, "the scene file"}};
+    std::vector<Input> inputs = {{o.sceneFile, "the scene file"}};
+    for (int i = 0; i < o.volumeCount(); ++i) {
+        const VolumeOptions& v = o.volumeAt(i);
+        for (const auto& [file, what] : {std::pair{v.volume, "an input volume"},
+                                         {v.transferFunction, "a transfer function"},
+                                         {v.gradientOpacity, "a gradient-opacity file"},
+                                         {v.labelTable, "a label table"},
+                                         {v.weightFile, "a weight map"}})
+            inputs.push_back({file, what});
+    }
     std::vector<std::pair<struct stat, const Input*>> files;
     for (const Input& in : inputs) {
         struct stat st {};
@@ -260,6 +351,30 @@ void validateOptions(const RenderOptions& o) {
         throw Error(
             "--volume: missing; expected a file path or a generator "
             "(marschner-lobb[:N], sphere[:N])");
+    for (int i = 1; i < o.volumeCount(); ++i)
+        if (o.volumeAt(i).volume.empty())
+            throw Error(fmt("volume ", i + 1,
+                            ": missing its path (--volume FILE, or 'path' in "
+                            "the scene's volumes)"));
+    for (int i = 0; i < o.volumeCount(); ++i) {
+        const VolumeOptions& v = o.volumeAt(i);
+        const std::string what = fmt("volume ", i + 1, " (", v.volume, ")");
+        if (v.weightBy >= 0 || !v.weightFile.empty()) {
+            if (v.weightBy < 0 || v.weightBy >= o.volumeCount() || v.weightBy == i)
+                throw Error(fmt(what, ": --weight-by ", v.weightBy + 1,
+                                ": expected another volume's number, 1 to ", o.volumeCount()));
+            if (o.fusion != Fusion::Weight)
+                throw Error(fmt(what, ": --weight-by needs --fusion weight (not ",
+                                fusionName(o.fusion), ")"));
+        }
+        if (!(v.labelOpacity >= 0.0 && v.labelOpacity <= 1.0))
+            throw Error(fmt(what, ": --label-opacity ", v.labelOpacity, ": expected 0 to 1"));
+        if (!v.label && (!v.labelTable.empty() || !v.labelHide.empty()))
+            throw Error(fmt(what, ": a label table or hidden labels need --label"));
+    }
+    if (o.fusion == Fusion::Channels && o.volumeCount() > 3)
+        throw Error(fmt("--fusion channels: ", o.volumeCount(),
+                        " volumes; expected at most 3 (red, green, blue)"));
     if (o.width < 1 || o.height < 1 || o.width > kMaxImageSize || o.height > kMaxImageSize)
         throw Error(fmt("--size ", o.width, "x", o.height, ": expected width and height in 1..",
                         kMaxImageSize));
@@ -311,25 +426,26 @@ Command parseCommandLine(int argc, char** argv) {
 
     // render
     CLI::App* render = app.add_subcommand("render", "Render a volume across the MPI ranks");
-    std::string volume, rawDims, rawType = "u8", rawSpacing = "1,1,1", rawEndian = "little";
-    long long rawSkip = 0;
-    std::string scene, tf, size, position, focal, up, brickRes, background, out, stats, maxMemory;
+    std::string volume;
+    std::string scene, size, position, focal, up, brickRes, background, out, stats, maxMemory;
     std::string exrPixel;
     double parallelScale = 0, viewAngle = 0, sampleDistance = 0, unitDistance = 0;
     int frames = 1;
     double orbit = 0;
     bool depth = false, quiet = false;
-    render->add_option("--volume", volume, "Volume file, or marschner-lobb[:N] / sphere[:N]");
-    render->add_option("--raw-dims", rawDims, "Raw file dims X,Y,Z");
-    render->add_option("--raw-type", rawType, "Raw voxel type: u8 i8 u16 i16 u32 i32 f32 f64");
-    render->add_option("--raw-spacing", rawSpacing, "Raw voxel spacing sx,sy,sz");
-    render->add_option("--raw-endian", rawEndian, "Raw byte order: little or big");
-    render->add_option("--raw-skip", rawSkip, "Raw header bytes to skip");
+    render->add_option("--volume", volume,
+                       "Volume file, or marschner-lobb[:N] / sphere[:N]; repeat for several "
+                       "volumes, each followed by its own flags (docs/fusion.md)");
+    const RawFlags rawFlags(render);
+    const VolumeFlags volumeFlags(render);
+    std::string fusion;
+    render->add_option("--fusion", fusion,
+                       "How several volumes combine: alternate, intermix (default), weight, "
+                       "channels or priority");
     render->add_option("--scene", scene, "Scene JSON file (flags override it)");
     render->add_option("--max-memory", maxMemory,
                        "Memory a render rank may use for its brick, e.g. 4G (default: 3/4 of "
                        "physical memory shared by the node's ranks)");
-    render->add_option("--tf", tf, "Transfer function: preset name (mri, ct) or ParaView JSON");
     render->add_option("--size", size, "Image size WxH (default 512x512)");
     render->add_option("--camera-position", position, "Camera position x,y,z");
     render->add_option("--camera-focal-point", focal, "Camera focal point x,y,z");
@@ -371,11 +487,7 @@ Command parseCommandLine(int argc, char** argv) {
         app.add_subcommand("info", "Print a volume's dims, type, spacing, origin, range");
     std::string infoPath;
     info->add_option("path", infoPath, "Volume file or generator")->required();
-    info->add_option("--raw-dims", rawDims, "Raw file dims X,Y,Z");
-    info->add_option("--raw-type", rawType, "Raw voxel type");
-    info->add_option("--raw-spacing", rawSpacing, "Raw voxel spacing sx,sy,sz");
-    info->add_option("--raw-endian", rawEndian, "Raw byte order");
-    info->add_option("--raw-skip", rawSkip, "Raw header bytes to skip");
+    const RawFlags infoRaw(info);
 
     // compare
     CLI::App* compare = app.add_subcommand(
@@ -388,9 +500,21 @@ Command parseCommandLine(int argc, char** argv) {
     compare->add_option("--diff", compareOptions.diff, "Write |a - b| x gain to this PNG");
     compare->add_option("--diff-gain", compareOptions.diffGain, "Gain of --diff (10)");
 
+    // `render`'s words split by volume (host/volume_flags.h); the first list is parsed here.
+    std::vector<std::vector<std::string>> segments(1);
+    std::vector<std::string> words;
+    for (int i = 1; i < argc; ++i) words.emplace_back(argv[i]);
+    if (words.size() > 1 && words[0] == "render") {
+        segments = splitVolumes(std::vector<std::string>(words.begin() + 1, words.end()));
+        words.assign(1, "render");
+        words.insert(words.end(), segments[0].begin(), segments[0].end());
+        if (segments.size() > static_cast<std::size_t>(kMaxVolumes))
+            throw Error(
+                fmt("--volume: ", segments.size(), " volumes; expected at most ", kMaxVolumes));
+    }
     Command command;
     try {
-        app.parse(argc, argv);
+        app.parse(std::vector<std::string>(words.rbegin(), words.rend()));
     } catch (const CLI::CallForHelp&) {
         command.exitMessage = app.help();
         return command;
@@ -403,25 +527,6 @@ Command parseCommandLine(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         throw Error(fmt(e.what(), " (see kdswap --help)"));
     }
-
-    auto rawLayout = [&](const CLI::App* sub) -> std::optional<RawLayout> {
-        if (!sub->count("--raw-dims")) {
-            for (const char* f : {"--raw-type", "--raw-spacing", "--raw-endian", "--raw-skip"})
-                if (sub->count(f)) throw Error(fmt(f, ": needs --raw-dims too"));
-            return std::nullopt;
-        }
-        RawLayout layout;
-        const auto d = parseNumbers(rawDims, "--raw-dims", 3, "three integers X,Y,Z");
-        layout.dims = glm::ivec3(d[0], d[1], d[2]);
-        if (glm::dvec3(layout.dims) != glm::dvec3(d[0], d[1], d[2]))
-            throw Error(fmt("--raw-dims '", rawDims, "': expected three integers X,Y,Z"));
-        layout.type = parseScalarType(rawType, "--raw-type");
-        layout.spacing = parseVec3(rawSpacing, "--raw-spacing");
-        layout.bigEndian = parseEndian(rawEndian, "--raw-endian");
-        if (rawSkip < 0) throw Error(fmt("--raw-skip ", rawSkip, ": expected bytes ≥ 0"));
-        layout.skipBytes = rawSkip;
-        return layout;
-    };
 
     if (compare->parsed()) {
         if (!(compareOptions.threshold >= 0.0))
@@ -436,7 +541,8 @@ Command parseCommandLine(int argc, char** argv) {
     if (info->parsed()) {
         command.kind = CommandKind::Info;
         command.info.volume = infoPath;
-        command.info.raw = rawLayout(info);
+        RawLayout layout;
+        if (infoRaw.apply(info, layout)) command.info.raw = layout;
         return command;
     }
 
@@ -448,10 +554,34 @@ Command parseCommandLine(int argc, char** argv) {
     }
     if (render->count("--max-memory")) o.maxMemory = parseByteSize(maxMemory, "--max-memory");
     if (render->count("--volume")) o.volume = volume;
-    if (auto raw = rawLayout(render)) o.raw = raw;
-    if (render->count("--tf")) {
-        o.transferFunction = resolvePreset(tf);
-        o.transferFunctionJson.clear();
+    RawLayout layout;
+    if (rawFlags.apply(render, layout)) o.raw = layout;
+    volumeFlags.apply(render, o, "");
+    if (render->count("--fusion")) o.fusion = parseFusion(fusion, "--fusion");
+    // The volumes after the first: each its own flags over what the scene said of it.
+    for (std::size_t k = 1; k < segments.size(); ++k) {
+        const std::string what = fmt("volume ", k + 1, ": ");
+        CLI::App volumeApp{"one volume of kdswap render", "kdswap render --volume"};
+        std::string path;
+        volumeApp.add_option("--volume", path)->required();
+        const RawFlags raw(&volumeApp);
+        const VolumeFlags flags(&volumeApp);
+        const StyleFlags style(&volumeApp);
+        std::vector<std::string> volumeWords(segments[k].rbegin(), segments[k].rend());
+        try {
+            volumeApp.parse(volumeWords);
+        } catch (const CLI::ParseError& e) {
+            throw Error(fmt(what, e.what(), " (see kdswap render --help)"));
+        }
+        if (o.moreVolumes.size() < k) o.moreVolumes.resize(k);
+        RenderOptions styled;
+        static_cast<VolumeOptions&>(styled) = o.moreVolumes[k - 1];
+        style.apply(&volumeApp, styled);
+        VolumeOptions& v = o.moreVolumes[k - 1];
+        v = static_cast<const VolumeOptions&>(styled);
+        v.volume = path;
+        if (raw.apply(&volumeApp, layout)) v.raw = layout;
+        flags.apply(&volumeApp, v, what);
     }
     if (render->count("--size")) parseSize(size, "--size", o);
     if (render->count("--camera-position")) {

@@ -17,13 +17,43 @@ namespace kdswap::host {
 
 constexpr int kMaxImageSize = 16384;
 
-struct RenderOptions {
-    std::string volume;                    // file path or generator spec
-    std::optional<RawLayout> raw;          // layout of a headerless raw file
-    BrickResolution brickRes{false, 256};  // default: 256³ per brick
-    std::string transferFunction;          // preset name, file path, or empty (grey ramp)
-    std::string transferFunctionJson;      // inline preset from the scene file
-    std::string transferFunctionWhat;      // where the inline preset came from, for messages
+// One volume of the scene and how it is drawn. The first volume's are RenderOptions' own
+// (a one-volume scene is what it always was); the others, from `--volume` repeated or the
+// scene's "volumes", are RenderOptions::moreVolumes.
+struct VolumeOptions {
+    std::string volume;                   // file path or generator spec
+    std::optional<RawLayout> raw;         // layout of a headerless raw file
+    std::optional<glm::dmat4> transform;  // scene "transform": world from the file's world
+    std::string transferFunction;         // preset name, file path, or empty (grey ramp)
+    std::string transferFunctionJson;     // inline preset from the scene file
+    std::string transferFunctionWhat;     // where the inline preset came from, for messages
+    VolumeStyle style;
+    // Gradient opacity: a preset name or a file (`gradientOpacity`), or inline points from the
+    // scene (`gradientOpacityJson`), given by `gradientOpacityWhat` (the flag, or the scene file
+    // and field); style.gradientOpacity says
+    // whether either is set. Evaluated on the host once the transfer function's range is known.
+    std::string gradientOpacity;
+    std::string gradientOpacityJson;
+    std::string gradientOpacityWhat;
+    bool depthCueRangeGiven = false;  // style.depthCue.near/far came from the user
+    bool visible = true;              // --hidden, scene "visible"
+    // A label map (--label): nearest sampling and a categorical table (src/label_table.h)
+    // from `labelTable`, or distinct generated colours when it is empty; `labelHide` lists
+    // labels not drawn, `labelOpacity` scales every label's opacity.
+    bool label = false;
+    std::string labelTable;
+    std::vector<int> labelHide;
+    double labelOpacity = 1.0;
+    // Weight fusion (--weight-by VOLUME:FILE): this volume's opacity times the opacity map in
+    // `weightFile` of volume `weightBy`'s value (0-based here; the flag counts from 1).
+    int weightBy = -1;
+    std::string weightFile;
+};
+
+struct RenderOptions : VolumeOptions {
+    std::vector<VolumeOptions> moreVolumes;  // the volumes after the first
+    Fusion fusion = Fusion::Intermix;        // how several volumes combine per sample
+    BrickResolution brickRes{false, 256};    // default: 256³ per brick
     int width = 512;
     int height = 512;
     Camera camera;
@@ -44,22 +74,24 @@ struct RenderOptions {
     long long maxMemory = 0;   // bytes a render rank may use for its brick; 0: the default
     std::string sceneFile;     // --scene, to refuse an output path that would overwrite it
 
-    // How the volume is drawn (host/style_options.h).
+    // How the volumes are drawn (host/style_options.h).
     RenderMethod method = RenderMethod::Raycast;
     Classification classification = Classification::Pre;
+    bool classificationGiven = false;  // several volumes default to post
     float earlyTermination = 0.99f;
     bool emptySpaceSkipping = true;
     bool occlusionPass = true;
-    VolumeStyle style;
-    // Gradient opacity: a preset name or a file (`gradientOpacity`), or inline points from the
-    // scene (`gradientOpacityJson`), given by `gradientOpacityWhat` (the flag, or the scene file
-    // and field); style.gradientOpacity says
-    // whether either is set. Evaluated on the host once the transfer function's range is known.
-    std::string gradientOpacity;
-    std::string gradientOpacityJson;
-    std::string gradientOpacityWhat;
-    bool depthCueRangeGiven = false;  // style.depthCue.near/far came from the user
     Clipping clip;
+
+    int volumeCount() const { return 1 + static_cast<int>(moreVolumes.size()); }
+    const VolumeOptions& volumeAt(int i) const {
+        return i == 0 ? static_cast<const VolumeOptions&>(*this)
+                      : moreVolumes[static_cast<std::size_t>(i - 1)];
+    }
+    VolumeOptions& volumeAt(int i) {
+        return i == 0 ? static_cast<VolumeOptions&>(*this)
+                      : moreVolumes[static_cast<std::size_t>(i - 1)];
+    }
 };
 
 struct InfoOptions {

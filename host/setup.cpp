@@ -3,8 +3,10 @@
 
 #include <cstdio>
 
+#include "src/frame_message.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
+#include "src/scene_grid.h"
 #include "src/volume_io.h"
 #include "src/wire.h"
 
@@ -14,9 +16,13 @@ namespace {
 enum SetupTag : std::uint32_t {
     kTagStatus = 1,
     kTagExit,
+    kTagVolumeCount,
     kTagVolume,
     kTagHasRaw,
     kTagRaw,
+    kTagHasTransform,
+    kTagTransform,
+    kTagLabel,
     kTagRes,
     kTagDump,
     kTagShared,
@@ -37,9 +43,15 @@ int runInfo(const InfoOptions& o) {
     std::printf("path:    %s\nformat:  %s\ndims:    %d %d %d\ntype:    %s\n", info.path.c_str(),
                 info.format.c_str(), info.dims.x, info.dims.y, info.dims.z,
                 scalarTypeName(info.type));
-    std::printf("spacing: %g %g %g\norigin:  %g %g %g\nrange:   %g %g\n", info.spacing.x,
-                info.spacing.y, info.spacing.z, info.origin.x, info.origin.y, info.origin.z,
-                range.min, range.max);
+    std::printf("spacing: %g %g %g\norigin:  %g %g %g\n", info.spacing.x, info.spacing.y,
+                info.spacing.z, info.origin.x, info.origin.y, info.origin.z);
+    if (!info.axisAligned()) {
+        // The world direction of each index axis (columns of the rotation).
+        const glm::dmat3& d = info.direction;
+        std::printf("axes:    i (%g %g %g)  j (%g %g %g)  k (%g %g %g)\n", d[0].x, d[0].y, d[0].z,
+                    d[1].x, d[1].y, d[1].z, d[2].x, d[2].y, d[2].z);
+    }
+    std::printf("range:   %g %g\n", range.min, range.max);
     if (range.nonFinite) std::printf("non-finite voxels: %lld\n", range.nonFinite);
     return 0;
 }
@@ -50,9 +62,15 @@ std::vector<char> encodeSetup(const Setup& s) {
     ByteWriter w;
     w.put(kTagStatus, s.status);
     w.put(kTagExit, s.exitCode);
-    w.putVector(kTagVolume, chars(s.brick.volume));
-    w.put(kTagHasRaw, static_cast<int>(s.brick.hasRaw));
-    w.put(kTagRaw, s.brick.raw);
+    w.put(kTagVolumeCount, static_cast<int>(s.brick.volumes.size()));
+    for (const node::VolumeSpec& v : s.brick.volumes) {
+        w.putVector(kTagVolume, chars(v.path));
+        w.put(kTagHasRaw, static_cast<int>(v.hasRaw));
+        w.put(kTagRaw, v.raw);
+        w.put(kTagHasTransform, static_cast<int>(v.hasTransform));
+        w.put(kTagTransform, v.transform);
+        w.put(kTagLabel, static_cast<int>(v.label));
+    }
     w.put(kTagRes, s.brick.brickRes);
     w.putVector(kTagDump, chars(s.brick.dumpDir));
     w.put(kTagShared, static_cast<int>(s.sharedFrames));
@@ -65,9 +83,19 @@ Setup decodeSetup(const std::vector<char>& bytes) {
     Setup s;
     s.status = r.get<int>(kTagStatus);
     s.exitCode = r.get<int>(kTagExit);
-    s.brick.volume = text(r.getVector<char>(kTagVolume));
-    s.brick.hasRaw = r.get<int>(kTagHasRaw) != 0;
-    s.brick.raw = r.get<RawLayout>(kTagRaw);
+    const int volumes = r.get<int>(kTagVolumeCount);
+    if (volumes < 0 || volumes > kMaxVolumes)
+        throw Error(fmt("wire: setup names ", volumes, " volumes, expected 0 to ", kMaxVolumes));
+    for (int i = 0; i < volumes; ++i) {
+        node::VolumeSpec v;
+        v.path = text(r.getVector<char>(kTagVolume));
+        v.hasRaw = r.get<int>(kTagHasRaw) != 0;
+        v.raw = r.get<RawLayout>(kTagRaw);
+        v.hasTransform = r.get<int>(kTagHasTransform) != 0;
+        v.transform = r.get<glm::dmat4>(kTagTransform);
+        v.label = r.get<int>(kTagLabel) != 0;
+        s.brick.volumes.push_back(v);
+    }
     s.brick.brickRes = r.get<BrickResolution>(kTagRes);
     s.brick.dumpDir = text(r.getVector<char>(kTagDump));
     s.sharedFrames = r.get<int>(kTagShared) != 0;
@@ -97,21 +125,53 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     state.options = command.render;
     const RenderOptions& o = state.options;
     validateOptions(o);
-    // The header tells the dims, spacing and whether the file holds what it claims; the
-    // voxels are read by the render ranks.
-    state.volume = openVolume(o.volume, o.raw ? &*o.raw : nullptr)->info();
-    if (!o.transferFunction.empty()) {
-        state.tfSpec = readTransferFunction(o.transferFunction);
-        state.tfGiven = true;
-    } else if (!o.transferFunctionJson.empty()) {
-        state.tfSpec = parseTransferFunction(o.transferFunctionJson, o.transferFunctionWhat);
-        state.tfGiven = true;
+    // The headers tell the dims, the placement and whether each file holds what it claims;
+    // the voxels are read by the render ranks. The host works in the scene grid they share.
+    std::vector<VolumeInfo> placed;
+    for (int i = 0; i < o.volumeCount(); ++i) {
+        const VolumeOptions& v = o.volumeAt(i);
+        node::VolumeSpec spec;
+        spec.path = v.volume;
+        spec.hasRaw = v.raw.has_value();
+        if (v.raw) spec.raw = *v.raw;
+        spec.hasTransform = v.transform.has_value();
+        if (v.transform) spec.transform = *v.transform;
+        spec.label = v.label;
+        setup.brick.volumes.push_back(spec);
+        placed.emplace_back();
+        node::openPlaced(spec, placed.back());
+    }
+    // Volumes that share no space cannot be fused (a wrong transform or a mixed-up file).
+    const Box3d first = placed[0].worldBox();
+    for (std::size_t i = 1; i < placed.size(); ++i) {
+        const Box3d b = placed[i].worldBox();
+        if (!overlaps(first, b))
+            throw Error(fmt("volume ", i + 1, " (", placed[i].path, "): its world box [", b.lo.x,
+                            ",", b.lo.y, ",", b.lo.z, "]-[", b.hi.x, ",", b.hi.y, ",", b.hi.z,
+                            "] does not overlap volume 1's [", first.lo.x, ",", first.lo.y, ",",
+                            first.lo.z, "]-[", first.hi.x, ",", first.hi.y, ",", first.hi.z,
+                            "]: expected co-registered volumes (check the ",
+                            "sform/qform or the scene's transform)"));
+    }
+    state.volume = sceneGrid(placed);
+    for (int i = 0; i < o.volumeCount(); ++i) {
+        const VolumeOptions& v = o.volumeAt(i);
+        HostVolume hv;
+        hv.placed = placed[static_cast<std::size_t>(i)];
+        if (!v.transferFunction.empty()) {
+            hv.tfSpec = readTransferFunction(v.transferFunction);
+            hv.tfGiven = true;
+        } else if (!v.transferFunctionJson.empty()) {
+            hv.tfSpec = parseTransferFunction(v.transferFunctionJson, v.transferFunctionWhat);
+            hv.tfGiven = true;
+        }
+        if (v.label && !v.labelTable.empty())
+            hv.labels = readLabelTable(v.labelTable, kMaxLabels - 1);
+        if (!v.weightFile.empty()) hv.weight = readOpacityPoints(v.weightFile);
+        state.volumes.push_back(std::move(hv));
     }
     setup.status = kSetupRender;
     setup.exitCode = 0;
-    setup.brick.volume = o.volume;
-    setup.brick.hasRaw = o.raw.has_value();
-    if (o.raw) setup.brick.raw = *o.raw;
     setup.brick.brickRes = o.brickRes;
     setup.brick.dumpDir = o.dumpImages;
     setup.brick.maxMemory = o.maxMemory;

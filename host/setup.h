@@ -9,6 +9,7 @@
 
 #include "host/options.h"
 #include "node/render_rank.h"
+#include "src/label_table.h"
 #include "src/transfer_function.h"
 #include "src/volume.h"
 
@@ -28,12 +29,23 @@ struct Setup {
 std::vector<char> encodeSetup(const Setup& setup);
 Setup decodeSetup(const std::vector<char>& bytes);
 
-// The host's view of the run: options plus what it derived from the volume header.
-struct HostState {
-    RenderOptions options;
-    VolumeInfo volume;
+// What the host knows of one volume before the render ranks read it.
+struct HostVolume {
+    VolumeInfo placed;  // header and placement (src/volume.h)
     TransferFunctionSpec tfSpec;
     bool tfGiven = false;
+    LabelTable labels;                 // a label map's table file (empty: generated colours)
+    std::vector<OpacityPoint> weight;  // weight fusion: the map over volume weightBy's value
+};
+
+// The host's view of the run: options plus what it derived from the volume headers.
+struct HostState {
+    RenderOptions options;
+    VolumeInfo volume;  // the scene grid (src/scene_grid.h)
+    std::vector<HostVolume> volumes;
+
+    // Whether the frames go through the fused sample (several volumes, or a label map).
+    bool fused() const { return volumes.size() > 1 || options.label; }
 };
 
 // Parses, validates and checks the volume header (`kdswap info` runs here). Throws

@@ -135,7 +135,8 @@ void StyleFlags::apply(const CLI::App* r, RenderOptions& o) const {
     VolumeStyle& st = o.style;
     if (r->count("--method")) o.method = parseMethod(method_, "--method");
     if (r->count("--classification"))
-        o.classification = parseClassification(classification_, "--classification");
+        o.classification = parseClassification(classification_, "--classification"),
+        o.classificationGiven = true;
     if (r->count("--early-termination"))
         o.earlyTermination = earlyTermination(earlyTermination_, "--early-termination");
     if (noSkipping_) o.emptySpaceSkipping = false;
@@ -230,7 +231,8 @@ void applySceneMethod(const Json& r, const std::string& what, RenderOptions& o) 
         o.method = parseMethod(string(r["method"], what + ".method"), what + ".method");
     if (r.contains("classification"))
         o.classification = parseClassification(
-            string(r["classification"], what + ".classification"), what + ".classification");
+            string(r["classification"], what + ".classification"), what + ".classification"),
+        o.classificationGiven = true;
     if (r.contains("early_termination"))
         o.earlyTermination =
             earlyTermination(number(r["early_termination"], what + ".early_termination"),
@@ -242,7 +244,7 @@ void applySceneMethod(const Json& r, const std::string& what, RenderOptions& o) 
 }
 
 void applySceneStyle(const Json& s, const std::string& what, const std::string& folder,
-                     RenderOptions& o) {
+                     VolumeOptions& o) {
     checkKeys(s, what,
               {"projection", "shading", "lighting", "gooch", "silhouettes", "gradient_opacity",
                "depth_cue", "isosurfaces"});
@@ -407,11 +409,31 @@ void applySceneClip(const Json& c, const std::string& what, RenderOptions& o) {
 }
 
 void validateStyle(const RenderOptions& o) {
-    const VolumeStyle& st = o.style;
-    if (st.projection != Projection::Composite && st.isoCount > 0)
-        throw Error(fmt("isosurfaces (--iso, volume.style.isosurfaces) need the composite ",
-                        "projection (--projection, volume.style.projection), not ",
-                        projectionName(st.projection)));
+    const int m = o.volumeCount();
+    for (int i = 0; i < m; ++i) {
+        const VolumeStyle& st = o.volumeAt(i).style;
+        const std::string which = m > 1 ? fmt("volume ", i + 1, ": ") : std::string();
+        if (st.projection != Projection::Composite && st.isoCount > 0)
+            throw Error(fmt(which, "isosurfaces (--iso, volume.style.isosurfaces) need the ",
+                            "composite projection (--projection, volume.style.projection), not ",
+                            projectionName(st.projection)));
+        if (m == 1) continue;
+        // What the fused sample (docs/fusion.md) does not combine yet: one line each.
+        if (st.projection != Projection::Composite)
+            throw Error(fmt(which, "projection ", projectionName(st.projection),
+                            ": several volumes fuse composite samples only; render a ",
+                            "projection of one volume at a time"));
+        if (st.isoCount > 0)
+            throw Error(fmt(which, "isosurfaces (--iso) are not drawn when several volumes are ",
+                            "fused; render them with one volume"));
+        if (st.gradientOpacity)
+            throw Error(fmt(which, "gradient opacity (--gradient-opacity) is not applied when ",
+                            "several volumes are fused; use silhouettes or shading"));
+    }
+    if (m > 1 && o.classificationGiven && o.classification == Classification::Pre)
+        throw Error(
+            "--classification pre: several volumes are fused per sample with post-"
+            "classification (the default for them); drop the flag or pass post");
 }
 
 }  // namespace kdswap::host

@@ -16,6 +16,7 @@ class App;
 namespace kdswap::host {
 
 struct RenderOptions;
+struct VolumeOptions;
 
 // The style flags of `kdswap render`: registered on the subcommand, applied after parsing.
 class StyleFlags {
@@ -40,12 +41,13 @@ class StyleFlags {
 void applySceneMethod(const Json& render, const std::string& what, RenderOptions& options);
 // Scene "volume.style" object; `folder` resolves a relative gradient-opacity file.
 void applySceneStyle(const Json& style, const std::string& what, const std::string& folder,
-                     RenderOptions& options);
+                     VolumeOptions& options);
 // Scene "clip" object: {"planes": [{"point": [...], "normal": [...]}], "box": [6 numbers],
 // "capping": bool}.
 void applySceneClip(const Json& clip, const std::string& what, RenderOptions& options);
 
-// Checks the ranges of every style field (one line naming the flag or field).
+// Checks the ranges of every style field (one line naming the flag or field), and what
+// several volumes cannot do yet together (one line naming it).
 void validateStyle(const RenderOptions& options);
 
 }  // namespace kdswap::host

@@ -74,6 +74,8 @@ std::string ShaderVariant::defines() const {
     s += line("LEAP", leap);
     s += line("COUNT_SAMPLES", countSamples);
     s += line("FRONT", front);
+    s += line("FUSED", fusedVolumes > 0);
+    if (fusedVolumes > 0) s += line("VOLUMES", fusedVolumes);
     return s;
 }
 
@@ -105,6 +107,11 @@ Program& ProgramCache::get(const ShaderVariant& variant) {
     try {
         if (variant.proxyPass)
             fs = compile(GL_FRAGMENT_SHADER, {header, shaders::proxy_frag}, "proxy");
+        else if (variant.fusedVolumes > 0)
+            fs = compile(GL_FRAGMENT_SHADER,
+                         {header, shaders::common_glsl, shaders::fusion_glsl,
+                          variant.method == RenderMethod::Slice ? body : shaders::fused_frag},
+                         fmt("fused ", methodName(variant.method)));
         else
             fs = compile(GL_FRAGMENT_SHADER, {header, shaders::common_glsl, body},
                          methodName(variant.method));

@@ -1,5 +1,6 @@
 // GL programs of the brick renderer, compiled on first use and kept, keyed by their variant:
-// one source per method (node/shaders/raycast.frag, slice.frag, over common.glsl) with the
+// one source per method (node/shaders/raycast.frag, slice.frag, over common.glsl; fused volumes
+// add fusion.glsl, and ray cast with fused.frag) with the
 // variant's features as #defines, so each program carries only the code its frame needs.
 // Node-internal: GL types stay in node/.
 #pragma once
@@ -33,7 +34,8 @@ struct ShaderVariant {
     bool withDepth = false;
     bool leap = true;
     bool countSamples = false;
-    bool front = false;  // rays stop at the opacity the bricks in front leave
+    bool front = false;    // rays stop at the opacity the bricks in front leave
+    int fusedVolumes = 0;  // > 0: the fused sample of this many volumes (node/shaders/fusion.glsl)
 
     // The #define lines, also the cache key.
     std::string defines() const;

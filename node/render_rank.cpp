@@ -18,6 +18,7 @@
 #include "node/occlusion.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
+#include "src/scene_grid.h"
 
 namespace kdswap::node {
 namespace {
@@ -76,35 +77,81 @@ void FrameBuffers::prepare(const comp::Communicator& world, const RenderParams& 
 RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup)
     : RenderRank(renderComm, setup, renderComm.size(), renderComm.rank()) {}
 
+std::unique_ptr<VolumeSource> openPlaced(const VolumeSpec& spec, VolumeInfo& placed) {
+    auto source = openVolume(spec.path, spec.hasRaw ? &spec.raw : nullptr);
+    placed = source->info();
+    if (spec.hasTransform) applyTransform(placed, spec.transform, placed.path + ": transform");
+    return source;
+}
+
 RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup, int leafCount,
                        int leaf)
     : comm_(renderComm), setup_(setup) {
-    auto source = openVolume(setup.volume, setup.hasRaw ? &setup.raw : nullptr);
-    volume_ = source->info();
-    tree_ = std::make_unique<KdTree>(volume_.dims, leafCount);
+    KDSWAP_CHECK(!setup.volumes.empty());
+    std::vector<VolumeInfo> placed(setup.volumes.size());
+    std::vector<std::unique_ptr<VolumeSource>> sources;
+    for (std::size_t i = 0; i < setup.volumes.size(); ++i)
+        sources.push_back(openPlaced(setup.volumes[i], placed[i]));
+    grid_ = sceneGrid(placed);
+    tree_ = std::make_unique<KdTree>(grid_.dims, leafCount);
     folds_ = tree_->deepestSiblingPairs();
     const int ghost = ghostWidth(tree_->leafBox(leaf), setup.brickRes);
     const Brick brick = tree_->brick(leaf, ghost);
-    // What the brick will hold, before any of it is allocated: the ghosted region as floats, a
-    // compressed file's decoded bytes, and per texel the resampled float, the GL volume
-    // texture's copy and the gradient texture (4 + 4 + 8 bytes).
-    const long long texels = setup.brickRes.native ? brick.ghosted.voxelCount()
-                                                   : static_cast<long long>(setup.brickRes.res) *
-                                                         setup.brickRes.res * setup.brickRes.res;
+    const TextureLayout layout = textureLayout(brick, grid_.dims, setup.brickRes);
+    // What the brick will hold, before any of it is allocated, per volume: the region read
+    // as floats (twice when a grid of its own low-passes it), a compressed file's decoded
+    // bytes, and per texel the resampled float, the GL volume texture's copy and the gradient
+    // texture (4 + 4 + 8 bytes).
+    const long long texels = static_cast<long long>(layout.dims.x) * layout.dims.y * layout.dims.z;
+    std::vector<Box3i> reads;
+    std::vector<bool> onSceneGrid;
+    long long bytes = 0;
+    for (std::size_t i = 0; i < placed.size(); ++i) {
+        const VolumeSpec& spec = setup.volumes[i];
+        // A scalar volume on the scene grid reads the brick's ghosted voxels; any other (a
+        // grid of its own: rotated, flipped, placed by a transform; or a label map) the voxels
+        // its texels map into.
+        const bool own = !spec.label && onGrid(placed[i], grid_);
+        onSceneGrid.push_back(own);
+        reads.push_back(own ? brick.ghosted : sourceRegion(placed[i], layout, grid_, spec.label));
+        bytes += reads.back().voxelCount() * (own || spec.label ? 4 : 8) +
+                 sources[i]->wholeDecodeBytes() + texels * 16;
+    }
     const long long limit =
         setup.maxMemory > 0 ? setup.maxMemory : defaultMemoryLimit(ranksOnThisNode());
-    checkMemory(brick.ghosted.voxelCount() * 4 + source->wholeDecodeBytes() + texels * 16, limit,
-                volume_.path, "a render rank's brick");
-    const VolumeRegion region = source->read(brick.ghosted);
-    for (int z = brick.owned.lo.z; z < brick.owned.hi.z; ++z)
-        for (int y = brick.owned.lo.y; y < brick.owned.hi.y; ++y)
-            for (int x = brick.owned.lo.x; x < brick.owned.hi.x; ++x)
-                if (!std::isfinite(region.at({x, y, z}))) ++nonFinite_;
-    const ResampledBrick resampled = resampleBrick(region, brick, volume_.dims, setup.brickRes);
-    minValue_ = resampled.minValue;
-    maxValue_ = resampled.maxValue;
+    checkMemory(bytes, limit, placed[0].path, "a render rank's brick");
     renderer_ = std::make_unique<VolumeRenderer>();
-    renderer_->setBrick(resampled, volume_);
+    for (std::size_t i = 0; i < placed.size(); ++i) {
+        const VolumeSpec& spec = setup.volumes[i];
+        const Box3i& read = reads[i];
+        const bool own = onSceneGrid[i];
+        const VolumeRegion region = read.empty() ? VolumeRegion{} : sources[i]->read(read);
+        Layer layer;
+        if (own)
+            for (int z = brick.owned.lo.z; z < brick.owned.hi.z; ++z)
+                for (int y = brick.owned.lo.y; y < brick.owned.hi.y; ++y)
+                    for (int x = brick.owned.lo.x; x < brick.owned.hi.x; ++x)
+                        if (!std::isfinite(region.at({x, y, z}))) ++layer.nonFinite;
+        const ResampledBrick resampled =
+            own ? resampleBrick(region, brick, grid_.dims, setup.brickRes)
+                : resampleOnto(region, placed[i], layout, grid_, spec.label);
+        layer.minValue = resampled.minValue;
+        layer.maxValue = resampled.maxValue;
+        if (spec.label) {
+            layer.labels.assign(kMaxLabels / 8, 0);
+            for (float v : resampled.values) {
+                if (!std::isfinite(v)) continue;
+                const int label = std::clamp(static_cast<int>(std::lround(v)), 0, kMaxLabels - 1);
+                layer.labels[static_cast<std::size_t>(label / 8)] |=
+                    static_cast<std::uint8_t>(1u << (label % 8));
+            }
+        }
+        layers_.push_back(std::move(layer));
+        if (i == 0)
+            renderer_->setBrick(resampled, grid_, spec.label);
+        else
+            renderer_->addLayer(resampled, spec.label);
+    }
 }
 
 comp::BlendOp blendOpOf(Projection projection) {
@@ -127,7 +174,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     const RenderParams& params = message.params;
     comp::Frame& frame = buffers.frame();
     const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
-    const std::vector<int> order = tree_->visibilityOrder(camera, volume_.origin, volume_.spacing);
+    const std::vector<int> order = tree_->visibilityOrder(camera, grid_.origin, grid_.spacing);
     const GradientOpacity* go = params.style.gradientOpacity ? &message.gradientOpacity : nullptr;
     auto t = Clock::now();
     const TransferFunction tf = message.transferFunction();
@@ -136,7 +183,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     std::vector<float> front;
     const TileGrid grid = tileGrid(params.width, params.height, kOcclusionTile);
     if (params.occlusionPass && comm_.size() > 1 && params.method == RenderMethod::Raycast &&
-        params.style.projection == Projection::Composite) {
+        params.style.projection == Projection::Composite && !params.fused) {
         std::vector<std::uint8_t> mine(static_cast<std::size_t>(grid.tilesX) * grid.tilesY, 0);
         try {
             mine = tileOpacity(grid, renderer_->cornerOpacity(params, tf, go, grid.tileSize));
@@ -155,7 +202,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     try {
         if (failure.empty())
             renderer_->render(params, tf, go, frame, nullptr, false,
-                              front.empty() ? nullptr : &front, grid.tileSize);
+                              front.empty() ? nullptr : &front, grid.tileSize, &message);
     } catch (const Error& e) {
         failure = e.what();
     }
@@ -185,7 +232,7 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
     RenderCounters counters;
     renderer_->render(params, message.transferFunction(),
                       params.style.gradientOpacity ? &message.gradientOpacity : nullptr, frame,
-                      &counters, countSamples);
+                      &counters, countSamples, nullptr, 0, &message);
     return counters;
 }
 

@@ -6,6 +6,7 @@
 //   RenderRank::renderAndComposite] → finishFrame (gather onto the host, agreement, timings).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -23,15 +24,26 @@
 
 namespace kdswap::node {
 
-// What a render rank needs to load its brick.
-struct BrickSetup {
-    std::string volume;  // file path or generator spec
+// One volume of the scene, as a render rank opens it.
+struct VolumeSpec {
+    std::string path;  // file path or generator spec
     bool hasRaw = false;
     RawLayout raw;
+    bool hasTransform = false;  // the scene's world-from-file transform (src/volume.h)
+    glm::dmat4 transform{1.0};
+    bool label = false;  // a label map: resampled nearest (src/resample.h)
+};
+
+// What a render rank needs to load its brick.
+struct BrickSetup {
+    std::vector<VolumeSpec> volumes;  // 1 to kMaxVolumes
     BrickResolution brickRes;
     std::string dumpDir;      // render --dump-images: each rank's first-frame brick image
     long long maxMemory = 0;  // bytes for the brick (src/memory_limit.h); 0: the default
 };
+
+// A volume of `spec`, opened and placed (its header, and the scene's transform).
+std::unique_ptr<VolumeSource> openPlaced(const VolumeSpec& spec, VolumeInfo& placed);
 
 // Every rank's frame for the compositing engine (rgba32f, + depth), the host's included, in
 // the node's shared window (`shared`) so that render ranks of one node composite in place and
@@ -59,18 +71,28 @@ class FrameBuffers {
 
 class RenderRank {
   public:
-    // Reads this rank's brick and its ghosts (render rank r of `renderComm` owns leaf r of the
-    // k-d tree over the volume), resamples it and uploads it. Throws kdswap::Error.
+    // Reads this rank's brick of every volume and its ghosts (render rank r of `renderComm`
+    // owns leaf r of the k-d tree over the scene grid, src/scene_grid.h), resamples each onto
+    // the brick's texels and uploads them. Throws kdswap::Error.
     RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup);
     // Leaf `leaf` of a k-d tree of `leafCount` leaves instead (benchmarks render every brick
     // of a decomposition in one process; such a rank only renders, it never composites).
     RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup, int leafCount,
                int leaf);
 
-    const VolumeInfo& volume() const { return volume_; }
-    float minValue() const { return minValue_; }  // of the resampled brick's finite samples
-    float maxValue() const { return maxValue_; }
-    long long nonFinite() const { return nonFinite_; }  // NaN/Inf among the owned voxels
+    // The scene grid the bricks are cut from (src/scene_grid.h).
+    const VolumeInfo& grid() const { return grid_; }
+    int volumeCount() const { return static_cast<int>(layers_.size()); }
+    // Of volume i's resampled brick's finite samples (the first volume's by default).
+    float minValue(int i = 0) const { return layers_[static_cast<std::size_t>(i)].minValue; }
+    float maxValue(int i = 0) const { return layers_[static_cast<std::size_t>(i)].maxValue; }
+    // NaN/Inf among the owned voxels (of volumes on the scene grid).
+    long long nonFinite(int i = 0) const { return layers_[static_cast<std::size_t>(i)].nonFinite; }
+    // A label map's label values present in the brick: bit v of byte v/8, kMaxLabels bits
+    // (empty for scalar volumes); values beyond the table range set the last bit.
+    const std::vector<std::uint8_t>& labelsPresent(int i) const {
+        return layers_[static_cast<std::size_t>(i)].labels;
+    }
 
     // Renders the brick for `message` into the buffers' frame and composites it (binary swap
     // with the k-d tree's deepest siblings folded first, active rectangles only, the frame's
@@ -88,12 +110,16 @@ class RenderRank {
   private:
     const comp::Communicator& comm_;
     BrickSetup setup_;
-    VolumeInfo volume_;
+    VolumeInfo grid_;
     std::unique_ptr<KdTree> tree_;
     std::vector<std::pair<int, int>> folds_;
     std::unique_ptr<VolumeRenderer> renderer_;
-    float minValue_ = 0.0f, maxValue_ = 0.0f;
-    long long nonFinite_ = 0;
+    struct Layer {
+        float minValue = 0.0f, maxValue = 0.0f;
+        long long nonFinite = 0;
+        std::vector<std::uint8_t> labels;
+    };
+    std::vector<Layer> layers_;
     int frames_ = 0;
 };
 

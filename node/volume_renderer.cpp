@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "node/empty_space.h"
+#include "node/fused_layers.h"
 #include "node/gradient_texture.h"
 #include "node/osmesa_context.h"
 #include "node/program_cache.h"
@@ -75,7 +76,8 @@ enum Unit : int {
     kLeaveUnit,
     kFrontUnit,
     kPreintHalfUnit,
-    kGradientFieldUnit
+    kGradientFieldUnit,
+    kLayerUnit = 12  // fused volumes: 4 units each (node/fused_layers.h)
 };
 
 // Pre-integration: a second difference along the ray above this many table bins may hide a
@@ -156,6 +158,7 @@ struct VolumeRenderer::Impl {
     ResampledBrick brickLayout;
     std::unique_ptr<GradientTexture> gradientField;
     bool hasGradientField = false;
+    FusedLayers fused;  // every volume's textures, for fused frames
 
     // What the textures hold now, so unchanged tables are not uploaded or rebuilt again.
     std::uint64_t tfHash = 0, preintKey = 0, gradientHash = 0, occupancyKey = 0;
@@ -558,7 +561,12 @@ std::vector<glm::vec4> VolumeRenderer::gradientTexels() {
 
 std::string VolumeRenderer::glDescription() const { return impl_->context.description(); }
 
-void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& volume) {
+void VolumeRenderer::addLayer(const ResampledBrick& brick, bool label) {
+    impl_->context.makeCurrent();
+    impl_->fused.add(brick, label);
+}
+
+void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& volume, bool label) {
     Impl& r = *impl_;
     r.context.makeCurrent();
     const glm::ivec3 d = brick.dims;
@@ -610,6 +618,7 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     r.brickLayout.minValue = brick.minValue;
     r.brickLayout.maxValue = brick.maxValue;
     r.hasGradientField = false;
+    r.fused.setFirst(r.volumeTexture, brick, volume.spacing, label);
     r.hasBrick = true;
 }
 
@@ -692,6 +701,36 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params, const Tran
     return plan;
 }
 
+VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
+    Impl& r = *impl_;
+    const RenderParams& params = message.params;
+    KDSWAP_CHECK(r.hasBrick);
+    KDSWAP_CHECK(params.sampleDistance > 0.0);
+    const int W = params.width, H = params.height;
+    const int maxSize = std::min({r.maxRenderbuffer, r.maxViewport[0], r.maxViewport[1]});
+    if (W < 1 || H < 1 || W > maxSize || H > maxSize)
+        throw Error(fmt("image size ", W, "x", H, ": expected 1 to ", maxSize,
+                        " pixels per side (GL_MAX_RENDERBUFFER_SIZE)"));
+    Plan plan;
+    if (params.emptySpaceSkipping && !r.fused.canShow(message)) return plan;
+    r.context.makeCurrent();
+    r.fused.update(message);
+    plan.camera = cameraFrame(params.camera, static_cast<double>(W) / H);
+    plan.box = r.ownedIndex;
+    plan.rect = screenRect(plan.camera, worldFromIndex(r.index, plan.box), W, H);
+    if (plan.rect.empty()) return plan;
+    ShaderVariant& v = plan.variant;
+    v.method = params.method;
+    v.orthographic = plan.camera.orthographic;
+    v.fusedVolumes = params.volumeCount;
+    v.clipPlanes = params.clip.planeCount;
+    v.clipBox = params.clip.box;
+    v.withDepth = params.withDepth;
+    v.leap = false;
+    plan.draws = true;
+    return plan;
+}
+
 std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
                                                  const TransferFunction& tf,
                                                  const GradientOpacity* gradientOpacity,
@@ -746,7 +785,8 @@ std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
 void VolumeRenderer::render(const RenderParams& params, const TransferFunction& tf,
                             const GradientOpacity* gradientOpacity, comp::Frame& frame,
                             RenderCounters* counters, bool countSamples,
-                            const std::vector<float>* frontTransmittance, int tileSize) {
+                            const std::vector<float>* frontTransmittance, int tileSize,
+                            const FrameMessage* fused) {
     Impl& r = *impl_;
     const int W = params.width, H = params.height;
     KDSWAP_CHECK(frame.format == comp::PixelFormat::Rgba32f);
@@ -758,7 +798,8 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     count = {};
     count.empty = true;
     frame.active = {};
-    Plan p = plan(params, tf, gradientOpacity);
+    KDSWAP_CHECK(!params.fused || fused != nullptr);
+    Plan p = params.fused ? planFused(*fused) : plan(params, tf, gradientOpacity);
     KDSWAP_CHECK_EQ(frame.color.size(), static_cast<std::size_t>(W) * H * 16);
     if (!p.draws) return;
     const CameraFrame& camera = p.camera;
@@ -783,13 +824,14 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     glScissor(0, 0, w, h);
     glEnable(GL_SCISSOR_TEST);
     r.bindTextures();
+    if (params.fused) r.fused.bind(kLayerUnit);
     if (countSamples) {
         const GLuint zero = 0;
         glBindBuffer(GL_ATOMIC_COUNTER_BUFFER, r.counterBuffer);
         glBufferSubData(GL_ATOMIC_COUNTER_BUFFER, 0, sizeof zero, &zero);
         glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, 0, r.counterBuffer);
     }
-    if (frontTransmittance && !slicing && st.projection == Projection::Composite) {
+    if (frontTransmittance && !slicing && !params.fused && st.projection == Projection::Composite) {
         // The transmittance the bricks in front leave, per tile (node/occlusion.h).
         const int tx = (W + tileSize - 1) / tileSize, ty = (H + tileSize - 1) / tileSize;
         KDSWAP_CHECK_EQ(frontTransmittance->size(), static_cast<std::size_t>(tx) * ty);
@@ -802,6 +844,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     }
     const auto uniforms = [&](Program& prog) {
         r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
+        if (params.fused) r.fused.setUniforms(prog, *fused, kLayerUnit);
         if (variant.front)
             glProgramUniform1f(prog.id(), prog.location("tileSize"), static_cast<float>(tileSize));
     };
@@ -811,7 +854,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
         // The proxy pass: where each pixel's ray enters the first occupied block and leaves
         // the last, so rays start and stop there and pixels that meet none cost one lookup.
         std::vector<ProxyVertex> proxy;
-        if (params.emptySpaceSkipping &&
+        if (params.emptySpaceSkipping && !params.fused &&
             proxyTriangles(camera, r.index,
                            r.cells.occupiedBlocks(r.occupancy, kProxyCells, 0.0, box), W, H, rect,
                            proxy)) {

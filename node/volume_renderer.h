@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "compositor/frame.h"
+#include "src/frame_message.h"
 #include "src/gradient_opacity.h"
 #include "src/render_params.h"
 #include "src/resample.h"
@@ -49,8 +50,11 @@ class VolumeRenderer {
     VolumeRenderer& operator=(const VolumeRenderer&) = delete;
 
     // Uploads the brick's samples as a 3D texture and builds its macro cells. `volume` gives
-    // the world transform (origin, spacing) and the global dims.
-    void setBrick(const ResampledBrick& brick, const VolumeInfo& volume);
+    // the world transform (origin, spacing) and the global dims: the scene grid's
+    // (src/scene_grid.h). `label`: the brick is a label map's (drawn fused only).
+    void setBrick(const ResampledBrick& brick, const VolumeInfo& volume, bool label = false);
+    // A further volume of a fused scene, resampled onto the same texels (node/fused_layers.h).
+    void addLayer(const ResampledBrick& brick, bool label);
 
     // Renders the brick for `params` into `frame` (rgba32f, params.width × params.height, with
     // depth when params.withDepth): its pixels inside the brick's screen rectangle, and
@@ -62,10 +66,13 @@ class VolumeRenderer {
     // `frontTransmittance` (optional, ray casting): per tileSize² pixel tile, ⌈W/tileSize⌉ ×
     // ⌈H/tileSize⌉ row by row, the transmittance the bricks in front leave (node/occlusion.h);
     // rays stop once it times their own is down to 1 − earlyTermination.
+    // A fused frame (params.fused) needs its message's tables in `fused`, and draws every
+    // volume's fused samples (node/shaders/fusion.glsl); the rest as for one volume.
     void render(const RenderParams& params, const TransferFunction& tf,
                 const GradientOpacity* gradientOpacity, comp::Frame& frame,
                 RenderCounters* counters = nullptr, bool countSamples = false,
-                const std::vector<float>* frontTransmittance = nullptr, int tileSize = 0);
+                const std::vector<float>* frontTransmittance = nullptr, int tileSize = 0,
+                const FrameMessage* fused = nullptr);
 
     // The occlusion pass: the opacity this brick gives the rays through the corners of the
     // tileSize² pixel tiles — corner (i, j) is frame pixel (tileSize·i, tileSize·j),
@@ -86,6 +93,7 @@ class VolumeRenderer {
     struct Plan;
     Plan plan(const RenderParams& params, const TransferFunction& tf,
               const GradientOpacity* gradientOpacity);
+    Plan planFused(const FrameMessage& message);
     std::unique_ptr<Impl> impl_;
 };
 

@@ -9,7 +9,14 @@
 
 namespace kdswap {
 namespace {
-enum FrameTag : std::uint32_t { kTagParams = 100, kTagTransfer, kTagGradientMax, kTagGradient };
+enum FrameTag : std::uint32_t {
+    kTagParams = 100,
+    kTagTransfer,
+    kTagGradientMax,
+    kTagGradient,
+    kTagLayerTable,
+    kTagWeightTable
+};
 
 // The byte of a bool or the int of an enum at `offset` of the params, read as bytes: a value
 // outside the type's range must be refused before it is loaded as that type (undefined
@@ -28,6 +35,8 @@ std::vector<char> encodeFrame(const FrameMessage& m) {
     w.putVector(kTagTransfer, m.transferTable);
     w.put(kTagGradientMax, m.gradientOpacity.max);
     w.putVector(kTagGradient, m.gradientOpacity.table);
+    for (const auto& t : m.layerTables) w.putVector(kTagLayerTable, t);
+    for (const auto& t : m.weightTables) w.putVector(kTagWeightTable, t);
     return std::move(w.bytes());
 }
 
@@ -47,6 +56,17 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
     m.transferTable = r.getVector<glm::vec4>(kTagTransfer);
     m.gradientOpacity.max = r.get<double>(kTagGradientMax);
     m.gradientOpacity.table = r.getVector<float>(kTagGradient);
+    const int volumes = rawAt<int>(m.params, offsetof(RenderParams, volumeCount));
+    if (volumes < 1 || volumes > kMaxVolumes)
+        throw Error(fmt("wire: volume count ", volumes, ", expected 1 to ", kMaxVolumes));
+    const unsigned char fused = rawAt<unsigned char>(m.params, offsetof(RenderParams, fused));
+    if (fused > 1) throw Error(fmt("wire: fused flag ", int(fused), ", expected 0 or 1"));
+    if (fused) {
+        for (int i = 0; i < volumes; ++i)
+            m.layerTables.push_back(r.getVector<glm::vec4>(kTagLayerTable));
+        for (int i = 0; i < volumes; ++i)
+            m.weightTables.push_back(r.getVector<float>(kTagWeightTable));
+    }
     if (!r.done()) throw Error("wire: bytes after the frame message's last record");
     if (m.params.command == FrameCommand::Render) {
         if (static_cast<int>(m.transferTable.size()) != TransferFunction::kTableSize)
@@ -57,6 +77,22 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
             throw Error(fmt("wire: the frame's gradient-opacity table has ",
                             m.gradientOpacity.table.size(), " entries, expected ",
                             GradientOpacity::kTableSize));
+        for (int i = 0; i < static_cast<int>(m.layerTables.size()); ++i) {
+            const std::size_t at = offsetof(RenderParams, layers) + i * sizeof(VolumeLayer);
+            for (std::size_t flag : {offsetof(VolumeLayer, label), offsetof(VolumeLayer, visible)})
+                if (rawAt<unsigned char>(m.params, at + flag) > 1)
+                    throw Error(fmt("wire: volume ", i, "'s flags: expected 0 or 1"));
+            const VolumeLayer& layer = m.params.layers[i];
+            const std::size_t n = m.layerTables[static_cast<std::size_t>(i)].size();
+            const bool ok = layer.label
+                                ? n >= 1 && n <= static_cast<std::size_t>(kMaxLabels)
+                                : n == static_cast<std::size_t>(TransferFunction::kTableSize);
+            if (!ok) throw Error(fmt("wire: volume ", i, "'s table has ", n, " entries"));
+            const std::size_t w = m.weightTables[static_cast<std::size_t>(i)].size();
+            if (layer.weightBy >= volumes || (layer.weightBy >= 0) != (w == kWeightTableSize))
+                throw Error(fmt("wire: volume ", i, "'s weight (by ", layer.weightBy, ", ", w,
+                                " entries) does not fit ", volumes, " volumes"));
+        }
     }
     return m;
 }

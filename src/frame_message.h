@@ -12,10 +12,21 @@
 
 namespace kdswap {
 
+// Label values a label map's table may hold (0 … kMaxLabels − 1), and the entries of a weight
+// map's table.
+constexpr int kMaxLabels = 16384;
+constexpr int kWeightTableSize = 256;
+
 struct FrameMessage {
     RenderParams params;
     std::vector<glm::vec4> transferTable;  // TransferFunction::kTableSize entries (Render only)
     GradientOpacity gradientOpacity;       // table filled when params.style.gradientOpacity
+    // The fused sample (params.fused): per volume its table — a scalar volume's
+    // TransferFunction::kTableSize entries over its layer's range, a label map's one entry per
+    // label value (1 to kMaxLabels) — and its weight table (weight fusion: kWeightTableSize
+    // entries where the layer is weighted, else empty).
+    std::vector<std::vector<glm::vec4>> layerTables;
+    std::vector<std::vector<float>> weightTables;
 
     TransferFunction transferFunction() const {
         return TransferFunction(params.tfRangeMin, params.tfRangeMax, transferTable);

@@ -1,6 +1,9 @@
 // NIfTI-1 and NIfTI-2 single-file volumes (.nii, .nii.gz): our own strict parser of the 348-
 // and 540-byte headers (either byte order), so every failure is one kdswap::Error line and
-// nothing chatters on stderr. Also the NIfTI-1/2 writer the tests round-trip through.
+// nothing chatters on stderr, and so that compressed files decode once and uncompressed ones
+// read by byte ranges. The placement (qform quaternion ↔ matrix) comes from the reference
+// NIfTI library, Debian's libnifti2. Also the NIfTI-1/2 writer the tests round-trip through.
+#include <nifti/nifti2_io.h>
 #include <zlib.h>
 
 #include <cmath>
@@ -146,7 +149,7 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     double pixdim[8];
     int datatype, bitpix, qformCode, sformCode;
     double voxOffset, slope, inter;
-    glm::dvec3 qoffset, srowT;
+    double quatern[3], qoffset[3], srow[3][4];
     if (version == 1) {
         for (int i = 0; i < 8; ++i) dim[i] = h.get<std::int16_t>(40 + 2 * i);
         for (int i = 0; i < 8; ++i) pixdim[i] = h.get<float>(76 + 4 * i);
@@ -157,8 +160,10 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
         inter = h.get<float>(116);
         qformCode = h.get<std::int16_t>(252);
         sformCode = h.get<std::int16_t>(254);
-        qoffset = {h.get<float>(268), h.get<float>(272), h.get<float>(276)};
-        srowT = {h.get<float>(280 + 12), h.get<float>(296 + 12), h.get<float>(312 + 12)};
+        for (int i = 0; i < 3; ++i) quatern[i] = h.get<float>(256 + 4 * i);
+        for (int i = 0; i < 3; ++i) qoffset[i] = h.get<float>(268 + 4 * i);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) srow[r][c] = h.get<float>(280 + 16 * r + 4 * c);
     } else {
         for (int i = 0; i < 8; ++i) dim[i] = h.get<std::int64_t>(16 + 8 * i);
         for (int i = 0; i < 8; ++i) pixdim[i] = h.get<double>(104 + 8 * i);
@@ -169,8 +174,10 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
         inter = h.get<double>(184);
         qformCode = h.get<std::int32_t>(344);
         sformCode = h.get<std::int32_t>(348);
-        qoffset = {h.get<double>(376), h.get<double>(384), h.get<double>(392)};
-        srowT = {h.get<double>(400 + 24), h.get<double>(432 + 24), h.get<double>(464 + 24)};
+        for (int i = 0; i < 3; ++i) quatern[i] = h.get<double>(352 + 8 * i);
+        for (int i = 0; i < 3; ++i) qoffset[i] = h.get<double>(376 + 8 * i);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) srow[r][c] = h.get<double>(400 + 32 * r + 8 * c);
     }
 
     // Only 3D volumes: dim[0] = 3, or more with every axis past the third of size 1.
@@ -202,15 +209,22 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
                             ": expected a non-zero finite voxel size"));
         info.spacing[i - 1] = s;
     }
-    // Origin from the qform offset, else the sform translation. Rotation, shear and the
-    // qfac/pixdim signs are ignored: the renderer treats every volume as axis-aligned.
-    if (qformCode > 0) {
-        info.origin = qoffset;
-    } else if (sformCode > 0) {
-        info.origin = srowT;
+    // Placement: the sform when its code is set (any affine: rotations, shears, flips), else
+    // the qform (a rotation from the quaternion, qfac = sign of pixdim[0] flipping k), computed
+    // by the reference NIfTI library; with neither, NIfTI's method 1: voxel sizes, origin 0.
+    glm::dmat4 worldFromIndex(1.0);
+    if (sformCode > 0) {
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) worldFromIndex[c][r] = srow[r][c];
+        setWorldFromIndex(info, worldFromIndex, fmt(path, ": sform (srow_x/y/z)"));
+    } else if (qformCode > 0) {
+        const nifti_dmat44 q = nifti_quatern_to_dmat44(
+            quatern[0], quatern[1], quatern[2], qoffset[0], qoffset[1], qoffset[2], pixdim[1],
+            pixdim[2], pixdim[3], pixdim[0] < 0.0 ? -1.0 : 1.0);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) worldFromIndex[c][r] = q.m[r][c];
+        setWorldFromIndex(info, worldFromIndex, fmt(path, ": qform (quatern_b/c/d, qoffset)"));
     }
-    if (!std::isfinite(info.origin.x + info.origin.y + info.origin.z))
-        throw Error(fmt(path, ": qoffset/srow origin: expected finite values"));
     if (!(voxOffset >= headerSize) || voxOffset != std::floor(voxOffset) || voxOffset > 1e15)
         throw Error(fmt(path, ": vox_offset ", voxOffset, ": expected an integer >= ", headerSize));
 
@@ -226,6 +240,23 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
         layout.offset = static_cast<long long>(voxOffset);
     }
     return makeStoredSource(info, layout);
+}
+
+// The qform of an index-to-world matrix (its rotation part; a shear is lost, which is why
+// writers that need one use the sform): quaternion b, c, d and qfac.
+struct QformOf {
+    double quatern[3] = {0.0, 0.0, 0.0};
+    double qfac = 1.0;
+};
+QformOf qformOf(const glm::dmat4& m) {
+    nifti_dmat44 r;
+    for (int row = 0; row < 4; ++row)
+        for (int c = 0; c < 4; ++c) r.m[row][c] = m[c][row];
+    QformOf q;
+    double qx, qy, qz, dx, dy, dz;
+    nifti_dmat44_to_quatern(r, &q.quatern[0], &q.quatern[1], &q.quatern[2], &qx, &qy, &qz, &dx, &dy,
+                            &dz, &q.qfac);
+    return q;
 }
 
 }  // namespace kdswap::detail
@@ -255,6 +286,8 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
     const int datatype = niftiDatatype(info.type);
     const auto bitpix = static_cast<std::int16_t>(8 * scalarTypeSize(info.type));
     const glm::dvec3 o = info.origin, s = info.spacing;
+    const glm::dmat4 m = info.worldFromIndexMatrix();
+    const QformOf place = qformOf(m);
     if (options.version == 1) {
         put(0, std::int32_t{kHeader1});
         put(40, std::int16_t{3});
@@ -262,19 +295,18 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
         for (int i = 3; i < 7; ++i) put(42 + 2 * i, std::int16_t{1});
         put(70, static_cast<std::int16_t>(datatype));
         put(72, bitpix);
-        put(76, 1.0f);
         for (int i = 0; i < 3; ++i) put(80 + 4 * i, static_cast<float>(s[i]));
         put(108, static_cast<float>(voxOffset));
         put(112, static_cast<float>(options.sclSlope));
         put(116, static_cast<float>(options.sclInter));
         put(123, char{2});  // xyzt_units: mm
+        put(76, static_cast<float>(place.qfac));
         put(252, static_cast<std::int16_t>(options.useSform ? 0 : 1));
         put(254, static_cast<std::int16_t>(options.useSform ? 1 : 0));
+        for (int i = 0; i < 3; ++i) put(256 + 4 * i, static_cast<float>(place.quatern[i]));
         for (int i = 0; i < 3; ++i) put(268 + 4 * i, static_cast<float>(o[i]));
-        for (int r = 0; r < 3; ++r) {
-            put(280 + 16 * r + 4 * r, static_cast<float>(s[r]));
-            put(280 + 16 * r + 12, static_cast<float>(o[r]));
-        }
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) put(280 + 16 * r + 4 * c, static_cast<float>(m[c][r]));
         std::memcpy(h.data() + 344, "n+1\0", 4);
     } else {
         put(0, std::int32_t{kHeader2});
@@ -284,18 +316,17 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
         put(16, std::int64_t{3});
         for (int i = 0; i < 3; ++i) put(24 + 8 * i, static_cast<std::int64_t>(info.dims[i]));
         for (int i = 3; i < 7; ++i) put(24 + 8 * i, std::int64_t{1});
-        put(104, 1.0);
         for (int i = 0; i < 3; ++i) put(112 + 8 * i, s[i]);
         put(168, static_cast<std::int64_t>(voxOffset));
         put(176, options.sclSlope);
         put(184, options.sclInter);
+        put(104, place.qfac);
         put(344, std::int32_t{options.useSform ? 0 : 1});
         put(348, std::int32_t{options.useSform ? 1 : 0});
+        for (int i = 0; i < 3; ++i) put(352 + 8 * i, place.quatern[i]);
         for (int i = 0; i < 3; ++i) put(376 + 8 * i, o[i]);
-        for (int r = 0; r < 3; ++r) {
-            put(400 + 32 * r + 8 * r, s[r]);
-            put(400 + 32 * r + 24, o[r]);
-        }
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) put(400 + 32 * r + 8 * c, m[c][r]);
         put(500, std::int32_t{2});
     }
     const std::vector<unsigned char> voxels =

@@ -210,6 +210,8 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
     std::vector<long long> sizes;
     bool haveType = false, haveEndian = false, bigEndian = false, haveEncoding = false;
     bool gzip = false, haveSpacings = false, haveDirections = false;
+    glm::dvec3 directions[3];
+    glm::dvec3 spaceFlip(1.0);
     long long byteSkip = 0, lineSkip = 0;
     std::string dataFile;
     static const char* ignored[] = {"content",     "thicknesses", "axis mins",
@@ -219,8 +221,7 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
                                     "max",         "old min",     "oldmin",
                                     "old max",     "oldmax",      "sample units",
                                     "sampleunits", "space units", "measurement frame",
-                                    "number",      "block size",  "blocksize",
-                                    "space"};
+                                    "number",      "block size",  "blocksize"};
 
     for (std::size_t i = 1; i < lines.size(); ++i) {
         const std::string& text = lines[i].second;
@@ -291,14 +292,28 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
                 if (!parseVector(t[static_cast<std::size_t>(a)], &d))
                     throw Error(fmt(field, ": '", t[static_cast<std::size_t>(a)],
                                     "': expected a vector (x,y,z)"));
-                // The spacing is the direction's length; any rotation is ignored (the
-                // renderer treats every volume as axis-aligned).
                 const double len = glm::length(d);
                 if (!(len > 0.0) || !std::isfinite(len))
                     throw Error(fmt(field, ": axis ", a, ": expected a non-zero direction"));
-                info.spacing[a] = len;
+                directions[a] = d;
             }
             haveDirections = true;
+        } else if (key == "space") {
+            // World axes as NIfTI's (RAS: x to the right, y anterior, z superior); LPS and LAS
+            // spaces flip x and y, or x, into it.
+            const std::string v = lower(value);
+            if (v == "right-anterior-superior" || v == "ras" || v == "3d-right-handed" ||
+                v == "scanner-xyz") {
+                spaceFlip = glm::dvec3(1.0);
+            } else if (v == "left-posterior-superior" || v == "lps") {
+                spaceFlip = glm::dvec3(-1.0, -1.0, 1.0);
+            } else if (v == "left-anterior-superior" || v == "las") {
+                spaceFlip = glm::dvec3(-1.0, 1.0, 1.0);
+            } else {
+                throw Error(fmt(field, ": '", value,
+                                "': expected right-anterior-superior, left-posterior-superior, "
+                                "left-anterior-superior, 3D-right-handed or scanner-xyz"));
+            }
         } else if (key == "space origin") {
             if (!parseVector(value, &info.origin))
                 throw Error(fmt(field, ": '", value, "': expected (x,y,z)"));
@@ -343,6 +358,17 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
                            static_cast<int>(sizes[2]));
     if (!std::isfinite(info.origin.x + info.origin.y + info.origin.z))
         throw Error(fmt(path, ": field 'space origin': expected finite values"));
+    if (haveDirections || spaceFlip != glm::dvec3(1.0)) {
+        glm::dmat4 worldFromIndex(1.0);
+        for (int a = 0; a < 3; ++a) {
+            glm::dvec3 axis(0.0);
+            axis[a] = info.spacing[a];
+            worldFromIndex[a] =
+                glm::dvec4(spaceFlip * (haveDirections ? directions[a] : axis), 0.0);
+        }
+        worldFromIndex[3] = glm::dvec4(spaceFlip * info.origin, 1.0);
+        setWorldFromIndex(info, worldFromIndex, fmt(path, ": field 'space directions'"));
+    }
 
     StoredLayout layout;
     layout.bigEndian = bigEndian;
@@ -411,8 +437,13 @@ void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegi
     h << "dimension: 3\n";
     const glm::dvec3 s = info.spacing, o = info.origin;
     if (options.spaceDirections) {
-        h << "space dimension: 3\n";
-        h << "space directions: (" << s.x << ",0,0) (0," << s.y << ",0) (0,0," << s.z << ")\n";
+        h << "space: right-anterior-superior\n";
+        h << "space directions:";
+        for (int a = 0; a < 3; ++a) {
+            const glm::dvec3 d = info.direction[a] * s[a];
+            h << " (" << d.x << "," << d.y << "," << d.z << ")";
+        }
+        h << "\n";
         h << "space origin: (" << o.x << "," << o.y << "," << o.z << ")\n";
     } else {
         h << "spacings: " << s.x << " " << s.y << " " << s.z << "\n";

@@ -142,6 +142,24 @@ glm::dvec3 shade(const VolumeStyle& style, Shading shading, const glm::dvec3& c,
     return glm::clamp(out, 0.0, 1.0);
 }
 
+// Shading and silhouettes of straight colour c with gradient g (no normal at or below
+// epsilon).
+glm::dvec3 styledColour(const VolumeStyle& st, const glm::dvec3& c, const glm::dvec3& g,
+                        double epsilon, const Ray& ray) {
+    const double gm = glm::length(g);
+    const bool hasNormal = gm > epsilon;
+    const glm::dvec3 n = hasNormal ? -g / gm : glm::dvec3(0.0);
+    glm::dvec3 colour = shade(st, st.shading, c, hasNormal, n, ray);
+    if (st.silhouettes.enabled && hasNormal) {
+        const Silhouettes& s = st.silhouettes;
+        const double e = std::clamp(
+            s.sharpness * (1.0 - std::abs(glm::dot(n, ray.view)) / s.threshold), 0.0, 1.0);
+        const double m = std::clamp(2.0 * gm / s.gradient - 1.0, 0.0, 1.0);
+        colour = glm::mix(colour, glm::dvec3(s.colour), e * m);
+    }
+    return colour;
+}
+
 class PixelRenderer {
   public:
     PixelRenderer(const ReferenceParams& p, const TransferFunction& tf, const ScalarField& field,
@@ -378,19 +396,8 @@ class PixelRenderer {
     glm::dvec4 styledPoint(const glm::dvec3& c, const glm::dvec3& pt, const Ray& ray) const {
         const VolumeStyle& st = p_.style;
         const glm::dvec3 g = gradient(pt);
-        const double gm = glm::length(g);
-        const bool hasNormal = gm > p_.gradientEpsilon;
-        const glm::dvec3 n = hasNormal ? -g / gm : glm::dvec3(0.0);
-        const double factor = st.gradientOpacity ? double(go_->lookup(gm)) : 1.0;
-        glm::dvec3 colour = shade(st, st.shading, c, hasNormal, n, ray);
-        if (st.silhouettes.enabled && hasNormal) {
-            const Silhouettes& s = st.silhouettes;
-            const double e = std::clamp(
-                s.sharpness * (1.0 - std::abs(glm::dot(n, ray.view)) / s.threshold), 0.0, 1.0);
-            const double m = std::clamp(2.0 * gm / s.gradient - 1.0, 0.0, 1.0);
-            colour = glm::mix(colour, glm::dvec3(s.colour), e * m);
-        }
-        return glm::dvec4(colour, factor);
+        const double factor = st.gradientOpacity ? double(go_->lookup(glm::length(g))) : 1.0;
+        return glm::dvec4(styledColour(st, c, g, p_.gradientEpsilon, ray), factor);
     }
 
     // Gradient opacity, shading, silhouettes and depth cueing of the sample at view depth t
@@ -421,14 +428,7 @@ class PixelRenderer {
             }
             if (!(*alpha > 0.0)) return false;
         }
-        if (st.depthCue.enabled) {
-            const DepthCue& dc = st.depthCue;
-            const double d = std::clamp((t - dc.near) / (dc.far - dc.near), 0.0, 1.0);
-            const glm::dvec3 tint =
-                glm::mix(glm::dvec3(dc.nearColour), glm::dvec3(dc.farColour), d);
-            *colour *= glm::mix(glm::dvec3(1.0), tint, double(dc.strength));
-            *alpha *= 1.0 - dc.strength * d;
-        }
+        if (st.depthCue.enabled) referenceDepthCue(st.depthCue, t, colour, alpha);
         return *alpha > 0.0;
     }
 
@@ -469,6 +469,23 @@ class PixelRenderer {
 
 }  // namespace
 
+glm::dvec3 referenceStyled(const VolumeStyle& style, const glm::dvec3& c, const glm::dvec3& g,
+                           double epsilon, const glm::dvec3& view) {
+    Ray ray;
+    ray.view = view;
+    ray.light =
+        style.lighting.headlight ? view : glm::normalize(glm::dvec3(style.lighting.direction));
+    ray.half = glm::normalize(ray.light + ray.view);
+    return styledColour(style, c, g, epsilon, ray);
+}
+
+void referenceDepthCue(const DepthCue& dc, double t, glm::dvec3* colour, double* alpha) {
+    const double d = std::clamp((t - dc.near) / (dc.far - dc.near), 0.0, 1.0);
+    const glm::dvec3 tint = glm::mix(glm::dvec3(dc.nearColour), glm::dvec3(dc.farColour), d);
+    *colour *= glm::mix(glm::dvec3(1.0), tint, double(dc.strength));
+    *alpha *= 1.0 - dc.strength * d;
+}
+
 Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
                       const ScalarField& field, const Box3d& worldBox,
                       const GradientOpacity* gradientOpacity) {
@@ -479,6 +496,119 @@ Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
     Image image(params.width, params.height, params.withDepth);
     for (int py = 0; py < params.height; ++py)
         for (int px = 0; px < params.width; ++px) renderer.render(px, py, image);
+    return image;
+}
+
+Image renderReferenceFused(const ReferenceParams& p, const std::vector<ReferenceLayer>& layers,
+                           Fusion fusion) {
+    KDSWAP_CHECK(!layers.empty());
+    const int m = static_cast<int>(layers.size());
+    Box3d box = layers[0].worldBox;
+    for (const ReferenceLayer& l : layers) {
+        box.lo = glm::min(box.lo, l.worldBox.lo);
+        box.hi = glm::max(box.hi, l.worldBox.hi);
+    }
+    const CameraFrame frame = cameraFrame(p.camera, static_cast<double>(p.width) / p.height);
+    Image image(p.width, p.height, p.withDepth);
+    const double ds = p.sampleDistance;
+    // The field, its gradient (a label map's: of its region) at a point, per layer.
+    const auto valueOf = [&](const ReferenceLayer& l, const glm::dvec3& pt) {
+        return insideClosed(l.worldBox, pt) ? l.field(pt) : std::nan("");
+    };
+    const auto gradientOf = [&](const ReferenceLayer& l, const glm::dvec3& pt) {
+        glm::dvec3 g(0.0);
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::dvec3 h(0.0);
+            h[axis] = p.gradientStep[axis];
+            double f1 = l.field(pt + h), f0 = l.field(pt - h);
+            if (l.label) f1 = f1 != 0.0 && std::isfinite(f1), f0 = f0 != 0.0 && std::isfinite(f0);
+            if (!std::isfinite(f1 - f0)) return glm::dvec3(0.0);
+            g[axis] = (f1 - f0) / (2.0 * p.gradientStep[axis]);
+        }
+        return g;
+    };
+    for (int py = 0; py < p.height; ++py)
+        for (int px = 0; px < p.width; ++px) {
+            const glm::dvec2 ndc = pixelNdc(px, py, p.width, p.height);
+            const glm::dvec3 a = frame.pointAt(ndc, 0.0);
+            const glm::dvec3 b = frame.pointAt(ndc, 1.0) - a;
+            double t0, t1;
+            clipRay(box, a, b, &t0, &t1);
+            if (!frame.orthographic) t0 = std::max(t0, 0.0);
+            if (!(t0 <= t1)) continue;
+            const glm::dvec3 view = -glm::normalize(b);
+            const double stepScale = frame.stepScale(ndc);
+            glm::dvec4 out(0.0);
+            float depth = kNoDepth;
+            const long long k0 = static_cast<long long>(std::ceil(t0 / ds)) - 1;
+            const long long k1 = static_cast<long long>(std::floor(t1 / ds)) + 1;
+            for (long long k = k0; k <= k1 && out.a < p.earlyTermination; ++k) {
+                const double t = static_cast<double>(k) * ds;
+                const glm::dvec3 pt = a + t * b;
+                if ((!frame.orthographic && t <= 0.0) || !insideClosed(box, pt) ||
+                    !kept(p.clip, pt))
+                    continue;
+                std::vector<double> v(static_cast<std::size_t>(m));
+                for (int i = 0; i < m; ++i)
+                    v[static_cast<std::size_t>(i)] =
+                        valueOf(layers[static_cast<std::size_t>(i)], pt);
+                // Alternating sampling: sample k is volume k mod M's, with the opacity of M steps.
+                const int only =
+                    fusion == Fusion::Alternate ? static_cast<int>(((k % m) + m) % m) : -1;
+                const double exponent =
+                    ds * stepScale / p.opacityUnitDistance * (only >= 0 ? m : 1);
+                glm::dvec3 sumC(0.0), bestC(0.0);
+                double sumA = 0.0, transmit = 1.0, best = 0.0, bestAlpha = 0.0, classified = 0.0;
+                for (int i = 0; i < m; ++i) {
+                    const ReferenceLayer& l = layers[static_cast<std::size_t>(i)];
+                    const double vi = v[static_cast<std::size_t>(i)];
+                    if ((only >= 0 && i != only) || !l.visible || !std::isfinite(vi)) continue;
+                    glm::dvec4 e(0.0);
+                    if (l.label) {
+                        const long long label = std::llround(vi);
+                        if (label >= 0 && label < static_cast<long long>(l.labels.size()))
+                            e = glm::dvec4(l.labels[static_cast<std::size_t>(label)]);
+                    } else {
+                        e = glm::dvec4(l.tf.lookup(vi));
+                    }
+                    if (l.weightBy >= 0) {
+                        const double w = v[static_cast<std::size_t>(l.weightBy)];
+                        e.a *= std::isfinite(w) ? l.weight(w) : 0.0;
+                    }
+                    if (!(e.a > 0.0)) continue;
+                    glm::dvec3 colour(e);
+                    if (l.style.shading != Shading::None || l.style.silhouettes.enabled)
+                        colour = referenceStyled(l.style, colour, gradientOf(l, pt),
+                                                 l.gradientEpsilon, view);
+                    double alpha = 1.0 - std::pow(1.0 - e.a, exponent);
+                    if (l.style.depthCue.enabled)
+                        referenceDepthCue(l.style.depthCue, t, &colour, &alpha);
+                    if (fusion == Fusion::Channels) {
+                        glm::dvec3 channel(0.0);
+                        channel[i] = 1.0;
+                        colour = channel * std::max({colour.r, colour.g, colour.b});
+                    }
+                    if (fusion == Fusion::Priority) {
+                        if (e.a > best) best = e.a, bestC = colour, bestAlpha = alpha;
+                        continue;
+                    }
+                    sumC += alpha * colour;
+                    sumA += alpha;
+                    transmit *= 1.0 - alpha;
+                    classified = std::max(classified, e.a);
+                }
+                glm::dvec3 colour = sumA > 0.0 ? sumC / sumA : glm::dvec3(0.0);
+                double alpha = 1.0 - transmit;
+                if (fusion == Fusion::Priority)
+                    colour = bestC, alpha = bestAlpha, classified = best;
+                if (!(alpha > 0.0)) continue;
+                if (p.withDepth && depth == kNoDepth && classified >= p.depthThreshold)
+                    depth = static_cast<float>(t);
+                out += (1.0 - out.a) * glm::dvec4(colour * alpha, alpha);
+            }
+            image.at(px, py) = glm::vec4(out);
+            if (p.withDepth) image.depthAt(px, py) = depth;
+        }
     return image;
 }
 

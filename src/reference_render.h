@@ -8,6 +8,7 @@
 
 #include <functional>
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "src/box.h"
 #include "src/camera.h"
@@ -52,5 +53,36 @@ using ScalarField = std::function<double(const glm::dvec3& world)>;
 Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
                       const ScalarField& field, const Box3d& worldBox,
                       const GradientOpacity* gradientOpacity = nullptr);
+
+// The reference's per-point styles, for the fused reference (src/reference_fusion.h): the
+// shaded and silhouetted colour of straight colour c with field gradient g (world units; no
+// normal at or below epsilon), seen along −view; and depth cueing at view depth t.
+glm::dvec3 referenceStyled(const VolumeStyle& style, const glm::dvec3& c, const glm::dvec3& g,
+                           double epsilon, const glm::dvec3& view);
+void referenceDepthCue(const DepthCue& cue, double t, glm::dvec3* colour, double* alpha);
+
+// One volume of a fused reference render: its field in world space (NaN outside its box),
+// classification (a scalar transfer function, or a label map's straight RGBA per label value,
+// the field then giving the label at the nearest voxel), style and weight.
+struct ReferenceLayer {
+    ScalarField field;
+    Box3d worldBox;
+    bool label = false;
+    TransferFunction tf;
+    std::vector<glm::vec4> labels;
+    VolumeStyle style;
+    double gradientEpsilon = 0.0;
+    bool visible = true;
+    int weightBy = -1;                     // weight fusion: the weighting volume
+    std::function<double(double)> weight;  // its value → this volume's opacity factor
+};
+
+// The fused sample of docs/fusion.md, front to back over the union of the layers' boxes, in
+// double precision and without OpenGL: per sample every layer classified (post), styled
+// (shading and silhouettes from the central differences of its field — a label map's of its
+// region, label ≠ 0 — and depth cueing), opacity-corrected, then fused by `fusion`.
+// params.style and params.classification are ignored.
+Image renderReferenceFused(const ReferenceParams& params, const std::vector<ReferenceLayer>& layers,
+                           Fusion fusion);
 
 }  // namespace kdswap

@@ -14,6 +14,24 @@ namespace kdswap {
 
 enum class FrameCommand : int { Render = 0, Quit = 1, Abort = 2 };
 
+// One volume of a multi-volume frame (RenderParams::volumeCount > 1): its classification
+// range and style. Its table travels in FrameMessage::layerTables.
+struct VolumeLayer {
+    double tfRangeMin = 0.0;  // scalar volumes: the table covers [min, max]
+    double tfRangeMax = 1.0;
+    bool visible = true;
+    // A label map: sampled nearest, never interpolated; its table has one entry per label
+    // value 0 … n − 1 (straight RGBA), values outside it transparent.
+    bool label = false;
+    // Weight fusion: α ← α·w(value of volume weightBy), w the weight table over
+    // [weightMin, weightMax] (FrameMessage::weightTables[i]); −1: not weighted.
+    int weightBy = -1;
+    double weightMin = 0.0;
+    double weightMax = 1.0;
+    float gradientEpsilon = 0.0f;  // as RenderParams::gradientEpsilon, for this volume
+    VolumeStyle style;
+};
+
 struct RenderParams {
     FrameCommand command = FrameCommand::Render;
     int frame = 0;
@@ -40,6 +58,13 @@ struct RenderParams {
     float gradientEpsilon = 0.0f;
     VolumeStyle style;
     Clipping clip;
+    // The fused sample (several volumes, or a label map): each of the volumeCount volumes
+    // classified and styled by its layer (style, tfRange* above are then unused), fused per
+    // sample. Off: the single-volume path above.
+    bool fused = false;
+    int volumeCount = 1;
+    Fusion fusion = Fusion::Intermix;
+    VolumeLayer layers[kMaxVolumes];
 };
 static_assert(std::is_trivially_copyable_v<RenderParams>);
 

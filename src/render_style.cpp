@@ -23,6 +23,7 @@ const char* const kMethods[] = {"raycast", "slice"};
 const char* const kClassifications[] = {"post", "pre"};
 const char* const kProjections[] = {"composite", "mip", "minip", "average"};
 const char* const kShadings[] = {"none", "phong", "gooch"};
+const char* const kFusions[] = {"alternate", "intermix", "weight", "channels", "priority"};
 
 template <typename E, std::size_t N>
 const char* nameOf(E value, const char* const (&names)[N]) {
@@ -36,6 +37,7 @@ const char* methodName(RenderMethod m) { return nameOf(m, kMethods); }
 const char* classificationName(Classification c) { return nameOf(c, kClassifications); }
 const char* projectionName(Projection p) { return nameOf(p, kProjections); }
 const char* shadingName(Shading s) { return nameOf(s, kShadings); }
+const char* fusionName(Fusion f) { return nameOf(f, kFusions); }
 
 RenderMethod parseMethod(const std::string& name, const std::string& what) {
     return parseName<RenderMethod>(name, what, kMethods);
@@ -48,6 +50,10 @@ Projection parseProjection(const std::string& name, const std::string& what) {
 }
 Shading parseShading(const std::string& name, const std::string& what) {
     return parseName<Shading>(name, what, kShadings);
+}
+
+Fusion parseFusion(const std::string& name, const std::string& what) {
+    return parseName<Fusion>(name, what, kFusions);
 }
 
 }  // namespace kdswap

@@ -25,15 +25,32 @@ enum class Classification : int { Post = 0, Pre = 1 };
 enum class Projection : int { Composite = 0, Mip = 1, Minip = 2, Average = 3 };
 enum class Shading : int { None = 0, Phong = 1, Gooch = 2 };
 
+// Volumes a scene may fuse; the brick textures of all of them share one grid
+// (src/scene_grid.h).
+constexpr int kMaxVolumes = 4;
+
+// How the classified samples of several volumes at one point become one (docs/fusion.md):
+//   alternate  sample k along each ray takes volume k mod M (global k: rank-invariant), its
+//              opacity corrected for a step of M·Δs;
+//   intermix   opacity-weighted colour Σα_i·C_i/Σα_i, opacity 1 − Π(1 − α_i);
+//   weight     as intermix, each volume's opacity first scaled by its weight map of another
+//              volume's value (VolumeLayer::weightBy);
+//   channels   as intermix, volume i emitting only in colour channel i (R, G, B) with the
+//              brightness of its transfer function's colour;
+//   priority   the volume with the highest classified opacity at the sample.
+enum class Fusion : int { Alternate = 0, Intermix = 1, Weight = 2, Channels = 3, Priority = 4 };
+
 const char* methodName(RenderMethod m);            // "raycast", "slice"
 const char* classificationName(Classification c);  // "post", "pre"
 const char* projectionName(Projection p);          // "composite", "mip", "minip", "average"
 const char* shadingName(Shading s);                // "none", "phong", "gooch"
+const char* fusionName(Fusion f);  // "alternate", "intermix", "weight", "channels", "priority"
 // Parse a name; throw kdswap::Error naming `what` and the accepted names otherwise.
 RenderMethod parseMethod(const std::string& name, const std::string& what);
 Classification parseClassification(const std::string& name, const std::string& what);
 Projection parseProjection(const std::string& name, const std::string& what);
 Shading parseShading(const std::string& name, const std::string& what);
+Fusion parseFusion(const std::string& name, const std::string& what);
 
 // Blinn–Phong terms; also the highlight of Gooch shading and the lighting of isosurfaces and
 // caps. Colour = C·(ambient + diffuse·max(n·L, 0)) + specular·max(n·H, 0)^shininess.

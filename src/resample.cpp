@@ -225,3 +225,208 @@ ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick, glm::
 }
 
 }  // namespace kdswap
+
+namespace kdswap {
+namespace {
+
+double texelCoordinate(const TextureLayout& layout, int axis, int j) {
+    const double lo = layout.indexDomain.lo[axis], hi = layout.indexDomain.hi[axis];
+    const int n = layout.dims[axis];
+    return j == n - 1 ? hi : lo + j * (hi - lo) / (n - 1);
+}
+
+// The low-pass factor along each of the volume's index axes: the world extent of one texel
+// (texels are axis-aligned boxes) along the axis, in voxels.
+glm::dvec3 lowPassFactors(const VolumeInfo& volume, const TextureLayout& layout,
+                          const VolumeInfo& grid) {
+    glm::dvec3 texel;
+    for (int a = 0; a < 3; ++a)
+        texel[a] = grid.spacing[a] * (layout.indexDomain.hi[a] - layout.indexDomain.lo[a]) /
+                   std::max(layout.dims[a] - 1, 1);
+    glm::dvec3 factor;
+    for (int j = 0; j < 3; ++j)
+        factor[j] = glm::length(volume.direction[j] * texel) / volume.spacing[j];
+    return factor;
+}
+
+// Index box of the volume that the texels' points map into (continuous), unclamped.
+Box3d mappedBox(const VolumeInfo& volume, const TextureLayout& layout, const VolumeInfo& grid) {
+    Box3d box{glm::dvec3(std::numeric_limits<double>::infinity()),
+              glm::dvec3(-std::numeric_limits<double>::infinity())};
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 p =
+            volume.indexFromWorld(grid.worldFromIndex(layout.indexDomain.corner(c)));
+        box.lo = glm::min(box.lo, p);
+        box.hi = glm::max(box.hi, p);
+    }
+    return box;
+}
+
+// A point this close outside the volume's box (in voxels) still counts as inside: the
+// rounding of the two transforms, not a position beyond the data.
+constexpr double kEdgeTolerance = 1e-6;
+
+// Taps of one axis at continuous index p (in [0, n − 1]), after the antisymmetric extension:
+// Catmull–Rom's four, each folded back into the volume.
+int axisTaps(double p, int n, int taps[8], double weights[8]) {
+    int count = 0;
+    auto add = [&](auto&& self, int i, double w) -> void {
+        if (n == 1) i = 0;
+        if (i < 0) {
+            self(self, 0, 2.0 * w);
+            self(self, -i, -w);
+        } else if (i > n - 1) {
+            self(self, n - 1, 2.0 * w);
+            self(self, 2 * (n - 1) - i, -w);
+        } else {
+            for (int k = 0; k < count; ++k)
+                if (taps[k] == i) {
+                    weights[k] += w;
+                    return;
+                }
+            taps[count] = i;
+            weights[count++] = w;
+        }
+    };
+    const int i0 = static_cast<int>(std::floor(p));
+    double c[4];
+    catmullRom(p - i0, c);
+    for (int m = 0; m < 4; ++m)
+        if (c[m] != 0.0) add(add, i0 + m - 1, c[m]);
+    return count;
+}
+
+// The separable Gaussian low-pass of resampleBrick, along each axis with a factor > 1, over
+// `region` (taps beyond the volume extended antisymmetrically, beyond the region clamped to
+// it: those voxels lie outside what resampleOnto reads).
+VolumeRegion lowPass(const VolumeRegion& region, glm::ivec3 volumeDims, glm::dvec3 factor) {
+    VolumeRegion out = region;
+    const glm::ivec3 e = region.box.extent();
+    for (int a = 0; a < 3; ++a) {
+        const int radius = gaussianRadius(factor[a]);
+        if (radius == 0) continue;
+        std::vector<double> g(static_cast<std::size_t>(2 * radius + 1));
+        double sum = 0.0;
+        const double sigma = 0.5 * factor[a];
+        for (int k = -radius; k <= radius; ++k)
+            sum += g[static_cast<std::size_t>(k + radius)] = std::exp(-k * k / (2 * sigma * sigma));
+        for (double& w : g) w /= sum;
+        const VolumeRegion in = out;
+        const int n = volumeDims[a];
+        const int lo = region.box.lo[a], hi = region.box.hi[a] - 1;
+        auto voxel = [&](glm::ivec3 q, int i) {
+            q[a] = std::clamp(i, lo, hi);
+            return static_cast<double>(in.at(q));
+        };
+        for (int z = 0; z < e.z; ++z)
+            for (int y = 0; y < e.y; ++y)
+                for (int x = 0; x < e.x; ++x) {
+                    glm::ivec3 q = region.box.lo + glm::ivec3(x, y, z);
+                    double s = 0.0;
+                    for (int k = -radius; k <= radius; ++k) {
+                        const double w = g[static_cast<std::size_t>(k + radius)];
+                        const int i = q[a] + k;
+                        if (n == 1) {
+                            s += w * voxel(q, 0);
+                        } else if (i < 0) {
+                            s += w * (2.0 * voxel(q, 0) - voxel(q, -i));
+                        } else if (i > n - 1) {
+                            s += w * (2.0 * voxel(q, n - 1) - voxel(q, 2 * (n - 1) - i));
+                        } else {
+                            s += w * voxel(q, i);
+                        }
+                    }
+                    out.values[(static_cast<std::size_t>(z) * e.y + y) * e.x + x] =
+                        static_cast<float>(s);
+                }
+    }
+    return out;
+}
+
+}  // namespace
+
+TextureLayout textureLayout(const Brick& brick, glm::ivec3 gridDims,
+                            const BrickResolution& resolution) {
+    const Box3d tex = textureIndexDomain(brick, gridDims);
+    TextureLayout layout;
+    layout.ownedIndexRegion = brick.ownedIndexRegion;
+    if (resolution.native) {
+        const glm::dvec3 lo = glm::floor(tex.lo), hi = glm::ceil(tex.hi);
+        layout.indexDomain = {lo, hi};
+        layout.dims = glm::max(glm::ivec3(hi - lo) + 1, glm::ivec3(2));
+    } else {
+        layout.indexDomain = tex;
+        layout.dims = glm::ivec3(resolution.res);
+    }
+    return layout;
+}
+
+Box3i sourceRegion(const VolumeInfo& volume, const TextureLayout& layout, const VolumeInfo& grid,
+                   bool label) {
+    const Box3d p = mappedBox(volume, layout, grid);
+    const glm::dvec3 factor = lowPassFactors(volume, layout, grid);
+    Box3i box;
+    for (int a = 0; a < 3; ++a) {
+        // Catmull–Rom reads floor(p) − 1 … floor(p) + 2, the low-pass its radius beyond.
+        const int reach = label ? 1 : 2 + gaussianRadius(factor[a]);
+        const double lo = std::max(p.lo[a], -1.0), hi = std::min(p.hi[a], double(volume.dims[a]));
+        box.lo[a] = std::max(static_cast<int>(std::floor(lo)) - reach, 0);
+        box.hi[a] = std::min(static_cast<int>(std::floor(hi)) + reach + 1, volume.dims[a]);
+        if (p.hi[a] < -kEdgeTolerance || p.lo[a] > volume.dims[a] - 1 + kEdgeTolerance) return {};
+    }
+    return box;
+}
+
+ResampledBrick resampleOnto(const VolumeRegion& data, const VolumeInfo& volume,
+                            const TextureLayout& layout, const VolumeInfo& grid, bool label) {
+    ResampledBrick out;
+    out.dims = layout.dims;
+    out.indexDomain = layout.indexDomain;
+    out.ownedIndexRegion = layout.ownedIndexRegion;
+    const std::size_t n = static_cast<std::size_t>(layout.dims.x) * layout.dims.y * layout.dims.z;
+    out.values.assign(n, std::numeric_limits<float>::quiet_NaN());
+    if (data.box.empty()) {
+        finishRange(out);
+        return out;
+    }
+    const VolumeRegion source =
+        label ? data : lowPass(data, volume.dims, lowPassFactors(volume, layout, grid));
+    const glm::dvec3 maxIndex(volume.dims - 1);
+    // index = volumeFromGrid · (grid index, 1): one affine map per texel.
+    const glm::dmat4 volumeFromGrid =
+        glm::inverse(volume.worldFromIndexMatrix()) * grid.worldFromIndexMatrix();
+    std::size_t o = 0;
+    for (int z = 0; z < layout.dims.z; ++z)
+        for (int y = 0; y < layout.dims.y; ++y)
+            for (int x = 0; x < layout.dims.x; ++x, ++o) {
+                const glm::dvec3 q(texelCoordinate(layout, 0, x), texelCoordinate(layout, 1, y),
+                                   texelCoordinate(layout, 2, z));
+                glm::dvec3 p(volumeFromGrid * glm::dvec4(q, 1.0));
+                if (glm::any(glm::lessThan(p, glm::dvec3(-kEdgeTolerance))) ||
+                    glm::any(glm::greaterThan(p, maxIndex + kEdgeTolerance)))
+                    continue;
+                p = glm::clamp(p, glm::dvec3(0.0), maxIndex);
+                if (label) {
+                    out.values[o] = source.at(glm::ivec3(glm::floor(p + 0.5)));
+                    continue;
+                }
+                int taps[3][8];
+                double weights[3][8];
+                int counts[3];
+                for (int a = 0; a < 3; ++a)
+                    counts[a] = axisTaps(p[a], volume.dims[a], taps[a], weights[a]);
+                double s = 0.0;
+                for (int k = 0; k < counts[2]; ++k)
+                    for (int j = 0; j < counts[1]; ++j) {
+                        const double wkj = weights[2][k] * weights[1][j];
+                        for (int i = 0; i < counts[0]; ++i)
+                            s += wkj * weights[0][i] *
+                                 source.at({taps[0][i], taps[1][j], taps[2][k]});
+                    }
+                out.values[o] = static_cast<float>(s);
+            }
+    finishRange(out);
+    return out;
+}
+
+}  // namespace kdswap

@@ -52,4 +52,31 @@ struct ResampledBrick {
 ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick, glm::ivec3 volumeDims,
                              const BrickResolution& resolution);
 
+// Where a brick's texels lie, as resampleBrick lays them out for a brick of a grid of
+// `gridDims`: `dims` samples per axis over `indexDomain` (grid index space), sample j of axis
+// a at lo + j·(hi − lo)/(dims − 1).
+struct TextureLayout {
+    glm::ivec3 dims{0};
+    Box3d indexDomain;
+    Box3d ownedIndexRegion;
+};
+TextureLayout textureLayout(const Brick& brick, glm::ivec3 gridDims,
+                            const BrickResolution& resolution);
+
+// Another volume onto the same texels: `layout` is a brick of the scene grid `grid`
+// (src/scene_grid.h), and each texel's world point maps through `volume`'s own transform to
+// its continuous index p. The value there is Catmull–Rom over the volume's voxels after the
+// same Gaussian low-pass as resampleBrick's (σ = factor/2 along each index axis, the factor
+// being the texel's extent along that axis in voxels), with the antisymmetric extension at
+// the volume's faces; NaN (no data: transparent) where p lies outside the volume's box
+// [0, dims − 1]. `label`: the value of the nearest voxel, never interpolated (label maps).
+// `data` must cover sourceRegion(volume, layout, grid, label).
+ResampledBrick resampleOnto(const VolumeRegion& data, const VolumeInfo& volume,
+                            const TextureLayout& layout, const VolumeInfo& grid, bool label);
+
+// The voxels of `volume` that resampleOnto reads for `layout`; empty when the texels and the
+// volume do not overlap.
+Box3i sourceRegion(const VolumeInfo& volume, const TextureLayout& layout, const VolumeInfo& grid,
+                   bool label);
+
 }  // namespace kdswap

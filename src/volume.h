@@ -1,6 +1,8 @@
 // Volume data as the renderer sees it: a regular grid of float values in data units (after
-// any scl_slope/scl_inter). World coordinates follow VTK image data: the centre of voxel
-// (i,j,k) is at origin + (i,j,k)·spacing, and the volume's box is
+// any scl_slope/scl_inter), placed in world space as ITK places an image: the centre of voxel
+// (i,j,k) is at origin + direction·((i,j,k)∘spacing), with `direction` the world direction of
+// each index axis (unit columns; rotations, flips and shears) and `spacing` > 0 the voxel size
+// along each. An axis-aligned grid (direction = identity) is VTK image data, and its box is
 // [origin, origin + (dims−1)·spacing].
 #pragma once
 
@@ -27,13 +29,30 @@ struct VolumeInfo {
     glm::ivec3 dims{0};
     glm::dvec3 spacing{1.0};
     glm::dvec3 origin{0.0};
+    glm::dmat3 direction{1.0};
     ScalarType type = ScalarType::F32;
 
     Box3i indexBox() const { return {glm::ivec3(0), dims}; }
-    Box3d worldBox() const { return {origin, origin + glm::dvec3(dims - 1) * spacing}; }
-    glm::dvec3 worldFromIndex(glm::dvec3 index) const { return origin + index * spacing; }
+    bool axisAligned() const { return direction == glm::dmat3(1.0); }
+    // The bounding box of the voxel centres (of the 8 corner voxels).
+    Box3d worldBox() const;
+    glm::dvec3 worldFromIndex(glm::dvec3 index) const {
+        return origin + direction * (index * spacing);
+    }
+    glm::dmat4 worldFromIndexMatrix() const;
+    glm::dvec3 indexFromWorld(glm::dvec3 world) const;
     long long voxelCount() const { return indexBox().voxelCount(); }
 };
+
+// Sets origin, spacing and direction from an affine index-to-world matrix (the last row
+// ignored). Throws kdswap::Error naming `what` when the matrix is not finite or singular:
+// a grid whose axes do not span space (|det(direction)| < 1e-6) cannot be placed.
+void setWorldFromIndex(VolumeInfo& info, const glm::dmat4& worldFromIndex, const std::string& what);
+
+// Places the volume by a user's 4×4 world-from-file transform (the scene's "transform", a
+// registration) on top of the placement its file gives: worldFromIndex ← transform ·
+// worldFromIndex. Throws like setWorldFromIndex, and when the last row is not (0, 0, 0, 1).
+void applyTransform(VolumeInfo& info, const glm::dmat4& worldFromFile, const std::string& what);
 
 // The voxels of `box` (a sub-range of the volume's index box), x fastest, in data units.
 struct VolumeRegion {

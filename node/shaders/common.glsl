@@ -176,6 +176,46 @@ vec2 slab(vec3 base, vec3 dir, vec3 lo, vec3 hi) {
     return vec2(max(max(tmin.x, tmin.y), tmin.z), min(min(tmax.x, tmax.y), tmax.z));
 }
 
+// Two-sided Blinn–Phong or Gooch of straight colour c with unit normal n (when hasNormal),
+// view direction V (towards the eye), clamped to [0, 1]; a light at the eye (head) or from the
+// world direction L0, terms = (ambient, diffuse, specular, shininess), Gooch's warm, cool and
+// (α, β). Every volume's style goes through here: the uniforms of one, or a fused layer's.
+vec3 shadeWith(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V, bool head, vec3 L0,
+               vec4 terms, vec3 warm, vec3 cool, vec2 ab) {
+    if (shading == 0) return c;
+    float nl = 1.0, nh = 0.0;
+    if (hasNormal) {
+        if (dot(n, V) < 0.0) n = -n;
+        vec3 L = head ? V : L0;
+        nl = dot(n, L);
+        nh = max(dot(n, normalize(L + V)), 0.0);
+    }
+    float spec = hasNormal && terms.z > 0.0 ? terms.z * pow(nh, terms.w) : 0.0;
+    vec3 outColour;
+    if (shading == 1) {
+        outColour = c * (terms.x + terms.y * max(nl, 0.0)) + spec;
+    } else {
+        float w = 0.5 * (1.0 + nl);
+        outColour = w * (warm + ab.y * c) + (1.0 - w) * (cool + ab.x * c) + spec;
+    }
+    return clamp(outColour, 0.0, 1.0);
+}
+
+// Silhouettes: colour towards `sil` where the unit normal n turns away from V, only where the
+// gradient magnitude gm is large; params = (threshold, sharpness, gradient).
+vec3 silhouetted(vec3 colour, vec3 n, vec3 V, float gm, vec3 sil, vec3 params) {
+    float e = clamp(params.y * (1.0 - abs(dot(n, V)) / params.x), 0.0, 1.0);
+    float m = clamp(2.0 * gm / params.z - 1.0, 0.0, 1.0);
+    return mix(colour, sil, e * m);
+}
+
+// Depth cueing at view depth t: params = (near, far, strength).
+void depthCued(float t, vec3 nearC, vec3 farC, vec3 params, inout vec3 colour, inout float alpha) {
+    float d = clamp((t - params.x) / (params.y - params.x), 0.0, 1.0);
+    colour *= mix(vec3(1.0), mix(nearC, farC, d), params.z);
+    alpha *= 1.0 - params.z * d;
+}
+
 #if NEEDS_GRADIENT || CAPPING
 // Central differences one texel either way along each axis of the brick's texture, in data
 // units per world unit: one fetch of the gradient field (node/gradient_field.h), whose
@@ -188,27 +228,9 @@ vec3 gradientAt(vec3 q) {
     return g.w < 0.999 ? vec3(0.0) : g.xyz * gradientScale;
 }
 
-// Two-sided Blinn–Phong or Gooch of straight colour c with unit normal n (when hasNormal),
-// view direction V (towards the eye), clamped to [0, 1].
 vec3 shade(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V) {
-    if (shading == 0) return c;
-    float nl = 1.0, nh = 0.0;
-    if (hasNormal) {
-        if (dot(n, V) < 0.0) n = -n;
-        vec3 L = headlight ? V : lightDir;
-        nl = dot(n, L);
-        nh = max(dot(n, normalize(L + V)), 0.0);
-    }
-    float spec = hasNormal && lightTerms.z > 0.0 ? lightTerms.z * pow(nh, lightTerms.w) : 0.0;
-    vec3 outColour;
-    if (shading == 1) {
-        outColour = c * (lightTerms.x + lightTerms.y * max(nl, 0.0)) + spec;
-    } else {
-        float w = 0.5 * (1.0 + nl);
-        outColour = w * (goochWarm + goochAB.y * c) + (1.0 - w) * (goochCool + goochAB.x * c) +
-                    spec;
-    }
-    return clamp(outColour, 0.0, 1.0);
+    return shadeWith(shading, c, hasNormal, n, V, headlight, lightDir, lightTerms, goochWarm,
+                     goochCool, goochAB);
 }
 
 vec3 litSurface(int shading, vec3 c, vec3 normal, vec3 V) {
@@ -274,11 +296,7 @@ vec4 styledPoint(vec3 c, vec3 g, vec3 V) {
 #endif
     vec3 colour = shade(SHADING, c, hasNormal, n, V);
 #if SILHOUETTES
-    if (hasNormal) {
-        float e = clamp(silParams.y * (1.0 - abs(dot(n, V)) / silParams.x), 0.0, 1.0);
-        float m = clamp(2.0 * gm / silParams.z - 1.0, 0.0, 1.0);
-        colour = mix(colour, silColour, e * m);
-    }
+    if (hasNormal) colour = silhouetted(colour, n, V, gm, silColour, silParams);
 #endif
     return vec4(colour, factor);
 }
@@ -305,9 +323,7 @@ bool styleSample(float t, vec3 g0, vec3 g1, vec3 g2, vec3 V, inout vec3 colour,
 #endif
 #endif
 #if DEPTH_CUE
-    float d = clamp((t - cueParams.x) / (cueParams.y - cueParams.x), 0.0, 1.0);
-    colour *= mix(vec3(1.0), mix(cueNear, cueFar, d), cueParams.z);
-    alpha *= 1.0 - cueParams.z * d;
+    depthCued(t, cueNear, cueFar, cueParams, colour, alpha);
 #endif
     return alpha > 0.0;
 }

@@ -4,7 +4,8 @@
 // bricks test the same float q against the same shared face and every sample is drawn once.
 // Styles as in ray casting; isosurfaces crossed since the previous plane go in front of the
 // plane's sample in one premultiplied output. Caps come in a pass of their own (CAP_PASS),
-// drawn last: nothing kept lies in front of a cap.
+// drawn last: nothing kept lies in front of a cap. Fused volumes (FUSED) take the fused sample
+// of node/shaders/fusion.glsl instead, with no caps.
 
 #if !CAP_PASS
 flat in float vDepth;
@@ -34,6 +35,17 @@ void main() {
     vec3 q = vBase + ndc.x * vDx + ndc.y * vDy;
     if (!owned(q)) discard;
     float t = vDepth;
+#if FUSED
+    // The fused sample of every volume (node/shaders/fusion.glsl); k from the plane's depth.
+    {
+        vec3 colour;
+        float alpha, classified;
+        if (!kept(q) ||
+            !fusedSample(q, int(round(t / ds)), t, stepScale, V, colour, alpha, classified))
+            discard;
+        accumulate(acc, depth, colour, alpha, classified, t);
+    }
+#else
 #if LEAP && !PREINT && ISO_COUNT == 0
     ivec3 cell = clamp(ivec3(floor((q - cellOrigin) / cellSize)), ivec3(0), cellCount - 1);
     if (texelFetch(occupancy, cell, 0).r == 0.0) discard;
@@ -118,6 +130,7 @@ void main() {
     if (textureLod(transfer, v * tfMap.x + tfMap.y, 0.0).a >= depthThreshold) depth = t;
 #endif
 #endif
+#endif  // FUSED
 #endif
     outColor = acc;
 #if WITH_DEPTH

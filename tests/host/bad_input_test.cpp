@@ -168,12 +168,12 @@ TEST_F(BadInput, OutputThatIsAnInput) {
     };
     expectRefused(
         "out_is_volume", "--volume " + raw + " --raw-dims 10,10,10 --out " + raw,
-        "--out " + raw + ": is the input volume '" + raw + "'; refusing to overwrite an input", raw,
+        "--out " + raw + ": is an input volume '" + raw + "'; refusing to overwrite an input", raw,
         std::string(1000, 'x'));
     ASSERT_EQ(::symlink(raw.c_str(), path("link.png").c_str()), 0);
     expectRefused("out_links_to_volume",
                   "--volume " + raw + " --raw-dims 10,10,10 --out " + path("link.png"),
-                  "is the input volume", raw, std::string(1000, 'x'));
+                  "is an input volume", raw, std::string(1000, 'x'));
     const std::string scene = "{\"volume\": \"sphere:16\"}";
     writeText(path("scene.json"), scene);
     expectRefused("stats_is_scene",
@@ -430,6 +430,70 @@ TEST_F(BadInput, FrameLoopFailureOnOneRenderRankEndsEveryRank) {
     for (const std::string& name : listDir(dump))
         EXPECT_TRUE(name == "rank_0.exr" || name == "rank_0.json" || name == "rank_1.exr")
             << "left behind: " << name;
+}
+
+// Several volumes: each mistake one line naming the volume and what was expected.
+TEST_F(BadInput, SeveralVolumes) {
+    // Two generated volumes live in [−1, 1]³; a transform moves the second far away.
+    writeText(path("apart.json"),
+              R"({"volumes": [{"path": "sphere:16"}, {"path": "sphere:16", "transform":
+              [[1, 0, 0, 100], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}]})");
+    expectFailure("apart", "--scene " + path("apart.json"), "does not overlap volume 1's");
+    writeText(path("singular.json"),
+              R"({"volumes": [{"path": "sphere:16"}, {"path": "sphere:16", "transform":
+              [[1, 0, 0, 0], [2, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}]})");
+    expectFailure("singular", "--scene " + path("singular.json"), "transform: index axis 1");
+    writeText(path("affine.json"),
+              R"({"volume": {"path": "sphere:16", "transform":
+              [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]}})");
+    expectFailure("affine", "--scene " + path("affine.json"), "last row 0 0 0 1");
+    expectFailure("weight_mode", "--volume sphere:16 --volume sphere:16 --weight-by 1:w.json",
+                  "--weight-by needs --fusion weight");
+    expectFailure("weight_self",
+                  "--volume sphere:16 --volume sphere:16 --weight-by 2:w.json --fusion weight",
+                  "--weight-by 2: expected another volume's number, 1 to 2");
+    expectFailure("channels",
+                  "--volume sphere:8 --volume sphere:8 --volume sphere:8 --volume sphere:8 "
+                  "--fusion channels",
+                  "--fusion channels: 4 volumes; expected at most 3");
+    expectFailure("five",
+                  "--volume sphere:8 --volume sphere:8 --volume sphere:8 --volume sphere:8 "
+                  "--volume sphere:8",
+                  "--volume: 5 volumes; expected at most 4");
+    expectFailure("fusion_name", "--volume sphere:8 --volume sphere:8 --fusion blend",
+                  "--fusion 'blend': expected 'alternate', 'intermix', 'weight', 'channels' or "
+                  "'priority'");
+    expectFailure("pre", "--volume sphere:8 --volume sphere:8 --classification pre",
+                  "--classification pre: several volumes are fused");
+    expectFailure("mip", "--volume sphere:8 --volume sphere:8 --projection mip",
+                  "volume 2: projection mip: several volumes fuse composite samples only");
+    writeText(path("labels.txt"), "1 one 255 0 0 0\n1 again 0 255 0 0\n");
+    expectFailure("label_twice",
+                  "--volume sphere:8 --volume sphere:8 --label --label-table " + path("labels.txt"),
+                  "labels.txt: line 2: label 1 is listed twice");
+    writeText(path("labels_bad.txt"), "3 three 300 0 0 0\n");
+    expectFailure("label_colour",
+                  "--volume sphere:8 --label --label-table " + path("labels_bad.txt"),
+                  "labels_bad.txt: line 1: colour 300: expected 0 to 255");
+}
+
+// A label table that misses labels of the volume: one warning naming them, and the render
+// goes on with generated colours for them.
+TEST_F(BadInput, LabelTableMissingLabelsWarnsAndRenders) {
+    // sphere:16 as labels: values 0..1 round to labels 0 and 1; the table lists only 2.
+    writeText(path("only2.txt"), "2 two 0 255 0 0\n");
+    const std::string dir = freshDir("bad_label_missing");
+    const RunResult r = runKdswap(kRanks,
+                                  "render --volume sphere:16 --label --label-table " +
+                                      path("only2.txt") + " --quiet --out " + dir + "/o.png",
+                                  60);
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("warning: " + path("only2.txt") +
+                            ": 1 label value of sphere:16 not in "
+                            "the table (1): drawn in generated colours"),
+              std::string::npos)
+        << r.output;
+    EXPECT_TRUE(fileExists(dir + "/o.png"));
 }
 
 }  // namespace

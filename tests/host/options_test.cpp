@@ -616,7 +616,15 @@ HostState sceneHost(const std::string& scenePath) {
     h.options = parse({"render", "--scene", scenePath}).render;
     h.volume.dims = {16, 16, 16};
     h.volume.spacing = {0.5, 1.0, 2.0};
+    h.volumes.resize(1);
     return h;
+}
+
+// The data range [lo, hi] of the one volume.
+std::vector<VolumeData> range(double lo, double hi) {
+    VolumeData d;
+    d.min = lo, d.max = hi;
+    return {d};
 }
 
 TEST(UnitStyleOptions, SceneGradientOpacityResolves) {
@@ -625,7 +633,7 @@ TEST(UnitStyleOptions, SceneGradientOpacityResolves) {
     test::writeText(dir + "/ramp.json", R"({"volume": {"path": "sphere", "style": {
         "gradient_opacity": "ramp"}}})");
     HostState ramp = sceneHost(dir + "/ramp.json");
-    const Scene a = resolveScene(ramp, 0.0, 10.0);
+    const Scene a = resolveScene(ramp, range(0.0, 10.0));
     EXPECT_DOUBLE_EQ(a.gradientOpacity.max, 2.0);
     EXPECT_NEAR(a.gradientOpacity.lookup(1.0), 0.5, 1e-6);
     // A file beside the scene, and the same points inline.
@@ -638,7 +646,7 @@ TEST(UnitStyleOptions, SceneGradientOpacityResolves) {
                         points + "}}}}");
     for (const char* name : {"/file.json", "/inline.json"}) {
         HostState h = sceneHost(dir + name);
-        const Scene s = resolveScene(h, 0.0, 10.0);
+        const Scene s = resolveScene(h, range(0.0, 10.0));
         EXPECT_DOUBLE_EQ(s.gradientOpacity.max, 4.0) << name;
         EXPECT_NEAR(s.gradientOpacity.lookup(1.0), 0.25, 1e-6) << name;
     }
@@ -652,7 +660,7 @@ TEST(UnitStyleOptions, SceneGradientOpacityPresetErrorNamesTheSceneField) {
         "gradient_opacity": "rmp"}}})");
     HostState h = sceneHost(dir + "/s.json");
     try {
-        resolveScene(h, 0.0, 10.0);
+        resolveScene(h, range(0.0, 10.0));
         ADD_FAILURE() << "no error for an unknown preset";
     } catch (const Error& e) {
         const std::string msg = e.what();
@@ -668,13 +676,74 @@ TEST(UnitStyleOptions, SceneInlineGradientPointsAreValidatedLikeAFile) {
         "gradient_opacity": {"Points": [-1, 0, 0.5, 0, 1, 1, 0.5, 0]}}}})");
     HostState h = sceneHost(dir + "/s.json");
     try {
-        resolveScene(h, 0.0, 10.0);
+        resolveScene(h, range(0.0, 10.0));
         ADD_FAILURE() << "no error for a negative |gradient|";
     } catch (const Error& e) {
         const std::string msg = e.what();
         EXPECT_NE(msg.find("volume.style.gradient_opacity"), std::string::npos) << msg;
         EXPECT_NE(msg.find("negative"), std::string::npos) << msg;
     }
+}
+
+}  // namespace
+}  // namespace kdswap::host
+
+namespace kdswap::host {
+namespace {
+
+// Per-volume flags follow their --volume; the scene's flags apply wherever they stand; flags
+// before the first --volume belong to the first volume.
+TEST(UnitVolumeOptions, RepeatedVolumesTakeTheFlagsThatFollowThem) {
+    const RenderOptions o =
+        parse({"render", "--tf",     "mri",       "--volume", "a.nii",    "--shading",
+               "phong",  "--volume", "b.nii",     "--tf",     "ct",       "--size",
+               "64x48",  "--label",  "--shading", "gooch",    "--hidden", "--volume=c.nii",
+               "--iso",  "0.5",      "--fusion",  "priority"})
+            .render;
+    ASSERT_EQ(o.volumeCount(), 3);
+    EXPECT_EQ(o.volume, "a.nii");
+    EXPECT_NE(o.transferFunction.find("mri.json"), std::string::npos);
+    EXPECT_EQ(o.style.shading, Shading::Phong);
+    EXPECT_FALSE(o.label);
+    const VolumeOptions& b = o.volumeAt(1);
+    EXPECT_EQ(b.volume, "b.nii");
+    EXPECT_NE(b.transferFunction.find("ct.json"), std::string::npos);
+    EXPECT_TRUE(b.label);
+    EXPECT_FALSE(b.visible);
+    EXPECT_EQ(b.style.shading, Shading::Gooch);
+    const VolumeOptions& c = o.volumeAt(2);
+    EXPECT_EQ(c.volume, "c.nii");
+    EXPECT_EQ(c.style.isoCount, 1);
+    EXPECT_EQ(o.style.isoCount, 0);
+    EXPECT_EQ(o.width, 64);
+    EXPECT_EQ(o.height, 48);
+    EXPECT_EQ(o.fusion, Fusion::Priority);
+}
+
+// The scene's "volumes": each entry a volume object; flags override field by field.
+TEST(UnitVolumeOptions, SceneVolumesAndTheirOverrides) {
+    const std::string dir = test::freshDir("options_volumes");
+    test::writeText(dir + "/s.json", R"({"fusion": "alternate", "volumes": [
+        {"path": "a.nii", "transfer_function": "mri", "style": {"shading": "phong"}},
+        {"path": "b.nii", "label": {"table": "lut.txt", "hide": [3, 4], "opacity": 0.5},
+         "visible": false, "transform": [[0, -1, 0, 5], [1, 0, 0, 6], [0, 0, 1, 7], [0, 0, 0, 1]]}]})");
+    const RenderOptions o = parse({"render", "--scene", dir + "/s.json", "--volume", "x.nii",
+                                   "--volume", "y.nii", "--label-opacity", "0.25"})
+                                .render;
+    ASSERT_EQ(o.volumeCount(), 2);
+    EXPECT_EQ(o.fusion, Fusion::Alternate);
+    EXPECT_EQ(o.volume, "x.nii");
+    EXPECT_EQ(o.style.shading, Shading::Phong);
+    const VolumeOptions& b = o.volumeAt(1);
+    EXPECT_EQ(b.volume, "y.nii");
+    EXPECT_TRUE(b.label);
+    EXPECT_EQ(b.labelTable, dir + "/lut.txt");
+    EXPECT_EQ(b.labelHide, (std::vector<int>{3, 4}));
+    EXPECT_DOUBLE_EQ(b.labelOpacity, 0.25);
+    EXPECT_FALSE(b.visible);
+    ASSERT_TRUE(b.transform.has_value());
+    EXPECT_EQ((*b.transform)[3], glm::dvec4(5, 6, 7, 1));
+    EXPECT_EQ((*b.transform)[0], glm::dvec4(0, 1, 0, 0));
 }
 
 }  // namespace

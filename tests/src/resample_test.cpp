@@ -320,3 +320,115 @@ TEST(Resample, NaNSpreadsOnlyWhereItContributes) {
 
 }  // namespace
 }  // namespace kdswap
+
+namespace kdswap {
+namespace {
+
+// Resampling through a volume's own transform (resampleOnto): the world field a volume's
+// voxels sample comes back at the texels of a brick of another grid, a linear one exactly (to
+// float rounding, the bound above), through a rotation with a mirror, up and down; texels
+// whose world point lies outside the volume's box are NaN.
+TEST(ResampleOnto, LinearWorldFieldsAreReproducedThroughARotatedMirroredGrid) {
+    const auto f = [](glm::dvec3 w) { return 0.5 * w.x - 1.25 * w.y + 2.0 * w.z + 3.0; };
+    VolumeInfo volume;
+    volume.dims = {23, 19, 17};
+    volume.spacing = {1.0, 1.5, 0.75};
+    volume.origin = {4.0, -2.0, 1.0};
+    // Rz(0.4)·Rx(0.3)·diag(−1, 1, 1): not symmetric, so its inverse is not itself.
+    const double c = std::cos(0.4), s = std::sin(0.4), ct = std::cos(0.3), st = std::sin(0.3);
+    const glm::dmat3 rz(glm::dvec3(c, s, 0.0), glm::dvec3(-s, c, 0.0), glm::dvec3(0.0, 0.0, 1.0));
+    const glm::dmat3 rx(glm::dvec3(1.0, 0.0, 0.0), glm::dvec3(0.0, ct, st),
+                        glm::dvec3(0.0, -st, ct));
+    volume.direction =
+        rz * rx * glm::dmat3(glm::dvec3(-1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 0, 1));
+    VolumeInfo grid = volume;  // a scene grid that covers it, axis-aligned
+    grid.direction = glm::dmat3(1.0);
+    const Box3d world = volume.worldBox();
+    grid.origin = world.lo;
+    grid.spacing = glm::dvec3(0.9);
+    grid.dims = glm::ivec3(glm::ceil(world.extent() / 0.9)) + 1;
+    const auto valueAt = [&](glm::ivec3 i) { return f(volume.worldFromIndex(glm::dvec3(i))); };
+    for (const BrickResolution res :
+         {BrickResolution{true, 0}, BrickResolution{false, 12}, BrickResolution{false, 40}}) {
+        const KdTree tree(grid.dims, 3);
+        for (int leaf = 0; leaf < 3; ++leaf) {
+            const Brick brick = tree.brick(leaf, ghostWidth(tree.leafBox(leaf), res));
+            const TextureLayout layout = textureLayout(brick, grid.dims, res);
+            const Box3i read = sourceRegion(volume, layout, grid, false);
+            VolumeRegion data;
+            data.box = read;
+            for (int z = read.lo.z; z < read.hi.z; ++z)
+                for (int y = read.lo.y; y < read.hi.y; ++y)
+                    for (int x = read.lo.x; x < read.hi.x; ++x)
+                        data.values.push_back(static_cast<float>(valueAt({x, y, z})));
+            const ResampledBrick out = resampleOnto(data, volume, layout, grid, false);
+            ASSERT_EQ(out.dims, layout.dims);
+            int inside = 0, outside = 0;
+            std::size_t o = 0;
+            for (int z = 0; z < out.dims.z; ++z)
+                for (int y = 0; y < out.dims.y; ++y)
+                    for (int x = 0; x < out.dims.x; ++x, ++o) {
+                        const glm::dvec3 w = grid.worldFromIndex(samplePosition(out, {x, y, z}));
+                        const glm::dvec3 p = volume.indexFromWorld(w);
+                        const bool in =
+                            glm::all(glm::greaterThanEqual(p, glm::dvec3(-1e-9))) &&
+                            glm::all(glm::lessThanEqual(p, glm::dvec3(volume.dims - 1) + 1e-9));
+                        const float v = out.values[o];
+                        if (in) {
+                            ++inside;
+                            ASSERT_NEAR(v, f(w), 1e-4 * 60)
+                                << "texel " << x << "," << y << "," << z;
+                        }
+                        if (!in &&
+                            (glm::any(glm::lessThan(p, glm::dvec3(-1e-3))) ||
+                             glm::any(glm::greaterThan(p, glm::dvec3(volume.dims - 1) + 1e-3)))) {
+                            ++outside;
+                            ASSERT_TRUE(std::isnan(v)) << "texel " << x << "," << y << "," << z;
+                        }
+                    }
+            EXPECT_GT(inside, 0);
+            EXPECT_GT(outside, 0);  // the rotated box leaves corners of the scene grid empty
+        }
+    }
+}
+
+// A volume on the scene grid itself gives resampleBrick's texels whichever path resamples it,
+// and a label map takes the nearest voxel's value: only values that occur in the volume.
+TEST(ResampleOnto, AgreesWithTheSeparablePathAndLabelsStayLabels) {
+    VolumeInfo volume;
+    volume.dims = {20, 14, 11};
+    volume.spacing = {1.0, 2.0, 1.5};
+    const auto f = [](glm::dvec3 i) { return std::sin(0.7 * i.x) + std::cos(0.5 * i.y) * i.z; };
+    const KdTree tree(volume.dims, 4);
+    for (const BrickResolution res : {BrickResolution{true, 0}, BrickResolution{false, 16}}) {
+        for (int leaf = 0; leaf < 4; ++leaf) {
+            Brick brick;
+            const ResampledBrick want = resampleLeaf(tree, leaf, res, f, &brick);
+            const TextureLayout layout = textureLayout(brick, volume.dims, res);
+            EXPECT_EQ(layout.dims, want.dims);
+            const Box3i read = sourceRegion(volume, layout, volume, false);
+            const ResampledBrick got =
+                resampleOnto(sampleField(read, f), volume, layout, volume, false);
+            ASSERT_EQ(got.values.size(), want.values.size());
+            // Native: the same voxels; resampled: the same filters in another order of sums.
+            const double bound = res.native ? 0.0 : 1e-4 * 12;
+            for (std::size_t i = 0; i < got.values.size(); ++i)
+                ASSERT_NEAR(got.values[i], want.values[i], bound) << i;
+        }
+    }
+    const auto labels = [](glm::dvec3 i) { return std::floor(i.x / 3) + 10 * std::floor(i.y / 4); };
+    const Brick brick = tree.brick(1, 4);
+    const TextureLayout layout = textureLayout(brick, volume.dims, BrickResolution{false, 33});
+    const Box3i read = sourceRegion(volume, layout, volume, true);
+    const ResampledBrick got =
+        resampleOnto(sampleField(read, labels), volume, layout, volume, true);
+    for (float v : got.values) {
+        ASSERT_FALSE(std::isnan(v));
+        EXPECT_EQ(v, std::floor(v));
+        const int x = static_cast<int>(v) % 10, y = static_cast<int>(v) / 10;
+        EXPECT_TRUE(x >= 0 && x <= 6 && y >= 0 && y <= 3) << v;
+    }
+}
+
+}  // namespace
+}  // namespace kdswap

@@ -244,6 +244,107 @@ TEST(VolumeIo, NiftiVoxOffsetAndSformOrigin) {
     }
 }
 
+// A rotated, mirrored grid: tilted about x, then 30° about z with x flipped (det < 0).
+VolumeInfo rotatedInfo(glm::ivec3 dims, ScalarType type) {
+    VolumeInfo info = makeInfo(dims, type);
+    const double c = std::cos(M_PI / 6), s = std::sin(M_PI / 6);
+    const double ct = std::cos(0.2), st = std::sin(0.2);
+    info.direction =
+        glm::dmat3(glm::dvec3(-c, -s, 0.0), glm::dvec3(-s, c, 0.0), glm::dvec3(0.0, 0.0, 1.0)) *
+        glm::dmat3(glm::dvec3(1, 0, 0), glm::dvec3(0, ct, st), glm::dvec3(0, -st, ct));
+    return info;
+}
+
+void expectSamePlacement(const VolumeInfo& got, const VolumeInfo& want, double tolerance,
+                         const std::string& what) {
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 corner(c & 1 ? want.dims.x - 1 : 0, c & 2 ? want.dims.y - 1 : 0,
+                                c & 4 ? want.dims.z - 1 : 0);
+        const glm::dvec3 d = got.worldFromIndex(corner) - want.worldFromIndex(corner);
+        EXPECT_LT(glm::length(d), tolerance) << what << " corner " << c;
+    }
+}
+
+// The placement survives every writer: the NIfTI sform (any affine) and qform (quaternion and
+// qfac, through libnifti2), NRRD space directions; float headers round to ~1e-6 of a voxel.
+TEST(VolumeIo, RotatedAndMirroredGridsRoundTrip) {
+    const glm::ivec3 dims{5, 6, 7};
+    const VolumeRegion data = randomVolume(dims, ScalarType::I16, 3);
+    const VolumeInfo want = rotatedInfo(dims, ScalarType::I16);
+    for (int version : {1, 2})
+        for (bool sform : {false, true}) {
+            NiftiWriteOptions options;
+            options.version = version;
+            options.useSform = sform;
+            const std::string path =
+                tmpPath(fmt("rotated_v", version, sform ? "_sform" : "_qform", ".nii"));
+            writeNifti(path, want, data, options);
+            auto source = openVolume(path, nullptr);
+            expectSamePlacement(source->info(), want, version == 1 ? 1e-4 : 1e-9, path);
+            EXPECT_FALSE(source->info().axisAligned()) << path;
+            expectSameVoxels(*source, data, path);
+        }
+    const std::string nrrd = tmpPath("rotated.nrrd");
+    writeNrrd(nrrd, want, data, false);
+    expectSamePlacement(openVolume(nrrd, nullptr)->info(), want, 1e-9, nrrd);
+}
+
+// An axis-aligned qform stays axis-aligned (no rounding into a tiny rotation), and the sform
+// wins over the qform when both are set, as NIfTI says (jhu189: qform identity, sform mirrored).
+TEST(VolumeIo, NiftiSformWinsAndAxisAlignedStaysExact) {
+    const glm::ivec3 dims{4, 5, 6};
+    const VolumeRegion data = randomVolume(dims, ScalarType::U8, 5);
+    const std::string path = tmpPath("aligned.nii");
+    writeNifti(path, makeInfo(dims, ScalarType::U8), data);
+    const VolumeInfo got = openVolume(path, nullptr)->info();
+    EXPECT_TRUE(got.axisAligned());
+    EXPECT_EQ(got.origin, makeInfo(dims, ScalarType::U8).origin);
+    EXPECT_EQ(got.spacing, makeInfo(dims, ScalarType::U8).spacing);
+    // Both codes set: patch sform_code to 2 beside the qform the writer set.
+    std::string bytes = slurp(path);
+    const std::int16_t two = 2;
+    std::memcpy(&bytes[254], &two, 2);
+    const float srow[3][4] = {{-2, 0, 0, 7}, {0, 1, 0, 8}, {0, 0, 3, 9}};
+    std::memcpy(&bytes[280], srow, sizeof srow);
+    const std::string both = tmpPath("both.nii");
+    spit(both, bytes);
+    const VolumeInfo b = openVolume(both, nullptr)->info();
+    EXPECT_EQ(b.origin, glm::dvec3(7, 8, 9));
+    EXPECT_EQ(b.spacing, glm::dvec3(2, 1, 3));
+    EXPECT_EQ(b.direction[0], glm::dvec3(-1, 0, 0));
+}
+
+// NRRD's LPS space (ITK, Slicer) comes into NIfTI's RAS world: x and y negated.
+TEST(VolumeIo, NrrdLpsSpaceBecomesRas) {
+    const std::string path = tmpPath("lps.nrrd");
+    spit(path,
+         "NRRD0004\ntype: uint8\ndimension: 3\nspace: left-posterior-superior\nsizes: 2 2 2\n"
+         "space directions: (1,0,0) (0,2,0) (0,0,3)\nspace origin: (10,20,30)\nencoding: raw\n\n" +
+             std::string(8, '\x01'));
+    const VolumeInfo info = openVolume(path, nullptr)->info();
+    EXPECT_EQ(info.origin, glm::dvec3(-10, -20, 30));
+    EXPECT_EQ(info.worldFromIndex({1, 1, 1}), glm::dvec3(-11, -22, 33));
+}
+
+// A singular placement is one line naming the file and the matrix.
+TEST(VolumeIo, SingularPlacementFailsWithOneLine) {
+    const std::string path = tmpPath("singular.nrrd");
+    spit(path,
+         "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
+         "space directions: (1,0,0) (2,0,0) (0,0,3)\nencoding: raw\n\n" +
+             std::string(8, '\x01'));
+    try {
+        openVolume(path, nullptr);
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("singular index-to-world matrix"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+    VolumeInfo info;
+    EXPECT_THROW(applyTransform(info, glm::dmat4(0.0), "transform"), Error);
+}
+
 TEST(VolumeIo, BigEndianBytesByHand) {
     // u16 0x0102 stored big-endian is 258; little-endian it would be 513.
     const std::string bytes("\x01\x02\x00\x05", 4);

@@ -1,0 +1,235 @@
+// Fused volumes' textures, tables and uniforms (see fused_layers.h).
+#include "node/fused_layers.h"
+
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "src/log.h"
+
+namespace kdswap::node {
+namespace {
+
+std::uint64_t hashOf(const void* data, std::size_t size) {
+    std::uint64_t h = 1469598103934665603ull;  // FNV-1a
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
+    return h ^ size;
+}
+
+void parameters(GLenum target, GLint filter) {
+    glTexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
+    glTexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
+    glTexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    glTexParameteri(target, GL_TEXTURE_MAX_LEVEL, 0);
+}
+
+std::string indexed(const char* name, int i) { return fmt(name, "[", i, "]"); }
+
+}  // namespace
+
+bool layerNeedsGradient(const VolumeLayer& layer) {
+    return layer.visible &&
+           (layer.style.shading != Shading::None || layer.style.silhouettes.enabled);
+}
+
+FusedLayers::~FusedLayers() {
+    for (Layer& l : layers_) {
+        if (l.ownsVolume) glDeleteTextures(1, &l.volume);
+        glDeleteTextures(1, &l.mask);
+        glDeleteTextures(1, &l.table);
+        glDeleteTextures(1, &l.weight);
+    }
+}
+
+void FusedLayers::upload(Layer& l, const ResampledBrick& brick, bool label) {
+    l.label = label;
+    l.layout.dims = brick.dims;
+    l.layout.indexDomain = brick.indexDomain;
+    l.layout.ownedIndexRegion = brick.ownedIndexRegion;
+    l.layout.minValue = brick.minValue;
+    l.layout.maxValue = brick.maxValue;
+    const glm::ivec3 d = brick.dims;
+    glActiveTexture(GL_TEXTURE0);
+    if (l.ownsVolume) {
+        glGenTextures(1, &l.volume);
+        glBindTexture(GL_TEXTURE_3D, l.volume);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, d.x, d.y, d.z, 0, GL_RED, GL_FLOAT,
+                     brick.values.data());
+    }
+    // A label map is sampled nearest: a sample takes one label, never a blend of two.
+    glBindTexture(GL_TEXTURE_3D, l.volume);
+    parameters(GL_TEXTURE_3D, label ? GL_NEAREST : GL_LINEAR);
+    if (label) {
+        std::vector<std::uint8_t> region(brick.values.size());
+        for (std::size_t i = 0; i < region.size(); ++i)
+            region[i] = std::isfinite(brick.values[i]) && brick.values[i] != 0.0f ? 255 : 0;
+        glGenTextures(1, &l.mask);
+        glBindTexture(GL_TEXTURE_3D, l.mask);
+        parameters(GL_TEXTURE_3D, GL_LINEAR);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_R8, d.x, d.y, d.z, 0, GL_RED, GL_UNSIGNED_BYTE,
+                     region.data());
+        l.layout.minValue = 0.0f;
+        l.layout.maxValue = 1.0f;
+    }
+    glGenTextures(1, &l.table);
+    glBindTexture(GL_TEXTURE_1D, l.table);
+    // Scalar tables interpolate between entries (TransferFunction::lookup); label tables are
+    // read by texelFetch.
+    parameters(GL_TEXTURE_1D, label ? GL_NEAREST : GL_LINEAR);
+    glGenTextures(1, &l.weight);
+    glBindTexture(GL_TEXTURE_1D, l.weight);
+    parameters(GL_TEXTURE_1D, GL_LINEAR);
+    const GLenum error = glGetError();
+    if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: fused volume upload: GL error ", error));
+}
+
+void FusedLayers::setFirst(GLuint volumeTexture, const ResampledBrick& brick, glm::dvec3 spacing,
+                           bool label) {
+    layers_.clear();
+    spacing_ = spacing;
+    layers_.emplace_back();
+    layers_.back().volume = volumeTexture;
+    upload(layers_.back(), brick, label);
+}
+
+void FusedLayers::add(const ResampledBrick& brick, bool label) {
+    KDSWAP_CHECK(!layers_.empty());
+    KDSWAP_CHECK(brick.dims == layers_[0].layout.dims);
+    KDSWAP_CHECK_LT(count(), kMaxVolumes);
+    layers_.emplace_back();
+    layers_.back().ownsVolume = true;
+    upload(layers_.back(), brick, label);
+}
+
+bool FusedLayers::canShow(const FrameMessage& m) const {
+    KDSWAP_CHECK_EQ(m.params.volumeCount, count());
+    for (int i = 0; i < count(); ++i) {
+        const VolumeLayer& p = m.params.layers[i];
+        const Layer& l = layers_[static_cast<std::size_t>(i)];
+        if (!p.visible || l.layout.minValue > l.layout.maxValue) continue;
+        const auto& table = m.layerTables[static_cast<std::size_t>(i)];
+        if (p.label) {
+            const int lo = std::max(0, static_cast<int>(std::floor(l.layout.minValue)));
+            const int hi = std::min(static_cast<int>(table.size()) - 1,
+                                    static_cast<int>(std::ceil(l.layout.maxValue)));
+            for (int v = lo; v <= hi; ++v)
+                if (table[static_cast<std::size_t>(v)].a > 0.0f) return true;
+        } else {
+            const TransferFunction tf(p.tfRangeMin, p.tfRangeMax, table);
+            if (tf.maxOpacity(l.layout.minValue, l.layout.maxValue) > 0.0f) return true;
+        }
+    }
+    return false;
+}
+
+void FusedLayers::update(const FrameMessage& m) {
+    KDSWAP_CHECK_EQ(m.params.volumeCount, count());
+    for (int i = 0; i < count(); ++i) {
+        Layer& l = layers_[static_cast<std::size_t>(i)];
+        const VolumeLayer& p = m.params.layers[i];
+        KDSWAP_CHECK_EQ(p.label, l.label);
+        const auto& table = m.layerTables[static_cast<std::size_t>(i)];
+        const std::uint64_t h = hashOf(table.data(), table.size() * sizeof(glm::vec4));
+        if (h != l.tableHash) {
+            glActiveTexture(GL_TEXTURE0);
+            glBindTexture(GL_TEXTURE_1D, l.table);
+            glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, static_cast<GLsizei>(table.size()), 0,
+                         GL_RGBA, GL_FLOAT, table.data());
+            l.tableHash = h;
+        }
+        const auto& weight = m.weightTables[static_cast<std::size_t>(i)];
+        const std::uint64_t w = hashOf(weight.data(), weight.size() * sizeof(float));
+        if (!weight.empty() && w != l.weightHash) {
+            glActiveTexture(GL_TEXTURE0);
+            glBindTexture(GL_TEXTURE_1D, l.weight);
+            glTexImage1D(GL_TEXTURE_1D, 0, GL_R32F, static_cast<GLsizei>(weight.size()), 0, GL_RED,
+                         GL_FLOAT, weight.data());
+            l.weightHash = w;
+        }
+        if (layerNeedsGradient(p) && !l.gradient) {
+            l.gradient = std::make_unique<GradientTexture>();
+            l.gradient->build(l.label ? l.mask : l.volume, l.layout.dims,
+                              gradientSteps(l.layout, spacing_));
+        }
+    }
+    const GLenum error = glGetError();
+    if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: fused tables: GL error ", error));
+}
+
+void FusedLayers::bind(int firstUnit) const {
+    for (int i = 0; i < count(); ++i) {
+        const Layer& l = layers_[static_cast<std::size_t>(i)];
+        const int unit = firstUnit + 4 * i;
+        const std::pair<GLenum, GLuint> textures[4] = {
+            {GL_TEXTURE_3D, l.volume},
+            {GL_TEXTURE_1D, l.table},
+            {GL_TEXTURE_3D, l.gradient ? l.gradient->id() : GLuint(0)},
+            {GL_TEXTURE_1D, l.weight}};
+        for (int t = 0; t < 4; ++t) {
+            glActiveTexture(GL_TEXTURE0 + unit + t);
+            glBindTexture(textures[t].first, textures[t].second);
+        }
+    }
+    glActiveTexture(GL_TEXTURE0);
+}
+
+void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUnit) const {
+    const GLuint id = prog.id();
+    const RenderParams& params = m.params;
+    glProgramUniform1i(id, prog.location("fusionMode"), static_cast<int>(params.fusion));
+    for (int i = 0; i < count(); ++i) {
+        const Layer& l = layers_[static_cast<std::size_t>(i)];
+        const VolumeLayer& p = params.layers[i];
+        const VolumeStyle& st = p.style;
+        const auto loc = [&](const char* name) { return prog.location(indexed(name, i).c_str()); };
+        const int unit = firstUnit + 4 * i;
+        glProgramUniform1i(id, loc("layerVolume"), unit);
+        glProgramUniform1i(id, loc("layerTable"), unit + 1);
+        glProgramUniform1i(id, loc("layerGradient"), unit + 2);
+        glProgramUniform1i(id, loc("layerWeight"), unit + 3);
+        // Scalar tables as TransferFunction::lookup: ((v − min)/(max − min)·(N − 1) + ½)/N.
+        constexpr int n = TransferFunction::kTableSize;
+        const double scale = (n - 1) / ((p.tfRangeMax - p.tfRangeMin) * n);
+        glProgramUniform2f(id, loc("layerMap"), static_cast<float>(scale),
+                           static_cast<float>(0.5 / n - p.tfRangeMin * scale));
+        glProgramUniform1i(id, loc("layerTableSize"),
+                           static_cast<int>(m.layerTables[static_cast<std::size_t>(i)].size()));
+        const bool weighted = p.weightBy >= 0;
+        const bool gradient = layerNeedsGradient(p) && l.gradient;
+        glProgramUniform1i(
+            id, loc("layerFlags"),
+            (p.visible ? 1 : 0) | (p.label ? 2 : 0) | (weighted ? 4 : 0) | (gradient ? 8 : 0));
+        glProgramUniform1i(id, loc("layerWeightBy"), p.weightBy);
+        constexpr int wn = kWeightTableSize;
+        const double ws = (wn - 1) / ((p.weightMax - p.weightMin) * wn);
+        glProgramUniform2f(id, loc("layerWeightMap"), static_cast<float>(ws),
+                           static_cast<float>(0.5 / wn - p.weightMin * ws));
+        glProgramUniform1f(id, loc("layerGradScale"), gradient ? l.gradient->scale() : 1.0f);
+        glProgramUniform1f(id, loc("layerEpsilon"), p.gradientEpsilon);
+        glProgramUniform1i(id, loc("layerShading"), static_cast<int>(st.shading));
+        glProgramUniform1i(id, loc("layerHeadlight"), st.lighting.headlight ? 1 : 0);
+        const glm::vec3 dir = glm::normalize(st.lighting.direction);
+        glProgramUniform3f(id, loc("layerLightDir"), dir.x, dir.y, dir.z);
+        glProgramUniform4f(id, loc("layerLightTerms"), st.lighting.ambient, st.lighting.diffuse,
+                           st.lighting.specular, st.lighting.shininess);
+        glProgramUniform3fv(id, loc("layerWarm"), 1, &st.gooch.warm.x);
+        glProgramUniform3fv(id, loc("layerCool"), 1, &st.gooch.cool.x);
+        glProgramUniform2f(id, loc("layerGoochAB"), st.gooch.alpha, st.gooch.beta);
+        glProgramUniform1i(id, loc("layerSilhouettes"), st.silhouettes.enabled ? 1 : 0);
+        glProgramUniform3fv(id, loc("layerSilColour"), 1, &st.silhouettes.colour.x);
+        glProgramUniform3f(id, loc("layerSilParams"), st.silhouettes.threshold,
+                           st.silhouettes.sharpness, st.silhouettes.gradient);
+        glProgramUniform1i(id, loc("layerCue"), st.depthCue.enabled ? 1 : 0);
+        glProgramUniform3fv(id, loc("layerCueNear"), 1, &st.depthCue.nearColour.x);
+        glProgramUniform3fv(id, loc("layerCueFar"), 1, &st.depthCue.farColour.x);
+        glProgramUniform3f(id, loc("layerCueParams"), st.depthCue.near, st.depthCue.far,
+                           st.depthCue.strength);
+    }
+}
+
+}  // namespace kdswap::node

@@ -1,0 +1,65 @@
+// The GL side of fused volumes (RenderParams::fused): each volume's brick texture on the
+// shared texels (the first is the renderer's own volume texture), its table (a scalar volume's
+// transfer function, a label map's entry per label), its weight table and, when its style
+// shades, its gradient texture (a label map's of its labelled region, label ≠ 0, so that
+// region boundaries shade and labels are never blended); and the uniforms of
+// node/shaders/fusion.glsl. Node-internal: GL types stay in node/.
+#pragma once
+
+#include <GL/gl.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "node/gradient_texture.h"
+#include "node/program_cache.h"
+#include "src/frame_message.h"
+#include "src/resample.h"
+
+namespace kdswap::node {
+
+class FusedLayers {
+  public:
+    FusedLayers() = default;
+    ~FusedLayers();
+    FusedLayers(const FusedLayers&) = delete;
+    FusedLayers& operator=(const FusedLayers&) = delete;
+
+    // Layer 0 is the renderer's volume texture holding `brick`; later layers upload theirs.
+    // `spacing`: the scene grid's. Needs the context current.
+    void setFirst(GLuint volumeTexture, const ResampledBrick& brick, glm::dvec3 spacing,
+                  bool label);
+    void add(const ResampledBrick& brick, bool label);
+    int count() const { return static_cast<int>(layers_.size()); }
+
+    // Whether a visible volume can show anything in this brick (its table's largest opacity
+    // over its value range), before any GL work.
+    bool canShow(const FrameMessage& message) const;
+    // Uploads the frame's tables where they changed and builds the gradients its styles need.
+    void update(const FrameMessage& message);
+    // Binds every layer's textures from texture unit `firstUnit` on (4 a layer).
+    void bind(int firstUnit) const;
+    // The uniforms of fusion.glsl for `message`'s layers.
+    void setUniforms(Program& program, const FrameMessage& message, int firstUnit) const;
+
+  private:
+    struct Layer {
+        GLuint volume = 0;  // layer 0: the renderer's (not owned)
+        bool ownsVolume = false;
+        GLuint mask = 0;  // label maps: the labelled region, for the gradient
+        GLuint table = 0, weight = 0;
+        bool label = false;
+        ResampledBrick layout;  // dims, domain and value range (no values)
+        std::unique_ptr<GradientTexture> gradient;
+        std::uint64_t tableHash = 0, weightHash = 0;
+    };
+    void upload(Layer& layer, const ResampledBrick& brick, bool label);
+    std::vector<Layer> layers_;
+    glm::dvec3 spacing_{1.0};
+};
+
+// Whether volume i's style needs its gradient texture.
+bool layerNeedsGradient(const VolumeLayer& layer);
+
+}  // namespace kdswap::node

@@ -1,0 +1,280 @@
+// Fused volumes, end to end against the CPU reference (src/reference_render.h,
+// renderReferenceFused, written apart from the shaders): three co-registered volumes — A, a
+// Gaussian blob on an axis-aligned grid (the scene grid); B, another blob on a rotated and
+// mirrored grid inside it; C, a label map of a sphere cut into octants on A's grid — rendered
+// by kdswap with every fusion mode, both render methods, one render rank, and by the reference
+// from the analytic fields (C: the label of the nearest voxel). The reference integrates the
+// same samples from the exact fields, so the renders differ only by B's reconstruction
+// (Catmull–Rom through the rotation, then trilinear) and float rounding: measured 57–77 dB, max
+// error ≤ 0.033, both methods. What the bound must catch: a mode's rule broken moves the fused
+// pixels far more (measured: alternate's opacity not corrected for M steps 21 dB, intermix's
+// colour not opacity-weighted 14 dB), and a label blended across a boundary moves those pixels
+// by the distance between two table colours. Bound: PSNR ≥ 40 dB. The same renders at 3 and 8
+// render ranks hold ≥ 45 dB against the single-rank one, as issue 8 asks (measured 141–148 dB:
+// every sample is drawn by one brick from the same texels). A label map alone shows, wherever a
+// pixel's ray crosses one label only, that label's table colour.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "src/image.h"
+#include "src/label_table.h"
+#include "src/log.h"
+#include "src/reference_render.h"
+#include "src/transfer_function.h"
+#include "src/volume_io.h"
+#include "tests/host/run_kdswap.h"
+
+namespace kdswap::test {
+namespace {
+
+constexpr int kSize = 96;
+const glm::dvec3 kBlobA(20, 24, 24), kBlobB(28, 25, 21), kSphere(26, 24, 24);
+
+double blob(glm::dvec3 w, glm::dvec3 c, double sigma) {
+    const glm::dvec3 d = w - c;
+    return std::exp(-glm::dot(d, d) / (2 * sigma * sigma));
+}
+double fieldA(glm::dvec3 w) { return blob(w, kBlobA, 6.0); }
+double fieldB(glm::dvec3 w) { return blob(w, kBlobB, 3.0); }
+// Octants of a sphere of radius 10, labels 1–8; 0 outside.
+double labelAt(glm::dvec3 i) {
+    const glm::dvec3 d = i - kSphere;
+    if (glm::length(d) > 10.0) return 0.0;
+    return 1.0 + (d.x > 0) + 2.0 * (d.y > 0) + 4.0 * (d.z > 0);
+}
+
+VolumeInfo gridA() {
+    VolumeInfo a;
+    a.dims = glm::ivec3(49);
+    return a;
+}
+
+VolumeInfo gridB() {
+    VolumeInfo b;
+    b.dims = glm::ivec3(25);
+    const double p = 30 * M_PI / 180, q = 20 * M_PI / 180;
+    const glm::dmat3 rz(glm::dvec3(std::cos(p), std::sin(p), 0),
+                        glm::dvec3(-std::sin(p), std::cos(p), 0), glm::dvec3(0, 0, 1));
+    const glm::dmat3 rx(glm::dvec3(1, 0, 0), glm::dvec3(0, std::cos(q), std::sin(q)),
+                        glm::dvec3(0, -std::sin(q), std::cos(q)));
+    b.direction =
+        rz * rx * glm::dmat3(glm::dvec3(-1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0, 0, 1));
+    b.origin = glm::dvec3(24.0) - b.direction * glm::dvec3(12.0);
+    return b;
+}
+
+void write(const std::string& path, const VolumeInfo& info, double (*f)(glm::dvec3), bool index) {
+    VolumeRegion data;
+    data.box = info.indexBox();
+    for (int z = 0; z < info.dims.z; ++z)
+        for (int y = 0; y < info.dims.y; ++y)
+            for (int x = 0; x < info.dims.x; ++x) {
+                const glm::dvec3 i(x, y, z);
+                data.values.push_back(static_cast<float>(f(index ? i : info.worldFromIndex(i))));
+            }
+    NiftiWriteOptions options;
+    options.useSform = true;
+    writeNifti(path, info, data, options);
+}
+
+const char* kTfA =
+    R"([{"RGBPoints": [0, 1, 0.3, 0.1, 1, 1, 0.8, 0.2], "Points": [0.15, 0, 0.5, 0, 1, 0.6, 0.5, 0]}])";
+const char* kTfB =
+    R"([{"RGBPoints": [0, 0.1, 0.9, 0.3, 1, 0.3, 1, 0.9], "Points": [0.15, 0, 0.5, 0, 1, 0.8, 0.5, 0]}])";
+const char* kWeight = R"({"Points": [0.2, 0, 0.5, 0, 0.5, 1, 0.5, 0]})";
+
+class GoldenFusion : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        dir_ = freshDir("fusion");
+        write(dir_ + "/a.nii", gridA(), fieldA, false);
+        write(dir_ + "/b.nii", gridB(), fieldB, false);
+        write(dir_ + "/c.nii", gridA(), labelAt, true);
+        writeText(dir_ + "/tfa.json", kTfA);
+        writeText(dir_ + "/tfb.json", kTfB);
+        writeText(dir_ + "/weight.json", kWeight);
+    }
+    static std::string dir_;
+
+    // kdswap's render of `volumes` (each "--volume FILE flags…") with the shared camera.
+    static Image render(int np, const std::string& volumes, const std::string& extra,
+                        const std::string& name) {
+        const std::string out = fmt(dir_, "/", name, "_np", np, ".exr");
+        const RunResult r = runKdswap(
+            np,
+            fmt("render ", volumes, " ", extra, " --brick-res native --size ", kSize, "x", kSize,
+                " --camera-position 70,-20,60 --camera-focal-point 24,24,24"
+                " --camera-view-up 0,0,1 --view-angle 35 --sample-distance 0.5"
+                " --opacity-unit-distance 1 --early-termination 1 --quiet --out ",
+                out),
+            300);
+        EXPECT_EQ(r.status, 0) << r.output;
+        EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
+        return fileExists(out) ? readImage(out) : Image();
+    }
+
+    static ReferenceParams referenceParams() {
+        ReferenceParams p;
+        p.camera.position = {70, -20, 60};
+        p.camera.focalPoint = {24, 24, 24};
+        p.camera.viewUp = {0, 0, 1};
+        p.camera.viewAngle = 35;
+        p.width = p.height = kSize;
+        p.sampleDistance = 0.5;
+        p.opacityUnitDistance = 1.0;
+        p.gradientStep = glm::dvec3(1.0);
+        return p;
+    }
+
+    static ReferenceLayer layerA() {
+        ReferenceLayer l;
+        l.field = fieldA;
+        l.worldBox = gridA().worldBox();
+        l.tf = TransferFunction(parseTransferFunction(kTfA, "tfa"));
+        return l;
+    }
+    static ReferenceLayer layerB() {
+        ReferenceLayer l;
+        const VolumeInfo b = gridB();
+        l.field = fieldB;
+        l.worldBox = b.worldBox();
+        // Only inside B's own grid (its box is rotated; NaN elsewhere, as the renderer's).
+        l.field = [b](glm::dvec3 w) {
+            const glm::dvec3 i = b.indexFromWorld(w);
+            const bool in = glm::all(glm::greaterThanEqual(i, glm::dvec3(0.0))) &&
+                            glm::all(glm::lessThanEqual(i, glm::dvec3(b.dims - 1)));
+            return in ? fieldB(w) : std::nan("");
+        };
+        l.tf = TransferFunction(parseTransferFunction(kTfB, "tfb"));
+        return l;
+    }
+    static ReferenceLayer layerC(double opacity) {
+        ReferenceLayer l;
+        l.label = true;
+        l.field = [](glm::dvec3 w) { return labelAt(glm::round(w)); };
+        l.worldBox = gridA().worldBox();
+        l.labels = labelRgba(LabelTable{}, 9, {}, opacity);
+        return l;
+    }
+
+    void compare(const std::string& name, const std::string& volumes, const std::string& extra,
+                 const Image& want, bool rankInvariance) {
+        const Image got = render(2, volumes, extra, name);
+        ASSERT_EQ(got.width(), kSize) << name;
+        double alpha = 0.0;
+        for (int y = 0; y < kSize; ++y)
+            for (int x = 0; x < kSize; ++x) alpha += want.at(x, y).a;
+        ASSERT_GT(alpha / (kSize * kSize), 0.03) << name << ": the reference is nearly empty";
+        const double p = psnr(want, got), e = maxAbsDifference(want, got);
+        std::printf("%s: against the reference %.1f dB, max error %.4f\n", name.c_str(), p, e);
+        EXPECT_GE(p, 40.0) << name;
+        if (p < 40.0) {
+            writeImage(fmt(dir_, "/", name, "_reference.png"), want);
+            writeImage(fmt(dir_, "/", name, "_diff.png"), differenceImage(want, got, 10.0f));
+        }
+        if (!rankInvariance) return;
+        for (int np : {4, 9}) {
+            const Image n = render(np, volumes, extra, name);
+            const double q = psnr(got, n);
+            std::printf("%s: %d render ranks against 1: %.1f dB\n", name.c_str(), np - 1, q);
+            EXPECT_GE(q, 45.0) << name << " np " << np;
+        }
+    }
+
+    static std::string a() { return "--volume " + dir_ + "/a.nii --tf " + dir_ + "/tfa.json"; }
+    static std::string b() { return " --volume " + dir_ + "/b.nii --tf " + dir_ + "/tfb.json"; }
+    static std::string c(double opacity) {
+        return fmt(" --volume ", dir_, "/c.nii --label --label-opacity ", opacity);
+    }
+};
+std::string GoldenFusion::dir_;
+
+TEST_F(GoldenFusion, EveryModeMatchesTheReference) {
+    const ReferenceParams p = referenceParams();
+    for (const char* method : {"raycast", "slice"}) {
+        const std::string m = fmt(" --method ", method);
+        const bool ranks = std::string(method) == "raycast";
+        compare(fmt("intermix_", method), a() + b() + c(0.4), "--fusion intermix" + m,
+                renderReferenceFused(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Intermix),
+                ranks);
+        compare(fmt("alternate_", method), a() + b(), "--fusion alternate" + m,
+                renderReferenceFused(p, {layerA(), layerB()}, Fusion::Alternate), ranks);
+        compare(fmt("priority_", method), a() + b() + c(0.4), "--fusion priority" + m,
+                renderReferenceFused(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Priority),
+                ranks);
+        compare(fmt("channels_", method), a() + b() + c(0.4), "--fusion channels" + m,
+                renderReferenceFused(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Channels),
+                ranks);
+        ReferenceLayer weighted = layerB();
+        weighted.weightBy = 0;
+        const std::vector<OpacityPoint> points = parseOpacityPoints(kWeight, "weight");
+        weighted.weight = [points](double v) { return evaluateOpacity(points, v); };
+        compare(fmt("weight_", method), a() + b() + " --weight-by 1:" + dir_ + "/weight.json",
+                "--fusion weight" + m,
+                renderReferenceFused(p, {layerA(), weighted}, Fusion::Weight), ranks);
+    }
+}
+
+// Each volume its own style: A lit (Phong), B flat.
+TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
+    ReferenceParams p = referenceParams();
+    ReferenceLayer lit = layerA();
+    lit.style.shading = Shading::Phong;
+    // The host's rule: no normal below 0.1% of the transfer function's range per voxel.
+    lit.gradientEpsilon = 1e-3 * (lit.tf.rangeMax() - lit.tf.rangeMin());
+    compare("styles", a() + " --shading phong" + b(), "--fusion intermix",
+            renderReferenceFused(p, {lit, layerB()}, Fusion::Intermix), false);
+}
+
+// A label map alone, seen along z with the lower half clipped away, so that each ray crosses
+// one octant (labels 5–8): where the 5×5 pixels around a pixel all lie over the same octant,
+// the pixel's straight colour is that label's generated table colour (up to float rounding;
+// a neighbour's colour is ≥ 0.1 away).
+TEST_F(GoldenFusion, LabelPixelsTakeTheirTableColour) {
+    const std::string out = dir_ + "/labels.exr";
+    const RunResult r = runKdswap(
+        2,
+        "render --volume " + dir_ +
+            "/c.nii --label --brick-res native --size 96x96 --parallel-scale 26"
+            " --camera-position 24,24,100 --camera-focal-point 24,24,24 --camera-view-up 0,1,0"
+            " --clip-plane 0,0,24.5,0,0,1 --early-termination 1 --quiet --out " +
+            out,
+        120);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const Image im = readImage(out);
+    // Pixel → world (orthographic, half-height 26 over 96 pixels, centred on x = y = 24).
+    const auto worldOf = [](int px, int py) {
+        const double s = 2.0 * 26.0 / kSize;
+        return glm::dvec2(24.0 + (px + 0.5 - kSize / 2.0) * s, 24.0 - (py + 0.5 - kSize / 2.0) * s);
+    };
+    int checked = 0;
+    for (int py = 1; py < kSize - 1; ++py)
+        for (int px = 1; px < kSize - 1; ++px) {
+            const glm::vec4 c = im.at(px, py);
+            if (c.a < 0.05f) continue;
+            // The label under this pixel's ray (z ≥ 24.5 kept: the upper octants, 5–8) must be
+            // the same 2 pixels around, else the pixel is on a boundary.
+            const glm::dvec2 w = worldOf(px, py);
+            const double s = 2.0 * 26.0 / kSize;
+            const int label = 5 + (w.x > kSphere.x + 0.5) + 2 * (w.y > kSphere.y + 0.5);
+            bool alone = true;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx) {
+                    const glm::dvec2 n = w + s * glm::dvec2(dx, -dy);
+                    alone = alone &&
+                            (5 + (n.x > kSphere.x + 0.5) + 2 * (n.y > kSphere.y + 0.5)) == label;
+                }
+            if (!alone) continue;
+            const glm::vec3 want = generatedLabelColour(label);
+            const glm::vec3 got = glm::vec3(c) / c.a;
+            EXPECT_LT(glm::length(got - want), 2e-3)
+                << "pixel " << px << "," << py << " label " << label;
+            ++checked;
+        }
+    EXPECT_GT(checked, 500);
+}
+
+}  // namespace
+}  // namespace kdswap::test
