@@ -95,6 +95,32 @@ LayerScene resolveLayer(HostState& host, int i, const std::vector<VolumeData>& d
                 evaluateOpacity(hv.weight, layer.weightMin + (layer.weightMax - layer.weightMin) *
                                                                  k / (kWeightTableSize - 1)));
     }
+    if (vo.temporal) {
+        // The colour ramps to the temporal colour over [0, colour max]; the table spans that,
+        // the band's upper end and the opacity map's last point, whichever is largest.
+        double colourMax = vo.temporalRateMax > 0.0 ? vo.temporalRateMax : 0.25 * (d.max - d.min);
+        if (!(colourMax > 0.0)) colourMax = 1.0;
+        layer.rateMax = colourMax;
+        if (vo.temporalBand) layer.rateMax = std::max(layer.rateMax, 1.25 * vo.temporalBand->y);
+        if (!hv.temporalOpacity.empty())
+            layer.rateMax = std::max(layer.rateMax, hv.temporalOpacity.back().x);
+        layer.temporal.resize(kWeightTableSize);
+        for (int k = 0; k < kWeightTableSize; ++k) {
+            const double r = layer.rateMax * k / (kWeightTableSize - 1);
+            double opacity = 1.0;
+            if (!hv.temporalOpacity.empty()) {
+                opacity = evaluateOpacity(hv.temporalOpacity, r);
+            } else if (vo.temporalBand) {
+                // Inside the band 1, outside 0, with edges a table entry wide.
+                const double lo = vo.temporalBand->x, hi = vo.temporalBand->y;
+                const double edge = layer.rateMax / (kWeightTableSize - 1);
+                opacity =
+                    std::clamp(std::min((r - lo) / edge + 1.0, (hi - r) / edge + 1.0), 0.0, 1.0);
+            }
+            layer.temporal[static_cast<std::size_t>(k)] = glm::vec2(
+                static_cast<float>(std::min(r / colourMax, 1.0)), static_cast<float>(opacity));
+        }
+    }
     return layer;
 }
 
@@ -180,6 +206,12 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
     p.clip = o.clip;
 
     resolveStyle(host, tf, o.depthCueRangeGiven, p, p.style, p.gradientEpsilon);
+    // Every series shows step time + frame·timePerFrame, round its steps.
+    for (int i = 0; i < o.volumeCount(); ++i) {
+        const int steps = host.volumes[static_cast<std::size_t>(i)].steps;
+        p.timeStep[i] = static_cast<int>(
+            (o.volumeAt(i).time + static_cast<long long>(frame) * o.timePerFrame) % steps);
+    }
     if (p.style.gradientOpacity)
         p.style.gradientOpacityMax = static_cast<float>(scene.gradientOpacity.max);
     if (host.fused()) {
@@ -200,6 +232,9 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
             layer.weightBy = vo.weightBy;
             layer.weightMin = ls.weightMin;
             layer.weightMax = ls.weightMax;
+            layer.temporal = vo.temporal;
+            layer.rateMax = ls.rateMax;
+            layer.temporalColour = vo.temporalColour;
             layer.style = vo.style;
             // A label map's shading follows its labelled region, an indicator of 0 to 1.
             const TransferFunction unit(
@@ -228,6 +263,7 @@ FrameMessage frameMessage(const HostState& host, const Scene& scene, int frame) 
         message.layerTables.push_back(message.params.layers[i].label ? layer.labels
                                                                      : layer.tf.table());
         message.weightTables.push_back(layer.weight);
+        message.temporalTables.push_back(layer.temporal);
     }
     return message;
 }
@@ -256,7 +292,7 @@ int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& s
             message = frameMessage(host, scene, frame);
         }
         auto t = Clock::now();
-        node::exchangeFrame(world, kHost, message);
+        message.params.command = node::exchangeFrame(world, kHost, message).params.command;
         times.phases[kBroadcast] = secondsSince(t);
         if (message.params.command != FrameCommand::Render) {
             exitCode = message.params.command == FrameCommand::Quit ? 0 : 1;

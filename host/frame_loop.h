@@ -24,6 +24,8 @@ struct LayerScene {
     std::vector<glm::vec4> labels;  // label maps: straight RGBA per label value
     std::vector<float> weight;      // weight fusion: kWeightTableSize entries, else empty
     double weightMin = 0.0, weightMax = 1.0;
+    std::vector<glm::vec2> temporal;  // temporal enhancement: (colour weight, opacity) by rate
+    double rateMax = 1.0;             // the temporal table's rate domain [0, rateMax]
 };
 
 // What the frames are made of, resolved once on the host before the first frame.

@@ -111,7 +111,51 @@ void applySceneVolume(const Json& v, const std::string& what, const std::string&
                       VolumeOptions& o) {
     checkKeys(v, what,
               {"path", "raw", "brick_res", "style", "transform", "transfer_function", "visible",
-               "label", "weight_by"});
+               "label", "weight_by", "series", "time", "temporal"});
+    if (v.contains("series")) {
+        const Json& list = v["series"];
+        if (!list.is_array() || list.empty())
+            throw Error(fmt(what, ".series: expected a list of files, one per time step"));
+        o.series.clear();
+        for (const Json& f : list)
+            o.series.push_back(sceneRelative(folder, string(f, what + ".series")));
+        if (!v.contains("path")) o.volume = o.series.front();
+    }
+    if (v.contains("time")) {
+        o.time = integer(v["time"], what + ".time");
+        if (o.time < 0) throw Error(fmt(what, ".time ", o.time, ": expected a step from 0"));
+    }
+    if (v.contains("temporal")) {
+        const Json& t = v["temporal"];
+        const std::string w = what + ".temporal";
+        if (t.is_boolean()) {
+            o.temporal = t.get<bool>();
+        } else {
+            if (!t.is_object()) throw Error(fmt(w, ": expected true, false or an object"));
+            checkKeys(t, w, {"color", "band", "opacity", "rate_max"});
+            o.temporal = true;
+            if (t.contains("color")) {
+                const auto c = numbers(t["color"], w + ".color", 3, "[r, g, b] in [0, 1]");
+                for (int k = 0; k < 3; ++k)
+                    if (!(c[k] >= 0 && c[k] <= 1))
+                        throw Error(fmt(w, ".color: expected [r, g, b] in [0, 1]"));
+                o.temporalColour = glm::vec3(c[0], c[1], c[2]);
+            }
+            if (t.contains("band")) {
+                const auto b = numbers(t["band"], w + ".band", 2, "[lo, hi]");
+                if (!(b[0] >= 0 && b[0] < b[1]))
+                    throw Error(fmt(w, ".band: expected [lo, hi] with 0 <= lo < hi"));
+                o.temporalBand = glm::dvec2(b[0], b[1]);
+            }
+            if (t.contains("opacity"))
+                o.temporalOpacity = sceneRelative(folder, string(t["opacity"], w + ".opacity"));
+            if (t.contains("rate_max")) {
+                o.temporalRateMax = number(t["rate_max"], w + ".rate_max");
+                if (!(o.temporalRateMax > 0))
+                    throw Error(fmt(w, ".rate_max: expected a positive rate"));
+            }
+        }
+    }
     if (v.contains("style")) applySceneStyle(v["style"], what + ".style", folder, o);
     if (v.contains("path")) o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
     if (v.contains("transform")) o.transform = matrix4(v["transform"], what + ".transform");
@@ -285,8 +329,10 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     if (scene.contains("animation")) {
         const Json& a = scene["animation"];
         const std::string what = path + ": animation";
-        checkKeys(a, what, {"frames", "orbit"});
+        checkKeys(a, what, {"frames", "orbit", "time_per_frame"});
         if (a.contains("frames")) o.frames = integer(a["frames"], what + ".frames");
+        if (a.contains("time_per_frame"))
+            o.timePerFrame = integer(a["time_per_frame"], what + ".time_per_frame");
         if (a.contains("orbit")) o.orbitDegrees = number(a["orbit"], what + ".orbit");
     }
     if (scene.contains("output")) {
@@ -322,8 +368,10 @@ void checkOutputsAreNotInputs(const RenderOptions& o) {
                                          {v.transferFunction, "a transfer function"},
                                          {v.gradientOpacity, "a gradient-opacity file"},
                                          {v.labelTable, "a label table"},
-                                         {v.weightFile, "a weight map"}})
+                                         {v.weightFile, "a weight map"},
+                                         {v.temporalOpacity, "a temporal opacity map"}})
             inputs.push_back({file, what});
+        for (const std::string& step : v.series) inputs.push_back({step, "a series step"});
     }
     std::vector<std::pair<struct stat, const Input*>> files;
     for (const Input& in : inputs) {
@@ -372,6 +420,8 @@ void validateOptions(const RenderOptions& o) {
         if (!v.label && (!v.labelTable.empty() || !v.labelHide.empty()))
             throw Error(fmt(what, ": a label table or hidden labels need --label"));
     }
+    if (o.timePerFrame < 0 || o.timePerFrame > 100000)
+        throw Error(fmt("--time-per-frame ", o.timePerFrame, ": expected 0 to 100000 steps"));
     if (o.fusion == Fusion::Channels && o.volumeCount() > 3)
         throw Error(fmt("--fusion channels: ", o.volumeCount(),
                         " volumes; expected at most 3 (red, green, blue)"));
@@ -463,6 +513,9 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_option("--background", background, "Background r,g,b in [0,1] (PNG)");
     render->add_option("--frames", frames, "Frames to render (default 1)");
     render->add_option("--orbit", orbit, "Total azimuth in degrees over the frames");
+    int timePerFrame = 0;
+    render->add_option("--time-per-frame", timePerFrame,
+                       "Time steps each frame advances every series (default 0)");
     render->add_option("--out", out, "Output .png or .exr (frames get _NNNN)");
     render->add_option("--stats", stats, "Write per-phase timings as JSON");
     render->add_option("--exr-pixel", exrPixel, "EXR pixel type: half or float (default float)");
@@ -553,7 +606,7 @@ Command parseCommandLine(int argc, char** argv) {
         o.sceneFile = scene;
     }
     if (render->count("--max-memory")) o.maxMemory = parseByteSize(maxMemory, "--max-memory");
-    if (render->count("--volume")) o.volume = volume;
+    if (render->count("--volume")) o.volume = volume, o.series.clear();
     RawLayout layout;
     if (rawFlags.apply(render, layout)) o.raw = layout;
     volumeFlags.apply(render, o, "");
@@ -580,6 +633,7 @@ Command parseCommandLine(int argc, char** argv) {
         VolumeOptions& v = o.moreVolumes[k - 1];
         v = static_cast<const VolumeOptions&>(styled);
         v.volume = path;
+        v.series.clear();
         if (raw.apply(&volumeApp, layout)) v.raw = layout;
         flags.apply(&volumeApp, v, what);
     }
@@ -614,6 +668,7 @@ Command parseCommandLine(int argc, char** argv) {
     }
     if (render->count("--frames")) o.frames = frames;
     if (render->count("--orbit")) o.orbitDegrees = orbit;
+    if (render->count("--time-per-frame")) o.timePerFrame = timePerFrame;
     if (render->count("--out")) o.out = out;
     if (render->count("--stats")) o.stats = stats;
     if (render->count("--exr-pixel")) {

@@ -48,6 +48,20 @@ struct VolumeOptions {
     // `weightFile` of volume `weightBy`'s value (0-based here; the flag counts from 1).
     int weightBy = -1;
     std::string weightFile;
+    // A time series (src/volume_series.h): the scene's "series" files, else `volume` names
+    // them (a pattern such as t%03d.nii.gz, or a NIfTI file's fourth dimension). `time`: the
+    // step of the first frame (--time).
+    std::vector<std::string> series;
+    int time = 0;
+    // Temporal enhancement (docs/fusion.md#time-series): |∂f/∂t| (data units per step) at each
+    // sample mixes the colour towards `temporalColour` by a ramp over [0, rate max], and
+    // scales the opacity by the map in `temporalOpacity`, or keeps only the band
+    // `temporalBand`; rate max: `temporalRateMax`, or a quarter of the data range.
+    bool temporal = false;
+    glm::vec3 temporalColour{1.0f, 0.15f, 0.1f};
+    std::optional<glm::dvec2> temporalBand;
+    std::string temporalOpacity;
+    double temporalRateMax = 0.0;
 };
 
 struct RenderOptions : VolumeOptions {
@@ -63,6 +77,7 @@ struct RenderOptions : VolumeOptions {
     glm::vec3 background{0.0f};
     int frames = 1;
     double orbitDegrees = 0.0;  // total azimuth over the sequence
+    int timePerFrame = 0;       // time steps each frame advances every series (--time-per-frame)
     std::string out = "kdswap.png";
     std::string stats;  // --stats FILE.json, empty for none
     ExrPixel exrPixel = ExrPixel::Float;

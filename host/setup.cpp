@@ -8,6 +8,7 @@
 #include "src/memory_limit.h"
 #include "src/scene_grid.h"
 #include "src/volume_io.h"
+#include "src/volume_series.h"
 #include "src/wire.h"
 
 namespace kdswap::host {
@@ -23,6 +24,10 @@ enum SetupTag : std::uint32_t {
     kTagHasTransform,
     kTagTransform,
     kTagLabel,
+    kTagStepCount,
+    kTagStepPath,
+    kTagStep,
+    kTagTemporal,
     kTagRes,
     kTagDump,
     kTagShared,
@@ -51,6 +56,7 @@ int runInfo(const InfoOptions& o) {
         std::printf("axes:    i (%g %g %g)  j (%g %g %g)  k (%g %g %g)\n", d[0].x, d[0].y, d[0].z,
                     d[1].x, d[1].y, d[1].z, d[2].x, d[2].y, d[2].z);
     }
+    if (info.steps > 1) std::printf("steps:   %d (the range is of step 0)\n", info.steps);
     std::printf("range:   %g %g\n", range.min, range.max);
     if (range.nonFinite) std::printf("non-finite voxels: %lld\n", range.nonFinite);
     return 0;
@@ -70,6 +76,10 @@ std::vector<char> encodeSetup(const Setup& s) {
         w.put(kTagHasTransform, static_cast<int>(v.hasTransform));
         w.put(kTagTransform, v.transform);
         w.put(kTagLabel, static_cast<int>(v.label));
+        w.put(kTagStepCount, static_cast<int>(v.steps.size()));
+        for (const std::string& step : v.steps) w.putVector(kTagStepPath, chars(step));
+        w.put(kTagStep, v.step);
+        w.put(kTagTemporal, static_cast<int>(v.temporal));
     }
     w.put(kTagRes, s.brick.brickRes);
     w.putVector(kTagDump, chars(s.brick.dumpDir));
@@ -94,6 +104,12 @@ Setup decodeSetup(const std::vector<char>& bytes) {
         v.hasTransform = r.get<int>(kTagHasTransform) != 0;
         v.transform = r.get<glm::dmat4>(kTagTransform);
         v.label = r.get<int>(kTagLabel) != 0;
+        const int steps = r.get<int>(kTagStepCount);
+        if (steps < 0 || steps > 100000)
+            throw Error(fmt("wire: setup names ", steps, " series steps, expected 0 to 100000"));
+        for (int k = 0; k < steps; ++k) v.steps.push_back(text(r.getVector<char>(kTagStepPath)));
+        v.step = r.get<int>(kTagStep);
+        v.temporal = r.get<int>(kTagTemporal) != 0;
         s.brick.volumes.push_back(v);
     }
     s.brick.brickRes = r.get<BrickResolution>(kTagRes);
@@ -128,6 +144,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     // The headers tell the dims, the placement and whether each file holds what it claims;
     // the voxels are read by the render ranks. The host works in the scene grid they share.
     std::vector<VolumeInfo> placed;
+    std::vector<int> stepCounts;
     for (int i = 0; i < o.volumeCount(); ++i) {
         const VolumeOptions& v = o.volumeAt(i);
         node::VolumeSpec spec;
@@ -137,9 +154,30 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
         spec.hasTransform = v.transform.has_value();
         if (v.transform) spec.transform = *v.transform;
         spec.label = v.label;
-        setup.brick.volumes.push_back(spec);
+        spec.steps = !v.series.empty()           ? v.series
+                     : isSeriesPattern(v.volume) ? expandSeriesPattern(v.volume)
+                                                 : std::vector<std::string>{};
+        spec.step = v.time;
+        spec.temporal = v.temporal;
         placed.emplace_back();
-        node::openPlaced(spec, placed.back());
+        const std::unique_ptr<VolumeSeries> series = node::openPlaced(spec, placed.back());
+        series->checkEveryStep();
+        const int steps = series->steps();
+        const std::string which = fmt("volume ", i + 1, " (", v.volume, ")");
+        if (v.time >= steps)
+            throw Error(fmt(which, ": --time ", v.time, ": the volume has ", steps, " time step",
+                            steps > 1 ? "s" : "", ", expected 0 to ", steps - 1));
+        if (v.temporal && steps < 2)
+            throw Error(fmt(which,
+                            ": temporal enhancement (--temporal) needs a time series "
+                            "(a pattern such as t%03d.nii.gz, a scene 'series', or a 4D "
+                            "NIfTI file)"));
+        if (v.temporal && v.label)
+            throw Error(fmt(which,
+                            ": temporal enhancement of a label map: expected a scalar "
+                            "series"));
+        stepCounts.push_back(steps);
+        setup.brick.volumes.push_back(spec);
     }
     // Volumes that share no space cannot be fused (a wrong transform or a mixed-up file).
     const Box3d first = placed[0].worldBox();
@@ -158,6 +196,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
         const VolumeOptions& v = o.volumeAt(i);
         HostVolume hv;
         hv.placed = placed[static_cast<std::size_t>(i)];
+        hv.steps = stepCounts[static_cast<std::size_t>(i)];
         if (!v.transferFunction.empty()) {
             hv.tfSpec = readTransferFunction(v.transferFunction);
             hv.tfGiven = true;
@@ -168,6 +207,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
         if (v.label && !v.labelTable.empty())
             hv.labels = readLabelTable(v.labelTable, kMaxLabels - 1);
         if (!v.weightFile.empty()) hv.weight = readOpacityPoints(v.weightFile);
+        if (!v.temporalOpacity.empty()) hv.temporalOpacity = readOpacityPoints(v.temporalOpacity);
         state.volumes.push_back(std::move(hv));
     }
     setup.status = kSetupRender;

@@ -36,6 +36,8 @@ struct HostVolume {
     bool tfGiven = false;
     LabelTable labels;                 // a label map's table file (empty: generated colours)
     std::vector<OpacityPoint> weight;  // weight fusion: the map over volume weightBy's value
+    int steps = 1;                     // time steps (src/volume_series.h)
+    std::vector<OpacityPoint> temporalOpacity;  // temporal enhancement's opacity map, if a file
 };
 
 // The host's view of the run: options plus what it derived from the volume headers.
@@ -44,8 +46,9 @@ struct HostState {
     VolumeInfo volume;  // the scene grid (src/scene_grid.h)
     std::vector<HostVolume> volumes;
 
-    // Whether the frames go through the fused sample (several volumes, or a label map).
-    bool fused() const { return volumes.size() > 1 || options.label; }
+    // Whether the frames go through the fused sample (several volumes, a label map, or
+    // temporal enhancement).
+    bool fused() const { return volumes.size() > 1 || options.label || options.temporal; }
 };
 
 // Parses, validates and checks the volume header (`kdswap info` runs here). Throws

@@ -30,6 +30,12 @@ const PerVolume kPerVolume[] = {
     {"--label-opacity", true},
     {"--hidden", false},
     {"--weight-by", true},
+    {"--time", true},
+    {"--temporal", false},
+    {"--temporal-color", true},
+    {"--temporal-band", true},
+    {"--temporal-opacity", true},
+    {"--temporal-rate-max", true},
     {"--projection", true},
     {"--shading", true},
     {"--lighting", true},
@@ -76,6 +82,18 @@ VolumeFlags::VolumeFlags(CLI::App* app) {
     app->add_option("--weight-by", weightBy_,
                     "Weight fusion: VOLUME:FILE, this volume's opacity times FILE's opacity map "
                     "of volume VOLUME's value (VOLUME counts from 1)");
+    app->add_option("--time", time_, "Time step of a series shown by the first frame (from 0)");
+    app->add_flag("--temporal", temporal_,
+                  "Temporal enhancement: colour (and opacity) by the rate of change |df/dt|");
+    app->add_option("--temporal-color", temporalColour_,
+                    "Colour of fast change, r,g,b (default 1,0.15,0.1)");
+    app->add_option("--temporal-band", temporalBand_,
+                    "Keep only rates in lo,hi (data units per step): slow features, or a rate");
+    app->add_option("--temporal-opacity", temporalOpacity_,
+                    "Opacity factor over the rate: {\"Points\": [rate, factor, mid, sharp, ...]}");
+    app->add_option("--temporal-rate-max", temporalRateMax_,
+                    "Rate at which the colour is fully the temporal colour (default: a quarter "
+                    "of the data range)");
 }
 
 void VolumeFlags::apply(const CLI::App* app, VolumeOptions& v, const std::string& what) const {
@@ -106,6 +124,36 @@ void VolumeFlags::apply(const CLI::App* app, VolumeOptions& v, const std::string
                               "VOLUME:FILE with VOLUME a number from 1") -
                      1;
         v.weightFile = weightBy_.substr(colon + 1);
+    }
+    if (app->count("--time")) {
+        if (time_ < 0) throw Error(fmt(what, "--time ", time_, ": expected a step from 0"));
+        v.time = time_;
+    }
+    if (temporal_) v.temporal = true;
+    if (app->count("--temporal-color")) {
+        const auto c = parseNumbers(temporalColour_, what + "--temporal-color", 3,
+                                    "three numbers r,g,b in [0,1]");
+        for (int k = 0; k < 3; ++k)
+            if (!(c[k] >= 0 && c[k] <= 1))
+                throw Error(fmt(what, "--temporal-color '", temporalColour_,
+                                "': expected three numbers r,g,b in [0,1]"));
+        v.temporalColour = glm::vec3(c[0], c[1], c[2]);
+        v.temporal = true;
+    }
+    if (app->count("--temporal-band")) {
+        const auto b = parseNumbers(temporalBand_, what + "--temporal-band", 2, "lo,hi");
+        if (!(b[0] >= 0 && b[0] < b[1]))
+            throw Error(fmt(what, "--temporal-band '", temporalBand_, "': expected 0 <= lo < hi"));
+        v.temporalBand = glm::dvec2(b[0], b[1]);
+        v.temporal = true;
+    }
+    if (app->count("--temporal-opacity")) v.temporalOpacity = temporalOpacity_, v.temporal = true;
+    if (app->count("--temporal-rate-max")) {
+        if (!(temporalRateMax_ > 0))
+            throw Error(
+                fmt(what, "--temporal-rate-max ", temporalRateMax_, ": expected a positive rate"));
+        v.temporalRateMax = temporalRateMax_;
+        v.temporal = true;
     }
 }
 

@@ -1,6 +1,7 @@
 // The command-line flags that belong to one volume, and the split of a `kdswap render`
 // command line into the volumes it names. `--volume` may be repeated: the per-volume flags
-// (the transfer function, the raw layout, the label map, the weight, visibility and every
+// (the transfer function, the raw layout, the label map, the weight, visibility, the time
+// step and temporal enhancement, and every
 // style flag of host/style_options.h but the render method, classification, early
 // termination and clipping) that follow the second or a later `--volume` apply to that
 // volume; those before it, to the first. Every other flag is the scene's, wherever it stands.
@@ -31,9 +32,11 @@ class VolumeFlags {
     void apply(const CLI::App* app, VolumeOptions& volume, const std::string& what) const;
 
   private:
-    std::string tf_, labelTable_, labelHide_, weightBy_;
-    double labelOpacity_ = 1.0;
-    bool label_ = false, hidden_ = false;
+    std::string tf_, labelTable_, labelHide_, weightBy_, temporalColour_, temporalBand_;
+    std::string temporalOpacity_;
+    double labelOpacity_ = 1.0, temporalRateMax_ = 0.0;
+    int time_ = 0;
+    bool label_ = false, hidden_ = false, temporal_ = false;
 };
 
 // The raw-layout flags (--raw-dims and the ones that need it) of render and info.

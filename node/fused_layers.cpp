@@ -42,12 +42,12 @@ FusedLayers::~FusedLayers() {
         if (l.ownsVolume) glDeleteTextures(1, &l.volume);
         glDeleteTextures(1, &l.mask);
         glDeleteTextures(1, &l.table);
-        glDeleteTextures(1, &l.weight);
+        glDeleteTextures(1, &l.aux);
+        glDeleteTextures(1, &l.rate);
     }
 }
 
-void FusedLayers::upload(Layer& l, const ResampledBrick& brick, bool label) {
-    l.label = label;
+void FusedLayers::uploadValues(Layer& l, const ResampledBrick& brick) {
     l.layout.dims = brick.dims;
     l.layout.indexDomain = brick.indexDomain;
     l.layout.ownedIndexRegion = brick.ownedIndexRegion;
@@ -56,36 +56,70 @@ void FusedLayers::upload(Layer& l, const ResampledBrick& brick, bool label) {
     const glm::ivec3 d = brick.dims;
     glActiveTexture(GL_TEXTURE0);
     if (l.ownsVolume) {
-        glGenTextures(1, &l.volume);
         glBindTexture(GL_TEXTURE_3D, l.volume);
         glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, d.x, d.y, d.z, 0, GL_RED, GL_FLOAT,
                      brick.values.data());
     }
-    // A label map is sampled nearest: a sample takes one label, never a blend of two.
-    glBindTexture(GL_TEXTURE_3D, l.volume);
-    parameters(GL_TEXTURE_3D, label ? GL_NEAREST : GL_LINEAR);
-    if (label) {
+    if (l.label) {
         std::vector<std::uint8_t> region(brick.values.size());
         for (std::size_t i = 0; i < region.size(); ++i)
             region[i] = std::isfinite(brick.values[i]) && brick.values[i] != 0.0f ? 255 : 0;
-        glGenTextures(1, &l.mask);
         glBindTexture(GL_TEXTURE_3D, l.mask);
-        parameters(GL_TEXTURE_3D, GL_LINEAR);
         glTexImage3D(GL_TEXTURE_3D, 0, GL_R8, d.x, d.y, d.z, 0, GL_RED, GL_UNSIGNED_BYTE,
                      region.data());
         l.layout.minValue = 0.0f;
         l.layout.maxValue = 1.0f;
+    }
+    // New texels, new gradients (rebuilt when a style next needs them).
+    l.gradient.reset();
+    const GLenum error = glGetError();
+    if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: fused volume upload: GL error ", error));
+}
+
+void FusedLayers::upload(Layer& l, const ResampledBrick& brick, bool label) {
+    l.label = label;
+    glActiveTexture(GL_TEXTURE0);
+    if (l.ownsVolume) glGenTextures(1, &l.volume);
+    // A label map is sampled nearest: a sample takes one label, never a blend of two.
+    glBindTexture(GL_TEXTURE_3D, l.volume);
+    parameters(GL_TEXTURE_3D, label ? GL_NEAREST : GL_LINEAR);
+    if (label) {
+        glGenTextures(1, &l.mask);
+        glBindTexture(GL_TEXTURE_3D, l.mask);
+        parameters(GL_TEXTURE_3D, GL_LINEAR);
     }
     glGenTextures(1, &l.table);
     glBindTexture(GL_TEXTURE_1D, l.table);
     // Scalar tables interpolate between entries (TransferFunction::lookup); label tables are
     // read by texelFetch.
     parameters(GL_TEXTURE_1D, label ? GL_NEAREST : GL_LINEAR);
-    glGenTextures(1, &l.weight);
-    glBindTexture(GL_TEXTURE_1D, l.weight);
+    glGenTextures(1, &l.aux);
+    glBindTexture(GL_TEXTURE_1D, l.aux);
     parameters(GL_TEXTURE_1D, GL_LINEAR);
+    glGenTextures(1, &l.rate);
+    glBindTexture(GL_TEXTURE_3D, l.rate);
+    parameters(GL_TEXTURE_3D, GL_LINEAR);
+    uploadValues(l, brick);
+}
+
+void FusedLayers::replace(int i, const ResampledBrick& brick) {
+    KDSWAP_CHECK(i >= 0 && i < count());
+    Layer& l = layers_[static_cast<std::size_t>(i)];
+    KDSWAP_CHECK(brick.dims == l.layout.dims);
+    uploadValues(l, brick);
+}
+
+void FusedLayers::setRate(int i, const ResampledBrick& rate) {
+    KDSWAP_CHECK(i >= 0 && i < count());
+    Layer& l = layers_[static_cast<std::size_t>(i)];
+    KDSWAP_CHECK(rate.dims == l.layout.dims);
+    const glm::ivec3 d = rate.dims;
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_3D, l.rate);
+    glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, d.x, d.y, d.z, 0, GL_RED, GL_FLOAT, rate.values.data());
+    l.hasRate = true;
     const GLenum error = glGetError();
-    if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: fused volume upload: GL error ", error));
+    if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: rate upload: GL error ", error));
 }
 
 void FusedLayers::setFirst(GLuint volumeTexture, const ResampledBrick& brick, glm::dvec3 spacing,
@@ -142,15 +176,25 @@ void FusedLayers::update(const FrameMessage& m) {
                          GL_RGBA, GL_FLOAT, table.data());
             l.tableHash = h;
         }
+        // (weight, temporal colour weight, temporal opacity): one table, each channel over
+        // its own domain (the weighting volume's value, the rate).
         const auto& weight = m.weightTables[static_cast<std::size_t>(i)];
-        const std::uint64_t w = hashOf(weight.data(), weight.size() * sizeof(float));
-        if (!weight.empty() && w != l.weightHash) {
-            glActiveTexture(GL_TEXTURE0);
-            glBindTexture(GL_TEXTURE_1D, l.weight);
-            glTexImage1D(GL_TEXTURE_1D, 0, GL_R32F, static_cast<GLsizei>(weight.size()), 0, GL_RED,
-                         GL_FLOAT, weight.data());
-            l.weightHash = w;
+        const auto& temporal = m.temporalTables[static_cast<std::size_t>(i)];
+        std::vector<glm::vec4> aux(kWeightTableSize, glm::vec4(1.0f, 0.0f, 1.0f, 0.0f));
+        for (std::size_t k = 0; k < aux.size(); ++k) {
+            if (!weight.empty()) aux[k].r = weight[k];
+            if (!temporal.empty()) aux[k].g = temporal[k].x, aux[k].b = temporal[k].y;
         }
+        const std::uint64_t a = hashOf(aux.data(), aux.size() * sizeof(glm::vec4));
+        if (a != l.auxHash) {
+            glActiveTexture(GL_TEXTURE0);
+            glBindTexture(GL_TEXTURE_1D, l.aux);
+            glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, kWeightTableSize, 0, GL_RGBA, GL_FLOAT,
+                         aux.data());
+            l.auxHash = a;
+        }
+        if (p.temporal && !l.hasRate)
+            throw Error(fmt("fused volume ", i, ": temporal enhancement without its rates"));
         if (layerNeedsGradient(p) && !l.gradient) {
             l.gradient = std::make_unique<GradientTexture>();
             l.gradient->build(l.label ? l.mask : l.volume, l.layout.dims,
@@ -164,13 +208,14 @@ void FusedLayers::update(const FrameMessage& m) {
 void FusedLayers::bind(int firstUnit) const {
     for (int i = 0; i < count(); ++i) {
         const Layer& l = layers_[static_cast<std::size_t>(i)];
-        const int unit = firstUnit + 4 * i;
-        const std::pair<GLenum, GLuint> textures[4] = {
+        const int unit = firstUnit + kUnitsPerLayer * i;
+        const std::pair<GLenum, GLuint> textures[kUnitsPerLayer] = {
             {GL_TEXTURE_3D, l.volume},
             {GL_TEXTURE_1D, l.table},
             {GL_TEXTURE_3D, l.gradient ? l.gradient->id() : GLuint(0)},
-            {GL_TEXTURE_1D, l.weight}};
-        for (int t = 0; t < 4; ++t) {
+            {GL_TEXTURE_1D, l.aux},
+            {GL_TEXTURE_3D, l.rate}};
+        for (int t = 0; t < kUnitsPerLayer; ++t) {
             glActiveTexture(GL_TEXTURE0 + unit + t);
             glBindTexture(textures[t].first, textures[t].second);
         }
@@ -182,16 +227,22 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
     const GLuint id = prog.id();
     const RenderParams& params = m.params;
     glProgramUniform1i(id, prog.location("fusionMode"), static_cast<int>(params.fusion));
+    constexpr int wn0 = kWeightTableSize;
     for (int i = 0; i < count(); ++i) {
         const Layer& l = layers_[static_cast<std::size_t>(i)];
         const VolumeLayer& p = params.layers[i];
         const VolumeStyle& st = p.style;
         const auto loc = [&](const char* name) { return prog.location(indexed(name, i).c_str()); };
-        const int unit = firstUnit + 4 * i;
+        const int unit = firstUnit + kUnitsPerLayer * i;
         glProgramUniform1i(id, loc("layerVolume"), unit);
         glProgramUniform1i(id, loc("layerTable"), unit + 1);
         glProgramUniform1i(id, loc("layerGradient"), unit + 2);
-        glProgramUniform1i(id, loc("layerWeight"), unit + 3);
+        glProgramUniform1i(id, loc("layerAux"), unit + 3);
+        glProgramUniform1i(id, loc("layerRate"), unit + 4);
+        const double rs = (wn0 - 1) / (p.rateMax * wn0);
+        glProgramUniform2f(id, loc("layerRateMap"), static_cast<float>(rs),
+                           static_cast<float>(0.5 / wn0));
+        glProgramUniform3fv(id, loc("layerTemporalColour"), 1, &p.temporalColour.x);
         // Scalar tables as TransferFunction::lookup: ((v − min)/(max − min)·(N − 1) + ½)/N.
         constexpr int n = TransferFunction::kTableSize;
         const double scale = (n - 1) / ((p.tfRangeMax - p.tfRangeMin) * n);
@@ -201,9 +252,9 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
                            static_cast<int>(m.layerTables[static_cast<std::size_t>(i)].size()));
         const bool weighted = p.weightBy >= 0;
         const bool gradient = layerNeedsGradient(p) && l.gradient;
-        glProgramUniform1i(
-            id, loc("layerFlags"),
-            (p.visible ? 1 : 0) | (p.label ? 2 : 0) | (weighted ? 4 : 0) | (gradient ? 8 : 0));
+        glProgramUniform1i(id, loc("layerFlags"),
+                           (p.visible ? 1 : 0) | (p.label ? 2 : 0) | (weighted ? 4 : 0) |
+                               (gradient ? 8 : 0) | (p.temporal && l.hasRate ? 16 : 0));
         glProgramUniform1i(id, loc("layerWeightBy"), p.weightBy);
         constexpr int wn = kWeightTableSize;
         const double ws = (wn - 1) / ((p.weightMax - p.weightMin) * wn);

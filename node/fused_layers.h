@@ -31,6 +31,10 @@ class FusedLayers {
     void setFirst(GLuint volumeTexture, const ResampledBrick& brick, glm::dvec3 spacing,
                   bool label);
     void add(const ResampledBrick& brick, bool label);
+    // New texels for layer i (a time step; layer 0's texture is the renderer's, uploaded by it).
+    void replace(int i, const ResampledBrick& brick);
+    // Temporal enhancement: the rate |∂f/∂t| at layer i's texels.
+    void setRate(int i, const ResampledBrick& rate);
     int count() const { return static_cast<int>(layers_.size()); }
 
     // Whether a visible volume can show anything in this brick (its table's largest opacity
@@ -38,7 +42,8 @@ class FusedLayers {
     bool canShow(const FrameMessage& message) const;
     // Uploads the frame's tables where they changed and builds the gradients its styles need.
     void update(const FrameMessage& message);
-    // Binds every layer's textures from texture unit `firstUnit` on (4 a layer).
+    // Binds every layer's textures from texture unit `firstUnit` on (kUnitsPerLayer a layer).
+    static constexpr int kUnitsPerLayer = 5;
     void bind(int firstUnit) const;
     // The uniforms of fusion.glsl for `message`'s layers.
     void setUniforms(Program& program, const FrameMessage& message, int firstUnit) const;
@@ -48,13 +53,17 @@ class FusedLayers {
         GLuint volume = 0;  // layer 0: the renderer's (not owned)
         bool ownsVolume = false;
         GLuint mask = 0;  // label maps: the labelled region, for the gradient
-        GLuint table = 0, weight = 0;
+        GLuint table = 0;
+        GLuint aux = 0;  // per rate or weighting value: (weight, temporal colour, temporal opacity)
+        GLuint rate = 0;  // temporal enhancement: |∂f/∂t| per texel
+        bool hasRate = false;
         bool label = false;
         ResampledBrick layout;  // dims, domain and value range (no values)
         std::unique_ptr<GradientTexture> gradient;
-        std::uint64_t tableHash = 0, weightHash = 0;
+        std::uint64_t tableHash = 0, auxHash = 0;
     };
     void upload(Layer& layer, const ResampledBrick& brick, bool label);
+    void uploadValues(Layer& layer, const ResampledBrick& brick);
     std::vector<Layer> layers_;
     glm::dvec3 spacing_{1.0};
 };

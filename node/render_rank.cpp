@@ -77,11 +77,13 @@ void FrameBuffers::prepare(const comp::Communicator& world, const RenderParams& 
 RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup)
     : RenderRank(renderComm, setup, renderComm.size(), renderComm.rank()) {}
 
-std::unique_ptr<VolumeSource> openPlaced(const VolumeSpec& spec, VolumeInfo& placed) {
-    auto source = openVolume(spec.path, spec.hasRaw ? &spec.raw : nullptr);
-    placed = source->info();
+std::unique_ptr<VolumeSeries> openPlaced(const VolumeSpec& spec, VolumeInfo& placed) {
+    auto series = std::make_unique<VolumeSeries>(
+        spec.steps.empty() ? std::vector<std::string>{spec.path} : spec.steps,
+        spec.hasRaw ? &spec.raw : nullptr);
+    placed = series->info();
     if (spec.hasTransform) applyTransform(placed, spec.transform, placed.path + ": transform");
-    return source;
+    return series;
 }
 
 RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup, int leafCount,
@@ -89,69 +91,116 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
     : comm_(renderComm), setup_(setup) {
     KDSWAP_CHECK(!setup.volumes.empty());
     std::vector<VolumeInfo> placed(setup.volumes.size());
-    std::vector<std::unique_ptr<VolumeSource>> sources;
-    for (std::size_t i = 0; i < setup.volumes.size(); ++i)
-        sources.push_back(openPlaced(setup.volumes[i], placed[i]));
+    for (std::size_t i = 0; i < setup.volumes.size(); ++i) {
+        Layer layer;
+        layer.series = openPlaced(setup.volumes[i], placed[i]);
+        layer.placed = placed[i];
+        layer.label = setup.volumes[i].label;
+        layer.temporal = setup.volumes[i].temporal;
+        layers_.push_back(std::move(layer));
+    }
     grid_ = sceneGrid(placed);
     tree_ = std::make_unique<KdTree>(grid_.dims, leafCount);
     folds_ = tree_->deepestSiblingPairs();
     const int ghost = ghostWidth(tree_->leafBox(leaf), setup.brickRes);
-    const Brick brick = tree_->brick(leaf, ghost);
-    const TextureLayout layout = textureLayout(brick, grid_.dims, setup.brickRes);
+    brick_ = tree_->brick(leaf, ghost);
+    layout_ = textureLayout(brick_, grid_.dims, setup.brickRes);
     // What the brick will hold, before any of it is allocated, per volume: the region read
     // as floats (twice when a grid of its own low-passes it), a compressed file's decoded
-    // bytes, and per texel the resampled float, the GL volume texture's copy and the gradient
-    // texture (4 + 4 + 8 bytes).
-    const long long texels = static_cast<long long>(layout.dims.x) * layout.dims.y * layout.dims.z;
-    std::vector<Box3i> reads;
-    std::vector<bool> onSceneGrid;
+    // bytes, and per texel the resampled float (three steps with temporal enhancement, and
+    // their rates), the GL volume texture's copy and the gradient texture (4 + 4 + 8 bytes).
+    const long long texels =
+        static_cast<long long>(layout_.dims.x) * layout_.dims.y * layout_.dims.z;
     long long bytes = 0;
-    for (std::size_t i = 0; i < placed.size(); ++i) {
-        const VolumeSpec& spec = setup.volumes[i];
+    for (Layer& layer : layers_) {
         // A scalar volume on the scene grid reads the brick's ghosted voxels; any other (a
         // grid of its own: rotated, flipped, placed by a transform; or a label map) the voxels
         // its texels map into.
-        const bool own = !spec.label && onGrid(placed[i], grid_);
-        onSceneGrid.push_back(own);
-        reads.push_back(own ? brick.ghosted : sourceRegion(placed[i], layout, grid_, spec.label));
-        bytes += reads.back().voxelCount() * (own || spec.label ? 4 : 8) +
-                 sources[i]->wholeDecodeBytes() + texels * 16;
+        layer.onSceneGrid = !layer.label && onGrid(layer.placed, grid_);
+        layer.read = layer.onSceneGrid ? brick_.ghosted
+                                       : sourceRegion(layer.placed, layout_, grid_, layer.label);
+        bytes += layer.read.voxelCount() * (layer.onSceneGrid || layer.label ? 4 : 8) +
+                 layer.series->wholeDecodeBytes() + texels * (layer.temporal ? 28 : 16);
     }
     const long long limit =
         setup.maxMemory > 0 ? setup.maxMemory : defaultMemoryLimit(ranksOnThisNode());
     checkMemory(bytes, limit, placed[0].path, "a render rank's brick");
     renderer_ = std::make_unique<VolumeRenderer>();
-    for (std::size_t i = 0; i < placed.size(); ++i) {
-        const VolumeSpec& spec = setup.volumes[i];
-        const Box3i& read = reads[i];
-        const bool own = onSceneGrid[i];
-        const VolumeRegion region = read.empty() ? VolumeRegion{} : sources[i]->read(read);
-        Layer layer;
-        if (own)
-            for (int z = brick.owned.lo.z; z < brick.owned.hi.z; ++z)
-                for (int y = brick.owned.lo.y; y < brick.owned.hi.y; ++y)
-                    for (int x = brick.owned.lo.x; x < brick.owned.hi.x; ++x)
-                        if (!std::isfinite(region.at({x, y, z}))) ++layer.nonFinite;
-        const ResampledBrick resampled =
-            own ? resampleBrick(region, brick, grid_.dims, setup.brickRes)
-                : resampleOnto(region, placed[i], layout, grid_, spec.label);
-        layer.minValue = resampled.minValue;
-        layer.maxValue = resampled.maxValue;
-        if (spec.label) {
+    for (std::size_t i = 0; i < layers_.size(); ++i) {
+        Layer& layer = layers_[i];
+        const int step = setup.volumes[i].step;
+        const ResampledBrick& r = resampled(layer, step);
+        layer.minValue = r.minValue;
+        layer.maxValue = r.maxValue;
+        if (layer.label) {
             layer.labels.assign(kMaxLabels / 8, 0);
-            for (float v : resampled.values) {
+            for (float v : r.values) {
                 if (!std::isfinite(v)) continue;
                 const int label = std::clamp(static_cast<int>(std::lround(v)), 0, kMaxLabels - 1);
                 layer.labels[static_cast<std::size_t>(label / 8)] |=
                     static_cast<std::uint8_t>(1u << (label % 8));
             }
         }
-        layers_.push_back(std::move(layer));
         if (i == 0)
-            renderer_->setBrick(resampled, grid_, spec.label);
+            renderer_->setBrick(r, grid_, layer.label);
         else
-            renderer_->addLayer(resampled, spec.label);
+            renderer_->addLayer(r, layer.label);
+        show(static_cast<int>(i), step);
     }
+}
+
+const ResampledBrick& RenderRank::resampled(Layer& layer, int step) {
+    const auto it = layer.steps.find(step);
+    if (it != layer.steps.end()) return it->second;
+    const VolumeRegion region =
+        layer.read.empty() ? VolumeRegion{} : layer.series->read(layer.read, step);
+    if (layer.onSceneGrid && layer.steps.empty())
+        for (int z = brick_.owned.lo.z; z < brick_.owned.hi.z; ++z)
+            for (int y = brick_.owned.lo.y; y < brick_.owned.hi.y; ++y)
+                for (int x = brick_.owned.lo.x; x < brick_.owned.hi.x; ++x)
+                    if (!std::isfinite(region.at({x, y, z}))) ++layer.nonFinite;
+    return layer.steps
+        .emplace(step, layer.onSceneGrid
+                           ? resampleBrick(region, brick_, grid_.dims, setup_.brickRes)
+                           : resampleOnto(region, layer.placed, layout_, grid_, layer.label))
+        .first->second;
+}
+
+void RenderRank::show(int i, int step) {
+    Layer& layer = layers_[static_cast<std::size_t>(i)];
+    const int steps = layer.series->steps();
+    if (step < 0 || step >= steps)
+        throw Error(fmt("volume ", i + 1, ": time step ", step, ", expected 0 to ", steps - 1));
+    if (step == layer.step) return;
+    const ResampledBrick& now = resampled(layer, step);
+    if (layer.step >= 0) renderer_->updateBrick(i, now);
+    if (layer.temporal) {
+        // |∂f/∂t| by central differences over the neighbouring steps (one-sided at the ends),
+        // data units per step; NaN where a step has no data.
+        const int before = std::max(step - 1, 0), after = std::min(step + 1, steps - 1);
+        const ResampledBrick& a = resampled(layer, before);
+        const ResampledBrick& b = resampled(layer, after);
+        ResampledBrick rate = now;
+        const float inv = after > before ? 1.0f / static_cast<float>(after - before) : 0.0f;
+        for (std::size_t k = 0; k < rate.values.size(); ++k)
+            rate.values[k] = std::fabs(b.values[k] - a.values[k]) * inv;
+        renderer_->setRate(i, rate);
+    }
+    layer.step = step;
+    // Keep the steps the next frame may need (this one's neighbours), drop the rest.
+    for (auto it = layer.steps.begin(); it != layer.steps.end();)
+        it = std::abs(it->first - step) > (layer.temporal ? 1 : 0) ? layer.steps.erase(it)
+                                                                   : std::next(it);
+}
+
+int RenderRank::showSteps(const RenderParams& params) {
+    int reread = 0;
+    for (int i = 0; i < static_cast<int>(layers_.size()); ++i) {
+        if (params.timeStep[i] == layers_[static_cast<std::size_t>(i)].step) continue;
+        show(i, params.timeStep[i]);
+        ++reread;
+    }
+    return reread;
 }
 
 comp::BlendOp blendOpOf(Projection projection) {
@@ -177,6 +226,11 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     const std::vector<int> order = tree_->visibilityOrder(camera, grid_.origin, grid_.spacing);
     const GradientOpacity* go = params.style.gradientOpacity ? &message.gradientOpacity : nullptr;
     auto t = Clock::now();
+    try {
+        showSteps(params);
+    } catch (const Error& e) {
+        failure = e.what();
+    }
     const TransferFunction tf = message.transferFunction();
     // The occlusion pass: every rank's tile opacities to every rank (all take part; a failed
     // pass sends zeros), then each ray stops at the opacity its front bricks leave.
@@ -230,6 +284,7 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
                                       bool countSamples) {
     const RenderParams& params = message.params;
     RenderCounters counters;
+    showSteps(params);
     renderer_->render(params, message.transferFunction(),
                       params.style.gradientOpacity ? &message.gradientOpacity : nullptr, frame,
                       &counters, countSamples, nullptr, 0, &message);
@@ -240,7 +295,15 @@ FrameMessage exchangeFrame(const comp::Communicator& world, int host, const Fram
     std::vector<char> bytes;
     if (world.rank() == host) bytes = encodeFrame(message);
     broadcastBytes(world, bytes, host);
-    return decodeFrame(bytes);
+    try {
+        return decodeFrame(bytes);
+    } catch (const Error& e) {
+        // Every rank holds the same bytes, so every rank ends here: all stop, the host says why.
+        if (world.rank() == host) logError(e.what());
+        FrameMessage abort;
+        abort.params.command = FrameCommand::Abort;
+        return abort;
+    }
 }
 
 bool finishFrame(const comp::Communicator& world, int host, const comp::CompositeResult& piece,

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -21,6 +22,7 @@
 #include "src/kd_tree.h"
 #include "src/resample.h"
 #include "src/volume_io.h"
+#include "src/volume_series.h"
 
 namespace kdswap::node {
 
@@ -32,6 +34,11 @@ struct VolumeSpec {
     bool hasTransform = false;  // the scene's world-from-file transform (src/volume.h)
     glm::dmat4 transform{1.0};
     bool label = false;  // a label map: resampled nearest (src/resample.h)
+    // A time series: one file per step (empty: `path` alone, whose fourth dimension, if any,
+    // holds the steps); `step` the first frame's.
+    std::vector<std::string> steps;
+    int step = 0;
+    bool temporal = false;  // temporal enhancement: the rate texels beside the brick
 };
 
 // What a render rank needs to load its brick.
@@ -43,7 +50,7 @@ struct BrickSetup {
 };
 
 // A volume of `spec`, opened and placed (its header, and the scene's transform).
-std::unique_ptr<VolumeSource> openPlaced(const VolumeSpec& spec, VolumeInfo& placed);
+std::unique_ptr<VolumeSeries> openPlaced(const VolumeSpec& spec, VolumeInfo& placed);
 
 // Every rank's frame for the compositing engine (rgba32f, + depth), the host's included, in
 // the node's shared window (`shared`) so that render ranks of one node composite in place and
@@ -107,6 +114,11 @@ class RenderRank {
     // counts the volume samples. Throws kdswap::Error.
     RenderCounters renderOnly(const FrameMessage& message, comp::Frame& frame, bool countSamples);
 
+    // Shows each volume's time step of `params` (RenderParams::timeStep): a volume whose step
+    // changed is re-read (its brick region of that step), resampled and re-uploaded; the others
+    // are left alone. Returns how many volumes were re-read. Throws kdswap::Error.
+    int showSteps(const RenderParams& params);
+
   private:
     const comp::Communicator& comm_;
     BrickSetup setup_;
@@ -115,18 +127,30 @@ class RenderRank {
     std::vector<std::pair<int, int>> folds_;
     std::unique_ptr<VolumeRenderer> renderer_;
     struct Layer {
+        std::unique_ptr<VolumeSeries> series;
+        VolumeInfo placed;
+        Box3i read;  // the voxels of each step the brick's texels need
+        bool onSceneGrid = false, label = false, temporal = false;
+        int step = -1;  // shown
+        // Resampled steps kept: the shown one and, with temporal enhancement, its neighbours.
+        std::map<int, ResampledBrick> steps;
         float minValue = 0.0f, maxValue = 0.0f;
         long long nonFinite = 0;
         std::vector<std::uint8_t> labels;
     };
+    const ResampledBrick& resampled(Layer& layer, int step);
+    void show(int i, int step);
     std::vector<Layer> layers_;
+    Brick brick_;
+    TextureLayout layout_;
     int frames_ = 0;
 };
 
 // The compositor's operator for a projection.
 comp::BlendOp blendOpOf(Projection projection);
 
-// The host broadcasts `message` (ignored elsewhere); every rank of `world` returns it.
+// The host broadcasts `message` (ignored elsewhere); every rank of `world` returns it as
+// decoded, or an Abort (the host logging why) when the bytes do not decode.
 FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message);
 
 // A frame's closing collectives, on every rank of `world` alike: the pieces go into the host's

@@ -570,18 +570,10 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     Impl& r = *impl_;
     r.context.makeCurrent();
     const glm::ivec3 d = brick.dims;
-    KDSWAP_CHECK_EQ(static_cast<long long>(brick.values.size()),
-                    static_cast<long long>(d.x) * d.y * d.z);
     if (d.x > r.max3dTexture || d.y > r.max3dTexture || d.z > r.max3dTexture)
         throw Error(fmt("brick texture ", d.x, "x", d.y, "x", d.z,
                         ": exceeds GL_MAX_3D_TEXTURE_SIZE ", r.max3dTexture,
                         "; use a smaller --brick-res or more ranks"));
-    glActiveTexture(GL_TEXTURE0 + kVolumeUnit);
-    glBindTexture(GL_TEXTURE_3D, r.volumeTexture);
-    glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, d.x, d.y, d.z, 0, GL_RED, GL_FLOAT,
-                 brick.values.data());
-    checkGl("brick upload");
-
     r.index.origin = volume.origin;
     r.index.spacing = volume.spacing;
     r.volumeDims = volume.dims;
@@ -600,6 +592,38 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
             r.texOffset[a] = 0.5;
         }
     }
+    r.brickLayout.dims = brick.dims;
+    r.brickLayout.indexDomain = brick.indexDomain;
+    r.brickLayout.ownedIndexRegion = brick.ownedIndexRegion;
+    r.hasBrick = true;
+    uploadFirst(brick);
+    r.fused.setFirst(r.volumeTexture, brick, volume.spacing, label);
+}
+
+void VolumeRenderer::updateBrick(int volume, const ResampledBrick& brick) {
+    Impl& r = *impl_;
+    KDSWAP_CHECK(r.hasBrick);
+    KDSWAP_CHECK(brick.dims == r.brickLayout.dims);
+    r.context.makeCurrent();
+    if (volume == 0) uploadFirst(brick);
+    r.fused.replace(volume, brick);
+}
+
+void VolumeRenderer::setRate(int volume, const ResampledBrick& rate) {
+    impl_->context.makeCurrent();
+    impl_->fused.setRate(volume, rate);
+}
+
+void VolumeRenderer::uploadFirst(const ResampledBrick& brick) {
+    Impl& r = *impl_;
+    const glm::ivec3 d = brick.dims;
+    KDSWAP_CHECK_EQ(static_cast<long long>(brick.values.size()),
+                    static_cast<long long>(d.x) * d.y * d.z);
+    glActiveTexture(GL_TEXTURE0 + kVolumeUnit);
+    glBindTexture(GL_TEXTURE_3D, r.volumeTexture);
+    glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, d.x, d.y, d.z, 0, GL_RED, GL_FLOAT,
+                 brick.values.data());
+    checkGl("brick upload");
     r.minValue = brick.minValue;
     r.maxValue = brick.maxValue;
     r.cells = EmptySpaceGrid(brick);
@@ -612,14 +636,9 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     glActiveTexture(GL_TEXTURE0);
     checkGl("cell ranges");
     r.occupancyKey = 0;
-    r.brickLayout.dims = brick.dims;
-    r.brickLayout.indexDomain = brick.indexDomain;
-    r.brickLayout.ownedIndexRegion = brick.ownedIndexRegion;
     r.brickLayout.minValue = brick.minValue;
     r.brickLayout.maxValue = brick.maxValue;
     r.hasGradientField = false;
-    r.fused.setFirst(r.volumeTexture, brick, volume.spacing, label);
-    r.hasBrick = true;
 }
 
 // What a frame of this brick draws, decided before any GL work.

@@ -55,6 +55,10 @@ class VolumeRenderer {
     void setBrick(const ResampledBrick& brick, const VolumeInfo& volume, bool label = false);
     // A further volume of a fused scene, resampled onto the same texels (node/fused_layers.h).
     void addLayer(const ResampledBrick& brick, bool label);
+    // New texels for volume `volume` (0: setBrick's; the same layout): a time step.
+    void updateBrick(int volume, const ResampledBrick& brick);
+    // Temporal enhancement: |∂f/∂t| at volume `volume`'s texels (data units per step).
+    void setRate(int volume, const ResampledBrick& rate);
 
     // Renders the brick for `params` into `frame` (rgba32f, params.width × params.height, with
     // depth when params.withDepth): its pixels inside the brick's screen rectangle, and
@@ -94,6 +98,7 @@ class VolumeRenderer {
     Plan plan(const RenderParams& params, const TransferFunction& tf,
               const GradientOpacity* gradientOpacity);
     Plan planFused(const FrameMessage& message);
+    void uploadFirst(const ResampledBrick& brick);
     std::unique_ptr<Impl> impl_;
 };
 

@@ -15,7 +15,8 @@ enum FrameTag : std::uint32_t {
     kTagGradientMax,
     kTagGradient,
     kTagLayerTable,
-    kTagWeightTable
+    kTagWeightTable,
+    kTagTemporalTable
 };
 
 // The byte of a bool or the int of an enum at `offset` of the params, read as bytes: a value
@@ -37,6 +38,7 @@ std::vector<char> encodeFrame(const FrameMessage& m) {
     w.putVector(kTagGradient, m.gradientOpacity.table);
     for (const auto& t : m.layerTables) w.putVector(kTagLayerTable, t);
     for (const auto& t : m.weightTables) w.putVector(kTagWeightTable, t);
+    for (const auto& t : m.temporalTables) w.putVector(kTagTemporalTable, t);
     return std::move(w.bytes());
 }
 
@@ -66,6 +68,8 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
             m.layerTables.push_back(r.getVector<glm::vec4>(kTagLayerTable));
         for (int i = 0; i < volumes; ++i)
             m.weightTables.push_back(r.getVector<float>(kTagWeightTable));
+        for (int i = 0; i < volumes; ++i)
+            m.temporalTables.push_back(r.getVector<glm::vec2>(kTagTemporalTable));
     }
     if (!r.done()) throw Error("wire: bytes after the frame message's last record");
     if (m.params.command == FrameCommand::Render) {
@@ -79,7 +83,8 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
                             GradientOpacity::kTableSize));
         for (int i = 0; i < static_cast<int>(m.layerTables.size()); ++i) {
             const std::size_t at = offsetof(RenderParams, layers) + i * sizeof(VolumeLayer);
-            for (std::size_t flag : {offsetof(VolumeLayer, label), offsetof(VolumeLayer, visible)})
+            for (std::size_t flag : {offsetof(VolumeLayer, label), offsetof(VolumeLayer, visible),
+                                     offsetof(VolumeLayer, temporal)})
                 if (rawAt<unsigned char>(m.params, at + flag) > 1)
                     throw Error(fmt("wire: volume ", i, "'s flags: expected 0 or 1"));
             const VolumeLayer& layer = m.params.layers[i];
@@ -92,6 +97,9 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
             if (layer.weightBy >= volumes || (layer.weightBy >= 0) != (w == kWeightTableSize))
                 throw Error(fmt("wire: volume ", i, "'s weight (by ", layer.weightBy, ", ", w,
                                 " entries) does not fit ", volumes, " volumes"));
+            const std::size_t t = m.temporalTables[static_cast<std::size_t>(i)].size();
+            if (layer.temporal != (t == kWeightTableSize))
+                throw Error(fmt("wire: volume ", i, "'s temporal table has ", t, " entries"));
         }
     }
     return m;

@@ -27,6 +27,9 @@ struct FrameMessage {
     // entries where the layer is weighted, else empty).
     std::vector<std::vector<glm::vec4>> layerTables;
     std::vector<std::vector<float>> weightTables;
+    // Temporal enhancement: per volume (g, o) over the rate, kWeightTableSize entries where the
+    // layer is temporal, else empty.
+    std::vector<std::vector<glm::vec2>> temporalTables;
 
     TransferFunction transferFunction() const {
         return TransferFunction(params.tfRangeMin, params.tfRangeMax, transferTable);

@@ -180,14 +180,17 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
             for (int c = 0; c < 4; ++c) srow[r][c] = h.get<double>(400 + 32 * r + 8 * c);
     }
 
-    // Only 3D volumes: dim[0] = 3, or more with every axis past the third of size 1.
+    // 3D volumes, or a time series of them along the fourth axis (dim[0] = 4); every axis
+    // past those of size 1.
     if (dim[0] < 3 || dim[0] > 7)
-        throw Error(fmt(path, ": dim[0] ", dim[0], ": expected a 3D volume (dim[0] = 3)"));
-    for (int i = 4; i <= dim[0]; ++i)
+        throw Error(fmt(path, ": dim[0] ", dim[0], ": expected a 3D volume or a 4D series"));
+    for (int i = 5; i <= dim[0]; ++i)
         if (dim[i] != 1)
             throw Error(fmt(path, ": dim[", i, "] ", dim[i],
-                            ": expected 1 (only 3D volumes are "
-                            "supported)"));
+                            ": expected 1 (only 3D volumes and 4D time series are supported)"));
+    const long long steps = dim[0] >= 4 ? dim[4] : 1;
+    if (steps < 1 || steps > 100000)
+        throw Error(fmt(path, ": dim[4] ", steps, ": expected 1 to 100000 time steps"));
     checkDims(path, "dim[1..3]", dim[1], dim[2], dim[3]);
 
     VolumeInfo info;
@@ -195,6 +198,10 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     info.format = "nifti";
     info.dims =
         glm::ivec3(static_cast<int>(dim[1]), static_cast<int>(dim[2]), static_cast<int>(dim[3]));
+    info.steps = static_cast<int>(steps);
+    if (info.voxelCount() * steps > (1ll << 40))
+        throw Error(fmt(path, ": ", info.voxelCount(), " voxels x ", steps,
+                        " steps: expected at most 2^40 in all"));
     if (!niftiType(datatype, &info.type))
         throw Error(fmt(path, ": datatype ", datatype,
                         ": expected one of 2 (u8) 4 (i16) 8 (i32) 16 (f32) 64 (f64) 256 (i8) "
@@ -271,6 +278,7 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
                 const NiftiWriteOptions& options) {
     using namespace detail;
     KDSWAP_CHECK(data.box == info.indexBox());
+    KDSWAP_CHECK_EQ(static_cast<long long>(data.values.size()), info.voxelCount() * options.steps);
     KDSWAP_CHECK(options.version == 1 || options.version == 2);
     const int headerSize = options.version == 1 ? kHeader1 : kHeader2;
     const long long voxOffset = options.voxOffset > 0 ? options.voxOffset : headerSize + 4;
@@ -290,9 +298,10 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
     const QformOf place = qformOf(m);
     if (options.version == 1) {
         put(0, std::int32_t{kHeader1});
-        put(40, std::int16_t{3});
+        put(40, static_cast<std::int16_t>(options.steps > 1 ? 4 : 3));
         for (int i = 0; i < 3; ++i) put(42 + 2 * i, static_cast<std::int16_t>(info.dims[i]));
         for (int i = 3; i < 7; ++i) put(42 + 2 * i, std::int16_t{1});
+        put(48, static_cast<std::int16_t>(options.steps));
         put(70, static_cast<std::int16_t>(datatype));
         put(72, bitpix);
         for (int i = 0; i < 3; ++i) put(80 + 4 * i, static_cast<float>(s[i]));
@@ -313,9 +322,10 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
         std::memcpy(h.data() + 4, "n+2\0\r\n\032\n", 8);
         put(12, static_cast<std::int16_t>(datatype));
         put(14, bitpix);
-        put(16, std::int64_t{3});
+        put(16, std::int64_t{options.steps > 1 ? 4 : 3});
         for (int i = 0; i < 3; ++i) put(24 + 8 * i, static_cast<std::int64_t>(info.dims[i]));
         for (int i = 3; i < 7; ++i) put(24 + 8 * i, std::int64_t{1});
+        put(48, static_cast<std::int64_t>(options.steps));
         for (int i = 0; i < 3; ++i) put(112 + 8 * i, s[i]);
         put(168, static_cast<std::int64_t>(voxOffset));
         put(176, options.sclSlope);

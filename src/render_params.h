@@ -29,6 +29,12 @@ struct VolumeLayer {
     double weightMin = 0.0;
     double weightMax = 1.0;
     float gradientEpsilon = 0.0f;  // as RenderParams::gradientEpsilon, for this volume
+    // Temporal enhancement: at rate r = |∂f/∂t| (data units per step), the colour mixes
+    // towards temporalColour by g(r) and the opacity scales by o(r), (g, o) the temporal table
+    // (FrameMessage::temporalTables[i]) over r ∈ [0, rateMax].
+    bool temporal = false;
+    double rateMax = 1.0;
+    glm::vec3 temporalColour{1.0f, 0.15f, 0.1f};
     VolumeStyle style;
 };
 
@@ -63,6 +69,9 @@ struct RenderParams {
     // sample. Off: the single-volume path above.
     bool fused = false;
     int volumeCount = 1;
+    // The time step each volume shows this frame (0 for volumes that are not series): a render
+    // rank re-reads a volume's brick only when its step changes.
+    int timeStep[kMaxVolumes] = {0, 0, 0, 0};
     Fusion fusion = Fusion::Intermix;
     VolumeLayer layers[kMaxVolumes];
 };

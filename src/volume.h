@@ -31,6 +31,7 @@ struct VolumeInfo {
     glm::dvec3 origin{0.0};
     glm::dmat3 direction{1.0};
     ScalarType type = ScalarType::F32;
+    int steps = 1;  // time steps stored in the file (a NIfTI fourth dimension), each dims voxels
 
     Box3i indexBox() const { return {glm::ivec3(0), dims}; }
     bool axisAligned() const { return direction == glm::dmat3(1.0); }

@@ -90,13 +90,16 @@ class StoredSource final : public VolumeSource {
     const VolumeInfo& info() const override { return info_; }
 
     long long wholeDecodeBytes() const override {
-        return layout_.gzip
-                   ? info_.voxelCount() * static_cast<long long>(scalarTypeSize(info_.type))
-                   : 0;
+        return layout_.gzip ? info_.voxelCount() * info_.steps *
+                                  static_cast<long long>(scalarTypeSize(info_.type))
+                            : 0;
     }
 
-    VolumeRegion read(const Box3i& box) override {
+    VolumeRegion read(const Box3i& box) override { return readStep(box, 0); }
+
+    VolumeRegion readStep(const Box3i& box, int step) override {
         checkRegion(info_, box);
+        KDSWAP_CHECK(step >= 0 && step < info_.steps);
         if (layout_.gzip && decoded_.empty()) decode();
         const std::size_t size = scalarTypeSize(info_.type);
         const glm::ivec3 e = box.extent();
@@ -110,7 +113,8 @@ class StoredSource final : public VolumeSource {
         for (int z = box.lo.z; z < box.hi.z; ++z) {
             for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x) {
                 // Byte offset of voxel (lo.x, y, z): ((z·dy + y)·dx + lo.x)·size.
-                const long long voxel = (static_cast<long long>(z) * d.y + y) * d.x + box.lo.x;
+                const long long voxel =
+                    ((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + box.lo.x;
                 const long long at = voxel * static_cast<long long>(size);
                 const unsigned char* bytes;
                 if (layout_.gzip) {
@@ -227,13 +231,14 @@ std::unique_ptr<VolumeSource> makeStoredSource(const VolumeInfo& info, const Sto
     checkDims(info.path, "dims", info.dims.x, info.dims.y, info.dims.z);
     if (!layout.gzip) {
         const long long dataBytes =
-            info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
+            info.voxelCount() * info.steps * static_cast<long long>(scalarTypeSize(info.type));
         const long long size = fileSize(layout.dataPath);
         if (size < layout.offset + dataBytes)
             throw Error(fmt(layout.dataPath, ": truncated: file has ", size,
                             " bytes, expected at least ", layout.offset + dataBytes, " (",
                             layout.offset, " + ", info.dims.x, "x", info.dims.y, "x", info.dims.z,
-                            " ", scalarTypeName(info.type), " voxels)"));
+                            info.steps > 1 ? fmt("x", info.steps) : std::string(), " ",
+                            scalarTypeName(info.type), " voxels)"));
         if (layout.exactSize && size != layout.offset + dataBytes)
             throw Error(fmt(layout.dataPath, ": file has ", size, " bytes, expected exactly ",
                             layout.offset + dataBytes, " (", layout.offset, " + ", info.dims.x, "x",
@@ -306,6 +311,11 @@ ValueRange valueRange(const VolumeRegion& region) {
     }
     if (r.min > r.max) r.min = r.max = 0.0f;  // no finite voxel
     return r;
+}
+
+VolumeRegion VolumeSource::readStep(const Box3i& box, int step) {
+    if (step != 0) throw Error(fmt(info().path, ": has one time step, not step ", step));
+    return read(box);
 }
 
 }  // namespace kdswap

@@ -31,6 +31,8 @@ class VolumeSource {
     // Reads the voxels of `box`, which must lie inside info().indexBox().
     // Non-finite voxels (NaN/Inf) are returned as NaN; the caller decides what they mean.
     virtual VolumeRegion read(const Box3i& box) = 0;
+    // The same of time step `step` (0 … info().steps − 1) of a file that holds several.
+    virtual VolumeRegion readStep(const Box3i& box, int step);
     // Bytes the source holds beside the regions it returns, from the first read on: a
     // compressed file's whole decoded voxel data; 0 for files read by byte ranges.
     virtual long long wholeDecodeBytes() const { return 0; }
@@ -69,6 +71,7 @@ struct NiftiWriteOptions {
     long long voxOffset = 0;  // 0: the smallest valid (352 for NIfTI-1, 544 for NIfTI-2)
     bool bigEndian = false;   // header and data byte order
     bool useSform = false;    // origin in srow_*[3] (sform_code 1) instead of the qform
+    int steps = 1;            // a 4D file: data holds `steps` volumes one after another
 };
 void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
                 const NiftiWriteOptions& options);

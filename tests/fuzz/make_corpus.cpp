@@ -124,6 +124,20 @@ int main(int argc, char** argv) {
     m.gradientOpacity.table.assign(GradientOpacity::kTableSize, 0.25f);
     const std::vector<char> render = encodeFrame(m);
     put(out / "frame_message", "render", std::string(render.begin(), render.end()));
+    // A fused frame: a scalar volume, a label map and a weighted, temporal one.
+    FrameMessage fused;
+    fused.transferTable = m.transferTable;
+    fused.params.fused = true;
+    fused.params.volumeCount = 3;
+    fused.params.layers[1].label = true;
+    fused.params.layers[2].weightBy = 0;
+    fused.params.layers[2].temporal = true;
+    fused.layerTables = {m.transferTable, std::vector<glm::vec4>(9, glm::vec4(1.0f)),
+                         m.transferTable};
+    fused.weightTables = {{}, {}, std::vector<float>(kWeightTableSize, 1.0f)};
+    fused.temporalTables = {{}, {}, std::vector<glm::vec2>(kWeightTableSize, glm::vec2(0.5f))};
+    const std::vector<char> f = encodeFrame(fused);
+    put(out / "frame_message", "fused", std::string(f.begin(), f.end()));
     FrameMessage quit;
     quit.params.command = FrameCommand::Quit;
     const std::vector<char> q = encodeFrame(quit);

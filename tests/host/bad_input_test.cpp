@@ -496,5 +496,32 @@ TEST_F(BadInput, LabelTableMissingLabelsWarnsAndRenders) {
     EXPECT_TRUE(fileExists(dir + "/o.png"));
 }
 
+// Time series: a pattern that matches nothing, steps of different dims, a step beyond the
+// series, temporal enhancement of a single volume.
+TEST_F(BadInput, TimeSeries) {
+    expectFailure("pattern_none", "--volume " + path("none_%03d.nii"),
+                  "the series pattern matches no file");
+    expectFailure("pattern_two", "--volume " + path("t_%d_%d.nii"),
+                  "a series pattern takes exactly one integer conversion");
+    for (int s = 0; s < 2; ++s) {
+        VolumeInfo info;
+        info.dims = s == 0 ? glm::ivec3(8) : glm::ivec3(8, 8, 9);
+        VolumeRegion data;
+        data.box = info.indexBox();
+        data.values.assign(static_cast<std::size_t>(info.voxelCount()), 1.0f);
+        writeNifti(path(fmt("dims_", s, ".nii")), info, data);
+        info.dims = glm::ivec3(8);
+        data.box = info.indexBox();
+        data.values.assign(static_cast<std::size_t>(info.voxelCount()), 1.0f);
+        writeNifti(path(fmt("ok_", s, ".nii")), info, data);
+    }
+    expectFailure("step_dims", "--volume " + path("dims_%d.nii") + " --frames 2 --time-per-frame 1",
+                  "dims_1.nii: step 1 has dims 8x8x9, the first step");
+    expectFailure("time_beyond", "--volume " + path("ok_%d.nii") + " --time 5",
+                  "--time 5: the volume has 2 time steps, expected 0 to 1");
+    expectFailure("temporal_single", "--volume sphere:8 --temporal",
+                  "temporal enhancement (--temporal) needs a time series");
+}
+
 }  // namespace
 }  // namespace kdswap::test

@@ -276,5 +276,116 @@ TEST_F(GoldenFusion, LabelPixelsTakeTheirTableColour) {
     EXPECT_GT(checked, 500);
 }
 
+// A time series: a blob of σ = 4 voxels moving +2 voxels along x per step, as files
+// (t_%02d.nii) and as one 4D NIfTI file.
+class GoldenSeries : public ::testing::Test {
+  protected:
+    static constexpr int kSteps = 5;
+    static glm::dvec3 centreAt(int step) { return glm::dvec3(12.0 + 2.0 * step, 16.0, 16.0); }
+    static void SetUpTestSuite() {
+        dir_ = freshDir("series");
+        VolumeInfo info;
+        info.dims = glm::ivec3(33);
+        VolumeRegion all;
+        all.box = info.indexBox();
+        for (int s = 0; s < kSteps; ++s) {
+            VolumeRegion one;
+            one.box = info.indexBox();
+            for (int z = 0; z < 33; ++z)
+                for (int y = 0; y < 33; ++y)
+                    for (int x = 0; x < 33; ++x)
+                        one.values.push_back(
+                            static_cast<float>(blob(glm::dvec3(x, y, z), centreAt(s), 4.0)));
+            writeNifti(fmt(dir_, "/t_", s < 10 ? "0" : "", s, ".nii"), info, one);
+            all.values.insert(all.values.end(), one.values.begin(), one.values.end());
+        }
+        NiftiWriteOptions four;
+        four.steps = kSteps;
+        writeNifti(dir_ + "/t4d.nii", info, all, four);
+        writeText(
+            dir_ + "/white.json",
+            R"([{"RGBPoints": [0, 1, 1, 1, 1, 1, 1, 1], "Points": [0.05, 0, 0.5, 0, 1, 0.5, 0.5, 0]}])");
+    }
+    static std::string dir_;
+    static std::string view() {
+        return " --brick-res native --size 64x64 --parallel-scale 17 --camera-position 16,16,80"
+               " --camera-focal-point 16,16,16 --camera-view-up 0,1,0 --early-termination 1"
+               " --quiet --tf " +
+               dir_ + "/white.json";
+    }
+    static RunResult run(int np, const std::string& args) {
+        return runKdswap(np, "render " + args, 120);
+    }
+};
+std::string GoldenSeries::dir_;
+
+// Frames that run over the steps show exactly the steps rendered one by one, from files or a
+// 4D file, on 1 and 3 render ranks; a step change re-reads only the series.
+TEST_F(GoldenSeries, FramesOverStepsShowEachStep) {
+    for (int np : {2, 4}) {
+        const RunResult seq = run(np, "--volume " + dir_ +
+                                          "/t_%02d.nii --time 1 --frames 3 "
+                                          "--time-per-frame 1" +
+                                          view() + " --out " + dir_ + "/seq.exr");
+        ASSERT_EQ(seq.status, 0) << seq.output;
+        const RunResult four = run(np, "--volume " + dir_ +
+                                           "/t4d.nii --time 1 --frames 3 "
+                                           "--time-per-frame 1" +
+                                           view() + " --out " + dir_ + "/four.exr");
+        ASSERT_EQ(four.status, 0) << four.output;
+        for (int f = 0; f < 3; ++f) {
+            const std::string one = fmt(dir_, "/one_", f, ".exr");
+            const RunResult r = run(
+                np, fmt("--volume ", dir_, "/t_%02d.nii --time ", f + 1, view(), " --out ", one));
+            ASSERT_EQ(r.status, 0) << r.output;
+            const Image want = readImage(one);
+            const Image a = readImage(fmt(dir_, "/seq_000", f, ".exr"));
+            const Image b = readImage(fmt(dir_, "/four_000", f, ".exr"));
+            EXPECT_EQ(maxAbsDifference(want, a), 0.0) << "np " << np << " frame " << f;
+            EXPECT_EQ(maxAbsDifference(want, b), 0.0) << "np " << np << " frame " << f;
+            // The steps differ: the blob moved by 2 voxels.
+            if (f > 0) {
+                EXPECT_GT(maxAbsDifference(a, readImage(fmt(dir_, "/seq_000", f - 1, ".exr"))),
+                          0.05);
+            }
+        }
+    }
+}
+
+// Temporal enhancement on the moving blob, seen along z: |∂f/∂t| = |v·∇f| is large on the
+// rims ahead of and behind the motion (x = centre ± σ) and zero at the centre and on the
+// rims beside it (y = centre ± σ), so only the moving rims turn red. The blob is white: the
+// red excess r − (g + b)/2 of a pixel's straight colour is the enhancement alone.
+TEST_F(GoldenSeries, TemporalEnhancementLightsTheMovingRim) {
+    for (int np : {2, 4}) {
+        const std::string out = fmt(dir_, "/temporal_np", np, ".exr");
+        const RunResult r = run(np, "--volume " + dir_ +
+                                        "/t_%02d.nii --time 2 --temporal "
+                                        "--temporal-color 1,0,0 --temporal-rate-max 0.3" +
+                                        view() + " --out " + out);
+        ASSERT_EQ(r.status, 0) << r.output;
+        const Image im = readImage(out);
+        // World x, y → pixel: 64 pixels over 34 world units centred on 16.
+        const auto excess = [&](double x, double y) {
+            const int px = static_cast<int>((x - 16.0) / (34.0 / 64) + 32.0);
+            const int py = static_cast<int>(32.0 - (y - 16.0) / (34.0 / 64));
+            const glm::vec4 c = im.at(px, py);
+            EXPECT_GT(c.a, 0.05f) << "pixel " << px << "," << py << " shows nothing";
+            const glm::vec3 s = glm::vec3(c) / std::max(c.a, 1e-6f);
+            return s.r - 0.5f * (s.g + s.b);
+        };
+        const glm::dvec3 c = centreAt(2);
+        const float centre = excess(c.x, c.y);
+        const float ahead = excess(c.x + 4.0, c.y), behind = excess(c.x - 4.0, c.y);
+        const float beside = excess(c.x, c.y + 4.0);
+        std::printf("np %d: red excess centre %.3f, ahead %.3f, behind %.3f, beside %.3f\n", np,
+                    centre, ahead, behind, beside);
+        EXPECT_GT(ahead, centre + 0.2f);
+        EXPECT_GT(behind, centre + 0.2f);
+        EXPECT_GT(ahead, beside + 0.2f);
+        EXPECT_LT(centre, 0.1f);
+    }
+}
+
 }  // namespace
 }  // namespace kdswap::test

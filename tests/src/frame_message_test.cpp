@@ -177,3 +177,48 @@ TEST(FrameMessage, RefusesMalformedBytesWithAnError) {
 
 }  // namespace
 }  // namespace kdswap
+
+namespace kdswap {
+namespace {
+
+// A fused frame: every volume's layer, table, weight and temporal table arrive as sent;
+// tables that do not fit their layer are refused.
+TEST(FrameMessage, FusedLayersAndTheirTablesRoundTrip) {
+    FrameMessage m;
+    m.transferTable.assign(TransferFunction::kTableSize, glm::vec4(0.5f));
+    m.params.fused = true;
+    m.params.volumeCount = 3;
+    m.params.fusion = Fusion::Weight;
+    m.params.timeStep[1] = 7;
+    m.params.layers[1].label = true;
+    m.params.layers[2].weightBy = 0;
+    m.params.layers[2].temporal = true;
+    m.params.layers[2].temporalColour = glm::vec3(0.1f, 0.2f, 0.3f);
+    m.layerTables = {std::vector<glm::vec4>(TransferFunction::kTableSize, glm::vec4(0.25f)),
+                     std::vector<glm::vec4>(117, glm::vec4(1.0f, 0.0f, 0.0f, 0.5f)),
+                     std::vector<glm::vec4>(TransferFunction::kTableSize, glm::vec4(0.75f))};
+    m.weightTables = {{}, {}, std::vector<float>(kWeightTableSize, 0.5f)};
+    m.temporalTables = {{}, {}, std::vector<glm::vec2>(kWeightTableSize, glm::vec2(0.3f, 0.9f))};
+    const FrameMessage d = decodeFrame(encodeFrame(m));
+    EXPECT_EQ(std::memcmp(&d.params, &m.params, sizeof(RenderParams)), 0);
+    EXPECT_EQ(d.params.timeStep[1], 7);
+    EXPECT_EQ(d.layerTables, m.layerTables);
+    EXPECT_EQ(d.weightTables, m.weightTables);
+    EXPECT_EQ(d.temporalTables, m.temporalTables);
+
+    FrameMessage bad = m;
+    bad.layerTables[0].resize(10);  // a scalar table must have kTableSize entries
+    EXPECT_THROW(decodeFrame(encodeFrame(bad)), Error);
+    bad = m;
+    bad.weightTables[2].clear();  // weighted without its table
+    EXPECT_THROW(decodeFrame(encodeFrame(bad)), Error);
+    bad = m;
+    bad.temporalTables[2].resize(3);
+    EXPECT_THROW(decodeFrame(encodeFrame(bad)), Error);
+    bad = m;
+    bad.params.layers[2].weightBy = 3;  // beyond the volumes
+    EXPECT_THROW(decodeFrame(encodeFrame(bad)), Error);
+}
+
+}  // namespace
+}  // namespace kdswap

@@ -563,9 +563,13 @@ TEST(VolumeIo, CorruptFilesFailWithOneLine) {
     expectError(tmpPath("zerodim.nii"), "expected every axis in [1, 65536]");
     spit(tmpPath("negdim.nii"), patched(nii, 44, le<std::int16_t>(-5)));
     expectError(tmpPath("negdim.nii"), "expected every axis");
+    // A 4D series that claims a second step its file does not hold; a fifth dimension.
     spit(tmpPath("4d.nii"),
          patched(patched(nii, 40, le<std::int16_t>(4)), 48, le<std::int16_t>(2)));
-    expectError(tmpPath("4d.nii"), "dim[4] 2");
+    expectError(tmpPath("4d.nii"), "truncated");
+    spit(tmpPath("5d.nii"),
+         patched(patched(nii, 40, le<std::int16_t>(5)), 50, le<std::int16_t>(2)));
+    expectError(tmpPath("5d.nii"), "dim[5] 2");
     spit(tmpPath("2d.nii"), patched(nii, 40, le<std::int16_t>(2)));
     expectError(tmpPath("2d.nii"), "dim[0] 2");
     spit(tmpPath("voxoffset.nii"), patched(nii, 108, le<float>(100.0f)));
