@@ -46,6 +46,19 @@ double smallestSpacing(const VolumeInfo& v) {
     return std::min({s.x, s.y, s.z});
 }
 
+// A volume's gradient-opacity table: a preset (scaled with the transfer function's range per
+// smallest voxel spacing), a file, or inline points.
+GradientOpacity resolveGradientOpacity(const VolumeOptions& o, const TransferFunction& tf,
+                                       const VolumeInfo& grid) {
+    const double scale = 0.1 * (tf.rangeMax() - tf.rangeMin()) / smallestSpacing(grid);
+    if (!o.gradientOpacityJson.empty()) {
+        const auto points = parseOpacityPoints(o.gradientOpacityJson, o.gradientOpacityWhat);
+        validateGradientPoints(points, o.gradientOpacityWhat);
+        return makeGradientOpacity(points);
+    }
+    return readGradientOpacity(o.gradientOpacity, scale, o.gradientOpacityWhat);
+}
+
 // The grey ramp over the data when no transfer function was given.
 void defaultTransferFunction(HostVolume& v, const VolumeData& data) {
     if (v.tfGiven) return;
@@ -95,6 +108,8 @@ LayerScene resolveLayer(HostState& host, int i, const std::vector<VolumeData>& d
                 evaluateOpacity(hv.weight, layer.weightMin + (layer.weightMax - layer.weightMin) *
                                                                  k / (kWeightTableSize - 1)));
     }
+    if (vo.style.gradientOpacity && !vo.label)
+        layer.gradientOpacity = resolveGradientOpacity(vo, layer.tf, host.volume);
     if (vo.temporal) {
         // The colour ramps to the temporal colour over [0, colour max]; the table spans that,
         // the band's upper end and the opacity map's last point, whichever is largest.
@@ -137,19 +152,8 @@ Scene resolveScene(HostState& host, const std::vector<VolumeData>& data) {
     const RenderOptions& o = host.options;
     scene.baseCamera = resetCamera(host.volume.worldBox(), o.camera, o.cameraGiven);
     validateCamera(scene.baseCamera, "camera");
-    if (o.style.gradientOpacity) {
-        // Presets scale with the transfer function's range per smallest voxel spacing.
-        const double scale =
-            0.1 * (scene.tf.rangeMax() - scene.tf.rangeMin()) / smallestSpacing(host.volume);
-        if (!o.gradientOpacityJson.empty()) {
-            const auto points = parseOpacityPoints(o.gradientOpacityJson, o.gradientOpacityWhat);
-            validateGradientPoints(points, o.gradientOpacityWhat);
-            scene.gradientOpacity = makeGradientOpacity(points);
-        } else {
-            scene.gradientOpacity =
-                readGradientOpacity(o.gradientOpacity, scale, o.gradientOpacityWhat);
-        }
-    }
+    if (o.style.gradientOpacity)
+        scene.gradientOpacity = resolveGradientOpacity(o, scene.tf, host.volume);
     return scene;
 }
 
@@ -244,6 +248,9 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
                                      {}});
             resolveStyle(host, vo.label ? unit : ls.tf, vo.depthCueRangeGiven, p, layer.style,
                          layer.gradientEpsilon);
+            layer.style.gradientOpacity = vo.style.gradientOpacity && !vo.label;
+            if (layer.style.gradientOpacity)
+                layer.style.gradientOpacityMax = static_cast<float>(ls.gradientOpacity.max);
         }
     }
     // Caps: the most opaque class of the transfer function is solid.
@@ -264,6 +271,9 @@ FrameMessage frameMessage(const HostState& host, const Scene& scene, int frame) 
                                                                      : layer.tf.table());
         message.weightTables.push_back(layer.weight);
         message.temporalTables.push_back(layer.temporal);
+        message.gradientTables.push_back(message.params.layers[i].style.gradientOpacity
+                                             ? layer.gradientOpacity.table
+                                             : std::vector<float>{});
     }
     return message;
 }

@@ -26,6 +26,7 @@ struct LayerScene {
     double weightMin = 0.0, weightMax = 1.0;
     std::vector<glm::vec2> temporal;  // temporal enhancement: (colour weight, opacity) by rate
     double rateMax = 1.0;             // the temporal table's rate domain [0, rateMax]
+    GradientOpacity gradientOpacity;  // when the volume's style uses it
 };
 
 // What the frames are made of, resolved once on the host before the first frame.

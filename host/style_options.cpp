@@ -426,9 +426,6 @@ void validateStyle(const RenderOptions& o) {
         if (st.isoCount > 0)
             throw Error(fmt(which, "isosurfaces (--iso) are not drawn when several volumes are ",
                             "fused; render them with one volume"));
-        if (st.gradientOpacity)
-            throw Error(fmt(which, "gradient opacity (--gradient-opacity) is not applied when ",
-                            "several volumes are fused; use silhouettes or shading"));
     }
     if (m > 1 && o.classificationGiven && o.classification == Classification::Pre)
         throw Error(

@@ -7,26 +7,11 @@
 #include <cmath>
 #include <string>
 
+#include "node/gl_helpers.h"
 #include "src/log.h"
 
 namespace kdswap::node {
 namespace {
-
-std::uint64_t hashOf(const void* data, std::size_t size) {
-    std::uint64_t h = 1469598103934665603ull;  // FNV-1a
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
-    return h ^ size;
-}
-
-void parameters(GLenum target, GLint filter) {
-    glTexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
-    glTexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
-    glTexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-    glTexParameteri(target, GL_TEXTURE_MAX_LEVEL, 0);
-}
 
 std::string indexed(const char* name, int i) { return fmt(name, "[", i, "]"); }
 
@@ -82,23 +67,23 @@ void FusedLayers::upload(Layer& l, const ResampledBrick& brick, bool label) {
     if (l.ownsVolume) glGenTextures(1, &l.volume);
     // A label map is sampled nearest: a sample takes one label, never a blend of two.
     glBindTexture(GL_TEXTURE_3D, l.volume);
-    parameters(GL_TEXTURE_3D, label ? GL_NEAREST : GL_LINEAR);
+    textureParameters(GL_TEXTURE_3D, label ? GL_NEAREST : GL_LINEAR);
     if (label) {
         glGenTextures(1, &l.mask);
         glBindTexture(GL_TEXTURE_3D, l.mask);
-        parameters(GL_TEXTURE_3D, GL_LINEAR);
+        textureParameters(GL_TEXTURE_3D, GL_LINEAR);
     }
     glGenTextures(1, &l.table);
     glBindTexture(GL_TEXTURE_1D, l.table);
     // Scalar tables interpolate between entries (TransferFunction::lookup); label tables are
     // read by texelFetch.
-    parameters(GL_TEXTURE_1D, label ? GL_NEAREST : GL_LINEAR);
+    textureParameters(GL_TEXTURE_1D, label ? GL_NEAREST : GL_LINEAR);
     glGenTextures(1, &l.aux);
     glBindTexture(GL_TEXTURE_1D, l.aux);
-    parameters(GL_TEXTURE_1D, GL_LINEAR);
+    textureParameters(GL_TEXTURE_1D, GL_LINEAR);
     glGenTextures(1, &l.rate);
     glBindTexture(GL_TEXTURE_3D, l.rate);
-    parameters(GL_TEXTURE_3D, GL_LINEAR);
+    textureParameters(GL_TEXTURE_3D, GL_LINEAR);
     uploadValues(l, brick);
 }
 
@@ -168,7 +153,7 @@ void FusedLayers::update(const FrameMessage& m) {
         const VolumeLayer& p = m.params.layers[i];
         KDSWAP_CHECK_EQ(p.label, l.label);
         const auto& table = m.layerTables[static_cast<std::size_t>(i)];
-        const std::uint64_t h = hashOf(table.data(), table.size() * sizeof(glm::vec4));
+        const std::uint64_t h = hashBytes(table.data(), table.size() * sizeof(glm::vec4));
         if (h != l.tableHash) {
             glActiveTexture(GL_TEXTURE0);
             glBindTexture(GL_TEXTURE_1D, l.table);
@@ -180,12 +165,15 @@ void FusedLayers::update(const FrameMessage& m) {
         // its own domain (the weighting volume's value, the rate).
         const auto& weight = m.weightTables[static_cast<std::size_t>(i)];
         const auto& temporal = m.temporalTables[static_cast<std::size_t>(i)];
-        std::vector<glm::vec4> aux(kWeightTableSize, glm::vec4(1.0f, 0.0f, 1.0f, 0.0f));
+        const auto& gradient = m.gradientTables[static_cast<std::size_t>(i)];
+        static_assert(GradientOpacity::kTableSize == kWeightTableSize);
+        std::vector<glm::vec4> aux(kWeightTableSize, glm::vec4(1.0f, 0.0f, 1.0f, 1.0f));
         for (std::size_t k = 0; k < aux.size(); ++k) {
             if (!weight.empty()) aux[k].r = weight[k];
             if (!temporal.empty()) aux[k].g = temporal[k].x, aux[k].b = temporal[k].y;
+            if (!gradient.empty()) aux[k].a = gradient[k];
         }
-        const std::uint64_t a = hashOf(aux.data(), aux.size() * sizeof(glm::vec4));
+        const std::uint64_t a = hashBytes(aux.data(), aux.size() * sizeof(glm::vec4));
         if (a != l.auxHash) {
             glActiveTexture(GL_TEXTURE0);
             glBindTexture(GL_TEXTURE_1D, l.aux);
@@ -223,10 +211,20 @@ void FusedLayers::bind(int firstUnit) const {
     glActiveTexture(GL_TEXTURE0);
 }
 
+int FusedLayers::features(int i, const VolumeLayer& p) const {
+    const Layer& l = layers_[static_cast<std::size_t>(i)];
+    const bool gradient = layerNeedsGradient(p) && l.gradient;
+    return (p.visible ? 1 : 0) | (p.label ? 2 : 0) | (p.weightBy >= 0 ? 4 : 0) |
+           (gradient ? 8 : 0) | (p.temporal && l.hasRate ? 16 : 0) |
+           (gradient && p.style.silhouettes.enabled ? 32 : 0) |
+           (p.visible && p.style.depthCue.enabled ? 64 : 0) |
+           ((gradient ? static_cast<int>(p.style.shading) : 0) << 7) |
+           (gradient && p.style.gradientOpacity ? 512 : 0);
+}
+
 void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUnit) const {
     const GLuint id = prog.id();
     const RenderParams& params = m.params;
-    glProgramUniform1i(id, prog.location("fusionMode"), static_cast<int>(params.fusion));
     constexpr int wn0 = kWeightTableSize;
     for (int i = 0; i < count(); ++i) {
         const Layer& l = layers_[static_cast<std::size_t>(i)];
@@ -243,6 +241,10 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
         glProgramUniform2f(id, loc("layerRateMap"), static_cast<float>(rs),
                            static_cast<float>(0.5 / wn0));
         glProgramUniform3fv(id, loc("layerTemporalColour"), 1, &p.temporalColour.x);
+        constexpr int gn = GradientOpacity::kTableSize;
+        const double gs = (gn - 1) / (std::max(double(st.gradientOpacityMax), 1e-30) * gn);
+        glProgramUniform2f(id, loc("layerGoMap"), static_cast<float>(gs),
+                           static_cast<float>(0.5 / gn));
         // Scalar tables as TransferFunction::lookup: ((v − min)/(max − min)·(N − 1) + ½)/N.
         constexpr int n = TransferFunction::kTableSize;
         const double scale = (n - 1) / ((p.tfRangeMax - p.tfRangeMin) * n);
@@ -250,11 +252,7 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
                            static_cast<float>(0.5 / n - p.tfRangeMin * scale));
         glProgramUniform1i(id, loc("layerTableSize"),
                            static_cast<int>(m.layerTables[static_cast<std::size_t>(i)].size()));
-        const bool weighted = p.weightBy >= 0;
         const bool gradient = layerNeedsGradient(p) && l.gradient;
-        glProgramUniform1i(id, loc("layerFlags"),
-                           (p.visible ? 1 : 0) | (p.label ? 2 : 0) | (weighted ? 4 : 0) |
-                               (gradient ? 8 : 0) | (p.temporal && l.hasRate ? 16 : 0));
         glProgramUniform1i(id, loc("layerWeightBy"), p.weightBy);
         constexpr int wn = kWeightTableSize;
         const double ws = (wn - 1) / ((p.weightMax - p.weightMin) * wn);
@@ -262,7 +260,6 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
                            static_cast<float>(0.5 / wn - p.weightMin * ws));
         glProgramUniform1f(id, loc("layerGradScale"), gradient ? l.gradient->scale() : 1.0f);
         glProgramUniform1f(id, loc("layerEpsilon"), p.gradientEpsilon);
-        glProgramUniform1i(id, loc("layerShading"), static_cast<int>(st.shading));
         glProgramUniform1i(id, loc("layerHeadlight"), st.lighting.headlight ? 1 : 0);
         const glm::vec3 dir = glm::normalize(st.lighting.direction);
         glProgramUniform3f(id, loc("layerLightDir"), dir.x, dir.y, dir.z);
@@ -271,11 +268,9 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
         glProgramUniform3fv(id, loc("layerWarm"), 1, &st.gooch.warm.x);
         glProgramUniform3fv(id, loc("layerCool"), 1, &st.gooch.cool.x);
         glProgramUniform2f(id, loc("layerGoochAB"), st.gooch.alpha, st.gooch.beta);
-        glProgramUniform1i(id, loc("layerSilhouettes"), st.silhouettes.enabled ? 1 : 0);
         glProgramUniform3fv(id, loc("layerSilColour"), 1, &st.silhouettes.colour.x);
         glProgramUniform3f(id, loc("layerSilParams"), st.silhouettes.threshold,
                            st.silhouettes.sharpness, st.silhouettes.gradient);
-        glProgramUniform1i(id, loc("layerCue"), st.depthCue.enabled ? 1 : 0);
         glProgramUniform3fv(id, loc("layerCueNear"), 1, &st.depthCue.nearColour.x);
         glProgramUniform3fv(id, loc("layerCueFar"), 1, &st.depthCue.farColour.x);
         glProgramUniform3f(id, loc("layerCueParams"), st.depthCue.near, st.depthCue.far,

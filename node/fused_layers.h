@@ -45,6 +45,8 @@ class FusedLayers {
     // Binds every layer's textures from texture unit `firstUnit` on (kUnitsPerLayer a layer).
     static constexpr int kUnitsPerLayer = 5;
     void bind(int firstUnit) const;
+    // What layer i's sample does this frame, as the program's LAYER_FEATURES_i (fusion.glsl).
+    int features(int i, const VolumeLayer& layer) const;
     // The uniforms of fusion.glsl for `message`'s layers.
     void setUniforms(Program& program, const FrameMessage& message, int firstUnit) const;
 

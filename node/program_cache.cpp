@@ -75,7 +75,12 @@ std::string ShaderVariant::defines() const {
     s += line("COUNT_SAMPLES", countSamples);
     s += line("FRONT", front);
     s += line("FUSED", fusedVolumes > 0);
-    if (fusedVolumes > 0) s += line("VOLUMES", fusedVolumes);
+    if (fusedVolumes > 0) {
+        s += line("VOLUMES", fusedVolumes);
+        s += line("FUSION_MODE", fusionMode);
+        for (int i = 0; i < fusedVolumes; ++i)
+            s += line(fmt("LAYER_FEATURES_", i).c_str(), layerFeatures[i]);
+    }
     return s;
 }
 

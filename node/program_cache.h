@@ -36,6 +36,8 @@ struct ShaderVariant {
     bool countSamples = false;
     bool front = false;    // rays stop at the opacity the bricks in front leave
     int fusedVolumes = 0;  // > 0: the fused sample of this many volumes (node/shaders/fusion.glsl)
+    int fusionMode = 0;    // Fusion, as int
+    int layerFeatures[4] = {0, 0, 0, 0};  // per volume (node/fused_layers.h, fusedFeatures)
 
     // The #define lines, also the cache key.
     std::string defines() const;

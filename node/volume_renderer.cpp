@@ -23,6 +23,7 @@
 
 #include "node/empty_space.h"
 #include "node/fused_layers.h"
+#include "node/gl_helpers.h"
 #include "node/gradient_texture.h"
 #include "node/osmesa_context.h"
 #include "node/program_cache.h"
@@ -38,29 +39,6 @@ void setRenderThreads(int threads) {
 }
 
 namespace {
-
-void checkGl(const char* what) {
-    const GLenum e = glGetError();
-    if (e == GL_OUT_OF_MEMORY) throw Error(fmt("OpenGL: out of memory in ", what));
-    if (e != GL_NO_ERROR) throw Error(fmt("OpenGL: error 0x", std::hex, e, " in ", what));
-}
-
-// FNV-1a over bytes: tells whether a table changed since it was uploaded.
-std::uint64_t hashBytes(const void* data, std::size_t size,
-                        std::uint64_t h = 1469598103934665603u) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211u;
-    return h;
-}
-
-void textureParameters(GLenum target, GLint filter) {
-    glTexParameteri(target, GL_TEXTURE_MIN_FILTER, filter);
-    glTexParameteri(target, GL_TEXTURE_MAG_FILTER, filter);
-    glTexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
-    glTexParameteri(target, GL_TEXTURE_MAX_LEVEL, 0);
-}
 
 glm::vec3 v3(const glm::dvec3& v) { return glm::vec3(v); }
 
@@ -274,6 +252,14 @@ struct VolumeRenderer::Impl {
         glDeleteBuffers(1, &quadVbo);
         glDeleteVertexArrays(1, &sliceVao);
         glDeleteVertexArrays(1, &quadVao);
+    }
+
+    // An image of W×H pixels must fit the renderbuffer and the viewport.
+    void checkImageSize(int W, int H) const {
+        const int maxSize = std::min({maxRenderbuffer, maxViewport[0], maxViewport[1]});
+        if (W < 1 || H < 1 || W > maxSize || H > maxSize)
+            throw Error(fmt("image size ", W, "x", H, ": expected 1 to ", maxSize,
+                            " pixels per side (GL_MAX_RENDERBUFFER_SIZE)"));
     }
 
     // Grows the renderbuffers to hold w×h (they are reused across frames).
@@ -658,10 +644,7 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params, const Tran
     KDSWAP_CHECK(params.opacityUnitDistance > 0.0);
     KDSWAP_CHECK_EQ(static_cast<int>(tf.table().size()), TransferFunction::kTableSize);
     const int W = params.width, H = params.height;
-    const int maxSize = std::min({r.maxRenderbuffer, r.maxViewport[0], r.maxViewport[1]});
-    if (W < 1 || H < 1 || W > maxSize || H > maxSize)
-        throw Error(fmt("image size ", W, "x", H, ": expected 1 to ", maxSize,
-                        " pixels per side (GL_MAX_RENDERBUFFER_SIZE)"));
+    r.checkImageSize(W, H);
     Plan plan;
     const VolumeStyle& st = params.style;
     const bool composite = st.projection == Projection::Composite;
@@ -726,10 +709,7 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     KDSWAP_CHECK(r.hasBrick);
     KDSWAP_CHECK(params.sampleDistance > 0.0);
     const int W = params.width, H = params.height;
-    const int maxSize = std::min({r.maxRenderbuffer, r.maxViewport[0], r.maxViewport[1]});
-    if (W < 1 || H < 1 || W > maxSize || H > maxSize)
-        throw Error(fmt("image size ", W, "x", H, ": expected 1 to ", maxSize,
-                        " pixels per side (GL_MAX_RENDERBUFFER_SIZE)"));
+    r.checkImageSize(W, H);
     Plan plan;
     if (params.emptySpaceSkipping && !r.fused.canShow(message)) return plan;
     r.context.makeCurrent();
@@ -742,6 +722,9 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     v.method = params.method;
     v.orthographic = plan.camera.orthographic;
     v.fusedVolumes = params.volumeCount;
+    v.fusionMode = static_cast<int>(params.fusion);
+    for (int i = 0; i < params.volumeCount; ++i)
+        v.layerFeatures[i] = r.fused.features(i, params.layers[i]);
     v.clipPlanes = params.clip.planeCount;
     v.clipBox = params.clip.box;
     v.withDepth = params.withDepth;

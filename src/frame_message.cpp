@@ -16,7 +16,8 @@ enum FrameTag : std::uint32_t {
     kTagGradient,
     kTagLayerTable,
     kTagWeightTable,
-    kTagTemporalTable
+    kTagTemporalTable,
+    kTagGradientTable
 };
 
 // The byte of a bool or the int of an enum at `offset` of the params, read as bytes: a value
@@ -39,6 +40,7 @@ std::vector<char> encodeFrame(const FrameMessage& m) {
     for (const auto& t : m.layerTables) w.putVector(kTagLayerTable, t);
     for (const auto& t : m.weightTables) w.putVector(kTagWeightTable, t);
     for (const auto& t : m.temporalTables) w.putVector(kTagTemporalTable, t);
+    for (const auto& t : m.gradientTables) w.putVector(kTagGradientTable, t);
     return std::move(w.bytes());
 }
 
@@ -70,6 +72,8 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
             m.weightTables.push_back(r.getVector<float>(kTagWeightTable));
         for (int i = 0; i < volumes; ++i)
             m.temporalTables.push_back(r.getVector<glm::vec2>(kTagTemporalTable));
+        for (int i = 0; i < volumes; ++i)
+            m.gradientTables.push_back(r.getVector<float>(kTagGradientTable));
     }
     if (!r.done()) throw Error("wire: bytes after the frame message's last record");
     if (m.params.command == FrameCommand::Render) {
@@ -100,6 +104,15 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
             const std::size_t t = m.temporalTables[static_cast<std::size_t>(i)].size();
             if (layer.temporal != (t == kWeightTableSize))
                 throw Error(fmt("wire: volume ", i, "'s temporal table has ", t, " entries"));
+            const unsigned char layerGradient =
+                rawAt<unsigned char>(m.params, at + offsetof(VolumeLayer, style) +
+                                                   offsetof(VolumeStyle, gradientOpacity));
+            const std::size_t g = m.gradientTables[static_cast<std::size_t>(i)].size();
+            if (layerGradient > 1 ||
+                (layerGradient == 1) !=
+                    (g == static_cast<std::size_t>(GradientOpacity::kTableSize)))
+                throw Error(
+                    fmt("wire: volume ", i, "'s gradient-opacity table has ", g, " entries"));
         }
     }
     return m;

@@ -30,6 +30,9 @@ struct FrameMessage {
     // Temporal enhancement: per volume (g, o) over the rate, kWeightTableSize entries where the
     // layer is temporal, else empty.
     std::vector<std::vector<glm::vec2>> temporalTables;
+    // Gradient opacity: per volume GradientOpacity::kTableSize entries over |∇f| ∈ [0, the
+    // layer style's gradientOpacityMax] where its style uses it, else empty.
+    std::vector<std::vector<float>> gradientTables;
 
     TransferFunction transferFunction() const {
         return TransferFunction(params.tfRangeMin, params.tfRangeMax, transferTable);

@@ -577,9 +577,13 @@ Image renderReferenceFused(const ReferenceParams& p, const std::vector<Reference
                     }
                     if (!(e.a > 0.0)) continue;
                     glm::dvec3 colour(e);
-                    if (l.style.shading != Shading::None || l.style.silhouettes.enabled)
-                        colour = referenceStyled(l.style, colour, gradientOf(l, pt),
-                                                 l.gradientEpsilon, view);
+                    if (l.style.shading != Shading::None || l.style.silhouettes.enabled ||
+                        l.style.gradientOpacity) {
+                        const glm::dvec3 g = gradientOf(l, pt);
+                        if (l.style.gradientOpacity)
+                            e.a *= double(l.gradientOpacity->lookup(glm::length(g)));
+                        colour = referenceStyled(l.style, colour, g, l.gradientEpsilon, view);
+                    }
                     double alpha = 1.0 - std::pow(1.0 - e.a, exponent);
                     if (l.style.depthCue.enabled)
                         referenceDepthCue(l.style.depthCue, t, &colour, &alpha);

@@ -73,14 +73,16 @@ struct ReferenceLayer {
     VolumeStyle style;
     double gradientEpsilon = 0.0;
     bool visible = true;
-    int weightBy = -1;                     // weight fusion: the weighting volume
-    std::function<double(double)> weight;  // its value → this volume's opacity factor
+    int weightBy = -1;                                 // weight fusion: the weighting volume
+    std::function<double(double)> weight;              // its value → this volume's opacity factor
+    const GradientOpacity* gradientOpacity = nullptr;  // when style.gradientOpacity
 };
 
 // The fused sample of docs/fusion.md, front to back over the union of the layers' boxes, in
 // double precision and without OpenGL: per sample every layer classified (post), styled
-// (shading and silhouettes from the central differences of its field — a label map's of its
-// region, label ≠ 0 — and depth cueing), opacity-corrected, then fused by `fusion`.
+// (gradient opacity, shading and silhouettes from the central differences of its field — a
+// label map's of its region, label ≠ 0 — and depth cueing), opacity-corrected, then fused by
+// `fusion`.
 // params.style and params.classification are ignored.
 Image renderReferenceFused(const ReferenceParams& params, const std::vector<ReferenceLayer>& layers,
                            Fusion fusion);

@@ -31,6 +31,24 @@ struct AxisMatrix {
     int usedHi = std::numeric_limits<int>::min();  // inclusive
 };
 
+// Antisymmetric extension beyond the edges of an axis of n voxels, v[−k] = 2·v[0] − v[k] and
+// v[n−1+k] = 2·v[n−1] − v[n−1−k], applied recursively: it continues linear data linearly
+// however far out. A one-voxel axis extends as a constant. Tap (i, w) becomes taps inside
+// [0, n − 1], each handed to sink(index, weight).
+template <typename Sink>
+void extendAntisymmetric(int i, double w, int n, Sink&& sink) {
+    if (n == 1) i = 0;
+    if (i < 0) {
+        extendAntisymmetric(0, 2.0 * w, n, sink);
+        extendAntisymmetric(-i, -w, n, sink);
+    } else if (i > n - 1) {
+        extendAntisymmetric(n - 1, 2.0 * w, n, sink);
+        extendAntisymmetric(2 * (n - 1) - i, -w, n, sink);
+    } else {
+        sink(i, w);
+    }
+}
+
 // Catmull–Rom weights for taps i0−1 … i0+2 at fraction u ∈ [0,1).
 void catmullRom(double u, double w[4]) {
     const double u2 = u * u, u3 = u2 * u;
@@ -58,24 +76,14 @@ AxisMatrix buildAxis(double lo, double hi, int count, int n, int srcLo, int srcH
     AxisMatrix m;
     m.rows.resize(static_cast<std::size_t>(count));
     std::vector<double> acc(static_cast<std::size_t>(srcHi - srcLo), 0.0);
-    // Antisymmetric extension beyond the edges, v[−k] = 2·v[0] − v[k] and
-    // v[n−1+k] = 2·v[n−1] − v[n−1−k], applied recursively: it continues linear data linearly
-    // however far out. A one-voxel axis extends as a constant.
-    auto add = [&](auto&& self, int i, double w) -> void {
-        if (n == 1) i = 0;
-        if (i < 0) {
-            self(self, 0, 2.0 * w);
-            self(self, -i, -w);
-        } else if (i > n - 1) {
-            self(self, n - 1, 2.0 * w);
-            self(self, 2 * (n - 1) - i, -w);
-        } else {
+    auto add = [&](int voxel, double weight) {
+        extendAntisymmetric(voxel, weight, n, [&](int i, double w) {
             if (i < srcLo || i >= srcHi)
                 checkFailed(__FILE__, __LINE__,
                             fmt("resampling needs voxel ", i, " outside the data range [", srcLo,
                                 ", ", srcHi, "): the ghost width is too small"));
             acc[static_cast<std::size_t>(i - srcLo)] += w;
-        }
+        });
     };
     for (int j = 0; j < count; ++j) {
         const double t =
@@ -88,7 +96,7 @@ AxisMatrix buildAxis(double lo, double hi, int count, int n, int srcLo, int srcH
         for (int mi = 0; mi < 4; ++mi) {
             if (c[mi] == 0.0) continue;
             for (int k = -radius; k <= radius; ++k)
-                add(add, i0 + mi - 1 + k, c[mi] * gauss[static_cast<std::size_t>(k + radius)]);
+                add(i0 + mi - 1 + k, c[mi] * gauss[static_cast<std::size_t>(k + radius)]);
         }
         // Exactly-zero weights are dropped so a NaN voxel spreads only where it contributes.
         for (int i = 0; i < srcHi - srcLo; ++i) {
@@ -270,15 +278,8 @@ constexpr double kEdgeTolerance = 1e-6;
 // Catmull–Rom's four, each folded back into the volume.
 int axisTaps(double p, int n, int taps[8], double weights[8]) {
     int count = 0;
-    auto add = [&](auto&& self, int i, double w) -> void {
-        if (n == 1) i = 0;
-        if (i < 0) {
-            self(self, 0, 2.0 * w);
-            self(self, -i, -w);
-        } else if (i > n - 1) {
-            self(self, n - 1, 2.0 * w);
-            self(self, 2 * (n - 1) - i, -w);
-        } else {
+    auto add = [&](int voxel, double weight) {
+        extendAntisymmetric(voxel, weight, n, [&](int i, double w) {
             for (int k = 0; k < count; ++k)
                 if (taps[k] == i) {
                     weights[k] += w;
@@ -286,13 +287,13 @@ int axisTaps(double p, int n, int taps[8], double weights[8]) {
                 }
             taps[count] = i;
             weights[count++] = w;
-        }
+        });
     };
     const int i0 = static_cast<int>(std::floor(p));
     double c[4];
     catmullRom(p - i0, c);
     for (int m = 0; m < 4; ++m)
-        if (c[m] != 0.0) add(add, i0 + m - 1, c[m]);
+        if (c[m] != 0.0) add(i0 + m - 1, c[m]);
     return count;
 }
 

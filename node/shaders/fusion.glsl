@@ -13,36 +13,48 @@
 uniform sampler3D layerVolume[VOLUMES];
 uniform sampler1D layerTable[VOLUMES];
 uniform sampler3D layerGradient[VOLUMES];
-uniform sampler1D layerAux[VOLUMES];     // (weight, temporal colour weight, temporal opacity)
+uniform sampler1D layerAux[VOLUMES];  // (weight, temporal colour, temporal opacity, gradient opacity)
 uniform sampler3D layerRate[VOLUMES];    // temporal enhancement: |∂f/∂t| per texel
 uniform vec2 layerRateMap[VOLUMES];      // aux coordinate of a rate r: r·x + y
+uniform vec2 layerGoMap[VOLUMES];        // aux coordinate of |∇f|: |∇f|·x + y (gradient opacity)
 uniform vec3 layerTemporalColour[VOLUMES];
 uniform vec2 layerMap[VOLUMES];         // scalar table coordinate v·x + y
 uniform int layerTableSize[VOLUMES];    // label maps: entries, label v at texel v
-uniform int layerFlags[VOLUMES];  // 1 visible, 2 label, 4 weighted, 8 gradient, 16 temporal
 uniform int layerWeightBy[VOLUMES];     // the volume whose value weights this one
 uniform vec2 layerWeightMap[VOLUMES];   // weight table coordinate v·x + y
 uniform float layerGradScale[VOLUMES];
 uniform float layerEpsilon[VOLUMES];
-uniform int layerShading[VOLUMES];
 uniform int layerHeadlight[VOLUMES];
 uniform vec3 layerLightDir[VOLUMES];
 uniform vec4 layerLightTerms[VOLUMES];
 uniform vec3 layerWarm[VOLUMES];
 uniform vec3 layerCool[VOLUMES];
 uniform vec2 layerGoochAB[VOLUMES];
-uniform int layerSilhouettes[VOLUMES];
 uniform vec3 layerSilColour[VOLUMES];
 uniform vec3 layerSilParams[VOLUMES];
-uniform int layerCue[VOLUMES];
 uniform vec3 layerCueNear[VOLUMES];
 uniform vec3 layerCueFar[VOLUMES];
 uniform vec3 layerCueParams[VOLUMES];
-uniform int fusionMode;
+// What each volume's sample does, fixed per program (node/fused_layers.h, fusedFeatures): code
+// for a feature no volume uses is not compiled, since llvmpipe runs both sides of a branch.
+//   1 visible, 2 label map, 4 weighted, 8 gradient, 16 temporal, 32 silhouettes, 64 depth
+//   cue, shading in bits 7–8 (0 none, 1 Phong, 2 Gooch), 512 gradient opacity.
+#ifndef LAYER_FEATURES_1
+#define LAYER_FEATURES_1 0
+#endif
+#ifndef LAYER_FEATURES_2
+#define LAYER_FEATURES_2 0
+#endif
+#ifndef LAYER_FEATURES_3
+#define LAYER_FEATURES_3 0
+#endif
+const int kFeatures[4] = int[4](LAYER_FEATURES_0, LAYER_FEATURES_1, LAYER_FEATURES_2, LAYER_FEATURES_3);
+#define HAS(i, bit) ((kFeatures[i] & (bit)) != 0)
+#define fusionMode FUSION_MODE
 
 // Straight RGBA of volume i at value v.
 vec4 classifyLayer(int i, float v) {
-    if ((layerFlags[i] & 2) != 0) {
+    if (HAS(i, 2)) {
         int label = int(floor(v + 0.5));
         if (label < 0 || label >= layerTableSize[i]) return vec4(0.0);
         return texelFetch(layerTable[i], label, 0);
@@ -60,26 +72,19 @@ struct FusedSum {
 // Volume i's part of the fused sample at texture coordinate c. Called with literal i (one call
 // a volume, below), so every sampler index is a constant after inlining: llvmpipe then reads
 // one texture, not a switch over all of them.
-void addLayer(const int i, vec3 c, float v[VOLUMES], int only, float exponent, float t, vec3 V,
+void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, vec3 V,
               inout FusedSum f) {
     if (only >= 0 && i != only) return;
-    if ((layerFlags[i] & 1) == 0 || !finite(v[i])) return;
+    if (!HAS(i, 1) || !finite(v[i])) return;
     vec4 e = classifyLayer(i, v[i]);
-    if ((layerFlags[i] & 4) != 0) {
-        // Chosen by comparisons, not an index: a dynamically indexed array goes to memory.
-        int j = layerWeightBy[i];
-        float w = j == 0 ? v[0] : v[VOLUMES - 1];
-#if VOLUMES > 2
-        if (j == 1) w = v[1];
-#endif
-#if VOLUMES > 3
-        if (j == 2) w = v[2];
-#endif
+    if (HAS(i, 4)) {
+        // The weighting volume's value picked by a mask, not an index (values sit in a vec4).
+        float w = dot(v, vec4(equal(ivec4(0, 1, 2, 3), ivec4(layerWeightBy[i]))));
         e.a *= finite(w) ? textureLod(layerAux[i], w * layerWeightMap[i].x + layerWeightMap[i].y,
                                       0.0).r
                          : 0.0;
     }
-    if ((layerFlags[i] & 16) != 0) {
+    if (HAS(i, 16)) {
         // Temporal enhancement (Lum–Ma): the rate of change at the sample picks how far the
         // colour goes to the temporal colour, and scales the opacity.
         float r = textureLod(layerRate[i], c, 0.0).r;
@@ -90,7 +95,7 @@ void addLayer(const int i, vec3 c, float v[VOLUMES], int only, float exponent, f
         e.a *= tt.y;
     }
     if (!(e.a > 0.0)) return;
-    if ((layerFlags[i] & 8) != 0) {
+    if (HAS(i, 8)) {
 #if COUNT_SAMPLES
         atomicCounterIncrement(sampleCount);
 #endif
@@ -99,15 +104,16 @@ void addLayer(const int i, vec3 c, float v[VOLUMES], int only, float exponent, f
         float gm = length(g);
         bool hasNormal = gm > layerEpsilon[i];
         vec3 n = hasNormal ? -g / gm : vec3(0.0);
-        e.rgb = shadeWith(layerShading[i], e.rgb, hasNormal, n, V, layerHeadlight[i] != 0,
+        if (HAS(i, 512)) e.a *= textureLod(layerAux[i], gm * layerGoMap[i].x + layerGoMap[i].y, 0.0).a;
+        e.rgb = shadeWith((kFeatures[i] >> 7) & 3, e.rgb, hasNormal, n, V, layerHeadlight[i] != 0,
                           layerLightDir[i], layerLightTerms[i], layerWarm[i], layerCool[i],
                           layerGoochAB[i]);
-        if (layerSilhouettes[i] != 0 && hasNormal)
+        if (HAS(i, 32) && hasNormal)
             e.rgb = silhouetted(e.rgb, n, V, gm, layerSilColour[i], layerSilParams[i]);
     }
     // α' = 1 − (1 − α)^(Δs·stepScale/u), of M steps for alternating sampling.
     float a = 1.0 - pow(1.0 - e.a, exponent);
-    if (layerCue[i] != 0) depthCued(t, layerCueNear[i], layerCueFar[i], layerCueParams[i], e.rgb, a);
+    if (HAS(i, 64)) depthCued(t, layerCueNear[i], layerCueFar[i], layerCueParams[i], e.rgb, a);
     if (fusionMode == FUSION_CHANNELS) e.rgb = vec3(i == 0, i == 1, i == 2) * max(e.r, max(e.g, e.b));
     if (fusionMode == FUSION_PRIORITY) {
         if (e.a > f.best) {
@@ -136,7 +142,8 @@ float fetchLayer(const int i, vec3 c) {
 bool fusedSample(vec3 q, int k, float t, float stepScale, vec3 V, out vec3 colour,
                  out float alpha, out float classified) {
     vec3 c = q * texScale + texOffset;
-    float v[VOLUMES];
+    // Every volume's value, in one vec4 (constant components: no array in memory).
+    vec4 v = vec4(0.0);
     v[0] = fetchLayer(0, c);
 #if VOLUMES > 1
     v[1] = fetchLayer(1, c);

@@ -136,6 +136,8 @@ int main(int argc, char** argv) {
                          m.transferTable};
     fused.weightTables = {{}, {}, std::vector<float>(kWeightTableSize, 1.0f)};
     fused.temporalTables = {{}, {}, std::vector<glm::vec2>(kWeightTableSize, glm::vec2(0.5f))};
+    fused.params.layers[0].style.gradientOpacity = true;
+    fused.gradientTables = {std::vector<float>(GradientOpacity::kTableSize, 1.0f), {}, {}};
     const std::vector<char> f = encodeFrame(fused);
     put(out / "frame_message", "fused", std::string(f.begin(), f.end()));
     FrameMessage quit;

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <string>
 
+#include "src/gradient_opacity.h"
 #include "src/image.h"
 #include "src/label_table.h"
 #include "src/log.h"
@@ -217,7 +218,8 @@ TEST_F(GoldenFusion, EveryModeMatchesTheReference) {
     }
 }
 
-// Each volume its own style: A lit (Phong), B flat.
+// Each volume its own style: A lit (Phong), B flat; then A Gooch-toned with gradient opacity
+// (opaque only where |∇f| is large: the blob's flanks), B lit.
 TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
     ReferenceParams p = referenceParams();
     ReferenceLayer lit = layerA();
@@ -226,6 +228,22 @@ TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
     lit.gradientEpsilon = 1e-3 * (lit.tf.rangeMax() - lit.tf.rangeMin());
     compare("styles", a() + " --shading phong" + b(), "--fusion intermix",
             renderReferenceFused(p, {lit, layerB()}, Fusion::Intermix), false);
+
+    const char* points = R"({"Points": [0, 0, 0.5, 0, 0.08, 1, 0.5, 0]})";
+    writeText(dir_ + "/go.json", points);
+    const GradientOpacity go = makeGradientOpacity(parseOpacityPoints(points, "go"));
+    ReferenceLayer tone = layerA();
+    tone.style.shading = Shading::Gooch;
+    tone.style.gradientOpacity = true;
+    tone.gradientOpacity = &go;
+    tone.gradientEpsilon = lit.gradientEpsilon;
+    ReferenceLayer litB = layerB();
+    litB.style.shading = Shading::Phong;
+    litB.gradientEpsilon = 1e-3 * (litB.tf.rangeMax() - litB.tf.rangeMin());
+    compare(
+        "styles_go",
+        a() + " --shading gooch --gradient-opacity " + dir_ + "/go.json" + b() + " --shading phong",
+        "--fusion intermix", renderReferenceFused(p, {tone, litB}, Fusion::Intermix), false);
 }
 
 // A label map alone, seen along z with the lower half clipped away, so that each ray crosses

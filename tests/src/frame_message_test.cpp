@@ -199,12 +199,15 @@ TEST(FrameMessage, FusedLayersAndTheirTablesRoundTrip) {
                      std::vector<glm::vec4>(TransferFunction::kTableSize, glm::vec4(0.75f))};
     m.weightTables = {{}, {}, std::vector<float>(kWeightTableSize, 0.5f)};
     m.temporalTables = {{}, {}, std::vector<glm::vec2>(kWeightTableSize, glm::vec2(0.3f, 0.9f))};
+    m.params.layers[0].style.gradientOpacity = true;
+    m.gradientTables = {std::vector<float>(GradientOpacity::kTableSize, 0.2f), {}, {}};
     const FrameMessage d = decodeFrame(encodeFrame(m));
     EXPECT_EQ(std::memcmp(&d.params, &m.params, sizeof(RenderParams)), 0);
     EXPECT_EQ(d.params.timeStep[1], 7);
     EXPECT_EQ(d.layerTables, m.layerTables);
     EXPECT_EQ(d.weightTables, m.weightTables);
     EXPECT_EQ(d.temporalTables, m.temporalTables);
+    EXPECT_EQ(d.gradientTables, m.gradientTables);
 
     FrameMessage bad = m;
     bad.layerTables[0].resize(10);  // a scalar table must have kTableSize entries
@@ -214,6 +217,9 @@ TEST(FrameMessage, FusedLayersAndTheirTablesRoundTrip) {
     EXPECT_THROW(decodeFrame(encodeFrame(bad)), Error);
     bad = m;
     bad.temporalTables[2].resize(3);
+    EXPECT_THROW(decodeFrame(encodeFrame(bad)), Error);
+    bad = m;
+    bad.gradientTables[0].clear();  // the style's gradient opacity without its table
     EXPECT_THROW(decodeFrame(encodeFrame(bad)), Error);
     bad = m;
     bad.params.layers[2].weightBy = 3;  // beyond the volumes
