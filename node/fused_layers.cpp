@@ -33,6 +33,7 @@ FusedLayers::~FusedLayers() {
 }
 
 void FusedLayers::uploadValues(Layer& l, const ResampledBrick& brick) {
+    l.cells = EmptySpaceGrid(brick);
     l.layout.dims = brick.dims;
     l.layout.indexDomain = brick.indexDomain;
     l.layout.ownedIndexRegion = brick.ownedIndexRegion;
@@ -144,6 +145,35 @@ bool FusedLayers::canShow(const FrameMessage& m) const {
         }
     }
     return false;
+}
+
+std::vector<std::uint8_t> FusedLayers::occupancy(const FrameMessage& m) const {
+    KDSWAP_CHECK_EQ(m.params.volumeCount, count());
+    std::vector<std::uint8_t> any(layers_[0].cells.cellCount(), 0);
+    for (int i = 0; i < count(); ++i) {
+        const VolumeLayer& p = m.params.layers[i];
+        const Layer& l = layers_[static_cast<std::size_t>(i)];
+        if (!p.visible) continue;
+        const auto& table = m.layerTables[static_cast<std::size_t>(i)];
+        if (p.label) {
+            // Nearest sampling reads one of the texels a cell's range covers: a cell shows
+            // something when a label in its range has opacity.
+            const std::vector<glm::vec2>& ranges = l.cells.ranges();
+            for (std::size_t c = 0; c < ranges.size(); ++c) {
+                if (any[c] || !(ranges[c].x <= ranges[c].y)) continue;
+                const int lo = std::max(0, static_cast<int>(std::floor(ranges[c].x)));
+                const int hi = std::min(static_cast<int>(table.size()) - 1,
+                                        static_cast<int>(std::ceil(ranges[c].y)));
+                for (int v = lo; v <= hi && !any[c]; ++v)
+                    any[c] = table[static_cast<std::size_t>(v)].a > 0.0f;
+            }
+        } else {
+            const TransferFunction tf(p.tfRangeMin, p.tfRangeMax, table);
+            const std::vector<std::uint8_t> mine = l.cells.occupancy(tf, 0.0, nullptr, 0);
+            for (std::size_t c = 0; c < any.size(); ++c) any[c] |= mine[c];
+        }
+    }
+    return any;
 }
 
 void FusedLayers::update(const FrameMessage& m) {

@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "node/empty_space.h"
 #include "node/gradient_texture.h"
 #include "node/program_cache.h"
 #include "src/frame_message.h"
@@ -40,6 +41,12 @@ class FusedLayers {
     // Whether a visible volume can show anything in this brick (its table's largest opacity
     // over its value range), before any GL work.
     bool canShow(const FrameMessage& message) const;
+    // The macro cells some visible volume can show this frame: the union of each volume's
+    // occupancy (a weight, gradient opacity, depth cueing and temporal enhancement only scale
+    // opacity down, so each volume's transfer function or label table bounds it). The cells'
+    // geometry is cells()'s, the same for every volume (they share the texels).
+    std::vector<std::uint8_t> occupancy(const FrameMessage& message) const;
+    const EmptySpaceGrid& cells() const { return layers_[0].cells; }
     // Uploads the frame's tables where they changed and builds the gradients its styles need.
     void update(const FrameMessage& message);
     // Binds every layer's textures from texture unit `firstUnit` on (kUnitsPerLayer a layer).
@@ -61,6 +68,7 @@ class FusedLayers {
         bool hasRate = false;
         bool label = false;
         ResampledBrick layout;  // dims, domain and value range (no values)
+        EmptySpaceGrid cells;   // of the volume's texels (a label map's: of its label values)
         std::unique_ptr<GradientTexture> gradient;
         std::uint64_t tableHash = 0, auxHash = 0;
     };

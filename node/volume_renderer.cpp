@@ -716,6 +716,23 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     r.fused.update(message);
     plan.camera = cameraFrame(params.camera, static_cast<double>(W) / H);
     plan.box = r.ownedIndex;
+    if (params.emptySpaceSkipping) {
+        // The cells some volume can show: the rays' box, and the cells the rays leap over
+        // (the occupancy texture, which the single-volume path then rebuilds for itself).
+        const std::vector<std::uint8_t> occupancy = r.fused.occupancy(message);
+        plan.box = r.fused.cells().occupiedBox(occupancy, r.ownedIndex);
+        if (plan.box.hi.x < plan.box.lo.x || plan.box.hi.y < plan.box.lo.y ||
+            plan.box.hi.z < plan.box.lo.z)
+            return plan;
+        const glm::ivec3 c = r.fused.cells().cells();
+        glActiveTexture(GL_TEXTURE0 + kOccupancyUnit);
+        glBindTexture(GL_TEXTURE_3D, r.occupancyTexture);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_R8, c.x, c.y, c.z, 0, GL_RED, GL_UNSIGNED_BYTE,
+                     occupancy.data());
+        glActiveTexture(GL_TEXTURE0);
+        checkGl("fused occupancy");
+        r.occupancyKey = 0;
+    }
     plan.rect = screenRect(plan.camera, worldFromIndex(r.index, plan.box), W, H);
     if (plan.rect.empty()) return plan;
     ShaderVariant& v = plan.variant;
@@ -728,7 +745,7 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     v.clipPlanes = params.clip.planeCount;
     v.clipBox = params.clip.box;
     v.withDepth = params.withDepth;
-    v.leap = false;
+    v.leap = params.emptySpaceSkipping;
     plan.draws = true;
     return plan;
 }
