@@ -46,9 +46,11 @@ struct HostState {
     VolumeInfo volume;  // the scene grid (src/scene_grid.h)
     std::vector<HostVolume> volumes;
 
-    // Whether the frames go through the fused sample (several volumes, a label map, or
-    // temporal enhancement).
-    bool fused() const { return volumes.size() > 1 || options.label || options.temporal; }
+    // Whether the frames go through the fused sample (several volumes, a label map, temporal
+    // enhancement, or one volume loaded hidden).
+    bool fused() const {
+        return volumes.size() > 1 || options.label || options.temporal || !options.visible;
+    }
 };
 
 // Parses, validates and checks the volume header (`kdswap info` runs here). Throws

@@ -294,6 +294,19 @@ TEST_F(GoldenFusion, LabelPixelsTakeTheirTableColour) {
     EXPECT_GT(checked, 500);
 }
 
+// --hidden loads a volume without drawing it: alone it leaves the image empty, and beside a
+// visible one the render equals that one's alone.
+TEST_F(GoldenFusion, HiddenVolumesDrawNothing) {
+    const Image none = render(2, a() + " --hidden", "", "hidden_alone");
+    ASSERT_EQ(none.width(), kSize);
+    EXPECT_EQ(maxAbsDifference(none, Image(kSize, kSize)), 0.0);
+    const Image both = render(2, a() + b() + " --hidden", "--fusion intermix", "hidden_b");
+    ASSERT_EQ(both.width(), kSize);
+    const ReferenceParams p = referenceParams();
+    const Image want = renderReferenceFused(p, {layerA()}, Fusion::Intermix);
+    EXPECT_GE(psnr(want, both), 40.0);
+}
+
 // A time series: a blob of σ = 4 voxels moving +2 voxels along x per step, as files
 // (t_%02d.nii) and as one 4D NIfTI file.
 class GoldenSeries : public ::testing::Test {
