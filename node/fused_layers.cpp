@@ -126,27 +126,6 @@ void FusedLayers::add(const ResampledBrick& brick, bool label) {
     upload(layers_.back(), brick, label);
 }
 
-bool FusedLayers::canShow(const FrameMessage& m) const {
-    KDSWAP_CHECK_EQ(m.params.volumeCount, count());
-    for (int i = 0; i < count(); ++i) {
-        const VolumeLayer& p = m.params.layers[i];
-        const Layer& l = layers_[static_cast<std::size_t>(i)];
-        if (!p.visible || l.layout.minValue > l.layout.maxValue) continue;
-        const auto& table = m.layerTables[static_cast<std::size_t>(i)];
-        if (p.label) {
-            const int lo = std::max(0, static_cast<int>(std::floor(l.layout.minValue)));
-            const int hi = std::min(static_cast<int>(table.size()) - 1,
-                                    static_cast<int>(std::ceil(l.layout.maxValue)));
-            for (int v = lo; v <= hi; ++v)
-                if (table[static_cast<std::size_t>(v)].a > 0.0f) return true;
-        } else {
-            const TransferFunction tf(p.tfRangeMin, p.tfRangeMax, table);
-            if (tf.maxOpacity(l.layout.minValue, l.layout.maxValue) > 0.0f) return true;
-        }
-    }
-    return false;
-}
-
 std::vector<std::uint8_t> FusedLayers::occupancy(const FrameMessage& m) const {
     KDSWAP_CHECK_EQ(m.params.volumeCount, count());
     std::vector<std::uint8_t> any(layers_[0].cells.cellCount(), 0);

@@ -37,10 +37,6 @@ class FusedLayers {
     // Temporal enhancement: the rate |∂f/∂t| at layer i's texels.
     void setRate(int i, const ResampledBrick& rate);
     int count() const { return static_cast<int>(layers_.size()); }
-
-    // Whether a visible volume can show anything in this brick (its table's largest opacity
-    // over its value range), before any GL work.
-    bool canShow(const FrameMessage& message) const;
     // The macro cells some visible volume can show this frame: the union of each volume's
     // occupancy (a weight, gradient opacity, depth cueing and temporal enhancement only scale
     // opacity down, so each volume's transfer function or label table bounds it). The cells'

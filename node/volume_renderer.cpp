@@ -140,6 +140,7 @@ struct VolumeRenderer::Impl {
 
     // What the textures hold now, so unchanged tables are not uploaded or rebuilt again.
     std::uint64_t tfHash = 0, preintKey = 0, gradientHash = 0, occupancyKey = 0;
+    std::uint64_t fusedOccupancyKey = 0;  // what a fused frame last left in the occupancy texture
     std::vector<std::uint8_t> occupancy;
 
     Impl() {
@@ -365,6 +366,7 @@ struct VolumeRenderer::Impl {
         for (int i = 0; i < isoCount; ++i) isos[i] = st.iso[i].value;
         key = hashBytes(isos, sizeof isos, hashBytes(&isoCount, sizeof isoCount, key));
         if (key == occupancyKey) return;
+        fusedOccupancyKey = 0;
         occupancy = st.projection == Projection::Composite
                         ? cells.occupancy(tf, widen, isos, isoCount)
                         : cells.finiteCells();
@@ -711,19 +713,23 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     const int W = params.width, H = params.height;
     r.checkImageSize(W, H);
     Plan plan;
-    if (params.emptySpaceSkipping && !r.fused.canShow(message)) return plan;
-    r.context.makeCurrent();
-    r.fused.update(message);
-    plan.camera = cameraFrame(params.camera, static_cast<double>(W) / H);
     plan.box = r.ownedIndex;
+    // The cells some volume can show, before any GL work: the rays' box (none: the brick draws
+    // nothing), and the cells the rays leap over.
+    std::vector<std::uint8_t> occupancy;
     if (params.emptySpaceSkipping) {
-        // The cells some volume can show: the rays' box, and the cells the rays leap over
-        // (the occupancy texture, which the single-volume path then rebuilds for itself).
-        const std::vector<std::uint8_t> occupancy = r.fused.occupancy(message);
+        occupancy = r.fused.occupancy(message);
         plan.box = r.fused.cells().occupiedBox(occupancy, r.ownedIndex);
         if (plan.box.hi.x < plan.box.lo.x || plan.box.hi.y < plan.box.lo.y ||
             plan.box.hi.z < plan.box.lo.z)
             return plan;
+    }
+    r.context.makeCurrent();
+    r.fused.update(message);
+    plan.camera = cameraFrame(params.camera, static_cast<double>(W) / H);
+    const std::uint64_t key = hashBytes(occupancy.data(), occupancy.size());
+    if (params.emptySpaceSkipping && key != r.fusedOccupancyKey) {
+        // The occupancy texture is shared with the single-volume path, which then rebuilds it.
         const glm::ivec3 c = r.fused.cells().cells();
         glActiveTexture(GL_TEXTURE0 + kOccupancyUnit);
         glBindTexture(GL_TEXTURE_3D, r.occupancyTexture);
@@ -732,6 +738,7 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
         glActiveTexture(GL_TEXTURE0);
         checkGl("fused occupancy");
         r.occupancyKey = 0;
+        r.fusedOccupancyKey = key;
     }
     plan.rect = screenRect(plan.camera, worldFromIndex(r.index, plan.box), W, H);
     if (plan.rect.empty()) return plan;

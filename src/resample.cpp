@@ -20,6 +20,19 @@ int gaussianRadius(double factor) {
     return factor > 1.0 ? static_cast<int>(std::ceil(1.5 * factor)) : 0;
 }
 
+// The low-pass's weights for taps −radius … radius (renormalized), {1} without one.
+std::vector<double> gaussianKernel(double factor) {
+    const int radius = gaussianRadius(factor);
+    std::vector<double> g(static_cast<std::size_t>(2 * radius + 1), 1.0);
+    if (radius == 0) return g;
+    const double sigma = 0.5 * factor;
+    double sum = 0.0;
+    for (int k = -radius; k <= radius; ++k)
+        sum += g[static_cast<std::size_t>(k + radius)] = std::exp(-k * k / (2.0 * sigma * sigma));
+    for (double& w : g) w /= sum;
+    return g;
+}
+
 // One output sample as a weighted sum of source voxels along one axis.
 struct Tap {
     int index;  // source voxel index along the axis (global)
@@ -63,16 +76,7 @@ void catmullRom(double u, double w[4]) {
 AxisMatrix buildAxis(double lo, double hi, int count, int n, int srcLo, int srcHi, double factor) {
     KDSWAP_CHECK_GE(count, 1);
     const int radius = gaussianRadius(factor);
-    std::vector<double> gauss(static_cast<std::size_t>(2 * radius + 1), 1.0);
-    if (radius > 0) {
-        const double sigma = 0.5 * factor;
-        double sum = 0.0;
-        for (int k = -radius; k <= radius; ++k) {
-            gauss[static_cast<std::size_t>(k + radius)] = std::exp(-k * k / (2.0 * sigma * sigma));
-            sum += gauss[static_cast<std::size_t>(k + radius)];
-        }
-        for (double& g : gauss) g /= sum;
-    }
+    const std::vector<double> gauss = gaussianKernel(factor);
     AxisMatrix m;
     m.rows.resize(static_cast<std::size_t>(count));
     std::vector<double> acc(static_cast<std::size_t>(srcHi - srcLo), 0.0);
@@ -306,12 +310,7 @@ VolumeRegion lowPass(const VolumeRegion& region, glm::ivec3 volumeDims, glm::dve
     for (int a = 0; a < 3; ++a) {
         const int radius = gaussianRadius(factor[a]);
         if (radius == 0) continue;
-        std::vector<double> g(static_cast<std::size_t>(2 * radius + 1));
-        double sum = 0.0;
-        const double sigma = 0.5 * factor[a];
-        for (int k = -radius; k <= radius; ++k)
-            sum += g[static_cast<std::size_t>(k + radius)] = std::exp(-k * k / (2 * sigma * sigma));
-        for (double& w : g) w /= sum;
+        const std::vector<double> g = gaussianKernel(factor[a]);
         const VolumeRegion in = out;
         const int n = volumeDims[a];
         const int lo = region.box.lo[a], hi = region.box.hi[a] - 1;
@@ -324,19 +323,9 @@ VolumeRegion lowPass(const VolumeRegion& region, glm::ivec3 volumeDims, glm::dve
                 for (int x = 0; x < e.x; ++x) {
                     glm::ivec3 q = region.box.lo + glm::ivec3(x, y, z);
                     double s = 0.0;
-                    for (int k = -radius; k <= radius; ++k) {
-                        const double w = g[static_cast<std::size_t>(k + radius)];
-                        const int i = q[a] + k;
-                        if (n == 1) {
-                            s += w * voxel(q, 0);
-                        } else if (i < 0) {
-                            s += w * (2.0 * voxel(q, 0) - voxel(q, -i));
-                        } else if (i > n - 1) {
-                            s += w * (2.0 * voxel(q, n - 1) - voxel(q, 2 * (n - 1) - i));
-                        } else {
-                            s += w * voxel(q, i);
-                        }
-                    }
+                    for (int k = -radius; k <= radius; ++k)
+                        extendAntisymmetric(q[a] + k, g[static_cast<std::size_t>(k + radius)], n,
+                                            [&](int i, double w) { s += w * voxel(q, i); });
                     out.values[(static_cast<std::size_t>(z) * e.y + y) * e.x + x] =
                         static_cast<float>(s);
                 }
