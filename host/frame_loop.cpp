@@ -325,9 +325,12 @@ int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& s
         }
         t = Clock::now();
         comp::Frame& composited = buffers.frame();
-        classifyProjected(message.params.style.projection,
-                          reinterpret_cast<glm::vec4*>(composited.color.data()),
-                          static_cast<std::size_t>(composited.width) * composited.height, scene.tf);
+        glm::vec4* pixels = reinterpret_cast<glm::vec4*>(composited.color.data());
+        const std::size_t count = static_cast<std::size_t>(composited.width) * composited.height;
+        if (message.params.fused && message.params.style.projection != Projection::Composite)
+            classifyFusedProjected(message, pixels, count);
+        else
+            classifyProjected(message.params.style.projection, pixels, count, scene.tf);
         WriteOptions w;
         w.background = o.background;
         w.exrPixel = o.exrPixel;

@@ -417,15 +417,19 @@ void validateStyle(const RenderOptions& o) {
             throw Error(fmt(which, "isosurfaces (--iso, volume.style.isosurfaces) need the ",
                             "composite projection (--projection, volume.style.projection), not ",
                             projectionName(st.projection)));
+        if (st.isoCount > 0 && o.volumeAt(i).label)
+            throw Error(fmt(which, "isosurfaces (--iso) of a label map (--label): its values are ",
+                            "categories, not a field; give the labels opacity instead"));
         if (m == 1) continue;
-        // What the fused sample (docs/fusion.md) does not combine yet: one line each.
-        if (st.projection != Projection::Composite)
+        // Fused projections (docs/fusion.md): one projection for all, three values a pixel.
+        if (st.projection != o.style.projection)
             throw Error(fmt(which, "projection ", projectionName(st.projection),
-                            ": several volumes fuse composite samples only; render a ",
-                            "projection of one volume at a time"));
-        if (st.isoCount > 0)
-            throw Error(fmt(which, "isosurfaces (--iso) are not drawn when several volumes are ",
-                            "fused; render them with one volume"));
+                            " but volume 1's is ", projectionName(o.style.projection),
+                            ": fused volumes are projected together; give every volume the "
+                            "same --projection"));
+        if (st.projection != Projection::Composite && m > 3)
+            throw Error(fmt("projection ", projectionName(st.projection), ": at most 3 volumes ",
+                            "are fused into one projection (one colour channel each), not ", m));
     }
     if (m > 1 && o.classificationGiven && o.classification == Classification::Pre)
         throw Error(

@@ -71,7 +71,8 @@ bool isVolumeWord(const std::string& w) { return w == "--volume" || w.rfind("--v
 }  // namespace
 
 VolumeFlags::VolumeFlags(CLI::App* app) {
-    app->add_option("--tf", tf_, "Transfer function: preset name (mri, ct) or ParaView JSON");
+    app->add_option("--tf", tf_,
+                    "Transfer function: preset name (mri, ct, clear) or ParaView JSON");
     app->add_flag("--label", label_,
                   "The volume is a label map (atlas): nearest sampling, a colour per label");
     app->add_option("--label-table", labelTable_,

@@ -18,8 +18,10 @@ std::string indexed(const char* name, int i) { return fmt(name, "[", i, "]"); }
 }  // namespace
 
 bool layerNeedsGradient(const VolumeLayer& layer) {
-    return layer.visible &&
-           (layer.style.shading != Shading::None || layer.style.silhouettes.enabled);
+    const VolumeStyle& st = layer.style;
+    return layer.visible && st.projection == Projection::Composite &&
+           (st.shading != Shading::None || st.silhouettes.enabled || st.gradientOpacity ||
+            st.isoCount > 0);
 }
 
 FusedLayers::~FusedLayers() {
@@ -147,8 +149,12 @@ std::vector<std::uint8_t> FusedLayers::occupancy(const FrameMessage& m) const {
                     any[c] = table[static_cast<std::size_t>(v)].a > 0.0f;
             }
         } else {
+            // Cells holding one of its isovalues are marched too.
             const TransferFunction tf(p.tfRangeMin, p.tfRangeMax, table);
-            const std::vector<std::uint8_t> mine = l.cells.occupancy(tf, 0.0, nullptr, 0);
+            float isoValues[kMaxIsosurfaces];
+            for (int j = 0; j < p.style.isoCount; ++j) isoValues[j] = p.style.iso[j].value;
+            const std::vector<std::uint8_t> mine =
+                l.cells.occupancy(tf, 0.0, isoValues, p.style.isoCount);
             for (std::size_t c = 0; c < any.size(); ++c) any[c] |= mine[c];
         }
     }
@@ -228,7 +234,8 @@ int FusedLayers::features(int i, const VolumeLayer& p) const {
            (gradient && p.style.silhouettes.enabled ? 32 : 0) |
            (p.visible && p.style.depthCue.enabled ? 64 : 0) |
            ((gradient ? static_cast<int>(p.style.shading) : 0) << 7) |
-           (gradient && p.style.gradientOpacity ? 512 : 0);
+           (gradient && p.style.gradientOpacity ? 512 : 0) |
+           ((gradient ? p.style.isoCount : 0) << 10);
 }
 
 void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUnit) const {
@@ -284,6 +291,12 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
         glProgramUniform3fv(id, loc("layerCueFar"), 1, &st.depthCue.farColour.x);
         glProgramUniform3f(id, loc("layerCueParams"), st.depthCue.near, st.depthCue.far,
                            st.depthCue.strength);
+        for (int j = 0; gradient && j < st.isoCount; ++j) {
+            glProgramUniform1f(id, prog.location(indexed("layerIsoValue", 4 * i + j).c_str()),
+                               st.iso[j].value);
+            glProgramUniform4fv(id, prog.location(indexed("layerIsoColour", 4 * i + j).c_str()), 1,
+                                &st.iso[j].rgba.x);
+        }
     }
 }
 

@@ -714,10 +714,12 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     r.checkImageSize(W, H);
     Plan plan;
     plan.box = r.ownedIndex;
+    // Projections look at every finite value: no box but the brick's, no leaps.
+    const bool composite = params.style.projection == Projection::Composite;
     // The cells some volume can show, before any GL work: the rays' box (none: the brick draws
     // nothing), and the cells the rays leap over.
     std::vector<std::uint8_t> occupancy;
-    if (params.emptySpaceSkipping) {
+    if (params.emptySpaceSkipping && composite) {
         occupancy = r.fused.occupancy(message);
         plan.box = r.fused.cells().occupiedBox(occupancy, r.ownedIndex);
         if (plan.box.hi.x < plan.box.lo.x || plan.box.hi.y < plan.box.lo.y ||
@@ -727,8 +729,20 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     r.context.makeCurrent();
     r.fused.update(message);
     plan.camera = cameraFrame(params.camera, static_cast<double>(W) / H);
+    // Isosurface crossings reach one step beyond a sample, as in plan().
+    bool isos = false;
+    for (int i = 0; i < params.volumeCount; ++i)
+        isos =
+            isos || (composite && params.layers[i].visible && params.layers[i].style.isoCount > 0);
+    if (isos && params.emptySpaceSkipping) {
+        const double maxStepScale =
+            plan.camera.orthographic ? 1.0 : plan.camera.stepScale(glm::dvec2(1.0, 1.0));
+        const glm::dvec3 reach = params.sampleDistance * maxStepScale / glm::abs(r.index.spacing);
+        plan.box = {glm::max(plan.box.lo - reach - 1.0, r.ownedIndex.lo),
+                    glm::min(plan.box.hi + reach + 1.0, r.ownedIndex.hi)};
+    }
     const std::uint64_t key = hashBytes(occupancy.data(), occupancy.size());
-    if (params.emptySpaceSkipping && key != r.fusedOccupancyKey) {
+    if (params.emptySpaceSkipping && composite && key != r.fusedOccupancyKey) {
         // The occupancy texture is shared with the single-volume path, which then rebuilds it.
         const glm::ivec3 c = r.fused.cells().cells();
         glActiveTexture(GL_TEXTURE0 + kOccupancyUnit);
@@ -747,12 +761,13 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     v.orthographic = plan.camera.orthographic;
     v.fusedVolumes = params.volumeCount;
     v.fusionMode = static_cast<int>(params.fusion);
+    v.projection = params.style.projection;
     for (int i = 0; i < params.volumeCount; ++i)
         v.layerFeatures[i] = r.fused.features(i, params.layers[i]);
     v.clipPlanes = params.clip.planeCount;
     v.clipBox = params.clip.box;
     v.withDepth = params.withDepth;
-    v.leap = params.emptySpaceSkipping;
+    v.leap = params.emptySpaceSkipping && composite;
     plan.draws = true;
     return plan;
 }
@@ -925,9 +940,10 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     } else {
         // Back to front: over, C = Cs + (1 − αs)·Cd; mip and minip (stored as −v) blend with
         // max over a clear of −FLT_MAX, average adds; depth keeps the nearest.
+        // Fused projections keep every volume's value in r, g and b.
         const float lowest = -std::numeric_limits<float>::max();
-        const float clear[4] = {
-            proj == Projection::Mip || proj == Projection::Minip ? lowest : 0.0f, 0.0f, 0.0f, 0.0f};
+        const float low = proj == Projection::Mip || proj == Projection::Minip ? lowest : 0.0f;
+        const float clear[4] = {low, params.fused ? low : 0.0f, params.fused ? low : 0.0f, 0.0f};
         const float far[4] = {kNoDepth, 0.0f, 0.0f, 0.0f};
         glClearBufferfv(GL_COLOR, 0, clear);
         if (params.withDepth) glClearBufferfv(GL_COLOR, 1, far);
@@ -982,7 +998,9 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     }
     checkGl("brick render");
     if (slicing && (proj == Projection::Mip || proj == Projection::Minip)) {
-        // The compositor's encoding: empty pixels all zero, minip's value back to +v.
+        // The compositor's encoding: empty pixels all zero, minip's value back to +v (fused:
+        // every volume's).
+        const int values = params.fused ? 3 : 1;
         for (int y = rect.y0; y < rect.y1; ++y) {
             float* px = reinterpret_cast<float*>(frame.color.data()) +
                         (static_cast<std::size_t>(y) * W + rect.x0) * 4;
@@ -990,7 +1008,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
                 if (!(px[3] > 0.0f))
                     px[0] = px[1] = px[2] = px[3] = 0.0f;
                 else if (proj == Projection::Minip)
-                    px[0] = -px[0];
+                    for (int c = 0; c < values; ++c) px[c] = -px[c];
             }
         }
     }

@@ -6,6 +6,7 @@
 
 #include <glm/glm.hpp>
 
+#include "src/frame_message.h"
 #include "src/render_style.h"
 #include "src/transfer_function.h"
 
@@ -17,5 +18,17 @@ glm::vec4 classifyProjected(Projection projection, const glm::vec4& raw,
 // The same for `count` rgba32f pixels in place.
 void classifyProjected(Projection projection, glm::vec4* pixels, std::size_t count,
                        const TransferFunction& tf);
+
+// Fused projections (message.params.fused, every volume with the projection of
+// message.params.style; docs/fusion.md). A pixel holds in component i < volumeCount ≤ 3 volume
+// i's projected value — MIP/MinIP: its max/min, ∓FLT_MAX where its box gave the ray no sample;
+// average: its sum — and in a the coverage (1; average: the samples of the ray that some
+// visible volume had, each volume's sum divided by it). Each visible volume's value is
+// classified by its own table (a label map's entry), weighted (weight fusion) by its weighting
+// volume's projected value, and the volumes combine by the fusion mode's rule with their
+// classified opacities: intermix (alternate too: a projection takes every sample), weight and
+// channels as opacity-weighted colour and opacity 1 − Π(1 − α_i), channels with volume i in
+// colour channel i; priority the most opaque. The result is premultiplied.
+void classifyFusedProjected(const FrameMessage& message, glm::vec4* pixels, std::size_t count);
 
 }  // namespace kdswap

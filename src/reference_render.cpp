@@ -511,6 +511,7 @@ Image renderReferenceFused(const ReferenceParams& p, const std::vector<Reference
     const CameraFrame frame = cameraFrame(p.camera, static_cast<double>(p.width) / p.height);
     Image image(p.width, p.height, p.withDepth);
     const double ds = p.sampleDistance;
+    const Projection projection = layers[0].style.projection;
     // The field, its gradient (a label map's: of its region) at a point, per layer.
     const auto valueOf = [&](const ReferenceLayer& l, const glm::dvec3& pt) {
         return insideClosed(l.worldBox, pt) ? l.field(pt) : std::nan("");
@@ -542,21 +543,12 @@ Image renderReferenceFused(const ReferenceParams& p, const std::vector<Reference
             float depth = kNoDepth;
             const long long k0 = static_cast<long long>(std::ceil(t0 / ds)) - 1;
             const long long k1 = static_cast<long long>(std::floor(t1 / ds)) + 1;
-            for (long long k = k0; k <= k1 && out.a < p.earlyTermination; ++k) {
-                const double t = static_cast<double>(k) * ds;
-                const glm::dvec3 pt = a + t * b;
-                if ((!frame.orthographic && t <= 0.0) || !insideClosed(box, pt) ||
-                    !kept(p.clip, pt))
-                    continue;
-                std::vector<double> v(static_cast<std::size_t>(m));
-                for (int i = 0; i < m; ++i)
-                    v[static_cast<std::size_t>(i)] =
-                        valueOf(layers[static_cast<std::size_t>(i)], pt);
-                // Alternating sampling: sample k is volume k mod M's, with the opacity of M steps.
-                const int only =
-                    fusion == Fusion::Alternate ? static_cast<int>(((k % m) + m) % m) : -1;
-                const double exponent =
-                    ds * stepScale / p.opacityUnitDistance * (only >= 0 ? m : 1);
+            // The fused classification of values v (one a layer, NaN: none there) with opacity
+            // exponent `exponent`, of layer `only` alone when ≥ 0, styled at point pt (view
+            // depth t) or not: straight colour, opacity, the largest classified opacity.
+            const auto fuse = [&](const std::vector<double>& v, double exponent, int only,
+                                  bool styled, double t, const glm::dvec3& pt,
+                                  glm::dvec3* colourOut, double* alphaOut, double* classifiedOut) {
                 glm::dvec3 sumC(0.0), bestC(0.0);
                 double sumA = 0.0, transmit = 1.0, best = 0.0, bestAlpha = 0.0, classified = 0.0;
                 for (int i = 0; i < m; ++i) {
@@ -577,15 +569,15 @@ Image renderReferenceFused(const ReferenceParams& p, const std::vector<Reference
                     }
                     if (!(e.a > 0.0)) continue;
                     glm::dvec3 colour(e);
-                    if (l.style.shading != Shading::None || l.style.silhouettes.enabled ||
-                        l.style.gradientOpacity) {
+                    if (styled && (l.style.shading != Shading::None ||
+                                   l.style.silhouettes.enabled || l.style.gradientOpacity)) {
                         const glm::dvec3 g = gradientOf(l, pt);
                         if (l.style.gradientOpacity)
                             e.a *= double(l.gradientOpacity->lookup(glm::length(g)));
                         colour = referenceStyled(l.style, colour, g, l.gradientEpsilon, view);
                     }
                     double alpha = 1.0 - std::pow(1.0 - e.a, exponent);
-                    if (l.style.depthCue.enabled)
+                    if (styled && l.style.depthCue.enabled)
                         referenceDepthCue(l.style.depthCue, t, &colour, &alpha);
                     if (fusion == Fusion::Channels) {
                         glm::dvec3 channel(0.0);
@@ -601,14 +593,141 @@ Image renderReferenceFused(const ReferenceParams& p, const std::vector<Reference
                     transmit *= 1.0 - alpha;
                     classified = std::max(classified, e.a);
                 }
-                glm::dvec3 colour = sumA > 0.0 ? sumC / sumA : glm::dvec3(0.0);
-                double alpha = 1.0 - transmit;
+                *colourOut = sumA > 0.0 ? sumC / sumA : glm::dvec3(0.0);
+                *alphaOut = 1.0 - transmit;
+                *classifiedOut = classified;
                 if (fusion == Fusion::Priority)
-                    colour = bestC, alpha = bestAlpha, classified = best;
-                if (!(alpha > 0.0)) continue;
-                if (p.withDepth && depth == kNoDepth && classified >= p.depthThreshold)
-                    depth = static_cast<float>(t);
-                out += (1.0 - out.a) * glm::dvec4(colour * alpha, alpha);
+                    *colourOut = bestC, *alphaOut = bestAlpha, *classifiedOut = best;
+            };
+            // The samples of the ray in the scene's box: each point's layer values.
+            const auto samples = [&](auto&& visit) {
+                for (long long k = k0; k <= k1; ++k) {
+                    const double t = static_cast<double>(k) * ds;
+                    const glm::dvec3 pt = a + t * b;
+                    if ((!frame.orthographic && t <= 0.0) || !insideClosed(box, pt) ||
+                        !kept(p.clip, pt))
+                        continue;
+                    std::vector<double> v(static_cast<std::size_t>(m));
+                    for (int i = 0; i < m; ++i)
+                        v[static_cast<std::size_t>(i)] =
+                            valueOf(layers[static_cast<std::size_t>(i)], pt);
+                    if (!visit(k, t, pt, v)) break;
+                }
+            };
+            if (projection == Projection::Composite) {
+                // The previous sample (k − 1 when it was in the box and kept), for the
+                // isosurfaces crossed since.
+                std::vector<double> prev;
+                long long prevK = 0;
+                samples([&](long long k, double t, const glm::dvec3& pt,
+                            const std::vector<double>& v) {
+                    if (!prev.empty() && prevK == k - 1) {
+                        // Every visible layer's isosurfaces crossed since, nearest first:
+                        // bisection on its field, lit by its shading (none: Phong).
+                        std::vector<std::pair<double, glm::dvec4>> hits;
+                        for (int i = 0; i < m; ++i) {
+                            const ReferenceLayer& l = layers[static_cast<std::size_t>(i)];
+                            const double v0 = prev[static_cast<std::size_t>(i)];
+                            const double v1 = v[static_cast<std::size_t>(i)];
+                            if (!l.visible || !std::isfinite(v0) || !std::isfinite(v1)) continue;
+                            for (int j = 0; j < l.style.isoCount; ++j) {
+                                const double w = l.style.iso[j].value;
+                                if ((v0 < w) == (v1 < w)) continue;
+                                double lo = t - ds, hi = t;
+                                for (int it = 0; it < 60; ++it) {
+                                    const double mid = 0.5 * (lo + hi);
+                                    if ((l.field(a + mid * b) < w) == (v0 < w))
+                                        lo = mid;
+                                    else
+                                        hi = mid;
+                                }
+                                const double th = 0.5 * (lo + hi);
+                                if (!kept(p.clip, a + th * b)) continue;
+                                VolumeStyle surface = l.style;
+                                if (surface.shading == Shading::None)
+                                    surface.shading = Shading::Phong;
+                                surface.silhouettes.enabled = false;
+                                const glm::dvec4 c(l.style.iso[j].rgba);
+                                hits.emplace_back(
+                                    th, glm::dvec4(
+                                            referenceStyled(surface, glm::dvec3(c),
+                                                            gradientOf(l, a + th * b), 0.0, view),
+                                            c.a));
+                            }
+                        }
+                        std::sort(hits.begin(), hits.end(),
+                                  [](const auto& x, const auto& y) { return x.first < y.first; });
+                        for (const auto& [th, c] : hits) {
+                            if (p.withDepth && depth == kNoDepth && c.a >= p.depthThreshold)
+                                depth = static_cast<float>(th);
+                            out += (1.0 - out.a) * glm::dvec4(glm::dvec3(c) * c.a, c.a);
+                        }
+                    }
+                    prev = v;
+                    prevK = k;
+                    if (!(out.a < p.earlyTermination)) return false;
+                    // Alternating sampling: sample k is volume k mod M's, with the opacity of
+                    // M steps.
+                    const int only =
+                        fusion == Fusion::Alternate ? static_cast<int>(((k % m) + m) % m) : -1;
+                    const double exponent =
+                        ds * stepScale / p.opacityUnitDistance * (only >= 0 ? m : 1);
+                    glm::dvec3 colour;
+                    double alpha, classified;
+                    fuse(v, exponent, only, true, t, pt, &colour, &alpha, &classified);
+                    if (alpha > 0.0) {
+                        if (p.withDepth && depth == kNoDepth && classified >= p.depthThreshold)
+                            depth = static_cast<float>(t);
+                        out += (1.0 - out.a) * glm::dvec4(colour * alpha, alpha);
+                    }
+                    return out.a < p.earlyTermination;
+                });
+            } else {
+                // Each visible layer's values projected over the samples where some visible
+                // layer has one (the average divides each sum by their count), then fused as
+                // one unstyled sample whose opacities are the classified ones.
+                const double init = projection == Projection::Mip     ? -kInf
+                                    : projection == Projection::Minip ? kInf
+                                                                      : 0.0;
+                std::vector<double> acc(static_cast<std::size_t>(m), init);
+                std::vector<bool> seen(static_cast<std::size_t>(m), false);
+                long long count = 0;
+                samples(
+                    [&](long long, double t, const glm::dvec3& pt, const std::vector<double>& v) {
+                        bool any = false;
+                        for (int i = 0; i < m; ++i) {
+                            const double vi = v[static_cast<std::size_t>(i)];
+                            if (!layers[static_cast<std::size_t>(i)].visible || std::isnan(vi))
+                                continue;
+                            any = true;
+                            double& ai = acc[static_cast<std::size_t>(i)];
+                            seen[static_cast<std::size_t>(i)] = true;
+                            ai = projection == Projection::Mip     ? std::max(ai, vi)
+                                 : projection == Projection::Minip ? std::min(ai, vi)
+                                                                   : ai + vi;
+                        }
+                        if (!any) return true;
+                        ++count;
+                        if (p.withDepth && depth == kNoDepth) {
+                            glm::dvec3 colour;
+                            double alpha, classified;
+                            fuse(v, 1.0, -1, false, t, pt, &colour, &alpha, &classified);
+                            if (classified >= p.depthThreshold) depth = static_cast<float>(t);
+                        }
+                        return true;
+                    });
+                if (count > 0) {
+                    std::vector<double> value(static_cast<std::size_t>(m), std::nan(""));
+                    for (std::size_t i = 0; i < value.size(); ++i)
+                        if (projection == Projection::Average)
+                            value[i] = acc[i] / static_cast<double>(count);
+                        else if (seen[i])
+                            value[i] = acc[i];
+                    glm::dvec3 colour;
+                    double alpha, classified;
+                    fuse(value, 1.0, -1, false, 0.0, glm::dvec3(0.0), &colour, &alpha, &classified);
+                    out = glm::dvec4(colour * alpha, alpha);
+                }
             }
             image.at(px, py) = glm::vec4(out);
             if (p.withDepth) image.depthAt(px, py) = depth;

@@ -82,8 +82,12 @@ struct ReferenceLayer {
 // double precision and without OpenGL: per sample every layer classified (post), styled
 // (gradient opacity, shading and silhouettes from the central differences of its field — a
 // label map's of its region, label ≠ 0 — and depth cueing), opacity-corrected, then fused by
-// `fusion`.
-// params.style and params.classification are ignored.
+// `fusion`, after each visible layer's isosurfaces crossed since the sample before (lit by its
+// shading, Phong when none, and its own gradient; nearest first, whatever the mode). A projection
+// (layers[0].style.projection, the same for every layer) projects each visible layer's values along
+// the ray over the samples some visible layer has (the average: sum over their count), then
+// classifies and fuses those values once, unstyled, by their classified opacities (alternate as
+// intermix). params.style and params.classification are ignored.
 Image renderReferenceFused(const ReferenceParams& params, const std::vector<ReferenceLayer>& layers,
                            Fusion fusion);
 

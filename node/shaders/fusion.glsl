@@ -38,7 +38,8 @@ uniform vec3 layerCueParams[VOLUMES];
 // What each volume's sample does, fixed per program (node/fused_layers.h, fusedFeatures): code
 // for a feature no volume uses is not compiled, since llvmpipe runs both sides of a branch.
 //   1 visible, 2 label map, 4 weighted, 8 gradient, 16 temporal, 32 silhouettes, 64 depth
-//   cue, shading in bits 7–8 (0 none, 1 Phong, 2 Gooch), 512 gradient opacity.
+//   cue, shading in bits 7–8 (0 none, 1 Phong, 2 Gooch), 512 gradient opacity, the number of
+//   isosurfaces in bits 10–12.
 #ifndef LAYER_FEATURES_1
 #define LAYER_FEATURES_1 0
 #endif
@@ -50,6 +51,19 @@ uniform vec3 layerCueParams[VOLUMES];
 #endif
 const int kFeatures[4] = int[4](LAYER_FEATURES_0, LAYER_FEATURES_1, LAYER_FEATURES_2, LAYER_FEATURES_3);
 #define HAS(i, bit) ((kFeatures[i] & (bit)) != 0)
+#define SHADING_OF(i) ((kFeatures[i] >> 7) & 3)
+// Whether volume i's samples take styles from its gradient (it may have one for its
+// isosurfaces alone).
+#define STYLED(i) (HAS(i, 8) && (HAS(i, 32 | 512) || SHADING_OF(i) != 0))
+#define ISOS_OF(f) (((f) >> 10) & 7)
+#if ISOS_OF(LAYER_FEATURES_0) + ISOS_OF(LAYER_FEATURES_1) + ISOS_OF(LAYER_FEATURES_2) + \
+        ISOS_OF(LAYER_FEATURES_3) > 0
+#define FUSED_ISO 1
+uniform float layerIsoValue[VOLUMES * 4];  // volume i's isosurface j at 4i + j
+uniform vec4 layerIsoColour[VOLUMES * 4];
+#else
+#define FUSED_ISO 0
+#endif
 #define fusionMode FUSION_MODE
 
 // Straight RGBA of volume i at value v.
@@ -95,7 +109,7 @@ void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, ve
         e.a *= tt.y;
     }
     if (!(e.a > 0.0)) return;
-    if (HAS(i, 8)) {
+    if (STYLED(i)) {
 #if COUNT_SAMPLES
         atomicCounterIncrement(sampleCount);
 #endif
@@ -105,7 +119,7 @@ void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, ve
         bool hasNormal = gm > layerEpsilon[i];
         vec3 n = hasNormal ? -g / gm : vec3(0.0);
         if (HAS(i, 512)) e.a *= textureLod(layerAux[i], gm * layerGoMap[i].x + layerGoMap[i].y, 0.0).a;
-        e.rgb = shadeWith((kFeatures[i] >> 7) & 3, e.rgb, hasNormal, n, V, layerHeadlight[i] != 0,
+        e.rgb = shadeWith(SHADING_OF(i), e.rgb, hasNormal, n, V, layerHeadlight[i] != 0,
                           layerLightDir[i], layerLightTerms[i], layerWarm[i], layerCool[i],
                           layerGoochAB[i]);
         if (HAS(i, 32) && hasNormal)
@@ -136,13 +150,9 @@ float fetchLayer(const int i, vec3 c) {
     return textureLod(layerVolume[i], c, 0.0).r;
 }
 
-// The fused sample at q (sample k of its ray, view depth t): straight colour, the step's
-// opacity and the largest classified opacity (for the depth output). False when it shows
-// nothing.
-bool fusedSample(vec3 q, int k, float t, float stepScale, vec3 V, out vec3 colour,
-                 out float alpha, out float classified) {
-    vec3 c = q * texScale + texOffset;
-    // Every volume's value, in one vec4 (constant components: no array in memory).
+// Every volume's value at texture coordinate c, in one vec4 (constant components: no array in
+// memory); components past VOLUMES are 0.
+vec4 fusedValues(vec3 c) {
     vec4 v = vec4(0.0);
     v[0] = fetchLayer(0, c);
 #if VOLUMES > 1
@@ -154,6 +164,14 @@ bool fusedSample(vec3 q, int k, float t, float stepScale, vec3 V, out vec3 colou
 #if VOLUMES > 3
     v[3] = fetchLayer(3, c);
 #endif
+    return v;
+}
+
+// The fused sample of values v (fusedValues at texture coordinate c; sample k of its ray,
+// view depth t): straight colour, the step's opacity and the largest classified opacity (for
+// the depth output). False when it shows nothing.
+bool fusedSample(vec4 v, vec3 c, int k, float t, float stepScale, vec3 V, out vec3 colour,
+                 out float alpha, out float classified) {
     // Alternating sampling: sample k is volume k mod M's alone, its opacity that of M steps.
     int only = -1;
     if (fusionMode == FUSION_ALTERNATE) only = ((k % VOLUMES) + VOLUMES) % VOLUMES;
@@ -181,3 +199,100 @@ bool fusedSample(vec3 q, int k, float t, float stepScale, vec3 V, out vec3 colou
     }
     return alpha > 0.0;
 }
+
+#if PROJECTION != 0
+// Fused projections (docs/fusion.md): which of v's components a projection takes, the visible
+// volumes with a finite value there.
+bvec4 projectedLayers(vec4 v) {
+    bvec4 use = bvec4(false);
+    for (int i = 0; i < VOLUMES; ++i) use[i] = HAS(i, 1) && finite(v[i]);
+    return use;
+}
+
+// Whether some visible volume's classified opacity at v reaches the depth threshold.
+bool projectedOpaque(vec4 v, bvec4 use) {
+    bool opaque = false;
+    for (int i = 0; i < VOLUMES; ++i)
+        if (use[i] && classifyLayer(i, v[i]).a >= depthThreshold) opaque = true;
+    return opaque;
+}
+#endif
+
+#if FUSED_ISO
+// Isosurface crossings between two samples, nearest first: view depth and premultiplied lit
+// colour (colour per hit, not the volume: a sampler may only be picked by a constant).
+struct FusedHits {
+    float t[VOLUMES * 4];
+    vec4 c[VOLUMES * 4];
+    int n;
+};
+
+// Volume i's isosurfaces crossed between the samples (tp, vp) and (t, v) of the ray base + s·dir
+// (both values finite): a bracketed secant on its texture (regula falsi with the Illinois step,
+// 6 iterations, as common.glsl's isoCrossings), lit by its shading (none: Phong) with its own
+// gradient. Volume i's features give the count; literal i, as addLayer.
+void layerCrossings(const int i, vec3 base, vec3 dir, float tp, vec4 vp, float t, vec4 v, vec3 V,
+                    inout FusedHits h) {
+    if (!HAS(i, 1) || !finite(vp[i]) || !finite(v[i])) return;
+    for (int j = 0; j < ISOS_OF(kFeatures[i]); ++j) {
+        float w = layerIsoValue[4 * i + j];
+        if ((vp[i] < w) == (v[i] < w)) continue;
+        float a = tp, b = t, fa = vp[i] - w, fb = v[i] - w;
+        int held = 0;
+        for (int it = 0; it < 6; ++it) {
+            float m = (a * fb - b * fa) / (fb - fa);
+            float fm = fetchLayer(i, (base + m * dir) * texScale + texOffset) - w;
+            if ((fm < 0.0) == (fa < 0.0)) {
+                a = m;
+                fa = fm;
+                if (held == 1) fb *= 0.5;
+                held = 1;
+            } else {
+                b = m;
+                fb = fm;
+                if (held == -1) fa *= 0.5;
+                held = -1;
+            }
+        }
+        float th = (a * fb - b * fa) / (fb - fa);
+        vec3 ph = base + th * dir;
+        if (!kept(ph)) continue;
+        vec4 gt = textureLod(layerGradient[i], ph * texScale + texOffset, 0.0);
+        vec3 g = gt.w < 0.999 ? vec3(0.0) : gt.xyz * layerGradScale[i];
+        float gm = length(g);
+        int mode = SHADING_OF(i) == 0 ? 1 : SHADING_OF(i);
+        vec4 col = layerIsoColour[4 * i + j];
+        vec3 lit = shadeWith(mode, col.rgb, gm > 0.0, gm > 0.0 ? -g / gm : vec3(0.0), V,
+                             layerHeadlight[i] != 0, layerLightDir[i], layerLightTerms[i],
+                             layerWarm[i], layerCool[i], layerGoochAB[i]);
+        // Insertion by depth.
+        int at = h.n++;
+        while (at > 0 && h.t[at - 1] > th) {
+            h.t[at] = h.t[at - 1];
+            h.c[at] = h.c[at - 1];
+            --at;
+        }
+        h.t[at] = th;
+        h.c[at] = vec4(lit, col.a);
+    }
+}
+
+// Every volume's isosurfaces crossed between the samples (tp, vp) and (t, v), composited
+// nearest first. An isosurface is a surface of its own volume whatever the fusion mode.
+void fusedCrossings(inout vec4 acc, inout float depth, vec3 base, vec3 dir, float tp, vec4 vp,
+                    float t, vec4 v, vec3 V) {
+    FusedHits h;
+    h.n = 0;
+    layerCrossings(0, base, dir, tp, vp, t, v, V, h);
+#if VOLUMES > 1
+    layerCrossings(1, base, dir, tp, vp, t, v, V, h);
+#endif
+#if VOLUMES > 2
+    layerCrossings(2, base, dir, tp, vp, t, v, V, h);
+#endif
+#if VOLUMES > 3
+    layerCrossings(3, base, dir, tp, vp, t, v, V, h);
+#endif
+    for (int n = 0; n < h.n; ++n) accumulate(acc, depth, h.c[n].rgb, h.c[n].a, h.c[n].a, h.t[n]);
+}
+#endif

@@ -35,15 +35,43 @@ void main() {
     vec3 q = vBase + ndc.x * vDx + ndc.y * vDy;
     if (!owned(q)) discard;
     float t = vDepth;
-#if FUSED
-    // The fused sample of every volume (node/shaders/fusion.glsl); k from the plane's depth.
+#if FUSED && PROJECTION != 0
+    // Fused projections, blended with max (mip: +v, minip: −v, a volume without a value
+    // −FLT_MAX) or add (average: v or 0, a the count), as fused.frag encodes them.
     {
+        if (!kept(q)) discard;
+        vec4 v = fusedValues(q * texScale + texOffset);
+        bvec4 use = projectedLayers(v);
+        if (!any(use)) discard;
+#if PROJECTION == 1
+        acc = vec4(mix(vec4(-3.402823466e38), v, use).xyz, 1.0);
+#elif PROJECTION == 2
+        acc = vec4(mix(vec4(-3.402823466e38), -v, use).xyz, 1.0);
+#else
+        acc = vec4(mix(vec4(0.0), v, use).xyz, 1.0);
+#endif
+#if WITH_DEPTH
+        if (projectedOpaque(v, use)) depth = t;
+#endif
+    }
+#elif FUSED
+    // The fused sample of every volume (node/shaders/fusion.glsl), after the isosurfaces crossed
+    // since the previous plane; k from the plane's depth.
+    {
+        if (!kept(q)) discard;
+        vec3 c = q * texScale + texOffset;
+        vec4 v = fusedValues(c);
+#if FUSED_ISO
+        vec3 qp = q - ds * dir;
+        if (insideVolume(qp) && kept(qp))
+            fusedCrossings(acc, depth, base, dir, t - ds, fusedValues(qp * texScale + texOffset),
+                           t, v, V);
+#endif
         vec3 colour;
         float alpha, classified;
-        if (!kept(q) ||
-            !fusedSample(q, int(round(t / ds)), t, stepScale, V, colour, alpha, classified))
-            discard;
-        accumulate(acc, depth, colour, alpha, classified, t);
+        if (fusedSample(v, c, int(round(t / ds)), t, stepScale, V, colour, alpha, classified))
+            accumulate(acc, depth, colour, alpha, classified, t);
+        if (!(acc.a > 0.0)) discard;
     }
 #else
 #if LEAP && !PREINT && ISO_COUNT == 0

@@ -465,8 +465,15 @@ TEST_F(BadInput, SeveralVolumes) {
                   "'priority'");
     expectFailure("pre", "--volume sphere:8 --volume sphere:8 --classification pre",
                   "--classification pre: several volumes are fused");
+    expectFailure("mip_four",
+                  "--volume sphere:8 --projection mip --volume sphere:8 --projection mip "
+                  "--volume sphere:8 --projection mip --volume sphere:8 --projection mip",
+                  "projection mip: at most 3 volumes are fused into one projection");
+    expectFailure("label_iso", "--volume sphere:8 --volume sphere:8 --label --iso 1",
+                  "volume 2: isosurfaces (--iso) of a label map (--label)");
     expectFailure("mip", "--volume sphere:8 --volume sphere:8 --projection mip",
-                  "volume 2: projection mip: several volumes fuse composite samples only");
+                  "volume 2: projection mip but volume 1's is composite: fused volumes are "
+                  "projected together");
     writeText(path("labels.txt"), "1 one 255 0 0 0\n1 again 0 255 0 0\n");
     expectFailure("label_twice",
                   "--volume sphere:8 --volume sphere:8 --label --label-table " + path("labels.txt"),

@@ -52,6 +52,15 @@ VolumeInfo gridA() {
     return a;
 }
 
+// D: B's field on a sub-box of A's grid (axis-aligned, on A's texels), so that where it has
+// values is the same box for the renderer and the reference.
+VolumeInfo gridD() {
+    VolumeInfo d;
+    d.dims = glm::ivec3(25);
+    d.origin = glm::dvec3(14, 12, 10);
+    return d;
+}
+
 VolumeInfo gridB() {
     VolumeInfo b;
     b.dims = glm::ivec3(25);
@@ -93,6 +102,7 @@ class GoldenFusion : public ::testing::Test {
         write(dir_ + "/a.nii", gridA(), fieldA, false);
         write(dir_ + "/b.nii", gridB(), fieldB, false);
         write(dir_ + "/c.nii", gridA(), labelAt, true);
+        write(dir_ + "/d.nii", gridD(), fieldB, false);
         writeText(dir_ + "/tfa.json", kTfA);
         writeText(dir_ + "/tfb.json", kTfB);
         writeText(dir_ + "/weight.json", kWeight);
@@ -160,25 +170,49 @@ class GoldenFusion : public ::testing::Test {
         return l;
     }
 
+    // Surfaces: a pixel on an opaque surface's silhouette (its opacity in the reference more
+    // than 0.25 from a neighbour's) is hit or missed by a shift of the surface far below a
+    // voxel, which the exact field and the reconstructed one differ by; such pixels are left out
+    // of the comparison against the reference, and at least half of the covered ones remain.
     void compare(const std::string& name, const std::string& volumes, const std::string& extra,
-                 const Image& want, bool rankInvariance) {
-        const Image got = render(2, volumes, extra, name);
+                 Image want, bool rankInvariance, bool surfaces = false, double bound = 40.0) {
+        const Image rendered = render(2, volumes, extra, name);
+        Image got = rendered;
         ASSERT_EQ(got.width(), kSize) << name;
         double alpha = 0.0;
         for (int y = 0; y < kSize; ++y)
             for (int x = 0; x < kSize; ++x) alpha += want.at(x, y).a;
         ASSERT_GT(alpha / (kSize * kSize), 0.03) << name << ": the reference is nearly empty";
+        if (surfaces) {
+            const Image reference = want;
+            int rims = 0, covered = 0;
+            for (int y = 1; y < kSize - 1; ++y)
+                for (int x = 1; x < kSize - 1; ++x) {
+                    const float a0 = reference.at(x, y).a;
+                    covered += a0 > 0.01f;
+                    bool rim = false;
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx)
+                            rim = rim || std::abs(reference.at(x + dx, y + dy).a - a0) > 0.25f;
+                    if (!rim) continue;
+                    ++rims;
+                    want.at(x, y) = got.at(x, y) = glm::vec4(0.0f);
+                }
+            std::printf("%s: %d silhouette pixels of %d covered left out\n", name.c_str(), rims,
+                        covered);
+            EXPECT_LE(rims, covered / 2) << name;
+        }
         const double p = psnr(want, got), e = maxAbsDifference(want, got);
         std::printf("%s: against the reference %.1f dB, max error %.4f\n", name.c_str(), p, e);
-        EXPECT_GE(p, 40.0) << name;
-        if (p < 40.0) {
+        EXPECT_GE(p, bound) << name;
+        if (p < bound) {
             writeImage(fmt(dir_, "/", name, "_reference.png"), want);
             writeImage(fmt(dir_, "/", name, "_diff.png"), differenceImage(want, got, 10.0f));
         }
         if (!rankInvariance) return;
         for (int np : {4, 9}) {
             const Image n = render(np, volumes, extra, name);
-            const double q = psnr(got, n);
+            const double q = psnr(rendered, n);
             std::printf("%s: %d render ranks against 1: %.1f dB\n", name.c_str(), np - 1, q);
             EXPECT_GE(q, 45.0) << name << " np " << np;
         }
@@ -218,8 +252,108 @@ TEST_F(GoldenFusion, EveryModeMatchesTheReference) {
     }
 }
 
+// Fused projections: every volume's values projected along the ray, then classified and fused
+// once on the host. MIP over A, B and the labels by intermix; over A and D (a sub-box) with a
+// table opaque from the lowest values, where rays that miss D's box must show A alone, not D's
+// colour of 0; MinIP by priority and the average by channels with that table, so that they show.
+// Same bound as the composite modes: a value taken from the wrong volume, or a missing one
+// counted as 0, moves whole regions by table colours (measured: D's missing value as 0, 19 dB).
+// (B's rotated box is not used with that table: where its values begin differs by up to a texel
+// between the resampled texture and the exact field, a ring the table would show.)
+TEST_F(GoldenFusion, ProjectionsMatchTheReference) {
+    const char* tf =
+        R"([{"RGBPoints": [0, 0.2, 0.4, 1, 1, 1, 1, 0.3], "Points": [0, 0.3, 0.5, 0, 1, 0.9, 0.5, 0]}])";
+    writeText(dir_ + "/tfp.json", tf);
+    const ReferenceParams p = referenceParams();
+    const auto projected = [&](ReferenceLayer l, Projection projection, bool table) {
+        if (table) l.tf = TransferFunction(parseTransferFunction(tf, "tfp"));
+        l.style.projection = projection;
+        return l;
+    };
+    const std::string pa = "--volume " + dir_ + "/a.nii --tf " + dir_ + "/tfp.json";
+    const std::string pb = " --volume " + dir_ + "/b.nii --tf " + dir_ + "/tfp.json";
+    for (const char* method : {"raycast", "slice"}) {
+        const std::string m = fmt(" --method ", method);
+        const bool ranks = std::string(method) == "raycast";
+        const auto with = [](const std::string& volumes, const char* projection) {
+            std::string out;
+            for (std::size_t at = 0, next; at < volumes.size(); at = next) {
+                next = volumes.find(" --volume ", at + 1);
+                if (next == std::string::npos) next = volumes.size();
+                out += volumes.substr(at, next - at) + " --projection " + projection;
+            }
+            return out;
+        };
+        ReferenceLayer d = layerA();
+        d.field = fieldB;
+        d.worldBox = gridD().worldBox();
+        compare(fmt("mip_missing_", method),
+                with(pa + " --volume " + dir_ + "/d.nii --tf " + dir_ + "/tfp.json", "mip"),
+                "--fusion intermix" + m,
+                renderReferenceFused(p,
+                                     {projected(layerA(), Projection::Mip, true),
+                                      projected(d, Projection::Mip, true)},
+                                     Fusion::Intermix),
+                false);
+        compare(fmt("mip_intermix_", method), with(a() + b() + c(0.4), "mip"),
+                "--fusion intermix" + m,
+                renderReferenceFused(p,
+                                     {projected(layerA(), Projection::Mip, false),
+                                      projected(layerB(), Projection::Mip, false),
+                                      projected(layerC(0.4), Projection::Mip, false)},
+                                     Fusion::Intermix),
+                ranks);
+        compare(fmt("minip_priority_", method), with(pa + pb, "minip"), "--fusion priority" + m,
+                renderReferenceFused(p,
+                                     {projected(layerA(), Projection::Minip, true),
+                                      projected(layerB(), Projection::Minip, true)},
+                                     Fusion::Priority),
+                ranks);
+        compare(fmt("average_channels_", method), with(pa + pb, "average"), "--fusion channels" + m,
+                renderReferenceFused(p,
+                                     {projected(layerA(), Projection::Average, true),
+                                      projected(layerB(), Projection::Average, true)},
+                                     Fusion::Channels),
+                false);
+    }
+}
+
+// Isosurfaces of fused volumes: each volume's own, lit by its own shading (A's Gooch, B's none:
+// Phong) and gradient, composited nearest first before the fused sample behind them, whatever
+// the mode. A's surface at 0.6 (its volume transparent), B's at 0.5 inside B's volume; with
+// intermix and alternate. Silhouette pixels left out (compare), measured 48–50 dB; what the
+// bound must catch: A's surface lit by Phong instead of its Gooch tones 38 dB, a surface lit by
+// the other volume's gradient 38–39 dB. Bound: 44 dB.
+TEST_F(GoldenFusion, IsosurfacesMatchTheReference) {
+    const char* clear =
+        R"([{"RGBPoints": [0, 1, 1, 1, 1, 1, 1, 1], "Points": [0, 0, 0.5, 0, 1, 0, 0.5, 0]}])";
+    writeText(dir_ + "/clear.json", clear);
+    const ReferenceParams p = referenceParams();
+    ReferenceLayer isoA = layerA(), isoB = layerB();
+    isoA.tf = TransferFunction(parseTransferFunction(clear, "clear"));
+    isoA.style.shading = Shading::Gooch;
+    isoA.gradientEpsilon = 1e-3 * (isoA.tf.rangeMax() - isoA.tf.rangeMin());
+    isoA.style.isoCount = 1;
+    isoA.style.iso[0] = {0.6f, glm::vec4(1.0f, 0.8f, 0.3f, 0.7f)};
+    isoB.style.isoCount = 1;
+    isoB.style.iso[0] = {0.5f, glm::vec4(0.3f, 0.5f, 1.0f, 0.9f)};
+    const std::string volumes = "--volume " + dir_ + "/a.nii --tf " + dir_ +
+                                "/clear.json --shading gooch --iso 0.6:1,0.8,0.3,0.7" + b() +
+                                " --iso 0.5:0.3,0.5,1,0.9";
+    for (const char* method : {"raycast", "slice"}) {
+        const std::string m = fmt(" --method ", method);
+        const bool ranks = std::string(method) == "raycast";
+        compare(fmt("iso_intermix_", method), volumes, "--fusion intermix" + m,
+                renderReferenceFused(p, {isoA, isoB}, Fusion::Intermix), ranks, true, 44.0);
+        compare(fmt("iso_alternate_", method), volumes, "--fusion alternate" + m,
+                renderReferenceFused(p, {isoA, isoB}, Fusion::Alternate), false, true, 44.0);
+    }
+}
+
 // Each volume its own style: A lit (Phong), B flat; then A Gooch-toned with gradient opacity
-// (opaque only where |∇f| is large: the blob's flanks), B lit.
+// (opaque only where |∇f| is large: the blob's flanks), B lit; then A's gradient opacity alone.
+// Measured 57–59 dB; A's gradient opacity ignored when A is unlit (a bug this caught) 40 dB.
+// Bound: 50 dB.
 TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
     ReferenceParams p = referenceParams();
     ReferenceLayer lit = layerA();
@@ -227,7 +361,7 @@ TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
     // The host's rule: no normal below 0.1% of the transfer function's range per voxel.
     lit.gradientEpsilon = 1e-3 * (lit.tf.rangeMax() - lit.tf.rangeMin());
     compare("styles", a() + " --shading phong" + b(), "--fusion intermix",
-            renderReferenceFused(p, {lit, layerB()}, Fusion::Intermix), false);
+            renderReferenceFused(p, {lit, layerB()}, Fusion::Intermix), false, false, 50.0);
 
     const char* points = R"({"Points": [0, 0, 0.5, 0, 0.08, 1, 0.5, 0]})";
     writeText(dir_ + "/go.json", points);
@@ -243,7 +377,14 @@ TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
     compare(
         "styles_go",
         a() + " --shading gooch --gradient-opacity " + dir_ + "/go.json" + b() + " --shading phong",
-        "--fusion intermix", renderReferenceFused(p, {tone, litB}, Fusion::Intermix), false);
+        "--fusion intermix", renderReferenceFused(p, {tone, litB}, Fusion::Intermix), false, false,
+        50.0);
+    // Gradient opacity alone, unlit.
+    ReferenceLayer faded = tone;
+    faded.style.shading = Shading::None;
+    compare("styles_go_flat", a() + " --gradient-opacity " + dir_ + "/go.json" + b(),
+            "--fusion intermix", renderReferenceFused(p, {faded, layerB()}, Fusion::Intermix),
+            false, false, 50.0);
 }
 
 // A label map alone, seen along z with the lower half clipped away, so that each ray crosses
