@@ -435,6 +435,12 @@ void validateStyle(const RenderOptions& o) {
         throw Error(
             "--classification pre: several volumes are fused per sample with post-"
             "classification (the default for them); drop the flag or pass post");
+    // One volume takes the fused sample too when it is a label map or temporal.
+    if (o.classificationGiven && o.classification == Classification::Pre && (o.label || o.temporal))
+        throw Error(fmt("--classification pre: a ",
+                        o.label ? "label map" : "temporally enhanced volume",
+                        " is classified per sample (post-classification, the default for it); ",
+                        "drop the flag or pass post"));
 }
 
 }  // namespace kdswap::host

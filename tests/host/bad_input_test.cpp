@@ -465,6 +465,8 @@ TEST_F(BadInput, SeveralVolumes) {
                   "'priority'");
     expectFailure("pre", "--volume sphere:8 --volume sphere:8 --classification pre",
                   "--classification pre: several volumes are fused");
+    expectFailure("pre_label", "--volume sphere:8 --label --classification pre",
+                  "--classification pre: a label map is classified per sample");
     expectFailure("mip_four",
                   "--volume sphere:8 --projection mip --volume sphere:8 --projection mip "
                   "--volume sphere:8 --projection mip --volume sphere:8 --projection mip",
