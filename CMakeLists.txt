@@ -40,6 +40,8 @@ target_link_libraries(kdswap_nifti INTERFACE ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZL
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+# JPEG frames for the viewer (Debian's libturbojpeg0-dev: the TurboJPEG API, SIMD encoders).
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
 add_library(kdswap_warnings INTERFACE)
 target_compile_options(kdswap_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -60,7 +62,8 @@ file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(kdswap_core STATIC ${KDSWAP_CORE_SOURCES})
 target_include_directories(kdswap_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kdswap_core PUBLIC glm::glm PRIVATE kdswap_warnings OpenEXR::OpenEXR
-                      PNG::PNG ZLIB::ZLIB kdswap_nifti nlohmann_json::nlohmann_json)
+                      PNG::PNG ZLIB::ZLIB kdswap_nifti nlohmann_json::nlohmann_json
+                      PkgConfig::TURBOJPEG)
 
 # Compositor: serial reference and binary swap, MPI behind a thin communicator seam. No GL.
 file(GLOB KDSWAP_COMPOSITOR_SOURCES CONFIGURE_DEPENDS compositor/*.cpp)

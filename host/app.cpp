@@ -16,8 +16,10 @@
 
 #include "compositor/agreement.h"
 #include "compositor/communicator.h"
+#include "host/batch_source.h"
 #include "host/bench_composite.h"
 #include "host/bench_render.h"
+#include "host/control_source.h"
 #include "host/frame_loop.h"
 #include "host/setup.h"
 #include "node/render_rank.h"
@@ -64,7 +66,9 @@ int run(int argc, char** argv) {
     if (argc > 2 && std::string(argv[1]) == "bench" && std::string(argv[2]) == "render")
         return runBenchRender(argc, argv);
     if (argc > 1 && std::string(argv[1]) == "bench") return runBench(argc, argv);
-    MPI_Init(&argc, &argv);
+    // The host's control stream reads on a thread of its own; only the main thread calls MPI.
+    int provided = 0;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
     const comp::Communicator world(MPI_COMM_WORLD);
     setLogRank(world.rank(), world.rank() == kHost);
     const bool isHost = world.rank() == kHost;
@@ -139,20 +143,30 @@ int run(int argc, char** argv) {
         std::string lastFailure;
         if (isHost) {
             int status = 1;
-            Scene scene;
+            Session session;
+            std::unique_ptr<FrameSource> source;
             try {
                 for (int i = 0; i < volumes; ++i)
                     if (nonFinite[static_cast<std::size_t>(i)] > 0)
                         logWarning(fmt(host.options.volumeAt(i).volume, ": ",
                                        nonFinite[static_cast<std::size_t>(i)],
                                        " non-finite voxels (NaN/Inf) are treated as transparent"));
-                scene = resolveScene(host, data);
+                session.scene = resolveScene(host, data);
+                session.host = std::move(host);
+                session.data = std::move(data);
+                // Batch frames, or the commands of a control stream.
+                if (session.host.options.control.empty())
+                    source = std::make_unique<BatchSource>();
+                else
+                    source = std::make_unique<ControlSource>(session.host.options.control);
                 status = 0;
             } catch (const Error& e) {
                 logError(e.what());
+                source = std::make_unique<BatchSource>();
             }
-            exitCode = runHostLoop(world, host, scene, world.size() == 1 ? rank.get() : nullptr,
-                                   buffers, status, &lastFailure);
+            exitCode =
+                runHostLoop(world, session, *source, world.size() == 1 ? rank.get() : nullptr,
+                            buffers, status, &lastFailure);
         } else {
             exitCode = node::runRenderLoop(world, kHost, *rank, buffers);
         }

@@ -7,7 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "host/image_writer.h"
+#include "host/frame_source.h"
 #include "host/stats.h"
 #include "src/log.h"
 #include "src/projection.h"
@@ -278,15 +278,13 @@ FrameMessage frameMessage(const HostState& host, const Scene& scene, int frame) 
     return message;
 }
 
-int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& scene,
+int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& source,
                 node::RenderRank* local, node::FrameBuffers& buffers, int status,
                 std::string* lastFailure) {
-    const RenderOptions& o = host.options;
     const int renderRanks = world.size() == 1 ? 1 : world.size() - 1;
     std::vector<FrameStats> frames;
     int exitCode = 0;
-    ImageWriter writer;
-    for (int frame = 0;; ++frame) {
+    for (;;) {
         const auto frameStart = Clock::now();
         const double cpuStart = processCpuSeconds();
         RankFrameTimes times;
@@ -296,10 +294,10 @@ int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& s
         FrameMessage message;
         if (status != 0) {
             message.params.command = FrameCommand::Abort;
-        } else if (frame >= o.frames) {
-            message.params.command = FrameCommand::Quit;
+        } else if (std::optional<FrameMessage> next = source.next(session)) {
+            message = std::move(*next);
         } else {
-            message = frameMessage(host, scene, frame);
+            message.params.command = FrameCommand::Quit;
         }
         auto t = Clock::now();
         message.params.command = node::exchangeFrame(world, kHost, message).params.command;
@@ -330,25 +328,22 @@ int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& s
         if (message.params.fused && message.params.style.projection != Projection::Composite)
             classifyFusedProjected(message, pixels, count);
         else
-            classifyProjected(message.params.style.projection, pixels, count, scene.tf);
-        WriteOptions w;
-        w.background = o.background;
-        w.exrPixel = o.exrPixel;
-        w.exrDepth = o.depth;
-        // Written behind the next frame; a failed write shows here one frame later, and the
-        // next frame's message tells every rank to stop.
-        const std::string error = writer.submit(framePath(o.out, frame, o.frames), composited, w);
+            classifyProjected(message.params.style.projection, pixels, count, session.scene.tf);
+        FrameStats stats = summarise(message.params.frame, secondsSince(frameStart), all);
+        const std::string error = source.deliver(session, message, composited, stats);
         if (!error.empty()) {
             logError(error);
             status = 1;
         }
         all[kHost].phases[kWrite] = secondsSince(t);
         all[kHost].cpuSeconds = processCpuSeconds() - cpuStart;
-        frames.push_back(summarise(frame, secondsSince(frameStart), all));
-        if (!o.quiet) logInfo(formatFrameLine(frames.back()));
+        frames.push_back(summarise(message.params.frame, secondsSince(frameStart), all));
+        if (!session.host.options.quiet) logInfo(formatFrameLine(frames.back()));
     }
 
-    const std::string lastWrite = writer.finish();
+    const HostState& host = session.host;
+    const RenderOptions& o = host.options;
+    const std::string lastWrite = source.finish();
     if (exitCode == 0 && !lastWrite.empty()) *lastFailure = lastWrite;
     if (exitCode == 0 && lastWrite.empty()) {
         logInfo(formatRunSummary(frames));

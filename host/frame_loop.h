@@ -1,4 +1,5 @@
-// The host's frame loop. Each frame reads top to bottom: take input (the orbit's next camera),
+// The host's frame loop. Each frame reads top to bottom: take input (the source's next frame:
+// the orbit's next camera, or the control stream's commands; host/frame_source.h),
 // update the frame's parameters (styles resolved against the volume and the transfer
 // function), broadcast them, render (when the host is also the only render rank), composite,
 // deliver (the pieces into the host's frame, projections classified, the image written), and
@@ -43,6 +44,17 @@ struct VolumeData {
     std::vector<std::uint8_t> labels;  // label maps: the values present (RenderRank::labelsPresent)
 };
 
+// What the frames are made from on the host: the options and headers (which a control stream
+// changes between frames), the scene resolved from them, and what the render ranks found in the
+// volumes (to resolve the scene again).
+struct Session {
+    HostState host;
+    Scene scene;
+    std::vector<VolumeData> data;
+};
+
+class FrameSource;
+
 // Resolves the scene from the options, the volumes and their data: the default grey ramp
 // when no transfer function was given, the label and weight tables, the camera, the
 // gradient-opacity table. Warns of labels present but missing from a table. Throws
@@ -59,7 +71,7 @@ FrameMessage frameMessage(const HostState& host, const Scene& scene, int frame);
 // (the host's setup after the bricks failed). `local` is the host's own brick when it is the
 // only render rank, else nullptr. A failure after the last frame (writing --stats) goes to
 // `lastFailure`, for the final agreement of all ranks.
-int runHostLoop(const comp::Communicator& world, HostState& host, const Scene& scene,
+int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& source,
                 node::RenderRank* local, node::FrameBuffers& buffers, int status,
                 std::string* lastFailure);
 

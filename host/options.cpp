@@ -218,7 +218,17 @@ void applySceneFile(const std::string& path, RenderOptions& o) {
     text << in.rdbuf();
     const Json scene = parseJsonDocument(text.str(), path);
     if (!scene.is_object()) throw Error(fmt(path, ": expected a scene object"));
-    const std::string folder = folderOf(path);
+    applySceneJson(scene, path, folderOf(path), o);
+}
+
+void applySceneVolumeJson(const Json& v, const std::string& what, const std::string& folder,
+                          VolumeOptions& o) {
+    if (!v.is_object()) throw Error(fmt(what, ": expected a volume object"));
+    applySceneVolume(v, what, folder, o);
+}
+
+void applySceneJson(const Json& scene, const std::string& path, const std::string& folder,
+                    RenderOptions& o) {
     checkKeys(scene, path,
               {"volume", "volumes", "fusion", "transfer_function", "camera", "render", "image",
                "animation", "output", "clip"});
@@ -529,6 +539,11 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_option("--dump-images", dumpImages,
                        "Write each render rank's first-frame brick image to DIR (for "
                        "kdswap bench composite --from DIR)");
+    std::string control;
+    render->add_option("--control", control,
+                       "Take commands (camera, transfer functions, styles, render, save) from "
+                       "stdin or unix:PATH, one JSON line each, instead of rendering --frames "
+                       "(docs/control-protocol.md)");
     const StyleFlags styleFlags(render);
 
     // bench: host/app.cpp hands `kdswap bench ...` to runBench before this parser; listed
@@ -680,6 +695,11 @@ Command parseCommandLine(int argc, char** argv) {
     o.quiet = quiet;
     if (render->count("--dump-images")) o.dumpImages = dumpImages;
     o.sharedFrames = sharedFrames;
+    if (render->count("--control")) {
+        if (control != "stdin" && !(control.rfind("unix:", 0) == 0 && control.size() > 5))
+            throw Error(fmt("--control '", control, "': expected 'stdin' or 'unix:PATH'"));
+        o.control = control;
+    }
     styleFlags.apply(render, o);
     return command;
 }

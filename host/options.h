@@ -2,6 +2,7 @@
 // scene). Only the host parses them; render ranks receive what they need by broadcast.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -88,6 +89,9 @@ struct RenderOptions : VolumeOptions {
     bool sharedFrames = true;  // ranks of one node composite in place (--no-shared: messages)
     long long maxMemory = 0;   // bytes a render rank may use for its brick; 0: the default
     std::string sceneFile;     // --scene, to refuse an output path that would overwrite it
+    // --control: "stdin" or "unix:PATH" takes the frames from control commands
+    // (docs/control-protocol.md) instead of --frames; empty: batch.
+    std::string control;
 
     // How the volumes are drawn (host/style_options.h).
     RenderMethod method = RenderMethod::Raycast;
@@ -131,6 +135,12 @@ Command parseCommandLine(int argc, char** argv);
 // Applies a scene JSON file's fields to `options` (relative paths resolve against the scene's
 // folder). Throws kdswap::Error naming the file and field.
 void applySceneFile(const std::string& path, RenderOptions& options);
+// The same for a scene object already parsed (`what` names it in messages; fields absent stay
+// as they are), and for one volume object (docs/scene-format.md) applied to one volume.
+void applySceneJson(const nlohmann::json& scene, const std::string& what, const std::string& folder,
+                    RenderOptions& options);
+void applySceneVolumeJson(const nlohmann::json& volume, const std::string& what,
+                          const std::string& folder, VolumeOptions& options);
 
 // Output path of frame `frame` of `frames`: "out.png" stays for one frame; a sequence becomes
 // "out_0000.png", "out_0001.png", ...

@@ -119,6 +119,23 @@ Setup decodeSetup(const std::vector<char>& bytes) {
     return s;
 }
 
+void loadVolumeTables(const VolumeOptions& v, HostVolume& hv) {
+    hv.tfGiven = false;
+    if (!v.transferFunction.empty()) {
+        hv.tfSpec = readTransferFunction(v.transferFunction);
+        hv.tfGiven = true;
+    } else if (!v.transferFunctionJson.empty()) {
+        hv.tfSpec = parseTransferFunction(v.transferFunctionJson, v.transferFunctionWhat);
+        hv.tfGiven = true;
+    }
+    hv.labels = v.label && !v.labelTable.empty() ? readLabelTable(v.labelTable, kMaxLabels - 1)
+                                                 : LabelTable{};
+    hv.weight =
+        !v.weightFile.empty() ? readOpacityPoints(v.weightFile) : std::vector<OpacityPoint>{};
+    hv.temporalOpacity = !v.temporalOpacity.empty() ? readOpacityPoints(v.temporalOpacity)
+                                                    : std::vector<OpacityPoint>{};
+}
+
 Setup hostSetup(int argc, char** argv, HostState& state) {
     Setup setup;
     const Command command = parseCommandLine(argc, argv);
@@ -197,17 +214,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
         HostVolume hv;
         hv.placed = placed[static_cast<std::size_t>(i)];
         hv.steps = stepCounts[static_cast<std::size_t>(i)];
-        if (!v.transferFunction.empty()) {
-            hv.tfSpec = readTransferFunction(v.transferFunction);
-            hv.tfGiven = true;
-        } else if (!v.transferFunctionJson.empty()) {
-            hv.tfSpec = parseTransferFunction(v.transferFunctionJson, v.transferFunctionWhat);
-            hv.tfGiven = true;
-        }
-        if (v.label && !v.labelTable.empty())
-            hv.labels = readLabelTable(v.labelTable, kMaxLabels - 1);
-        if (!v.weightFile.empty()) hv.weight = readOpacityPoints(v.weightFile);
-        if (!v.temporalOpacity.empty()) hv.temporalOpacity = readOpacityPoints(v.temporalOpacity);
+        loadVolumeTables(v, hv);
         state.volumes.push_back(std::move(hv));
     }
     setup.status = kSetupRender;

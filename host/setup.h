@@ -53,6 +53,11 @@ struct HostState {
     }
 };
 
+// Reads what the options name for one volume's classification: its transfer function (a
+// preset, a file or the scene's inline object; none: the default ramp, set once the data
+// range is known), label table, weight map and temporal opacity map. Throws kdswap::Error.
+void loadVolumeTables(const VolumeOptions& options, HostVolume& volume);
+
 // Parses, validates and checks the volume header (`kdswap info` runs here). Throws
 // kdswap::Error with one line for bad input.
 Setup hostSetup(int argc, char** argv, HostState& state);

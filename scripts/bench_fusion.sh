@@ -22,6 +22,7 @@ printf '%-44s %10s %10s\n' "2 fused, the second hidden" $(bench --volume $T/ch2b
 printf '%-44s %10s %10s\n' "3 fused (+ aal labels)" \
     $(bench --volume $T/ch2bet.nii.gz --tf mri --volume $T/aal.nii.gz --label)
 
+mkdir -p build/data
 [ -f build/data/double-gyre.nii ] || scripts/make_double_gyre.py build/data/double-gyre.nii
 mpi=(mpirun --oversubscribe --bind-to none -np 5)
 [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)

@@ -85,4 +85,45 @@ Camera azimuth(const Camera& camera, double degrees) {
     return c;
 }
 
+namespace {
+
+// v rotated by angle a about unit axis k (Rodrigues): v cos a + (k × v) sin a + k (k·v)(1 − cos a).
+glm::dvec3 rotated(const glm::dvec3& v, const glm::dvec3& k, double a) {
+    return v * std::cos(a) + glm::cross(k, v) * std::sin(a) +
+           k * glm::dot(k, v) * (1.0 - std::cos(a));
+}
+
+}  // namespace
+
+Camera elevation(const Camera& camera, double degrees) {
+    const glm::dvec3 v = camera.position - camera.focalPoint;
+    const glm::dvec3 right = glm::normalize(glm::cross(-v, camera.viewUp));
+    Camera c = camera;
+    // About −right (vtkCamera::Elevation): a positive angle moves the camera up.
+    c.position = camera.focalPoint + rotated(v, -right, radians(degrees));
+    // View up orthogonal to the new direction: up = right × forward.
+    c.viewUp = glm::normalize(glm::cross(right, camera.focalPoint - c.position));
+    return c;
+}
+
+Camera dolly(const Camera& camera, double factor) {
+    Camera c = camera;
+    if (camera.parallelProjection)
+        c.parallelScale = camera.parallelScale / factor;
+    else
+        c.position = camera.focalPoint + (camera.position - camera.focalPoint) / factor;
+    return c;
+}
+
+Camera pan(const Camera& camera, double dx, double dy) {
+    const CameraFrame f = cameraFrame(camera, 1.0);
+    const double distance = glm::length(camera.focalPoint - camera.position);
+    const double half = camera.parallelProjection ? f.halfHeight : f.halfHeight * distance;
+    const glm::dvec3 shift = half * (dx * f.right + dy * f.up);
+    Camera c = camera;
+    c.position += shift;
+    c.focalPoint += shift;
+    return c;
+}
+
 }  // namespace kdswap

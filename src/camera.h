@@ -69,5 +69,15 @@ inline glm::dvec2 pixelNdc(int px, int py, int width, int height) {
 // Rotates the camera position about the focal point around the view-up vector as given, not
 // orthogonalised to the view (vtkCamera::Azimuth, which ParaView and VTK scripts use).
 Camera azimuth(const Camera& camera, double degrees);
+// Rotates the position about the focal point around the view's right axis (view direction ×
+// view up), then makes view up orthogonal to the new view direction (vtkCamera::Elevation
+// followed by OrthogonalizeViewUp, as ParaView's interactor does).
+Camera elevation(const Camera& camera, double degrees);
+// Moves towards the focal point by `factor` (> 1 nearer: distance / factor), or, with a
+// parallel projection, divides the parallel scale by it (vtkCamera::Dolly; ParaView's zoom).
+Camera dolly(const Camera& camera, double factor);
+// Moves position and focal point together in the view plane by (dx, dy) times the view's
+// half-height at the focal point (x right, y up).
+Camera pan(const Camera& camera, double dx, double dy);
 
 }  // namespace kdswap

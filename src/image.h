@@ -79,6 +79,10 @@ struct WriteOptions {
 // Writes by extension (.png or .exr; anything else throws kdswap::Error) via a temporary
 // file renamed into place.
 void writeImage(const std::string& path, const Image& image, const WriteOptions& options = {});
+// In memory, for the viewer: 8-bit RGB over `background` as a PNG (libpng, fast deflate) or a
+// JPEG (libturbojpeg, 4:2:0, `quality` 1–100). Throw kdswap::Error on an encoder failure.
+std::vector<unsigned char> encodePng(const Image& image, const glm::vec3& background);
+std::vector<unsigned char> encodeJpeg(const Image& image, const glm::vec3& background, int quality);
 // Reads a PNG (as straight RGBA8 → premultiplied float) or an EXR (RGBA, and Z if present).
 Image readImage(const std::string& path);
 

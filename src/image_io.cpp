@@ -10,6 +10,7 @@
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <png.h>
+#include <turbojpeg.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -57,9 +58,16 @@ void pngError(png_structp png, png_const_charp message) {
 
 void pngWarning(png_structp, png_const_charp) {}  // e.g. unknown chunks: not worth a log line
 
-// Writes 8-bit RGB rows. Returns false with j.message set on a libpng error.
+void pngAppend(png_structp png, png_bytep data, png_size_t length) {
+    auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+    out->insert(out->end(), data, data + length);
+}
+void pngFlushNothing(png_structp) {}
+
+// Writes 8-bit RGB rows to `file`, or appended to `memory` when file is null. Returns false with
+// j.message set on a libpng error.
 bool pngWriteRows(PngJump& j, std::FILE* file, png_uint_32 width, png_uint_32 height,
-                  png_bytep* rows) {
+                  png_bytep* rows, std::vector<unsigned char>* memory = nullptr) {
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &j, pngError, pngWarning);
     if (!png) {
         std::snprintf(j.message, sizeof(j.message), "out of memory");
@@ -71,7 +79,10 @@ bool pngWriteRows(PngJump& j, std::FILE* file, png_uint_32 width, png_uint_32 he
         return false;
     }
     if (!info) png_error(png, "out of memory");
-    png_init_io(png, file);
+    if (file)
+        png_init_io(png, file);
+    else
+        png_set_write_fn(png, memory, pngAppend, pngFlushNothing);
     // Fast deflate and one row filter (SUB) instead of libpng's adaptive choice among five:
     // a 512² frame writes in ~3 ms instead of ~40 (level 6, adaptive) for files ~15% larger.
     png_set_compression_level(png, 2);
@@ -136,22 +147,32 @@ bool pngReadRows(PngJump& j, PngReader& r, png_bytep* rows) {
 
 // ---- writers into an open temporary path; they throw kdswap::Error on failure ----
 
-void writePng(const std::string& tmpPath, const std::string& path, const Image& image,
-              const WriteOptions& options) {
-    // Over the background: out = C + (1 − α)·bg, clamped, rounded to nearest of 255 steps.
+// 8-bit RGB rows over the background: out = C + (1 − α)·bg, clamped, rounded to nearest of 255
+// steps.
+std::vector<png_byte> rgb8(const Image& image, const glm::vec3& background,
+                           std::vector<png_bytep>* rows) {
     const int w = image.width(), h = image.height();
     std::vector<png_byte> pixels(static_cast<std::size_t>(w) * h * 3);
-    std::vector<png_bytep> rows(h);
+    rows->resize(static_cast<std::size_t>(h));
     for (int y = 0; y < h; ++y) {
-        rows[y] = pixels.data() + static_cast<std::size_t>(y) * w * 3;
+        png_bytep row = pixels.data() + static_cast<std::size_t>(y) * w * 3;
+        (*rows)[static_cast<std::size_t>(y)] = row;
         for (int x = 0; x < w; ++x) {
             const glm::vec4 c = image.at(x, y);
             for (int k = 0; k < 3; ++k) {
-                const float v = std::clamp(c[k] + (1.0f - c.a) * options.background[k], 0.0f, 1.0f);
-                rows[y][3 * x + k] = static_cast<png_byte>(v * 255.0f + 0.5f);
+                const float v = std::clamp(c[k] + (1.0f - c.a) * background[k], 0.0f, 1.0f);
+                row[3 * x + k] = static_cast<png_byte>(v * 255.0f + 0.5f);
             }
         }
     }
+    return pixels;
+}
+
+void writePng(const std::string& tmpPath, const std::string& path, const Image& image,
+              const WriteOptions& options) {
+    const int w = image.width(), h = image.height();
+    std::vector<png_bytep> rows;
+    const std::vector<png_byte> pixels = rgb8(image, options.background, &rows);
     std::FILE* file = std::fopen(tmpPath.c_str(), "wb");
     if (!file) throw Error(fmt(path, ": cannot write: ", std::strerror(errno)));
     PngJump j;
@@ -305,6 +326,36 @@ void writeImage(const std::string& path, const Image& image, const WriteOptions&
 
 Image readImage(const std::string& path) {
     return formatOf(path) == Format::Png ? readPng(path) : readExr(path);
+}
+
+std::vector<unsigned char> encodePng(const Image& image, const glm::vec3& background) {
+    std::vector<png_bytep> rows;
+    const std::vector<png_byte> pixels = rgb8(image, background, &rows);
+    std::vector<unsigned char> out;
+    PngJump j;
+    if (!pngWriteRows(j, nullptr, static_cast<png_uint_32>(image.width()),
+                      static_cast<png_uint_32>(image.height()), rows.data(), &out))
+        throw Error(fmt("PNG encoding: ", j.message));
+    return out;
+}
+
+std::vector<unsigned char> encodeJpeg(const Image& image, const glm::vec3& background,
+                                      int quality) {
+    std::vector<png_bytep> rows;
+    std::vector<png_byte> pixels = rgb8(image, background, &rows);
+    tjhandle tj = tjInitCompress();
+    if (!tj) throw Error("JPEG encoding: cannot start libturbojpeg");
+    unsigned char* jpeg = nullptr;
+    unsigned long size = 0;
+    const int status = tjCompress2(tj, pixels.data(), image.width(), 0, image.height(), TJPF_RGB,
+                                   &jpeg, &size, TJSAMP_420, quality, TJFLAG_FASTDCT);
+    std::vector<unsigned char> out;
+    if (status == 0) out.assign(jpeg, jpeg + size);
+    const std::string reason = status == 0 ? "" : tjGetErrorStr2(tj);
+    tjFree(jpeg);
+    tjDestroy(tj);
+    if (status != 0) throw Error(fmt("JPEG encoding: ", reason));
+    return out;
 }
 
 }  // namespace kdswap

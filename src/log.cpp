@@ -1,6 +1,8 @@
-// Rank-tagged log lines on stderr (errors, warnings) and stdout (info).
+// Rank-tagged log lines on stderr (errors, warnings) and stdout (info, unless stdout carries
+// control replies).
 #include "src/log.h"
 
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 
@@ -8,6 +10,7 @@ namespace kdswap {
 namespace {
 int gRank = 0;
 bool gPrintInfo = true;
+std::atomic<bool> gInfoToStderr{false};
 
 void emit(std::FILE* stream, const char* level, const std::string& message) {
     std::fprintf(stream, "kdswap[%d] %s: %s\n", gRank, level, message.c_str());
@@ -23,8 +26,10 @@ void setLogRank(int rank, bool printInfo) {
 int logRank() { return gRank; }
 
 void logInfo(const std::string& message) {
-    if (gPrintInfo) emit(stdout, "info", message);
+    if (gPrintInfo) emit(gInfoToStderr ? stderr : stdout, "info", message);
 }
+
+void setInfoToStderr(bool toStderr) { gInfoToStderr = toStderr; }
 
 void logWarning(const std::string& message) { emit(stderr, "warning", message); }
 

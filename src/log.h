@@ -21,6 +21,8 @@ void setLogRank(int rank, bool printInfo);
 int logRank();
 
 void logInfo(const std::string& message);
+// Info lines go to stderr instead of stdout (while stdout carries control replies).
+void setInfoToStderr(bool toStderr);
 void logWarning(const std::string& message);
 void logError(const std::string& message);
 

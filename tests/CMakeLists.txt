@@ -42,6 +42,7 @@ string(JOIN " " KDSWAP_MPIEXEC_FLAG_STRING ${KDSWAP_MPIEXEC_FLAGS})
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 kdswap_test_binary(test_src src kdswap_core test_main.cpp)
+target_link_libraries(test_src PRIVATE PkgConfig::TURBOJPEG)
 kdswap_test_binary(test_compositor compositor kdswap_compositor mpi_test_main.cpp)
 kdswap_test_binary(test_node node kdswap_node test_main.cpp)
 kdswap_test_binary(test_host host kdswap_host test_main.cpp)
@@ -53,6 +54,7 @@ kdswap_unit_test(node_unit test_node "*" unit)
 kdswap_unit_test(host_unit test_host "Unit*" unit)
 kdswap_unit_test(host_golden test_host "Golden*" "golden;mpi")
 kdswap_unit_test(host_badinput test_host "BadInput*" badinput)
+kdswap_unit_test(host_control test_host "Control*" "control;mpi")
 
 # The sources follow the root .clang-format (skipped where clang-format is not installed).
 find_program(KDSWAP_CLANG_FORMAT clang-format)

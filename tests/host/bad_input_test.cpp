@@ -460,6 +460,12 @@ TEST_F(BadInput, SeveralVolumes) {
                   "--volume sphere:8 --volume sphere:8 --volume sphere:8 --volume sphere:8 "
                   "--volume sphere:8",
                   "--volume: 5 volumes; expected at most 4");
+    expectFailure("control_spec", "--volume sphere:8 --control tcp:80",
+                  "--control 'tcp:80': expected 'stdin' or 'unix:PATH'");
+    expectFailure(
+        "control_exists",
+        "--volume sphere:8 --control unix:" + std::string(KDSWAP_SOURCE_DIR) + "/README.md",
+        "README.md exists; expected a path for a new socket");
     expectFailure("fusion_name", "--volume sphere:8 --volume sphere:8 --fusion blend",
                   "--fusion 'blend': expected 'alternate', 'intermix', 'weight', 'channels' or "
                   "'priority'");

@@ -255,5 +255,32 @@ TEST(Camera, ValidationNamesTheProblem) {
     EXPECT_NE(message(scale).find("parallel_scale 0"), std::string::npos);
 }
 
+// The viewer's moves against closed forms: from (0, 0, 5) looking at the origin with view up +y,
+// elevation +90° puts the camera above, at (0, 5, 0), with view up −z (the far side is up, as in
+// VTK); dolly 2 halves the distance (or the parallel scale); a pan of half a view height moves
+// both points by 0.5·tan(15°)·5 along +x for a 30° view angle.
+TEST(Camera, ElevationDollyPanMatchClosedForms) {
+    Camera c;
+    c.position = {0, 0, 5};
+    c.viewAngle = 30;
+    const Camera up = elevation(c, 90);
+    EXPECT_NEAR(glm::length(up.position - glm::dvec3(0, 5, 0)), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(up.viewUp - glm::dvec3(0, 0, -1)), 0.0, 1e-12);
+    const Camera down = elevation(c, -30);
+    EXPECT_NEAR(down.position.y, -5 * std::sin(M_PI / 6), 1e-12);
+    EXPECT_NEAR(glm::dot(down.viewUp, down.focalPoint - down.position), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(dolly(c, 2).position - glm::dvec3(0, 0, 2.5)), 0.0, 1e-12);
+    Camera ortho = c;
+    ortho.parallelProjection = true;
+    ortho.parallelScale = 3;
+    EXPECT_DOUBLE_EQ(dolly(ortho, 2).parallelScale, 1.5);
+    EXPECT_EQ(dolly(ortho, 2).position, ortho.position);
+    const Camera moved = pan(c, 0.5, 0);
+    const double shift = 0.5 * std::tan(M_PI / 12) * 5;
+    EXPECT_NEAR(glm::length(moved.position - glm::dvec3(shift, 0, 5)), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(moved.focalPoint - glm::dvec3(shift, 0, 0)), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(pan(c, 0, 1).focalPoint - glm::dvec3(0, 2 * shift, 0)), 0.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace kdswap

@@ -2,6 +2,7 @@
 // over the background; EXR float: exactly; EXR half: half's relative precision), unknown
 // extensions are refused, and a failed write leaves nothing in the directory.
 #include <gtest/gtest.h>
+#include <turbojpeg.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -121,6 +122,52 @@ void writeRawPng(const std::string& path, int w, int h, int bitDepth, int colorT
     ASSERT_NE(f, nullptr);
     std::fwrite(out.data(), 1, out.size(), f);
     std::fclose(f);
+}
+
+// The viewer's in-memory PNG is the file writeImage writes, byte for byte.
+TEST(ImageIo, EncodedPngIsTheWrittenFile) {
+    const TmpDir tmp("png_memory");
+    const Image img = randomImage(41, 19, 3);
+    WriteOptions options;
+    options.background = glm::vec3(0.1f, 0.2f, 0.3f);
+    writeImage(tmp.path + "/file.png", img, options);
+    std::FILE* f = std::fopen((tmp.path + "/file.png").c_str(), "rb");
+    ASSERT_NE(f, nullptr);
+    std::vector<unsigned char> file;
+    for (int c; (c = std::fgetc(f)) != EOF;) file.push_back(static_cast<unsigned char>(c));
+    std::fclose(f);
+    EXPECT_EQ(encodePng(img, options.background), file);
+}
+
+// The viewer's JPEG decodes (libturbojpeg) to the composite over the background within what
+// 4:2:0 quality-90 coding loses on a smooth image: mean error ≤ 2/255, max ≤ 24/255. A JPEG of
+// the wrong image, rows flipped or channels swapped, errs by far more.
+TEST(ImageIo, EncodedJpegDecodesToTheComposite) {
+    Image img(64, 48);
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x) {
+            const float a = 0.5f + 0.5f * x / 63.0f;
+            img.at(x, y) = glm::vec4(a * y / 47.0f, a * 0.5f, a * (1.0f - x / 63.0f), a);
+        }
+    const glm::vec3 bg(0.0f, 0.1f, 0.2f);
+    const std::vector<unsigned char> jpeg = encodeJpeg(img, bg, 90);
+    ASSERT_GT(jpeg.size(), 100u);
+    tjhandle tj = tjInitDecompress();
+    std::vector<unsigned char> rgb(64 * 48 * 3);
+    ASSERT_EQ(tjDecompress2(tj, jpeg.data(), jpeg.size(), rgb.data(), 64, 0, 48, TJPF_RGB, 0), 0);
+    tjDestroy(tj);
+    double sum = 0.0, worst = 0.0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x)
+            for (int k = 0; k < 3; ++k) {
+                const glm::vec4 c = img.at(x, y);
+                const double want = std::clamp(c[k] + (1.0f - c.a) * bg[k], 0.0f, 1.0f);
+                const double e = std::abs(rgb[(y * 64 + x) * 3 + k] / 255.0 - want);
+                sum += e;
+                worst = std::max(worst, e);
+            }
+    EXPECT_LE(sum / (64 * 48 * 3), 2.0 / 255.0);
+    EXPECT_LE(worst, 24.0 / 255.0);
 }
 
 TEST(ImageIo, ReadsGrayRgbRgbaAt8And16BitsTopRowFirst) {

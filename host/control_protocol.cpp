@@ -1,0 +1,165 @@
+// Parsing and checking control messages (see control_protocol.h).
+#include "host/control_protocol.h"
+
+#include <cctype>
+#include <cmath>
+
+#include "host/parse_helpers.h"
+#include "src/json_document.h"
+#include "src/log.h"
+#include "src/render_style.h"
+
+namespace kdswap::host {
+namespace {
+
+// A finite number within [lo, hi].
+double bounded(const Json& j, const std::string& what, double lo, double hi) {
+    const double v = number(j, what);
+    if (!(v >= lo && v <= hi))
+        throw Error(fmt(what, " ", v, ": expected a number in [", lo, ", ", hi, "]"));
+    return v;
+}
+
+// Keys a message's object may hold; those a running session cannot change get their reason.
+void checkSessionKeys(const Json& object, const std::string& what,
+                      std::initializer_list<const char*> allowed,
+                      std::initializer_list<const char*> fixed) {
+    for (const char* key : fixed)
+        if (object.contains(key))
+            throw Error(fmt(what, ".", key,
+                            ": fixed when the session starts (the render ranks hold ",
+                            "the data); start a new session to change it"));
+    checkKeys(object, what, allowed);
+}
+
+}  // namespace
+
+ControlCommand parseControlCommand(std::string_view line, Json* id) {
+    *id = nullptr;
+    if (line.size() > kMaxTableMessage)
+        throw Error(fmt("control: message of ", line.size(), " bytes: expected at most ",
+                        kMaxTableMessage));
+    const Json m = parseJsonDocument(std::string(line), "control");
+    if (!m.is_object()) throw Error("control: expected a JSON object {\"cmd\": …}");
+    if (m.contains("id")) {
+        const Json& i = m["id"];
+        if (!(i.is_string() || i.is_number_integer() || i.is_null()) ||
+            (i.is_string() && i.get<std::string>().size() > 256))
+            throw Error("control: id: expected an integer or a string of at most 256 bytes");
+        *id = i;
+    }
+    if (!m.contains("cmd")) throw Error("control: missing field 'cmd'");
+    const std::string cmd = string(m["cmd"], "control: cmd");
+    const std::string what = "control: " + cmd;
+    // Only a transfer function may make a message long.
+    const char* holder = cmd == "set" ? "scene" : cmd == "volume" ? "set" : nullptr;
+    if (line.size() > kMaxMessage && !(holder && m.contains(holder) && m[holder].is_object() &&
+                                       m[holder].contains("transfer_function")))
+        throw Error(fmt(what, ": message of ", line.size(), " bytes: expected at most ",
+                        kMaxMessage, " (", kMaxTableMessage, " with a transfer function)"));
+    ControlCommand c;
+    c.id = *id;
+    if (cmd == "render" || cmd == "get" || cmd == "quit") {
+        checkKeys(m, what, {"cmd", "id"});
+        c.kind = cmd == "render" ? ControlKind::Render
+                 : cmd == "get"  ? ControlKind::Get
+                                 : ControlKind::Quit;
+    } else if (cmd == "save") {
+        checkKeys(m, what, {"cmd", "id", "file"});
+        if (!m.contains("file")) throw Error(fmt(what, ": missing field 'file'"));
+        c.kind = ControlKind::Save;
+        c.file = string(m["file"], what + ".file");
+        // A plain name, written into the output folder: nothing that climbs or hides.
+        bool plain = !c.file.empty() && c.file.size() <= 128 && c.file[0] != '.';
+        for (char ch : c.file)
+            plain = plain && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' ||
+                              ch == '_' || ch == '-');
+        const auto ends = [&](const char* ext) {
+            const std::string e(ext);
+            return c.file.size() > e.size() &&
+                   c.file.compare(c.file.size() - e.size(), e.size(), e) == 0;
+        };
+        if (!plain || !(ends(".png") || ends(".exr")))
+            throw Error(fmt(what, ".file '", c.file, "': expected a plain file name of letters, ",
+                            "digits, '.', '_' and '-' ending in .png or .exr (it is written into ",
+                            "the output folder)"));
+    } else if (cmd == "set") {
+        checkKeys(m, what, {"cmd", "id", "scene"});
+        if (!m.contains("scene") || !m["scene"].is_object())
+            throw Error(fmt(what, ": expected \"scene\": {…} with the scene fields to change"));
+        c.kind = ControlKind::Set;
+        c.body = m["scene"];
+        checkSessionKeys(c.body, what + ".scene",
+                         {"fusion", "transfer_function", "camera", "render", "clip", "image"},
+                         {"volume", "volumes", "animation", "output"});
+        if (c.body.contains("render") && c.body["render"].is_object() &&
+            c.body["render"].contains("brick_res"))
+            throw Error(fmt(what, ".scene.render.brick_res: fixed when the session starts (the ",
+                            "render ranks hold the data); start a new session to change it"));
+    } else if (cmd == "volume") {
+        checkKeys(m, what, {"cmd", "id", "volume", "set"});
+        if (!m.contains("volume") || !m.contains("set") || !m["set"].is_object())
+            throw Error(fmt(what, ": expected \"volume\": N (from 1) and \"set\": {…}"));
+        c.kind = ControlKind::Volume;
+        c.volume = static_cast<int>(bounded(m["volume"], what + ".volume", 1, kMaxVolumes)) - 1;
+        if (!m["volume"].is_number_integer())
+            throw Error(fmt(what, ".volume: expected an integer from 1"));
+        c.body = m["set"];
+        checkSessionKeys(c.body, what + ".set",
+                         {"style", "transfer_function", "visible", "time", "label", "weight_by"},
+                         {"path", "raw", "transform", "series", "temporal", "brick_res"});
+    } else if (cmd == "camera") {
+        checkKeys(
+            m, what,
+            {"cmd", "id", "reset", "azimuth", "elevation", "zoom", "pan", "position", "focal_point",
+             "view_up", "view_angle", "parallel_projection", "parallel_scale"});
+        c.kind = ControlKind::Camera;
+        if (m.contains("reset")) c.reset = boolean(m["reset"], what + ".reset");
+        if (m.contains("azimuth")) c.azimuth = bounded(m["azimuth"], what + ".azimuth", -360, 360);
+        if (m.contains("elevation"))
+            c.elevation = bounded(m["elevation"], what + ".elevation", -360, 360);
+        if (m.contains("zoom")) c.zoom = bounded(m["zoom"], what + ".zoom", 1e-3, 1e3);
+        if (m.contains("pan")) {
+            const auto p = numbers(m["pan"], what + ".pan", 2, "[dx, dy]");
+            for (double v : p)
+                if (!(std::abs(v) <= 100))
+                    throw Error(fmt(what, ".pan: expected [dx, dy] within ±100 view half-heights"));
+            c.panX = p[0], c.panY = p[1];
+        }
+        for (const char* key : {"position", "focal_point", "view_up", "view_angle",
+                                "parallel_projection", "parallel_scale"})
+            if (m.contains(key)) c.body[key] = m[key];
+        if (c.body.contains("view_angle"))
+            bounded(c.body["view_angle"], what + ".view_angle", 1e-3, 179);
+        if (c.body.contains("parallel_scale"))
+            bounded(c.body["parallel_scale"], what + ".parallel_scale", 1e-9, 1e12);
+    } else if (cmd == "time") {
+        checkKeys(m, what, {"cmd", "id", "step", "volume"});
+        if (!m.contains("step")) throw Error(fmt(what, ": missing field 'step'"));
+        c.kind = ControlKind::Time;
+        c.step = integer(m["step"], what + ".step");
+        if (c.step < 0) throw Error(fmt(what, ".step ", c.step, ": expected a step from 0"));
+        if (m.contains("volume")) {
+            c.volume = integer(m["volume"], what + ".volume") - 1;
+            if (c.volume < 0 || c.volume >= kMaxVolumes)
+                throw Error(fmt(what, ".volume: expected 1 to ", kMaxVolumes));
+        }
+    } else {
+        throw Error(fmt("control: cmd '", cmd, "': expected render, save, set, volume, camera, ",
+                        "time, get or quit"));
+    }
+    return c;
+}
+
+std::string controlReply(const Json& id, Json fields) {
+    Json reply = {{"id", id}, {"ok", true}};
+    for (auto& [key, value] : fields.items()) reply[key] = value;
+    return reply.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+std::string controlError(const Json& id, const std::string& error) {
+    const Json reply = {{"id", id}, {"ok", false}, {"error", error}};
+    return reply.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+}  // namespace kdswap::host

@@ -1,0 +1,191 @@
+// The control source (see control_source.h).
+#include "host/control_source.h"
+
+#include "host/batch_source.h"
+#include "host/parse_helpers.h"
+#include "host/style_options.h"
+#include "src/log.h"
+
+namespace kdswap::host {
+namespace {
+
+Json vec(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
+
+Json cameraJson(const Camera& c) {
+    Json j = {{"position", vec(c.position)},
+              {"focal_point", vec(c.focalPoint)},
+              {"view_up", vec(c.viewUp)},
+              {"parallel_projection", c.parallelProjection}};
+    if (c.parallelProjection)
+        j["parallel_scale"] = c.parallelScale;
+    else
+        j["view_angle"] = c.viewAngle;
+    return j;
+}
+
+// What a running session cannot change per volume: whether it is a label map, and whether the
+// frames take the fused sample (the render ranks set both up with the data).
+void checkFixed(const HostState& before, const HostState& after) {
+    for (int i = 0; i < before.options.volumeCount(); ++i)
+        if (before.options.volumeAt(i).label != after.options.volumeAt(i).label)
+            throw Error(fmt("control: volume ", i + 1, ".label: whether a volume is a label map ",
+                            "is fixed when the session starts"));
+    if (before.fused() != after.fused())
+        throw Error(
+            "control: visible: a lone volume started visible renders without the fused "
+            "sample and cannot be hidden (start it with --hidden, or beside another volume)");
+}
+
+}  // namespace
+
+std::string saveFolder(const RenderOptions& o) {
+    const auto slash = o.out.find_last_of('/');
+    return slash == std::string::npos ? "." : o.out.substr(0, slash == 0 ? 1 : slash);
+}
+
+Json applyControl(Session& session, const ControlCommand& c) {
+    const int volumes = session.host.options.volumeCount();
+    if (c.kind == ControlKind::Get) {
+        Json list = Json::array();
+        for (int i = 0; i < volumes; ++i) {
+            const VolumeOptions& v = session.host.options.volumeAt(i);
+            list.push_back(
+                {{"path", v.volume},
+                 {"label", v.label},
+                 {"visible", v.visible},
+                 {"time", v.time},
+                 {"steps", session.host.volumes[static_cast<std::size_t>(i)].steps},
+                 {"range", Json::array({session.data[static_cast<std::size_t>(i)].min,
+                                        session.data[static_cast<std::size_t>(i)].max})}});
+        }
+        const RenderOptions& o = session.host.options;
+        return {{"camera", cameraJson(session.scene.baseCamera)},
+                {"volumes", list},
+                {"fusion", fusionName(o.fusion)},
+                {"size", Json::array({o.width, o.height})},
+                {"method", methodName(o.method)}};
+    }
+    HostState candidate = session.host;
+    RenderOptions& o = candidate.options;
+    const std::string cwd = ".";
+    switch (c.kind) {
+        case ControlKind::Set:
+            applySceneJson(c.body, "control: set.scene", cwd, o);
+            break;
+        case ControlKind::Volume: {
+            if (c.volume >= volumes)
+                throw Error(fmt("control: volume ", c.volume + 1, ": the session has ", volumes,
+                                " volume", volumes > 1 ? "s" : ""));
+            applySceneVolumeJson(c.body, fmt("control: volume ", c.volume + 1), cwd,
+                                 o.volumeAt(c.volume));
+            break;
+        }
+        case ControlKind::Camera: {
+            Camera cam = session.scene.baseCamera;
+            if (c.reset) {
+                o.cameraGiven = {};
+                cam = resetCamera(candidate.volume.worldBox(), o.camera, o.cameraGiven);
+            }
+            if (!c.body.empty()) {
+                RenderOptions absolute;
+                absolute.camera = cam;
+                applySceneJson(Json{{"camera", c.body}}, "control: camera", cwd, absolute);
+                cam = absolute.camera;
+            }
+            if (c.azimuth != 0.0) cam = azimuth(cam, c.azimuth);
+            if (c.elevation != 0.0) cam = elevation(cam, c.elevation);
+            if (c.zoom != 1.0) cam = dolly(cam, c.zoom);
+            if (c.panX != 0.0 || c.panY != 0.0) cam = pan(cam, c.panX, c.panY);
+            validateCamera(cam, "control: camera");
+            o.camera = cam;
+            o.cameraGiven = {true, true, true, true};
+            break;
+        }
+        case ControlKind::Time: {
+            // One volume, or every time series.
+            if (c.volume >= volumes)
+                throw Error(fmt("control: time.volume ", c.volume + 1, ": the session has ",
+                                volumes, " volume", volumes > 1 ? "s" : ""));
+            int series = 0;
+            for (int i = 0; i < volumes; ++i) {
+                const int steps = candidate.volumes[static_cast<std::size_t>(i)].steps;
+                if (c.volume >= 0 ? i != c.volume : steps < 2) continue;
+                if (c.step >= steps)
+                    throw Error(fmt("control: time.step ", c.step, ": volume ", i + 1, " has ",
+                                    steps, " step", steps > 1 ? "s" : "", ", expected 0 to ",
+                                    steps - 1));
+                o.volumeAt(i).time = c.step;
+                ++series;
+            }
+            if (series == 0) throw Error("control: time: no volume is a time series");
+            break;
+        }
+        default:
+            KDSWAP_CHECK(false);
+    }
+    // Checked as a new scene would be, then swapped in whole.
+    validateOptions(o);
+    validateStyle(o);
+    checkFixed(session.host, candidate);
+    for (int i = 0; i < volumes; ++i)
+        loadVolumeTables(o.volumeAt(i), candidate.volumes[static_cast<std::size_t>(i)]);
+    Scene scene = resolveScene(candidate, session.data);
+    session.host = std::move(candidate);
+    session.scene = std::move(scene);
+    if (c.kind == ControlKind::Camera) return {{"camera", cameraJson(session.scene.baseCamera)}};
+    return Json::object();
+}
+
+ControlSource::ControlSource(const std::string& spec) : stream_(spec) {}
+
+std::optional<FrameMessage> ControlSource::next(Session& session) {
+    for (;;) {
+        std::optional<ControlStream::Line> line = stream_.next();
+        if (!line) return std::nullopt;  // the input ended
+        Json id;
+        try {
+            if (line->bytes > kMaxTableMessage)
+                throw Error(fmt("control: message of ", line->bytes, " bytes: expected at most ",
+                                kMaxTableMessage));
+            const ControlCommand c = parseControlCommand(line->text, &id);
+            if (c.kind == ControlKind::Quit) {
+                stream_.reply(*line, controlReply(id, Json::object()));
+                return std::nullopt;
+            }
+            if (c.kind == ControlKind::Render || c.kind == ControlKind::Save) {
+                pending_ = Pending{*line, c};
+                FrameMessage m = frameMessage(session.host, session.scene, 0);
+                m.params.frame = frames_++;
+                return m;
+            }
+            stream_.reply(*line, controlReply(id, applyControl(session, c)));
+        } catch (const Error& e) {
+            stream_.reply(*line, controlError(id, e.what()));
+        }
+    }
+}
+
+std::string ControlSource::deliver(const Session& session, const FrameMessage& message,
+                                   const comp::Frame& frame, const FrameStats& stats) {
+    KDSWAP_CHECK(pending_.has_value());
+    const Pending p = *pending_;
+    pending_.reset();
+    Json fields = {{"frame", message.params.frame},
+                   {"seconds", stats.totalSeconds},
+                   {"size", Json::array({frame.width, frame.height})}};
+    if (p.command.kind == ControlKind::Save) {
+        // A failed save is the command's error, not the session's.
+        const std::string path = saveFolder(session.host.options) + "/" + p.command.file;
+        std::string error = writer_.submit(path, frame, writeOptions(session.host.options));
+        if (error.empty()) error = writer_.finish();
+        if (!error.empty()) {
+            stream_.reply(p.line, controlError(p.command.id, error));
+            return {};
+        }
+        fields["path"] = path;
+    }
+    stream_.reply(p.line, controlReply(p.command.id, fields));
+    return {};
+}
+
+}  // namespace kdswap::host

@@ -1,0 +1,31 @@
+// Where the host's frame loop (host/frame_loop.h) takes its next frame from and where each
+// finished frame goes: a batch (the orbit of --frames, written to --out; host/batch_source.h)
+// or a control stream of commands (host/control_source.h). The loop itself is the same for
+// every source, and the render ranks cannot tell them apart.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "compositor/frame.h"
+#include "host/frame_loop.h"
+#include "host/stats.h"
+#include "src/frame_message.h"
+
+namespace kdswap::host {
+
+class FrameSource {
+  public:
+    virtual ~FrameSource() = default;
+    // The next frame's message, built from `session`, which the source may change first;
+    // nothing when the session ends. Blocks until the source has input.
+    virtual std::optional<FrameMessage> next(Session& session) = 0;
+    // The frame of the last next(), composited and classified on the host, with its timings.
+    // An error returned ends the session as a failure (the batch's failed write).
+    virtual std::string deliver(const Session& session, const FrameMessage& message,
+                                const comp::Frame& frame, const FrameStats& stats) = 0;
+    // After the last frame: waits for what is in flight; an error fails the run.
+    virtual std::string finish() { return {}; }
+};
+
+}  // namespace kdswap::host
