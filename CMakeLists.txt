@@ -38,6 +38,8 @@ add_library(kdswap_nifti INTERFACE)
 target_include_directories(kdswap_nifti INTERFACE ${NIFTI_INCLUDE_DIR}/nifti)
 target_link_libraries(kdswap_nifti INTERFACE ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB m)
 find_package(Threads REQUIRED)
+# The viewer's HTTP/WebSocket server: Boost.Beast on Asio, header-only (Debian's libboost-dev).
+find_package(Boost 1.74 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # JPEG frames for the viewer (Debian's libturbojpeg0-dev: the TurboJPEG API, SIMD encoders).
@@ -101,9 +103,11 @@ list(FILTER KDSWAP_HOST_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(kdswap_host STATIC ${KDSWAP_HOST_SOURCES})
 target_link_libraries(kdswap_host PUBLIC kdswap_core kdswap_compositor kdswap_node
                       Threads::Threads
-                      PRIVATE kdswap_warnings nlohmann_json::nlohmann_json CLI11::CLI11)
+                      PRIVATE kdswap_warnings nlohmann_json::nlohmann_json CLI11::CLI11
+                      Boost::headers)
 target_compile_definitions(kdswap_host PRIVATE
-                           KDSWAP_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets")
+                           KDSWAP_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets"
+                           KDSWAP_WEB_DIR="${PROJECT_SOURCE_DIR}/host/web")
 
 # Optional: IceT (Debian's paraview-dev headers, ParaView's IceT 2.2 libraries) as the reference
 # compositor for `kdswap bench composite --vs-icet`. Off by default; CI does not use it.

@@ -22,6 +22,7 @@
 #include "host/control_source.h"
 #include "host/frame_loop.h"
 #include "host/setup.h"
+#include "host/viewer_source.h"
 #include "node/render_rank.h"
 #include "src/log.h"
 
@@ -29,6 +30,13 @@ namespace kdswap::host {
 namespace {
 
 constexpr int kHost = 0;
+constexpr int kHistogramBins = 128;
+
+// The viewer's page: host/web/viewer.html of the source tree, or $KDSWAP_WEB/viewer.html.
+std::string viewerPage() {
+    const char* dir = std::getenv("KDSWAP_WEB");
+    return std::string(dir ? dir : KDSWAP_WEB_DIR) + "/viewer.html";
+}
 
 void broadcastBytes(const comp::Communicator& comm, std::vector<char>& bytes, int root) {
     std::uint64_t size = bytes.size();
@@ -93,6 +101,13 @@ int run(int argc, char** argv) {
         MPI_Finalize();
         return setup.status == kSetupExit ? setup.exitCode : 1;
     }
+    // The viewer's session ends from the host: Ctrl-C reaches every rank, only the host acts.
+    if (setup.interactive) {
+        if (isHost)
+            installStopHandlers();
+        else
+            ignoreStopSignals();
+    }
 
     // 2. Render ranks read and resample their bricks; all ranks agree on success.
     MPI_Comm renderHandle = MPI_COMM_NULL;
@@ -128,6 +143,15 @@ int run(int argc, char** argv) {
             long long mine = rank ? rank->nonFinite(i) : 0;
             KDSWAP_MPI(MPI_Reduce(&mine, &nonFinite[static_cast<std::size_t>(i)], 1, MPI_LONG_LONG,
                                   MPI_SUM, kHost, MPI_COMM_WORLD));
+            if (!setup.brick.volumes[static_cast<std::size_t>(i)].label) {
+                // The viewer's transfer-function editor draws it.
+                std::vector<double> mineCounts =
+                    rank ? rank->histogram(i, d.min, d.max, kHistogramBins)
+                         : std::vector<double>(kHistogramBins, 0.0);
+                d.histogram.assign(kHistogramBins, 0.0);
+                KDSWAP_MPI(MPI_Reduce(mineCounts.data(), d.histogram.data(), kHistogramBins,
+                                      MPI_DOUBLE, MPI_SUM, kHost, MPI_COMM_WORLD));
+            }
             if (setup.brick.volumes[static_cast<std::size_t>(i)].label) {
                 std::vector<std::uint8_t> present(kMaxLabels / 8, 0);
                 if (rank) present = rank->labelsPresent(i);
@@ -155,10 +179,14 @@ int run(int argc, char** argv) {
                 session.host = std::move(host);
                 session.data = std::move(data);
                 // Batch frames, or the commands of a control stream.
-                if (session.host.options.control.empty())
-                    source = std::make_unique<BatchSource>();
+                const RenderOptions& o = session.host.options;
+                if (o.serve)
+                    source = std::make_unique<ViewerSource>(
+                        ServeOptions{o.bind, o.port, o.exitWhenIdle}, viewerPage());
+                else if (!o.control.empty())
+                    source = std::make_unique<ControlSource>(o.control);
                 else
-                    source = std::make_unique<ControlSource>(session.host.options.control);
+                    source = std::make_unique<BatchSource>();
                 status = 0;
             } catch (const Error& e) {
                 logError(e.what());

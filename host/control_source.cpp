@@ -23,6 +23,22 @@ Json cameraJson(const Camera& c) {
     return j;
 }
 
+// A transfer function as a ParaView preset object: what the viewer's editor changes and sends
+// back.
+Json presetJson(const TransferFunctionSpec& spec) {
+    static const char* spaces[] = {"RGB", "Lab", "HSV", "Diverging"};
+    Json rgb = Json::array(), points = Json::array();
+    for (const ColorPoint& c : spec.colors)
+        for (double v : {c.x, c.rgb.r, c.rgb.g, c.rgb.b}) rgb.push_back(v);
+    for (const OpacityPoint& o : spec.opacities)
+        for (double v : {o.x, o.opacity, o.midpoint, o.sharpness}) points.push_back(v);
+    Json j = {{"Name", spec.name},
+              {"ColorSpace", spaces[static_cast<int>(spec.colorSpace)]},
+              {"RGBPoints", rgb}};
+    if (!points.empty()) j["Points"] = points;
+    return j;
+}
+
 // What a running session cannot change per volume: whether it is a label map, and whether the
 // frames take the fused sample (the render ranks set both up with the data).
 void checkFixed(const HostState& before, const HostState& after) {
@@ -43,28 +59,38 @@ std::string saveFolder(const RenderOptions& o) {
     return slash == std::string::npos ? "." : o.out.substr(0, slash == 0 ? 1 : slash);
 }
 
+Json sessionState(const Session& session) {
+    const RenderOptions& o = session.host.options;
+    Json list = Json::array();
+    for (int i = 0; i < o.volumeCount(); ++i) {
+        const VolumeOptions& v = o.volumeAt(i);
+        const HostVolume& hv = session.host.volumes[static_cast<std::size_t>(i)];
+        const VolumeData& d = session.data[static_cast<std::size_t>(i)];
+        Json volume = {{"path", v.volume},
+                       {"label", v.label},
+                       {"visible", v.visible},
+                       {"time", v.time},
+                       {"steps", hv.steps},
+                       {"range", Json::array({d.min, d.max})},
+                       {"histogram", d.histogram},
+                       {"style",
+                        {{"shading", shadingName(v.style.shading)},
+                         {"projection", projectionName(v.style.projection)}}}};
+        if (!v.label) volume["transfer_function"] = presetJson(hv.tfSpec);
+        list.push_back(volume);
+    }
+    const RenderParams p = frameParams(session.host, session.scene, 0);
+    return {{"camera", cameraJson(session.scene.baseCamera)},
+            {"volumes", list},
+            {"fusion", fusionName(o.fusion)},
+            {"size", Json::array({o.width, o.height})},
+            {"method", methodName(o.method)},
+            {"sample_distance", p.sampleDistance}};
+}
+
 Json applyControl(Session& session, const ControlCommand& c) {
     const int volumes = session.host.options.volumeCount();
-    if (c.kind == ControlKind::Get) {
-        Json list = Json::array();
-        for (int i = 0; i < volumes; ++i) {
-            const VolumeOptions& v = session.host.options.volumeAt(i);
-            list.push_back(
-                {{"path", v.volume},
-                 {"label", v.label},
-                 {"visible", v.visible},
-                 {"time", v.time},
-                 {"steps", session.host.volumes[static_cast<std::size_t>(i)].steps},
-                 {"range", Json::array({session.data[static_cast<std::size_t>(i)].min,
-                                        session.data[static_cast<std::size_t>(i)].max})}});
-        }
-        const RenderOptions& o = session.host.options;
-        return {{"camera", cameraJson(session.scene.baseCamera)},
-                {"volumes", list},
-                {"fusion", fusionName(o.fusion)},
-                {"size", Json::array({o.width, o.height})},
-                {"method", methodName(o.method)}};
-    }
+    if (c.kind == ControlKind::Get) return sessionState(session);
     HostState candidate = session.host;
     RenderOptions& o = candidate.options;
     const std::string cwd = ".";

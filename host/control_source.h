@@ -40,6 +40,11 @@ class ControlSource : public FrameSource {
 // session as it was.
 nlohmann::json applyControl(Session& session, const ControlCommand& command);
 
+// The session's state as the `get` reply and the viewer's page show it: the camera, and per
+// volume its path, label flag, visibility, time step and steps, data range and histogram, style
+// and transfer function (a ParaView preset object).
+nlohmann::json sessionState(const Session& session);
+
 // The folder saves go to: --out's.
 std::string saveFolder(const RenderOptions& options);
 

@@ -42,6 +42,7 @@ struct Scene {
 struct VolumeData {
     double min = 0.0, max = 0.0;       // finite resampled values
     std::vector<std::uint8_t> labels;  // label maps: the values present (RenderRank::labelsPresent)
+    std::vector<double> histogram;     // scalar volumes: counts over [min, max] (the viewer's)
 };
 
 // What the frames are made from on the host: the options and headers (which a control stream

@@ -480,6 +480,8 @@ void validateOptions(const RenderOptions& o) {
 }
 
 Command parseCommandLine(int argc, char** argv) {
+    // `kdswap serve …` is `kdswap render …` driven from the viewer page.
+    const bool serve = argc > 1 && std::string(argv[1]) == "serve";
     CLI::App app{"kdswap: distributed sort-last volume renderer", "kdswap"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "kdswap 0.1");
@@ -539,6 +541,12 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_option("--dump-images", dumpImages,
                        "Write each render rank's first-frame brick image to DIR (for "
                        "kdswap bench composite --from DIR)");
+    std::string bind;
+    int port = 8080;
+    bool exitWhenIdle = false;
+    render->add_option("--bind", bind, "serve: the address to listen on (default 127.0.0.1)");
+    render->add_option("--port", port, "serve: the port (default 8080; 0: any free port)");
+    render->add_flag("--exit-when-idle", exitWhenIdle, "serve: end when the last page closes");
     std::string control;
     render->add_option("--control", control,
                        "Take commands (camera, transfer functions, styles, render, save) from "
@@ -546,6 +554,11 @@ Command parseCommandLine(int argc, char** argv) {
                        "(docs/control-protocol.md)");
     const StyleFlags styleFlags(render);
 
+    // serve: parsed as render (above); listed so that `kdswap --help` shows it.
+    app.add_subcommand("serve",
+                       "Serve the interactive viewer: kdswap serve [--port N] [--bind ADDRESS] "
+                       "[--exit-when-idle] [render options] (docs/viewer.md)")
+        ->allow_extras();
     // bench: host/app.cpp hands `kdswap bench ...` to runBench before this parser; listed
     // here so that `kdswap --help` shows it.
     app.add_subcommand("bench", "Benchmarks: kdswap bench composite --help")->allow_extras();
@@ -572,6 +585,7 @@ Command parseCommandLine(int argc, char** argv) {
     std::vector<std::vector<std::string>> segments(1);
     std::vector<std::string> words;
     for (int i = 1; i < argc; ++i) words.emplace_back(argv[i]);
+    if (serve) words[0] = "render";
     if (words.size() > 1 && words[0] == "render") {
         segments = splitVolumes(std::vector<std::string>(words.begin() + 1, words.end()));
         words.assign(1, "render");
@@ -695,6 +709,17 @@ Command parseCommandLine(int argc, char** argv) {
     o.quiet = quiet;
     if (render->count("--dump-images")) o.dumpImages = dumpImages;
     o.sharedFrames = sharedFrames;
+    for (const char* flag : {"--bind", "--port", "--exit-when-idle"})
+        if (!serve && render->count(flag)) throw Error(fmt(flag, ": only with kdswap serve"));
+    if (serve) {
+        if (render->count("--control"))
+            throw Error("--control: kdswap serve takes its commands from the page");
+        if (port < 0 || port > 65535) throw Error(fmt("--port ", port, ": expected 0 to 65535"));
+        o.serve = true;
+        if (render->count("--bind")) o.bind = bind;
+        o.port = port;
+        o.exitWhenIdle = exitWhenIdle;
+    }
     if (render->count("--control")) {
         if (control != "stdin" && !(control.rfind("unix:", 0) == 0 && control.size() > 5))
             throw Error(fmt("--control '", control, "': expected 'stdin' or 'unix:PATH'"));

@@ -92,6 +92,11 @@ struct RenderOptions : VolumeOptions {
     // --control: "stdin" or "unix:PATH" takes the frames from control commands
     // (docs/control-protocol.md) instead of --frames; empty: batch.
     std::string control;
+    // `kdswap serve` (docs/viewer.md): the viewer's web server instead of --frames.
+    bool serve = false;
+    std::string bind = "127.0.0.1";
+    int port = 8080;
+    bool exitWhenIdle = false;
 
     // How the volumes are drawn (host/style_options.h).
     RenderMethod method = RenderMethod::Raycast;

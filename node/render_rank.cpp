@@ -149,6 +149,41 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
     }
 }
 
+std::vector<double> RenderRank::histogram(int i, double lo, double hi, int bins) const {
+    std::vector<double> counts(static_cast<std::size_t>(bins), 0.0);
+    const Layer& layer = layers_[static_cast<std::size_t>(i)];
+    const auto it = layer.steps.find(layer.step);
+    if (it == layer.steps.end() || !(hi > lo)) return counts;
+    const ResampledBrick& r = it->second;
+    // Texel j of an axis sits at index lo + j·(hi − lo)/(dims − 1); owned: [owned.lo, owned.hi).
+    const auto ownedRange = [&](int axis, int* first, int* last) {
+        const double a = r.indexDomain.lo[axis], b = r.indexDomain.hi[axis];
+        const int n = r.dims[axis];
+        const double step = n > 1 ? (b - a) / (n - 1) : 1.0;
+        *first = n, *last = -1;
+        for (int j = 0; j < n; ++j) {
+            const double x = a + j * step;
+            if (x >= r.ownedIndexRegion.lo[axis] && x < r.ownedIndexRegion.hi[axis])
+                *first = std::min(*first, j), *last = std::max(*last, j);
+        }
+    };
+    int x0, x1, y0, y1, z0, z1;
+    ownedRange(0, &x0, &x1);
+    ownedRange(1, &y0, &y1);
+    ownedRange(2, &z0, &z1);
+    const double scale = bins / (hi - lo);
+    for (int z = z0; z <= z1; ++z)
+        for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x) {
+                const float v =
+                    r.values[(static_cast<std::size_t>(z) * r.dims.y + y) * r.dims.x + x];
+                if (!std::isfinite(v)) continue;
+                const int bin = std::clamp(static_cast<int>((v - lo) * scale), 0, bins - 1);
+                counts[static_cast<std::size_t>(bin)] += 1.0;
+            }
+    return counts;
+}
+
 const ResampledBrick& RenderRank::resampled(Layer& layer, int step) {
     const auto it = layer.steps.find(step);
     if (it != layer.steps.end()) return it->second;

@@ -100,6 +100,10 @@ class RenderRank {
     const std::vector<std::uint8_t>& labelsPresent(int i) const {
         return layers_[static_cast<std::size_t>(i)].labels;
     }
+    // Counts of volume i's shown step's finite samples in `bins` bins over [lo, hi] (the ends
+    // clamped), of the texels in the brick's owned region only, so that the ranks' counts add up
+    // to the scene's.
+    std::vector<double> histogram(int i, double lo, double hi, int bins) const;
 
     // Renders the brick for `message` into the buffers' frame and composites it (binary swap
     // with the k-d tree's deepest siblings folded first, active rectangles only, the frame's

@@ -16,6 +16,8 @@ packages=(
     libopenexr-dev                      # EXR output
     libpng-dev zlib1g-dev               # PNG output, gzip'd NIfTI/NRRD
     libturbojpeg0-dev                   # JPEG frames for the viewer (encoded in memory)
+    libboost-dev                        # the viewer's HTTP/WebSocket server (Boost.Beast)
+    chromium chromium-driver python3-selenium  # the viewer's browser tests (ctest -L web)
     libnifti2-dev                       # NIfTI qform/sform placement (the reference library)
     clang libclang-rt-14-dev            # the libFuzzer targets (tests/fuzz, scripts/fuzz.sh)
     liblz4-dev                          # lz4 compression in the compositing benchmark

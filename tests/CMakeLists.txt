@@ -75,6 +75,16 @@ if(EXISTS /usr/bin/python3)
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
+# The viewer in Debian's headless chromium through chromium-driver and python3-selenium
+# (installed by setup.sh; skipped, exit 77, where they are not).
+if(EXISTS /usr/bin/python3)
+    add_test(NAME web_viewer
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/test_viewer.py
+                     --kdswap $<TARGET_FILE:kdswap> --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/web)
+    set_tests_properties(web_viewer PROPERTIES LABELS web TIMEOUT 600 SKIP_RETURN_CODE 77
+                         ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+endif()
+
 # IceT against the serial reference (only with -DKDSWAP_WITH_ICET=ON; tests/compositor/icet/ is
 # a subfolder, so the compositor glob above does not take it).
 if(KDSWAP_WITH_ICET)

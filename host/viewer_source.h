@@ -1,0 +1,71 @@
+// The viewer source (`kdswap serve`): the session driven from a browser page
+// (host/web/viewer.html) over the web server (host/web_server.h), with the commands of the
+// control protocol. Between frames it takes every waiting message first, so the latest
+// parameters win; while the user interacts it renders at a lower level of detail (half the
+// image size, twice the step) and sends JPEG, and once input has stopped for kRefine it renders
+// the full frame and sends PNG. A frame whose parameters a newer message has changed while it
+// rendered is dropped, never shown.
+#pragma once
+
+#include <chrono>
+#include <deque>
+#include <optional>
+#include <string>
+
+#include "host/control_protocol.h"
+#include "host/frame_source.h"
+#include "host/image_writer.h"
+#include "host/web_server.h"
+
+namespace kdswap::host {
+
+struct ServeOptions {
+    std::string bind = "127.0.0.1";
+    int port = 8080;
+    bool exitWhenIdle = false;  // end once the last client leaves
+};
+
+class ViewerSource : public FrameSource {
+  public:
+    // Starts the server and prints `http://HOST:PORT/?token=TOKEN` on a line of its own.
+    ViewerSource(const ServeOptions& options, const std::string& pagePath);
+    std::optional<FrameMessage> next(Session& session) override;
+    std::string deliver(const Session& session, const FrameMessage& message,
+                        const comp::Frame& frame, const FrameStats& stats) override;
+
+    static constexpr std::chrono::milliseconds kRefine{250};
+
+  private:
+    using Clock = std::chrono::steady_clock;
+    // Applies one event; false when the session should end.
+    bool handle(Session& session, const WebServer::Event& event);
+
+    ServeOptions options_;
+    std::string token_;
+    WebServer server_;
+    bool dirty_ = true;  // the parameters changed since the last frame
+    bool lod_ = false;   // the last frame was a level-of-detail one
+    Clock::time_point lastInput_ = Clock::now();
+    bool everJoined_ = false;
+    struct Save {
+        int client = 0;
+        ControlCommand command;
+    };
+    std::optional<Save> save_;  // asked for: a full frame, written to a file
+    struct InFlight {
+        bool lod = false;
+        std::optional<Save> save;
+    } inFlight_;
+    int frames_ = 0;
+    std::deque<Clock::time_point> shown_;  // the last second's frames, for the frame rate
+    ImageWriter writer_;
+};
+
+// Whether SIGINT or SIGTERM asked the session to end (installStopHandlers()).
+bool stopRequested();
+// The host ends an interactive session cleanly on SIGINT/SIGTERM; a render rank of one ignores
+// them and ends with the host's last message.
+void installStopHandlers();
+void ignoreStopSignals();
+
+}  // namespace kdswap::host

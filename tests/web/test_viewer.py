@@ -1,0 +1,205 @@
+#!/usr/bin/python3
+"""Browser tests of `kdswap serve` (ctest label web): Debian's chromium in headless mode, driven
+by chromium-driver through python3-selenium; nothing is downloaded. A session on a
+Marschner-Lobb volume, host + 2 render ranks:
+
+  - without the token (or with a wrong one, or from a foreign origin) the page and the WebSocket
+    answer 403;
+  - the page opens with the token and shows a first frame;
+  - a drag changes the camera and a different image arrives;
+  - moving an opacity point changes the image;
+  - save writes a PNG equal to a batch `render` of the same camera and table (>= 50 dB);
+  - when the page closes, --exit-when-idle ends every rank with exit code 0.
+
+Exit 77 (ctest: skipped) when selenium or chromium is not installed.
+"""
+import argparse
+import json
+import os
+import re
+import socket
+import subprocess
+import sys
+import threading
+import time
+import urllib.error
+import urllib.request
+
+try:
+    from selenium import webdriver
+    from selenium.webdriver.chrome.options import Options
+    from selenium.webdriver.chrome.service import Service
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import WebDriverWait
+except ImportError:
+    print("skipped: python3-selenium is not installed")
+    sys.exit(77)
+
+VOLUME = ["--volume", "marschner-lobb:48", "--size", "256x256"]
+failures = []
+
+
+def check(ok, what):
+    print(("ok    " if ok else "FAIL  ") + what, flush=True)
+    if not ok:
+        failures.append(what)
+
+
+def status_of(url):
+    try:
+        return urllib.request.urlopen(url, timeout=10).status
+    except urllib.error.HTTPError as e:
+        return e.code
+
+
+def upgrade_status(port, path, origin=None):
+    """The status code of a WebSocket upgrade request."""
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        request = (f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\n"
+                   "Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+                   "Sec-WebSocket-Version: 13\r\n")
+        if origin:
+            request += f"Origin: {origin}\r\n"
+        s.sendall((request + "\r\n").encode())
+        line = s.recv(4096).decode(errors="replace").split("\r\n")[0]
+        return int(line.split()[1])
+
+
+def mpi(np):
+    command = ["mpiexec", "--oversubscribe", "-n", str(np)]
+    if os.geteuid() == 0:
+        command.append("--allow-run-as-root")
+    return command
+
+
+def frame_data(driver):
+    """The displayed frame's pixels as a PNG data URL."""
+    return driver.execute_script(
+        "const i = document.getElementById('frame'); const c = document.createElement('canvas');"
+        "c.width = i.naturalWidth; c.height = i.naturalHeight; c.getContext('2d').drawImage(i, 0, 0);"
+        "return c.toDataURL();")
+
+
+def wait_full_frame(driver, after, timeout=60):
+    """Waits for a full-quality frame newer than count `after`; returns the new count."""
+    WebDriverWait(driver, timeout).until(
+        lambda d: d.execute_script("return window.kdswap.fullFrames") > after
+        and d.execute_script("return !window.kdswap.lastFrame.lod"))
+    time.sleep(0.3)  # the image element has loaded it
+    return driver.execute_script("return window.kdswap.fullFrames")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--kdswap", required=True)
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args()
+    if not (os.path.exists("/usr/bin/chromium") and os.path.exists("/usr/bin/chromedriver")):
+        print("skipped: chromium or chromium-driver is not installed")
+        sys.exit(77)
+    os.makedirs(args.out, exist_ok=True)
+    serve = subprocess.Popen(
+        mpi(3) + [args.kdswap, "serve", "--port", "0", "--exit-when-idle", "--quiet"] + VOLUME
+        + ["--out", os.path.join(args.out, "x.png")],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines = []
+    url = None
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        line = serve.stdout.readline()
+        if not line:
+            break
+        lines.append(line)
+        m = re.match(r"^http://127\.0\.0\.1:(\d+)/\?token=([0-9a-f]{32})$", line.strip())
+        if m:
+            url, port, token = m.group(0), int(m.group(1)), m.group(2)
+            break
+    if not url:
+        print("".join(lines))
+        sys.exit("FAIL  kdswap serve printed no URL with a token")
+    # The rest of its output, in the background (printed at the end).
+    threading.Thread(target=lambda: lines.extend(serve.stdout), daemon=True).start()
+
+    base = f"http://127.0.0.1:{port}"
+    check(status_of(base + "/") == 403, "the page without the token: 403")
+    check(status_of(base + "/?token=" + "0" * 32) == 403, "the page with a wrong token: 403")
+    check(upgrade_status(port, "/ws") == 403, "the WebSocket without the token: 403")
+    check(upgrade_status(port, f"/ws?token={token}", "http://evil.example") == 403,
+          "the WebSocket from a foreign origin: 403")
+
+    options = Options()
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                 "--window-size=1000,700"):
+        options.add_argument(flag)
+    options.binary_location = "/usr/bin/chromium"
+    driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
+    try:
+        driver.get(url)
+        count = wait_full_frame(driver, 0)
+        check(count >= 1, "the page shows a first frame")
+        first = frame_data(driver)
+        camera = driver.execute_script("return window.kdswap.state.camera.position")
+
+        view = driver.find_element(By.ID, "frame")
+        ActionChains(driver).move_to_element(view).click_and_hold().move_by_offset(40, 0) \
+            .move_by_offset(40, 15).release().perform()
+        WebDriverWait(driver, 30).until(
+            lambda d: d.execute_script("return window.kdswap.state.camera.position") != camera)
+        count = wait_full_frame(driver, count)
+        dragged = frame_data(driver)
+        check(dragged != first, "a drag changes the camera and a different image arrives")
+
+        canvas = driver.find_element(By.CSS_SELECTOR, "canvas.tf")
+        # The last opacity point (the ramp's top, 6 px inside the canvas's right edge, 4 px
+        # below its top) down by 50 px.
+        ActionChains(driver).move_to_element_with_offset(canvas, canvas.size["width"] // 2 - 7,
+                                                         -canvas.size["height"] // 2 + 5) \
+            .click_and_hold().move_by_offset(0, 25).move_by_offset(0, 25).release().perform()
+        WebDriverWait(driver, 30).until(lambda d: d.execute_script("return window.kdswap.tf[1]"))
+        count = wait_full_frame(driver, count)
+        edited = frame_data(driver)
+        check(edited != dragged, "moving an opacity point changes the image")
+
+        driver.find_element(By.ID, "saveName").clear()
+        driver.find_element(By.ID, "saveName").send_keys("view.png")
+        driver.find_element(By.ID, "save").click()
+        WebDriverWait(driver, 60).until(lambda d: d.execute_script("return window.kdswap.saved"))
+        saved = driver.execute_script("return window.kdswap.saved")
+        table = driver.execute_script("return window.kdswap.tf[1]")
+    finally:
+        driver.quit()
+
+    path = os.path.join(args.out, "view.png")
+    check(os.path.exists(path), "save writes " + path)
+    cam = saved["state"]["camera"]
+    with open(os.path.join(args.out, "tf.json"), "w") as f:
+        json.dump([table], f)
+    batch = os.path.join(args.out, "batch.png")
+    vec = lambda v: ",".join(repr(x) for x in v)
+    render = subprocess.run(
+        mpi(3) + [args.kdswap, "render"] + VOLUME
+        + ["--tf", os.path.join(args.out, "tf.json"), "--camera-position", vec(cam["position"]),
+           "--camera-focal-point", vec(cam["focal_point"]), "--camera-view-up", vec(cam["view_up"]),
+           "--view-angle", repr(cam["view_angle"]), "--quiet", "--out", batch],
+        capture_output=True, text=True, timeout=120)
+    check(render.returncode == 0, "the batch render of the saved parameters runs")
+    compare = subprocess.run([args.kdswap, "compare", path, batch], capture_output=True, text=True)
+    m = re.search(r"PSNR (\S+) dB", compare.stdout)
+    psnr = float(m.group(1)) if m else 0.0
+    print(compare.stdout.strip())
+    check(psnr >= 50.0, f"the saved PNG equals the batch render: {psnr} dB >= 50")
+
+    try:
+        code = serve.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        serve.kill()
+        code = None
+    check(code == 0, f"the last page closed: every rank ends with exit code 0 ({code})")
+    if failures:
+        print("".join(lines))
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
