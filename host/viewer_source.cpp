@@ -135,11 +135,13 @@ std::optional<FrameMessage> ViewerSource::next(Session& session) {
             inFlight_.save = save_;
             save_.reset();
         } else if (!resting) {
-            // Level of detail while the user interacts: half the pixels each way, twice the
-            // step (opacity stays corrected for it).
-            m.params.width = std::max(1, m.params.width / 2);
-            m.params.height = std::max(1, m.params.height / 2);
+            // Level of detail while the user interacts: 1/2 to 1/4 of the pixels each way (as
+            // the frame time allows), twice the step (opacity stays corrected for it),
+            // post-classified (a pre-integrated segment costs 5–6 samples: PERFORMANCE.md).
+            m.params.width = std::max(1, m.params.width / lodDivisor_);
+            m.params.height = std::max(1, m.params.height / lodDivisor_);
             m.params.sampleDistance *= 2.0;
+            m.params.classification = Classification::Post;
             inFlight_.lod = true;
         }
         if (!inFlight_.save) dirty_ = false;
@@ -170,6 +172,14 @@ std::string ViewerSource::deliver(const Session& session, const FrameMessage& me
     }
     lod_ = inFlight_.lod;
     const auto now = Clock::now();
+    // The page sends its next move when this frame arrives: rest counts from here, not from the
+    // command (which waited for the frame before it).
+    if (lod_) {
+        lastInput_ = now;
+        // Aim the preview at kLodSeconds a frame: fewer pixels when slower, more when faster.
+        if (stats.totalSeconds > kLodSeconds && lodDivisor_ < 4) ++lodDivisor_;
+        if (stats.totalSeconds < 0.4 * kLodSeconds && lodDivisor_ > 2) --lodDivisor_;
+    }
     shown_.push_back(now);
     while (!shown_.empty() && now - shown_.front() > std::chrono::seconds(1)) shown_.pop_front();
     const Image image = comp::toImage(frame);

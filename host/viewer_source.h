@@ -1,8 +1,9 @@
 // The viewer source (`kdswap serve`): the session driven from a browser page
 // (host/web/viewer.html) over the web server (host/web_server.h), with the commands of the
 // control protocol. Between frames it takes every waiting message first, so the latest
-// parameters win; while the user interacts it renders at a lower level of detail (half the
-// image size, twice the step) and sends JPEG, and once input has stopped for kRefine it renders
+// parameters win; while the user interacts it renders at a lower level of detail (1/2 to 1/4
+// of the image size each way, as the frame time allows; twice the step; post-classified) and
+// sends JPEG, and once input has stopped for kRefine it renders
 // the full frame and sends PNG. A frame whose parameters a newer message has changed while it
 // rendered is dropped, never shown.
 #pragma once
@@ -34,6 +35,7 @@ class ViewerSource : public FrameSource {
                         const comp::Frame& frame, const FrameStats& stats) override;
 
     static constexpr std::chrono::milliseconds kRefine{250};
+    static constexpr double kLodSeconds = 0.1;  // the preview's frame time to aim at
 
   private:
     using Clock = std::chrono::steady_clock;
@@ -57,6 +59,7 @@ class ViewerSource : public FrameSource {
         std::optional<Save> save;
     } inFlight_;
     int frames_ = 0;
+    int lodDivisor_ = 2;                   // the preview's image size: the full one over this
     std::deque<Clock::time_point> shown_;  // the last second's frames, for the frame rate
     ImageWriter writer_;
 };
