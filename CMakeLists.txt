@@ -100,6 +100,11 @@ target_compile_definitions(kdswap_node PRIVATE GL_GLEXT_PROTOTYPES)
 # Host: command line, scene files, frame loop, output.
 file(GLOB KDSWAP_HOST_SOURCES CONFIGURE_DEPENDS host/*.cpp)
 list(FILTER KDSWAP_HOST_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+if(KDSWAP_FUZZ)
+    # The fuzz targets link the host's parsers only; the viewer's server (Boost.Beast) is slow
+    # to build under the sanitizers and none of them reaches it.
+    list(FILTER KDSWAP_HOST_SOURCES EXCLUDE REGEX ".*/(web_server|viewer_source|app)\\.cpp$")
+endif()
 add_library(kdswap_host STATIC ${KDSWAP_HOST_SOURCES})
 target_link_libraries(kdswap_host PUBLIC kdswap_core kdswap_compositor kdswap_node
                       Threads::Threads
@@ -133,8 +138,11 @@ if(KDSWAP_WITH_ICET)
     target_link_libraries(kdswap_host PUBLIC kdswap_icet)
 endif()
 
-add_executable(kdswap host/main.cpp)
-target_link_libraries(kdswap PRIVATE kdswap_host kdswap_warnings)
+# The program (not in the fuzz build, whose host library has no viewer).
+if(NOT KDSWAP_FUZZ)
+    add_executable(kdswap host/main.cpp)
+    target_link_libraries(kdswap PRIVATE kdswap_host kdswap_warnings)
+endif()
 
 include(CTest)
 if(KDSWAP_FUZZ)

@@ -80,12 +80,15 @@ Json sessionState(const Session& session) {
         list.push_back(volume);
     }
     const RenderParams p = frameParams(session.host, session.scene, 0);
+    const Box3d box = session.host.volume.worldBox();
     return {{"camera", cameraJson(session.scene.baseCamera)},
             {"volumes", list},
             {"fusion", fusionName(o.fusion)},
             {"size", Json::array({o.width, o.height})},
             {"method", methodName(o.method)},
-            {"sample_distance", p.sampleDistance}};
+            {"classification", classificationName(p.classification)},
+            {"sample_distance", p.sampleDistance},
+            {"box", {{"lo", vec(box.lo)}, {"hi", vec(box.hi)}}}};
 }
 
 Json applyControl(Session& session, const ControlCommand& c) {

@@ -40,7 +40,8 @@ class ControlSource : public FrameSource {
 // session as it was.
 nlohmann::json applyControl(Session& session, const ControlCommand& command);
 
-// The session's state as the `get` reply and the viewer's page show it: the camera, and per
+// The session's state as the `get` reply and the viewer's page show it: the camera, the fusion
+// mode, image size, method, classification, sample distance and the scene's world box, and per
 // volume its path, label flag, visibility, time step and steps, data range and histogram, style
 // and transfer function (a ParaView preset object).
 nlohmann::json sessionState(const Session& session);

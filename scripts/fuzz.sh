@@ -26,7 +26,7 @@ if [ "$seeds" -eq 1 ]; then
     rm -rf tests/fuzz/corpus
     build-fuzz/tests/fuzz/fuzz_make_corpus . tests/fuzz/corpus
 fi
-targets=${only:-nifti nifti_gz nrrd raw scene transfer_function frame_message}
+targets=${only:-nifti nifti_gz nrrd raw scene transfer_function frame_message control}
 mkdir -p build-fuzz/findings build-fuzz/logs
 failed=0
 echo "| target | seconds | runs | coverage (edges) | features | corpus | findings |"

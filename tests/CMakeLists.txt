@@ -83,6 +83,11 @@ if(EXISTS /usr/bin/python3)
                      --kdswap $<TARGET_FILE:kdswap> --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/web)
     set_tests_properties(web_viewer PROPERTIES LABELS web TIMEOUT 600 SKIP_RETURN_CODE 77
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+    add_test(NAME web_protocol
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/test_protocol.py
+                     --kdswap $<TARGET_FILE:kdswap> --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/web-protocol)
+    set_tests_properties(web_protocol PROPERTIES LABELS web TIMEOUT 600
+                         ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
 # IceT against the serial reference (only with -DKDSWAP_WITH_ICET=ON; tests/compositor/icet/ is

@@ -9,6 +9,7 @@ Marschner-Lobb volume, host + 2 render ranks:
   - a drag changes the camera and a different image arrives;
   - moving an opacity point changes the image;
   - save writes a PNG equal to a batch `render` of the same camera and table (>= 50 dB);
+  - a clip plane from the panel changes the image;
   - when the page closes, --exit-when-idle ends every rank with exit code 0.
 
 Exit 77 (ctest: skipped) when selenium or chromium is not installed.
@@ -167,6 +168,17 @@ def main():
         WebDriverWait(driver, 60).until(lambda d: d.execute_script("return window.kdswap.saved"))
         saved = driver.execute_script("return window.kdswap.saved")
         table = driver.execute_script("return window.kdswap.tf[1]")
+        check(driver.execute_script("return document.getElementById('classification').value")
+              == "pre", "the panel shows the session's classification")
+
+        # A clip plane from the panel (after the save, which compares without it).
+        count = driver.execute_script("return window.kdswap.fullFrames")
+        before = frame_data(driver)
+        driver.find_element(By.ID, "planeOn").click()
+        count = wait_full_frame(driver, count)
+        check(frame_data(driver) != before and
+              not driver.find_element(By.ID, "error").text,
+              "a clip plane from the panel changes the image")
     finally:
         driver.quit()
 

@@ -1,0 +1,219 @@
+#!/usr/bin/python3
+"""The viewer's WebSocket, spoken by hand (ctest label web; the standard library only, no
+browser): a minimal client does the upgrade and frames messages. Against `kdswap serve` on a
+Marschner-Lobb volume, host + 2 render ranks:
+
+  - garbage, oversize, wrong-type and out-of-range messages each get an error reply, and the
+    server keeps serving (a valid command afterwards works);
+  - a second client watches: it receives frames, its commands that change the session are
+    refused, `get` is answered; when the first leaves, it controls;
+  - a client that stops reading does not stall the session: while it holds its connection
+    unread, the other client's commands still get their frames;
+  - SIGINT to mpiexec ends the session within 5 s: the host quits cleanly (its run summary is
+    its last line) and no rank is left.
+"""
+import argparse
+import base64
+import json
+import os
+import re
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import threading
+import time
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok    " if ok else "FAIL  ") + what, flush=True)
+    if not ok:
+        failures.append(what)
+
+
+class Client:
+    """A WebSocket client: masked frames out, text and binary frames in."""
+
+    def __init__(self, port, token):
+        self.s = socket.create_connection(("127.0.0.1", port), timeout=60)
+        key = base64.b64encode(os.urandom(16)).decode()
+        self.s.sendall((f"GET /ws?token={token} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n"
+                        "Upgrade: websocket\r\nConnection: Upgrade\r\n"
+                        f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
+        self.buffer = b""
+        while b"\r\n\r\n" not in self.buffer:
+            self.buffer += self.s.recv(4096)
+        head, self.buffer = self.buffer.split(b"\r\n\r\n", 1)
+        if b" 101 " not in head.split(b"\r\n")[0]:
+            raise RuntimeError("upgrade refused: " + head.decode(errors="replace"))
+
+    def send(self, text):
+        data = text.encode() if isinstance(text, str) else text
+        mask = os.urandom(4)
+        n = len(data)
+        header = bytes([0x81])
+        if n < 126:
+            header += bytes([0x80 | n])
+        elif n < 65536:
+            header += bytes([0x80 | 126]) + struct.pack(">H", n)
+        else:
+            header += bytes([0x80 | 127]) + struct.pack(">Q", n)
+        masked = bytes(b ^ mask[i % 4] for i, b in enumerate(data))
+        self.s.sendall(header + mask + masked)
+
+    def _read(self, n):
+        while len(self.buffer) < n:
+            chunk = self.s.recv(65536)
+            if not chunk:
+                raise EOFError
+            self.buffer += chunk
+        out, self.buffer = self.buffer[:n], self.buffer[n:]
+        return out
+
+    def receive(self):
+        """(opcode, payload) of the next frame."""
+        b0, b1 = self._read(2)
+        n = b1 & 0x7F
+        if n == 126:
+            n = struct.unpack(">H", self._read(2))[0]
+        elif n == 127:
+            n = struct.unpack(">Q", self._read(8))[0]
+        return b0 & 0x0F, self._read(n)
+
+    def next_json(self, want=lambda m: True):
+        """The next text message matching `want` (frames and others skipped)."""
+        while True:
+            op, payload = self.receive()
+            if op == 1:
+                m = json.loads(payload)
+                if want(m):
+                    return m
+
+    def next_frame(self):
+        """The next frame's header, once its image has arrived."""
+        header = None
+        while True:
+            op, payload = self.receive()
+            if op == 1:
+                m = json.loads(payload)
+                if m.get("type") == "frame":
+                    header = m
+            elif op == 2 and header:
+                return header, payload
+
+    def close(self):
+        self.s.close()
+
+
+def mpi(np):
+    command = ["mpiexec", "--oversubscribe", "-n", str(np)]
+    if os.geteuid() == 0:
+        command.append("--allow-run-as-root")
+    return command
+
+
+def start(kdswap, out, extra=()):
+    serve = subprocess.Popen(
+        mpi(3) + [kdswap, "serve", "--port", "0", "--volume", "marschner-lobb:32", "--size",
+                  "96x96", "--out", os.path.join(out, "x.png")] + list(extra),
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines = []
+    for line in serve.stdout:
+        lines.append(line)
+        m = re.match(r"^http://127\.0\.0\.1:(\d+)/\?token=([0-9a-f]{32})$", line.strip())
+        if m:
+            threading.Thread(target=lambda: lines.extend(serve.stdout), daemon=True).start()
+            return serve, int(m.group(1)), m.group(2), lines
+    sys.exit("FAIL  kdswap serve printed no URL:\n" + "".join(lines))
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--kdswap", required=True)
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+
+    serve, port, token, lines = start(args.kdswap, args.out, ["--exit-when-idle"])
+    a = Client(port, token)
+    hello = a.next_json(lambda m: m.get("type") == "hello")
+    check(hello["controls"], "the first client controls the session")
+    a.next_frame()
+    bad = [
+        ("not json", "malformed JSON"),
+        ('{"id": 1, "cmd": "camera", "azimuth": "left"}', "camera.azimuth"),
+        ('{"id": 2, "cmd": "camera", "zoom": -1}', "camera.zoom -1"),
+        ('{"id": 3, "cmd": "teleport"}', "cmd 'teleport'"),
+        ('{"id": 4, "cmd": "get", "pad": "' + "x" * 70000 + '"}', "at most 65536"),
+        ('{"id": 5, "cmd": "save", "file": "../../x.png"}', "plain file name"),
+    ]
+    for message, needle in bad:
+        a.send(message)
+        reply = a.next_json(lambda m: "ok" in m)
+        check(reply["ok"] is False and needle in reply.get("error", ""),
+              f"bad message answered with an error naming '{needle}'")
+    a.send('{"id": 9, "cmd": "camera", "azimuth": 20}')
+    reply = a.next_json(lambda m: "ok" in m)
+    header, image = a.next_frame()
+    encoded = image[:4] == b"\x89PNG" or image[:3] == b"\xff\xd8\xff"
+    check(reply["ok"] and encoded, "after the bad messages a valid one still renders a frame")
+
+    b = Client(port, token)
+    hello = b.next_json(lambda m: m.get("type") == "hello")
+    check(not hello["controls"], "a second client watches")
+    b.next_frame()
+    b.send('{"id": 20, "cmd": "camera", "azimuth": 5}')
+    reply = b.next_json(lambda m: "ok" in m)
+    check(reply["ok"] is False and "another tab controls" in reply["error"],
+          "the watcher's camera move is refused")
+    b.send('{"id": 21, "cmd": "get"}')
+    check(b.next_json(lambda m: "ok" in m)["ok"], "the watcher's get is answered")
+
+    # B stops reading; A keeps driving: A's frames keep coming.
+    shown = 0
+    start_time = time.time()
+    for k in range(12):
+        a.send(json.dumps({"id": 100 + k, "cmd": "camera", "azimuth": 3}))
+        a.next_frame()
+        shown += 1
+    check(shown == 12, f"a client that stops reading does not stall the other "
+                       f"({shown} frames in {time.time() - start_time:.1f} s)")
+    a.close()
+    hello = b.next_json(lambda m: m.get("type") == "hello")
+    check(hello["controls"], "when the controller leaves, the watcher controls")
+    b.close()
+    try:
+        code = serve.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        serve.kill()
+        code = None
+    check(code == 0, f"--exit-when-idle: the last client left, every rank exits 0 ({code})")
+
+    # Ctrl-C: SIGINT to mpiexec.
+    serve, port, token, lines = start(args.kdswap, args.out)
+    c = Client(port, token)
+    c.next_frame()
+    t = time.time()
+    serve.send_signal(signal.SIGINT)
+    try:
+        serve.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        serve.kill()
+    elapsed = time.time() - t
+    time.sleep(0.5)
+    summary = any("frames, median total" in line for line in lines)
+    left = subprocess.run(["pgrep", "-f", f"kdswap serve --port 0 .*{args.out}"],
+                          capture_output=True, text=True).stdout.strip()
+    check(elapsed < 5 and summary and not left,
+          f"SIGINT ends the session in {elapsed:.1f} s: the host's summary "
+          f"{'printed' if summary else 'missing'}, {'no rank' if not left else 'ranks'} left")
+    if failures:
+        print("".join(lines))
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
