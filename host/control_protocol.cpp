@@ -64,10 +64,11 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
         c.kind = cmd == "render" ? ControlKind::Render
                  : cmd == "get"  ? ControlKind::Get
                                  : ControlKind::Quit;
-    } else if (cmd == "save") {
+    } else if (cmd == "save" || cmd == "save_scene") {
         checkKeys(m, what, {"cmd", "id", "file"});
         if (!m.contains("file")) throw Error(fmt(what, ": missing field 'file'"));
-        c.kind = ControlKind::Save;
+        const bool scene = cmd == "save_scene";
+        c.kind = scene ? ControlKind::SaveScene : ControlKind::Save;
         c.file = string(m["file"], what + ".file");
         // A plain name, written into the output folder: nothing that climbs or hides.
         bool plain = !c.file.empty() && c.file.size() <= 128 && c.file[0] != '.';
@@ -79,10 +80,11 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
             return c.file.size() > e.size() &&
                    c.file.compare(c.file.size() - e.size(), e.size(), e) == 0;
         };
-        if (!plain || !(ends(".png") || ends(".exr")))
+        const bool extension = scene ? ends(".json") : ends(".png") || ends(".exr");
+        if (!plain || !extension)
             throw Error(fmt(what, ".file '", c.file, "': expected a plain file name of letters, ",
-                            "digits, '.', '_' and '-' ending in .png or .exr (it is written into ",
-                            "the output folder)"));
+                            "digits, '.', '_' and '-' ending in ", scene ? ".json" : ".png or .exr",
+                            " (it is written into the output folder)"));
     } else if (cmd == "set") {
         checkKeys(m, what, {"cmd", "id", "scene"});
         if (!m.contains("scene") || !m["scene"].is_object())
@@ -145,8 +147,8 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
                 throw Error(fmt(what, ".volume: expected 1 to ", kMaxVolumes));
         }
     } else {
-        throw Error(fmt("control: cmd '", cmd, "': expected render, save, set, volume, camera, ",
-                        "time, get or quit"));
+        throw Error(fmt("control: cmd '", cmd, "': expected render, save, save_scene, set, ",
+                        "volume, camera, time, get or quit"));
     }
     return c;
 }

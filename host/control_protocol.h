@@ -16,14 +16,15 @@ constexpr std::size_t kMaxMessage = 64 * 1024;
 constexpr std::size_t kMaxTableMessage = 4 * 1024 * 1024;
 
 enum class ControlKind {
-    Render,  // render a frame with the current parameters
-    Save,    // write the current frame (rendered first when the parameters changed) to a file
-    Set,     // apply a partial scene object (camera, render, clip, image, fusion, ...)
-    Volume,  // apply a partial volume object to one volume (style, transfer_function, ...)
-    Camera,  // move the camera: azimuth, elevation, zoom, pan, reset, or absolute fields
-    Time,    // show step `step` of every series (or of one volume)
-    Get,     // report the session's state
-    Quit     // end the session: every rank exits 0
+    Render,     // render a frame with the current parameters
+    Save,       // write the current frame (rendered first when the parameters changed) to a file
+    SaveScene,  // write the session as a scene file (host/scene_writer.h)
+    Set,        // apply a partial scene object (camera, render, clip, image, fusion, ...)
+    Volume,     // apply a partial volume object to one volume (style, transfer_function, ...)
+    Camera,     // move the camera: azimuth, elevation, zoom, pan, reset, or absolute fields
+    Time,       // show step `step` of every series (or of one volume)
+    Get,        // report the session's state
+    Quit        // end the session: every rank exits 0
 };
 
 struct ControlCommand {
@@ -32,7 +33,7 @@ struct ControlCommand {
     // Set: the scene object; Volume: the volume object; Camera: the absolute camera fields.
     nlohmann::json body = nlohmann::json::object();
     int volume = -1;   // Volume, Time: 0-based (the message counts from 1); −1: every volume
-    std::string file;  // Save: a plain file name ending in .png or .exr
+    std::string file;  // Save: a plain file name ending in .png or .exr; SaveScene: in .json
     // Camera moves, applied in this order after `reset` and the absolute fields.
     bool reset = false;
     double azimuth = 0.0, elevation = 0.0, zoom = 1.0, panX = 0.0, panY = 0.0;

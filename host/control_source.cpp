@@ -3,6 +3,7 @@
 
 #include "host/batch_source.h"
 #include "host/parse_helpers.h"
+#include "host/scene_writer.h"
 #include "host/style_options.h"
 #include "src/log.h"
 
@@ -94,6 +95,12 @@ Json sessionState(const Session& session) {
 Json applyControl(Session& session, const ControlCommand& c) {
     const int volumes = session.host.options.volumeCount();
     if (c.kind == ControlKind::Get) return sessionState(session);
+    if (c.kind == ControlKind::SaveScene) {
+        // The session as a scene: `kdswap render|serve --scene FILE` starts it again.
+        const std::string path = saveFolder(session.host.options) + "/" + c.file;
+        writeSceneFile(path, session.host.options, session.scene.baseCamera);
+        return {{"path", path}};
+    }
     HostState candidate = session.host;
     RenderOptions& o = candidate.options;
     const std::string cwd = ".";

@@ -35,9 +35,9 @@ class ControlSource : public FrameSource {
     int frames_ = 0;
 };
 
-// Applies a command that changes the parameters (set, volume, camera, time) to `session`, or
-// reports it (get); returns the reply's fields. Throws kdswap::Error with one line, leaving the
-// session as it was.
+// Applies a command that changes the parameters (set, volume, camera, time) to `session`,
+// reports it (get) or writes it as a scene file (save_scene); returns the reply's fields. Throws
+// kdswap::Error with one line, leaving the session as it was.
 nlohmann::json applyControl(Session& session, const ControlCommand& command);
 
 // The session's state as the `get` reply and the viewer's page show it: the camera, the fusion

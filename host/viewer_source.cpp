@@ -94,7 +94,7 @@ bool ViewerSource::handle(Session& session, const WebServer::Event& e) {
             default: {
                 const Json reply = applyControl(session, c);
                 server_.send(e.client, controlReply(id, reply));
-                if (c.kind != ControlKind::Get) {
+                if (c.kind != ControlKind::Get && c.kind != ControlKind::SaveScene) {
                     dirty_ = true;
                     lastInput_ = Clock::now();
                 }

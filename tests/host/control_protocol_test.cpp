@@ -39,6 +39,9 @@ TEST(UnitControlProtocol, CommandsCarryTheirFields) {
     EXPECT_TRUE(id.is_null());
     c = parseControlCommand(R"({"cmd": "save", "file": "a_b-1.png"})", &id);
     EXPECT_EQ(c.file, "a_b-1.png");
+    c = parseControlCommand(R"({"cmd": "save_scene", "file": "s.json"})", &id);
+    EXPECT_EQ(c.kind, ControlKind::SaveScene);
+    EXPECT_EQ(c.file, "s.json");
     c = parseControlCommand(R"({"cmd": "time", "step": 4})", &id);
     EXPECT_EQ(c.step, 4);
     EXPECT_EQ(c.volume, -1);
@@ -64,6 +67,8 @@ TEST(UnitControlProtocol, LimitsAreRefusedWithTheirField) {
     EXPECT_NE(errorOf(R"({"cmd": "save", "file": "a/b.png"})").find("plain file name"),
               std::string::npos);
     EXPECT_NE(errorOf(R"({"cmd": "time", "step": -1})").find("time.step -1"), std::string::npos);
+    EXPECT_NE(errorOf(R"({"cmd": "save_scene", "file": "s.png"})").find("ending in .json"),
+              std::string::npos);
     EXPECT_NE(errorOf(R"({"id": [1], "cmd": "get"})").find("control: id"), std::string::npos);
     EXPECT_NE(errorOf("{\"cmd\": \"get\"} trailing").find("malformed JSON"), std::string::npos);
     // 64 KiB, unless a transfer function makes it long (then 4 MiB).

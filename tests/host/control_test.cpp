@@ -81,19 +81,27 @@ TEST(ControlStdin, SavedFramesEqualBatchRenders) {
                                      "Points": [0, 0, 0.5, 0, 1, 0.8, 0.5, 0]}]}})",
          R"({"id": 2, "cmd": "save", "file": "c0.exr"})",
          R"({"id": 3, "cmd": "camera", "azimuth": 30})", R"({"id": 4, "cmd": "render"})",
-         R"({"id": 5, "cmd": "save", "file": "c1.exr"})", R"({"id": "last", "cmd": "quit"})"},
+         R"({"id": 5, "cmd": "save", "file": "c1.exr"})",
+         R"({"id": 6, "cmd": "save_scene", "file": "session.json"})",
+         R"({"id": "last", "cmd": "quit"})"},
         "");
     ASSERT_EQ(r.status, 0) << r.output;
     for (int code : r.rankCodes) EXPECT_EQ(code, 0) << r.output;
     const std::vector<Json> got = replies(r.output);
-    ASSERT_EQ(got.size(), 6u) << r.output;
+    ASSERT_EQ(got.size(), 7u) << r.output;
     for (const Json& j : got) EXPECT_TRUE(j["ok"].get<bool>()) << j.dump();
     EXPECT_EQ(got[0]["id"], 1);
-    EXPECT_EQ(got[5]["id"], "last");
+    EXPECT_EQ(got[6]["id"], "last");
+    EXPECT_EQ(got[5]["path"], dir + "/session.json");
     EXPECT_EQ(got[4]["path"], dir + "/c1.exr");
     EXPECT_EQ(got[3]["frame"], 1);
     expectEqual(dir + "/c0.exr", dir + "/batch_0000.exr");
     expectEqual(dir + "/c1.exr", dir + "/batch_0001.exr");
+    // The session saved as a scene starts again where it was: the same frame.
+    const RunResult again = runKdswap(
+        3, fmt("render --scene ", dir, "/session.json --quiet --out ", dir, "/from_scene.exr"));
+    ASSERT_EQ(again.status, 0) << again.output;
+    expectEqual(dir + "/from_scene.exr", dir + "/c1.exr");
 }
 
 // Each bad message gets {"ok": false} with a cause and its id where it had one; the frame saved
