@@ -22,6 +22,7 @@
 #include "host/control_source.h"
 #include "host/frame_loop.h"
 #include "host/setup.h"
+#include "host/stop_signals.h"
 #include "host/viewer_source.h"
 #include "node/render_rank.h"
 #include "src/log.h"
@@ -101,13 +102,11 @@ int run(int argc, char** argv) {
         MPI_Finalize();
         return setup.status == kSetupExit ? setup.exitCode : 1;
     }
-    // The viewer's session ends from the host: Ctrl-C reaches every rank, only the host acts.
-    if (setup.interactive) {
-        if (isHost)
-            installStopHandlers();
-        else
-            ignoreStopSignals();
-    }
+    // Ctrl-C (or SIGTERM) reaches every rank; only the host acts, at a frame boundary.
+    if (isHost)
+        installStopHandlers();
+    else
+        ignoreStopSignals();
 
     // 2. Render ranks read and resample their bricks; all ranks agree on success.
     MPI_Comm renderHandle = MPI_COMM_NULL;

@@ -1,6 +1,8 @@
 // The batch source (see batch_source.h).
 #include "host/batch_source.h"
 
+#include "host/stop_signals.h"
+
 namespace kdswap::host {
 
 WriteOptions writeOptions(const RenderOptions& o) {
@@ -12,7 +14,7 @@ WriteOptions writeOptions(const RenderOptions& o) {
 }
 
 std::optional<FrameMessage> BatchSource::next(Session& session) {
-    if (frame_ >= session.host.options.frames) return std::nullopt;
+    if (frame_ >= session.host.options.frames || stopRequested()) return std::nullopt;
     return frameMessage(session.host, session.scene, frame_++);
 }
 

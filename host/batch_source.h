@@ -13,6 +13,7 @@ class BatchSource : public FrameSource {
     std::string deliver(const Session& session, const FrameMessage& message,
                         const comp::Frame& frame, const FrameStats& stats) override;
     std::string finish() override { return writer_.finish(); }
+    bool interactive() const override { return false; }
 
   private:
     int frame_ = 0;

@@ -12,6 +12,7 @@
 #include <cstring>
 
 #include "host/control_protocol.h"
+#include "host/stop_signals.h"
 #include "src/log.h"
 
 namespace kdswap::host {
@@ -146,7 +147,10 @@ void ControlStream::readLoop() {
 
 std::optional<ControlStream::Line> ControlStream::next() {
     std::unique_lock<std::mutex> lock(mutex_);
-    ready_.wait(lock, [&] { return !lines_.empty() || ended_; });
+    // A stop signal ends the wait too (checked five times a second).
+    while (!ready_.wait_for(lock, std::chrono::milliseconds(200),
+                            [&] { return !lines_.empty() || ended_; }))
+        if (stopRequested()) return std::nullopt;
     if (lines_.empty()) return std::nullopt;
     Line line = std::move(lines_.front());
     lines_.pop_front();

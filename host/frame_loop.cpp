@@ -9,6 +9,7 @@
 
 #include "host/frame_source.h"
 #include "host/stats.h"
+#include "host/stop_signals.h"
 #include "src/log.h"
 #include "src/projection.h"
 
@@ -296,6 +297,11 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
             message.params.command = FrameCommand::Abort;
         } else if (std::optional<FrameMessage> next = source.next(session)) {
             message = std::move(*next);
+        } else if (stopRequested() && !source.interactive()) {
+            // An interrupted batch: every rank stops here and the run fails.
+            logError(fmt("interrupted by ", stopSignalName(), " after ", frames.size(),
+                         " complete frame", frames.size() == 1 ? "" : "s"));
+            message.params.command = FrameCommand::Abort;
         } else {
             message.params.command = FrameCommand::Quit;
         }

@@ -26,6 +26,9 @@ class FrameSource {
                                 const comp::Frame& frame, const FrameStats& stats) = 0;
     // After the last frame: waits for what is in flight; an error fails the run.
     virtual std::string finish() { return {}; }
+    // Whether a session of commands (control, viewer): SIGINT/SIGTERM then end it normally;
+    // they interrupt a batch, which fails.
+    virtual bool interactive() const { return true; }
 };
 
 }  // namespace kdswap::host

@@ -31,8 +31,7 @@ enum SetupTag : std::uint32_t {
     kTagRes,
     kTagDump,
     kTagShared,
-    kTagMaxMemory,
-    kTagInteractive
+    kTagMaxMemory
 };
 
 std::vector<char> chars(const std::string& s) { return {s.begin(), s.end()}; }
@@ -86,7 +85,6 @@ std::vector<char> encodeSetup(const Setup& s) {
     w.putVector(kTagDump, chars(s.brick.dumpDir));
     w.put(kTagShared, static_cast<int>(s.sharedFrames));
     w.put(kTagMaxMemory, s.brick.maxMemory);
-    w.put(kTagInteractive, static_cast<int>(s.interactive));
     return w.bytes();
 }
 
@@ -118,7 +116,6 @@ Setup decodeSetup(const std::vector<char>& bytes) {
     s.brick.dumpDir = text(r.getVector<char>(kTagDump));
     s.sharedFrames = r.get<int>(kTagShared) != 0;
     s.brick.maxMemory = r.get<long long>(kTagMaxMemory);
-    s.interactive = r.get<int>(kTagInteractive) != 0;
     return s;
 }
 
@@ -226,7 +223,6 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     setup.brick.dumpDir = o.dumpImages;
     setup.brick.maxMemory = o.maxMemory;
     setup.sharedFrames = o.sharedFrames;
-    setup.interactive = o.serve;
     return setup;
 }
 

@@ -24,9 +24,6 @@ struct Setup {
     int exitCode = 1;
     node::BrickSetup brick;
     bool sharedFrames = true;
-    // A session of the viewer: the host ends it on SIGINT/SIGTERM, and the render ranks ignore
-    // those signals and end with the host's last message.
-    bool interactive = false;
 };
 
 std::vector<char> encodeSetup(const Setup& setup);

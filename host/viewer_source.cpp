@@ -1,8 +1,6 @@
 // The viewer source (see viewer_source.h).
 #include "host/viewer_source.h"
 
-#include <signal.h>
-
 #include <atomic>
 #include <cstdio>
 #include <fstream>
@@ -11,16 +9,13 @@
 #include "compositor/frame_convert.h"
 #include "host/batch_source.h"
 #include "host/control_source.h"
+#include "host/stop_signals.h"
 #include "src/log.h"
 
 namespace kdswap::host {
 namespace {
 
 using Json = nlohmann::json;
-std::atomic<bool> gStop{false};
-
-void onStop(int) { gStop = true; }
-
 std::string readPage(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(fmt("serve: cannot read the viewer page ", path));
@@ -40,21 +35,6 @@ WebServer::Options serverOptions(const ServeOptions& o, const std::string& token
 }
 
 }  // namespace
-
-bool stopRequested() { return gStop; }
-
-void installStopHandlers() {
-    struct sigaction action {};
-    action.sa_handler = onStop;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
-}
-
-void ignoreStopSignals() {
-    signal(SIGINT, SIG_IGN);
-    signal(SIGTERM, SIG_IGN);
-}
 
 ViewerSource::ViewerSource(const ServeOptions& options, const std::string& pagePath)
     : options_(options), token_(randomToken()), server_(serverOptions(options, token_, pagePath)) {

@@ -64,11 +64,4 @@ class ViewerSource : public FrameSource {
     ImageWriter writer_;
 };
 
-// Whether SIGINT or SIGTERM asked the session to end (installStopHandlers()).
-bool stopRequested();
-// The host ends an interactive session cleanly on SIGINT/SIGTERM; a render rank of one ignores
-// them and ends with the host's last message.
-void installStopHandlers();
-void ignoreStopSignals();
-
 }  // namespace kdswap::host
