@@ -133,9 +133,12 @@ Json applyControl(Session& session, const ControlCommand& c) {
             if (c.zoom != 1.0) cam = dolly(cam, c.zoom);
             if (c.panX != 0.0 || c.panY != 0.0) cam = pan(cam, c.panX, c.panY);
             validateCamera(cam, "control: camera");
-            o.camera = cam;
-            o.cameraGiven = {true, true, true, true};
-            break;
+            // Nothing the scene resolves depends on the camera (depth cueing follows it per
+            // frame): no tables to read again on every move of a drag.
+            session.host.options.camera = cam;
+            session.host.options.cameraGiven = {true, true, true, true};
+            session.scene.baseCamera = cam;
+            return {{"camera", cameraJson(cam)}};
         }
         case ControlKind::Time: {
             // One volume, or every time series.
@@ -154,7 +157,9 @@ Json applyControl(Session& session, const ControlCommand& c) {
                 ++series;
             }
             if (series == 0) throw Error("control: time: no volume is a time series");
-            break;
+            // The steps travel per frame (RenderParams::timeStep): nothing to resolve.
+            session.host = std::move(candidate);
+            return Json::object();
         }
         default:
             KDSWAP_CHECK(false);
@@ -163,12 +168,15 @@ Json applyControl(Session& session, const ControlCommand& c) {
     validateOptions(o);
     validateStyle(o);
     checkFixed(session.host, candidate);
+    // The files only the changed volume names (its transfer function, label table, maps) are
+    // read again; `set` names the first volume's transfer function alone.
     for (int i = 0; i < volumes; ++i)
-        loadVolumeTables(o.volumeAt(i), candidate.volumes[static_cast<std::size_t>(i)]);
+        if (c.kind == ControlKind::Volume ? i == c.volume
+                                          : i == 0 && c.body.contains("transfer_function"))
+            loadVolumeTables(o.volumeAt(i), candidate.volumes[static_cast<std::size_t>(i)]);
     Scene scene = resolveScene(candidate, session.data);
     session.host = std::move(candidate);
     session.scene = std::move(scene);
-    if (c.kind == ControlKind::Camera) return {{"camera", cameraJson(session.scene.baseCamera)}};
     return Json::object();
 }
 
