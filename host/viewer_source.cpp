@@ -1,7 +1,6 @@
 // The viewer source (see viewer_source.h).
 #include "host/viewer_source.h"
 
-#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <sstream>

@@ -255,6 +255,16 @@ struct VolumeRenderer::Impl {
         glDeleteVertexArrays(1, &quadVao);
     }
 
+    // `box` (index space) grown by one ray step each way, within the owned region: segments and
+    // isosurface crossings reach a step beyond their sample.
+    Box3d grownByAStep(const Box3d& box, const CameraFrame& camera, double sampleDistance) const {
+        const double maxStepScale =
+            camera.orthographic ? 1.0 : camera.stepScale(glm::dvec2(1.0, 1.0));
+        const glm::dvec3 reach = sampleDistance * maxStepScale / glm::abs(index.spacing);
+        return {glm::max(box.lo - reach - 1.0, ownedIndex.lo),
+                glm::min(box.hi + reach + 1.0, ownedIndex.hi)};
+    }
+
     // An image of W×H pixels must fit the renderbuffer and the viewport.
     void checkImageSize(int W, int H) const {
         const int maxSize = std::min({maxRenderbuffer, maxViewport[0], maxViewport[1]});
@@ -674,13 +684,7 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params, const Tran
     plan.camera = cameraFrame(params.camera, static_cast<double>(W) / H);
     // Segments (pre-integration) and isosurface crossings reach one step beyond a sample:
     // those starting in an empty cell next to an occupied one still count.
-    if (pre || isoCount > 0) {
-        const double maxStepScale =
-            plan.camera.orthographic ? 1.0 : plan.camera.stepScale(glm::dvec2(1.0, 1.0));
-        const glm::dvec3 reach = params.sampleDistance * maxStepScale / glm::abs(r.index.spacing);
-        box = {glm::max(box.lo - reach - 1.0, r.ownedIndex.lo),
-               glm::min(box.hi + reach + 1.0, r.ownedIndex.hi)};
-    }
+    if (pre || isoCount > 0) box = r.grownByAStep(box, plan.camera, params.sampleDistance);
     plan.box = box;
     plan.rect = screenRect(plan.camera, worldFromIndex(r.index, box), W, H);
     if (plan.rect.empty()) return plan;
@@ -734,13 +738,8 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     for (int i = 0; i < params.volumeCount; ++i)
         isos =
             isos || (composite && params.layers[i].visible && params.layers[i].style.isoCount > 0);
-    if (isos && params.emptySpaceSkipping) {
-        const double maxStepScale =
-            plan.camera.orthographic ? 1.0 : plan.camera.stepScale(glm::dvec2(1.0, 1.0));
-        const glm::dvec3 reach = params.sampleDistance * maxStepScale / glm::abs(r.index.spacing);
-        plan.box = {glm::max(plan.box.lo - reach - 1.0, r.ownedIndex.lo),
-                    glm::min(plan.box.hi + reach + 1.0, r.ownedIndex.hi)};
-    }
+    if (isos && params.emptySpaceSkipping)
+        plan.box = r.grownByAStep(plan.box, plan.camera, params.sampleDistance);
     const std::uint64_t key = hashBytes(occupancy.data(), occupancy.size());
     if (params.emptySpaceSkipping && composite && key != r.fusedOccupancyKey) {
         // The occupancy texture is shared with the single-volume path, which then rebuilds it.
