@@ -59,13 +59,17 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
                         kMaxMessage, " (", kMaxTableMessage, " with a transfer function)"));
     ControlCommand c;
     c.id = *id;
-    if (cmd == "render" || cmd == "get" || cmd == "quit") {
+    if (cmd == "render") {
+        checkKeys(m, what, {"cmd", "id", "preview"});
+        c.kind = ControlKind::Render;
+    } else if (cmd == "get" || cmd == "quit") {
         checkKeys(m, what, {"cmd", "id"});
-        c.kind = cmd == "render" ? ControlKind::Render
-                 : cmd == "get"  ? ControlKind::Get
-                                 : ControlKind::Quit;
+        c.kind = cmd == "get" ? ControlKind::Get : ControlKind::Quit;
     } else if (cmd == "save" || cmd == "save_scene") {
-        checkKeys(m, what, {"cmd", "id", "file"});
+        if (cmd == "save")
+            checkKeys(m, what, {"cmd", "id", "file", "preview"});
+        else
+            checkKeys(m, what, {"cmd", "id", "file"});
         if (!m.contains("file")) throw Error(fmt(what, ": missing field 'file'"));
         const bool scene = cmd == "save_scene";
         c.kind = scene ? ControlKind::SaveScene : ControlKind::Save;
@@ -150,6 +154,8 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
         throw Error(fmt("control: cmd '", cmd, "': expected render, save, save_scene, set, ",
                         "volume, camera, time, get or quit"));
     }
+    // render and save: from the preview bricks (the ranks keep them in interactive sessions).
+    if (m.contains("preview")) c.preview = boolean(m["preview"], what + ".preview");
     return c;
 }
 

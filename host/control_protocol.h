@@ -37,7 +37,8 @@ struct ControlCommand {
     // Camera moves, applied in this order after `reset` and the absolute fields.
     bool reset = false;
     double azimuth = 0.0, elevation = 0.0, zoom = 1.0, panX = 0.0, panY = 0.0;
-    int step = 0;  // Time
+    int step = 0;          // Time
+    bool preview = false;  // Render, Save: from the preview bricks (RenderParams::preview)
 };
 
 // Parses one line. Throws kdswap::Error with one line ("control: …") for malformed JSON, a

@@ -200,6 +200,7 @@ std::optional<FrameMessage> ControlSource::next(Session& session) {
                 pending_ = Pending{*line, c};
                 FrameMessage m = frameMessage(session.host, session.scene, 0);
                 m.params.frame = frames_++;
+                m.params.preview = c.preview;
                 return m;
             }
             stream_.reply(*line, controlReply(id, applyControl(session, c)));

@@ -547,6 +547,10 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_option("--bind", bind, "serve: the address to listen on (default 127.0.0.1)");
     render->add_option("--port", port, "serve: the port (default 8080; 0: any free port)");
     render->add_flag("--exit-when-idle", exitWhenIdle, "serve: end when the last page closes");
+    bool previewBricks = true;
+    render->add_flag("--preview-bricks,!--no-preview-bricks", previewBricks,
+                     "serve, --control: keep bricks at half the texels per axis for previews "
+                     "(default on; 1/8 more texture memory)");
     std::string control;
     render->add_option("--control", control,
                        "Take commands (camera, transfer functions, styles, render, save) from "
@@ -709,6 +713,7 @@ Command parseCommandLine(int argc, char** argv) {
     o.quiet = quiet;
     if (render->count("--dump-images")) o.dumpImages = dumpImages;
     o.sharedFrames = sharedFrames;
+    o.previewBricks = previewBricks;
     for (const char* flag : {"--bind", "--port", "--exit-when-idle"})
         if (!serve && render->count(flag)) throw Error(fmt(flag, ": only with kdswap serve"));
     if (serve) {

@@ -97,6 +97,9 @@ struct RenderOptions : VolumeOptions {
     std::string bind = "127.0.0.1";
     int port = 8080;
     bool exitWhenIdle = false;
+    // Interactive sessions (serve, --control): keep preview bricks at half the texels per axis
+    // beside the full ones, for the viewer's level of detail and `render` with "preview".
+    bool previewBricks = true;
 
     // How the volumes are drawn (host/style_options.h).
     RenderMethod method = RenderMethod::Raycast;

@@ -31,7 +31,8 @@ enum SetupTag : std::uint32_t {
     kTagRes,
     kTagDump,
     kTagShared,
-    kTagMaxMemory
+    kTagMaxMemory,
+    kTagPreview
 };
 
 std::vector<char> chars(const std::string& s) { return {s.begin(), s.end()}; }
@@ -85,6 +86,7 @@ std::vector<char> encodeSetup(const Setup& s) {
     w.putVector(kTagDump, chars(s.brick.dumpDir));
     w.put(kTagShared, static_cast<int>(s.sharedFrames));
     w.put(kTagMaxMemory, s.brick.maxMemory);
+    w.put(kTagPreview, static_cast<int>(s.brick.previewBricks));
     return w.bytes();
 }
 
@@ -116,6 +118,7 @@ Setup decodeSetup(const std::vector<char>& bytes) {
     s.brick.dumpDir = text(r.getVector<char>(kTagDump));
     s.sharedFrames = r.get<int>(kTagShared) != 0;
     s.brick.maxMemory = r.get<long long>(kTagMaxMemory);
+    s.brick.previewBricks = r.get<int>(kTagPreview) != 0;
     return s;
 }
 
@@ -222,6 +225,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     setup.brick.brickRes = o.brickRes;
     setup.brick.dumpDir = o.dumpImages;
     setup.brick.maxMemory = o.maxMemory;
+    setup.brick.previewBricks = o.previewBricks && (o.serve || !o.control.empty());
     setup.sharedFrames = o.sharedFrames;
     return setup;
 }

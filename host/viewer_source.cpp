@@ -112,15 +112,18 @@ std::optional<FrameMessage> ViewerSource::next(Session& session) {
         inFlight_ = InFlight{};
         if (save_) {
             inFlight_.save = save_;
+            m.params.preview = save_->command.preview;
             save_.reset();
         } else if (!resting) {
-            // Level of detail while the user interacts: 1/2 to 1/4 of the pixels each way (as
-            // the frame time allows), twice the step (opacity stays corrected for it),
-            // post-classified (a pre-integrated segment costs 5–6 samples: PERFORMANCE.md).
-            m.params.width = std::max(1, m.params.width / lodDivisor_);
-            m.params.height = std::max(1, m.params.height / lodDivisor_);
-            m.params.sampleDistance *= 2.0;
+            // Level of detail while the user interacts: fewer pixels and a longer step (opacity
+            // stays corrected for it) as the frame time allows, post-classified (a
+            // pre-integrated segment costs 5–6 samples: PERFORMANCE.md).
+            const Level& level = kLevels[lodLevel_];
+            m.params.width = std::max(1, m.params.width / level.divisor);
+            m.params.height = std::max(1, m.params.height / level.divisor);
+            m.params.sampleDistance *= level.stepFactor;
             m.params.classification = Classification::Post;
+            m.params.preview = true;  // and the preview bricks: half the texels per axis
             inFlight_.lod = true;
         }
         if (!inFlight_.save) dirty_ = false;
@@ -155,9 +158,21 @@ std::string ViewerSource::deliver(const Session& session, const FrameMessage& me
     // command (which waited for the frame before it).
     if (lod_) {
         lastInput_ = now;
-        // Aim the preview at kLodSeconds a frame: fewer pixels when slower, more when faster.
-        if (stats.totalSeconds > kLodSeconds && lodDivisor_ < 4) ++lodDivisor_;
-        if (stats.totalSeconds < 0.4 * kLodSeconds && lodDivisor_ > 2) --lodDivisor_;
+        // Aim the preview at kLodSeconds a frame: a cheaper level when slower; a finer one when
+        // its last frame was within the aim, or this one took under half of it (the view has
+        // changed: the volume covers fewer pixels), so that the level does not flip each frame.
+        // The first preview compiles the preview bricks' programs: its time says nothing.
+        const double t = stats.totalSeconds;
+        const int last = static_cast<int>(std::size(kLevels)) - 1;
+        if (previews_++ > 0) {
+            levelSeconds_[lodLevel_] = t;
+            const double finer = lodLevel_ > 0 ? levelSeconds_[lodLevel_ - 1] : 0.0;
+            if (t > kLodSeconds && lodLevel_ < last)
+                ++lodLevel_;
+            else if (lodLevel_ > 0 &&
+                     ((finer > 0 && finer <= kLodSeconds) || t < 0.5 * kLodSeconds))
+                --lodLevel_;
+        }
     }
     shown_.push_back(now);
     while (!shown_.empty() && now - shown_.front() > std::chrono::seconds(1)) shown_.pop_front();

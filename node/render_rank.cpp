@@ -50,6 +50,23 @@ void dumpBrickImage(const std::string& dir, const comp::Communicator& renderComm
         throw Error(fmt("--dump-images ", dir, ": cannot write ", path));
 }
 
+// The smallest box holding both (an empty one holds nothing).
+Box3i bounding(const Box3i& a, const Box3i& b) {
+    if (a.empty()) return b;
+    if (b.empty()) return a;
+    return {glm::min(a.lo, b.lo), glm::max(a.hi, b.hi)};
+}
+
+// |∂f/∂t| by central differences over the neighbouring steps `a` and `b` (`inv`: one over
+// their distance in steps), data units per step; NaN where a step has no data.
+ResampledBrick rateOf(const ResampledBrick& now, const ResampledBrick& a, const ResampledBrick& b,
+                      float inv) {
+    ResampledBrick rate = now;
+    for (std::size_t k = 0; k < rate.values.size(); ++k)
+        rate.values[k] = std::fabs(b.values[k] - a.values[k]) * inv;
+    return rate;
+}
+
 void broadcastBytes(const comp::Communicator& comm, std::vector<char>& bytes, int root) {
     std::uint64_t size = bytes.size();
     comm.broadcast(&size, sizeof size, root);
@@ -102,15 +119,29 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
     grid_ = sceneGrid(placed);
     tree_ = std::make_unique<KdTree>(grid_.dims, leafCount);
     folds_ = tree_->deepestSiblingPairs();
-    const int ghost = ghostWidth(tree_->leafBox(leaf), setup.brickRes);
+    const Box3i leafBox = tree_->leafBox(leaf);
+    const int ghost = ghostWidth(leafBox, setup.brickRes);
     brick_ = tree_->brick(leaf, ghost);
     layout_ = textureLayout(brick_, grid_.dims, setup.brickRes);
+    if (setup.previewBricks) {
+        // Half the full bricks' texels per axis (of their longest axis for native bricks); the
+        // coarser texels' filters may reach further, so the ghosts are the wider of the two.
+        const glm::ivec3 d = layout_.dims;
+        const int full = setup.brickRes.native ? std::max({d.x, d.y, d.z}) : setup.brickRes.res;
+        previewRes_ = BrickResolution{false, std::max(2, full / 2)};
+        const int previewGhost = ghostWidth(leafBox, previewRes_);
+        if (previewGhost > ghost) brick_ = tree_->brick(leaf, previewGhost);
+        previewLayout_ = textureLayout(brick_, grid_.dims, previewRes_);
+    }
     // What the brick will hold, before any of it is allocated, per volume: the region read
     // as floats (twice when a grid of its own low-passes it), a compressed file's decoded
     // bytes, and per texel the resampled float (three steps with temporal enhancement, and
     // their rates), the GL volume texture's copy and the gradient texture (4 + 4 + 8 bytes).
+    const auto texelsOf = [](const TextureLayout& l) {
+        return static_cast<long long>(l.dims.x) * l.dims.y * l.dims.z;
+    };
     const long long texels =
-        static_cast<long long>(layout_.dims.x) * layout_.dims.y * layout_.dims.z;
+        texelsOf(layout_) + (setup.previewBricks ? texelsOf(previewLayout_) : 0);
     long long bytes = 0;
     for (Layer& layer : layers_) {
         // A scalar volume on the scene grid reads the brick's ghosted voxels; any other (a
@@ -119,6 +150,9 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
         layer.onSceneGrid = !layer.label && onGrid(layer.placed, grid_);
         layer.read = layer.onSceneGrid ? brick_.ghosted
                                        : sourceRegion(layer.placed, layout_, grid_, layer.label);
+        if (!layer.onSceneGrid && setup.previewBricks)
+            layer.read = bounding(layer.read,
+                                  sourceRegion(layer.placed, previewLayout_, grid_, layer.label));
         bytes += layer.read.voxelCount() * (layer.onSceneGrid || layer.label ? 4 : 8) +
                  layer.series->wholeDecodeBytes() + texels * (layer.temporal ? 28 : 16);
     }
@@ -126,10 +160,12 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
         setup.maxMemory > 0 ? setup.maxMemory : defaultMemoryLimit(ranksOnThisNode());
     checkMemory(bytes, limit, placed[0].path, "a render rank's brick");
     renderer_ = std::make_unique<VolumeRenderer>();
+    if (setup.previewBricks) preview_ = std::make_unique<VolumeRenderer>();
     for (std::size_t i = 0; i < layers_.size(); ++i) {
         Layer& layer = layers_[i];
         const int step = setup.volumes[i].step;
-        const ResampledBrick& r = resampled(layer, step);
+        const Texels& stepTexels = resampled(layer, step);
+        const ResampledBrick& r = stepTexels.full;
         layer.minValue = r.minValue;
         layer.maxValue = r.maxValue;
         if (layer.label) {
@@ -145,6 +181,8 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
             renderer_->setBrick(r, grid_, layer.label);
         else
             renderer_->addLayer(r, layer.label);
+        if (preview_ && i == 0) preview_->setBrick(stepTexels.preview, grid_, layer.label);
+        if (preview_ && i > 0) preview_->addLayer(stepTexels.preview, layer.label);
         show(static_cast<int>(i), step);
     }
 }
@@ -154,7 +192,7 @@ std::vector<double> RenderRank::histogram(int i, double lo, double hi, int bins)
     const Layer& layer = layers_[static_cast<std::size_t>(i)];
     const auto it = layer.steps.find(layer.step);
     if (it == layer.steps.end() || !(hi > lo)) return counts;
-    const ResampledBrick& r = it->second;
+    const ResampledBrick& r = it->second.full;
     // Texel j of an axis sits at index lo + j·(hi − lo)/(dims − 1); owned: [owned.lo, owned.hi).
     const auto ownedRange = [&](int axis, int* first, int* last) {
         const double a = r.indexDomain.lo[axis], b = r.indexDomain.hi[axis];
@@ -184,7 +222,7 @@ std::vector<double> RenderRank::histogram(int i, double lo, double hi, int bins)
     return counts;
 }
 
-const ResampledBrick& RenderRank::resampled(Layer& layer, int step) {
+const RenderRank::Texels& RenderRank::resampled(Layer& layer, int step) {
     const auto it = layer.steps.find(step);
     if (it != layer.steps.end()) return it->second;
     const VolumeRegion region =
@@ -194,11 +232,14 @@ const ResampledBrick& RenderRank::resampled(Layer& layer, int step) {
             for (int y = brick_.owned.lo.y; y < brick_.owned.hi.y; ++y)
                 for (int x = brick_.owned.lo.x; x < brick_.owned.hi.x; ++x)
                     if (!std::isfinite(region.at({x, y, z}))) ++layer.nonFinite;
-    return layer.steps
-        .emplace(step, layer.onSceneGrid
-                           ? resampleBrick(region, brick_, grid_.dims, setup_.brickRes)
-                           : resampleOnto(region, layer.placed, layout_, grid_, layer.label))
-        .first->second;
+    const auto onTexels = [&](const BrickResolution& res, const TextureLayout& layout) {
+        return layer.onSceneGrid ? resampleBrick(region, brick_, grid_.dims, res)
+                                 : resampleOnto(region, layer.placed, layout, grid_, layer.label);
+    };
+    Texels texels;
+    texels.full = onTexels(setup_.brickRes, layout_);
+    if (preview_) texels.preview = onTexels(previewRes_, previewLayout_);
+    return layer.steps.emplace(step, std::move(texels)).first->second;
 }
 
 void RenderRank::show(int i, int step) {
@@ -207,19 +248,19 @@ void RenderRank::show(int i, int step) {
     if (step < 0 || step >= steps)
         throw Error(fmt("volume ", i + 1, ": time step ", step, ", expected 0 to ", steps - 1));
     if (step == layer.step) return;
-    const ResampledBrick& now = resampled(layer, step);
-    if (layer.step >= 0) renderer_->updateBrick(i, now);
+    const Texels& now = resampled(layer, step);
+    if (layer.step >= 0) {
+        renderer_->updateBrick(i, now.full);
+        if (preview_) preview_->updateBrick(i, now.preview);
+    }
     if (layer.temporal) {
-        // |∂f/∂t| by central differences over the neighbouring steps (one-sided at the ends),
-        // data units per step; NaN where a step has no data.
+        // The rate over the neighbouring steps (one-sided at the ends).
         const int before = std::max(step - 1, 0), after = std::min(step + 1, steps - 1);
-        const ResampledBrick& a = resampled(layer, before);
-        const ResampledBrick& b = resampled(layer, after);
-        ResampledBrick rate = now;
+        const Texels& a = resampled(layer, before);
+        const Texels& b = resampled(layer, after);
         const float inv = after > before ? 1.0f / static_cast<float>(after - before) : 0.0f;
-        for (std::size_t k = 0; k < rate.values.size(); ++k)
-            rate.values[k] = std::fabs(b.values[k] - a.values[k]) * inv;
-        renderer_->setRate(i, rate);
+        renderer_->setRate(i, rateOf(now.full, a.full, b.full, inv));
+        if (preview_) preview_->setRate(i, rateOf(now.preview, a.preview, b.preview, inv));
     }
     layer.step = step;
     // Keep the steps the next frame may need (this one's neighbours), drop the rest.
@@ -275,7 +316,8 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
         params.style.projection == Projection::Composite && !params.fused) {
         std::vector<std::uint8_t> mine(static_cast<std::size_t>(grid.tilesX) * grid.tilesY, 0);
         try {
-            mine = tileOpacity(grid, renderer_->cornerOpacity(params, tf, go, grid.tileSize));
+            mine =
+                tileOpacity(grid, rendererFor(params).cornerOpacity(params, tf, go, grid.tileSize));
         } catch (const Error& e) {
             failure = e.what();
         }
@@ -290,8 +332,8 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     }
     try {
         if (failure.empty())
-            renderer_->render(params, tf, go, frame, nullptr, false,
-                              front.empty() ? nullptr : &front, grid.tileSize, &message);
+            rendererFor(params).render(params, tf, go, frame, nullptr, false,
+                                       front.empty() ? nullptr : &front, grid.tileSize, &message);
     } catch (const Error& e) {
         failure = e.what();
     }
@@ -320,9 +362,9 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
     const RenderParams& params = message.params;
     RenderCounters counters;
     showSteps(params);
-    renderer_->render(params, message.transferFunction(),
-                      params.style.gradientOpacity ? &message.gradientOpacity : nullptr, frame,
-                      &counters, countSamples, nullptr, 0, &message);
+    rendererFor(params).render(params, message.transferFunction(),
+                               params.style.gradientOpacity ? &message.gradientOpacity : nullptr,
+                               frame, &counters, countSamples, nullptr, 0, &message);
     return counters;
 }
 

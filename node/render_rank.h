@@ -47,6 +47,9 @@ struct BrickSetup {
     BrickResolution brickRes;
     std::string dumpDir;      // render --dump-images: each rank's first-frame brick image
     long long maxMemory = 0;  // bytes for the brick (src/memory_limit.h); 0: the default
+    // Interactive sessions: beside the full bricks, preview bricks at half the texels per axis
+    // (RenderParams::preview), resampled from the same voxels.
+    bool previewBricks = false;
 };
 
 // A volume of `spec`, opened and placed (its header, and the scene's transform).
@@ -130,6 +133,14 @@ class RenderRank {
     std::unique_ptr<KdTree> tree_;
     std::vector<std::pair<int, int>> folds_;
     std::unique_ptr<VolumeRenderer> renderer_;
+    std::unique_ptr<VolumeRenderer> preview_;  // the preview bricks (BrickSetup::previewBricks)
+    VolumeRenderer& rendererFor(const RenderParams& params) {
+        return params.preview && preview_ ? *preview_ : *renderer_;
+    }
+    // A time step's texels: on the full bricks, and on the preview bricks when there are some.
+    struct Texels {
+        ResampledBrick full, preview;
+    };
     struct Layer {
         std::unique_ptr<VolumeSeries> series;
         VolumeInfo placed;
@@ -137,16 +148,18 @@ class RenderRank {
         bool onSceneGrid = false, label = false, temporal = false;
         int step = -1;  // shown
         // Resampled steps kept: the shown one and, with temporal enhancement, its neighbours.
-        std::map<int, ResampledBrick> steps;
+        std::map<int, Texels> steps;
         float minValue = 0.0f, maxValue = 0.0f;
         long long nonFinite = 0;
         std::vector<std::uint8_t> labels;
     };
-    const ResampledBrick& resampled(Layer& layer, int step);
+    const Texels& resampled(Layer& layer, int step);
     void show(int i, int step);
     std::vector<Layer> layers_;
     Brick brick_;
     TextureLayout layout_;
+    BrickResolution previewRes_;  // of the preview bricks, when there are some
+    TextureLayout previewLayout_;
     int frames_ = 0;
 };
 

@@ -58,7 +58,7 @@ def main():
         options.add_argument(flag)
     options.binary_location = "/usr/bin/chromium"
     driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
-    lod, full, refine, fps, seconds = [], [], [], [], []
+    lod, full, refine, fps, seconds, lod_host, sizes = [], [], [], [], [], [], {}
     try:
         driver.get(url)
         WebDriverWait(driver, 300).until(lambda d: d.execute_script("return window.kdswap.fullFrames") >= 1)
@@ -92,6 +92,10 @@ def main():
             seconds.append(driver.execute_script("return window.kdswap.lastFrame.seconds"))
             lat = driver.execute_script("return window.kdswap.latencies")
             lod += [x["ms"] for x in lat if x["lod"]]
+            lod_host += [1000 * x["host"] for x in lat if x["lod"]]
+            for x in lat:
+                if x["lod"]:
+                    sizes[f"{x['size'][0]}x{x['size'][1]}"] = sizes.get(f"{x['size'][0]}x{x['size'][1]}", 0) + 1
             full += [x["ms"] for x in lat if not x["lod"]]
             refine += driver.execute_script("return window.kdswap.refines")
             fps.append(dragged / args.seconds)
@@ -103,6 +107,8 @@ def main():
           f"(host + {args.np - 1} render ranks), --bind-to none")
     print(f"input to displayed frame, level of detail while orbiting: median {statistics.median(lod):.0f} ms, "
           f"95th percentile {percentile(lod, 0.95):.0f} ms ({len(lod)} frames)")
+    print(f"  the previews' host frame time: median {statistics.median(lod_host):.0f} ms; "
+          f"preview sizes: " + ", ".join(f"{k} ({v})" for k, v in sorted(sizes.items())))
     if full:
         print(f"input to displayed frame, full frames during the drag: median {statistics.median(full):.0f} ms ({len(full)})")
     print(f"frames per second while dragging: median {statistics.median(fps):.1f}")

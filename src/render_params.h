@@ -74,6 +74,9 @@ struct RenderParams {
     int timeStep[kMaxVolumes] = {0, 0, 0, 0};
     Fusion fusion = Fusion::Intermix;
     VolumeLayer layers[kMaxVolumes];
+    // Render from the preview bricks (half the texels per axis) where the render ranks keep
+    // them (interactive sessions, node::BrickSetup::previewBricks); the full ones elsewhere.
+    bool preview = false;
 };
 static_assert(std::is_trivially_copyable_v<RenderParams>);
 

@@ -104,6 +104,51 @@ TEST(ControlStdin, SavedFramesEqualBatchRenders) {
     expectEqual(dir + "/from_scene.exr", dir + "/c1.exr");
 }
 
+// `render` and `save` with "preview" draw from the preview bricks, which the ranks of an
+// interactive session resample from the same voxels at half the texels per axis: the frame
+// equals a batch render at half the brick resolution, and the full frames of that session still
+// equal a batch render at the full one (the preview's coarser texels need wider ghosts, which
+// must not change the full bricks). Brick res 32 over 2 render ranks downsamples the 40³ field
+// (20 × 40 × 40 voxels a brick), where the preview's Gaussian reaches furthest.
+TEST(ControlStdin, PreviewFramesEqualBatchRendersAtHalfTheBrickRes) {
+    const std::string dir = freshDir("control_preview");
+    // A table over [0, 1] in data units: the default ramp spans the bricks' value range, which
+    // the coarser texels narrow.
+    writeText(dir + "/tf.json", R"([{"RGBPoints": [0, 0.2, 0.3, 1, 1, 1, 0.9, 0.4],
+                                     "Points": [0, 0, 0.5, 0, 1, 0.8, 0.5, 0]}])");
+    const std::string style = fmt("--shading phong --tf ", dir, "/tf.json");
+    for (const char* res : {"32", "16"}) {
+        const RunResult batch = runKdswap(3, fmt("render ", kVolume, " ", style, " --brick-res ",
+                                                 res, " --out ", dir, "/batch", res, ".exr"));
+        ASSERT_EQ(batch.status, 0) << batch.output;
+    }
+    const RunResult r = runControl(dir,
+                                   {R"({"id": 1, "cmd": "save", "file": "full.exr"})",
+                                    R"({"id": 2, "cmd": "save", "file": "preview.exr",
+                                        "preview": true})",
+                                    R"({"id": 3, "cmd": "render", "preview": true})",
+                                    R"({"id": 4, "cmd": "save", "file": "again.exr"})"},
+                                   style + " --brick-res 32");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const std::vector<Json> got = replies(r.output);
+    ASSERT_EQ(got.size(), 4u) << r.output;
+    for (const Json& j : got) EXPECT_TRUE(j["ok"].get<bool>()) << j.dump();
+    expectEqual(dir + "/full.exr", dir + "/batch32.exr");
+    expectEqual(dir + "/preview.exr", dir + "/batch16.exr");
+    expectEqual(dir + "/again.exr", dir + "/batch32.exr");
+    // The two resolutions differ, so the equalities above tell the bricks apart.
+    const double apart =
+        maxAbsDifference(readImage(dir + "/batch32.exr"), readImage(dir + "/batch16.exr"));
+    std::printf("brick res 32 against 16: max difference %g\n", apart);
+    EXPECT_GT(apart, 1e-2);
+    // Without preview bricks, "preview" draws the full ones.
+    const RunResult off =
+        runControl(dir, {R"({"id": 1, "cmd": "save", "file": "off.exr", "preview": true})"},
+                   style + " --brick-res 32 --no-preview-bricks");
+    ASSERT_EQ(off.status, 0) << off.output;
+    expectEqual(dir + "/off.exr", dir + "/batch32.exr");
+}
+
 // Each bad message gets {"ok": false} with a cause and its id where it had one; the frame saved
 // after them equals a batch render of the starting parameters.
 TEST(ControlStdin, BadMessagesGetErrorsAndChangeNothing) {
@@ -137,6 +182,8 @@ TEST(ControlStdin, BadMessagesGetErrorsAndChangeNothing) {
          "camera"},
         {fmt(R"({"id": 21, "cmd": "get", "pad": ")", std::string(70000, 'x'), "\"}"),
          "at most 65536"},
+        {R"({"id": 22, "cmd": "render", "preview": "yes"})", "render.preview"},
+        {R"({"id": 23, "cmd": "get", "preview": true})", "preview"},
     };
     std::vector<std::string> commands;
     for (const Bad& b : bad) commands.push_back(b.message);
