@@ -44,6 +44,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # JPEG frames for the viewer (Debian's libturbojpeg0-dev: the TurboJPEG API, SIMD encoders).
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+# --window: the desktop window (Debian's libsdl2-dev), drawn by SDL's software renderer so that
+# the host holds no GL context.
+pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
 
 add_library(kdswap_warnings INTERFACE)
 target_compile_options(kdswap_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -103,13 +106,14 @@ list(FILTER KDSWAP_HOST_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 if(KDSWAP_FUZZ)
     # The fuzz targets link the host's parsers only; the viewer's server (Boost.Beast) is slow
     # to build under the sanitizers and none of them reaches it.
-    list(FILTER KDSWAP_HOST_SOURCES EXCLUDE REGEX ".*/(web_server|viewer_source|app)\\.cpp$")
+    list(FILTER KDSWAP_HOST_SOURCES EXCLUDE REGEX
+         ".*/(web_server|viewer_source|window_source|app)\\.cpp$")
 endif()
 add_library(kdswap_host STATIC ${KDSWAP_HOST_SOURCES})
 target_link_libraries(kdswap_host PUBLIC kdswap_core kdswap_compositor kdswap_node
                       Threads::Threads
                       PRIVATE kdswap_warnings nlohmann_json::nlohmann_json CLI11::CLI11
-                      Boost::headers)
+                      Boost::headers PkgConfig::SDL2)
 target_compile_definitions(kdswap_host PRIVATE
                            KDSWAP_PRESET_DIR="${PROJECT_SOURCE_DIR}/presets"
                            KDSWAP_WEB_DIR="${PROJECT_SOURCE_DIR}/host/web")

@@ -24,6 +24,7 @@
 #include "host/setup.h"
 #include "host/stop_signals.h"
 #include "host/viewer_source.h"
+#include "host/window_source.h"
 #include "node/render_rank.h"
 #include "src/log.h"
 
@@ -177,13 +178,15 @@ int run(int argc, char** argv) {
                 session.scene = resolveScene(host, data);
                 session.host = std::move(host);
                 session.data = std::move(data);
-                // Batch frames, or the commands of a control stream.
+                // Batch frames, or the commands of a control stream, the viewer or the window.
                 const RenderOptions& o = session.host.options;
                 if (o.serve)
                     source = std::make_unique<ViewerSource>(
                         ServeOptions{o.bind, o.port, o.exitWhenIdle}, viewerPage());
                 else if (!o.control.empty())
                     source = std::make_unique<ControlSource>(o.control);
+                else if (o.window)
+                    source = std::make_unique<WindowSource>(o);
                 else
                     source = std::make_unique<BatchSource>();
                 status = 0;

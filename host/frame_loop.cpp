@@ -286,7 +286,6 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
     std::vector<FrameStats> frames;
     int exitCode = 0;
     for (;;) {
-        const auto frameStart = Clock::now();
         const double cpuStart = processCpuSeconds();
         RankFrameTimes times;
         times.phases.fill(std::numeric_limits<double>::quiet_NaN());
@@ -305,7 +304,10 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         } else {
             message.params.command = FrameCommand::Quit;
         }
-        auto t = Clock::now();
+        // The frame starts once its input is taken: an interactive source's wait for the user
+        // is not the frame's time.
+        const auto frameStart = Clock::now();
+        auto t = frameStart;
         message.params.command = node::exchangeFrame(world, kHost, message).params.command;
         times.phases[kBroadcast] = secondsSince(t);
         if (message.params.command != FrameCommand::Render) {

@@ -556,6 +556,10 @@ Command parseCommandLine(int argc, char** argv) {
                        "Take commands (camera, transfer functions, styles, render, save) from "
                        "stdin or unix:PATH, one JSON line each, instead of rendering --frames "
                        "(docs/control-protocol.md)");
+    bool window = false;
+    render->add_flag("--window", window,
+                     "Open a window on the host's display (DISPLAY) and take the mouse and keys "
+                     "instead of rendering --frames (docs/viewer.md)");
     const StyleFlags styleFlags(render);
 
     // serve: parsed as render (above); listed so that `kdswap --help` shows it.
@@ -729,6 +733,19 @@ Command parseCommandLine(int argc, char** argv) {
         if (control != "stdin" && !(control.rfind("unix:", 0) == 0 && control.size() > 5))
             throw Error(fmt("--control '", control, "': expected 'stdin' or 'unix:PATH'"));
         o.control = control;
+    }
+    if (window) {
+        if (serve) throw Error("--window: kdswap serve shows its frames in the browser");
+        if (render->count("--control"))
+            throw Error(
+                "--window: the window takes its commands from the mouse and keys, not "
+                "--control");
+        const char* display = std::getenv("DISPLAY");
+        if (!display || !*display)
+            throw Error(
+                "--window: DISPLAY is not set (no display to open a window on; on a "
+                "remote host use kdswap serve and a browser: docs/viewer.md)");
+        o.window = true;
     }
     styleFlags.apply(render, o);
     return command;

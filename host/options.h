@@ -94,6 +94,10 @@ struct RenderOptions : VolumeOptions {
     std::string control;
     // `kdswap serve` (docs/viewer.md): the viewer's web server instead of --frames.
     bool serve = false;
+    // --window: a desktop window on the host's display instead of --frames (docs/viewer.md).
+    bool window = false;
+    // A session of commands (viewer, window, control stream) rather than a batch.
+    bool interactive() const { return serve || window || !control.empty(); }
     std::string bind = "127.0.0.1";
     int port = 8080;
     bool exitWhenIdle = false;

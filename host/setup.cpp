@@ -225,7 +225,7 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     setup.brick.brickRes = o.brickRes;
     setup.brick.dumpDir = o.dumpImages;
     setup.brick.maxMemory = o.maxMemory;
-    setup.brick.previewBricks = o.previewBricks && (o.serve || !o.control.empty());
+    setup.brick.previewBricks = o.previewBricks && o.interactive();
     setup.sharedFrames = o.sharedFrames;
     return setup;
 }

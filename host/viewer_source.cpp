@@ -65,7 +65,7 @@ bool ViewerSource::handle(Session& session, const WebServer::Event& e) {
             case ControlKind::Render:
                 server_.send(e.client, controlReply(id, Json::object()));
                 dirty_ = true;
-                lastInput_ = Clock::now() - kRefine;  // full quality at once
+                lod_.rest();  // full quality at once
                 break;
             case ControlKind::Save:
                 save_ = Save{e.client, c};
@@ -75,7 +75,7 @@ bool ViewerSource::handle(Session& session, const WebServer::Event& e) {
                 server_.send(e.client, controlReply(id, reply));
                 if (c.kind != ControlKind::Get && c.kind != ControlKind::SaveScene) {
                     dirty_ = true;
-                    lastInput_ = Clock::now();
+                    lod_.input();
                 }
             }
         }
@@ -89,20 +89,14 @@ std::optional<FrameMessage> ViewerSource::next(Session& session) {
     for (;;) {
         if (stopRequested()) return std::nullopt;
         // Wait for input, or until the picture at rest is due.
-        const auto now = Clock::now();
-        std::chrono::milliseconds wait(200);
-        if (dirty_ || save_)
-            wait = std::chrono::milliseconds(0);
-        else if (lod_)
-            wait = std::max(
-                std::chrono::milliseconds(0),
-                std::chrono::duration_cast<std::chrono::milliseconds>(lastInput_ + kRefine - now));
+        const std::chrono::milliseconds wait =
+            dirty_ || save_ ? std::chrono::milliseconds(0)
+                            : lod_.untilRefine().value_or(std::chrono::milliseconds(200));
         // Every waiting event first: the latest parameters win.
         for (std::optional<WebServer::Event> e = server_.next(wait); e;
              e = server_.next(std::chrono::milliseconds(0)))
             if (!handle(session, *e)) return std::nullopt;
-        const bool resting = Clock::now() - lastInput_ >= kRefine;
-        if (lod_ && resting && !dirty_) dirty_ = true;  // refine what was shown
+        if (lod_.refineDue()) dirty_ = true;  // refine what was shown
         if (!(dirty_ || save_) || (server_.clients() == 0 && !save_)) {
             if (everJoined_ && options_.exitWhenIdle && server_.clients() == 0) return std::nullopt;
             continue;
@@ -114,16 +108,8 @@ std::optional<FrameMessage> ViewerSource::next(Session& session) {
             inFlight_.save = save_;
             m.params.preview = save_->command.preview;
             save_.reset();
-        } else if (!resting) {
-            // Level of detail while the user interacts: fewer pixels and a longer step (opacity
-            // stays corrected for it) as the frame time allows, post-classified (a
-            // pre-integrated segment costs 5–6 samples: PERFORMANCE.md).
-            const Level& level = kLevels[lodLevel_];
-            m.params.width = std::max(1, m.params.width / level.divisor);
-            m.params.height = std::max(1, m.params.height / level.divisor);
-            m.params.sampleDistance *= level.stepFactor;
-            m.params.classification = Classification::Post;
-            m.params.preview = true;  // and the preview bricks: half the texels per axis
+        } else if (!lod_.resting()) {
+            lod_.toPreview(m);
             inFlight_.lod = true;
         }
         if (!inFlight_.save) dirty_ = false;
@@ -152,34 +138,15 @@ std::string ViewerSource::deliver(const Session& session, const FrameMessage& me
         dirty_ = true;
         return {};
     }
-    lod_ = inFlight_.lod;
+    const bool preview = inFlight_.lod;
+    lod_.shown(preview, stats.totalSeconds);
     const auto now = Clock::now();
-    // The page sends its next move when this frame arrives: rest counts from here, not from the
-    // command (which waited for the frame before it).
-    if (lod_) {
-        lastInput_ = now;
-        // Aim the preview at kLodSeconds a frame: a cheaper level when slower; a finer one when
-        // its last frame was within the aim, or this one took under half of it (the view has
-        // changed: the volume covers fewer pixels), so that the level does not flip each frame.
-        // The first preview compiles the preview bricks' programs: its time says nothing.
-        const double t = stats.totalSeconds;
-        const int last = static_cast<int>(std::size(kLevels)) - 1;
-        if (previews_++ > 0) {
-            levelSeconds_[lodLevel_] = t;
-            const double finer = lodLevel_ > 0 ? levelSeconds_[lodLevel_ - 1] : 0.0;
-            if (t > kLodSeconds && lodLevel_ < last)
-                ++lodLevel_;
-            else if (lodLevel_ > 0 &&
-                     ((finer > 0 && finer <= kLodSeconds) || t < 0.5 * kLodSeconds))
-                --lodLevel_;
-        }
-    }
     shown_.push_back(now);
     while (!shown_.empty() && now - shown_.front() > std::chrono::seconds(1)) shown_.pop_front();
     const Image image = comp::toImage(frame);
     std::vector<unsigned char> bytes;
     try {
-        bytes = lod_ ? encodeJpeg(image, o.background, 80) : encodePng(image, o.background);
+        bytes = preview ? encodeJpeg(image, o.background, 80) : encodePng(image, o.background);
     } catch (const Error& e) {
         logWarning(e.what());
         return {};
@@ -189,8 +156,8 @@ std::string ViewerSource::deliver(const Session& session, const FrameMessage& me
         phases[phaseName(p)] = stats.phases[static_cast<std::size_t>(p)].median;
     const Json header = {{"type", "frame"},
                          {"frame", message.params.frame},
-                         {"lod", lod_},
-                         {"format", lod_ ? "jpeg" : "png"},
+                         {"lod", preview},
+                         {"format", preview ? "jpeg" : "png"},
                          {"size", Json::array({frame.width, frame.height})},
                          {"seconds", stats.totalSeconds},
                          {"phases", phases},

@@ -1,22 +1,20 @@
 // The viewer source (`kdswap serve`): the session driven from a browser page
 // (host/web/viewer.html) over the web server (host/web_server.h), with the commands of the
 // control protocol. Between frames it takes every waiting message first, so the latest
-// parameters win; while the user interacts it renders at a lower level of detail (the preview
-// bricks, post-classified; 1/2 to 1/4 of the image size each way and 2 to 4 times the step, as
-// the frame time allows: kLevels) and sends JPEG, and once input has stopped for kRefine it renders
-// the full frame and sends PNG. A frame whose parameters a newer message has changed while it
-// rendered is dropped, never shown.
+// parameters win; while the user interacts it renders previews (host/level_of_detail.h) and
+// sends JPEG, and once input has stopped it renders the full frame and sends PNG. A frame whose
+// parameters a newer message has changed while it rendered is dropped, never shown.
 #pragma once
 
 #include <chrono>
 #include <deque>
-#include <iterator>
 #include <optional>
 #include <string>
 
 #include "host/control_protocol.h"
 #include "host/frame_source.h"
 #include "host/image_writer.h"
+#include "host/level_of_detail.h"
 #include "host/web_server.h"
 
 namespace kdswap::host {
@@ -35,19 +33,6 @@ class ViewerSource : public FrameSource {
     std::string deliver(const Session& session, const FrameMessage& message,
                         const comp::Frame& frame, const FrameStats& stats) override;
 
-    static constexpr std::chrono::milliseconds kRefine{250};
-    // The preview's frame time to aim at: the page waits for a frame before it sends the next
-    // move, so an input waits for the frame in flight and then for its own, about two frames.
-    static constexpr double kLodSeconds = 0.05;
-    // The previews, cheapest last: the image size divided by `divisor` each way, the step
-    // times `stepFactor`.
-    struct Level {
-        int divisor;
-        double stepFactor;
-    };
-    static constexpr Level kLevels[] = {{2, 2.0}, {3, 2.0}, {4, 2.0}, {4, 3.0},
-                                        {4, 4.0}, {5, 4.0}, {6, 4.0}};
-
   private:
     using Clock = std::chrono::steady_clock;
     // Applies one event; false when the session should end.
@@ -57,8 +42,7 @@ class ViewerSource : public FrameSource {
     std::string token_;
     WebServer server_;
     bool dirty_ = true;  // the parameters changed since the last frame
-    bool lod_ = false;   // the last frame was a level-of-detail one
-    Clock::time_point lastInput_ = Clock::now();
+    LevelOfDetail lod_;
     bool everJoined_ = false;
     struct Save {
         int client = 0;
@@ -70,9 +54,6 @@ class ViewerSource : public FrameSource {
         std::optional<Save> save;
     } inFlight_;
     int frames_ = 0;
-    int lodLevel_ = 0;                              // of kLevels, the next preview's
-    double levelSeconds_[std::size(kLevels)] = {};  // each level's last frame time (0: none)
-    int previews_ = 0;
     std::deque<Clock::time_point> shown_;  // the last second's frames, for the frame rate
     ImageWriter writer_;
 };

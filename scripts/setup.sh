@@ -18,6 +18,8 @@ packages=(
     libturbojpeg0-dev                   # JPEG frames for the viewer (encoded in memory)
     libboost-dev                        # the viewer's HTTP/WebSocket server (Boost.Beast)
     chromium chromium-driver python3-selenium  # the viewer's browser tests (ctest -L web)
+    libsdl2-dev                         # --window: the desktop window (SDL2's software renderer, no GL)
+    xvfb xdotool x11-apps               # the window's test under Xvfb (ctest -L window)
     libnifti2-dev                       # NIfTI qform/sform placement (the reference library)
     clang libclang-rt-14-dev            # the libFuzzer targets (tests/fuzz, scripts/fuzz.sh)
     liblz4-dev                          # lz4 compression in the compositing benchmark

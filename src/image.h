@@ -83,6 +83,8 @@ void writeImage(const std::string& path, const Image& image, const WriteOptions&
 // JPEG (libturbojpeg, 4:2:0, `quality` 1–100). Throw kdswap::Error on an encoder failure.
 std::vector<unsigned char> encodePng(const Image& image, const glm::vec3& background);
 std::vector<unsigned char> encodeJpeg(const Image& image, const glm::vec3& background, int quality);
+// 8-bit RGB over `background`, rows top to bottom, as PNG and JPEG encode it (the window's).
+std::vector<unsigned char> encodeRgb8(const Image& image, const glm::vec3& background);
 // Reads a PNG (as straight RGBA8 → premultiplied float) or an EXR (RGBA, and Z if present).
 Image readImage(const std::string& path);
 

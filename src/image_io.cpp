@@ -328,6 +328,11 @@ Image readImage(const std::string& path) {
     return formatOf(path) == Format::Png ? readPng(path) : readExr(path);
 }
 
+std::vector<unsigned char> encodeRgb8(const Image& image, const glm::vec3& background) {
+    std::vector<png_bytep> rows;
+    return rgb8(image, background, &rows);
+}
+
 std::vector<unsigned char> encodePng(const Image& image, const glm::vec3& background) {
     std::vector<png_bytep> rows;
     const std::vector<png_byte> pixels = rgb8(image, background, &rows);

@@ -88,6 +88,12 @@ if(EXISTS /usr/bin/python3)
                      --kdswap $<TARGET_FILE:kdswap> --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/web-protocol)
     set_tests_properties(web_protocol PROPERTIES LABELS web TIMEOUT 600
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+    # The desktop window under Xvfb (xvfb, xdotool and x11-apps from scripts/setup.sh).
+    add_test(NAME window
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/window/test_window.py
+                     --kdswap $<TARGET_FILE:kdswap> --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/window)
+    set_tests_properties(window PROPERTIES LABELS window TIMEOUT 600
+                         ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
 # IceT against the serial reference (only with -DKDSWAP_WITH_ICET=ON; tests/compositor/icet/ is

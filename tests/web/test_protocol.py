@@ -12,7 +12,6 @@ Marschner-Lobb volume, host + 2 render ranks:
   - SIGINT to mpiexec ends the session within 5 s: the host quits cleanly (its run summary is
     its last line) and no rank is left.
 """
-import argparse
 import base64
 import json
 import os
@@ -25,13 +24,8 @@ import sys
 import threading
 import time
 
-failures = []
-
-
-def check(ok, what):
-    print(("ok    " if ok else "FAIL  ") + what, flush=True)
-    if not ok:
-        failures.append(what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from kdswap_checks import arguments, check, finish, mpiexec  # noqa: E402
 
 
 class Client:
@@ -108,16 +102,9 @@ class Client:
         self.s.close()
 
 
-def mpi(np):
-    command = ["mpiexec", "--oversubscribe", "-n", str(np)]
-    if os.geteuid() == 0:
-        command.append("--allow-run-as-root")
-    return command
-
-
 def start(kdswap, out, extra=()):
     serve = subprocess.Popen(
-        mpi(3) + [kdswap, "serve", "--port", "0", "--volume", "marschner-lobb:32", "--size",
+        mpiexec(3) + [kdswap, "serve", "--port", "0", "--volume", "marschner-lobb:32", "--size",
                   "96x96", "--out", os.path.join(out, "x.png")] + list(extra),
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines = []
@@ -131,11 +118,7 @@ def start(kdswap, out, extra=()):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--kdswap", required=True)
-    parser.add_argument("--out", required=True)
-    args = parser.parse_args()
-    os.makedirs(args.out, exist_ok=True)
+    args = arguments()
 
     serve, port, token, lines = start(args.kdswap, args.out, ["--exit-when-idle"])
     a = Client(port, token)
@@ -210,9 +193,7 @@ def main():
     check(elapsed < 5 and summary and not left,
           f"SIGINT ends the session in {elapsed:.1f} s: the host's summary "
           f"{'printed' if summary else 'missing'}, {'no rank' if not left else 'ranks'} left")
-    if failures:
-        print("".join(lines))
-        sys.exit(1)
+    finish("".join(lines))
 
 
 if __name__ == "__main__":

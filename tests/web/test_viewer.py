@@ -14,7 +14,6 @@ Marschner-Lobb volume, host + 2 render ranks:
 
 Exit 77 (ctest: skipped) when selenium or chromium is not installed.
 """
-import argparse
 import json
 import os
 import re
@@ -37,16 +36,10 @@ except ImportError:
     print("skipped: python3-selenium is not installed")
     sys.exit(77)
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from kdswap_checks import arguments, check, finish, mpiexec, psnr  # noqa: E402
+
 VOLUME = ["--volume", "marschner-lobb:48", "--size", "256x256"]
-failures = []
-
-
-def check(ok, what):
-    print(("ok    " if ok else "FAIL  ") + what, flush=True)
-    if not ok:
-        failures.append(what)
-
-
 def status_of(url):
     try:
         return urllib.request.urlopen(url, timeout=10).status
@@ -67,13 +60,6 @@ def upgrade_status(port, path, origin=None):
         return int(line.split()[1])
 
 
-def mpi(np):
-    command = ["mpiexec", "--oversubscribe", "-n", str(np)]
-    if os.geteuid() == 0:
-        command.append("--allow-run-as-root")
-    return command
-
-
 def frame_data(driver):
     """The displayed frame's pixels as a PNG data URL."""
     return driver.execute_script(
@@ -92,16 +78,12 @@ def wait_full_frame(driver, after, timeout=60):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--kdswap", required=True)
-    parser.add_argument("--out", required=True)
-    args = parser.parse_args()
+    args = arguments()
     if not (os.path.exists("/usr/bin/chromium") and os.path.exists("/usr/bin/chromedriver")):
         print("skipped: chromium or chromium-driver is not installed")
         sys.exit(77)
-    os.makedirs(args.out, exist_ok=True)
     serve = subprocess.Popen(
-        mpi(3) + [args.kdswap, "serve", "--port", "0", "--exit-when-idle", "--quiet"] + VOLUME
+        mpiexec(3) + [args.kdswap, "serve", "--port", "0", "--exit-when-idle", "--quiet"] + VOLUME
         + ["--out", os.path.join(args.out, "x.png")],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines = []
@@ -190,17 +172,14 @@ def main():
     batch = os.path.join(args.out, "batch.png")
     vec = lambda v: ",".join(repr(x) for x in v)
     render = subprocess.run(
-        mpi(3) + [args.kdswap, "render"] + VOLUME
+        mpiexec(3) + [args.kdswap, "render"] + VOLUME
         + ["--tf", os.path.join(args.out, "tf.json"), "--camera-position", vec(cam["position"]),
            "--camera-focal-point", vec(cam["focal_point"]), "--camera-view-up", vec(cam["view_up"]),
            "--view-angle", repr(cam["view_angle"]), "--quiet", "--out", batch],
         capture_output=True, text=True, timeout=120)
     check(render.returncode == 0, "the batch render of the saved parameters runs")
-    compare = subprocess.run([args.kdswap, "compare", path, batch], capture_output=True, text=True)
-    m = re.search(r"PSNR (\S+) dB", compare.stdout)
-    psnr = float(m.group(1)) if m else 0.0
-    print(compare.stdout.strip())
-    check(psnr >= 50.0, f"the saved PNG equals the batch render: {psnr} dB >= 50")
+    value = psnr(args.kdswap, path, batch)
+    check(value >= 50.0, f"the saved PNG equals the batch render: {value} dB >= 50")
 
     try:
         code = serve.wait(timeout=60)
@@ -208,9 +187,7 @@ def main():
         serve.kill()
         code = None
     check(code == 0, f"the last page closed: every rank ends with exit code 0 ({code})")
-    if failures:
-        print("".join(lines))
-        sys.exit(1)
+    finish("".join(lines))
 
 
 if __name__ == "__main__":

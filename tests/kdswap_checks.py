@@ -1,0 +1,58 @@
+"""What the Python tests of kdswap share (tests/web/, tests/window/): named checks that print as
+they go and fail the test at the end, the mpiexec command line, and `kdswap compare`'s PSNR."""
+import argparse
+import os
+import re
+import subprocess
+import sys
+
+failures = []
+
+
+def check(ok, what):
+    """Prints `what` as passed or failed; a failure fails the test at finish()."""
+    print(("ok    " if ok else "FAIL  ") + what, flush=True)
+    if not ok:
+        failures.append(what)
+    return ok
+
+
+def finish(context=""):
+    """Exits 1 with the failures listed (and `context`, e.g. the session's last lines) when any
+    check failed."""
+    if failures:
+        print(f"{len(failures)} failed:\n  " + "\n  ".join(failures))
+        if context:
+            print(context)
+        sys.exit(1)
+    print("all passed")
+
+
+def arguments():
+    """--kdswap (the binary) and --out (a folder for the test's files, made empty)."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--kdswap", required=True)
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    for name in os.listdir(args.out):
+        path = os.path.join(args.out, name)
+        if os.path.isfile(path):
+            os.remove(path)
+    return args
+
+
+def mpiexec(n):
+    """mpiexec for `n` processes on this machine (oversubscribed; as root where the test runs so)."""
+    command = ["mpiexec", "--oversubscribe", "-n", str(n)]
+    if os.geteuid() == 0:
+        command.append("--allow-run-as-root")
+    return command
+
+
+def psnr(kdswap, a, b):
+    """`kdswap compare a b`'s PSNR in dB (inf for equal images; 0 when it reports none)."""
+    out = subprocess.run([kdswap, "compare", a, b], capture_output=True, text=True).stdout
+    print("   ", out.strip(), flush=True)
+    m = re.search(r"PSNR (\S+) dB", out)
+    return float(m.group(1)) if m else 0.0
