@@ -9,13 +9,15 @@
 
 namespace kdswap::comp {
 
-bool agreeOnSuccess(const Communicator& comm, int reporter, const std::string& failure) {
+bool agreeOnSuccess(const Communicator& comm, int reporter, const std::string& failure,
+                    std::string* message) {
     constexpr int kTagSize = 7, kTagText = 8;
     const int failed = failure.empty() ? 0 : 1;
     if (comm.allMin(1 - failed) == 1) return true;
     const int first = comm.allMin(failed ? comm.rank() : comm.size());
     if (first == reporter) {
-        if (comm.rank() == reporter) logError(failure);
+        if (comm.rank() == reporter && message) *message = failure;
+        if (comm.rank() == reporter && !message) logError(failure);
         return false;
     }
     if (comm.rank() == first) {
@@ -27,6 +29,10 @@ bool agreeOnSuccess(const Communicator& comm, int reporter, const std::string& f
         comm.recv(&size, sizeof size, first, kTagSize);
         std::vector<char> bytes(size);
         comm.recv(bytes.data(), size, first, kTagText);
+        if (message) {
+            *message = fmt("rank ", first, ": ", std::string(bytes.begin(), bytes.end()));
+            return false;
+        }
         const int own = logRank();
         setLogRank(first, true);
         logError(std::string(bytes.begin(), bytes.end()));

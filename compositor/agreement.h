@@ -10,7 +10,9 @@
 
 namespace kdswap::comp {
 
-// Collective over `comm`. Returns true when every rank succeeded.
-bool agreeOnSuccess(const Communicator& comm, int reporter, const std::string& failure);
+// Collective over `comm`. Returns true when every rank succeeded. With `message`, the reporter
+// gets the first failure's message there instead of printing it (a command's error reply).
+bool agreeOnSuccess(const Communicator& comm, int reporter, const std::string& failure,
+                    std::string* message = nullptr);
 
 }  // namespace kdswap::comp

@@ -176,6 +176,24 @@ void Communicator::barrier() const {
     waitAllQuietly(1, &request);
 }
 
+void Communicator::allMax(double* values, int count) const {
+    KDSWAP_MPI(MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_DOUBLE, MPI_MAX, comm_));
+}
+
+void Communicator::allOr(std::uint8_t* values, int count) const {
+    KDSWAP_MPI(MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_UNSIGNED_CHAR, MPI_BOR, comm_));
+}
+
+void Communicator::sumTo(double* values, int count, int root) const {
+    KDSWAP_MPI(MPI_Reduce(rank_ == root ? MPI_IN_PLACE : values, values, count, MPI_DOUBLE, MPI_SUM,
+                          root, comm_));
+}
+
+void Communicator::sumTo(long long* values, int count, int root) const {
+    KDSWAP_MPI(MPI_Reduce(rank_ == root ? MPI_IN_PLACE : values, values, count, MPI_LONG_LONG,
+                          MPI_SUM, root, comm_));
+}
+
 int Communicator::allMin(int value) const {
     int result = value;
     MPI_Request request;

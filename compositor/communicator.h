@@ -5,6 +5,7 @@
 #include <mpi.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace kdswap::comp {
@@ -78,6 +79,12 @@ class Communicator {
     void barrier() const;
     // Every rank gets the minimum of `value` (used to agree on success at phase boundaries).
     int allMin(int value) const;
+    // Element-wise over the ranks, in place: every rank gets the maximum, or the bitwise or;
+    // or `root` gets the sum (the other ranks' arrays are left as they were).
+    void allMax(double* values, int count) const;
+    void allOr(std::uint8_t* values, int count) const;
+    void sumTo(double* values, int count, int root) const;
+    void sumTo(long long* values, int count, int root) const;
 
   private:
     MPI_Comm comm_;

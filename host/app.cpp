@@ -32,7 +32,6 @@ namespace kdswap::host {
 namespace {
 
 constexpr int kHost = 0;
-constexpr int kHistogramBins = 128;
 
 // The viewer's page: host/web/viewer.html of the source tree, or $KDSWAP_WEB/viewer.html.
 std::string viewerPage() {
@@ -127,40 +126,9 @@ int run(int argc, char** argv) {
     }
     int exitCode = 1;
     if (comp::agreeOnSuccess(world, kHost, failure)) {
-        // Per volume: the data range (for the default transfer function), the non-finite
-        // count, and a label map's label values present.
-        const int volumes = static_cast<int>(setup.brick.volumes.size());
-        std::vector<VolumeData> data(static_cast<std::size_t>(volumes));
-        std::vector<long long> nonFinite(static_cast<std::size_t>(volumes), 0);
-        for (int i = 0; i < volumes; ++i) {
-            double range[2] = {rank ? -rank->minValue(i) : -HUGE_VAL,
-                               rank ? rank->maxValue(i) : -HUGE_VAL};
-            double globalRange[2] = {0.0, 0.0};
-            KDSWAP_MPI(MPI_Allreduce(range, globalRange, 2, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD));
-            VolumeData& d = data[static_cast<std::size_t>(i)];
-            d.min = -globalRange[0];
-            d.max = globalRange[1];
-            long long mine = rank ? rank->nonFinite(i) : 0;
-            KDSWAP_MPI(MPI_Reduce(&mine, &nonFinite[static_cast<std::size_t>(i)], 1, MPI_LONG_LONG,
-                                  MPI_SUM, kHost, MPI_COMM_WORLD));
-            if (!setup.brick.volumes[static_cast<std::size_t>(i)].label) {
-                // The viewer's transfer-function editor draws it.
-                std::vector<double> mineCounts =
-                    rank ? rank->histogram(i, d.min, d.max, kHistogramBins)
-                         : std::vector<double>(kHistogramBins, 0.0);
-                d.histogram.assign(kHistogramBins, 0.0);
-                KDSWAP_MPI(MPI_Reduce(mineCounts.data(), d.histogram.data(), kHistogramBins,
-                                      MPI_DOUBLE, MPI_SUM, kHost, MPI_COMM_WORLD));
-            }
-            if (setup.brick.volumes[static_cast<std::size_t>(i)].label) {
-                std::vector<std::uint8_t> present(kMaxLabels / 8, 0);
-                if (rank) present = rank->labelsPresent(i);
-                d.labels.assign(present.size(), 0);
-                KDSWAP_MPI(MPI_Allreduce(present.data(), d.labels.data(),
-                                         static_cast<int>(present.size()), MPI_UNSIGNED_CHAR,
-                                         MPI_BOR, MPI_COMM_WORLD));
-            }
-        }
+        std::vector<VolumeData> data =
+            node::summarizeVolumes(world, kHost, rank.get(), setup.brick);
+        const int volumes = static_cast<int>(data.size());
 
         // 3. The frames: the host drives, the render ranks follow its messages.
         node::FrameBuffers buffers(setup.sharedFrames);
@@ -171,13 +139,14 @@ int run(int argc, char** argv) {
             std::unique_ptr<FrameSource> source;
             try {
                 for (int i = 0; i < volumes; ++i)
-                    if (nonFinite[static_cast<std::size_t>(i)] > 0)
+                    if (data[static_cast<std::size_t>(i)].nonFinite > 0)
                         logWarning(fmt(host.options.volumeAt(i).volume, ": ",
-                                       nonFinite[static_cast<std::size_t>(i)],
+                                       data[static_cast<std::size_t>(i)].nonFinite,
                                        " non-finite voxels (NaN/Inf) are treated as transparent"));
                 session.scene = resolveScene(host, data);
                 session.host = std::move(host);
                 session.data = std::move(data);
+                session.brick = setup.brick;
                 // Batch frames, or the commands of a control stream, the viewer or the window.
                 const RenderOptions& o = session.host.options;
                 if (o.serve)
@@ -195,10 +164,10 @@ int run(int argc, char** argv) {
                 source = std::make_unique<BatchSource>();
             }
             exitCode =
-                runHostLoop(world, session, *source, world.size() == 1 ? rank.get() : nullptr,
+                runHostLoop(world, session, *source, rank, renderComm ? &*renderComm : nullptr,
                             buffers, status, &lastFailure);
         } else {
-            exitCode = node::runRenderLoop(world, kHost, *rank, buffers);
+            exitCode = node::runRenderLoop(world, kHost, *renderComm, rank, buffers);
         }
         // After the last frame (the host writes --stats): one verdict for every rank.
         if (exitCode == 0 && !comp::agreeOnSuccess(world, kHost, lastFailure)) exitCode = 1;

@@ -52,9 +52,13 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
     const std::string cmd = string(m["cmd"], "control: cmd");
     const std::string what = "control: " + cmd;
     // Only a transfer function may make a message long.
+    // A message that carries tables (a transfer function, or a whole scene) may be longer.
     const char* holder = cmd == "set" ? "scene" : cmd == "volume" ? "set" : nullptr;
-    if (line.size() > kMaxMessage && !(holder && m.contains(holder) && m[holder].is_object() &&
-                                       m[holder].contains("transfer_function")))
+    const bool tables = cmd == "load_scene"
+                            ? m.contains("scene")
+                            : holder && m.contains(holder) && m[holder].is_object() &&
+                                  m[holder].contains("transfer_function");
+    if (line.size() > kMaxMessage && !tables)
         throw Error(fmt(what, ": message of ", line.size(), " bytes: expected at most ",
                         kMaxMessage, " (", kMaxTableMessage, " with a transfer function)"));
     ControlCommand c;
@@ -65,16 +69,26 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
     } else if (cmd == "get" || cmd == "quit") {
         checkKeys(m, what, {"cmd", "id"});
         c.kind = cmd == "get" ? ControlKind::Get : ControlKind::Quit;
-    } else if (cmd == "save" || cmd == "save_scene") {
+    } else if (cmd == "load_scene" && m.contains("scene")) {
+        checkKeys(m, what, {"cmd", "id", "scene"});
+        if (!m["scene"].is_object())
+            throw Error(fmt(what, ".scene: expected a scene object (docs/scene-format.md)"));
+        c.kind = ControlKind::LoadScene;
+        c.body = m["scene"];
+    } else if (cmd == "save" || cmd == "save_scene" || cmd == "load_scene") {
         if (cmd == "save")
             checkKeys(m, what, {"cmd", "id", "file", "preview"});
         else
             checkKeys(m, what, {"cmd", "id", "file"});
-        if (!m.contains("file")) throw Error(fmt(what, ": missing field 'file'"));
-        const bool scene = cmd == "save_scene";
-        c.kind = scene ? ControlKind::SaveScene : ControlKind::Save;
+        if (!m.contains("file"))
+            throw Error(fmt(what, cmd == "load_scene" ? ": expected 'file' or 'scene'"
+                                                      : ": missing field 'file'"));
+        const bool scene = cmd != "save";
+        c.kind = cmd == "save"         ? ControlKind::Save
+                 : cmd == "save_scene" ? ControlKind::SaveScene
+                                       : ControlKind::LoadScene;
         c.file = string(m["file"], what + ".file");
-        // A plain name, written into the output folder: nothing that climbs or hides.
+        // A plain name, in the output folder: nothing that climbs or hides.
         bool plain = !c.file.empty() && c.file.size() <= 128 && c.file[0] != '.';
         for (char ch : c.file)
             plain = plain && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' ||
@@ -88,7 +102,7 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
         if (!plain || !extension)
             throw Error(fmt(what, ".file '", c.file, "': expected a plain file name of letters, ",
                             "digits, '.', '_' and '-' ending in ", scene ? ".json" : ".png or .exr",
-                            " (it is written into the output folder)"));
+                            " (it is in the output folder)"));
     } else if (cmd == "set") {
         checkKeys(m, what, {"cmd", "id", "scene"});
         if (!m.contains("scene") || !m["scene"].is_object())
@@ -151,7 +165,8 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
                 throw Error(fmt(what, ".volume: expected 1 to ", kMaxVolumes));
         }
     } else {
-        throw Error(fmt("control: cmd '", cmd, "': expected render, save, save_scene, set, ",
+        throw Error(fmt("control: cmd '", cmd,
+                        "': expected render, save, save_scene, load_scene, set, ",
                         "volume, camera, time, get or quit"));
     }
     // render and save: from the preview bricks (the ranks keep them in interactive sessions).

@@ -19,6 +19,7 @@ enum class ControlKind {
     Render,     // render a frame with the current parameters
     Save,       // write the current frame (rendered first when the parameters changed) to a file
     SaveScene,  // write the session as a scene file (host/scene_writer.h)
+    LoadScene,  // replace the session by a scene: a file in the output folder, or inline
     Set,        // apply a partial scene object (camera, render, clip, image, fusion, ...)
     Volume,     // apply a partial volume object to one volume (style, transfer_function, ...)
     Camera,     // move the camera: azimuth, elevation, zoom, pan, reset, or absolute fields
@@ -30,10 +31,12 @@ enum class ControlKind {
 struct ControlCommand {
     ControlKind kind = ControlKind::Get;
     nlohmann::json id;  // echoed in the reply; null when absent
-    // Set: the scene object; Volume: the volume object; Camera: the absolute camera fields.
+    // Set, LoadScene: the scene object; Volume: the volume object; Camera: the absolute camera
+    // fields.
     nlohmann::json body = nlohmann::json::object();
-    int volume = -1;   // Volume, Time: 0-based (the message counts from 1); −1: every volume
-    std::string file;  // Save: a plain file name ending in .png or .exr; SaveScene: in .json
+    int volume = -1;  // Volume, Time: 0-based (the message counts from 1); −1: every volume
+    // Save: a plain file name ending in .png or .exr; SaveScene, LoadScene: in .json.
+    std::string file;
     // Camera moves, applied in this order after `reset` and the absolute fields.
     bool reset = false;
     double azimuth = 0.0, elevation = 0.0, zoom = 1.0, panX = 0.0, panY = 0.0;

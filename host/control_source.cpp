@@ -180,7 +180,38 @@ Json applyControl(Session& session, const ControlCommand& c) {
     return Json::object();
 }
 
+FrameSource::Load prepareLoad(const Session& session, const ControlCommand& c) {
+    const RenderOptions& now = session.host.options;
+    RenderOptions o = sessionOptions(now);
+    const std::string folder = saveFolder(now);
+    if (c.body.empty()) {
+        o.sceneFile = folder + "/" + c.file;
+        applySceneFile(o.sceneFile, o);
+    } else {
+        applySceneJson(c.body, "load_scene.scene", folder, o);
+    }
+    o.out = now.out;  // saves stay in the session's output folder
+    FrameSource::Load load;
+    load.brick = hostSetup(o, load.host).brick;
+    return load;
+}
+
 ControlSource::ControlSource(const std::string& spec) : stream_(spec) {}
+
+FrameSource::Load ControlSource::takeLoad() {
+    KDSWAP_CHECK(load_.has_value());
+    Load load = std::move(*load_);
+    load_.reset();
+    return load;
+}
+
+void ControlSource::loaded(const Session& session, const std::string& error) {
+    KDSWAP_CHECK(pending_.has_value());
+    const Pending p = *pending_;
+    pending_.reset();
+    stream_.reply(p.line, error.empty() ? controlReply(p.command.id, sessionState(session))
+                                        : controlError(p.command.id, error));
+}
 
 std::optional<FrameMessage> ControlSource::next(Session& session) {
     for (;;) {
@@ -195,6 +226,13 @@ std::optional<FrameMessage> ControlSource::next(Session& session) {
             if (c.kind == ControlKind::Quit) {
                 stream_.reply(*line, controlReply(id, Json::object()));
                 return std::nullopt;
+            }
+            if (c.kind == ControlKind::LoadScene) {
+                load_ = prepareLoad(session, c);  // throws before anything changes
+                pending_ = Pending{*line, c};
+                FrameMessage m;
+                m.params.command = FrameCommand::Load;
+                return m;
             }
             if (c.kind == ControlKind::Render || c.kind == ControlKind::Save) {
                 pending_ = Pending{*line, c};

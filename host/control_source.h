@@ -22,6 +22,8 @@ class ControlSource : public FrameSource {
     std::optional<FrameMessage> next(Session& session) override;
     std::string deliver(const Session& session, const FrameMessage& message,
                         const comp::Frame& frame, const FrameStats& stats) override;
+    Load takeLoad() override;
+    void loaded(const Session& session, const std::string& error) override;
 
   private:
     ControlStream stream_;
@@ -32,6 +34,7 @@ class ControlSource : public FrameSource {
         ControlCommand command;
     };
     std::optional<Pending> pending_;
+    std::optional<Load> load_;  // load_scene: the scene, until the loop takes it
     int frames_ = 0;
 };
 
@@ -48,5 +51,11 @@ nlohmann::json sessionState(const Session& session);
 
 // The folder saves go to: --out's.
 std::string saveFolder(const RenderOptions& options);
+
+// What load_scene asks for: the session's own options (sessionOptions) with the scene's — a
+// file in the output folder, or the inline object, whose relative paths resolve against that
+// folder — checked as `kdswap render --scene` checks them (headers, tables). Throws
+// kdswap::Error with one line; the session is left as it was.
+FrameSource::Load prepareLoad(const Session& session, const ControlCommand& command);
 
 }  // namespace kdswap::host

@@ -279,9 +279,45 @@ FrameMessage frameMessage(const HostState& host, const Scene& scene, int frame) 
     return message;
 }
 
+namespace {
+
+// A source's Load: the new scene's bricks on every render rank and the session made of them;
+// when they do not load, or the scene does not resolve with their data, the session's own
+// bricks are loaded again (false: those failed too, and the run ends). The source hears how it
+// went.
+bool loadScene(const comp::Communicator& world, Session& session, FrameSource& source,
+               std::unique_ptr<node::RenderRank>& local, const comp::Communicator* localComm) {
+    FrameSource::Load load = source.takeLoad();
+    std::string error;
+    std::vector<VolumeData> data;
+    if (node::loadBricks(world, kHost, localComm, local, load.brick, &error, &data)) {
+        try {
+            Scene scene = resolveScene(load.host, data);
+            session = Session{std::move(load.host), std::move(scene), std::move(data), load.brick};
+            source.loaded(session, {});
+            return true;
+        } catch (const Error& e) {
+            error = e.what();
+        }
+    }
+    FrameMessage again;
+    again.params.command = FrameCommand::Load;
+    node::exchangeFrame(world, kHost, again);
+    std::string restore;
+    if (!node::loadBricks(world, kHost, localComm, local, session.brick, &restore, &data)) {
+        logError(fmt("load_scene: ", error,
+                     "; the session's own volumes did not load again: ", restore));
+        return false;
+    }
+    source.loaded(session, error);
+    return true;
+}
+
+}  // namespace
+
 int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& source,
-                node::RenderRank* local, node::FrameBuffers& buffers, int status,
-                std::string* lastFailure) {
+                std::unique_ptr<node::RenderRank>& local, const comp::Communicator* localComm,
+                node::FrameBuffers& buffers, int status, std::string* lastFailure) {
     const int renderRanks = world.size() == 1 ? 1 : world.size() - 1;
     std::vector<FrameStats> frames;
     int exitCode = 0;
@@ -310,6 +346,11 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         auto t = frameStart;
         message.params.command = node::exchangeFrame(world, kHost, message).params.command;
         times.phases[kBroadcast] = secondsSince(t);
+        if (message.params.command == FrameCommand::Load) {
+            if (loadScene(world, session, source, local, localComm)) continue;
+            exitCode = 1;
+            break;
+        }
         if (message.params.command != FrameCommand::Render) {
             exitCode = message.params.command == FrameCommand::Quit ? 0 : 1;
             break;

@@ -7,11 +7,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "compositor/communicator.h"
 #include "host/setup.h"
 #include "node/render_rank.h"
+#include "node/volume_summary.h"
 #include "src/camera.h"
 #include "src/frame_message.h"
 #include "src/gradient_opacity.h"
@@ -39,11 +41,7 @@ struct Scene {
 };
 
 // What the render ranks found in each volume's bricks.
-struct VolumeData {
-    double min = 0.0, max = 0.0;       // finite resampled values
-    std::vector<std::uint8_t> labels;  // label maps: the values present (RenderRank::labelsPresent)
-    std::vector<double> histogram;     // scalar volumes: counts over [min, max] (the viewer's)
-};
+using VolumeData = node::VolumeSummary;
 
 // What the frames are made from on the host: the options and headers (which a control stream
 // changes between frames), the scene resolved from them, and what the render ranks found in the
@@ -52,6 +50,7 @@ struct Session {
     HostState host;
     Scene scene;
     std::vector<VolumeData> data;
+    node::BrickSetup brick;  // what the render ranks loaded
 };
 
 class FrameSource;
@@ -69,11 +68,13 @@ FrameMessage frameMessage(const HostState& host, const Scene& scene, int frame);
 
 // Runs the frames until the last one, a failure on any rank, or a failed write; returns the
 // exit code (the same every rank's loop returns). `status` ≠ 0 aborts before the first frame
-// (the host's setup after the bricks failed). `local` is the host's own brick when it is the
-// only render rank, else nullptr. A failure after the last frame (writing --stats) goes to
-// `lastFailure`, for the final agreement of all ranks.
+// (the host's setup after the bricks failed). `local` is the host's own bricks, on
+// `localComm`, when it is the only render rank (else empty and nullptr). A source's Load
+// request loads a new scene's bricks (node::loadBricks); when that fails, the session's own
+// are loaded again. A failure after the last frame (writing --stats) goes to `lastFailure`, for
+// the final agreement of all ranks.
 int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& source,
-                node::RenderRank* local, node::FrameBuffers& buffers, int status,
-                std::string* lastFailure);
+                std::unique_ptr<node::RenderRank>& local, const comp::Communicator* localComm,
+                node::FrameBuffers& buffers, int status, std::string* lastFailure);
 
 }  // namespace kdswap::host

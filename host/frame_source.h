@@ -11,6 +11,7 @@
 #include "host/frame_loop.h"
 #include "host/stats.h"
 #include "src/frame_message.h"
+#include "src/log.h"
 
 namespace kdswap::host {
 
@@ -29,6 +30,17 @@ class FrameSource {
     // Whether a session of commands (control, viewer): SIGINT/SIGTERM then end it normally;
     // they interrupt a batch, which fails.
     virtual bool interactive() const { return true; }
+
+    // A new scene for the session: what next() asks for with a FrameCommand::Load message. The
+    // loop loads its bricks on the render ranks and calls loaded().
+    struct Load {
+        HostState host;
+        node::BrickSetup brick;
+    };
+    virtual Load takeLoad() { throw Error("this source loads no scenes"); }
+    // After a Load: `error` empty when `session` now holds the new scene, else why not (the
+    // session is as it was).
+    virtual void loaded(const Session& /*session*/, const std::string& /*error*/) {}
 };
 
 }  // namespace kdswap::host

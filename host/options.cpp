@@ -194,6 +194,23 @@ void applySceneVolume(const Json& v, const std::string& what, const std::string&
 
 }  // namespace
 
+RenderOptions sessionOptions(const RenderOptions& o) {
+    RenderOptions fresh;
+    fresh.out = o.out;
+    fresh.stats = o.stats;
+    fresh.quiet = o.quiet;
+    fresh.control = o.control;
+    fresh.serve = o.serve;
+    fresh.window = o.window;
+    fresh.bind = o.bind;
+    fresh.port = o.port;
+    fresh.exitWhenIdle = o.exitWhenIdle;
+    fresh.previewBricks = o.previewBricks;
+    fresh.sharedFrames = o.sharedFrames;
+    fresh.maxMemory = o.maxMemory;
+    return fresh;
+}
+
 std::string framePath(const std::string& out, int frame, int frames) {
     if (frames <= 1) return out;
     const auto dot = out.find_last_of('.');

@@ -154,6 +154,11 @@ void applySceneJson(const nlohmann::json& scene, const std::string& what, const 
 void applySceneVolumeJson(const nlohmann::json& volume, const std::string& what,
                           const std::string& folder, VolumeOptions& options);
 
+// The options a session keeps when it loads a new scene (the scene decides the rest): where it
+// writes (--out, --stats, --quiet), how it is driven (serve, --window, --control and theirs), and
+// how the ranks hold and composite the bricks (--preview-bricks, --shared, --max-memory).
+RenderOptions sessionOptions(const RenderOptions& options);
+
 // Output path of frame `frame` of `frames`: "out.png" stays for one frame; a sequence becomes
 // "out_0000.png", "out_0001.png", ...
 std::string framePath(const std::string& out, int frame, int frames);

@@ -14,29 +14,7 @@
 namespace kdswap::host {
 namespace {
 
-enum SetupTag : std::uint32_t {
-    kTagStatus = 1,
-    kTagExit,
-    kTagVolumeCount,
-    kTagVolume,
-    kTagHasRaw,
-    kTagRaw,
-    kTagHasTransform,
-    kTagTransform,
-    kTagLabel,
-    kTagStepCount,
-    kTagStepPath,
-    kTagStep,
-    kTagTemporal,
-    kTagRes,
-    kTagDump,
-    kTagShared,
-    kTagMaxMemory,
-    kTagPreview
-};
-
-std::vector<char> chars(const std::string& s) { return {s.begin(), s.end()}; }
-std::string text(const std::vector<char>& v) { return {v.begin(), v.end()}; }
+enum SetupTag : std::uint32_t { kTagStatus = 1, kTagExit, kTagBrick, kTagShared };
 
 int runInfo(const InfoOptions& o) {
     auto source = openVolume(o.volume, o.raw ? &*o.raw : nullptr);
@@ -69,24 +47,8 @@ std::vector<char> encodeSetup(const Setup& s) {
     ByteWriter w;
     w.put(kTagStatus, s.status);
     w.put(kTagExit, s.exitCode);
-    w.put(kTagVolumeCount, static_cast<int>(s.brick.volumes.size()));
-    for (const node::VolumeSpec& v : s.brick.volumes) {
-        w.putVector(kTagVolume, chars(v.path));
-        w.put(kTagHasRaw, static_cast<int>(v.hasRaw));
-        w.put(kTagRaw, v.raw);
-        w.put(kTagHasTransform, static_cast<int>(v.hasTransform));
-        w.put(kTagTransform, v.transform);
-        w.put(kTagLabel, static_cast<int>(v.label));
-        w.put(kTagStepCount, static_cast<int>(v.steps.size()));
-        for (const std::string& step : v.steps) w.putVector(kTagStepPath, chars(step));
-        w.put(kTagStep, v.step);
-        w.put(kTagTemporal, static_cast<int>(v.temporal));
-    }
-    w.put(kTagRes, s.brick.brickRes);
-    w.putVector(kTagDump, chars(s.brick.dumpDir));
+    w.putVector(kTagBrick, node::encodeBrickSetup(s.brick));
     w.put(kTagShared, static_cast<int>(s.sharedFrames));
-    w.put(kTagMaxMemory, s.brick.maxMemory);
-    w.put(kTagPreview, static_cast<int>(s.brick.previewBricks));
     return w.bytes();
 }
 
@@ -95,30 +57,8 @@ Setup decodeSetup(const std::vector<char>& bytes) {
     Setup s;
     s.status = r.get<int>(kTagStatus);
     s.exitCode = r.get<int>(kTagExit);
-    const int volumes = r.get<int>(kTagVolumeCount);
-    if (volumes < 0 || volumes > kMaxVolumes)
-        throw Error(fmt("wire: setup names ", volumes, " volumes, expected 0 to ", kMaxVolumes));
-    for (int i = 0; i < volumes; ++i) {
-        node::VolumeSpec v;
-        v.path = text(r.getVector<char>(kTagVolume));
-        v.hasRaw = r.get<int>(kTagHasRaw) != 0;
-        v.raw = r.get<RawLayout>(kTagRaw);
-        v.hasTransform = r.get<int>(kTagHasTransform) != 0;
-        v.transform = r.get<glm::dmat4>(kTagTransform);
-        v.label = r.get<int>(kTagLabel) != 0;
-        const int steps = r.get<int>(kTagStepCount);
-        if (steps < 0 || steps > 100000)
-            throw Error(fmt("wire: setup names ", steps, " series steps, expected 0 to 100000"));
-        for (int k = 0; k < steps; ++k) v.steps.push_back(text(r.getVector<char>(kTagStepPath)));
-        v.step = r.get<int>(kTagStep);
-        v.temporal = r.get<int>(kTagTemporal) != 0;
-        s.brick.volumes.push_back(v);
-    }
-    s.brick.brickRes = r.get<BrickResolution>(kTagRes);
-    s.brick.dumpDir = text(r.getVector<char>(kTagDump));
+    s.brick = node::decodeBrickSetup(r.getVector<char>(kTagBrick));
     s.sharedFrames = r.get<int>(kTagShared) != 0;
-    s.brick.maxMemory = r.get<long long>(kTagMaxMemory);
-    s.brick.previewBricks = r.get<int>(kTagPreview) != 0;
     return s;
 }
 
@@ -158,7 +98,13 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
         setup.exitCode = runInfo(command.info);
         return setup;
     }
-    state.options = command.render;
+    return hostSetup(command.render, state);
+}
+
+Setup hostSetup(const RenderOptions& options, HostState& state) {
+    Setup setup;
+    state = HostState{};
+    state.options = options;
     const RenderOptions& o = state.options;
     validateOptions(o);
     // The headers tell the dims, the placement and whether each file holds what it claims;

@@ -61,5 +61,8 @@ void loadVolumeTables(const VolumeOptions& options, HostVolume& volume);
 // Parses, validates and checks the volume header (`kdswap info` runs here). Throws
 // kdswap::Error with one line for bad input.
 Setup hostSetup(int argc, char** argv, HostState& state);
+// The same from options already parsed (a scene a session loads): validates them, reads the
+// headers and tables into `state`. Throws kdswap::Error with one line.
+Setup hostSetup(const RenderOptions& options, HostState& state);
 
 }  // namespace kdswap::host

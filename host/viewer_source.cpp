@@ -70,6 +70,10 @@ bool ViewerSource::handle(Session& session, const WebServer::Event& e) {
             case ControlKind::Save:
                 save_ = Save{e.client, c};
                 break;
+            case ControlKind::LoadScene:
+                // Checked here (headers, tables) before the render ranks drop anything.
+                loading_ = Loading{e.client, id, prepareLoad(session, c)};
+                break;
             default: {
                 const Json reply = applyControl(session, c);
                 server_.send(e.client, controlReply(id, reply));
@@ -96,6 +100,11 @@ std::optional<FrameMessage> ViewerSource::next(Session& session) {
         for (std::optional<WebServer::Event> e = server_.next(wait); e;
              e = server_.next(std::chrono::milliseconds(0)))
             if (!handle(session, *e)) return std::nullopt;
+        if (loading_ && loading_->load) {
+            FrameMessage m;
+            m.params.command = FrameCommand::Load;
+            return m;
+        }
         if (lod_.refineDue()) dirty_ = true;  // refine what was shown
         if (!(dirty_ || save_) || (server_.clients() == 0 && !save_)) {
             if (everJoined_ && options_.exitWhenIdle && server_.clients() == 0) return std::nullopt;
@@ -115,6 +124,25 @@ std::optional<FrameMessage> ViewerSource::next(Session& session) {
         if (!inFlight_.save) dirty_ = false;
         return m;
     }
+}
+
+FrameSource::Load ViewerSource::takeLoad() {
+    KDSWAP_CHECK(loading_ && loading_->load);
+    Load load = std::move(*loading_->load);
+    loading_->load.reset();
+    return load;
+}
+
+void ViewerSource::loaded(const Session& session, const std::string& error) {
+    KDSWAP_CHECK(loading_.has_value());
+    // The page that asked rebuilds its panel from the new state; every page gets its frame.
+    server_.send(loading_->client,
+                 error.empty() ? controlReply(loading_->id,
+                                              {{"loaded", true}, {"state", sessionState(session)}})
+                               : controlError(loading_->id, error));
+    loading_.reset();
+    dirty_ = true;
+    lod_.rest();
 }
 
 std::string ViewerSource::deliver(const Session& session, const FrameMessage& message,

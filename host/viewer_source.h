@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <deque>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -32,6 +33,8 @@ class ViewerSource : public FrameSource {
     std::optional<FrameMessage> next(Session& session) override;
     std::string deliver(const Session& session, const FrameMessage& message,
                         const comp::Frame& frame, const FrameStats& stats) override;
+    Load takeLoad() override;
+    void loaded(const Session& session, const std::string& error) override;
 
   private:
     using Clock = std::chrono::steady_clock;
@@ -49,6 +52,12 @@ class ViewerSource : public FrameSource {
         ControlCommand command;
     };
     std::optional<Save> save_;  // asked for: a full frame, written to a file
+    struct Loading {
+        int client = 0;
+        nlohmann::json id;
+        std::optional<Load> load;  // until the loop takes it
+    };
+    std::optional<Loading> loading_;  // load_scene: the scene, and whom to answer
     struct InFlight {
         bool lod = false;
         std::optional<Save> save;

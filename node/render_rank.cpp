@@ -16,6 +16,7 @@
 #include "compositor/frame_convert.h"
 #include "compositor/gather.h"
 #include "node/occlusion.h"
+#include "node/volume_summary.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
 #include "src/scene_grid.h"
@@ -395,8 +396,35 @@ bool finishFrame(const comp::Communicator& world, int host, const comp::Composit
     return ok;
 }
 
-int runRenderLoop(const comp::Communicator& world, int host, RenderRank& render,
-                  FrameBuffers& buffers) {
+bool loadBricks(const comp::Communicator& world, int host, const comp::Communicator* renderComm,
+                std::unique_ptr<RenderRank>& rank, BrickSetup& setup, std::string* failure,
+                std::vector<VolumeSummary>* summary) {
+    std::vector<char> bytes;
+    if (world.rank() == host) bytes = encodeBrickSetup(setup);
+    broadcastBytes(world, bytes, host);
+    std::string mine;
+    try {
+        setup = decodeBrickSetup(bytes);
+    } catch (const Error& e) {
+        mine = e.what();  // the same bytes everywhere: every rank fails alike
+    }
+    if (renderComm) {
+        rank.reset();  // the old bricks go first: both at once might not fit
+        if (mine.empty()) {
+            try {
+                rank = std::make_unique<RenderRank>(*renderComm, setup);
+            } catch (const Error& e) {
+                mine = e.what();
+            }
+        }
+    }
+    if (!comp::agreeOnSuccess(world, host, mine, failure)) return false;
+    *summary = summarizeVolumes(world, host, rank.get(), setup);
+    return true;
+}
+
+int runRenderLoop(const comp::Communicator& world, int host, const comp::Communicator& renderComm,
+                  std::unique_ptr<RenderRank>& render, FrameBuffers& buffers) {
     for (;;) {
         const double cpuStart = processCpuSeconds();
         RankFrameTimes times;
@@ -404,12 +432,18 @@ int runRenderLoop(const comp::Communicator& world, int host, RenderRank& render,
         const auto t = Clock::now();
         const FrameMessage message = exchangeFrame(world, host, FrameMessage{});
         times.phases[kBroadcast] = secondsSince(t);
-        if (message.params.command != FrameCommand::Render)
+        if (message.params.command == FrameCommand::Load) {
+            BrickSetup setup;
+            std::vector<VolumeSummary> summary;
+            loadBricks(world, host, &renderComm, render, setup, nullptr, &summary);
+            continue;
+        }
+        if (message.params.command != FrameCommand::Render || !render)
             return message.params.command == FrameCommand::Quit ? 0 : 1;
         buffers.prepare(world, message.params);
         std::string failure;
         const comp::CompositeResult piece =
-            render.renderAndComposite(message, buffers, host, times.phases, failure);
+            render->renderAndComposite(message, buffers, host, times.phases, failure);
         times.cpuSeconds = processCpuSeconds() - cpuStart;
         if (!finishFrame(world, host, piece, buffers, failure, times, nullptr)) return 1;
     }

@@ -16,6 +16,7 @@
 #include "compositor/communicator.h"
 #include "compositor/shared_frames.h"
 #include "compositor/strategies.h"
+#include "node/brick_setup.h"
 #include "node/volume_renderer.h"
 #include "src/frame_message.h"
 #include "src/frame_times.h"
@@ -25,32 +26,6 @@
 #include "src/volume_series.h"
 
 namespace kdswap::node {
-
-// One volume of the scene, as a render rank opens it.
-struct VolumeSpec {
-    std::string path;  // file path or generator spec
-    bool hasRaw = false;
-    RawLayout raw;
-    bool hasTransform = false;  // the scene's world-from-file transform (src/volume.h)
-    glm::dmat4 transform{1.0};
-    bool label = false;  // a label map: resampled nearest (src/resample.h)
-    // A time series: one file per step (empty: `path` alone, whose fourth dimension, if any,
-    // holds the steps); `step` the first frame's.
-    std::vector<std::string> steps;
-    int step = 0;
-    bool temporal = false;  // temporal enhancement: the rate texels beside the brick
-};
-
-// What a render rank needs to load its brick.
-struct BrickSetup {
-    std::vector<VolumeSpec> volumes;  // 1 to kMaxVolumes
-    BrickResolution brickRes;
-    std::string dumpDir;      // render --dump-images: each rank's first-frame brick image
-    long long maxMemory = 0;  // bytes for the brick (src/memory_limit.h); 0: the default
-    // Interactive sessions: beside the full bricks, preview bricks at half the texels per axis
-    // (RenderParams::preview), resampled from the same voxels.
-    bool previewBricks = false;
-};
 
 // A volume of `spec`, opened and placed (its header, and the scene's transform).
 std::unique_ptr<VolumeSeries> openPlaced(const VolumeSpec& spec, VolumeInfo& placed);
@@ -178,9 +153,22 @@ bool finishFrame(const comp::Communicator& world, int host, const comp::Composit
                  FrameBuffers& buffers, const std::string& failure, RankFrameTimes times,
                  std::vector<RankFrameTimes>* all);
 
+struct VolumeSummary;
+
+// FrameCommand::Load, on every rank of `world` alike after the frame message: the host's
+// `setup` reaches every rank (set there, read elsewhere); the render ranks (`renderComm` given)
+// drop their bricks and load the new ones into `rank`; all agree on success, the host getting
+// the first failure in `failure`; then all bring the volumes' summary together
+// (node/volume_summary.h) into `summary`. A failed load leaves the render ranks without bricks:
+// the host then loads the session's own again, or ends the run.
+bool loadBricks(const comp::Communicator& world, int host, const comp::Communicator* renderComm,
+                std::unique_ptr<RenderRank>& rank, BrickSetup& setup, std::string* failure,
+                std::vector<VolumeSummary>* summary);
+
 // The loop of every rank but the host: until the host's message says Quit (returns 0), Abort,
-// or a frame fails (returns 1). `render` is this rank's brick (render ranks always have one).
-int runRenderLoop(const comp::Communicator& world, int host, RenderRank& render,
-                  FrameBuffers& buffers);
+// or a frame fails (returns 1); on Load, the bricks of a new scene (loadBricks). `render` is
+// this rank's bricks, on `renderComm`.
+int runRenderLoop(const comp::Communicator& world, int host, const comp::Communicator& renderComm,
+                  std::unique_ptr<RenderRank>& render, FrameBuffers& buffers);
 
 }  // namespace kdswap::node

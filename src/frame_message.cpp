@@ -51,8 +51,8 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
     // The fields this function reads itself. The rest of the params is trusted as our own
     // host's (it wrote them from validated options); the records around them are not.
     const int command = rawAt<int>(m.params, offsetof(RenderParams, command));
-    if (command < 0 || command > static_cast<int>(FrameCommand::Abort))
-        throw Error(fmt("wire: frame command ", command, ", expected 0 to 2"));
+    if (command < 0 || command > static_cast<int>(FrameCommand::Load))
+        throw Error(fmt("wire: frame command ", command, ", expected 0 to 3"));
     const unsigned char usesGradient = rawAt<unsigned char>(
         m.params, offsetof(RenderParams, style) + offsetof(VolumeStyle, gradientOpacity));
     if (usesGradient > 1)

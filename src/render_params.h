@@ -12,7 +12,9 @@
 
 namespace kdswap {
 
-enum class FrameCommand : int { Render = 0, Quit = 1, Abort = 2 };
+// Load: the render ranks drop their bricks and load those of the brick setup that follows the
+// message (node::loadBricks), for a session that loads a new scene.
+enum class FrameCommand : int { Render = 0, Quit = 1, Abort = 2, Load = 3 };
 
 // One volume of a multi-volume frame (RenderParams::volumeCount > 1): its classification
 // range and style. Its table travels in FrameMessage::layerTables.
@@ -68,15 +70,16 @@ struct RenderParams {
     // classified and styled by its layer (style, tfRange* above are then unused), fused per
     // sample. Off: the single-volume path above.
     bool fused = false;
+    // Render from the preview bricks (half the texels per axis) where the render ranks keep
+    // them (interactive sessions, node::BrickSetup::previewBricks); the full ones elsewhere.
+    // (Beside `fused`, in its padding: RenderParams travels as its bytes.)
+    bool preview = false;
     int volumeCount = 1;
     // The time step each volume shows this frame (0 for volumes that are not series): a render
     // rank re-reads a volume's brick only when its step changes.
     int timeStep[kMaxVolumes] = {0, 0, 0, 0};
     Fusion fusion = Fusion::Intermix;
     VolumeLayer layers[kMaxVolumes];
-    // Render from the preview bricks (half the texels per axis) where the render ranks keep
-    // them (interactive sessions, node::BrickSetup::previewBricks); the full ones elsewhere.
-    bool preview = false;
 };
 static_assert(std::is_trivially_copyable_v<RenderParams>);
 

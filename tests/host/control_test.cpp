@@ -149,6 +149,66 @@ TEST(ControlStdin, PreviewFramesEqualBatchRendersAtHalfTheBrickRes) {
     expectEqual(dir + "/off.exr", dir + "/batch32.exr");
 }
 
+// load_scene replaces the session by a scene — a file in the output folder or an inline object —
+// and the render ranks load its volumes: each frame after it equals a batch render of that
+// scene. A scene that fails on the host (a missing file, a volume that does not open) changes
+// nothing; one that fails on the render ranks (bricks over --max-memory, which the session
+// keeps) is undone: the ranks
+// load the session's own volumes again, and the next frame is the one before the load.
+TEST(ControlStdin, LoadSceneReplacesTheVolumes) {
+    const std::string dir = freshDir("control_load");
+    const RunResult ml =
+        runKdswap(3, fmt("render ", kVolume, " --brick-res 32 --out ", dir, "/ml.exr"));
+    ASSERT_EQ(ml.status, 0) << ml.output;
+    const RunResult sphere =
+        runKdswap(3, "render --volume sphere:32 --brick-res 32 --size 64x80 --quiet --out " + dir +
+                         "/sphere.exr");
+    ASSERT_EQ(sphere.status, 0) << sphere.output;
+    writeText(dir + "/sphere.json",
+              R"({"volume": {"path": "sphere:32", "brick_res": 32}, "image": {"size": [64, 80]},
+                  "output": {"path": "/elsewhere/x.png"}})");
+    const RunResult r = runControl(
+        dir,
+        {R"({"id": 1, "cmd": "save", "file": "s0.exr"})",
+         R"({"id": 2, "cmd": "load_scene", "file": "sphere.json"})",
+         R"({"id": 3, "cmd": "save", "file": "s1.exr"})",
+         R"({"id": 4, "cmd": "load_scene", "file": "missing.json"})",
+         R"({"id": 5, "cmd": "load_scene", "scene": {"volume": {"path": "/nonexistent/v.nii"}}})",
+         R"({"id": 6, "cmd": "load_scene", "scene": {"volume": {"path": "marschner-lobb:40"}}})",
+         R"({"id": 7, "cmd": "save", "file": "s2.exr"})",
+         R"({"id": 8, "cmd": "load_scene", "file": "../escape.json"})",
+         R"({"id": 9, "cmd": "load_scene", "scene": {"volume": {"path": "marschner-lobb:40",
+                                                                 "brick_res": 32},
+                                                      "image": {"size": [96, 96]}}})",
+         R"({"id": 10, "cmd": "save", "file": "s3.exr"})"},
+        "--brick-res 32 --max-memory 40M");
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (int code : r.rankCodes) EXPECT_EQ(code, 0) << r.output;
+    const std::vector<Json> got = replies(r.output);
+    ASSERT_EQ(got.size(), 10u) << r.output;
+    const auto ok = [&](int i) { return got[static_cast<std::size_t>(i)]["ok"].get<bool>(); };
+    const auto error = [&](int i) {
+        return got[static_cast<std::size_t>(i)].value("error", std::string());
+    };
+    for (int i : {0, 1, 2, 6, 8, 9}) EXPECT_TRUE(ok(i)) << got[static_cast<std::size_t>(i)].dump();
+    EXPECT_EQ(got[1]["volumes"][0]["path"], "sphere:32");
+    EXPECT_EQ(got[1]["size"], Json::array({64, 80}));
+    EXPECT_FALSE(ok(3));
+    EXPECT_NE(error(3).find("missing.json"), std::string::npos) << error(3);
+    EXPECT_FALSE(ok(4));
+    EXPECT_NE(error(4).find("/nonexistent/v.nii"), std::string::npos) << error(4);
+    EXPECT_FALSE(ok(5));  // at the default 256³ a brick, the render ranks exceed --max-memory
+    EXPECT_NE(error(5).find("max-memory"), std::string::npos) << error(5);
+    EXPECT_FALSE(ok(7));
+    EXPECT_NE(error(7).find("plain file name"), std::string::npos) << error(7);
+    expectEqual(dir + "/s0.exr", dir + "/ml.exr");
+    expectEqual(dir + "/s1.exr", dir + "/sphere.exr");
+    expectEqual(dir + "/s2.exr", dir + "/sphere.exr");  // the failed load was undone
+    expectEqual(dir + "/s3.exr", dir + "/ml.exr");
+    // Saves stayed in the session's output folder, not the scene's.
+    EXPECT_TRUE(fileExists(dir + "/s1.exr"));
+}
+
 // Each bad message gets {"ok": false} with a cause and its id where it had one; the frame saved
 // after them equals a batch render of the starting parameters.
 TEST(ControlStdin, BadMessagesGetErrorsAndChangeNothing) {
@@ -184,6 +244,10 @@ TEST(ControlStdin, BadMessagesGetErrorsAndChangeNothing) {
          "at most 65536"},
         {R"({"id": 22, "cmd": "render", "preview": "yes"})", "render.preview"},
         {R"({"id": 23, "cmd": "get", "preview": true})", "preview"},
+        {R"({"id": 24, "cmd": "load_scene"})", "expected 'file' or 'scene'"},
+        {R"({"id": 25, "cmd": "load_scene", "scene": 5})", "expected a scene object"},
+        {R"({"id": 26, "cmd": "load_scene", "scene": {"render": {"method": "teleport"}}})",
+         "teleport"},
     };
     std::vector<std::string> commands;
     for (const Bad& b : bad) commands.push_back(b.message);

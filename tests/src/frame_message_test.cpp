@@ -38,6 +38,7 @@ FrameMessage richMessage() {
     p.earlyTermination = 0.9f;
     p.emptySpaceSkipping = false;
     p.occlusionPass = false;
+    p.preview = true;
     p.gradientEpsilon = 0.0125f;
     VolumeStyle& s = p.style;
     s.projection = Projection::Composite;
@@ -85,6 +86,7 @@ TEST(FrameMessage, RoundTripKeepsEveryFieldAndTable) {
     EXPECT_EQ(d.params.classification, Classification::Post);
     EXPECT_FALSE(d.params.emptySpaceSkipping);
     EXPECT_FALSE(d.params.occlusionPass);
+    EXPECT_TRUE(d.params.preview);
     EXPECT_EQ(d.params.style.shading, Shading::Gooch);
     EXPECT_EQ(d.params.style.lighting.direction, m.params.style.lighting.direction);
     EXPECT_EQ(d.params.style.gooch.warm, m.params.style.gooch.warm);

@@ -10,6 +10,7 @@ Marschner-Lobb volume, host + 2 render ranks:
   - moving an opacity point changes the image;
   - save writes a PNG equal to a batch `render` of the same camera and table (>= 50 dB);
   - a clip plane from the panel changes the image;
+  - save session, a change, load session: the saved session's picture again;
   - when the page closes, --exit-when-idle ends every rank with exit code 0.
 
 Exit 77 (ctest: skipped) when selenium or chromium is not installed.
@@ -161,6 +162,24 @@ def main():
         check(frame_data(driver) != before and
               not driver.find_element(By.ID, "error").text,
               "a clip plane from the panel changes the image")
+
+        # Save the session (the clip plane on), change it, load it back: the same picture.
+        clipped = frame_data(driver)
+        driver.execute_script("window.kdswap.saved = null;")
+        driver.find_element(By.ID, "saveScene").click()
+        WebDriverWait(driver, 60).until(lambda d: d.execute_script("return window.kdswap.saved"))
+        count = driver.execute_script("return window.kdswap.fullFrames")
+        driver.find_element(By.ID, "planeOn").click()
+        count = wait_full_frame(driver, count)
+        check(frame_data(driver) != clipped, "the clip plane off changes the image again")
+        driver.find_element(By.ID, "loadScene").click()
+        WebDriverWait(driver, 60).until(
+            lambda d: d.find_element(By.ID, "saved").text == "loaded"
+            or d.find_element(By.ID, "error").text)
+        count = wait_full_frame(driver, count)
+        check(frame_data(driver) == clipped and not driver.find_element(By.ID, "error").text,
+              "load session brings back the saved session's picture "
+              f"({driver.find_element(By.ID, 'error').text or 'no error'})")
     finally:
         driver.quit()
 
