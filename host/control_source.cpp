@@ -40,6 +40,27 @@ Json presetJson(const TransferFunctionSpec& spec) {
     return j;
 }
 
+// A volume's style as the page's controls show it: the names, whether each style is on, the
+// gradient-opacity preset (or "custom" for a table; false when off) and the isosurfaces.
+Json styleState(const VolumeOptions& v) {
+    const VolumeStyle& st = v.style;
+    Json isos = Json::array();
+    for (int k = 0; k < st.isoCount; ++k) {
+        const glm::vec4 c = st.iso[k].rgba;
+        isos.push_back({{"value", st.iso[k].value}, {"color", {c.r, c.g, c.b, c.a}}});
+    }
+    Json go = false;
+    if (st.gradientOpacity)
+        go = v.gradientOpacity == "ramp" || v.gradientOpacity == "step" ? v.gradientOpacity
+                                                                        : "custom";
+    return {{"shading", shadingName(st.shading)},
+            {"projection", projectionName(st.projection)},
+            {"silhouettes", st.silhouettes.enabled},
+            {"depth_cue", st.depthCue.enabled},
+            {"gradient_opacity", go},
+            {"isosurfaces", isos}};
+}
+
 // What a running session cannot change per volume: whether it is a label map, and whether the
 // frames take the fused sample (the render ranks set both up with the data).
 void checkFixed(const HostState& before, const HostState& after) {
@@ -67,16 +88,10 @@ Json sessionState(const Session& session) {
         const VolumeOptions& v = o.volumeAt(i);
         const HostVolume& hv = session.host.volumes[static_cast<std::size_t>(i)];
         const VolumeData& d = session.data[static_cast<std::size_t>(i)];
-        Json volume = {{"path", v.volume},
-                       {"label", v.label},
-                       {"visible", v.visible},
-                       {"time", v.time},
-                       {"steps", hv.steps},
-                       {"range", Json::array({d.min, d.max})},
-                       {"histogram", d.histogram},
-                       {"style",
-                        {{"shading", shadingName(v.style.shading)},
-                         {"projection", projectionName(v.style.projection)}}}};
+        Json volume = {{"path", v.volume},         {"label", v.label},
+                       {"visible", v.visible},     {"time", v.time},
+                       {"steps", hv.steps},        {"range", Json::array({d.min, d.max})},
+                       {"histogram", d.histogram}, {"style", styleState(v)}};
         if (!v.label) volume["transfer_function"] = presetJson(hv.tfSpec);
         list.push_back(volume);
     }

@@ -317,7 +317,11 @@ void applySceneStyle(const Json& s, const std::string& what, const std::string& 
     if (s.contains("gradient_opacity")) {
         const Json& g = s["gradient_opacity"];
         const std::string w = what + ".gradient_opacity";
-        if (g.is_string()) {
+        if (g.is_boolean() && !g.get<bool>()) {
+            // Off (the viewer's "none").
+            o.gradientOpacity.clear();
+            o.gradientOpacityJson.clear();
+        } else if (g.is_string()) {
             const std::string spec = g.get<std::string>();
             const bool preset =
                 spec.find('/') == std::string::npos && spec.find('.') == std::string::npos;
@@ -329,10 +333,10 @@ void applySceneStyle(const Json& s, const std::string& what, const std::string& 
             o.gradientOpacityWhat = w;
             o.gradientOpacity.clear();
         } else {
-            throw Error(
-                fmt(w, ": expected \"ramp\", \"step\", a file name or {\"Points\": [...]}"));
+            throw Error(fmt(w, ": expected \"ramp\", \"step\", a file name, {\"Points\": [...]} ",
+                            "or false"));
         }
-        st.gradientOpacity = true;
+        st.gradientOpacity = !(g.is_boolean() && !g.get<bool>());
     }
     if (s.contains("depth_cue")) {
         const Json& j = s["depth_cue"];

@@ -11,6 +11,7 @@ Marschner-Lobb volume, host + 2 render ranks:
   - save writes a PNG equal to a batch `render` of the same camera and table (>= 50 dB);
   - a clip plane from the panel changes the image;
   - save session, a change, load session: the saved session's picture again;
+  - silhouettes, depth cue and an isosurface from the volume's panel each change the image;
   - when the page closes, --exit-when-idle ends every rank with exit code 0.
 
 Exit 77 (ctest: skipped) when selenium or chromium is not installed.
@@ -180,6 +181,17 @@ def main():
         check(frame_data(driver) == clipped and not driver.find_element(By.ID, "error").text,
               "load session brings back the saved session's picture "
               f"({driver.find_element(By.ID, 'error').text or 'no error'})")
+
+        # The style controls of the volume's panel: each changes the picture, without an error.
+        for cls, what in ((".silhouettes", "silhouettes"), (".depthCue", "depth cue"),
+                          (".isoOn", "an isosurface")):
+            before = frame_data(driver)
+            count = driver.execute_script("return window.kdswap.fullFrames")
+            driver.find_element(By.CSS_SELECTOR, "#volumes " + cls).click()
+            count = wait_full_frame(driver, count)
+            error = driver.find_element(By.ID, "error").text
+            check(frame_data(driver) != before and not error,
+                  f"{what} from the panel changes the image ({error or 'no error'})")
     finally:
         driver.quit()
 
