@@ -286,7 +286,8 @@ namespace {
 // bricks are loaded again (false: those failed too, and the run ends). The source hears how it
 // went.
 bool loadScene(const comp::Communicator& world, Session& session, FrameSource& source,
-               std::unique_ptr<node::RenderRank>& local, const comp::Communicator* localComm) {
+               std::unique_ptr<node::RenderRank>& local, const comp::Communicator* localComm,
+               node::FrameTables& tables) {
     FrameSource::Load load = source.takeLoad();
     std::string error;
     std::vector<VolumeData> data;
@@ -302,7 +303,7 @@ bool loadScene(const comp::Communicator& world, Session& session, FrameSource& s
     }
     FrameMessage again;
     again.params.command = FrameCommand::Load;
-    node::exchangeFrame(world, kHost, again);
+    node::exchangeFrame(world, kHost, again, tables);
     std::string restore;
     if (!node::loadBricks(world, kHost, localComm, local, session.brick, &restore, &data)) {
         logError(fmt("load_scene: ", error,
@@ -320,6 +321,7 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
                 node::FrameBuffers& buffers, int status, std::string* lastFailure) {
     const int renderRanks = world.size() == 1 ? 1 : world.size() - 1;
     std::vector<FrameStats> frames;
+    node::FrameTables tables;
     int exitCode = 0;
     for (;;) {
         const double cpuStart = processCpuSeconds();
@@ -344,10 +346,10 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         // is not the frame's time.
         const auto frameStart = Clock::now();
         auto t = frameStart;
-        message.params.command = node::exchangeFrame(world, kHost, message).params.command;
+        message.params.command = node::exchangeFrame(world, kHost, message, tables).params.command;
         times.phases[kBroadcast] = secondsSince(t);
         if (message.params.command == FrameCommand::Load) {
-            if (loadScene(world, session, source, local, localComm)) continue;
+            if (loadScene(world, session, source, local, localComm, tables)) continue;
             exitCode = 1;
             break;
         }

@@ -369,12 +369,13 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
     return counters;
 }
 
-FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message) {
+FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message,
+                           FrameTables& tables) {
     std::vector<char> bytes;
-    if (world.rank() == host) bytes = encodeFrame(message);
+    if (world.rank() == host) bytes = encodeFrame(message, &tables.sent);
     broadcastBytes(world, bytes, host);
     try {
-        return decodeFrame(bytes);
+        return decodeFrame(bytes, &tables.received);
     } catch (const Error& e) {
         // Every rank holds the same bytes, so every rank ends here: all stop, the host says why.
         if (world.rank() == host) logError(e.what());
@@ -425,12 +426,13 @@ bool loadBricks(const comp::Communicator& world, int host, const comp::Communica
 
 int runRenderLoop(const comp::Communicator& world, int host, const comp::Communicator& renderComm,
                   std::unique_ptr<RenderRank>& render, FrameBuffers& buffers) {
+    FrameTables tables;
     for (;;) {
         const double cpuStart = processCpuSeconds();
         RankFrameTimes times;
         times.phases.fill(std::numeric_limits<double>::quiet_NaN());
         const auto t = Clock::now();
-        const FrameMessage message = exchangeFrame(world, host, FrameMessage{});
+        const FrameMessage message = exchangeFrame(world, host, FrameMessage{}, tables);
         times.phases[kBroadcast] = secondsSince(t);
         if (message.params.command == FrameCommand::Load) {
             BrickSetup setup;

@@ -142,8 +142,14 @@ class RenderRank {
 comp::BlendOp blendOpOf(Projection projection);
 
 // The host broadcasts `message` (ignored elsewhere); every rank of `world` returns it as
-// decoded, or an Abort (the host logging why) when the bytes do not decode.
-FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message);
+// decoded, or an Abort (the host logging why) when the bytes do not decode. A table unchanged
+// since the last exchange travels as a few bytes (src/frame_message.h): `tables` holds what
+// this rank sent and received, kept by its loop across frames.
+struct FrameTables {
+    TableCache sent, received;
+};
+FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message,
+                           FrameTables& tables);
 
 // A frame's closing collectives, on every rank of `world` alike: the pieces go into the host's
 // frame (comp::gatherInPlace, timed into times' gather phase), all agree on success (the first

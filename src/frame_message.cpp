@@ -17,8 +17,47 @@ enum FrameTag : std::uint32_t {
     kTagLayerTable,
     kTagWeightTable,
     kTagTemporalTable,
-    kTagGradientTable
+    kTagGradientTable,
+    kTagUnchanged  // a table equal to its slot's last one: the slot's number
 };
+
+// Slots of the table cache: the transfer and gradient-opacity tables, then per volume its four.
+constexpr int kSlotTransfer = 0, kSlotGradient = 1;
+int layerSlot(int kind, int volume) { return 2 + kind * kMaxVolumes + volume; }
+
+// Tables smaller than this always travel whole: an "unchanged" record would save nothing.
+constexpr std::size_t kSmallestCached = 64;
+
+template <typename T>
+void putTable(ByteWriter& w, std::uint32_t tag, int slot, const std::vector<T>& table,
+              TableCache* sent) {
+    const std::size_t bytes = table.size() * sizeof(T);
+    if (sent && bytes >= kSmallestCached && sent->unchanged(slot, table.data(), bytes)) {
+        w.put(kTagUnchanged, static_cast<std::uint32_t>(slot));
+        return;
+    }
+    if (sent) sent->store(slot, table.data(), bytes);
+    w.putVector(tag, table);
+}
+
+template <typename T>
+std::vector<T> getTable(ByteReader& r, std::uint32_t tag, int slot, TableCache* received) {
+    if (received && r.at(kTagUnchanged)) {
+        const std::uint32_t got = r.get<std::uint32_t>(kTagUnchanged);
+        if (got != static_cast<std::uint32_t>(slot))
+            throw Error(fmt("wire: an unchanged table for slot ", got, " where slot ", slot,
+                            " was expected"));
+        const std::vector<char>* last = received->find(slot);
+        if (!last || last->size() % sizeof(T) != 0)
+            throw Error(fmt("wire: table slot ", slot, " is unchanged, but none came before"));
+        std::vector<T> table(last->size() / sizeof(T));
+        if (!table.empty()) std::memcpy(table.data(), last->data(), last->size());
+        return table;
+    }
+    std::vector<T> table = r.getVector<T>(tag);
+    if (received) received->store(slot, table.data(), table.size() * sizeof(T));
+    return table;
+}
 
 // The byte of a bool or the int of an enum at `offset` of the params, read as bytes: a value
 // outside the type's range must be refused before it is loaded as that type (undefined
@@ -31,20 +70,43 @@ T rawAt(const RenderParams& p, std::size_t offset) {
 }
 }  // namespace
 
-std::vector<char> encodeFrame(const FrameMessage& m) {
+bool TableCache::unchanged(int slot, const void* data, std::size_t bytes) {
+    const auto it = slots_.find(slot);
+    if (it != slots_.end() && it->second.size() == bytes &&
+        (bytes == 0 || std::memcmp(it->second.data(), data, bytes) == 0))
+        return true;
+    store(slot, data, bytes);
+    return false;
+}
+
+void TableCache::store(int slot, const void* data, std::size_t bytes) {
+    const char* p = static_cast<const char*>(data);
+    slots_[slot].assign(p, p + bytes);
+}
+
+const std::vector<char>* TableCache::find(int slot) const {
+    const auto it = slots_.find(slot);
+    return it == slots_.end() ? nullptr : &it->second;
+}
+
+std::vector<char> encodeFrame(const FrameMessage& m, TableCache* sent) {
     ByteWriter w;
     w.put(kTagParams, m.params);
-    w.putVector(kTagTransfer, m.transferTable);
+    putTable(w, kTagTransfer, kSlotTransfer, m.transferTable, sent);
     w.put(kTagGradientMax, m.gradientOpacity.max);
-    w.putVector(kTagGradient, m.gradientOpacity.table);
-    for (const auto& t : m.layerTables) w.putVector(kTagLayerTable, t);
-    for (const auto& t : m.weightTables) w.putVector(kTagWeightTable, t);
-    for (const auto& t : m.temporalTables) w.putVector(kTagTemporalTable, t);
-    for (const auto& t : m.gradientTables) w.putVector(kTagGradientTable, t);
+    putTable(w, kTagGradient, kSlotGradient, m.gradientOpacity.table, sent);
+    const auto layers = [&](std::uint32_t tag, int kind, const auto& tables) {
+        for (std::size_t i = 0; i < tables.size(); ++i)
+            putTable(w, tag, layerSlot(kind, static_cast<int>(i)), tables[i], sent);
+    };
+    layers(kTagLayerTable, 0, m.layerTables);
+    layers(kTagWeightTable, 1, m.weightTables);
+    layers(kTagTemporalTable, 2, m.temporalTables);
+    layers(kTagGradientTable, 3, m.gradientTables);
     return std::move(w.bytes());
 }
 
-FrameMessage decodeFrame(const std::vector<char>& bytes) {
+FrameMessage decodeFrame(const std::vector<char>& bytes, TableCache* received) {
     ByteReader r(bytes);
     FrameMessage m;
     m.params = r.get<RenderParams>(kTagParams);
@@ -57,9 +119,9 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
         m.params, offsetof(RenderParams, style) + offsetof(VolumeStyle, gradientOpacity));
     if (usesGradient > 1)
         throw Error(fmt("wire: gradient-opacity flag ", int(usesGradient), ", expected 0 or 1"));
-    m.transferTable = r.getVector<glm::vec4>(kTagTransfer);
+    m.transferTable = getTable<glm::vec4>(r, kTagTransfer, kSlotTransfer, received);
     m.gradientOpacity.max = r.get<double>(kTagGradientMax);
-    m.gradientOpacity.table = r.getVector<float>(kTagGradient);
+    m.gradientOpacity.table = getTable<float>(r, kTagGradient, kSlotGradient, received);
     const int volumes = rawAt<int>(m.params, offsetof(RenderParams, volumeCount));
     if (volumes < 1 || volumes > kMaxVolumes)
         throw Error(fmt("wire: volume count ", volumes, ", expected 1 to ", kMaxVolumes));
@@ -67,13 +129,17 @@ FrameMessage decodeFrame(const std::vector<char>& bytes) {
     if (fused > 1) throw Error(fmt("wire: fused flag ", int(fused), ", expected 0 or 1"));
     if (fused) {
         for (int i = 0; i < volumes; ++i)
-            m.layerTables.push_back(r.getVector<glm::vec4>(kTagLayerTable));
+            m.layerTables.push_back(
+                getTable<glm::vec4>(r, kTagLayerTable, layerSlot(0, i), received));
         for (int i = 0; i < volumes; ++i)
-            m.weightTables.push_back(r.getVector<float>(kTagWeightTable));
+            m.weightTables.push_back(
+                getTable<float>(r, kTagWeightTable, layerSlot(1, i), received));
         for (int i = 0; i < volumes; ++i)
-            m.temporalTables.push_back(r.getVector<glm::vec2>(kTagTemporalTable));
+            m.temporalTables.push_back(
+                getTable<glm::vec2>(r, kTagTemporalTable, layerSlot(2, i), received));
         for (int i = 0; i < volumes; ++i)
-            m.gradientTables.push_back(r.getVector<float>(kTagGradientTable));
+            m.gradientTables.push_back(
+                getTable<float>(r, kTagGradientTable, layerSlot(3, i), received));
     }
     if (!r.done()) throw Error("wire: bytes after the frame message's last record");
     if (m.params.command == FrameCommand::Render) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <glm/glm.hpp>
+#include <map>
 #include <vector>
 
 #include "src/gradient_opacity.h"
@@ -39,10 +40,28 @@ struct FrameMessage {
     }
 };
 
-std::vector<char> encodeFrame(const FrameMessage& message);
+// The tables of the frames before, so that a frame sends only the tables that changed: the host
+// keeps those it sent, every rank those it received, slot by slot (the transfer table, the
+// gradient-opacity table, and each volume's four tables). A table byte for byte equal to its
+// slot's last one travels as an "unchanged" record of the slot's number.
+class TableCache {
+  public:
+    // Whether `bytes` bytes at `data` equal slot `slot`'s; when they do not, they become it.
+    bool unchanged(int slot, const void* data, std::size_t bytes);
+    void store(int slot, const void* data, std::size_t bytes);
+    const std::vector<char>* find(int slot) const;  // nullptr: nothing stored yet
+
+  private:
+    std::map<int, std::vector<char>> slots_;
+};
+
+// Without `sent`, every table travels whole.
+std::vector<char> encodeFrame(const FrameMessage& message, TableCache* sent = nullptr);
 // Checks every record's tag and size, the tables' lengths and the params' fields it reads
 // itself (the command, the gradient-opacity flag): malformed bytes throw kdswap::Error
-// ("wire: …"). The other params are trusted as written by our own host.
-FrameMessage decodeFrame(const std::vector<char>& bytes);
+// ("wire: …"). The other params are trusted as written by our own host. An "unchanged" record
+// takes its table from `received` (an error without one, or when its slot is empty); every
+// table read whole is stored there.
+FrameMessage decodeFrame(const std::vector<char>& bytes, TableCache* received = nullptr);
 
 }  // namespace kdswap

@@ -72,6 +72,13 @@ class ByteReader {
         return values;
     }
     bool done() const { return pos_ == bytes_.size(); }
+    // Whether the next record has tag `tag` (false at the end of the stream).
+    bool at(std::uint32_t tag) const {
+        std::uint32_t got = 0;
+        if (bytes_.size() - pos_ < sizeof got) return false;
+        std::memcpy(&got, bytes_.data() + pos_, sizeof got);
+        return got == tag;
+    }
 
   private:
     std::uint64_t header(std::uint32_t tag) {

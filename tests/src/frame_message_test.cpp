@@ -228,5 +228,54 @@ TEST(FrameMessage, FusedLayersAndTheirTablesRoundTrip) {
     EXPECT_THROW(decodeFrame(encodeFrame(bad)), Error);
 }
 
+// Frames after the first send only the tables that changed: an unchanged table is a record of
+// its slot's number, taken by the receiver from the table it last received in that slot. The
+// decoded frames equal the messages sent, frame after frame, whichever tables change.
+TEST(FrameMessage, UnchangedTablesTravelAsTheirSlotAndDecodeAsBefore) {
+    FrameMessage m = richMessage();
+    m.params.fused = true;
+    m.params.volumeCount = 2;
+    m.params.layers[1].label = true;
+    m.layerTables = {std::vector<glm::vec4>(TransferFunction::kTableSize, glm::vec4(0.25f)),
+                     std::vector<glm::vec4>(kMaxLabels, glm::vec4(1.0f, 0.0f, 0.0f, 0.5f))};
+    m.weightTables = {{}, {}};
+    m.temporalTables = {{}, {}};
+    m.gradientTables = {{}, {}};
+    TableCache sent, received;
+    const std::vector<char> first = encodeFrame(m, &sent);
+    const auto same = [](const FrameMessage& a, const FrameMessage& b) {
+        return std::memcmp(&a.params, &b.params, sizeof(RenderParams)) == 0 &&
+               a.transferTable == b.transferTable &&
+               a.gradientOpacity.table == b.gradientOpacity.table && a.layerTables == b.layerTables;
+    };
+    EXPECT_TRUE(same(decodeFrame(first, &received), m));
+    // The same tables again: only the params and a few bytes a table.
+    m.params.frame = 18;
+    const std::vector<char> second = encodeFrame(m, &sent);
+    std::printf("frame message: %zu bytes, then %zu with the same tables\n", first.size(),
+                second.size());
+    EXPECT_LT(second.size(), sizeof(RenderParams) + 200);
+    EXPECT_GT(first.size(), 16 * std::size_t(kMaxLabels));
+    EXPECT_TRUE(same(decodeFrame(second, &received), m));
+    // One label's colour changes: that table travels whole, the rest stays a slot number.
+    m.layerTables[1][5] = glm::vec4(0.0f, 1.0f, 0.0f, 1.0f);
+    const std::vector<char> third = encodeFrame(m, &sent);
+    EXPECT_GT(third.size(), 16 * std::size_t(kMaxLabels));
+    EXPECT_LT(third.size(), first.size());
+    EXPECT_TRUE(same(decodeFrame(third, &received), m));
+    // Without the tables before, an unchanged record is an error, never a stale table.
+    const auto error = [](const std::vector<char>& bytes, TableCache* cache) {
+        try {
+            decodeFrame(bytes, cache);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    TableCache fresh;
+    EXPECT_NE(error(third, &fresh).find("none came before"), std::string::npos);
+    EXPECT_NE(error(third, nullptr).find("wire: record"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace kdswap

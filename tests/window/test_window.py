@@ -196,7 +196,10 @@ def main():
             value = psnr(args.kdswap, path, shot1)
             check(value >= 50.0, f"the saved frame equals the window's screenshot: {value} dB")
 
-        subprocess.run(["xdotool", "key", "--window", window, "q"], env=xenv, check=True)
+        # kdswap may close the window on the key press, before xdotool sends the release
+        # (BadWindow from xdotool then): its exit code below is what counts.
+        subprocess.run(["xdotool", "key", "--window", window, "q"], env=xenv,
+                       capture_output=True)
         try:
             code = session.proc.wait(timeout=30)
         except subprocess.TimeoutExpired:
