@@ -113,7 +113,7 @@ def main():
         print(f"input to displayed frame, full frames during the drag: median {statistics.median(full):.0f} ms ({len(full)})")
     print(f"frames per second while dragging: median {statistics.median(fps):.1f}")
     print(f"last input to the full frame: median {statistics.median(refine):.0f} ms "
-          f"(250 ms of rest, then one full frame: the full frames' host time, median "
+          f"(the drag let go, then one full frame: the full frames' host time, median "
           f"{1000 * statistics.median(seconds):.0f} ms)")
 
 

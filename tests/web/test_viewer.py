@@ -7,7 +7,7 @@ Marschner-Lobb volume, host + 2 render ranks:
     answer 403;
   - the page opens with the token and shows a first frame;
   - a drag changes the camera and a different image arrives;
-  - moving an opacity point changes the image;
+  - moving an opacity point changes the image, and so does adding and dragging a colour point;
   - save writes a PNG equal to a batch `render` of the same camera and table (>= 50 dB);
   - a clip plane from the panel changes the image;
   - save session, a change, load session: the saved session's picture again;
@@ -145,6 +145,21 @@ def main():
         count = wait_full_frame(driver, count)
         edited = frame_data(driver)
         check(edited != dragged, "moving an opacity point changes the image")
+
+        # A colour point: double-click the middle of the strip (the colour it shows there, so
+        # the image stays), then drag it right: the colours between the ends shift.
+        strip = driver.find_element(By.CSS_SELECTOR, "canvas.colors")
+        ActionChains(driver).move_to_element_with_offset(strip, 0, 7).double_click().perform()
+        WebDriverWait(driver, 30).until(lambda d: d.execute_script(
+            "return (window.kdswap.tf[1].RGBPoints || []).length") >= 12)
+        count = wait_full_frame(driver, count)
+        recoloured = frame_data(driver)
+        ActionChains(driver).move_to_element_with_offset(strip, 0, 5).click_and_hold() \
+            .move_by_offset(30, 0).move_by_offset(30, 0).release().perform()
+        count = wait_full_frame(driver, count)
+        points = driver.execute_script("return window.kdswap.tf[1].RGBPoints")
+        check(frame_data(driver) != recoloured and len(points) == 12,
+              f"adding and dragging a colour point changes the image ({len(points) // 4} points)")
 
         driver.find_element(By.ID, "saveName").clear()
         driver.find_element(By.ID, "saveName").send_keys("view.png")
