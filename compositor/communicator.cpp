@@ -86,6 +86,32 @@ Requests::~Requests() {
     if (!pending_.empty()) wait();
 }
 
+bool Requests::waitFor(double seconds, std::vector<bool>* done) {
+    using Clock = std::chrono::steady_clock;
+    const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
+    int flag = 0;
+    pollQuietly([&] {
+        KDSWAP_MPI(MPI_Testall(static_cast<int>(pending_.size()), pending_.data(), &flag,
+                               MPI_STATUSES_IGNORE));
+        return flag != 0 || Clock::now() >= deadline;
+    });
+    if (flag) {
+        pending_.clear();
+        return true;
+    }
+    if (done) {
+        // A completed request is MPI_REQUEST_NULL now (MPI_Testall frees what completed only
+        // when all did: test each).
+        done->assign(pending_.size(), false);
+        for (std::size_t i = 0; i < pending_.size(); ++i) {
+            int one = 0;
+            KDSWAP_MPI(MPI_Test(&pending_[i], &one, MPI_STATUS_IGNORE));
+            (*done)[i] = one != 0;
+        }
+    }
+    return false;
+}
+
 void Requests::wait() {
     if (pending_.empty()) return;
     waitAllQuietly(static_cast<int>(pending_.size()), pending_.data());
@@ -110,6 +136,20 @@ void Communicator::broadcast(void* data, std::size_t bytes, int root) const {
     MPI_Request request;
     KDSWAP_MPI(MPI_Ibcast(data, byteCount(bytes), MPI_BYTE, root, comm_, &request));
     waitAllQuietly(1, &request);
+}
+
+bool Communicator::broadcastWithin(void* data, std::size_t bytes, int root, double seconds) const {
+    if (seconds <= 0) {
+        broadcast(data, bytes, root);
+        return true;
+    }
+    Requests requests;
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Ibcast(data, byteCount(bytes), MPI_BYTE, root, comm_, &request));
+    requests.pending_.push_back(request);
+    if (requests.waitFor(seconds)) return true;
+    requests.pending_.clear();  // left to MPI_Abort
+    return false;
 }
 
 void Communicator::gather(const void* sendData, std::size_t bytes, void* recvData, int root) const {
@@ -192,6 +232,11 @@ void Communicator::sumTo(double* values, int count, int root) const {
 void Communicator::sumTo(long long* values, int count, int root) const {
     KDSWAP_MPI(MPI_Reduce(rank_ == root ? MPI_IN_PLACE : values, values, count, MPI_LONG_LONG,
                           MPI_SUM, root, comm_));
+}
+
+void Communicator::abort(int code) const {
+    MPI_Abort(comm_, code);
+    std::_Exit(code);  // MPI_Abort does not return; should it, the rank still ends
 }
 
 int Communicator::allMin(int value) const {

@@ -39,6 +39,9 @@ class Requests {
     ~Requests();
 
     void wait();
+    // Waits at most `seconds` for them all; true when all completed. Otherwise `done` (when
+    // given) says which did, in the order they were posted, and the others stay pending.
+    bool waitFor(double seconds, std::vector<bool>* done = nullptr);
     bool empty() const { return pending_.empty(); }
 
   private:
@@ -60,6 +63,9 @@ class Communicator {
     void send(const void* data, std::size_t bytes, int dest, int tag) const;
     void recv(void* data, std::size_t bytes, int source, int tag) const;
     void broadcast(void* data, std::size_t bytes, int root) const;
+    // The same, waiting at most `seconds` (≤ 0: however long it takes); false when it did not
+    // complete by then (the job is then to be ended: the broadcast stays pending).
+    bool broadcastWithin(void* data, std::size_t bytes, int root, double seconds) const;
     // Fixed-size gather: root receives size() blocks of `bytes` in rank order into `recvData`
     // (ignored on other ranks).
     void gather(const void* sendData, std::size_t bytes, void* recvData, int root) const;
@@ -77,6 +83,8 @@ class Communicator {
                    int tag, Requests& requests) const;
 
     void barrier() const;
+    // Ends every rank of the job with `code` (MPI_Abort): for a rank that no message can reach.
+    [[noreturn]] void abort(int code) const;
     // Every rank gets the minimum of `value` (used to agree on success at phase boundaries).
     int allMin(int value) const;
     // Element-wise over the ranks, in place: every rank gets the maximum, or the bitwise or;

@@ -10,6 +10,7 @@
 #include "host/frame_source.h"
 #include "host/stats.h"
 #include "host/stop_signals.h"
+#include "src/fault_injection.h"
 #include "src/log.h"
 #include "src/projection.h"
 
@@ -303,6 +304,7 @@ bool loadScene(const comp::Communicator& world, Session& session, FrameSource& s
     }
     FrameMessage again;
     again.params.command = FrameCommand::Load;
+    node::FrameWatch ready(world, kHost, -1, 0.0);  // the render ranks' report at their loop's top
     node::exchangeFrame(world, kHost, again, tables);
     std::string restore;
     if (!node::loadBricks(world, kHost, localComm, local, session.brick, &restore, &data)) {
@@ -342,11 +344,24 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         } else {
             message.params.command = FrameCommand::Quit;
         }
+        // The fault points of the tests (src/fault_injection.h), at frame `frames.size()`.
+        const int frame = static_cast<int>(frames.size());
+        const auto fault = [&](int phase) { faultPoint(kHost, phase, frame); };
+        if (message.params.command == FrameCommand::Render) {
+            try {
+                fault(kBroadcast);
+            } catch (const Error& e) {
+                logError(e.what());
+                message.params.command = FrameCommand::Abort;
+            }
+        }
         // The frame starts once its input is taken: an interactive source's wait for the user
         // is not the frame's time.
         const auto frameStart = Clock::now();
         auto t = frameStart;
-        message.params.command = node::exchangeFrame(world, kHost, message, tables).params.command;
+        node::FrameWatch watch(world, kHost, frame, session.host.options.frameTimeout);
+        message.params.command =
+            node::exchangeFrame(world, kHost, message, tables, &watch).params.command;
         times.phases[kBroadcast] = secondsSince(t);
         if (message.params.command == FrameCommand::Load) {
             if (loadScene(world, session, source, local, localComm, tables)) continue;
@@ -357,13 +372,26 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
             exitCode = message.params.command == FrameCommand::Quit ? 0 : 1;
             break;
         }
+        watch.expectFrame();
         buffers.prepare(world, message.params);
 
         // Render and composite (here only when the host is the one render rank).
         std::string failure;
         comp::CompositeResult piece;
-        if (local)
-            piece = local->renderAndComposite(message, buffers, kHost, times.phases, failure);
+        if (local) {
+            node::PhaseHooks hooks;
+            hooks.before = fault;
+            piece =
+                local->renderAndComposite(message, buffers, kHost, times.phases, failure, hooks);
+        } else {
+            // The watchdog: each render rank's reports that it rendered and composited.
+            watch.await(node::kFrameReports);
+        }
+        try {
+            fault(kGather);
+        } catch (const Error& e) {
+            if (failure.empty()) failure = e.what();
+        }
 
         // Deliver: the pieces into the host's frame, every rank agrees, timings come in.
         std::vector<RankFrameTimes> all;
@@ -381,7 +409,13 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         else
             classifyProjected(message.params.style.projection, pixels, count, session.scene.tf);
         FrameStats stats = summarise(message.params.frame, secondsSince(frameStart), all);
-        const std::string error = source.deliver(session, message, composited, stats);
+        std::string error;
+        try {
+            fault(kWrite);
+            error = source.deliver(session, message, composited, stats);
+        } catch (const Error& e) {
+            error = e.what();
+        }
         if (!error.empty()) {
             logError(error);
             status = 1;

@@ -208,6 +208,7 @@ RenderOptions sessionOptions(const RenderOptions& o) {
     fresh.previewBricks = o.previewBricks;
     fresh.sharedFrames = o.sharedFrames;
     fresh.maxMemory = o.maxMemory;
+    fresh.frameTimeout = o.frameTimeout;
     return fresh;
 }
 
@@ -573,6 +574,10 @@ Command parseCommandLine(int argc, char** argv) {
                        "Take commands (camera, transfer functions, styles, render, save) from "
                        "stdin or unix:PATH, one JSON line each, instead of rendering --frames "
                        "(docs/control-protocol.md)");
+    double frameTimeout = 600.0;
+    render->add_option("--frame-timeout", frameTimeout,
+                       "Seconds a render rank may take to render and composite a frame before the "
+                       "host names it and ends every rank (default 600; 0: no limit)");
     bool window = false;
     render->add_flag("--window", window,
                      "Open a window on the host's display (DISPLAY) and take the mouse and keys "
@@ -735,6 +740,9 @@ Command parseCommandLine(int argc, char** argv) {
     if (render->count("--dump-images")) o.dumpImages = dumpImages;
     o.sharedFrames = sharedFrames;
     o.previewBricks = previewBricks;
+    if (!(frameTimeout >= 0 && frameTimeout <= 1e6))
+        throw Error(fmt("--frame-timeout ", frameTimeout, ": expected 0 to 1e6 seconds"));
+    o.frameTimeout = frameTimeout;
     for (const char* flag : {"--bind", "--port", "--exit-when-idle"})
         if (!serve && render->count(flag)) throw Error(fmt(flag, ": only with kdswap serve"));
     if (serve) {

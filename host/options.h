@@ -104,6 +104,9 @@ struct RenderOptions : VolumeOptions {
     // Interactive sessions (serve, --control): keep preview bricks at half the texels per axis
     // beside the full ones, for the viewer's level of detail and `render` with "preview".
     bool previewBricks = true;
+    // The frame watchdog: seconds a render rank may take to render and composite a frame
+    // before the host names it and ends every rank (0: wait however long it takes).
+    double frameTimeout = 600.0;
 
     // How the volumes are drawn (host/style_options.h).
     RenderMethod method = RenderMethod::Raycast;

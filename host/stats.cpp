@@ -21,11 +21,6 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
-const char* phaseName(int phase) {
-    static const char* names[kPhaseCount] = {"broadcast", "render", "composite", "gather", "write"};
-    return names[phase];
-}
-
 FrameStats summarise(int frame, double totalSeconds, const std::vector<PhaseTimes>& perRank) {
     FrameStats s;
     s.frame = frame;

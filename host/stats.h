@@ -14,8 +14,6 @@
 
 namespace kdswap::host {
 
-const char* phaseName(int phase);
-
 struct PhaseSummary {
     double min = 0.0;
     double median = 0.0;

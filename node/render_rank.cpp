@@ -17,6 +17,7 @@
 #include "compositor/gather.h"
 #include "node/occlusion.h"
 #include "node/volume_summary.h"
+#include "src/fault_injection.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
 #include "src/scene_grid.h"
@@ -73,6 +74,15 @@ void broadcastBytes(const comp::Communicator& comm, std::vector<char>& bytes, in
     comm.broadcast(&size, sizeof size, root);
     bytes.resize(size);
     if (size) comm.broadcast(bytes.data(), size, root);
+}
+
+// The host's side, bounded by the frame's watch.
+void broadcastBytesWatched(const comp::Communicator& comm, std::vector<char>& bytes, int root,
+                           FrameWatch& watch) {
+    std::uint64_t size = bytes.size();
+    if (!comm.broadcastWithin(&size, sizeof size, root, watch.secondsLeft())) watch.broadcastLate();
+    if (size && !comm.broadcastWithin(bytes.data(), size, root, watch.secondsLeft()))
+        watch.broadcastLate();
 }
 
 }  // namespace
@@ -296,7 +306,8 @@ comp::BlendOp blendOpOf(Projection projection) {
 
 comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message,
                                                      FrameBuffers& buffers, int deliverTo,
-                                                     PhaseTimes& times, std::string& failure) {
+                                                     PhaseTimes& times, std::string& failure,
+                                                     const PhaseHooks& hooks) {
     const RenderParams& params = message.params;
     comp::Frame& frame = buffers.frame();
     const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
@@ -304,7 +315,13 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     const GradientOpacity* go = params.style.gradientOpacity ? &message.gradientOpacity : nullptr;
     auto t = Clock::now();
     try {
-        showSteps(params);
+        if (hooks.before) hooks.before(kRender);
+    } catch (const Error& e) {
+        if (failure.empty()) failure = e.what();
+    }
+    if (hooks.begun) hooks.begun(kRender);  // a failure too: every report is sent each frame
+    try {
+        if (failure.empty()) showSteps(params);
     } catch (const Error& e) {
         failure = e.what();
     }
@@ -340,8 +357,16 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     }
     if (!failure.empty()) frame.active = {};
     times[kRender] = secondsSince(t);
+    if (hooks.after) hooks.after(kRender);
 
     t = Clock::now();
+    try {
+        if (hooks.before) hooks.before(kComposite);
+    } catch (const Error& e) {
+        if (failure.empty()) failure = e.what();
+        frame.active = {};  // the rank still composites: an empty frame
+    }
+    if (hooks.begun) hooks.begun(kComposite);
     if (frames_++ == 0 && !setup_.dumpDir.empty() && failure.empty()) {
         try {
             dumpBrickImage(setup_.dumpDir, comm_, frame, order);
@@ -355,6 +380,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     co.deliverTo = buffers.shared() ? deliverTo : -1;
     const comp::CompositeResult piece = comp::composite(comm_, frame, order, folds_, co);
     times[kComposite] = secondsSince(t);
+    if (hooks.after) hooks.after(kComposite);
     return piece;
 }
 
@@ -370,10 +396,13 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
 }
 
 FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message,
-                           FrameTables& tables) {
+                           FrameTables& tables, FrameWatch* watch) {
     std::vector<char> bytes;
     if (world.rank() == host) bytes = encodeFrame(message, &tables.sent);
-    broadcastBytes(world, bytes, host);
+    if (watch)
+        broadcastBytesWatched(world, bytes, host, *watch);
+    else
+        broadcastBytes(world, bytes, host);
     try {
         return decodeFrame(bytes, &tables.received);
     } catch (const Error& e) {
@@ -395,6 +424,80 @@ bool finishFrame(const comp::Communicator& world, int host, const comp::Composit
     if (world.rank() == host) all->resize(world.size());
     world.gather(&times, sizeof times, world.rank() == host ? all->data() : nullptr, host);
     return ok;
+}
+
+namespace {
+constexpr int kTagProgress = 9100;
+// The reports, in the order each render rank sends them in a frame.
+const int kReports[kFrameReports] = {0, 1, 2, 3, 4, 5};
+}  // namespace
+
+void reportProgress(const comp::Communicator& world, int host, int report,
+                    comp::Requests& requests) {
+    world.isend(&kReports[report], sizeof(int), host, kTagProgress, requests);
+}
+
+FrameWatch::FrameWatch(const comp::Communicator& world, int host, int frame, double seconds)
+    : world_(world), host_(host), frame_(frame), seconds_(seconds) {
+    deadline_ = std::chrono::steady_clock::now() +
+                std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+    for (int r = 0; r < world.size(); ++r)
+        if (r != host) ranks_.push_back(r);
+    got_.assign(kFrameReports * ranks_.size(), -1);
+    for (std::size_t k = 0; k < ranks_.size(); ++k)
+        world.irecv(&got_[kFrameReports * k], sizeof(int), ranks_[k], kTagProgress, byReport_[0]);
+}
+
+void FrameWatch::expectFrame() {
+    // Report n of every rank, posted in the order each rank sends them.
+    for (std::size_t k = 0; k < ranks_.size(); ++k)
+        for (int n = 1; n < kFrameReports; ++n)
+            world_.irecv(&got_[kFrameReports * k + static_cast<std::size_t>(n)], sizeof(int),
+                         ranks_[k], kTagProgress, byReport_[static_cast<std::size_t>(n)]);
+}
+
+double FrameWatch::secondsLeft() const {
+    if (seconds_ <= 0) return 0.0;
+    const double left =
+        std::chrono::duration<double>(deadline_ - std::chrono::steady_clock::now()).count();
+    return std::max(left, 1e-3);
+}
+
+void FrameWatch::await(int count) {
+    for (; awaited_ < count; ++awaited_) {
+        comp::Requests& r = byReport_[static_cast<std::size_t>(awaited_)];
+        if (seconds_ <= 0) {
+            r.wait();
+            continue;
+        }
+        std::vector<bool> done;
+        if (r.waitFor(secondsLeft(), &done)) continue;
+        // The earliest report some rank has not sent: those ranks stopped first.
+        std::vector<int> missing;
+        for (std::size_t k = 0; k < ranks_.size(); ++k)
+            if (!done[k]) missing.push_back(ranks_[k]);
+        late(awaited_, missing);
+    }
+}
+
+void FrameWatch::broadcastLate() {
+    await(1);  // names the ranks that never came to the broadcast
+    late(1, {});
+}
+
+void FrameWatch::late(int report, const std::vector<int>& ranks) {
+    std::string names;
+    for (int r : ranks) names += (names.empty() ? "" : ", ") + std::to_string(r);
+    const char* what = report == 0   ? "take the frame's parameters"
+                       : report <= 2 ? "finish rendering"
+                       : report <= 4 ? "finish compositing"
+                                     : "come to the gather";
+    logError(fmt("frame ", frame_, ": ",
+                 ranks.empty() ? std::string("a render rank")
+                               : fmt("render rank", ranks.size() > 1 ? "s " : " ", names),
+                 " did not ", what, " within ", seconds_,
+                 " s (--frame-timeout); ending every rank"));
+    world_.abort(1);
 }
 
 bool loadBricks(const comp::Communicator& world, int host, const comp::Communicator* renderComm,
@@ -427,10 +530,21 @@ bool loadBricks(const comp::Communicator& world, int host, const comp::Communica
 int runRenderLoop(const comp::Communicator& world, int host, const comp::Communicator& renderComm,
                   std::unique_ptr<RenderRank>& render, FrameBuffers& buffers) {
     FrameTables tables;
-    for (;;) {
+    for (int frame = 0;; ++frame) {
         const double cpuStart = processCpuSeconds();
         RankFrameTimes times;
         times.phases.fill(std::numeric_limits<double>::quiet_NaN());
+        // A failure before the frame's message is still this frame's: the rank takes part in
+        // every collective and the agreement ends the run.
+        std::string failure;
+        const auto fault = [&](int phase) { faultPoint(world.rank(), phase, frame); };
+        try {
+            fault(kBroadcast);
+        } catch (const Error& e) {
+            failure = e.what();
+        }
+        comp::Requests reports;  // the watchdog's (FrameWatch), waited for as the loop goes on
+        reportProgress(world, host, 0, reports);
         const auto t = Clock::now();
         const FrameMessage message = exchangeFrame(world, host, FrameMessage{}, tables);
         times.phases[kBroadcast] = secondsSince(t);
@@ -438,14 +552,29 @@ int runRenderLoop(const comp::Communicator& world, int host, const comp::Communi
             BrickSetup setup;
             std::vector<VolumeSummary> summary;
             loadBricks(world, host, &renderComm, render, setup, nullptr, &summary);
+            --frame;  // not a frame
             continue;
         }
         if (message.params.command != FrameCommand::Render || !render)
             return message.params.command == FrameCommand::Quit ? 0 : 1;
         buffers.prepare(world, message.params);
-        std::string failure;
+        PhaseHooks hooks;
+        hooks.before = fault;
+        // Reports 1 and 2: rendering begun and done; 3 and 4: compositing begun and done.
+        hooks.begun = [&](int phase) {
+            reportProgress(world, host, phase == kRender ? 1 : 3, reports);
+        };
+        hooks.after = [&](int phase) {
+            reportProgress(world, host, phase == kRender ? 2 : 4, reports);
+        };
         const comp::CompositeResult piece =
-            render->renderAndComposite(message, buffers, host, times.phases, failure);
+            render->renderAndComposite(message, buffers, host, times.phases, failure, hooks);
+        try {
+            fault(kGather);
+        } catch (const Error& e) {
+            if (failure.empty()) failure = e.what();
+        }
+        reportProgress(world, host, 5, reports);
         times.cpuSeconds = processCpuSeconds() - cpuStart;
         if (!finishFrame(world, host, piece, buffers, failure, times, nullptr)) return 1;
     }

@@ -6,7 +6,10 @@
 //   RenderRank::renderAndComposite] → finishFrame (gather onto the host, agreement, timings).
 #pragma once
 
+#include <array>
+#include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -54,6 +57,13 @@ class FrameBuffers {
     std::unique_ptr<comp::SharedFrames> shared_;
 };
 
+// What a frame's loop does at the render and composite phases' boundaries: `before(phase)` as
+// one starts (fault points: it may throw kdswap::Error, taken as the phase's failure), then
+// `begun(phase)`, and `after(phase)` once it ended (the watchdog's reports).
+struct PhaseHooks {
+    std::function<void(int)> before, begun, after;
+};
+
 class RenderRank {
   public:
     // Reads this rank's brick of every volume and its ghosts (render rank r of `renderComm`
@@ -87,10 +97,11 @@ class RenderRank {
     // with the k-d tree's deepest siblings folded first, active rectangles only, the frame's
     // blend operator: over, or max/min/sum for the projections). A failure while rendering is
     // caught into `failure` and the rank composites an empty frame, so that every render rank
-    // still completes the composite; finishFrame then ends the run on every rank.
+    // still completes the composite; finishFrame then ends the run on every rank. `hooks`, at
+    // the render and composite phases' boundaries: the loop's fault points and watchdog reports.
     comp::CompositeResult renderAndComposite(const FrameMessage& message, FrameBuffers& buffers,
-                                             int deliverTo, PhaseTimes& times,
-                                             std::string& failure);
+                                             int deliverTo, PhaseTimes& times, std::string& failure,
+                                             const PhaseHooks& hooks = {});
 
     // Renders the brick into `frame` alone, no composite (benchmarks); `countSamples` also
     // counts the volume samples. Throws kdswap::Error.
@@ -145,11 +156,14 @@ comp::BlendOp blendOpOf(Projection projection);
 // decoded, or an Abort (the host logging why) when the bytes do not decode. A table unchanged
 // since the last exchange travels as a few bytes (src/frame_message.h): `tables` holds what
 // this rank sent and received, kept by its loop across frames.
+class FrameWatch;
+
 struct FrameTables {
     TableCache sent, received;
 };
+// On the host, `watch` bounds the broadcast's wait.
 FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message,
-                           FrameTables& tables);
+                           FrameTables& tables, FrameWatch* watch = nullptr);
 
 // A frame's closing collectives, on every rank of `world` alike: the pieces go into the host's
 // frame (comp::gatherInPlace, timed into times' gather phase), all agree on success (the first
@@ -160,6 +174,44 @@ bool finishFrame(const comp::Communicator& world, int host, const comp::Composit
                  std::vector<RankFrameTimes>* all);
 
 struct VolumeSummary;
+
+// The host's frame watchdog (--frame-timeout). Every render rank tells the host, each loop,
+// that it waits for the frame's message, and then when it begins and ends rendering and
+// compositing and when it begins the gather (reportProgress: kFrameReports ints in that order,
+// non-blocking). The host's FrameWatch waits for them at most `seconds` from the frame's start.
+// When some do not come, the ranks that sent the fewest are those that stopped (the others wait
+// for them in a collective: the occlusion pass, the composite): the host names them and the
+// phase, and ends every rank (MPI_Abort, exit 1).
+constexpr int kFrameReports = 6;
+void reportProgress(const comp::Communicator& world, int host, int report,
+                    comp::Requests& requests);
+
+class FrameWatch {
+  public:
+    // On the host, at the top of each loop (`seconds` ≤ 0: no limit; no render ranks: nothing):
+    // takes every rank's first report (it waits for the message).
+    FrameWatch(const comp::Communicator& world, int host, int frame, double seconds);
+    // The message is a frame to render: takes the other reports too.
+    void expectFrame();
+    // Every render rank's first `count` reports, each by the deadline, or the run ends here.
+    void await(int count);
+    // Seconds left before the deadline (≤ 0 without one).
+    double secondsLeft() const;
+    // The broadcast of the frame's message did not complete in time: names the ranks that did
+    // not come to it and ends every rank.
+    [[noreturn]] void broadcastLate();
+
+  private:
+    [[noreturn]] void late(int report, const std::vector<int>& ranks);
+    const comp::Communicator& world_;
+    int host_ = 0, frame_ = 0;
+    double seconds_ = 0.0;
+    std::chrono::steady_clock::time_point deadline_;
+    std::vector<int> ranks_;
+    std::vector<int> got_;
+    std::array<comp::Requests, kFrameReports> byReport_;
+    int awaited_ = 0;
+};
 
 // FrameCommand::Load, on every rank of `world` alike after the frame message: the host's
 // `setup` reaches every rank (set there, read elsewhere); the render ranks (`renderComm` given)

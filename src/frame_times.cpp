@@ -5,6 +5,11 @@
 
 namespace kdswap {
 
+const char* phaseName(int phase) {
+    static const char* names[kPhaseCount] = {"broadcast", "render", "composite", "gather", "write"};
+    return names[phase];
+}
+
 double processCpuSeconds() {
     timespec t{};
     if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t) != 0) return 0.0;

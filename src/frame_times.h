@@ -19,6 +19,9 @@ struct RankFrameTimes {
 static_assert(sizeof(RankFrameTimes) == (kPhaseCount + 1) * sizeof(double),
               "RankFrameTimes is gathered as plain doubles");
 
+// "broadcast", "render", "composite", "gather", "write".
+const char* phaseName(int phase);
+
 // This process's CPU seconds so far, all threads (CLOCK_PROCESS_CPUTIME_ID).
 double processCpuSeconds();
 

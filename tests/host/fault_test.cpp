@@ -1,0 +1,89 @@
+// Faults across ranks, injected (KDSWAP_FAULT, src/fault_injection.h) at each phase of the first
+// frame on each rank role — the host (rank 0) and render ranks — of a run with host + 2 render
+// ranks (3 for the composite, so that a stalled rank has partners waiting for it):
+//   - a rank that fails (throws, as a failing read or write would): every rank exits 1, with one
+//     error line naming the cause;
+//   - a rank that stalls or crashes: the host's frame watchdog (--frame-timeout 4) names the rank
+//     and the phase, and every rank ends, the job with a non-zero code.
+// Each within 30 s, with no output file (the fault is in frame 0) and no rank left behind.
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <string>
+
+#include "src/log.h"
+#include "tests/host/run_kdswap.h"
+
+namespace kdswap::test {
+namespace {
+
+struct Fault {
+    const char* spec;    // KDSWAP_FAULT
+    int np;              // processes
+    const char* needle;  // what the one error line must say
+    bool allExitOne;     // every rank reports exit 1 (a failure), or the job is ended (watchdog)
+};
+
+std::size_t count(const std::string& text, const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+    return n;
+}
+
+void expectCleanEnd(const Fault& f) {
+    SCOPED_TRACE(f.spec);
+    const std::string dir = freshDir("fault");
+    setenv("KDSWAP_FAULT", f.spec, 1);
+    const RunResult r = runKdswap(f.np,
+                                  "render --volume marschner-lobb:32 --size 64x64 --frames 2 "
+                                  "--quiet --frame-timeout 4 --out " +
+                                      dir + "/f.png",
+                                  60);
+    unsetenv("KDSWAP_FAULT");
+    SCOPED_TRACE(r.output);
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.status, 124) << "timed out: a rank was left waiting";
+    EXPECT_LT(r.seconds, 30.0);
+    EXPECT_EQ(count(r.output, "error:"), 1u);
+    EXPECT_NE(r.output.find(f.needle), std::string::npos) << f.needle;
+    if (f.allExitOne) {
+        for (int code : r.rankCodes) EXPECT_EQ(code, 1);
+    }
+    EXPECT_TRUE(listDir(dir).empty()) << "no output file";
+    EXPECT_NE(std::system(("pgrep -f '[k]dswap render --volume marschner-lobb:32 .*--out " + dir +
+                           "/f.png' > /dev/null")
+                              .c_str()),
+              0)
+        << "a rank was left running";
+}
+
+TEST(BadInputFaults, AFailingRankEndsEveryRankWithOneLine) {
+    for (const Fault& f : {
+             Fault{"1:broadcast:0:fail", 3, "rank 1 failed at broadcast of frame 0", true},
+             Fault{"2:render:0:fail", 3, "rank 2 failed at render of frame 0", true},
+             Fault{"1:composite:0:fail", 3, "rank 1 failed at composite of frame 0", true},
+             Fault{"2:gather:0:fail", 3, "rank 2 failed at gather of frame 0", true},
+             Fault{"0:broadcast:0:fail", 3, "rank 0 failed at broadcast of frame 0", true},
+             Fault{"0:gather:0:fail", 3, "rank 0 failed at gather of frame 0", true},
+             Fault{"0:write:0:fail", 3, "rank 0 failed at write of frame 0", true},
+             Fault{"0:render:0:fail", 1, "rank 0 failed at render of frame 0", true},
+         })
+        expectCleanEnd(f);
+}
+
+TEST(BadInputFaults, TheWatchdogNamesAStalledOrCrashedRankAndEndsEveryRank) {
+    for (const Fault& f : {
+             Fault{"1:broadcast:0:stall", 3,
+                   "frame 0: render rank 1 did not take the frame's parameters within 4 s", false},
+             Fault{"2:render:0:stall", 3, "frame 0: render rank 2 did not finish rendering", false},
+             Fault{"2:composite:0:stall", 4, "frame 0: render rank 2 did not finish compositing",
+                   false},
+             Fault{"1:gather:0:stall", 3, "frame 0: render rank 1 did not come to the gather",
+                   false},
+             Fault{"1:render:0:exit", 3, "frame 0: render rank 1 did not finish rendering", false},
+         })
+        expectCleanEnd(f);
+}
+
+}  // namespace
+}  // namespace kdswap::test
