@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import re
+import shutil
 import socket
 import statistics
 import subprocess
@@ -121,6 +122,7 @@ def main():
     client.close()
     code = session.wait(timeout=60)
     elapsed = time.time() - start
+    shutil.rmtree(work, ignore_errors=True)
 
     # Warm-up: one cycle of the three sizes and both tables (300 frames), or a fifth.
     warm = [s for s in samples if s[0] >= max(300, args.frames // 5)]
