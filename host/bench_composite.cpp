@@ -36,6 +36,7 @@
 #include "compositor/strategies.h"
 #include "src/kd_tree.h"
 #include "src/log.h"
+#include "src/statistics.h"
 #ifdef KDSWAP_WITH_ICET
 #include "compositor/icet/icet_compositor.h"
 #endif
@@ -211,18 +212,6 @@ struct Result {
     double checkError = 0, checkBound = 0;
 };
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
-double percentile95(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * v.size())) - 1)];
-}
-
 // How far --check lets a composite lie from the serial reference of the same `layers` (front
 // first, cleared outside their active rectangles), in float units: both lie within the bound
 // that tests/compositor/strategies_test.cpp derives from the exact composite, so twice that.
@@ -380,7 +369,7 @@ int benchComposite(const BenchOptions& o) {
             bytes.push_back(worst[5]);
         }
         res.medianMs = median(res.frameMs);
-        res.p95Ms = percentile95(res.frameMs);
+        res.p95Ms = percentile(res.frameMs, 0.95);
         res.bytesPerRank = median(bytes);
         res.phases = {{"blend", median(blend)},
                       {"encode", median(encode)},

@@ -25,6 +25,7 @@
 #include "node/render_rank.h"
 #include "node/texture_peak.h"
 #include "src/log.h"
+#include "src/statistics.h"
 
 namespace kdswap::host {
 namespace {
@@ -91,12 +92,6 @@ std::vector<Variant> variantsFor(const std::string& which) {
     if (out.empty())
         throw Error(fmt("--variants '", which, "': expected default, styles, techniques or all"));
     return out;
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 int usableCores() {

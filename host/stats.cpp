@@ -10,16 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include "src/log.h"
+#include "src/statistics.h"
 
 namespace kdswap::host {
-namespace {
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-}  // namespace
 
 FrameStats summarise(int frame, double totalSeconds, const std::vector<PhaseTimes>& perRank) {
     FrameStats s;

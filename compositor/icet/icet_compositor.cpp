@@ -13,6 +13,7 @@
 #include <numeric>
 
 #include "src/log.h"
+#include "src/statistics.h"
 
 namespace kdswap::comp {
 namespace {
@@ -23,13 +24,6 @@ void checkIcet(const char* what) {
     if (error != ICET_NO_ERROR)
         checkFailed(__FILE__, __LINE__,
                     fmt("IceT error 0x", std::hex, static_cast<unsigned>(error), " in ", what));
-}
-
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 IceTEnum icetStrategyEnum(IcetSingleImage s) {
