@@ -12,18 +12,6 @@ namespace {
 
 Json vec(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
 
-Json cameraJson(const Camera& c) {
-    Json j = {{"position", vec(c.position)},
-              {"focal_point", vec(c.focalPoint)},
-              {"view_up", vec(c.viewUp)},
-              {"parallel_projection", c.parallelProjection}};
-    if (c.parallelProjection)
-        j["parallel_scale"] = c.parallelScale;
-    else
-        j["view_angle"] = c.viewAngle;
-    return j;
-}
-
 // A transfer function as a ParaView preset object: what the viewer's editor changes and sends
 // back.
 Json presetJson(const TransferFunctionSpec& spec) {

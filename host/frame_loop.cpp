@@ -346,12 +346,10 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         }
         // The fault points of the tests (src/fault_injection.h), at frame `frames.size()`.
         const int frame = static_cast<int>(frames.size());
-        const auto fault = [&](int phase) { faultPoint(kHost, phase, frame); };
+        const auto fault = [&](int phase) { return faultPoint(kHost, phase, frame); };
         if (message.params.command == FrameCommand::Render) {
-            try {
-                fault(kBroadcast);
-            } catch (const Error& e) {
-                logError(e.what());
+            if (const std::string f = fault(kBroadcast); !f.empty()) {
+                logError(f);
                 message.params.command = FrameCommand::Abort;
             }
         }
@@ -387,11 +385,7 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
             // The watchdog: each render rank's reports that it rendered and composited.
             watch.await(node::kFrameReports);
         }
-        try {
-            fault(kGather);
-        } catch (const Error& e) {
-            if (failure.empty()) failure = e.what();
-        }
+        if (failure.empty()) failure = fault(kGather);
 
         // Deliver: the pieces into the host's frame, every rank agrees, timings come in.
         std::vector<RankFrameTimes> all;
@@ -409,13 +403,8 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         else
             classifyProjected(message.params.style.projection, pixels, count, session.scene.tf);
         FrameStats stats = summarise(message.params.frame, secondsSince(frameStart), all);
-        std::string error;
-        try {
-            fault(kWrite);
-            error = source.deliver(session, message, composited, stats);
-        } catch (const Error& e) {
-            error = e.what();
-        }
+        std::string error = fault(kWrite);
+        if (error.empty()) error = source.deliver(session, message, composited, stats);
         if (!error.empty()) {
             logError(error);
             status = 1;

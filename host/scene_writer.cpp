@@ -128,9 +128,7 @@ Json volumeJson(const VolumeOptions& v) {
 
 }  // namespace
 
-Json sceneJson(const RenderOptions& o, const Camera& c) {
-    Json volumes = Json::array();
-    for (int i = 0; i < o.volumeCount(); ++i) volumes.push_back(volumeJson(o.volumeAt(i)));
+Json cameraJson(const Camera& c) {
     Json camera = {{"position", vec3(c.position)},
                    {"focal_point", vec3(c.focalPoint)},
                    {"view_up", vec3(c.viewUp)},
@@ -139,6 +137,13 @@ Json sceneJson(const RenderOptions& o, const Camera& c) {
         camera["parallel_scale"] = c.parallelScale;
     else
         camera["view_angle"] = c.viewAngle;
+    return camera;
+}
+
+Json sceneJson(const RenderOptions& o, const Camera& c) {
+    Json volumes = Json::array();
+    for (int i = 0; i < o.volumeCount(); ++i) volumes.push_back(volumeJson(o.volumeAt(i)));
+    const Json camera = cameraJson(c);
     Json render = {{"method", methodName(o.method)},
                    {"early_termination", o.earlyTermination},
                    {"empty_space_skipping", o.emptySpaceSkipping},

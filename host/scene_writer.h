@@ -14,6 +14,8 @@ namespace kdswap::host {
 
 // The scene object of `options`, with `camera` as its camera (every field given).
 nlohmann::json sceneJson(const RenderOptions& options, const Camera& camera);
+// The scene's "camera" object for `camera` (also the control protocol's camera replies).
+nlohmann::json cameraJson(const Camera& camera);
 
 // Writes it to `path` (a temporary file renamed into place). Throws kdswap::Error naming the
 // path when it cannot.

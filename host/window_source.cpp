@@ -87,8 +87,10 @@ struct WindowSource::Impl {
                 x = e.button.x, y = e.button.y;
                 break;
             case SDL_MOUSEBUTTONUP:
-                if (dragging) lod.rest();  // let go: the full frame at once
-                if (dragging) dirty = true;
+                if (dragging) {
+                    lod.rest();  // let go: the full frame at once
+                    dirty = true;
+                }
                 dragging = false;
                 break;
             case SDL_MOUSEMOTION: {

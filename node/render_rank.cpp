@@ -314,11 +314,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     const std::vector<int> order = tree_->visibilityOrder(camera, grid_.origin, grid_.spacing);
     const GradientOpacity* go = params.style.gradientOpacity ? &message.gradientOpacity : nullptr;
     auto t = Clock::now();
-    try {
-        if (hooks.before) hooks.before(kRender);
-    } catch (const Error& e) {
-        if (failure.empty()) failure = e.what();
-    }
+    if (hooks.before && failure.empty()) failure = hooks.before(kRender);
     if (hooks.begun) hooks.begun(kRender);  // a failure too: every report is sent each frame
     try {
         if (failure.empty()) showSteps(params);
@@ -360,12 +356,8 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     if (hooks.after) hooks.after(kRender);
 
     t = Clock::now();
-    try {
-        if (hooks.before) hooks.before(kComposite);
-    } catch (const Error& e) {
-        if (failure.empty()) failure = e.what();
-        frame.active = {};  // the rank still composites: an empty frame
-    }
+    if (hooks.before && failure.empty()) failure = hooks.before(kComposite);
+    if (!failure.empty()) frame.active = {};  // the rank still composites: an empty frame
     if (hooks.begun) hooks.begun(kComposite);
     if (frames_++ == 0 && !setup_.dumpDir.empty() && failure.empty()) {
         try {
@@ -537,12 +529,8 @@ int runRenderLoop(const comp::Communicator& world, int host, const comp::Communi
         // A failure before the frame's message is still this frame's: the rank takes part in
         // every collective and the agreement ends the run.
         std::string failure;
-        const auto fault = [&](int phase) { faultPoint(world.rank(), phase, frame); };
-        try {
-            fault(kBroadcast);
-        } catch (const Error& e) {
-            failure = e.what();
-        }
+        const auto fault = [&](int phase) { return faultPoint(world.rank(), phase, frame); };
+        failure = fault(kBroadcast);
         comp::Requests reports;  // the watchdog's (FrameWatch), waited for as the loop goes on
         reportProgress(world, host, 0, reports);
         const auto t = Clock::now();
@@ -569,11 +557,7 @@ int runRenderLoop(const comp::Communicator& world, int host, const comp::Communi
         };
         const comp::CompositeResult piece =
             render->renderAndComposite(message, buffers, host, times.phases, failure, hooks);
-        try {
-            fault(kGather);
-        } catch (const Error& e) {
-            if (failure.empty()) failure = e.what();
-        }
+        if (failure.empty()) failure = fault(kGather);
         reportProgress(world, host, 5, reports);
         times.cpuSeconds = processCpuSeconds() - cpuStart;
         if (!finishFrame(world, host, piece, buffers, failure, times, nullptr)) return 1;

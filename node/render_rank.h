@@ -58,10 +58,11 @@ class FrameBuffers {
 };
 
 // What a frame's loop does at the render and composite phases' boundaries: `before(phase)` as
-// one starts (fault points: it may throw kdswap::Error, taken as the phase's failure), then
-// `begun(phase)`, and `after(phase)` once it ended (the watchdog's reports).
+// one starts (fault points: a failure it returns is the phase's), then `begun(phase)`, and
+// `after(phase)` once it ended (the watchdog's reports).
 struct PhaseHooks {
-    std::function<void(int)> before, begun, after;
+    std::function<std::string(int)> before;
+    std::function<void(int)> begun, after;
 };
 
 class RenderRank {

@@ -46,14 +46,14 @@ const Fault& fault() {
 
 }  // namespace
 
-void faultPoint(int rank, int phase, int frame) {
+std::string faultPoint(int rank, int phase, int frame) {
     const Fault& f = fault();
-    if (!f.armed || rank != f.rank || phase != f.phase || frame != f.frame) return;
+    if (!f.armed || rank != f.rank || phase != f.phase || frame != f.frame) return {};
     if (f.action == "exit") std::_Exit(3);
     if (f.action == "stall")
         for (;;) pause();  // until a signal ends the process
-    throw Error(fmt("injected fault: rank ", rank, " failed at ", phaseName(phase), " of frame ",
-                    frame, " (KDSWAP_FAULT)"));
+    return fmt("injected fault: rank ", rank, " failed at ", phaseName(phase), " of frame ", frame,
+               " (KDSWAP_FAULT)");
 }
 
 }  // namespace kdswap

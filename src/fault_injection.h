@@ -2,14 +2,17 @@
 // KDSWAP_FAULT="RANK:PHASE:FRAME:ACTION" set, rank RANK (of MPI_COMM_WORLD; the host is 0), on
 // reaching phase PHASE (broadcast, render, composite, gather or write: src/frame_times.h) of
 // frame FRAME (counted from 0 by the rank's own loop), does ACTION:
-//   fail   throws kdswap::Error("injected fault: …"), as a failing read, shader or write would;
+//   fail   returns the failure "injected fault: …", which the caller takes as the phase's, as
+//          a failing read, shader or write would be;
 //   stall  sleeps until it is killed, as a rank on a hung filesystem or stopped would;
 //   exit   ends the process at once with code 3, as a crash would.
-// Unset (always, outside tests), faultPoint costs one comparison.
+// Unset (always, outside tests), faultPoint costs one comparison and returns "".
 #pragma once
+
+#include <string>
 
 namespace kdswap {
 
-void faultPoint(int rank, int phase, int frame);
+std::string faultPoint(int rank, int phase, int frame);
 
 }  // namespace kdswap
