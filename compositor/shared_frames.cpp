@@ -31,19 +31,16 @@ SharedFrames::SharedFrames(const Communicator& comm, Frame& image, int ranksPerN
     for (int r = 0; r < size; ++r)
         for (int k = 0; k < 4; ++k) KDSWAP_CHECK_EQ(all[4 * r + k], mine[k]);
 
+    // The node's ranks share one window. Pretend nodes (ranksPerNode consecutive ranks) are cut
+    // out of the real ones, so that a window never spans two machines.
+    MPI_Comm real;
+    KDSWAP_MPI(
+        MPI_Comm_split_type(comm.handle(), MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &real));
     if (ranksPerNode > 0) {
-        // The pretend nodes must lie inside real ones for their windows to be shareable.
-        MPI_Comm real;
-        KDSWAP_MPI(
-            MPI_Comm_split_type(comm.handle(), MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &real));
-        int realSize = 0;
-        KDSWAP_MPI(MPI_Comm_size(real, &realSize));
+        KDSWAP_MPI(MPI_Comm_split(real, rank_ / ranksPerNode, rank_, &node_));
         KDSWAP_MPI(MPI_Comm_free(&real));
-        KDSWAP_CHECK_EQ(comm.allMin(realSize), size);
-        KDSWAP_MPI(MPI_Comm_split(comm.handle(), rank_ / ranksPerNode, rank_, &node_));
     } else {
-        KDSWAP_MPI(
-            MPI_Comm_split_type(comm.handle(), MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &node_));
+        node_ = real;
     }
     int nodeSize = 0, nodeRank = 0;
     KDSWAP_MPI(MPI_Comm_size(node_, &nodeSize));

@@ -32,7 +32,8 @@ class SharedFrames {
     // must outlive this object and keep its size while lent.
     // `ranksPerNode` > 0 pretends that nodes hold that many consecutive comm ranks (each a
     // window of its own; the rest talk by messages): a cluster's placement on one machine, for
-    // tests and `kdswap bench composite --node-size`. 0: the real nodes.
+    // tests and `kdswap bench composite --node-size`; cut out of the real nodes where those are
+    // smaller (a window never spans two machines). 0: the real nodes.
     // A node whose /dev/shm (where Open MPI keeps shared windows) cannot hold all its frames
     // gets no window: its ranks composite by messages, and its first rank warns once.
     SharedFrames(const Communicator& comm, Frame& image, int ranksPerNode = 0);

@@ -392,6 +392,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     for (int j = 0; j < k && direct; ++j) direct = shared->local(toWindow_[round.members[j]]);
     ++st_->rounds;
     const long long sentBefore = st_->bytesSent;
+    const auto roundStart = Clock::now();
 
     headersOut_.assign(k, Header{});
     headersIn_.assign(k, Header{});
@@ -472,6 +473,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
         composeRows(chain, grown, shared->colourOf(target), shared->depthOf(target));
         st_->blendSeconds += secondsSince(t);
         st_->bytesSentPerRound.push_back(st_->bytesSent - sentBefore);
+        st_->roundLog.push_back({roundIndex, true, secondsSince(roundStart)});
         active_ = grown;
         return deliver;
     }
@@ -581,6 +583,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
         KDSWAP_CHECK(nextFront[band] < 0 && nextBack[band] >= k);
     sends.wait();
     st_->bytesSentPerRound.push_back(st_->bytesSent - sentBefore);
+    st_->roundLog.push_back({roundIndex, false, secondsSince(roundStart)});
     active_ = grown;
     return false;
 }

@@ -62,6 +62,14 @@ struct CompositeResult {
 };
 
 // What one rank did in one composite.
+// One round of a composite on one rank: `index` 0 is the fold, 1.. the rounds after it (the
+// same index on every rank); how it went (read in place, or by messages) and its seconds.
+struct RoundRecord {
+    int index = 0;
+    bool inPlace = false;
+    double seconds = 0.0;
+};
+
 struct CompositeStats {
     // Pixel bytes that left this rank for its partners, as sent (encoded) or as read in place
     // from its frame by partners on its node; headers excluded.
@@ -71,6 +79,7 @@ struct CompositeStats {
     int rounds = 0;         // rounds this rank took part in (fold included)
     int roundsInPlace = 0;  // of which read the partners' frames in place (shared)
     std::vector<long long> bytesSentPerRound;  // bytesSent by round, in order (fold first)
+    std::vector<RoundRecord> roundLog;         // the rounds this rank took part in, in order
     double blendSeconds = 0.0;                 // the blend (options.op) and depth min
     double encodeSeconds = 0.0;                // rle/lz4 encode and lz4 decode
     double totalSeconds = 0.0;  // the whole composite; communicate = total − blend − encode

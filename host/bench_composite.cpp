@@ -18,6 +18,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -203,9 +204,16 @@ Image dumpedImage(const BenchOptions& o, int rank, int ranks, Rect& active,
     return mine;
 }
 
+// The rounds a frame's composite can have (index 0: the fold; 2^15 ranks after it).
+constexpr int kMaxRounds = 16;
+enum RoundPath { kInPlace = 1, kByMessage = 2 };  // or'ed over the ranks of a round
+
 struct Result {
     std::string name;
     std::vector<double> frameMs;
+    // Per round index: the slowest rank's ms in each timed frame, and the paths its ranks took.
+    std::array<std::vector<double>, kMaxRounds> roundMs;
+    std::array<int, kMaxRounds> roundPaths{};
     double medianMs = 0, p95Ms = 0, bytesPerRank = 0;
     Json phases;
     bool checked = false, checkPassed = true;
@@ -220,6 +228,11 @@ struct Result {
 //  - max, min, and sum in rgba8 (saturating): 0, exact;
 //  - sum in float: (P − 1)·(ρ·S + η)/(1 − (P − 1)·ρ), S the largest Σ|x| of a channel over the
 //    layers, ρ = 2^−24, η = 0 (rgba32f) or ρ = 2^−11, η = 2^−25 (rgba16f).
+// "in place", "messages", or "mixed" (some ranks of the round in place, some by messages).
+const char* roundPathName(int paths) {
+    return paths == kInPlace ? "in place" : paths == kByMessage ? "messages" : "mixed";
+}
+
 double checkBound(BlendOp op, PixelFormat format, const std::vector<Frame>& layers) {
     const int additions = std::max(0, static_cast<int>(layers.size()) - 1);
     if (op == BlendOp::Max || op == BlendOp::Min) return 0.0;
@@ -362,7 +375,24 @@ int benchComposite(const BenchOptions& o) {
                 t2 - t1,          double(st.bytesSent)};
             double worst[6];
             KDSWAP_MPI(MPI_Allreduce(local, worst, 6, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD));
+            double roundSeconds[kMaxRounds], slowest[kMaxRounds];
+            int paths[kMaxRounds] = {}, allPaths[kMaxRounds];
+            std::fill(std::begin(roundSeconds), std::end(roundSeconds), -1.0);
+            for (const RoundRecord& r : st.roundLog) {
+                KDSWAP_CHECK(r.index >= 0 && r.index < kMaxRounds);
+                roundSeconds[r.index] = r.seconds;
+                paths[r.index] = r.inPlace ? kInPlace : kByMessage;
+            }
+            KDSWAP_MPI(MPI_Allreduce(roundSeconds, slowest, kMaxRounds, MPI_DOUBLE, MPI_MAX,
+                                     MPI_COMM_WORLD));
+            KDSWAP_MPI(
+                MPI_Allreduce(paths, allPaths, kMaxRounds, MPI_INT, MPI_BOR, MPI_COMM_WORLD));
             if (f < 0) continue;
+            for (int r = 0; r < kMaxRounds; ++r) {
+                if (slowest[r] < 0) continue;
+                res.roundMs[r].push_back(1e3 * slowest[r]);
+                res.roundPaths[r] |= allPaths[r];
+            }
             res.frameMs.push_back(1e3 * worst[0]);
             blend.push_back(1e3 * worst[1]), encode.push_back(1e3 * worst[2]);
             communicate.push_back(1e3 * worst[3]), gather.push_back(1e3 * worst[4]);
@@ -475,6 +505,13 @@ int benchComposite(const BenchOptions& o) {
                         r.phases["communicate"].get<double>(), r.phases["gather"].get<double>(),
                         idealMs,
                         r.checked ? (r.checkPassed ? "  check ok" : "  CHECK FAILED") : "");
+            std::string rounds;
+            for (int k = 0; k < kMaxRounds; ++k)
+                if (!r.roundMs[k].empty())
+                    rounds += fmt(rounds.empty() ? "" : ", ", k == 0 ? "fold" : fmt("round ", k),
+                                  " ", roundPathName(r.roundPaths[k]), " ",
+                                  fmt(std::round(median(r.roundMs[k]) * 1000) / 1000), " ms");
+            std::printf("%-16s %s (median of the slowest rank)\n", "", rounds.c_str());
 #ifdef KDSWAP_WITH_ICET
             if (icetMs > 0)
                 std::printf("%-16s kdswap/IceT %.2f%s\n", "", r.medianMs / icetMs,
@@ -507,6 +544,13 @@ int benchComposite(const BenchOptions& o) {
                           {"blend_mpix_s", blendRate / 1e6},
                           {"shared", shared ? shared->localCount() : 0}};
                 if (r.checked) j["check"] = {{"passed", r.checkPassed}, {"error", r.checkError}};
+                Json rounds = Json::array();
+                for (int k = 0; k < kMaxRounds; ++k)
+                    if (!r.roundMs[k].empty())
+                        rounds.push_back({{"index", k},
+                                          {"path", roundPathName(r.roundPaths[k])},
+                                          {"median_ms", median(r.roundMs[k])}});
+                j["rounds"] = rounds;
                 if (!icetJson.is_null()) {
                     j["icet"] = icetJson;
                     j["ratio_vs_icet"] = r.medianMs / icetJson["median_ms"].get<double>();

@@ -379,8 +379,7 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         if (local) {
             node::PhaseHooks hooks;
             hooks.before = fault;
-            piece =
-                local->renderAndComposite(message, buffers, kHost, times.phases, failure, hooks);
+            piece = local->renderAndComposite(message, buffers, kHost, times, failure, hooks);
         } else {
             // The watchdog: each render rank's reports that it rendered and composited.
             watch.await(node::kFrameReports);

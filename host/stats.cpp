@@ -34,12 +34,19 @@ FrameStats summarise(int frame, double totalSeconds, const std::vector<PhaseTime
 
 FrameStats summarise(int frame, double totalSeconds, const std::vector<RankFrameTimes>& perRank) {
     std::vector<PhaseTimes> phases;
-    std::vector<double> cpu;
+    std::vector<double> cpu, peak;
+    int inPlace = 0, byMessage = 0;
     for (const RankFrameTimes& r : perRank) {
         phases.push_back(r.phases);
         cpu.push_back(r.cpuSeconds);
+        peak.push_back(r.peakMemoryBytes);
+        inPlace += static_cast<int>(r.roundsInPlace);
+        byMessage += static_cast<int>(r.roundsByMessage);
     }
     FrameStats s = summarise(frame, totalSeconds, phases);
+    s.roundsInPlace = inPlace;
+    s.roundsByMessage = byMessage;
+    s.peakMemoryBytes = peak;
     if (cpu.empty()) return s;
     s.cpu.min = *std::min_element(cpu.begin(), cpu.end());
     s.cpu.max = *std::max_element(cpu.begin(), cpu.end());
@@ -76,7 +83,19 @@ std::string formatRunSummary(const std::vector<FrameStats>& frames) {
         std::snprintf(buf, sizeof buf, "  %s %.4f", phaseName(p), median(phase[p]));
         line += buf;
     }
-    return line + "  (medians over frames of the per-rank medians, s)";
+    line += "  (medians over frames of the per-rank medians, s)";
+    if (!frames.empty() && !frames.back().peakMemoryBytes.empty()) {
+        const FrameStats& last = frames.back();
+        const auto [lo, hi] =
+            std::minmax_element(last.peakMemoryBytes.begin(), last.peakMemoryBytes.end());
+        std::snprintf(buf, sizeof buf, "; composite rounds a frame: %d in place, %d by messages",
+                      last.roundsInPlace, last.roundsByMessage);
+        line += buf;
+        std::snprintf(buf, sizeof buf, "; peak memory a rank %.0f-%.0f MiB", *lo / 1048576.0,
+                      *hi / 1048576.0);
+        line += buf;
+    }
+    return line;
 }
 
 void writeStatsJson(const std::string& path, const std::vector<FrameStats>& frames,
@@ -92,10 +111,25 @@ void writeStatsJson(const std::string& path, const std::vector<FrameStats>& fram
         }
         const nlohmann::json cpu = {
             {"min", f.cpu.min}, {"median", f.cpu.median}, {"max", f.cpu.max}, {"sum", f.cpu.sum}};
-        list.push_back(
-            {{"frame", f.frame}, {"total_s", f.totalSeconds}, {"phases", phases}, {"cpu_s", cpu}});
+        nlohmann::json entry = {
+            {"frame", f.frame}, {"total_s", f.totalSeconds}, {"phases", phases}, {"cpu_s", cpu}};
+        entry["rounds"] = {{"in_place", f.roundsInPlace}, {"messages", f.roundsByMessage}};
+        if (!f.peakMemoryBytes.empty()) {
+            std::vector<double> mib;
+            for (double b : f.peakMemoryBytes) mib.push_back(b / 1048576.0);
+            entry["peak_memory_mib"] = {{"min", *std::min_element(mib.begin(), mib.end())},
+                                        {"median", median(mib)},
+                                        {"max", *std::max_element(mib.begin(), mib.end())}};
+        }
+        list.push_back(entry);
     }
     root["frames"] = list;
+    // VmHWM only grows: the last frame's is each rank's peak over the run.
+    if (!frames.empty() && !frames.back().peakMemoryBytes.empty()) {
+        nlohmann::json byRank = nlohmann::json::array();
+        for (double b : frames.back().peakMemoryBytes) byRank.push_back(b / 1048576.0);
+        root["peak_memory_mib_by_rank"] = byRank;
+    }
     const std::string tmp = fmt(path, ".tmp.", getpid());
     {
         std::ofstream out(tmp);

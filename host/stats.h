@@ -1,9 +1,11 @@
 // Per-phase frame timings: each rank measures its phases, the host gathers them and reports
 // min/median/max over the ranks that take part in each phase, on stdout and as JSON
 // ({"frames": [{"frame": 0, "total_s": 0.41, "phases": {"render": {"min", "median", "max"}},
-// "cpu_s": {"min", "median", "max", "sum"}}]}). The CPU seconds are each process's
-// CLOCK_PROCESS_CPUTIME_ID over the frame, so they include llvmpipe's worker threads: on an
-// oversubscribed machine they show the work a rank did where wall times only show the sharing.
+// "cpu_s": {"min", "median", "max", "sum"}, "rounds": {"in_place", "messages"},
+// "peak_memory_mib": {"min", "median", "max"}}], "peak_memory_mib_by_rank": [...]}). The CPU
+// seconds are each process's CLOCK_PROCESS_CPUTIME_ID over the frame, so they include llvmpipe's
+// worker threads: on an oversubscribed machine they show the work a rank did where wall times only
+// show the sharing.
 #pragma once
 
 #include <array>
@@ -34,6 +36,11 @@ struct FrameStats {
     double totalSeconds = 0.0;  // the host's wall time for the whole frame
     std::array<PhaseSummary, kPhaseCount> phases;
     CpuSummary cpu;  // zero when only phase times were summarised
+    // The composite's rounds summed over the render ranks, by path: read in place in the
+    // node's shared window, or by messages (off the node, or --no-shared).
+    int roundsInPlace = 0;
+    int roundsByMessage = 0;
+    std::vector<double> peakMemoryBytes;  // each world rank's VmHWM after the frame
 };
 
 // Summarises the per-rank times (NaN entries are skipped).

@@ -306,9 +306,11 @@ comp::BlendOp blendOpOf(Projection projection) {
 
 comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message,
                                                      FrameBuffers& buffers, int deliverTo,
-                                                     PhaseTimes& times, std::string& failure,
+                                                     RankFrameTimes& rankTimes,
+                                                     std::string& failure,
                                                      const PhaseHooks& hooks) {
     const RenderParams& params = message.params;
+    PhaseTimes& times = rankTimes.phases;
     comp::Frame& frame = buffers.frame();
     const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
     const std::vector<int> order = tree_->visibilityOrder(camera, grid_.origin, grid_.spacing);
@@ -370,8 +372,11 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     co.op = blendOpOf(params.style.projection);
     co.shared = buffers.shared();
     co.deliverTo = buffers.shared() ? deliverTo : -1;
-    const comp::CompositeResult piece = comp::composite(comm_, frame, order, folds_, co);
+    comp::CompositeStats stats;
+    const comp::CompositeResult piece = comp::composite(comm_, frame, order, folds_, co, &stats);
     times[kComposite] = secondsSince(t);
+    rankTimes.roundsInPlace = stats.roundsInPlace;
+    rankTimes.roundsByMessage = stats.rounds - stats.roundsInPlace;
     if (hooks.after) hooks.after(kComposite);
     return piece;
 }
@@ -412,6 +417,7 @@ bool finishFrame(const comp::Communicator& world, int host, const comp::Composit
     const auto t = Clock::now();
     comp::gatherInPlace(world, host, piece, buffers.frame(), buffers.shared());
     times.phases[kGather] = secondsSince(t);
+    times.peakMemoryBytes = peakResidentBytes();
     const bool ok = comp::agreeOnSuccess(world, host, failure);
     if (world.rank() == host) all->resize(world.size());
     world.gather(&times, sizeof times, world.rank() == host ? all->data() : nullptr, host);
@@ -556,7 +562,7 @@ int runRenderLoop(const comp::Communicator& world, int host, const comp::Communi
             reportProgress(world, host, phase == kRender ? 2 : 4, reports);
         };
         const comp::CompositeResult piece =
-            render->renderAndComposite(message, buffers, host, times.phases, failure, hooks);
+            render->renderAndComposite(message, buffers, host, times, failure, hooks);
         if (failure.empty()) failure = fault(kGather);
         reportProgress(world, host, 5, reports);
         times.cpuSeconds = processCpuSeconds() - cpuStart;

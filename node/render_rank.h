@@ -100,9 +100,10 @@ class RenderRank {
     // caught into `failure` and the rank composites an empty frame, so that every render rank
     // still completes the composite; finishFrame then ends the run on every rank. `hooks`, at
     // the render and composite phases' boundaries: the loop's fault points and watchdog reports.
+    // `times` gets the two phases' seconds and the composite's rounds by path.
     comp::CompositeResult renderAndComposite(const FrameMessage& message, FrameBuffers& buffers,
-                                             int deliverTo, PhaseTimes& times, std::string& failure,
-                                             const PhaseHooks& hooks = {});
+                                             int deliverTo, RankFrameTimes& times,
+                                             std::string& failure, const PhaseHooks& hooks = {});
 
     // Renders the brick into `frame` alone, no composite (benchmarks); `countSamples` also
     // counts the volume samples. Throws kdswap::Error.

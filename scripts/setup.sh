@@ -10,6 +10,7 @@ cd "$(dirname "$0")/.."
 
 packages=(
     build-essential cmake pkg-config
+    iproute2                            # scripts/netcluster.sh: network namespaces (ctest -L cluster)
     libopenmpi-dev openmpi-bin          # MPI
     libosmesa6-dev                      # OSMesa (Mesa llvmpipe, GL 4.5 compatibility)
     libglm-dev                          # vector maths

@@ -11,12 +11,17 @@ enum Phase { kBroadcast = 0, kRender, kComposite, kGather, kWrite, kPhaseCount }
 // One rank's seconds per phase; NaN for phases the rank does not take part in.
 using PhaseTimes = std::array<double, kPhaseCount>;
 
-// Gathered as kPhaseCount + 1 doubles per rank.
+// Gathered as kPhaseCount + 4 doubles per rank.
 struct RankFrameTimes {
     PhaseTimes phases;
     double cpuSeconds = 0.0;
+    // The composite's rounds this rank took part in, by the way they went: read in place from
+    // the node's shared window, or by messages (a partner on another node, or --no-shared).
+    double roundsInPlace = 0.0;
+    double roundsByMessage = 0.0;
+    double peakMemoryBytes = 0.0;  // the process's peak resident memory so far (VmHWM)
 };
-static_assert(sizeof(RankFrameTimes) == (kPhaseCount + 1) * sizeof(double),
+static_assert(sizeof(RankFrameTimes) == (kPhaseCount + 4) * sizeof(double),
               "RankFrameTimes is gathered as plain doubles");
 
 // "broadcast", "render", "composite", "gather", "write".
@@ -24,5 +29,8 @@ const char* phaseName(int phase);
 
 // This process's CPU seconds so far, all threads (CLOCK_PROCESS_CPUTIME_ID).
 double processCpuSeconds();
+
+// This process's peak resident memory in bytes (VmHWM of /proc/self/status); 0 where unknown.
+double peakResidentBytes();
 
 }  // namespace kdswap

@@ -96,6 +96,28 @@ if(EXISTS /usr/bin/python3)
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
+# The compositor and golden tests across the nodes of scripts/netcluster.sh (network
+# namespaces joined by a bridge: TCP between nodes, shared memory inside one). Needs root;
+# skipped (77) without it. Each test brings its nodes up and down.
+set(KDSWAP_ON_CLUSTER ${CMAKE_CURRENT_SOURCE_DIR}/cluster/on_cluster.sh)
+set(KDSWAP_NETCLUSTER ${PROJECT_SOURCE_DIR}/scripts/netcluster.sh)
+add_test(NAME cluster_compositor_2nodes
+         COMMAND ${KDSWAP_ON_CLUSTER} 2 ${KDSWAP_NETCLUSTER} mpirun --oversubscribe -np 4
+                 --map-by ppr:2:node $<TARGET_FILE:test_compositor>
+                 --gtest_filter=-Strategies.InPlaceRoundsMatchTheReference)
+add_test(NAME cluster_compositor_4nodes
+         COMMAND ${KDSWAP_ON_CLUSTER} 4 ${KDSWAP_NETCLUSTER} mpirun --oversubscribe -np 4
+                 $<TARGET_FILE:test_compositor>)
+add_test(NAME cluster_golden_2nodes
+         COMMAND ${KDSWAP_ON_CLUSTER} 2 $<TARGET_FILE:test_host>
+                 --gtest_filter=Golden.NativeBricksMatchTheSingleRankRender)
+add_test(NAME cluster_golden_4nodes
+         COMMAND ${KDSWAP_ON_CLUSTER} 4 $<TARGET_FILE:test_host>
+                 --gtest_filter=Golden.NativeBricksMatchTheSingleRankRender:Golden.SharedWindowAndMessagesAgreeExactly)
+set_tests_properties(cluster_compositor_2nodes cluster_compositor_4nodes cluster_golden_2nodes
+                     cluster_golden_4nodes PROPERTIES LABELS cluster TIMEOUT 600
+                     SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
 # IceT against the serial reference (only with -DKDSWAP_WITH_ICET=ON; tests/compositor/icet/ is
 # a subfolder, so the compositor glob above does not take it).
 if(KDSWAP_WITH_ICET)

@@ -39,6 +39,7 @@
 #include "compositor/gather.h"
 #include "compositor/shared_frames.h"
 #include "compositor/strategies.h"
+#include "tests/compositor/machines.h"
 
 namespace kdswap::comp {
 namespace {
@@ -326,6 +327,7 @@ TEST(BinarySwap, MatchesSerialReference) {
 
 TEST(BinarySwap, PiecesPartitionTheFrame) {
     const Communicator comm(MPI_COMM_WORLD);
+    const Machines machines(comm);
     const int pow2 = largestPowerOfTwo(comm.size());
     for (const Transport t : kTransports)
         for (const Case& c : allCases()) {
@@ -369,9 +371,15 @@ TEST(BinarySwap, PiecesPartitionTheFrame) {
             if (t == Transport::Messages) {
                 EXPECT_EQ(out.stats.roundsInPlace, 0) << what;
             }
-            if (t == Transport::Shared) {
+            // The whole machine is one node. Across machines (scripts/netcluster.sh) a round
+            // with a member elsewhere goes by messages, and a piece is delivered into rank 0's
+            // frame only from its machine (when the last round stayed there).
+            if (t == Transport::Shared && machines.one()) {
                 EXPECT_EQ(out.stats.roundsInPlace, out.stats.rounds) << what;
                 EXPECT_EQ(out.result.delivered, me != 0 && !out.result.region.empty()) << what;
+            }
+            if (out.result.delivered) {
+                EXPECT_TRUE(machines.same(me, 0)) << what;
             }
         }
 }
@@ -418,6 +426,7 @@ TEST(GatherPieces, HostWithoutPieceAssemblesRenderRanks) {
     MPI_Comm renderComm;
     MPI_Comm_split(MPI_COMM_WORLD, rank == 0 ? MPI_UNDEFINED : 0, rank, &renderComm);
     const Communicator world(MPI_COMM_WORLD);
+    const Machines machines(world);  // one machine: every round in place (see above)
     for (const bool inPlace : {false, true})
         for (const Case& c : allCases()) {
             Layer layer = makeLayer(c, rank == 0 ? 0 : rank - 1);
@@ -438,9 +447,12 @@ TEST(GatherPieces, HostWithoutPieceAssemblesRenderRanks) {
             shared.reset();
             const std::string what = describe(c, size - 1) + (inPlace ? " shared" : " messages");
             if (rank != 0) {
-                if (inPlace) {
+                if (inPlace && machines.one()) {
                     EXPECT_EQ(st.roundsInPlace, st.rounds) << what;
                     EXPECT_EQ(piece.delivered, !piece.region.empty() && size > 2) << what;
+                }
+                if (piece.delivered) {
+                    EXPECT_TRUE(machines.same(rank, 0)) << what;
                 }
                 continue;
             }

@@ -42,6 +42,7 @@
 #include "compositor/frame_convert.h"
 #include "compositor/gather.h"
 #include "compositor/pixel_kernels.h"
+#include "tests/compositor/machines.h"
 
 namespace kdswap::comp {
 namespace {
@@ -376,6 +377,7 @@ TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
 // 2 and 3 (mixed rounds, nodes of unequal luck in the order) and the whole machine; every op.
 TEST(Strategies, InPlaceRoundsMatchTheReference) {
     const Communicator comm(MPI_COMM_WORLD);
+    const Machines machines(comm);
     unsigned seed = 500;
     int index = 0;
     for (const Config& config : allConfigs()) {
@@ -405,8 +407,9 @@ TEST(Strategies, InPlaceRoundsMatchTheReference) {
                         result = composite(comm, image, order, {}, options, &st);
                         gatherInPlace(comm, 0, result, image, &shared);
                         comm.barrier();  // nobody reads a frame any more
-                        // Every rank reads its partners in place when the machine is a node.
-                        if (nodeSize == 0) {
+                        // Every rank reads its partners in place when the machine is a node
+                        // (and the job runs on one machine).
+                        if (nodeSize == 0 && machines.one()) {
                             EXPECT_EQ(st.roundsInPlace, st.rounds);
                         }
                         if (nodeSize == 1) {
@@ -414,8 +417,12 @@ TEST(Strategies, InPlaceRoundsMatchTheReference) {
                         }
                         // ... and then delivers every piece but the root's into its frame.
                         if (nodeSize == 0 && options.deliverTo == 0 && comm.rank() != 0 &&
-                            !result.region.empty()) {
+                            machines.one() && !result.region.empty()) {
                             EXPECT_TRUE(result.delivered);
+                        }
+                        // Across machines, only from rank 0's.
+                        if (result.delivered) {
+                            EXPECT_TRUE(machines.same(comm.rank(), 0));
                         }
                     }
                     long long sums[2] = {0, 0}, mine[2] = {st.bytesSent, st.bytesReceived};

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -180,6 +181,27 @@ TEST(Golden, SharedWindowAndMessagesAgreeExactly) {
             EXPECT_EQ(j["compositing"].get<std::string>(),
                       *transport ? "messages" : "shared window")
                 << j.dump();
+            // Which way the rounds went: all by messages with --no-shared; in the window on
+            // one machine; across the nodes of the cluster tests, some by messages.
+            const nlohmann::json& rounds = j["frames"][0]["rounds"];
+            const int inPlace = rounds["in_place"], byMessage = rounds["messages"];
+            const bool cluster = std::getenv("KDSWAP_TEST_MPIEXEC") != nullptr;
+            if (*transport) {
+                EXPECT_EQ(inPlace, 0) << j.dump();
+                EXPECT_GT(byMessage, 0) << j.dump();
+            } else if (cluster) {
+                EXPECT_GT(byMessage, 0) << j.dump();  // in place only where partners share one
+            } else {
+                EXPECT_GT(inPlace, 0) << j.dump();
+                EXPECT_EQ(byMessage, 0) << j.dump();
+            }
+            // Every rank's peak memory: a process with its frames and GL context (> 16 MiB),
+            // below this machine's memory.
+            ASSERT_EQ(j["peak_memory_mib_by_rank"].size(), static_cast<std::size_t>(np));
+            for (const double mib : j["peak_memory_mib_by_rank"]) {
+                EXPECT_GT(mib, 16.0);
+                EXPECT_LT(mib, 1024.0 * 1024.0);
+            }
         }
         EXPECT_EQ(maxAbsDifference(images[0], images[1]), 0.0) << "np=" << np;
         ASSERT_TRUE(images[0].hasDepth() && images[1].hasDepth());

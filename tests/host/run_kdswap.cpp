@@ -23,10 +23,15 @@ RunResult runKdswap(int np, const std::string& args, int timeoutSeconds) {
     // Open MPI's mpiexec kills the other ranks once one exits non-zero, before they can report
     // their own code; with the abort off it waits for every rank (a blocked one meets the
     // timeout instead).
+    // KDSWAP_TEST_MPIEXEC replaces the launcher and its flags: the cluster tests run the same
+    // checks across the nodes of scripts/netcluster.sh.
+    const char* launcher = std::getenv("KDSWAP_TEST_MPIEXEC");
+    const std::string mpiexec = launcher && *launcher
+                                    ? std::string(launcher)
+                                    : std::string(KDSWAP_MPIEXEC) + " " + KDSWAP_MPIEXEC_FLAGS;
     const std::string command = "OMPI_MCA_orte_abort_on_non_zero_status=0 timeout " +
-                                std::to_string(timeoutSeconds) + " " + KDSWAP_MPIEXEC + " " +
-                                KDSWAP_MPIEXEC_FLAGS + " -n " + std::to_string(np) + " " + wrapped +
-                                " 2>&1";
+                                std::to_string(timeoutSeconds) + " " + mpiexec + " -n " +
+                                std::to_string(np) + " " + wrapped + " 2>&1";
     RunResult r;
     r.rankCodes.assign(np, -1);
     const auto start = std::chrono::steady_clock::now();

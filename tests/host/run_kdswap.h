@@ -1,6 +1,8 @@
 // Runs the kdswap executable under mpiexec for the host tests, capturing its output and the
 // exit code of every rank (each rank runs inside `sh -c` that prints "kdswap-exit RANK CODE";
 // mpiexec is told not to kill the others when one rank fails, so that every rank reports).
+// KDSWAP_TEST_MPIEXEC, when set, is the launcher with its flags (the cluster tests:
+// "scripts/netcluster.sh mpirun --nodes K --oversubscribe").
 #pragma once
 
 #include <string>
