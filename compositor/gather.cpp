@@ -7,16 +7,23 @@
 #include <vector>
 
 #include "compositor/frame_clear.h"
+#include "compositor/pixel_kernels.h"
 #include "src/log.h"
 
 namespace kdswap::comp {
 
 void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result, Frame& image,
-                   const SharedFrames* shared) {
+                   const SharedFrames* shared, bool halfMessages) {
     constexpr int kTagColour = 8900, kTagDepth = 8901;
     const std::size_t bpp = bytesPerPixel(image.format);
     const int w = image.width;
     const bool withDepth = !image.depth.empty();
+    KDSWAP_CHECK(!shared || shared->size() == comm.size());
+    // Half colours from a rank that does not share root's node (as the composite's messages).
+    const auto halfFrom = [&](int r) {
+        return halfMessages && image.format == PixelFormat::Rgba32f &&
+               !(shared && shared->local(r) && shared->local(root));
+    };
     // Only the active part of the region travels; the rest of the region is transparent.
     struct Parts {
         Rect region, sent;
@@ -34,8 +41,20 @@ void gatherInPlace(const Communicator& comm, int root, const CompositeResult& re
         if (s.empty() || mine.delivered) return;
         Requests sending;
         const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
-        comm.isendRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, root,
-                       kTagColour, sending);
+        std::vector<std::uint16_t> halves;
+        if (halfFrom(comm.rank())) {
+            const std::size_t rowValues = 4 * static_cast<std::size_t>(s.width());
+            halves.resize(rowValues * s.height());
+            for (int y = 0; y < s.height(); ++y)
+                floatsToHalves(reinterpret_cast<const float*>(image.color.data()) +
+                                   4 * (start + static_cast<std::size_t>(y) * w),
+                               halves.data() + y * rowValues, rowValues);
+            comm.isend(halves.data(), halves.size() * sizeof(std::uint16_t), root, kTagColour,
+                       sending);
+        } else {
+            comm.isendRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp,
+                           root, kTagColour, sending);
+        }
         if (withDepth)
             comm.isendRows(image.depth.data() + start, s.height(), s.width() * 4, w * 4, root,
                            kTagDepth, sending);
@@ -61,12 +80,19 @@ void gatherInPlace(const Communicator& comm, int root, const CompositeResult& re
     }
     // Receives first, straight into place; then the clears, which touch other pixels.
     Requests receiving;
+    std::vector<std::vector<std::uint16_t>> halves(comm.size());  // by sender, when half
     for (int r = 0; r < comm.size(); ++r) {
         const Rect& s = parts[r].sent;
         if (r == root || parts[r].delivered || s.empty()) continue;
         const std::size_t start = static_cast<std::size_t>(s.y0) * w + s.x0;
-        comm.irecvRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp, r,
-                       kTagColour, receiving);
+        if (halfFrom(r)) {
+            halves[r].resize(4 * static_cast<std::size_t>(s.area()));
+            comm.irecv(halves[r].data(), halves[r].size() * sizeof(std::uint16_t), r, kTagColour,
+                       receiving);
+        } else {
+            comm.irecvRows(image.color.data() + start * bpp, s.height(), s.width() * bpp, w * bpp,
+                           r, kTagColour, receiving);
+        }
         if (withDepth)
             comm.irecvRows(image.depth.data() + start, s.height(), s.width() * 4, w * 4, r,
                            kTagDepth, receiving);
@@ -74,6 +100,16 @@ void gatherInPlace(const Communicator& comm, int root, const CompositeResult& re
     for (int r = 0; r < comm.size(); ++r)
         if (!parts[r].region.empty()) clearAround(image, parts[r].region, parts[r].sent);
     receiving.wait();
+    for (int r = 0; r < comm.size(); ++r) {
+        if (halves[r].empty()) continue;
+        const Rect& s = parts[r].sent;
+        const std::size_t rowValues = 4 * static_cast<std::size_t>(s.width());
+        for (int y = 0; y < s.height(); ++y)
+            halvesToFloats(halves[r].data() + y * rowValues,
+                           reinterpret_cast<float*>(image.color.data()) +
+                               4 * (static_cast<std::size_t>(s.y0 + y) * w + s.x0),
+                           rowValues);
+    }
     image.active = frame;
 }
 

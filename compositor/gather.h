@@ -16,8 +16,10 @@ namespace kdswap::comp {
 // not move, and delivered results are there already: pass the `shared` of the composite).
 // Collective over `comm`. Regions must not overlap and must lie inside the frame (checked on
 // root with KDSWAP_CHECK); a delivered result needs `shared`.
+// `halfMessages` (rgba32f, as CompositeOptions::halfMessages): pieces from ranks that do not
+// share root's node in `shared` (every piece without it) travel as half-float colours.
 void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result, Frame& image,
-                   const SharedFrames* shared = nullptr);
+                   const SharedFrames* shared = nullptr, bool halfMessages = false);
 // The same on a copy: the frame on root, an empty Frame elsewhere; for tests.
 Frame gatherBench(const Communicator& comm, int root, const Rect& region, Frame image);
 

@@ -344,6 +344,20 @@ __attribute__((target("avx2,f16c"))) inline void storeHalves(std::uint16_t* p, _
     _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm256_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT));
 }
 
+__attribute__((target("avx2,f16c"))) void floatsToHalvesF16C(const float* in, std::uint16_t* out,
+                                                             std::size_t n) {
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) storeHalves(out + i, _mm256_loadu_ps(in + i));
+    for (; i < n; ++i) out[i] = floatToHalf(in[i]);
+}
+
+__attribute__((target("avx2,f16c"))) void halvesToFloatsF16C(const std::uint16_t* in, float* out,
+                                                             std::size_t n) {
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) _mm256_storeu_ps(out + i, loadHalves(in + i));
+    for (; i < n; ++i) out[i] = halfToFloat(in[i]);
+}
+
 __attribute__((target("avx2,f16c"))) void sumF16C(const std::uint16_t* f, const std::uint16_t* b,
                                                   std::uint16_t* out, int n) {
     int i = 0;
@@ -439,6 +453,20 @@ std::uint16_t floatToHalf(float value) {
     std::uint32_t r = x - 0x38000000u;
     r += 0xfffu + ((r >> 13) & 1u);
     return static_cast<std::uint16_t>(sign | (r >> 13));
+}
+
+void floatsToHalves(const float* in, std::uint16_t* out, std::size_t n) {
+#if defined(__x86_64__)
+    if (hasF16C()) return floatsToHalvesF16C(in, out, n);
+#endif
+    for (std::size_t i = 0; i < n; ++i) out[i] = floatToHalf(in[i]);
+}
+
+void halvesToFloats(const std::uint16_t* in, float* out, std::size_t n) {
+#if defined(__x86_64__)
+    if (hasF16C()) return halvesToFloatsF16C(in, out, n);
+#endif
+    for (std::size_t i = 0; i < n; ++i) out[i] = halfToFloat(in[i]);
 }
 
 void overRow(PixelFormat format, const std::uint8_t* front, const std::uint8_t* back,

@@ -5,6 +5,7 @@
 // on any x86-64 and uses the wide units where the CPU has them.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "compositor/blend_op.h"
@@ -40,5 +41,10 @@ const char* blendKernelName();
 
 float halfToFloat(std::uint16_t h);
 std::uint16_t floatToHalf(float f);
+
+// n floats to halves (nearest even, as floatToHalf) and back (exact): the half-float pixel
+// messages of CompositeOptions::halfMessages. F16C where the CPU has it.
+void floatsToHalves(const float* in, std::uint16_t* out, std::size_t n);
+void halvesToFloats(const std::uint16_t* in, float* out, std::size_t n);
 
 }  // namespace kdswap::comp

@@ -39,7 +39,8 @@ constexpr int kTagBase = 8000;
 int tagOf(int round, int kind) { return kTagBase + 4 * round + kind; }
 enum TagKind { kHeaderTag = 0, kColourTag = 1, kDepthTag = 2, kEncodedTag = 3 };
 
-enum Encoding : int { kRaw = 0, kRle = 1, kLz4 = 2 };  // kLz4 is a flag on top of kRaw/kRle
+// kLz4 and kHalf are flags on top of kRaw/kRle (kHalf: rgba32f colours travel as halves).
+enum Encoding : int { kRaw = 0, kRle = 1, kLz4 = 2, kHalf = 4 };
 
 struct Header {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
@@ -133,12 +134,18 @@ class Engine {
     void composeRows(const std::vector<Source>& chain, const Rect& grown, std::uint8_t* outColour,
                      float* outDepth);
     std::size_t encode(const Rect& rect, std::vector<std::uint8_t>& out);
-    void blendPacked(const std::uint8_t* colour, const float* depth, const Rect& rect,
-                     bool inFront);
-    void blendRle(const std::uint8_t* data, std::size_t bytes, const Rect& rect, bool inFront);
+    void blendPacked(const std::uint8_t* colour, const float* depth, const Rect& rect, bool inFront,
+                     bool half = false);
+    void blendRle(const std::uint8_t* data, std::size_t bytes, const Rect& rect, bool inFront,
+                  bool half);
     void blendMessage(int j, bool inFront);
     void blendSpan(const std::uint8_t* colour, const float* depth, int x, int y, int n,
                    bool inFront);
+    // Colours as they travel: copied, or rgba32f rounded to halves (wireHalf_). Returns the
+    // bytes written.
+    std::size_t putColours(std::uint8_t* out, const std::uint8_t* colour, std::size_t n) const;
+    // The frame's colours for n travelled ones: `colour` itself, or its halves widened.
+    const std::uint8_t* wideColours(const std::uint8_t* colour, std::size_t n, bool half);
 
     const Communicator* comm_ = nullptr;
     Frame* image_ = nullptr;
@@ -150,11 +157,30 @@ class Engine {
     std::size_t bpp_ = 0;
     Rect active_;
     std::size_t lastRawBytes_ = 0;  // what encode() produced before lz4
+    bool wireHalf_ = false;         // this round's messages carry half colours
 
     std::vector<Header> headersOut_, headersIn_;
     std::vector<std::vector<std::uint8_t>> sendBufs_, recvBufs_;
     std::vector<std::uint8_t> packBuf_, decodeBuf_;
+    std::vector<float> widened_;
 };
+
+std::size_t Engine::putColours(std::uint8_t* out, const std::uint8_t* colour, std::size_t n) const {
+    if (!wireHalf_) {
+        std::memcpy(out, colour, n * bpp_);
+        return n * bpp_;
+    }
+    floatsToHalves(reinterpret_cast<const float*>(colour), reinterpret_cast<std::uint16_t*>(out),
+                   4 * n);
+    return n * 4 * sizeof(std::uint16_t);
+}
+
+const std::uint8_t* Engine::wideColours(const std::uint8_t* colour, std::size_t n, bool half) {
+    if (!half) return colour;
+    if (widened_.size() < 4 * n) widened_.resize(4 * n);
+    halvesToFloats(reinterpret_cast<const std::uint16_t*>(colour), widened_.data(), 4 * n);
+    return reinterpret_cast<const std::uint8_t*>(widened_.data());
+}
 
 std::size_t Engine::encode(const Rect& rect, std::vector<std::uint8_t>& out) {
     const Frame& im = *image_;
@@ -190,8 +216,7 @@ std::size_t Engine::encode(const Rect& rect, std::vector<std::uint8_t>& out) {
                 std::memcpy(p, &skip, 4);
                 std::memcpy(p + 4, &count, 4);
                 p += 8;
-                std::memcpy(p, c, count * bpp);
-                p += count * bpp;
+                p += putColours(p, c, count);
                 if (withDepth) {
                     std::memcpy(p, z, count * zBytes);
                     p += count * zBytes;
@@ -206,16 +231,15 @@ std::size_t Engine::encode(const Rect& rect, std::vector<std::uint8_t>& out) {
         const std::size_t capacity = area * (bpp + zBytes);
         if (raw.size() < capacity) raw.resize(capacity);
         std::uint8_t* p = raw.data();
-        const std::size_t rowBytes = rect.width() * bpp;
-        for (int y = rect.y0; y < rect.y1; ++y, p += rowBytes)
-            std::memcpy(p,
-                        im.color.data() + (static_cast<std::size_t>(y) * im.width + rect.x0) * bpp,
-                        rowBytes);
+        for (int y = rect.y0; y < rect.y1; ++y)
+            p += putColours(
+                p, im.color.data() + (static_cast<std::size_t>(y) * im.width + rect.x0) * bpp,
+                rect.width());
         if (withDepth)
             for (int y = rect.y0; y < rect.y1; ++y, p += rect.width() * zBytes)
                 std::memcpy(p, im.depth.data() + static_cast<std::size_t>(y) * im.width + rect.x0,
                             rect.width() * zBytes);
-        used = capacity;
+        used = static_cast<std::size_t>(p - raw.data());
     }
     lastRawBytes_ = used;
     if (!options_.lz4) return used;
@@ -242,17 +266,21 @@ void Engine::blendSpan(const std::uint8_t* colour, const float* depth, int x, in
 }
 
 void Engine::blendPacked(const std::uint8_t* colour, const float* depth, const Rect& rect,
-                         bool inFront) {
+                         bool inFront, bool half) {
     const int w = rect.width();
+    const std::size_t wire = half ? 4 * sizeof(std::uint16_t) : bpp_;
     for (int y = rect.y0; y < rect.y1; ++y) {
         const std::size_t row = static_cast<std::size_t>(y - rect.y0) * w;
-        blendSpan(colour + row * bpp_, depth ? depth + row : nullptr, rect.x0, y, w, inFront);
+        blendSpan(wideColours(colour + row * wire, w, half), depth ? depth + row : nullptr, rect.x0,
+                  y, w, inFront);
     }
     st_->pixelsBlended += rect.area();
 }
 
-void Engine::blendRle(const std::uint8_t* p, std::size_t bytes, const Rect& rect, bool inFront) {
+void Engine::blendRle(const std::uint8_t* p, std::size_t bytes, const Rect& rect, bool inFront,
+                      bool half) {
     const bool withDepth = !image_->depth.empty();
+    const std::size_t wire = half ? 4 * sizeof(std::uint16_t) : bpp_;
     const std::uint8_t* end = p + bytes;
     const long long w = rect.width();
     long long i = 0;
@@ -264,8 +292,9 @@ void Engine::blendRle(const std::uint8_t* p, std::size_t bytes, const Rect& rect
         i += skip;
         const int x = static_cast<int>(i % w), y = static_cast<int>(i / w);
         KDSWAP_CHECK(x + static_cast<long long>(count) <= w && y < rect.height());
-        const std::uint8_t* colour = p;
-        p += count * bpp_;
+        KDSWAP_CHECK(p + count * wire <= end);
+        const std::uint8_t* colour = wideColours(p, count, half);
+        p += count * wire;
         const float* depth = nullptr;
         if (withDepth) {
             depth = reinterpret_cast<const float*>(p);  // records keep 4-byte alignment
@@ -296,13 +325,16 @@ void Engine::blendMessage(int j, bool inFront) {
         st_->encodeSeconds += secondsSince(t);
     }
     const auto t = Clock::now();
+    const bool half = (h.encoding & kHalf) != 0;
     if (h.encoding & kRle) {
-        blendRle(data, bytes, rect, inFront);
+        blendRle(data, bytes, rect, inFront, half);
     } else {
         const bool withDepth = !image_->depth.empty();
+        const std::size_t wire = half ? 4 * sizeof(std::uint16_t) : bpp_;
+        KDSWAP_CHECK_EQ(bytes, rect.area() * (wire + (withDepth ? sizeof(float) : 0)));
         const float* depth =
-            withDepth ? reinterpret_cast<const float*>(data + rect.area() * bpp_) : nullptr;
-        blendPacked(data, depth, rect, inFront);
+            withDepth ? reinterpret_cast<const float*>(data + rect.area() * wire) : nullptr;
+        blendPacked(data, depth, rect, inFront, half);
     }
     st_->blendSeconds += secondsSince(t);
 }
@@ -385,11 +417,14 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     const std::size_t zBytes = withDepth ? sizeof(float) : 0;
     const Rect kept = round.parts[d];
     const Rect keptActive = active_.intersect(kept);
-    const bool encoded = options_.rle || options_.lz4;
+    const bool messageEncoding = options_.rle || options_.lz4;
     const SharedFrames* shared = options_.shared;
     // In place when every member shares this node's window and nothing is encoded.
-    bool direct = shared && !encoded;
+    bool direct = shared && !messageEncoding;
     for (int j = 0; j < k && direct; ++j) direct = shared->local(toWindow_[round.members[j]]);
+    // Half colours in the messages of a round that does not read in place.
+    wireHalf_ = options_.halfMessages && im.format == PixelFormat::Rgba32f && !direct;
+    const bool encoded = messageEncoding || wireHalf_;
     ++st_->rounds;
     const long long sentBefore = st_->bytesSent;
     const auto roundStart = Clock::now();
@@ -410,7 +445,8 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
         h.orderHash = orderHash_;
         if (encoded && !r.empty()) {
             const auto t = Clock::now();
-            h.encoding = (options_.rle ? kRle : kRaw) | (options_.lz4 ? kLz4 : 0);
+            h.encoding =
+                (options_.rle ? kRle : kRaw) | (options_.lz4 ? kLz4 : 0) | (wireHalf_ ? kHalf : 0);
             h.payload = static_cast<long long>(encode(r, sendBufs_[j]));
             h.rawBytes = static_cast<long long>(lastRawBytes_);  // before lz4
             st_->encodeSeconds += secondsSince(t);

@@ -44,6 +44,13 @@ struct CompositeOptions {
     // on the wire, none of less than this many bytes of the receiver's strip (every rank must
     // pass the same value).
     long long bandBytes = 256 << 10;
+    // rgba32f frames: the pixel messages (rounds that do not read in place: a member on another
+    // node, or no shared window) carry colours as halves (depth stays float), half the bytes on
+    // the wire; the frames stay float. Each message rounds a channel once to the nearest half:
+    // within 2^−12 for values in [0, 1], relative 2^−11 above (tests/compositor/strategies_test
+    // derives the composite's bound). Every rank must pass the same value. Whole messages, not
+    // bands. Other formats ignore it.
+    bool halfMessages = false;
     // The frames live in a node's shared window (`image` must be the frame it holds): a round
     // whose members all share this node reads their pixels in place, raw. rle and lz4 are
     // message encodings; with either, every round sends messages.

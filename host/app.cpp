@@ -131,7 +131,7 @@ int run(int argc, char** argv) {
         const int volumes = static_cast<int>(data.size());
 
         // 3. The frames: the host drives, the render ranks follow its messages.
-        node::FrameBuffers buffers(setup.sharedFrames);
+        node::FrameBuffers buffers(setup.sharedFrames, setup.halfMessages);
         std::string lastFailure;
         if (isHost) {
             int status = 1;

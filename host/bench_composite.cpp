@@ -57,7 +57,8 @@ struct BenchOptions {
     std::string camera = "30,20", volumeDims = "512,512,512", json;
     bool depth = false, activeRects = true, rle = false, lz4 = false, check = false;
     bool vsIcet = false;
-    bool shared = true;  // frames in a node-shared window: same-node rounds read in place
+    bool shared = true;         // frames in a node-shared window: same-node rounds read in place
+    bool halfMessages = false;  // rgba32f pixel messages carry half colours
     int radixK = 4, frames = 11;
     int nodeSize = 0;   // > 0: pretend nodes of that many consecutive ranks (SharedFrames)
     int bandKib = 256;  // raw messages in up to 4 bands of at least this many KiB
@@ -233,13 +234,14 @@ const char* roundPathName(int paths) {
     return paths == kInPlace ? "in place" : paths == kByMessage ? "messages" : "mixed";
 }
 
-double checkBound(BlendOp op, PixelFormat format, const std::vector<Frame>& layers) {
+double checkBound(BlendOp op, PixelFormat format, const std::vector<Frame>& layers, bool half) {
     const int additions = std::max(0, static_cast<int>(layers.size()) - 1);
-    if (op == BlendOp::Max || op == BlendOp::Min) return 0.0;
+    half = half && format == PixelFormat::Rgba32f;  // --half-messages rounds rgba32f only
+    if ((op == BlendOp::Max || op == BlendOp::Min) && !half) return 0.0;
     if (op == BlendOp::Over) {
-        const double r = format == PixelFormat::Rgba8     ? 0.5 / 255
-                         : format == PixelFormat::Rgba16f ? 1.0 / 4096 + 3.0 / (1 << 24)
-                                                          : 3.0 / (1 << 24);
+        const double r = format == PixelFormat::Rgba8             ? 0.5 / 255
+                         : format == PixelFormat::Rgba16f || half ? 1.0 / 4096 + 3.0 / (1 << 24)
+                                                                  : 3.0 / (1 << 24);
         return 2 * 2 * r * std::max(1, additions);
     }
     if (format == PixelFormat::Rgba8) return 0.0;
@@ -251,8 +253,12 @@ double checkBound(BlendOp op, PixelFormat format, const std::vector<Frame>& laye
         for (std::size_t i = 0; i < absSum.size(); ++i) absSum[i] += std::abs(p[i / 4][i % 4]);
     }
     const double S = absSum.empty() ? 0.0 : *std::max_element(absSum.begin(), absSum.end());
-    const double rho = format == PixelFormat::Rgba32f ? 1.0 / (1 << 24) : 1.0 / 2048;
-    const double eta = format == PixelFormat::Rgba32f ? 0.0 : 1.0 / (1 << 25);
+    // Half messages: one rounding survives a max/min; a sum's every addition rounds one input.
+    if (op == BlendOp::Max || op == BlendOp::Min) return 2 * (S / 2048 + 1.0 / (1 << 25));
+    const double rho = half                             ? 1.0 / 2048 + 1.0 / (1 << 24)
+                       : format == PixelFormat::Rgba32f ? 1.0 / (1 << 24)
+                                                        : 1.0 / 2048;
+    const double eta = format == PixelFormat::Rgba32f && !half ? 0.0 : 1.0 / (1 << 25);
     return 2 * additions * (rho * S + eta) / (1.0 - additions * rho);
 }
 
@@ -356,6 +362,7 @@ int benchComposite(const BenchOptions& o) {
         co.lz4 = o.lz4;
         co.bandBytes = static_cast<long long>(o.bandKib) << 10;
         co.shared = shared.get();
+        co.halfMessages = o.halfMessages;
         co.deliverTo = shared ? 0 : -1;
         Result res;
         res.name = strategyName(s);
@@ -367,7 +374,7 @@ int benchComposite(const BenchOptions& o) {
             const double t0 = now();
             const CompositeResult mine = composite(comm, work, order, folds, co, &st);
             const double t1 = now();
-            gatherInPlace(comm, 0, mine, work, shared.get());
+            gatherInPlace(comm, 0, mine, work, shared.get(), o.halfMessages);
             const double t2 = now();
             double local[6] = {
                 t2 - t0,          st.blendSeconds,
@@ -409,7 +416,8 @@ int benchComposite(const BenchOptions& o) {
         // --check: one more composite against the serial reference of every rank's image.
         if (o.check) {
             refill();
-            gatherInPlace(comm, 0, composite(comm, work, order, folds, co), work, shared.get());
+            gatherInPlace(comm, 0, composite(comm, work, order, folds, co), work, shared.get(),
+                          o.halfMessages);
             const Frame& out = work;  // the frame, on rank 0
             Frame clean = original;
             clearOutsideActive(clean);
@@ -431,7 +439,7 @@ int benchComposite(const BenchOptions& o) {
                 const Frame reference = compositeSerial(layers, op);
                 serialReference = reference;
                 res.checked = true;
-                res.checkBound = checkBound(op, format, layers);
+                res.checkBound = checkBound(op, format, layers, o.halfMessages);
                 res.checkError = maxDifference(out, reference);
                 res.checkPassed =
                     res.checkError <= res.checkBound && (!o.depth || out.depth == reference.depth);
@@ -489,10 +497,10 @@ int benchComposite(const BenchOptions& o) {
     if (me == 0) {
         std::printf(
             "kdswap bench composite: P=%d %dx%d %s%s op=%s fill=%s active-rects=%d rle=%d "
-            "lz4=%d frames=%d kernel=%s shared=%s\n",
+            "lz4=%d half-messages=%d frames=%d kernel=%s shared=%s\n",
             P, o.width, o.height, o.format.c_str(), o.depth ? "+depth" : "", blendOpName(op),
-            o.from.empty() ? o.fill.c_str() : o.from.c_str(), o.activeRects, o.rle, o.lz4, o.frames,
-            blendKernelName(),
+            o.from.empty() ? o.fill.c_str() : o.from.c_str(), o.activeRects, o.rle, o.lz4,
+            o.halfMessages, o.frames, blendKernelName(),
             shared ? fmt(shared->localCount(), "/", P, " ranks on this node").c_str() : "off");
         std::printf("ping-pong: latency %.2f us, bandwidth %.2f GB/s; blend %.0f Mpix/s\n",
                     latency * 1e6, bandwidth / 1e9, blendRate / 1e6);
@@ -542,7 +550,8 @@ int benchComposite(const BenchOptions& o) {
                           {"latency_us", latency * 1e6},
                           {"bandwidth_gbs", bandwidth / 1e9},
                           {"blend_mpix_s", blendRate / 1e6},
-                          {"shared", shared ? shared->localCount() : 0}};
+                          {"shared", shared ? shared->localCount() : 0},
+                          {"half_messages", o.halfMessages}};
                 if (r.checked) j["check"] = {{"passed", r.checkPassed}, {"error", r.checkError}};
                 Json rounds = Json::array();
                 for (int k = 0; k < kMaxRounds; ++k)
@@ -605,6 +614,8 @@ int runBench(int argc, char** argv) {
     c->add_flag("--shared,!--no-shared", o.shared,
                 "Ranks on one node read each other's frames in place (default on; off with "
                 "--rle or --lz4, which are message encodings)");
+    c->add_flag("--half-messages", o.halfMessages,
+                "rgba32f: pixel messages (rounds not read in place) carry half-float colours");
     c->add_option("--node-size", o.nodeSize,
                   "With --shared: pretend nodes of N consecutive ranks, messages between them "
                   "(a cluster's placement on one machine)");

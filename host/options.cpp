@@ -207,6 +207,7 @@ RenderOptions sessionOptions(const RenderOptions& o) {
     fresh.exitWhenIdle = o.exitWhenIdle;
     fresh.previewBricks = o.previewBricks;
     fresh.sharedFrames = o.sharedFrames;
+    fresh.halfMessages = o.halfMessages;
     fresh.maxMemory = o.maxMemory;
     fresh.frameTimeout = o.frameTimeout;
     return fresh;
@@ -556,6 +557,11 @@ Command parseCommandLine(int argc, char** argv) {
     render->add_flag("--shared,!--no-shared", sharedFrames,
                      "Ranks on one node composite in a shared window (default on; off: by "
                      "messages in every round, as between nodes)");
+    bool halfMessages = false;
+    render->add_flag("--half-messages", halfMessages,
+                     "Pixel messages between nodes (and every round with --no-shared) carry "
+                     "half-float colours: half the bytes on the wire, each channel rounded once "
+                     "a message (within 2^-12); frames stay float");
     render->add_option("--dump-images", dumpImages,
                        "Write each render rank's first-frame brick image to DIR (for "
                        "kdswap bench composite --from DIR)");
@@ -739,6 +745,7 @@ Command parseCommandLine(int argc, char** argv) {
     o.quiet = quiet;
     if (render->count("--dump-images")) o.dumpImages = dumpImages;
     o.sharedFrames = sharedFrames;
+    o.halfMessages = halfMessages;
     o.previewBricks = previewBricks;
     if (!(frameTimeout >= 0 && frameTimeout <= 1e6))
         throw Error(fmt("--frame-timeout ", frameTimeout, ": expected 0 to 1e6 seconds"));

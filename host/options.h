@@ -84,11 +84,12 @@ struct RenderOptions : VolumeOptions {
     ExrPixel exrPixel = ExrPixel::Float;
     bool depth = false;  // EXR Z channel
     float depthThreshold = 0.5f;
-    bool quiet = false;        // no per-frame lines on stdout
-    std::string dumpImages;    // folder for each render rank's first-frame brick image
-    bool sharedFrames = true;  // ranks of one node composite in place (--no-shared: messages)
-    long long maxMemory = 0;   // bytes a render rank may use for its brick; 0: the default
-    std::string sceneFile;     // --scene, to refuse an output path that would overwrite it
+    bool quiet = false;         // no per-frame lines on stdout
+    std::string dumpImages;     // folder for each render rank's first-frame brick image
+    bool sharedFrames = true;   // ranks of one node composite in place (--no-shared: messages)
+    bool halfMessages = false;  // --half-messages: pixel messages carry half-float colours
+    long long maxMemory = 0;    // bytes a render rank may use for its brick; 0: the default
+    std::string sceneFile;      // --scene, to refuse an output path that would overwrite it
     // --control: "stdin" or "unix:PATH" takes the frames from control commands
     // (docs/control-protocol.md) instead of --frames; empty: batch.
     std::string control;

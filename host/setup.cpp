@@ -14,7 +14,7 @@
 namespace kdswap::host {
 namespace {
 
-enum SetupTag : std::uint32_t { kTagStatus = 1, kTagExit, kTagBrick, kTagShared };
+enum SetupTag : std::uint32_t { kTagStatus = 1, kTagExit, kTagBrick, kTagShared, kTagHalf };
 
 int runInfo(const InfoOptions& o) {
     auto source = openVolume(o.volume, o.raw ? &*o.raw : nullptr);
@@ -49,6 +49,7 @@ std::vector<char> encodeSetup(const Setup& s) {
     w.put(kTagExit, s.exitCode);
     w.putVector(kTagBrick, node::encodeBrickSetup(s.brick));
     w.put(kTagShared, static_cast<int>(s.sharedFrames));
+    w.put(kTagHalf, static_cast<int>(s.halfMessages));
     return w.bytes();
 }
 
@@ -59,6 +60,7 @@ Setup decodeSetup(const std::vector<char>& bytes) {
     s.exitCode = r.get<int>(kTagExit);
     s.brick = node::decodeBrickSetup(r.getVector<char>(kTagBrick));
     s.sharedFrames = r.get<int>(kTagShared) != 0;
+    s.halfMessages = r.get<int>(kTagHalf) != 0;
     return s;
 }
 
@@ -173,6 +175,7 @@ Setup hostSetup(const RenderOptions& options, HostState& state) {
     setup.brick.maxMemory = o.maxMemory;
     setup.brick.previewBricks = o.previewBricks && o.interactive();
     setup.sharedFrames = o.sharedFrames;
+    setup.halfMessages = o.halfMessages;
     return setup;
 }
 

@@ -24,6 +24,7 @@ struct Setup {
     int exitCode = 1;
     node::BrickSetup brick;
     bool sharedFrames = true;
+    bool halfMessages = false;  // --half-messages
 };
 
 std::vector<char> encodeSetup(const Setup& setup);

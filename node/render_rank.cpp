@@ -372,6 +372,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     co.op = blendOpOf(params.style.projection);
     co.shared = buffers.shared();
     co.deliverTo = buffers.shared() ? deliverTo : -1;
+    co.halfMessages = buffers.halfMessages();
     comp::CompositeStats stats;
     const comp::CompositeResult piece = comp::composite(comm_, frame, order, folds_, co, &stats);
     times[kComposite] = secondsSince(t);
@@ -415,7 +416,8 @@ bool finishFrame(const comp::Communicator& world, int host, const comp::Composit
                  FrameBuffers& buffers, const std::string& failure, RankFrameTimes times,
                  std::vector<RankFrameTimes>* all) {
     const auto t = Clock::now();
-    comp::gatherInPlace(world, host, piece, buffers.frame(), buffers.shared());
+    comp::gatherInPlace(world, host, piece, buffers.frame(), buffers.shared(),
+                        buffers.halfMessages());
     times.phases[kGather] = secondsSince(t);
     times.peakMemoryBytes = peakResidentBytes();
     const bool ok = comp::agreeOnSuccess(world, host, failure);

@@ -39,7 +39,9 @@ std::unique_ptr<VolumeSeries> openPlaced(const VolumeSpec& spec, VolumeInfo& pla
 // go by message.
 class FrameBuffers {
   public:
-    explicit FrameBuffers(bool shared) : sharedFrames_(shared) {}
+    // `halfMessages`: pixel messages carry half-float colours (comp::CompositeOptions).
+    explicit FrameBuffers(bool shared, bool halfMessages = false)
+        : sharedFrames_(shared), halfMessages_(halfMessages) {}
     // Makes the frames for `params`' size and depth layout. Collective over `world` when they
     // change: every rank calls it with the same params.
     void prepare(const comp::Communicator& world, const RenderParams& params);
@@ -49,9 +51,11 @@ class FrameBuffers {
     comp::Frame& frame() { return frame_; }
     const comp::SharedFrames* shared() const { return shared_.get(); }
     bool sharedFrames() const { return sharedFrames_; }
+    bool halfMessages() const { return halfMessages_; }
 
   private:
     bool sharedFrames_ = true;
+    bool halfMessages_ = false;
     bool made_ = false;
     comp::Frame frame_;
     std::unique_ptr<comp::SharedFrames> shared_;

@@ -1,11 +1,40 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test (ctest). Arguments go to ctest,
-# e.g. scripts/test.sh -L unit. KDSWAP_SANITIZE=address,undefined builds with sanitizers.
+# e.g. scripts/test.sh -L unit. KDSWAP_SANITIZE=address,undefined builds build/ with sanitizers.
 # Without arguments (the whole suite, as CI runs it) it also builds the libFuzzer targets with
 # clang in build-fuzz/ and runs them (ctest label fuzz: each target over its seed corpus, then
 # 5 s of fuzzing; scripts/fuzz.sh runs them longer).
+#
+# scripts/test.sh --sanitize [CTEST ARGS]: builds build-sanitize/ with AddressSanitizer and
+# UndefinedBehaviorSanitizer and runs the unit, mpi, golden and badinput labels there (or the
+# given ctest arguments). Any finding fails the run: undefined behaviour stops the process, and a
+# leak makes it exit non-zero, which every test counts. Leaks of Open MPI's and Mesa's own
+# allocations are suppressed in tests/sanitizers/lsan.supp, each with its reason.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = --sanitize ]; then
+    shift
+    scripts/setup.sh
+    cmake -S . -B build-sanitize -DKDSWAP_SANITIZE=address,undefined \
+        -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKDSWAP_WITH_ICET=OFF >/dev/null
+    status=0
+    cmake --build build-sanitize -j"$(nproc)" >build-sanitize/build.log 2>&1 || status=$?
+    if [ "$status" -ne 0 ]; then
+        grep -E "error" build-sanitize/build.log | head -20 >&2
+        echo "test.sh: the sanitizer build failed (build-sanitize/build.log)" >&2
+        exit 1
+    fi
+    export OMPI_MCA_rmaps_base_oversubscribe=1
+    if [ "$(id -u)" -eq 0 ]; then
+        export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    fi
+    export ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=0:strict_string_checks=1
+    export LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0
+    export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+    [ $# -gt 0 ] || set -- -L "unit|mpi|golden|badinput"
+    ctest --test-dir build-sanitize --output-on-failure --no-tests=error "$@"
+    exit 0
+fi
 setup_flags=()
 [ -n "${KDSWAP_SANITIZE:-}" ] && setup_flags+=(--sanitize "$KDSWAP_SANITIZE")
 [ -n "${CI:-}" ] && setup_flags+=(--werror)

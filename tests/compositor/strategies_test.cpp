@@ -25,6 +25,17 @@
 //    sum, pixel_kernels.h), and every partial sum is at most S = Σ|x_i| (plus errors), so
 //    |ŝ − s| ≤ (N − 1)·(ρ·S + η) / (1 − (N − 1)·ρ), per pixel and channel.
 // Depth is a min: exact.
+//  - Half messages (CompositeOptions::halfMessages, rgba32f frames only): a message rounds each
+//    channel of the pixels it carries once to the nearest half: by at most 2^−12 for values in
+//    [0, 1] (half an ulp of [0.5, 1)), relative 2^−11 above (and 2^−25 for subnormals). Every
+//    blend takes at most one input that has just travelled (the other is the receiver's own),
+//    and a value rounded to half stays exact under a second rounding, so:
+//     - Over: each blend adds that rounding of one input to M: r = 2^−12 + 3u, the rgba16f
+//       bound;
+//     - Max, Min: the selected value carries at most one rounding: 2^−11·S + 2^−25, S = Σ|x|;
+//     - Sum: each addition also rounds one input: ρ = 2^−11 + 2^−24, η = 2^−25.
+//    A gather with half messages rounds the result once more: + 2^−12 (Over), + 2^−11·S +
+//    2^−25 (Sum); Max and Min keep one rounding.
 #include "compositor/strategies.h"
 
 #include <gtest/gtest.h>
@@ -175,7 +186,8 @@ double channel(const Frame& f, std::size_t i, int k) {
 }
 
 // The exact composite of `layers` (front first, each empty outside its active rectangle) at
-// pixel i, in double and in the units of channel(); *absSum = Σ|x| per channel (Sum's bound).
+// pixel i, in double and in the units of channel(); *absSum = Σ|x| per channel (the bounds of
+// Sum, and of Max and Min with half messages).
 // `plain`: max/min without the coverage rule (every layer's pixel takes part, empty or not):
 // what a kernel that ignored coverage would compute.
 void exactPixel(const std::vector<Frame>& layers, BlendOp op, std::size_t i, double acc[4],
@@ -190,6 +202,8 @@ void exactPixel(const std::vector<Frame>& layers, BlendOp op, std::size_t i, dou
         double p[4] = {0, 0, 0, 0};
         if (inside)
             for (int k = 0; k < 4; ++k) p[k] = channel(l, i, k);
+        if (op != BlendOp::Sum)  // Sum's own loop adds them
+            for (int k = 0; k < 4; ++k) absSum[k] += std::abs(p[k]);
         const bool empty = p[3] == 0.0;
         switch (op) {
             case BlendOp::Over: {
@@ -217,8 +231,24 @@ void exactPixel(const std::vector<Frame>& layers, BlendOp op, std::size_t i, dou
 }
 
 // The bound on |result − exact| at a channel (see the top of the file), in channel() units.
-double boundOf(BlendOp op, PixelFormat format, int layers, double absSum) {
+double boundOf(BlendOp op, PixelFormat format, int layers, double absSum, bool half,
+               bool halfGather) {
     const int additions = std::max(0, layers - 1);
+    if (half && format == PixelFormat::Rgba32f) {
+        const double gathered = halfGather ? 1.0 : 0.0;
+        switch (op) {
+            case BlendOp::Over:
+                return 2.0 * (1.0 / 4096 + 3 * kU) * std::max(1, additions) + gathered / 4096;
+            case BlendOp::Max:
+            case BlendOp::Min:
+                return absSum / 2048 + 1.0 / (1 << 25);
+            case BlendOp::Sum: {
+                const double rho = 1.0 / 2048 + kU, eta = 1.0 / (1 << 25);
+                return additions * (rho * absSum + eta) / (1.0 - additions * rho) +
+                       gathered * (absSum / 2048 + eta);
+            }
+        }
+    }
     switch (op) {
         case BlendOp::Over:
             return 2.0 * roundingOf(format) * std::max(1, additions) *
@@ -244,7 +274,8 @@ struct Verdict {
 };
 
 // `result` (a whole frame: every pixel meaningful) against the exact composite of `layers`.
-Verdict checkAgainstExact(const Frame& result, const std::vector<Frame>& layers, BlendOp op) {
+Verdict checkAgainstExact(const Frame& result, const std::vector<Frame>& layers, BlendOp op,
+                          bool half = false, bool halfGather = false) {
     Verdict v;
     const std::size_t n = static_cast<std::size_t>(result.width) * result.height;
     const int N = static_cast<int>(layers.size());
@@ -254,7 +285,7 @@ Verdict checkAgainstExact(const Frame& result, const std::vector<Frame>& layers,
         for (int k = 0; k < 4; ++k) {
             const double got = channel(result, i, k);
             const double error = std::abs(got - acc[k]);
-            const double bound = boundOf(op, result.format, N, absSum[k]);
+            const double bound = boundOf(op, result.format, N, absSum[k], half, halfGather);
             if (!(error <= bound)) {
                 if (v.outside++ == 0)
                     v.first = "pixel " + std::to_string(i) + " channel " + std::to_string(k) +
@@ -304,6 +335,15 @@ std::vector<Config> allConfigs() {
                      " lz4=" + std::to_string(c.options.lz4) +
                      " band-bytes=" + std::to_string(c.options.bandBytes);
             configs.push_back(c);
+            // Half messages for the strategies of the renderer and the extremes of the others,
+            // raw (banded and whole), rle and lz4.
+            const bool halfToo = s == Strategy::BinarySwap || s == Strategy::DirectSend ||
+                                 (s == Strategy::RadixK && k == 3);
+            if (halfToo && (bits == 0 || bits == 1 || bits == 2 || bits == 4)) {
+                c.options.halfMessages = true;
+                c.name += " half";
+                configs.push_back(c);
+            }
         }
     return configs;
 }
@@ -357,7 +397,7 @@ TEST(Strategies, EveryStrategyAndOptionMatchesTheReference) {
                 if (comm.rank() != 0) continue;
                 std::vector<Frame> layers;
                 for (int r : order) layers.push_back(makeLayer(c, r));
-                const Verdict v = checkAgainstExact(gathered, layers, c.op);
+                const Verdict v = checkAgainstExact(gathered, layers, c.op, options.halfMessages);
                 EXPECT_EQ(v.outside, 0) << what << ": " << v.first;
                 EXPECT_EQ(v.depthBad, 0) << what;
                 const Verdict serial =
@@ -405,7 +445,7 @@ TEST(Strategies, InPlaceRoundsMatchTheReference) {
                         options.shared = &shared;
                         options.deliverTo = index % 3 == 0 ? -1 : 0;
                         result = composite(comm, image, order, {}, options, &st);
-                        gatherInPlace(comm, 0, result, image, &shared);
+                        gatherInPlace(comm, 0, result, image, &shared, options.halfMessages);
                         comm.barrier();  // nobody reads a frame any more
                         // Every rank reads its partners in place when the machine is a node
                         // (and the job runs on one machine).
@@ -434,7 +474,8 @@ TEST(Strategies, InPlaceRoundsMatchTheReference) {
                     if (comm.rank() != 0) continue;
                     std::vector<Frame> layers;
                     for (int r : order) layers.push_back(makeLayer(c, r));
-                    const Verdict v = checkAgainstExact(image, layers, c.op);
+                    const bool half = config.options.halfMessages;
+                    const Verdict v = checkAgainstExact(image, layers, c.op, half, half);
                     EXPECT_EQ(v.outside, 0) << what << ": " << v.first;
                     EXPECT_EQ(v.depthBad, 0) << what;
                     EXPECT_FALSE(image.color.lent()) << what;  // given back with the window
@@ -516,6 +557,53 @@ TEST(Strategies, RoundFactorsMultiplyToTheSurvivors) {
                 EXPECT_LE(2 * folded, n);
                 for (int x : f) EXPECT_GE(x, 2);
             }
+}
+
+// Half messages halve the colour bytes on the wire and nothing else: dense rgba32f frames with
+// depth, binary swap by messages; the bytes each rank sends are 12 a pixel (8 of colour, 4 of
+// depth) against 20, and rounds read in place (the whole machine a node) send no half.
+TEST(Strategies, HalfMessagesHalveTheColourBytes) {
+    const Communicator comm(MPI_COMM_WORLD);
+    if (comm.size() < 2) GTEST_SKIP() << "needs two ranks";
+    Layout c;
+    c.width = 64, c.height = 48, c.dense = true, c.withDepth = true, c.seed = 77;
+    const std::vector<int> order = makeOrder(c.seed, comm.size());
+    long long sent[2] = {0, 0};
+    for (const bool half : {false, true}) {
+        Frame image = makeLayer(c, comm.rank());
+        CompositeOptions options;
+        options.halfMessages = half;
+        options.bandBytes = 1 << 30;  // whole messages both ways
+        CompositeStats st;
+        composite(comm, image, order, {}, options, &st);
+        sent[half] = st.bytesSent;
+    }
+    if (sent[0] > 0) {
+        EXPECT_EQ(sent[1] * 20, sent[0] * 12) << "float " << sent[0] << " half " << sent[1];
+    }
+    // In place, the same frames: no message, so nothing is rounded.
+    if (Machines(comm).one()) {
+        Frame image = makeLayer(c, comm.rank());
+        const Frame before = image;
+        CompositeStats st;
+        CompositeResult result;
+        {
+            SharedFrames shared(comm, image);
+            CompositeOptions options;
+            options.halfMessages = true;
+            options.shared = &shared;
+            result = composite(comm, image, order, {}, options, &st);
+            gatherInPlace(comm, 0, result, image, &shared);
+            comm.barrier();
+        }
+        EXPECT_EQ(st.roundsInPlace, st.rounds);
+        if (comm.rank() == 0) {
+            std::vector<Frame> layers;
+            for (int r : order) layers.push_back(makeLayer(c, r));
+            const Verdict v = checkAgainstExact(image, layers, c.op, false);  // the float bound
+            EXPECT_EQ(v.outside, 0) << v.first;
+        }
+    }
 }
 
 }  // namespace

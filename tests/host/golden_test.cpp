@@ -213,5 +213,32 @@ TEST(Golden, SharedWindowAndMessagesAgreeExactly) {
     }
 }
 
+// --half-messages: with --no-shared every round and the gather go by message, so each pixel
+// meets at most one half rounding a blend (3 blends with 4 render ranks) and one in the gather:
+// each adds at most 2^−12 to colour and alpha (values in [0, 1]), the over-blend passes an
+// input's colour-plus-alpha error on at most once, so every channel is within
+// 3·2·(2^−12 + 3·2^−24) + 2^−12 ≈ 1.7e-3 of the float composite (tests/compositor/
+// strategies_test.cpp derives the same). Bits must differ (the option did something), and a
+// brick lost or doubled (≥ 0.3 here) is far outside.
+TEST(Golden, HalfMessagesStayWithinTheirBound) {
+    const std::string dir = freshDir("golden_half");
+    std::vector<Image> images;
+    for (const char* half : {"", "--half-messages"}) {
+        const std::string out = dir + "/h" + std::to_string(images.size()) + ".exr";
+        const RunResult r = runKdswap(5,
+                                      std::string("render --volume sphere:40 --size 90x70 "
+                                                  "--exr-pixel float --no-shared --quiet --out ") +
+                                          out + " " + half,
+                                      120);
+        ASSERT_EQ(r.status, 0) << r.output;
+        images.push_back(readImage(out));
+    }
+    const double bound = 3 * 2 * (1.0 / 4096 + 3.0 / (1 << 24)) + 1.0 / 4096;
+    const double e = maxAbsDifference(images[0], images[1]);
+    std::printf("half messages: max difference %.6f (bound %.6f)\n", e, bound);
+    EXPECT_GT(e, 0.0);
+    EXPECT_LE(e, bound);
+}
+
 }  // namespace
 }  // namespace kdswap::test
