@@ -221,6 +221,11 @@ struct Result {
     double checkError = 0, checkBound = 0;
 };
 
+// "in place", "messages", or "mixed" (some ranks of the round in place, some by messages).
+const char* roundPathName(int paths) {
+    return paths == kInPlace ? "in place" : paths == kByMessage ? "messages" : "mixed";
+}
+
 // How far --check lets a composite lie from the serial reference of the same `layers` (front
 // first, cleared outside their active rectangles), in float units: both lie within the bound
 // that tests/compositor/strategies_test.cpp derives from the exact composite, so twice that.
@@ -229,11 +234,6 @@ struct Result {
 //  - max, min, and sum in rgba8 (saturating): 0, exact;
 //  - sum in float: (P − 1)·(ρ·S + η)/(1 − (P − 1)·ρ), S the largest Σ|x| of a channel over the
 //    layers, ρ = 2^−24, η = 0 (rgba32f) or ρ = 2^−11, η = 2^−25 (rgba16f).
-// "in place", "messages", or "mixed" (some ranks of the round in place, some by messages).
-const char* roundPathName(int paths) {
-    return paths == kInPlace ? "in place" : paths == kByMessage ? "messages" : "mixed";
-}
-
 double checkBound(BlendOp op, PixelFormat format, const std::vector<Frame>& layers, bool half) {
     const int additions = std::max(0, static_cast<int>(layers.size()) - 1);
     half = half && format == PixelFormat::Rgba32f;  // --half-messages rounds rgba32f only
@@ -276,36 +276,46 @@ double maxDifference(const Frame& a, const Frame& b) {
     return worst;
 }
 
-int benchComposite(const BenchOptions& o) {
-    const Communicator comm(MPI_COMM_WORLD);
-    const int P = comm.size(), me = comm.rank();
-    const PixelFormat format = parseFormat(o.format);
-    const BlendOp op = parseOp(o.op);
-    const std::vector<Strategy> strategies = parseStrategies(o.strategy);
-
-    // 1. This rank's image and the visibility order.
-    Rect active;
-    std::vector<int> order(P);
+// What every rank composites: its frame (cleared outside its active rectangle by toFrame) and
+// the visibility order, with the k-d fold's pairs where the fill gives them.
+struct BenchInput {
+    Frame original;
+    std::vector<int> order;
     std::vector<std::pair<int, int>> folds;
-    for (int i = 0; i < P; ++i) order[i] = i;
+};
+
+// 1. This rank's image and the visibility order.
+BenchInput makeInput(const BenchOptions& o, const Communicator& comm, PixelFormat format) {
+    const int P = comm.size(), me = comm.rank();
+    BenchInput in;
+    Rect active;
+    in.order.resize(P);
+    for (int i = 0; i < P; ++i) in.order[i] = i;
     Image source;
     if (!o.from.empty())
-        source = dumpedImage(o, me, P, active, order);
+        source = dumpedImage(o, me, P, active, in.order);
     else if (o.fill == "kd")
-        source = kdImage(o, me, P, active, order, folds);
+        source = kdImage(o, me, P, active, in.order, in.folds);
     else if (o.fill == "dense")
         source = denseImage(o, me, active);
     else
         throw Error(fmt("--fill '", o.fill, "': expected kd or dense"));
-    const Frame original = toFrame(source, active, format, o.depth);
-    Frame work = original;
-    // Rank 0's work frame doubles as the display frame: the gather assembles it in place.
-    std::unique_ptr<SharedFrames> shared;
-    if (o.shared && !o.rle && !o.lz4)
-        shared = std::make_unique<SharedFrames>(comm, work, o.nodeSize);
+    in.original = toFrame(source, active, format, o.depth);
+    return in;
+}
 
-    // 2. Microbenchmarks: ping-pong between ranks 0 and 1, and the blend kernel.
-    double latency = 0.0, bandwidth = 1e30;
+// The constants of the ideal time: a message's latency and bandwidth (ping-pong between ranks
+// 0 and 1, best of the repetitions), the blend kernel's rate.
+struct Links {
+    double latency = 0.0, bandwidth = 1e30, blendRate = 0.0;
+    double idealMs = 0.0;  // binary swap and the gather at these rates, dense frames
+};
+
+// 2. The links, and the ideal binary swap they give.
+Links measureLinks(const BenchOptions& o, const Communicator& comm, PixelFormat format,
+                   BlendOp op) {
+    const int P = comm.size(), me = comm.rank();
+    Links l;
     if (P >= 2) {
         std::vector<char> buf(4 << 20);
         auto pingPong = [&](std::size_t bytes, int reps) {
@@ -325,176 +335,247 @@ int benchComposite(const BenchOptions& o) {
             comm.broadcast(&best, sizeof best, 0);
             return best;
         };
-        latency = pingPong(8, 50);
-        bandwidth = buf.size() / std::max(pingPong(buf.size(), 8) - latency, 1e-9);
+        l.latency = pingPong(8, 50);
+        l.bandwidth = buf.size() / std::max(pingPong(buf.size(), 8) - l.latency, 1e-9);
     }
-    const double blendRate = measureBlendRate(format, o.depth, 1 << 18, op);
+    l.blendRate = measureBlendRate(format, o.depth, 1 << 18, op);
     const double n = double(o.width) * o.height;
     const double b = double(bytesPerPixel(format) + (o.depth ? 4 : 0));
     int Q = 1;
     while (Q * 2 <= P) Q *= 2;
     double ideal = 0.0;
-    if (P > Q) ideal += latency + n * b / bandwidth + n / blendRate;
+    if (P > Q) ideal += l.latency + n * b / l.bandwidth + n / l.blendRate;
     for (int r = 1; (1 << r) <= Q; ++r)
-        ideal += latency + (n / (1 << r)) * b / bandwidth + (n / (1 << r)) / blendRate;
-    if (Q > 1) ideal += latency + n * b * (Q - 1) / Q / bandwidth;
-    const double idealMs = 1e3 * ideal;
+        ideal += l.latency + (n / (1 << r)) * b / l.bandwidth + (n / (1 << r)) / l.blendRate;
+    if (Q > 1) ideal += l.latency + n * b * (Q - 1) / Q / l.bandwidth;
+    l.idealMs = 1e3 * ideal;
+    return l;
+}
 
-    // 3. Each strategy: one warm-up frame, then the timed ones.
-    std::vector<Result> results;
-    Frame serialReference;  // rank 0, with --check: what every compositor must produce
-    // Refill the work frames once nobody reads them any more (partners read them in place).
-    auto refill = [&]() {
+// The frames one strategy composites: `work` (rank 0's doubles as the display frame, the
+// gather assembles it in place) refilled from the input before each composite, once nobody
+// reads it any more (partners read it in place).
+struct Workspace {
+    const BenchInput& in;
+    Frame& work;
+    SharedFrames* shared;
+
+    void refill(const Communicator& comm) const {
         comm.barrier();
-        std::copy(original.color.begin(), original.color.end(), work.color.begin());
-        std::copy(original.depth.begin(), original.depth.end(), work.depth.begin());
-        work.active = original.active;
+        std::copy(in.original.color.begin(), in.original.color.end(), work.color.begin());
+        std::copy(in.original.depth.begin(), in.original.depth.end(), work.depth.begin());
+        work.active = in.original.active;
         if (shared) shared->sync();
         comm.barrier();
-    };
-    for (const Strategy s : strategies) {
-        CompositeOptions co;
-        co.strategy = s;
-        co.op = op;
-        co.radixK = o.radixK;
-        co.activeRects = o.activeRects;
-        co.rle = o.rle;
-        co.lz4 = o.lz4;
-        co.bandBytes = static_cast<long long>(o.bandKib) << 10;
-        co.shared = shared.get();
-        co.halfMessages = o.halfMessages;
-        co.deliverTo = shared ? 0 : -1;
-        Result res;
-        res.name = strategyName(s);
-        if (s == Strategy::RadixK) res.name += fmt(" k=", o.radixK);
-        std::vector<double> blend, encode, communicate, gather, bytes;
-        for (int f = -1; f < o.frames; ++f) {
-            refill();
-            CompositeStats st;
-            const double t0 = now();
-            const CompositeResult mine = composite(comm, work, order, folds, co, &st);
-            const double t1 = now();
-            gatherInPlace(comm, 0, mine, work, shared.get(), o.halfMessages);
-            const double t2 = now();
-            double local[6] = {
-                t2 - t0,          st.blendSeconds,
-                st.encodeSeconds, st.totalSeconds - st.blendSeconds - st.encodeSeconds,
-                t2 - t1,          double(st.bytesSent)};
-            double worst[6];
-            KDSWAP_MPI(MPI_Allreduce(local, worst, 6, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD));
-            double roundSeconds[kMaxRounds], slowest[kMaxRounds];
-            int paths[kMaxRounds] = {}, allPaths[kMaxRounds];
-            std::fill(std::begin(roundSeconds), std::end(roundSeconds), -1.0);
-            for (const RoundRecord& r : st.roundLog) {
-                KDSWAP_CHECK(r.index >= 0 && r.index < kMaxRounds);
-                roundSeconds[r.index] = r.seconds;
-                paths[r.index] = r.inPlace ? kInPlace : kByMessage;
-            }
-            KDSWAP_MPI(MPI_Allreduce(roundSeconds, slowest, kMaxRounds, MPI_DOUBLE, MPI_MAX,
-                                     MPI_COMM_WORLD));
-            KDSWAP_MPI(
-                MPI_Allreduce(paths, allPaths, kMaxRounds, MPI_INT, MPI_BOR, MPI_COMM_WORLD));
-            if (f < 0) continue;
-            for (int r = 0; r < kMaxRounds; ++r) {
-                if (slowest[r] < 0) continue;
-                res.roundMs[r].push_back(1e3 * slowest[r]);
-                res.roundPaths[r] |= allPaths[r];
-            }
-            res.frameMs.push_back(1e3 * worst[0]);
-            blend.push_back(1e3 * worst[1]), encode.push_back(1e3 * worst[2]);
-            communicate.push_back(1e3 * worst[3]), gather.push_back(1e3 * worst[4]);
-            bytes.push_back(worst[5]);
-        }
-        res.medianMs = median(res.frameMs);
-        res.p95Ms = percentile(res.frameMs, 0.95);
-        res.bytesPerRank = median(bytes);
-        res.phases = {{"blend", median(blend)},
-                      {"encode", median(encode)},
-                      {"communicate", median(communicate)},
-                      {"gather", median(gather)}};
-
-        // --check: one more composite against the serial reference of every rank's image.
-        if (o.check) {
-            refill();
-            gatherInPlace(comm, 0, composite(comm, work, order, folds, co), work, shared.get(),
-                          o.halfMessages);
-            const Frame& out = work;  // the frame, on rank 0
-            Frame clean = original;
-            clearOutsideActive(clean);
-            std::vector<std::uint8_t> colours(me == 0 ? clean.color.size() * P : 0);
-            std::vector<float> depths(me == 0 ? clean.depth.size() * P : 0);
-            comm.gather(clean.color.data(), clean.color.size(), colours.data(), 0);
-            if (o.depth) comm.gather(clean.depth.data(), clean.depth.size() * 4, depths.data(), 0);
-            if (me == 0) {
-                std::vector<Frame> layers;
-                for (int r : order) {
-                    Frame l = clean;
-                    std::copy_n(colours.data() + r * clean.color.size(), clean.color.size(),
-                                l.color.data());
-                    if (o.depth)
-                        std::copy_n(depths.data() + r * clean.depth.size(), clean.depth.size(),
-                                    l.depth.data());
-                    layers.push_back(std::move(l));
-                }
-                const Frame reference = compositeSerial(layers, op);
-                serialReference = reference;
-                res.checked = true;
-                res.checkBound = checkBound(op, format, layers, o.halfMessages);
-                res.checkError = maxDifference(out, reference);
-                res.checkPassed =
-                    res.checkError <= res.checkBound && (!o.depth || out.depth == reference.depth);
-            }
-            int ok = res.checkPassed ? 1 : 0;
-            comm.broadcast(&ok, sizeof ok, 0);
-            res.checkPassed = ok != 0;
-        }
-        results.push_back(res);
     }
+};
 
-    // 4. --vs-icet.
-    // >>> IceT comparison plugs in here: comp::runIcet(MPI_COMM_WORLD, original, order,
-    // IcetSingleImage::Best, o.frames) on the same image, ratio = kdswap median / IceT median.
-    Json icetJson;
-    bool icetFailed = false;
-#ifdef KDSWAP_WITH_ICET
-    double icetMs = 0.0;
-    if (o.vsIcet) {
-        const IcetRun icet =
-            runIcet(MPI_COMM_WORLD, original, order, IcetSingleImage::Best, o.frames);
-        if (icet.supported) {
-            icetMs = icet.medianMs;
-            icetJson = {{"median_ms", icet.medianMs},
-                        {"bytes_per_rank", icet.bytesSentMaxRank},
-                        {"strategy", icetSingleImageName(icet.used)},
-                        {"phases", icet.phases}};
-            // --check holds IceT to the same reference. IceT's 8-bit blend truncates, so each
-            // of its P − 1 blends may be up to 1/255 low, plus the exact composite's rounding
-            // (tests/compositor/icet derive the same bound); float: 2·3u per blend.
-            int icetOk = 1;
-            if (o.check && me == 0 && !serialReference.color.empty()) {
-                const double bound = format == PixelFormat::Rgba8
-                                         ? (std::max(1, P - 1) + 0.5) / 255.0
-                                         : 2 * 2 * 3.0 / (1 << 24) * std::max(1, P - 1);
-                const double error = maxDifference(icet.result, serialReference);
-                icetOk = error <= bound ? 1 : 0;
-                icetJson["check"] = {
-                    {"passed", icetOk != 0}, {"max_error", error}, {"bound", bound}};
-                if (!icetOk)
-                    logError(fmt("--check: IceT differs from the serial reference by ", error,
-                                 " (bound ", bound, ")"));
-            }
-            comm.broadcast(&icetOk, sizeof icetOk, 0);
-            if (!icetOk) icetFailed = true;
-        } else if (me == 0) {
-            logWarning(fmt("--vs-icet: ", icet.unsupportedReason));
+CompositeOptions compositeOptions(const BenchOptions& o, Strategy s, BlendOp op,
+                                  const SharedFrames* shared) {
+    CompositeOptions co;
+    co.strategy = s;
+    co.op = op;
+    co.radixK = o.radixK;
+    co.activeRects = o.activeRects;
+    co.rle = o.rle;
+    co.lz4 = o.lz4;
+    co.bandBytes = static_cast<long long>(o.bandKib) << 10;
+    co.shared = shared;
+    co.halfMessages = o.halfMessages;
+    co.deliverTo = shared ? 0 : -1;
+    return co;
+}
+
+// 3. One strategy: one warm-up frame, then the timed ones; each figure is the slowest rank's.
+Result timeStrategy(const BenchOptions& o, const Communicator& comm, const Workspace& ws,
+                    const CompositeOptions& co) {
+    Result res;
+    res.name = strategyName(co.strategy);
+    if (co.strategy == Strategy::RadixK) res.name += fmt(" k=", o.radixK);
+    std::vector<double> blend, encode, communicate, gather, bytes;
+    for (int f = -1; f < o.frames; ++f) {
+        ws.refill(comm);
+        CompositeStats st;
+        const double t0 = now();
+        const CompositeResult mine = composite(comm, ws.work, ws.in.order, ws.in.folds, co, &st);
+        const double t1 = now();
+        gatherInPlace(comm, 0, mine, ws.work, ws.shared, o.halfMessages);
+        const double t2 = now();
+        double worst[6] = {t2 - t0,          st.blendSeconds,
+                           st.encodeSeconds, st.totalSeconds - st.blendSeconds - st.encodeSeconds,
+                           t2 - t1,          double(st.bytesSent)};
+        comm.allMax(worst, 6);
+        // Each round's slowest rank, and the paths its ranks took (or'ed).
+        double slowest[kMaxRounds];
+        std::uint8_t paths[kMaxRounds] = {};
+        std::fill(std::begin(slowest), std::end(slowest), -1.0);
+        for (const RoundRecord& r : st.roundLog) {
+            KDSWAP_CHECK(r.index >= 0 && r.index < kMaxRounds);
+            slowest[r.index] = r.seconds;
+            paths[r.index] = r.inPlace ? kInPlace : kByMessage;
         }
+        comm.allMax(slowest, kMaxRounds);
+        comm.allOr(paths, kMaxRounds);
+        if (f < 0) continue;
+        for (int r = 0; r < kMaxRounds; ++r) {
+            if (slowest[r] < 0) continue;
+            res.roundMs[r].push_back(1e3 * slowest[r]);
+            res.roundPaths[r] |= paths[r];
+        }
+        res.frameMs.push_back(1e3 * worst[0]);
+        blend.push_back(1e3 * worst[1]), encode.push_back(1e3 * worst[2]);
+        communicate.push_back(1e3 * worst[3]), gather.push_back(1e3 * worst[4]);
+        bytes.push_back(worst[5]);
     }
-#endif
-    // <<<
+    res.medianMs = median(res.frameMs);
+    res.p95Ms = percentile(res.frameMs, 0.95);
+    res.bytesPerRank = median(bytes);
+    res.phases = {{"blend", median(blend)},
+                  {"encode", median(encode)},
+                  {"communicate", median(communicate)},
+                  {"gather", median(gather)}};
+    return res;
+}
 
-    // 5. Report.
-    int exitCode = icetFailed ? 1 : 0;
+// --check: one more composite against the serial reference of every rank's image (on rank 0,
+// kept in `serialReference` for IceT's check); the verdict goes to every rank.
+void checkStrategy(const BenchOptions& o, const Communicator& comm, const Workspace& ws,
+                   const CompositeOptions& co, Result& res, Frame& serialReference) {
+    const int P = comm.size(), me = comm.rank();
+    ws.refill(comm);
+    gatherInPlace(comm, 0, composite(comm, ws.work, ws.in.order, ws.in.folds, co), ws.work,
+                  ws.shared, o.halfMessages);
+    const Frame& out = ws.work;  // the frame, on rank 0
+    Frame clean = ws.in.original;
+    clearOutsideActive(clean);
+    std::vector<std::uint8_t> colours(me == 0 ? clean.color.size() * P : 0);
+    std::vector<float> depths(me == 0 ? clean.depth.size() * P : 0);
+    comm.gather(clean.color.data(), clean.color.size(), colours.data(), 0);
+    if (o.depth) comm.gather(clean.depth.data(), clean.depth.size() * 4, depths.data(), 0);
     if (me == 0) {
+        std::vector<Frame> layers;
+        for (int r : ws.in.order) {
+            Frame l = clean;
+            std::copy_n(colours.data() + r * clean.color.size(), clean.color.size(),
+                        l.color.data());
+            if (o.depth)
+                std::copy_n(depths.data() + r * clean.depth.size(), clean.depth.size(),
+                            l.depth.data());
+            layers.push_back(std::move(l));
+        }
+        serialReference = compositeSerial(layers, co.op);
+        res.checked = true;
+        res.checkBound = checkBound(co.op, clean.format, layers, o.halfMessages);
+        res.checkError = maxDifference(out, serialReference);
+        res.checkPassed =
+            res.checkError <= res.checkBound && (!o.depth || out.depth == serialReference.depth);
+    }
+    int ok = res.checkPassed ? 1 : 0;
+    comm.broadcast(&ok, sizeof ok, 0);
+    res.checkPassed = ok != 0;
+}
+
+// IceT on the same frames (--vs-icet), held to the same reference with --check.
+struct IcetOutcome {
+    Json json;  // null when IceT did not run
+    double medianMs = 0.0;
+    bool failed = false;
+};
+
+// 4. --vs-icet: IceT's single-image composite of the same frames in the same order.
+IcetOutcome compareWithIcet(const BenchOptions& o, const Communicator& comm, const BenchInput& in,
+                            const Frame& serialReference) {
+    IcetOutcome outcome;
+#ifdef KDSWAP_WITH_ICET
+    if (!o.vsIcet) return outcome;
+    const int P = comm.size(), me = comm.rank();
+    const IcetRun icet =
+        runIcet(comm.handle(), in.original, in.order, IcetSingleImage::Best, o.frames);
+    if (!icet.supported) {
+        if (me == 0) logWarning(fmt("--vs-icet: ", icet.unsupportedReason));
+        return outcome;
+    }
+    outcome.medianMs = icet.medianMs;
+    outcome.json = {{"median_ms", icet.medianMs},
+                    {"bytes_per_rank", icet.bytesSentMaxRank},
+                    {"strategy", icetSingleImageName(icet.used)},
+                    {"phases", icet.phases}};
+    // --check holds IceT to the same reference. IceT's 8-bit blend truncates, so each of its
+    // P − 1 blends may be up to 1/255 low, plus the exact composite's rounding
+    // (tests/compositor/icet derive the same bound); float: 2·3u per blend.
+    int ok = 1;
+    if (o.check && me == 0 && !serialReference.color.empty()) {
+        const double bound = in.original.format == PixelFormat::Rgba8
+                                 ? (std::max(1, P - 1) + 0.5) / 255.0
+                                 : 2 * 2 * 3.0 / (1 << 24) * std::max(1, P - 1);
+        const double error = maxDifference(icet.result, serialReference);
+        ok = error <= bound ? 1 : 0;
+        outcome.json["check"] = {{"passed", ok != 0}, {"max_error", error}, {"bound", bound}};
+        if (!ok)
+            logError(fmt("--check: IceT differs from the serial reference by ", error, " (bound ",
+                         bound, ")"));
+    }
+    comm.broadcast(&ok, sizeof ok, 0);
+    outcome.failed = !ok;
+#else
+    (void)o, (void)comm, (void)in, (void)serialReference;
+#endif
+    return outcome;
+}
+
+// "fold 0.12 ms, round 1 in place 2.10 ms, round 2 messages 9.80 ms".
+std::string roundsLine(const Result& r) {
+    std::string rounds;
+    for (int k = 0; k < kMaxRounds; ++k)
+        if (!r.roundMs[k].empty())
+            rounds += fmt(rounds.empty() ? "" : ", ", k == 0 ? "fold" : fmt("round ", k), " ",
+                          roundPathName(r.roundPaths[k]), " ",
+                          fmt(std::round(median(r.roundMs[k]) * 1000) / 1000), " ms");
+    return rounds;
+}
+
+Json resultJson(const BenchOptions& o, const Result& r, const Links& links, BlendOp op, int ranks,
+                const SharedFrames* shared, const IcetOutcome& icet) {
+    Json j = {{"median_ms", r.medianMs},
+              {"p95_ms", r.p95Ms},
+              {"bytes_per_rank", r.bytesPerRank},
+              {"ideal_ms", links.idealMs},
+              {"phases", r.phases},
+              {"frame_ms", r.frameMs},
+              {"strategy", r.name},
+              {"ranks", ranks},
+              {"width", o.width},
+              {"height", o.height},
+              {"format", o.format},
+              {"op", blendOpName(op)},
+              {"depth", o.depth},
+              {"fill", o.from.empty() ? o.fill : "from"},
+              {"latency_us", links.latency * 1e6},
+              {"bandwidth_gbs", links.bandwidth / 1e9},
+              {"blend_mpix_s", links.blendRate / 1e6},
+              {"shared", shared ? shared->localCount() : 0},
+              {"half_messages", o.halfMessages}};
+    if (r.checked) j["check"] = {{"passed", r.checkPassed}, {"error", r.checkError}};
+    Json rounds = Json::array();
+    for (int k = 0; k < kMaxRounds; ++k)
+        if (!r.roundMs[k].empty())
+            rounds.push_back({{"index", k},
+                              {"path", roundPathName(r.roundPaths[k])},
+                              {"median_ms", median(r.roundMs[k])}});
+    j["rounds"] = rounds;
+    if (!icet.json.is_null()) {
+        j["icet"] = icet.json;
+        j["ratio_vs_icet"] = r.medianMs / icet.medianMs;
+    }
+    return j;
+}
+
+// 5. The table on stdout and --json, on rank 0; the exit code (a failed check: 1) on every rank.
+int report(const BenchOptions& o, const Communicator& comm, const std::vector<Result>& results,
+           const Links& links, BlendOp op, const SharedFrames* shared, const IcetOutcome& icet) {
+    const int P = comm.size();
+    int exitCode = icet.failed ? 1 : 0;
+    if (comm.rank() == 0) {
         std::printf(
             "kdswap bench composite: P=%d %dx%d %s%s op=%s fill=%s active-rects=%d rle=%d "
             "lz4=%d half-messages=%d frames=%d kernel=%s shared=%s\n",
@@ -503,7 +584,7 @@ int benchComposite(const BenchOptions& o) {
             o.halfMessages, o.frames, blendKernelName(),
             shared ? fmt(shared->localCount(), "/", P, " ranks on this node").c_str() : "off");
         std::printf("ping-pong: latency %.2f us, bandwidth %.2f GB/s; blend %.0f Mpix/s\n",
-                    latency * 1e6, bandwidth / 1e9, blendRate / 1e6);
+                    links.latency * 1e6, links.bandwidth / 1e9, links.blendRate / 1e6);
         std::printf("%-16s %9s %9s %12s %8s %8s %8s %8s %9s\n", "strategy", "median_ms", "p95_ms",
                     "bytes/rank", "blend", "encode", "comm", "gather", "ideal_ms");
         for (const Result& r : results) {
@@ -511,20 +592,12 @@ int benchComposite(const BenchOptions& o) {
                         r.name.c_str(), r.medianMs, r.p95Ms, r.bytesPerRank,
                         r.phases["blend"].get<double>(), r.phases["encode"].get<double>(),
                         r.phases["communicate"].get<double>(), r.phases["gather"].get<double>(),
-                        idealMs,
+                        links.idealMs,
                         r.checked ? (r.checkPassed ? "  check ok" : "  CHECK FAILED") : "");
-            std::string rounds;
-            for (int k = 0; k < kMaxRounds; ++k)
-                if (!r.roundMs[k].empty())
-                    rounds += fmt(rounds.empty() ? "" : ", ", k == 0 ? "fold" : fmt("round ", k),
-                                  " ", roundPathName(r.roundPaths[k]), " ",
-                                  fmt(std::round(median(r.roundMs[k]) * 1000) / 1000), " ms");
-            std::printf("%-16s %s (median of the slowest rank)\n", "", rounds.c_str());
-#ifdef KDSWAP_WITH_ICET
-            if (icetMs > 0)
-                std::printf("%-16s kdswap/IceT %.2f%s\n", "", r.medianMs / icetMs,
-                            icetJson.contains("check") ? "  (IceT check ok)" : "");
-#endif
+            std::printf("%-16s %s (median of the slowest rank)\n", "", roundsLine(r).c_str());
+            if (icet.medianMs > 0)
+                std::printf("%-16s kdswap/IceT %.2f%s\n", "", r.medianMs / icet.medianMs,
+                            icet.json.contains("check") ? "  (IceT check ok)" : "");
             if (r.checked && !r.checkPassed) {
                 logError(fmt("--check: ", r.name, " differs from the serial reference by ",
                              r.checkError, " (bound ", r.checkBound, ")"));
@@ -532,45 +605,12 @@ int benchComposite(const BenchOptions& o) {
             }
         }
         if (!o.json.empty()) {
-            auto one = [&](const Result& r) {
-                Json j = {{"median_ms", r.medianMs},
-                          {"p95_ms", r.p95Ms},
-                          {"bytes_per_rank", r.bytesPerRank},
-                          {"ideal_ms", idealMs},
-                          {"phases", r.phases},
-                          {"frame_ms", r.frameMs},
-                          {"strategy", r.name},
-                          {"ranks", P},
-                          {"width", o.width},
-                          {"height", o.height},
-                          {"format", o.format},
-                          {"op", blendOpName(op)},
-                          {"depth", o.depth},
-                          {"fill", o.from.empty() ? o.fill : "from"},
-                          {"latency_us", latency * 1e6},
-                          {"bandwidth_gbs", bandwidth / 1e9},
-                          {"blend_mpix_s", blendRate / 1e6},
-                          {"shared", shared ? shared->localCount() : 0},
-                          {"half_messages", o.halfMessages}};
-                if (r.checked) j["check"] = {{"passed", r.checkPassed}, {"error", r.checkError}};
-                Json rounds = Json::array();
-                for (int k = 0; k < kMaxRounds; ++k)
-                    if (!r.roundMs[k].empty())
-                        rounds.push_back({{"index", k},
-                                          {"path", roundPathName(r.roundPaths[k])},
-                                          {"median_ms", median(r.roundMs[k])}});
-                j["rounds"] = rounds;
-                if (!icetJson.is_null()) {
-                    j["icet"] = icetJson;
-                    j["ratio_vs_icet"] = r.medianMs / icetJson["median_ms"].get<double>();
-                }
-                return j;
-            };
             Json out;
             if (results.size() == 1) {
-                out = one(results[0]);
+                out = resultJson(o, results[0], links, op, P, shared, icet);
             } else {
-                for (const Result& r : results) out[r.name] = one(r);
+                for (const Result& r : results)
+                    out[r.name] = resultJson(o, r, links, op, P, shared, icet);
             }
             std::ofstream f(o.json);
             f << out.dump(2) << "\n";
@@ -582,6 +622,30 @@ int benchComposite(const BenchOptions& o) {
     }
     comm.broadcast(&exitCode, sizeof exitCode, 0);
     return exitCode;
+}
+
+int benchComposite(const BenchOptions& o) {
+    const Communicator comm(MPI_COMM_WORLD);
+    const PixelFormat format = parseFormat(o.format);
+    const BlendOp op = parseOp(o.op);
+    const std::vector<Strategy> strategies = parseStrategies(o.strategy);
+    const BenchInput in = makeInput(o, comm, format);
+    Frame work = in.original;
+    std::unique_ptr<SharedFrames> shared;
+    if (o.shared && !o.rle && !o.lz4)
+        shared = std::make_unique<SharedFrames>(comm, work, o.nodeSize);
+    const Links links = measureLinks(o, comm, format, op);
+    const Workspace ws{in, work, shared.get()};
+    std::vector<Result> results;
+    Frame serialReference;  // rank 0, with --check: what every compositor must produce
+    for (const Strategy s : strategies) {
+        const CompositeOptions co = compositeOptions(o, s, op, shared.get());
+        Result res = timeStrategy(o, comm, ws, co);
+        if (o.check) checkStrategy(o, comm, ws, co, res, serialReference);
+        results.push_back(std::move(res));
+    }
+    const IcetOutcome icet = compareWithIcet(o, comm, in, serialReference);
+    return report(o, comm, results, links, op, shared.get(), icet);
 }
 
 }  // namespace
@@ -652,21 +716,6 @@ int runBench(int argc, char** argv) {
         if (o.nodeSize < 0)
             throw Error(
                 fmt("--node-size ", o.nodeSize, ": expected 1 or more (0: the real nodes)"));
-        if (o.nodeSize > 0) {
-            // Pretend nodes live inside one real node (every rank must see every other).
-            MPI_Comm node;
-            MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node);
-            int nodeRanks = 0, worldRanks = 0;
-            MPI_Comm_size(node, &nodeRanks);
-            MPI_Comm_size(MPI_COMM_WORLD, &worldRanks);
-            MPI_Comm_free(&node);
-            int fewest = 0;
-            MPI_Allreduce(&nodeRanks, &fewest, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-            if (fewest != worldRanks)
-                throw Error(fmt("--node-size ", o.nodeSize,
-                                ": needs every rank on one machine (pretend nodes share its "
-                                "memory); on a cluster, leave it out"));
-        }
         if (o.vsIcet && parseOp(o.op) != BlendOp::Over)
             throw Error(fmt("--vs-icet: IceT composites with over only, not --op ", o.op));
 #ifndef KDSWAP_WITH_ICET
