@@ -37,7 +37,7 @@ struct Variant {
 
 std::vector<Variant> variantsFor(const std::string& which) {
     std::vector<Variant> out;
-    const auto both = [&](const std::string& name, std::function<void(RenderOptions&)> f) {
+    const auto both = [&](const std::string& name, const std::function<void(RenderOptions&)>& f) {
         for (RenderMethod m : {RenderMethod::Raycast, RenderMethod::Slice})
             out.push_back({fmt(methodName(m), " ", name), [m, f](RenderOptions& o) {
                                o.method = m;
@@ -127,6 +127,7 @@ int bench(int argc, char** argv) {
     }
     const std::vector<Variant> variants = variantsFor(which);
     std::vector<char*> renderArgv;
+    renderArgv.reserve(args.size());
     for (std::string& a : args) renderArgv.push_back(a.data());
     HostState host;
     const Setup setup = hostSetup(static_cast<int>(renderArgv.size()), renderArgv.data(), host);

@@ -105,6 +105,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         : ws_(std::move(socket)), impl_(impl), id_(id) {}
     int id() const { return id_; }
 
+    // The request by value: this session owns it while async_accept starts from it.
+    // NOLINTNEXTLINE(performance-unnecessary-value-param)
     void start(http::request<http::string_body> request) {
         ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
         // A transfer function may make a message long; beyond that the connection closes.

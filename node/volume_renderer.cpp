@@ -40,6 +40,11 @@ void setRenderThreads(int threads) {
 
 namespace {
 
+// GL takes a vertex attribute's offset into the bound buffer as a pointer.
+const void* bufferOffset(std::size_t bytes) {
+    return reinterpret_cast<const void*>(bytes);  // NOLINT(performance-no-int-to-ptr)
+}
+
 glm::vec3 v3(const glm::dvec3& v) { return glm::vec3(v); }
 
 // Texture units.
@@ -155,8 +160,7 @@ struct VolumeRenderer::Impl {
         const GLsizei stride = sizeof(SliceVertex);
         const auto attrib = [&](GLuint i, GLint n, std::size_t offset) {
             glEnableVertexAttribArray(i);
-            glVertexAttribPointer(i, n, GL_FLOAT, GL_FALSE, stride,
-                                  reinterpret_cast<const void*>(offset));
+            glVertexAttribPointer(i, n, GL_FLOAT, GL_FALSE, stride, bufferOffset(offset));
         };
         attrib(0, 2, offsetof(SliceVertex, position));
         attrib(1, 1, offsetof(SliceVertex, depth));
@@ -221,10 +225,10 @@ struct VolumeRenderer::Impl {
         glBindBuffer(GL_ARRAY_BUFFER, proxyVbo);
         glEnableVertexAttribArray(0);
         glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(ProxyVertex),
-                              reinterpret_cast<const void*>(offsetof(ProxyVertex, position)));
+                              bufferOffset(offsetof(ProxyVertex, position)));
         glEnableVertexAttribArray(1);
         glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, sizeof(ProxyVertex),
-                              reinterpret_cast<const void*>(offsetof(ProxyVertex, depth)));
+                              bufferOffset(offsetof(ProxyVertex, depth)));
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_CULL_FACE);
         glPixelStorei(GL_UNPACK_ALIGNMENT, 1);

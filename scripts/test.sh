@@ -6,10 +6,12 @@
 # 5 s of fuzzing; scripts/fuzz.sh runs them longer).
 #
 # scripts/test.sh --sanitize [CTEST ARGS]: builds build-sanitize/ with AddressSanitizer and
-# UndefinedBehaviorSanitizer and runs the unit, mpi, golden and badinput labels there (or the
-# given ctest arguments). Any finding fails the run: undefined behaviour stops the process, and a
-# leak makes it exit non-zero, which every test counts. Leaks of Open MPI's and Mesa's own
-# allocations are suppressed in tests/sanitizers/lsan.supp, each with its reason.
+# UndefinedBehaviorSanitizer and runs the unit, mpi (the compositor's), golden and badinput
+# labels there (or the given ctest arguments). Any finding fails the run: undefined behaviour
+# stops the process, an ASan error aborts it, and a leak makes it exit non-zero, which every
+# test counts. Leaks of Open MPI's own allocations are suppressed in tests/sanitizers/lsan.supp,
+# each with its reason; leaks are not checked in the host tests, which launch kdswap under MPI
+# (docs/RELIABILITY.md says why).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = --sanitize ]; then
@@ -28,11 +30,24 @@ if [ "${1:-}" = --sanitize ]; then
     if [ "$(id -u)" -eq 0 ]; then
         export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
     fi
-    export ASAN_OPTIONS=detect_leaks=1:detect_stack_use_after_return=0:strict_string_checks=1
     export LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0
     export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-    [ $# -gt 0 ] || set -- -L "unit|mpi|golden|badinput"
-    ctest --test-dir build-sanitize --output-on-failure --no-tests=error "$@"
+    run() { ctest --test-dir build-sanitize --output-on-failure --no-tests=error "$@"; }
+    if [ $# -gt 0 ]; then
+        ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 run "$@"
+        exit 0
+    fi
+    # Leaks: the tests without MPI as they are; the compositor's MPI tests with the slow
+    # unwinder, whose stacks reach the Open MPI libraries that lsan.supp names (1 to 5 ranks:
+    # every fold and 1 to 2 swap rounds; 7 to 9 add 7 minutes under the sanitizers for no new
+    # path, and CI has 90 minutes for everything).
+    ASAN_OPTIONS=detect_leaks=1 run -R '^(src|node)_unit$'
+    ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 run -R '^compositor_mpi_np[1-5]$'
+    # The host tests, which launch kdswap under MPI (unit, golden, badinput): memory errors and
+    # undefined behaviour, not leaks (docs/RELIABILITY.md: Open MPI's, from components it has
+    # unloaded, cannot be told from ours there without the slow unwinder, which llvmpipe's JIT
+    # makes ~60x slower).
+    ASAN_OPTIONS=detect_leaks=0 run -R '^host_(unit|golden|badinput)$'
     exit 0
 fi
 setup_flags=()

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
@@ -161,7 +162,7 @@ std::vector<png_byte> rgb8(const Image& image, const glm::vec3& background,
             const glm::vec4 c = image.at(x, y);
             for (int k = 0; k < 3; ++k) {
                 const float v = std::clamp(c[k] + (1.0f - c.a) * background[k], 0.0f, 1.0f);
-                row[3 * x + k] = static_cast<png_byte>(v * 255.0f + 0.5f);
+                row[3 * x + k] = static_cast<png_byte>(std::lround(v * 255.0f));
             }
         }
     }

@@ -28,7 +28,7 @@ std::vector<double> gaussianKernel(double factor) {
     const double sigma = 0.5 * factor;
     double sum = 0.0;
     for (int k = -radius; k <= radius; ++k)
-        sum += g[static_cast<std::size_t>(k + radius)] = std::exp(-k * k / (2.0 * sigma * sigma));
+        sum += g[k + radius] = std::exp(-k * k / (2.0 * sigma * sigma));
     for (double& w : g) w /= sum;
     return g;
 }
@@ -99,8 +99,7 @@ AxisMatrix buildAxis(double lo, double hi, int count, int n, int srcLo, int srcH
         // out_j = Σ_m c_m · g[i0+m],  g[s] = Σ_k w_k · v[s+k]  (v extended beyond the edges).
         for (int mi = 0; mi < 4; ++mi) {
             if (c[mi] == 0.0) continue;
-            for (int k = -radius; k <= radius; ++k)
-                add(i0 + mi - 1 + k, c[mi] * gauss[static_cast<std::size_t>(k + radius)]);
+            for (int k = -radius; k <= radius; ++k) add(i0 + mi - 1 + k, c[mi] * gauss[k + radius]);
         }
         // Exactly-zero weights are dropped so a NaN voxel spreads only where it contributes.
         for (int i = 0; i < srcHi - srcLo; ++i) {
@@ -324,7 +323,7 @@ VolumeRegion lowPass(const VolumeRegion& region, glm::ivec3 volumeDims, glm::dve
                     glm::ivec3 q = region.box.lo + glm::ivec3(x, y, z);
                     double s = 0.0;
                     for (int k = -radius; k <= radius; ++k)
-                        extendAntisymmetric(q[a] + k, g[static_cast<std::size_t>(k + radius)], n,
+                        extendAntisymmetric(q[a] + k, g[k + radius], n,
                                             [&](int i, double w) { s += w * voxel(q, i); });
                     out.values[(static_cast<std::size_t>(z) * e.y + y) * e.x + x] =
                         static_cast<float>(s);

@@ -251,7 +251,7 @@ TEST(ControlStdin, BadMessagesGetErrorsAndChangeNothing) {
     };
     std::vector<std::string> commands;
     for (const Bad& b : bad) commands.push_back(b.message);
-    commands.push_back(R"({"id": "after", "cmd": "save", "file": "after.exr"})");
+    commands.emplace_back(R"({"id": "after", "cmd": "save", "file": "after.exr"})");
     const RunResult r = runControl(dir, commands, "");
     ASSERT_EQ(r.status, 0) << r.output;  // input ended: the session ends cleanly
     EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
@@ -301,7 +301,7 @@ class Client {
         for (;;) {
             const auto nl = buffer_.find('\n');
             if (nl != std::string::npos) {
-                const std::string line = buffer_.substr(0, nl);
+                std::string line = buffer_.substr(0, nl);
                 buffer_.erase(0, nl + 1);
                 return line;
             }

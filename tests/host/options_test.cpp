@@ -95,7 +95,7 @@ TEST(UnitOptions, SceneFileWithFlagOverrides) {
 }
 
 TEST(UnitOptions, BadFlagsNameTheFlag) {
-    auto message = [](std::vector<std::string> args) {
+    auto message = [](const std::vector<std::string>& args) {
         try {
             parse(args);
         } catch (const Error& e) {
@@ -328,7 +328,7 @@ TEST(UnitStyleOptions, EveryStyleFlagParses) {
 // A scene setting every method, style and clip field, in both the short (bool) and the object
 // forms where there are two.
 std::string styleScene(const std::string& dir) {
-    const std::string path = dir + "/style.json";
+    std::string path = dir + "/style.json";
     test::writeText(path, R"({
         "volume": {"path": "sphere", "style": {
             "projection": "minip", "shading": "phong",

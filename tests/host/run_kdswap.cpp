@@ -62,7 +62,7 @@ RunResult runKdswap(int np, const std::string& args, int timeoutSeconds) {
 }
 
 std::string freshDir(const std::string& name) {
-    const std::string dir = std::string(KDSWAP_TEST_TMP) + "/" + name;
+    std::string dir = std::string(KDSWAP_TEST_TMP) + "/" + name;
     std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
     return dir;
 }

@@ -75,6 +75,7 @@ TEST(FrameMessage, RoundTripKeepsEveryFieldAndTable) {
     const FrameMessage m = richMessage();
     const FrameMessage d = decodeFrame(encodeFrame(m));
     // RenderParams travels as its bytes: the decoded copy is the same object representation.
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): bytes sent and received, padding too
     EXPECT_EQ(std::memcmp(&d.params, &m.params, sizeof(RenderParams)), 0);
     // And field by field, for a readable failure.
     EXPECT_EQ(d.params.frame, 17);
@@ -204,6 +205,7 @@ TEST(FrameMessage, FusedLayersAndTheirTablesRoundTrip) {
     m.params.layers[0].style.gradientOpacity = true;
     m.gradientTables = {std::vector<float>(GradientOpacity::kTableSize, 0.2f), {}, {}};
     const FrameMessage d = decodeFrame(encodeFrame(m));
+    // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): bytes sent and received, padding too
     EXPECT_EQ(std::memcmp(&d.params, &m.params, sizeof(RenderParams)), 0);
     EXPECT_EQ(d.params.timeStep[1], 7);
     EXPECT_EQ(d.layerTables, m.layerTables);
@@ -244,6 +246,7 @@ TEST(FrameMessage, UnchangedTablesTravelAsTheirSlotAndDecodeAsBefore) {
     TableCache sent, received;
     const std::vector<char> first = encodeFrame(m, &sent);
     const auto same = [](const FrameMessage& a, const FrameMessage& b) {
+        // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison): the params travel as bytes
         return std::memcmp(&a.params, &b.params, sizeof(RenderParams)) == 0 &&
                a.transferTable == b.transferTable &&
                a.gradientOpacity.table == b.gradientOpacity.table && a.layerTables == b.layerTables;

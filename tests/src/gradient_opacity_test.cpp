@@ -29,7 +29,7 @@ struct TmpDir {
         std::filesystem::remove_all(path, ignored);
     }
     std::string file(const std::string& name, const std::string& text) const {
-        const std::string p = path + "/" + name;
+        std::string p = path + "/" + name;
         std::ofstream(p) << text;
         return p;
     }

@@ -13,7 +13,7 @@ namespace kdswap {
 namespace {
 
 std::string write(const std::string& name, const std::string& text) {
-    const std::string path = std::string(KDSWAP_TEST_TMP) + "/" + name;
+    std::string path = std::string(KDSWAP_TEST_TMP) + "/" + name;
     std::ofstream(path) << text;
     return path;
 }

@@ -226,7 +226,7 @@ std::vector<glm::dvec2> samplePairs(unsigned seed, int count, double s0) {
     for (int k = 0; k < count; ++k) {
         double f = unit(rng), b = unit(rng);
         if (k % 3 == 0) b = std::clamp(f + 0.02 * (unit(rng) - 0.5), 0.0, 1.0);  // short ones
-        pairs.push_back({f, b});
+        pairs.emplace_back(f, b);
     }
     // Densely over the bins around the kink, where the error peaks.
     const int k0 = static_cast<int>(s0 / kBin);
@@ -234,7 +234,7 @@ std::vector<glm::dvec2> samplePairs(unsigned seed, int count, double s0) {
         for (int cj = k0 - 1; cj <= k0 + 1; ++cj)
             for (int p = 0; p < 10; ++p)
                 for (int q = 0; q < 10; ++q)
-                    pairs.push_back({(ci + p / 10.0) * kBin, (cj + q / 10.0) * kBin});
+                    pairs.emplace_back((ci + p / 10.0) * kBin, (cj + q / 10.0) * kBin);
     return pairs;
 }
 
