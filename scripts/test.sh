@@ -14,6 +14,11 @@
 # (docs/RELIABILITY.md says why).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# MPI tests oversubscribe this machine's cores; as root, mpirun needs leave.
+export OMPI_MCA_rmaps_base_oversubscribe=1
+if [ "$(id -u)" -eq 0 ]; then
+    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+fi
 if [ "${1:-}" = --sanitize ]; then
     shift
     scripts/setup.sh
@@ -25,10 +30,6 @@ if [ "${1:-}" = --sanitize ]; then
         grep -E "error" build-sanitize/build.log | head -20 >&2
         echo "test.sh: the sanitizer build failed (build-sanitize/build.log)" >&2
         exit 1
-    fi
-    export OMPI_MCA_rmaps_base_oversubscribe=1
-    if [ "$(id -u)" -eq 0 ]; then
-        export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
     fi
     export LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0
     export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
@@ -54,10 +55,6 @@ setup_flags=()
 [ -n "${KDSWAP_SANITIZE:-}" ] && setup_flags+=(--sanitize "$KDSWAP_SANITIZE")
 [ -n "${CI:-}" ] && setup_flags+=(--werror)
 scripts/setup.sh "${setup_flags[@]}"
-export OMPI_MCA_rmaps_base_oversubscribe=1
-if [ "$(id -u)" -eq 0 ]; then
-    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-fi
 cd build
 # No tests selected (a label typo, BUILD_TESTING=OFF) is a failure, not a pass.
 ctest --output-on-failure --no-tests=error "$@"
