@@ -27,14 +27,15 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
-#include <sstream>
 
+#include "compositor/agreement.h"
 #include "compositor/blend_rate.h"
 #include "compositor/compositor.h"
 #include "compositor/frame_convert.h"
 #include "compositor/gather.h"
 #include "compositor/pixel_kernels.h"
 #include "compositor/strategies.h"
+#include "host/parse_helpers.h"
 #include "src/kd_tree.h"
 #include "src/log.h"
 #include "src/statistics.h"
@@ -64,20 +65,6 @@ struct BenchOptions {
     int bandKib = 256;  // raw messages in up to 4 bands of at least this many KiB
     int width = 512, height = 512;
 };
-
-std::vector<double> numbers(const std::string& text, const char* flag, std::size_t count) {
-    std::vector<double> v;
-    std::stringstream in(text);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-        char* end = nullptr;
-        v.push_back(std::strtod(item.c_str(), &end));
-        if (item.empty() || *end) v.clear(), v.resize(count + 1);
-    }
-    if (v.size() != count)
-        throw Error(fmt(flag, " '", text, "': expected ", count, " comma-separated numbers"));
-    return v;
-}
 
 PixelFormat parseFormat(const std::string& s) {
     if (s == "rgba8") return PixelFormat::Rgba8;
@@ -116,8 +103,12 @@ glm::vec4 coveredPixel(const BenchOptions& o, const glm::vec3& colour, float alp
 // (coveredPixel), depth = view depth of the entry point.
 Image kdImage(const BenchOptions& o, int rank, int ranks, Rect& active, std::vector<int>& order,
               std::vector<std::pair<int, int>>& folds) {
-    const auto d = numbers(o.volumeDims, "--volume-dims", 3);
-    const auto ang = numbers(o.camera, "--camera", 2);
+    const auto d = parseNumbers(o.volumeDims, "--volume-dims", 3, "three integers X,Y,Z >= 1");
+    const auto ang = parseNumbers(o.camera, "--camera", 2, "two angles azimuth,elevation");
+    for (double v : d)
+        if (v < 1 || v != std::floor(v) || v > 65536)
+            throw Error(
+                fmt("--volume-dims '", o.volumeDims, "': expected three integers X,Y,Z >= 1"));
     const glm::ivec3 dims{static_cast<int>(d[0]), static_cast<int>(d[1]), static_cast<int>(d[2])};
     const KdTree tree(dims, ranks);
     const Box3d world{glm::dvec3(0.0), glm::dvec3(dims - 1)};
@@ -284,8 +275,8 @@ struct BenchInput {
     std::vector<std::pair<int, int>> folds;
 };
 
-// 1. This rank's image and the visibility order.
-BenchInput makeInput(const BenchOptions& o, const Communicator& comm, PixelFormat format) {
+// The rank's own input, as makeInput describes; throws on bad input.
+BenchInput readInput(const BenchOptions& o, const Communicator& comm, PixelFormat format) {
     const int P = comm.size(), me = comm.rank();
     BenchInput in;
     Rect active;
@@ -301,6 +292,22 @@ BenchInput makeInput(const BenchOptions& o, const Communicator& comm, PixelForma
     else
         throw Error(fmt("--fill '", o.fill, "': expected kd or dense"));
     in.original = toFrame(source, active, format, o.depth);
+    return in;
+}
+
+// 1. This rank's image and the visibility order. The ranks agree on the outcome (a dump can be
+// missing on one rank only): on a failure rank 0 prints the first one, and every rank gets
+// nothing.
+std::optional<BenchInput> makeInput(const BenchOptions& o, const Communicator& comm,
+                                    PixelFormat format) {
+    std::string failure;
+    std::optional<BenchInput> in;
+    try {
+        in = readInput(o, comm, format);
+    } catch (const Error& e) {
+        failure = e.what();
+    }
+    if (!agreeOnSuccess(comm, 0, failure)) in.reset();
     return in;
 }
 
@@ -629,7 +636,9 @@ int benchComposite(const BenchOptions& o) {
     const PixelFormat format = parseFormat(o.format);
     const BlendOp op = parseOp(o.op);
     const std::vector<Strategy> strategies = parseStrategies(o.strategy);
-    const BenchInput in = makeInput(o, comm, format);
+    const std::optional<BenchInput> input = makeInput(o, comm, format);
+    if (!input) return 1;
+    const BenchInput& in = *input;
     Frame work = in.original;
     std::unique_ptr<SharedFrames> shared;
     if (o.shared && !o.rle && !o.lz4)
@@ -726,8 +735,10 @@ int runBench(int argc, char** argv) {
 #endif
         code = benchComposite(o);
     } catch (const Error& e) {
-        // Every rank parses the same arguments, so every rank fails alike here.
-        logError(e.what());
+        // Every rank parses the same arguments and flags, so every rank fails alike here, and
+        // one of them says so; a failure one rank alone can have (its input) is agreed in
+        // makeInput.
+        if (rank == 0) logError(e.what());
         code = 1;
     }
     MPI_Finalize();

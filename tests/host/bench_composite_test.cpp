@@ -2,6 +2,7 @@
 // serial reference (--check fails the run otherwise), the JSON holding the documented keys.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -9,6 +10,25 @@
 
 namespace kdswap::test {
 namespace {
+
+// The failure contract of bad input (as bad_input_test.cpp's): exit code 1 from every rank
+// within 30 s and exactly one error line, naming the flag and what was expected.
+void expectBadFlag(int ranks, const std::string& args, const std::string& needle) {
+    const RunResult r = runKdswap(ranks, "bench composite " + args, 30);
+    SCOPED_TRACE(args + ": " + r.output);
+    EXPECT_NE(r.status, 124) << "timed out: a rank is blocked";
+    ASSERT_EQ(r.rankCodes.size(), static_cast<std::size_t>(ranks));
+    for (int rank = 0; rank < ranks; ++rank)
+        EXPECT_EQ(r.rankCodes[rank], 1) << "rank " << rank << " (-1: it never reported)";
+    EXPECT_LT(r.seconds, 30.0);
+    std::size_t lines = 0;
+    for (std::size_t p = r.output.find("error: "); p != std::string::npos;
+         p = r.output.find("error: ", p + 1))
+        ++lines;
+    EXPECT_EQ(lines, 1u);
+    EXPECT_NE(r.output.find(needle), std::string::npos)
+        << "expected the message to name " << needle;
+}
 
 TEST(UnitBenchComposite, AllStrategiesCheckAndWriteJson) {
     const std::string dir = freshDir("bench_composite");
@@ -51,6 +71,18 @@ TEST(UnitBenchComposite, FromARendersDumpedImages) {
         runKdswap(3, "bench composite --from " + dir + " --format rgba32f --frames 2 --check");
     ASSERT_EQ(bench.status, 0) << bench.output;
     EXPECT_NE(bench.output.find("check ok"), std::string::npos) << bench.output;
+}
+
+// A dump only one rank lacks: that rank fails alone while the others read theirs, and the
+// ranks agree before any collective, so every rank ends with one line naming the file.
+TEST(BadInputBenchComposite, ADumpMissingOnOneRankEndsEveryRank) {
+    const std::string dir = freshDir("bench_from_missing");
+    const RunResult render =
+        runKdswap(4, "render --volume sphere:32 --size 96x64 --quiet --dump-images " + dir +
+                         " --out " + dir + "/frame.png");
+    ASSERT_EQ(render.status, 0) << render.output;
+    ASSERT_EQ(std::remove((dir + "/rank_2.exr").c_str()), 0);
+    expectBadFlag(3, "--from " + dir + " --format rgba32f --frames 2", "rank_2.exr");
 }
 
 // The transports: frames in the machine's shared window (every round in place), pretend
@@ -116,22 +148,23 @@ TEST(UnitBenchComposite, EveryOpChecksAndSaysWhichRan) {
 }
 
 TEST(BadInputBenchComposite, UnknownOpIsOneLine) {
-    const RunResult r = runKdswap(1, "bench composite --op mean");
-    EXPECT_NE(r.status, 0);
-    EXPECT_NE(r.output.find("--op 'mean': expected over, max, min or sum"), std::string::npos)
-        << r.output;
+    expectBadFlag(1, "--op mean", "--op 'mean': expected over, max, min or sum");
 }
 
 TEST(BadInputBenchComposite, NegativeNodeSizeIsOneLine) {
-    const RunResult r = runKdswap(2, "bench composite --node-size -1");
-    EXPECT_NE(r.status, 0);
-    EXPECT_NE(r.output.find("--node-size -1: expected 1 or more"), std::string::npos) << r.output;
+    expectBadFlag(2, "--node-size -1", "--node-size -1: expected 1 or more");
 }
 
 TEST(BadInputBenchComposite, UnknownFormatIsOneLine) {
-    const RunResult r = runKdswap(1, "bench composite --format rgb9");
-    EXPECT_NE(r.status, 0);
-    EXPECT_NE(r.output.find("--format 'rgb9'"), std::string::npos) << r.output;
+    expectBadFlag(1, "--format rgb9", "--format 'rgb9'");
+}
+
+// The numeric lists go through the same parser as render's flags (host/parse_helpers).
+TEST(BadInputBenchComposite, MalformedNumberListsAreOneLine) {
+    expectBadFlag(2, "--volume-dims 64,64", "--volume-dims '64,64': expected three integers");
+    expectBadFlag(2, "--volume-dims 64,64.5,64", "--volume-dims '64,64.5,64': expected three");
+    expectBadFlag(2, "--camera 30,1e400", "--camera '30,1e400': expected two angles");
+    expectBadFlag(2, "--camera 30,", "--camera '30,': expected two angles");
 }
 
 }  // namespace
