@@ -26,6 +26,18 @@ Communicator::Communicator(MPI_Comm comm) : comm_(comm) {
     KDSWAP_MPI(MPI_Comm_size(comm_, &size_));
 }
 
+MPI_Comm NodeCommunicator::split(const Communicator& parent) {
+    MPI_Comm node = MPI_COMM_NULL;
+    KDSWAP_MPI(MPI_Comm_split_type(parent.handle(), MPI_COMM_TYPE_SHARED, parent.rank(),
+                                   MPI_INFO_NULL, &node));
+    return node;
+}
+
+NodeCommunicator::NodeCommunicator(const Communicator& parent)
+    : handle_(split(parent)), comm_(handle_) {}
+
+NodeCommunicator::~NodeCommunicator() { MPI_Comm_free(&handle_); }
+
 namespace {
 int byteCount(std::size_t bytes) {
     KDSWAP_CHECK_LE(bytes, static_cast<std::size_t>(INT_MAX));

@@ -100,4 +100,21 @@ class Communicator {
     int size_ = 1;
 };
 
+// The ranks of `parent` that share this process's node (MPI_COMM_TYPE_SHARED), in the parent's
+// rank order: a communicator this object made and frees. Collective over `parent`.
+class NodeCommunicator {
+  public:
+    explicit NodeCommunicator(const Communicator& parent);
+    ~NodeCommunicator();
+    NodeCommunicator(const NodeCommunicator&) = delete;
+    NodeCommunicator& operator=(const NodeCommunicator&) = delete;
+
+    const Communicator& comm() const { return comm_; }
+
+  private:
+    static MPI_Comm split(const Communicator& parent);
+    MPI_Comm handle_;
+    Communicator comm_;
+};
+
 }  // namespace kdswap::comp

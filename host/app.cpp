@@ -10,6 +10,7 @@
 #include <stdlib.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -114,18 +115,16 @@ int run(int argc, char** argv) {
                               &renderHandle));
     std::optional<comp::Communicator> renderComm;
     std::unique_ptr<node::RenderRank> rank;
-    std::string failure;
+    const auto loadStarted = std::chrono::steady_clock::now();
     if (isRenderRank) {
         renderComm.emplace(renderHandle);
         node::setRenderThreads(std::max(1, usableCores() / localRenderRanks(renderHandle)));
-        try {
-            rank = std::make_unique<node::RenderRank>(*renderComm, setup.brick);
-        } catch (const Error& e) {
-            failure = e.what();
-        }
     }
     int exitCode = 1;
-    if (comp::agreeOnSuccess(world, kHost, failure)) {
+    if (node::makeRenderRank(world, kHost, renderComm ? &*renderComm : nullptr, rank,
+                             setup.brick)) {
+        const double loadSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - loadStarted).count();
         std::vector<VolumeData> data =
             node::summarizeVolumes(world, kHost, rank.get(), setup.brick);
         const int volumes = static_cast<int>(data.size());
@@ -147,6 +146,7 @@ int run(int argc, char** argv) {
                 session.host = std::move(host);
                 session.data = std::move(data);
                 session.brick = setup.brick;
+                session.loadSeconds = loadSeconds;
                 // Batch frames, or the commands of a control stream, the viewer or the window.
                 const RenderOptions& o = session.host.options;
                 if (o.serve)

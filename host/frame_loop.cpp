@@ -24,7 +24,8 @@ double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-std::string runMetadata(const HostState& s, int worldSize, int renderRanks) {
+std::string runMetadata(const Session& session, int worldSize, int renderRanks) {
+    const HostState& s = session.host;
     const RenderOptions& o = s.options;
     nlohmann::json meta = {
         {"ranks", worldSize},
@@ -39,6 +40,7 @@ std::string runMetadata(const HostState& s, int worldSize, int renderRanks) {
         {"classification", classificationName(o.classification)},
         {"projection", projectionName(o.style.projection)},
         {"shading", shadingName(o.style.shading)},
+        {"load_s", session.loadSeconds},
     };
     return meta.dump();
 }
@@ -292,10 +294,12 @@ bool loadScene(const comp::Communicator& world, Session& session, FrameSource& s
     FrameSource::Load load = source.takeLoad();
     std::string error;
     std::vector<VolumeData> data;
+    const auto started = Clock::now();
     if (node::loadBricks(world, kHost, localComm, local, load.brick, &error, &data)) {
         try {
             Scene scene = resolveScene(load.host, data);
-            session = Session{std::move(load.host), std::move(scene), std::move(data), load.brick};
+            session = Session{std::move(load.host), std::move(scene), std::move(data), load.brick,
+                              secondsSince(started)};
             source.loaded(session, {});
             return true;
         } catch (const Error& e) {
@@ -419,10 +423,11 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
     const std::string lastWrite = source.finish();
     if (exitCode == 0 && !lastWrite.empty()) *lastFailure = lastWrite;
     if (exitCode == 0 && lastWrite.empty()) {
-        logInfo(formatRunSummary(frames));
+        logInfo(fmt(formatRunSummary(frames), "; bricks loaded in ",
+                    std::round(session.loadSeconds * 100.0) / 100.0, " s"));
         if (!o.stats.empty()) {
             try {
-                writeStatsJson(o.stats, frames, runMetadata(host, world.size(), renderRanks));
+                writeStatsJson(o.stats, frames, runMetadata(session, world.size(), renderRanks));
             } catch (const Error& e) {
                 *lastFailure = e.what();
             }

@@ -51,6 +51,9 @@ struct Session {
     Scene scene;
     std::vector<VolumeData> data;
     node::BrickSetup brick;  // what the render ranks loaded
+    // The host's wall time for the last load of the bricks: every render rank opened, read,
+    // resampled and uploaded its bricks and all agreed (--stats "load_s").
+    double loadSeconds = 0.0;
 };
 
 class FrameSource;

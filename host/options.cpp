@@ -617,6 +617,17 @@ Command parseCommandLine(int argc, char** argv) {
     compare->add_option("--diff", compareOptions.diff, "Write |a - b| x gain to this PNG");
     compare->add_option("--diff-gain", compareOptions.diffGain, "Gain of --diff (10)");
 
+    // generate
+    CLI::App* generate = app.add_subcommand(
+        "generate", "Write a generated volume (marschner-lobb:N, sphere:N) to a raw or NIfTI file");
+    GenerateOptions generateOptions;
+    generate->add_option("spec", generateOptions.spec, "Generator, as --volume takes it")
+        ->required();
+    generate->add_option("out", generateOptions.out, "Output: .raw (any other name), .nii, .nii.gz")
+        ->required();
+    generate->add_option("--type", generateOptions.type,
+                         "Stored type: f32 (default), f64, u8 or u16 (v·255, v·65535)");
+
     // `render`'s words split by volume (host/volume_flags.h); the first list is parsed here.
     std::vector<std::vector<std::string>> segments(1);
     std::vector<std::string> words;
@@ -654,6 +665,11 @@ Command parseCommandLine(int argc, char** argv) {
                 fmt("--diff-gain ", compareOptions.diffGain, ": expected a positive number"));
         command.kind = CommandKind::Compare;
         command.compare = compareOptions;
+        return command;
+    }
+    if (generate->parsed()) {
+        command.kind = CommandKind::Generate;
+        command.generate = generateOptions;
         return command;
     }
     if (info->parsed()) {

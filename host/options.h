@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "host/compare.h"
+#include "host/generate.h"
 #include "src/camera.h"
 #include "src/image.h"
 #include "src/render_style.h"
@@ -134,13 +135,14 @@ struct InfoOptions {
     std::optional<RawLayout> raw;
 };
 
-enum class CommandKind { Render, Info, Compare, Exit };
+enum class CommandKind { Render, Info, Compare, Generate, Exit };
 
 struct Command {
     CommandKind kind = CommandKind::Exit;
     RenderOptions render;
     InfoOptions info;
     CompareOptions compare;
+    GenerateOptions generate;
     int exitCode = 0;         // for Exit (help, version)
     std::string exitMessage;  // printed by the host for Exit
 };

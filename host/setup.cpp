@@ -19,9 +19,9 @@ enum SetupTag : std::uint32_t { kTagStatus = 1, kTagExit, kTagBrick, kTagShared,
 int runInfo(const InfoOptions& o) {
     auto source = openVolume(o.volume, o.raw ? &*o.raw : nullptr);
     const VolumeInfo& info = source->info();
-    // The whole volume as floats, and a compressed file's decoded bytes beside it.
-    checkMemory(info.voxelCount() * 4 + source->wholeDecodeBytes(), defaultMemoryLimit(1),
-                info.path, "the whole volume (kdswap info reads every voxel)");
+    // The whole volume as floats, and a compressed file's decoder and slice beside it.
+    checkMemory(info.voxelCount() * 4 + source->bufferBytes(), defaultMemoryLimit(1), info.path,
+                "the whole volume (kdswap info reads every voxel)");
     const VolumeRegion all = source->read(info.indexBox());
     const ValueRange range = valueRange(all);
     std::printf("path:    %s\nformat:  %s\ndims:    %d %d %d\ntype:    %s\n", info.path.c_str(),
@@ -93,6 +93,11 @@ Setup hostSetup(int argc, char** argv, HostState& state) {
     if (command.kind == CommandKind::Compare) {
         setup.status = kSetupExit;
         setup.exitCode = runCompare(command.compare);
+        return setup;
+    }
+    if (command.kind == CommandKind::Generate) {
+        setup.status = kSetupExit;
+        setup.exitCode = runGenerate(command.generate);
         return setup;
     }
     if (command.kind == CommandKind::Info) {

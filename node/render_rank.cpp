@@ -15,6 +15,7 @@
 #include "compositor/agreement.h"
 #include "compositor/frame_convert.h"
 #include "compositor/gather.h"
+#include "node/brick_read.h"
 #include "node/occlusion.h"
 #include "node/volume_summary.h"
 #include "src/fault_injection.h"
@@ -145,9 +146,10 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
         previewLayout_ = textureLayout(brick_, grid_.dims, previewRes_);
     }
     // What the brick will hold, before any of it is allocated, per volume: the region read
-    // as floats (twice when a grid of its own low-passes it), a compressed file's decoded
-    // bytes, and per texel the resampled float (three steps with temporal enhancement, and
-    // their rates), the GL volume texture's copy and the gradient texture (4 + 4 + 8 bytes).
+    // as floats (twice when a grid of its own low-passes it), a compressed file's decoder
+    // and one decoded slice, and per texel the resampled float (three steps with temporal
+    // enhancement, and their rates), the GL volume texture's copy and the gradient texture (4 + 4 +
+    // 8 bytes).
     const auto texelsOf = [](const TextureLayout& l) {
         return static_cast<long long>(l.dims.x) * l.dims.y * l.dims.z;
     };
@@ -165,11 +167,36 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
             layer.read = bounding(layer.read,
                                   sourceRegion(layer.placed, previewLayout_, grid_, layer.label));
         bytes += layer.read.voxelCount() * (layer.onSceneGrid || layer.label ? 4 : 8) +
-                 layer.series->wholeDecodeBytes() + texels * (layer.temporal ? 28 : 16);
+                 readBufferBytes(*layer.series) + texels * (layer.temporal ? 28 : 16);
     }
     const long long limit =
         setup.maxMemory > 0 ? setup.maxMemory : defaultMemoryLimit(ranksOnThisNode());
-    checkMemory(bytes, limit, placed[0].path, "a render rank's brick");
+    // The reads below are collective (a compressed file is decoded once per node): the render
+    // ranks agree first that every one of them gets there.
+    std::string failure = faultPoint(logRank(), kLoadFault, 0);
+    try {
+        if (failure.empty()) checkMemory(bytes, limit, placed[0].path, "a render rank's brick");
+    } catch (const Error& e) {
+        failure = e.what();
+    }
+    if (comm_.allMin(failure.empty() ? 1 : 0) == 0) {
+        if (!failure.empty()) throw Error(failure);
+        throw PeerFailed();
+    }
+    // Every step the first frame shows (with temporal enhancement, its neighbours too), read
+    // and resampled by all render ranks alike before any GL work, which fails on one rank alone.
+    loading_ = true;
+    for (std::size_t i = 0; i < layers_.size(); ++i) {
+        Layer& layer = layers_[i];
+        const int step = setup.volumes[i].step;
+        if (step < 0 || step >= layer.series->steps()) continue;  // show() says so, below
+        resampled(layer, step);
+        if (layer.temporal) {
+            resampled(layer, std::max(step - 1, 0));
+            resampled(layer, std::min(step + 1, layer.series->steps() - 1));
+        }
+    }
+    loading_ = false;
     renderer_ = std::make_unique<VolumeRenderer>();
     if (setup.previewBricks) preview_ = std::make_unique<VolumeRenderer>();
     for (std::size_t i = 0; i < layers_.size(); ++i) {
@@ -236,8 +263,11 @@ std::vector<double> RenderRank::histogram(int i, double lo, double hi, int bins)
 const RenderRank::Texels& RenderRank::resampled(Layer& layer, int step) {
     const auto it = layer.steps.find(step);
     if (it != layer.steps.end()) return it->second;
+    // While loading, every render rank reads at once (compressed files decoded once a node);
+    // a step changed by a frame is read by each rank alone (its own stream).
     const VolumeRegion region =
-        layer.read.empty() ? VolumeRegion{} : layer.series->read(layer.read, step);
+        loading_ ? readRegion(comm_, *layer.series, layer.read, step)
+                 : (layer.read.empty() ? VolumeRegion{} : layer.series->read(layer.read, step));
     if (layer.onSceneGrid && layer.steps.empty())
         for (int z = brick_.owned.lo.z; z < brick_.owned.hi.z; ++z)
             for (int y = brick_.owned.lo.y; y < brick_.owned.hi.y; ++y)
@@ -249,7 +279,7 @@ const RenderRank::Texels& RenderRank::resampled(Layer& layer, int step) {
     };
     Texels texels;
     texels.full = onTexels(setup_.brickRes, layout_);
-    if (preview_) texels.preview = onTexels(previewRes_, previewLayout_);
+    if (setup_.previewBricks) texels.preview = onTexels(previewRes_, previewLayout_);
     return layer.steps.emplace(step, std::move(texels)).first->second;
 }
 
@@ -500,6 +530,26 @@ void FrameWatch::late(int report, const std::vector<int>& ranks) {
     world_.abort(1);
 }
 
+bool makeRenderRank(const comp::Communicator& world, int host, const comp::Communicator* renderComm,
+                    std::unique_ptr<RenderRank>& rank, const BrickSetup& setup, std::string mine,
+                    std::string* failure) {
+    if (renderComm) {
+        rank.reset();  // the old bricks go first: both at once might not fit
+        if (mine.empty()) {
+            try {
+                rank = std::make_unique<RenderRank>(*renderComm, setup);
+            } catch (const Error& e) {
+                mine = e.what();
+            } catch (const PeerFailed&) {
+                rank.reset();  // another render rank failed: its message is the one reported
+            }
+        }
+    }
+    const bool loaded = comp::agreeOnSuccess(world, host, mine, failure);
+    if (!loaded) rank.reset();
+    return loaded;
+}
+
 bool loadBricks(const comp::Communicator& world, int host, const comp::Communicator* renderComm,
                 std::unique_ptr<RenderRank>& rank, BrickSetup& setup, std::string* failure,
                 std::vector<VolumeSummary>* summary) {
@@ -512,17 +562,7 @@ bool loadBricks(const comp::Communicator& world, int host, const comp::Communica
     } catch (const Error& e) {
         mine = e.what();  // the same bytes everywhere: every rank fails alike
     }
-    if (renderComm) {
-        rank.reset();  // the old bricks go first: both at once might not fit
-        if (mine.empty()) {
-            try {
-                rank = std::make_unique<RenderRank>(*renderComm, setup);
-            } catch (const Error& e) {
-                mine = e.what();
-            }
-        }
-    }
-    if (!comp::agreeOnSuccess(world, host, mine, failure)) return false;
+    if (!makeRenderRank(world, host, renderComm, rank, setup, mine, failure)) return false;
     *summary = summarizeVolumes(world, host, rank.get(), setup);
     return true;
 }

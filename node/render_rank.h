@@ -69,11 +69,17 @@ struct PhaseHooks {
     std::function<void(int)> begun, after;
 };
 
+// What a render rank's constructor throws, instead of kdswap::Error, when another render rank
+// failed before the reads that all of them make together: this rank has no failure of its own
+// to report (makeRenderRank reports the others').
+struct PeerFailed {};
+
 class RenderRank {
   public:
     // Reads this rank's brick of every volume and its ghosts (render rank r of `renderComm`
     // owns leaf r of the k-d tree over the scene grid, src/scene_grid.h), resamples each onto
-    // the brick's texels and uploads them. Throws kdswap::Error.
+    // the brick's texels and uploads them. Collective over `renderComm` (node/brick_read.h).
+    // Throws kdswap::Error, or PeerFailed.
     RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup);
     // Leaf `leaf` of a k-d tree of `leafCount` leaves instead (benchmarks render every brick
     // of a decomposition in one process; such a rank only renders, it never composites).
@@ -146,6 +152,7 @@ class RenderRank {
         std::vector<std::uint8_t> labels;
     };
     const Texels& resampled(Layer& layer, int step);
+    bool loading_ = false;  // the constructor's reads: collective over comm_
     void show(int i, int step);
     std::vector<Layer> layers_;
     Brick brick_;
@@ -218,6 +225,13 @@ class FrameWatch {
     std::array<comp::Requests, kFrameReports> byReport_;
     int awaited_ = 0;
 };
+
+// Collective over `world`: the render ranks (`renderComm` given) drop `rank`'s bricks and load
+// `setup`'s (unless `mine`, a failure this rank already had, is set); all agree on success: the
+// host logs the first failure, or gets it in `failure` when given. False: no rank has bricks.
+bool makeRenderRank(const comp::Communicator& world, int host, const comp::Communicator* renderComm,
+                    std::unique_ptr<RenderRank>& rank, const BrickSetup& setup,
+                    std::string mine = {}, std::string* failure = nullptr);
 
 // FrameCommand::Load, on every rank of `world` alike after the frame message: the host's
 // `setup` reaches every rank (set there, read elsewhere); the render ranks (`renderComm` given)

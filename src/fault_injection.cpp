@@ -34,6 +34,7 @@ const Fault& fault() {
         }
         for (int p = 0; p < kPhaseCount; ++p)
             if (std::strcmp(phase, phaseName(p)) == 0) parsed.phase = p;
+        if (std::strcmp(phase, "load") == 0) parsed.phase = kLoadFault;
         parsed.action = action;
         parsed.armed = parsed.phase >= 0 && (parsed.action == "fail" || parsed.action == "stall" ||
                                              parsed.action == "exit");
@@ -52,6 +53,8 @@ std::string faultPoint(int rank, int phase, int frame) {
     if (f.action == "exit") std::_Exit(3);
     if (f.action == "stall")
         for (;;) pause();  // until a signal ends the process
+    if (phase == kLoadFault)
+        return fmt("injected fault: rank ", rank, " failed at its brick load (KDSWAP_FAULT)");
     return fmt("injected fault: rank ", rank, " failed at ", phaseName(phase), " of frame ", frame,
                " (KDSWAP_FAULT)");
 }

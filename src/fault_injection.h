@@ -1,7 +1,8 @@
 // Injected faults, for the tests of failures across ranks (docs/RELIABILITY.md): with
 // KDSWAP_FAULT="RANK:PHASE:FRAME:ACTION" set, rank RANK (of MPI_COMM_WORLD; the host is 0), on
 // reaching phase PHASE (broadcast, render, composite, gather or write: src/frame_times.h) of
-// frame FRAME (counted from 0 by the rank's own loop), does ACTION:
+// frame FRAME (counted from 0 by the rank's own loop), or PHASE "load" (kLoadFault: a render
+// rank's brick load, before its reads; FRAME is 0), does ACTION:
 //   fail   returns the failure "injected fault: …", which the caller takes as the phase's, as
 //          a failing read, shader or write would be;
 //   stall  sleeps until it is killed, as a rank on a hung filesystem or stopped would;
@@ -12,6 +13,9 @@
 #include <string>
 
 namespace kdswap {
+
+// The PHASE "load": not a frame's phase.
+constexpr int kLoadFault = 100;
 
 std::string faultPoint(int rank, int phase, int frame);
 

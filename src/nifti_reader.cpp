@@ -274,11 +274,9 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
     writeNifti(path, info, data, NiftiWriteOptions{});
 }
 
-void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
-                const NiftiWriteOptions& options) {
-    using namespace detail;
-    KDSWAP_CHECK(data.box == info.indexBox());
-    KDSWAP_CHECK_EQ(static_cast<long long>(data.values.size()), info.voxelCount() * options.steps);
+namespace detail {
+
+std::vector<unsigned char> niftiHeader(const VolumeInfo& info, const NiftiWriteOptions& options) {
     KDSWAP_CHECK(options.version == 1 || options.version == 2);
     const int headerSize = options.version == 1 ? kHeader1 : kHeader2;
     const long long voxOffset = options.voxOffset > 0 ? options.voxOffset : headerSize + 4;
@@ -339,6 +337,17 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
             for (int c = 0; c < 4; ++c) put(400 + 32 * r + 8 * c, m[c][r]);
         put(500, std::int32_t{2});
     }
+    return h;
+}
+
+}  // namespace detail
+
+void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+                const NiftiWriteOptions& options) {
+    using namespace detail;
+    KDSWAP_CHECK(data.box == info.indexBox());
+    KDSWAP_CHECK_EQ(static_cast<long long>(data.values.size()), info.voxelCount() * options.steps);
+    const std::vector<unsigned char> h = niftiHeader(info, options);
     const std::vector<unsigned char> voxels =
         encodeValues(data.values, info.type, options.bigEndian, options.sclSlope, options.sclInter);
     if (endsWith(path, ".gz")) {

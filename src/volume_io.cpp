@@ -1,6 +1,6 @@
 // openVolume's dispatch by name, the shared checks, and the source that reads stored voxels:
-// by byte ranges (one pread per row of the requested box) from uncompressed files, and from
-// a buffer decoded once, on first use, for gzip-compressed ones.
+// by byte ranges (one pread per row of the requested box) from uncompressed files, and by
+// decoding a gzip stream forward to the requested box, keeping only its voxels.
 #include "src/volume_io.h"
 
 #include <fcntl.h>
@@ -71,11 +71,124 @@ namespace {
 // Deflate's largest expansion: a 258-byte match coded in about 2 bits.
 constexpr long long kDeflateMaxRatio = 1032;
 
+// A gzip stream read forward on demand: `skip` and `read` move through the decoded bytes
+// (after the layout's byte skip), reopening the stream only to go back. Nothing is kept but
+// zlib's own buffers, so a rank holds its region, not the file.
+class GzipCursor {
+  public:
+    GzipCursor(const StoredLayout& layout, long long expected)
+        : layout_(layout), expected_(expected) {}
+    ~GzipCursor() { close(); }
+    GzipCursor(const GzipCursor&) = delete;
+    GzipCursor& operator=(const GzipCursor&) = delete;
+
+    // Copies decoded voxel bytes [at, at + count) to dst; `at + count` ≤ the expected size.
+    void read(long long at, unsigned char* dst, long long count) {
+        if (!gz_ || at < position_) open();
+        while (position_ < at) {
+            const long long n = std::min<long long>(at - position_, kScratch);
+            scratch_.resize(static_cast<std::size_t>(kScratch));
+            pull(scratch_.data(), n);
+        }
+        pull(dst, count);
+        // The rank that reads the last voxel byte also checks that nothing follows it: a
+        // stream longer than the header claims (a bomb) stops one byte past the claim.
+        if (position_ == expected_) {
+            unsigned char extra = 0;
+            if (readSome(&extra, 1) > 0)
+                throw Error(fmt(layout_.dataPath,
+                                ": header sizes disagree with the data: the gzip stream holds "
+                                "more than the ",
+                                expected_, " bytes of voxel data the header expects"));
+        }
+    }
+
+    // zlib's window and buffers while a stream is open (inflate: 32 KiB window + state;
+    // gzread: in and out buffers of 2 × 8 KiB), and the skip scratch.
+    static constexpr long long kBufferBytes = (64 + 32 + 16) << 10;
+
+  private:
+    static constexpr long long kScratch = 64 << 10;
+
+    void open() {
+        close();
+        const std::string& path = layout_.dataPath;
+        // Deflate reaches at most 1032:1 (a maximal match of 258 bytes in about 2 bits): a
+        // header that claims more than that of the stream is refused before any decoding.
+        const long long stream = fileSize(path) - layout_.offset;
+        if (expected_ + layout_.skipAfterDecode > kDeflateMaxRatio * stream + 1024)
+            throw Error(fmt(path, ": the header claims ", expected_,
+                            " bytes of voxel data, more than a gzip stream of ", stream,
+                            " bytes can hold (deflate reaches at most ", kDeflateMaxRatio, ":1)"));
+        const int fd = ::open(path.c_str(), O_RDONLY);
+        if (fd < 0) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
+        if (::lseek(fd, static_cast<off_t>(layout_.offset), SEEK_SET) < 0) {
+            ::close(fd);
+            throw Error(fmt(path, ": cannot seek to byte ", layout_.offset));
+        }
+        gz_ = ::gzdopen(fd, "rb");
+        if (!gz_) {
+            ::close(fd);
+            throw Error(fmt(path, ": cannot open the gzip stream"));
+        }
+        position_ = -layout_.skipAfterDecode;  // the byte skip comes first
+        while (position_ < 0) {
+            scratch_.resize(static_cast<std::size_t>(kScratch));
+            pull(scratch_.data(), std::min<long long>(-position_, kScratch));
+        }
+    }
+
+    void close() {
+        if (gz_) ::gzclose(gz_);
+        gz_ = nullptr;
+    }
+
+    // Exactly `count` decoded bytes, or one line saying why not.
+    void pull(unsigned char* dst, long long count) {
+        const long long got = readSome(dst, count);
+        if (::gzdirect(gz_) != 0)
+            throw Error(
+                fmt(layout_.dataPath, ": expected gzip-compressed voxel data, found plain bytes"));
+        if (got < count)
+            throw Error(fmt(layout_.dataPath, ": truncated: header expects ", expected_,
+                            " bytes of voxel data, the gzip stream holds ",
+                            std::max<long long>(0, position_)));
+    }
+
+    long long readSome(unsigned char* dst, long long want) {
+        long long total = 0;
+        while (total < want) {
+            const unsigned chunk =
+                static_cast<unsigned>(std::min<long long>(want - total, 1 << 30));
+            const int n = ::gzread(gz_, dst + total, chunk);
+            if (n < 0) {
+                int code = 0;
+                const std::string failure = ::gzerror(gz_, &code);
+                throw Error(fmt(layout_.dataPath, ": corrupt gzip data: ", failure));
+            }
+            if (n == 0) break;
+            total += n;
+            position_ += n;
+        }
+        return total;
+    }
+
+    StoredLayout layout_;
+    long long expected_ = 0;
+    gzFile gz_ = nullptr;
+    long long position_ = 0;  // decoded voxel bytes consumed (negative: inside the byte skip)
+    std::vector<unsigned char> scratch_;
+};
+
 class StoredSource final : public VolumeSource {
   public:
     StoredSource(VolumeInfo info, StoredLayout layout)
         : info_(std::move(info)), layout_(std::move(layout)) {
-        if (!layout_.gzip) {
+        if (layout_.gzip) {
+            gzip_ = std::make_unique<GzipCursor>(
+                layout_, info_.voxelCount() * info_.steps *
+                             static_cast<long long>(scalarTypeSize(info_.type)));
+        } else {
             fd_ = ::open(layout_.dataPath.c_str(), O_RDONLY);
             if (fd_ < 0)
                 throw Error(fmt(layout_.dataPath, ": cannot read: ", std::strerror(errno)));
@@ -89,42 +202,52 @@ class StoredSource final : public VolumeSource {
 
     const VolumeInfo& info() const override { return info_; }
 
-    long long wholeDecodeBytes() const override {
-        return layout_.gzip ? info_.voxelCount() * info_.steps *
-                                  static_cast<long long>(scalarTypeSize(info_.type))
-                            : 0;
+    long long bufferBytes() const override {
+        if (!layout_.gzip) return 0;
+        return GzipCursor::kBufferBytes + static_cast<long long>(info_.dims.x) * info_.dims.y *
+                                              static_cast<long long>(scalarTypeSize(info_.type));
     }
 
     VolumeRegion read(const Box3i& box) override { return readStep(box, 0); }
 
+    // Row by row: one pread a row from an uncompressed file; from a gzip stream, each slice's
+    // span of rows [lo.y, hi.y) decoded in one pull (the stream is sequential, so the bytes
+    // between the rows are decoded either way) and only the box's voxels kept.
     VolumeRegion readStep(const Box3i& box, int step) override {
         checkRegion(info_, box);
         KDSWAP_CHECK(step >= 0 && step < info_.steps);
-        if (layout_.gzip && decoded_.empty()) decode();
         const std::size_t size = scalarTypeSize(info_.type);
         const glm::ivec3 e = box.extent();
         const glm::ivec3 d = info_.dims;
         const std::size_t rowBytes = static_cast<std::size_t>(e.x) * size;
+        // Byte offset of voxel (x, y, z): (((step·dz + z)·dy + y)·dx + x)·size.
+        const auto offsetOf = [&](int x, int y, int z) {
+            return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) *
+                   static_cast<long long>(size);
+        };
         VolumeRegion region;
         region.box = box;
         region.values.resize(static_cast<std::size_t>(box.voxelCount()));
-        std::vector<unsigned char> row(layout_.gzip ? 0 : rowBytes);
         float* out = region.values.data();
+        std::vector<unsigned char> bytes;
         for (int z = box.lo.z; z < box.hi.z; ++z) {
+            if (layout_.gzip) {
+                const long long first = offsetOf(box.lo.x, box.lo.y, z);
+                const long long end =
+                    offsetOf(box.lo.x, box.hi.y - 1, z) + static_cast<long long>(rowBytes);
+                bytes.resize(static_cast<std::size_t>(end - first));
+                gzip_->read(first, bytes.data(), end - first);
+                for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x)
+                    decodeValues(bytes.data() + (offsetOf(box.lo.x, y, z) - first),
+                                 static_cast<std::size_t>(e.x), info_.type, layout_.bigEndian,
+                                 layout_.slope, layout_.inter, out);
+                continue;
+            }
+            bytes.resize(rowBytes);
             for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x) {
-                // Byte offset of voxel (lo.x, y, z): ((z·dy + y)·dx + lo.x)·size.
-                const long long voxel =
-                    ((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + box.lo.x;
-                const long long at = voxel * static_cast<long long>(size);
-                const unsigned char* bytes;
-                if (layout_.gzip) {
-                    bytes = decoded_.data() + at;
-                } else {
-                    preadAll(row.data(), rowBytes, layout_.offset + at);
-                    bytes = row.data();
-                }
-                decodeValues(bytes, static_cast<std::size_t>(e.x), info_.type, layout_.bigEndian,
-                             layout_.slope, layout_.inter, out);
+                preadAll(bytes.data(), rowBytes, layout_.offset + offsetOf(box.lo.x, y, z));
+                decodeValues(bytes.data(), static_cast<std::size_t>(e.x), info_.type,
+                             layout_.bigEndian, layout_.slope, layout_.inter, out);
             }
         }
         return region;
@@ -147,82 +270,10 @@ class StoredSource final : public VolumeSource {
         }
     }
 
-    // Decodes the whole gzip stream once: skip `skipAfterDecode` bytes, then exactly the
-    // voxel bytes the header promises, and nothing after them.
-    void decode() {
-        const std::string& path = layout_.dataPath;
-        const int fd = ::open(path.c_str(), O_RDONLY);
-        if (fd < 0) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
-        if (::lseek(fd, static_cast<off_t>(layout_.offset), SEEK_SET) < 0) {
-            ::close(fd);
-            throw Error(fmt(path, ": cannot seek to byte ", layout_.offset));
-        }
-        gzFile gz = ::gzdopen(fd, "rb");
-        if (!gz) {
-            ::close(fd);
-            throw Error(fmt(path, ": cannot open the gzip stream"));
-        }
-        const long long expected = wholeDecodeBytes();
-        // Deflate reaches at most 1032:1 (a maximal match of 258 bytes in about 2 bits): a
-        // header that claims more than that of the stream is refused before the allocation. A
-        // stream that holds more than the header claims stops at one byte over (below).
-        const long long stream = fileSize(path) - layout_.offset;
-        if (expected + layout_.skipAfterDecode > kDeflateMaxRatio * stream + 1024) {
-            ::gzclose(gz);
-            throw Error(fmt(path, ": the header claims ", expected,
-                            " bytes of voxel data, more than a gzip stream of ", stream,
-                            " bytes can hold (deflate reaches at most ", kDeflateMaxRatio, ":1)"));
-        }
-        std::vector<unsigned char> buffer(static_cast<std::size_t>(expected) + 1);
-        long long skipped = 0, got = 0;
-        std::string failure;
-        auto readSome = [&](unsigned char* dst, long long want) -> long long {
-            long long total = 0;
-            while (total < want) {
-                const unsigned chunk =
-                    static_cast<unsigned>(std::min<long long>(want - total, 1 << 30));
-                const int n = ::gzread(gz, dst + total, chunk);
-                if (n < 0) {
-                    int code = 0;
-                    failure = ::gzerror(gz, &code);
-                    break;
-                }
-                if (n == 0) break;
-                total += n;
-            }
-            return total;
-        };
-        std::vector<unsigned char> skip(
-            static_cast<std::size_t>(std::min<long long>(layout_.skipAfterDecode, 1 << 20)));
-        while (skipped < layout_.skipAfterDecode && failure.empty()) {
-            const long long n =
-                readSome(skip.data(), std::min<long long>(layout_.skipAfterDecode - skipped,
-                                                          static_cast<long long>(skip.size())));
-            if (n == 0) break;
-            skipped += n;
-        }
-        if (failure.empty()) got = readSome(buffer.data(), expected + 1);
-        const bool direct = ::gzdirect(gz) != 0;
-        ::gzclose(gz);
-        if (direct)
-            throw Error(fmt(path, ": expected gzip-compressed voxel data, found plain bytes"));
-        if (!failure.empty()) throw Error(fmt(path, ": corrupt gzip data: ", failure));
-        if (skipped < layout_.skipAfterDecode || got < expected)
-            throw Error(fmt(path, ": truncated: header expects ", expected,
-                            " bytes of voxel data, the gzip stream holds ", got));
-        if (got > expected)
-            throw Error(fmt(path,
-                            ": header sizes disagree with the data: the gzip stream holds "
-                            "more than the ",
-                            expected, " bytes of voxel data the header expects"));
-        buffer.resize(static_cast<std::size_t>(expected));
-        decoded_ = std::move(buffer);
-    }
-
     VolumeInfo info_;
     StoredLayout layout_;
     int fd_ = -1;
-    std::vector<unsigned char> decoded_;  // gzip: the voxel bytes, decoded on first read
+    std::unique_ptr<GzipCursor> gzip_;  // gzip: the stream, read forward as regions need it
 };
 
 }  // namespace

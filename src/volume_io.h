@@ -1,7 +1,7 @@
 // Volume readers and generators behind one interface. A source reads its header when opened
 // and then any voxel region on demand; uncompressed NIfTI/NRRD and raw files are read by byte
-// ranges, so a render rank reads only its brick and ghosts. Compressed files are decoded whole,
-// once, on first use.
+// ranges, so a render rank reads only its brick and ghosts. Compressed files are decoded as a
+// stream up to the end of the requested region, keeping only its voxels.
 //
 // Every failure on user input (missing, unreadable, unknown format, truncated file, sizes
 // that disagree, bad dims or type) throws kdswap::Error with one line naming the file and the
@@ -33,9 +33,9 @@ class VolumeSource {
     virtual VolumeRegion read(const Box3i& box) = 0;
     // The same of time step `step` (0 … info().steps − 1) of a file that holds several.
     virtual VolumeRegion readStep(const Box3i& box, int step);
-    // Bytes the source holds beside the regions it returns, from the first read on: a
-    // compressed file's whole decoded voxel data; 0 for files read by byte ranges.
-    virtual long long wholeDecodeBytes() const { return 0; }
+    // Bytes the source holds beside the regions it returns while it reads: a compressed
+    // file's decoder and one slice of decoded voxels; 0 for files read by byte ranges.
+    virtual long long bufferBytes() const { return 0; }
 };
 
 // Opens `spec`: a generator ("marschner-lobb[:N]", "sphere[:N]"), or a file chosen by

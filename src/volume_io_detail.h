@@ -59,4 +59,7 @@ std::unique_ptr<VolumeSource> openGenerator(const std::string& spec);
 
 bool endsWith(const std::string& s, const std::string& suffix);
 
+// A NIfTI-1/2 header for `info` up to the voxel offset (the bytes before the voxel data).
+std::vector<unsigned char> niftiHeader(const VolumeInfo& info, const NiftiWriteOptions& options);
+
 }  // namespace kdswap::detail

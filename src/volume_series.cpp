@@ -107,8 +107,6 @@ void VolumeSeries::checkEveryStep() {
     for (std::size_t i = 1; i < paths_.size(); ++i) source(static_cast<int>(i));
 }
 
-long long VolumeSeries::wholeDecodeBytes() const {
-    return sources_[0] ? sources_[0]->wholeDecodeBytes() : 0;
-}
+long long VolumeSeries::bufferBytes() const { return sources_[0] ? sources_[0]->bufferBytes() : 0; }
 
 }  // namespace kdswap

@@ -31,7 +31,8 @@ class VolumeSeries {
     // Reads `box` of step `step` (0 … steps − 1). Throws kdswap::Error naming the step's file
     // when it disagrees with the first step.
     VolumeRegion read(const Box3i& box, int step);
-    long long wholeDecodeBytes() const;
+    // VolumeSource::bufferBytes of the files: non-zero for compressed files, decoded as streams.
+    long long bufferBytes() const;
     // Opens every step's header now and checks it against the first (the host does, before
     // any frame, so that a bad step fails the run before anything is written).
     void checkEveryStep();

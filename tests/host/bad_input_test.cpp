@@ -56,11 +56,7 @@ void expectFailureAt(const std::string& dir, const std::string& name, const std:
     EXPECT_NE(r.output.find(needle), std::string::npos)
         << "expected the message to name '" << needle << "'";
     // One error line: the host reports once.
-    std::size_t lines = 0;
-    for (std::size_t p = r.output.find("error: "); p != std::string::npos;
-         p = r.output.find("error: ", p + 1))
-        ++lines;
-    EXPECT_EQ(lines, 1u);
+    EXPECT_EQ(occurrences(r.output, "error: "), 1u);
     EXPECT_EQ(listDir(dir), before) << "an output file was left behind";
 }
 

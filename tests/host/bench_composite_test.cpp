@@ -21,11 +21,7 @@ void expectBadFlag(int ranks, const std::string& args, const std::string& needle
     for (int rank = 0; rank < ranks; ++rank)
         EXPECT_EQ(r.rankCodes[rank], 1) << "rank " << rank << " (-1: it never reported)";
     EXPECT_LT(r.seconds, 30.0);
-    std::size_t lines = 0;
-    for (std::size_t p = r.output.find("error: "); p != std::string::npos;
-         p = r.output.find("error: ", p + 1))
-        ++lines;
-    EXPECT_EQ(lines, 1u);
+    EXPECT_EQ(occurrences(r.output, "error: "), 1u);
     EXPECT_NE(r.output.find(needle), std::string::npos)
         << "expected the message to name " << needle;
 }

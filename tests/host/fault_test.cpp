@@ -12,6 +12,7 @@
 #include <string>
 
 #include "src/log.h"
+#include "src/volume_io.h"
 #include "tests/host/run_kdswap.h"
 
 namespace kdswap::test {
@@ -22,21 +23,17 @@ struct Fault {
     int np;              // processes
     const char* needle;  // what the one error line must say
     bool allExitOne;     // every rank reports exit 1 (a failure), or the job is ended (watchdog)
+    std::string volume = "marschner-lobb:32";
 };
-
-std::size_t count(const std::string& text, const std::string& what) {
-    std::size_t n = 0;
-    for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-    return n;
-}
 
 void expectCleanEnd(const Fault& f) {
     SCOPED_TRACE(f.spec);
     const std::string dir = freshDir("fault");
     setenv("KDSWAP_FAULT", f.spec, 1);
     const RunResult r = runKdswap(f.np,
-                                  "render --volume marschner-lobb:32 --size 64x64 --frames 2 "
-                                  "--quiet --frame-timeout 4 --out " +
+                                  "render --volume " + f.volume +
+                                      " --size 64x64 --frames 2 "
+                                      "--quiet --frame-timeout 4 --out " +
                                       dir + "/f.png",
                                   60);
     unsetenv("KDSWAP_FAULT");
@@ -44,16 +41,16 @@ void expectCleanEnd(const Fault& f) {
     EXPECT_NE(r.status, 0);
     EXPECT_NE(r.status, 124) << "timed out: a rank was left waiting";
     EXPECT_LT(r.seconds, 30.0);
-    EXPECT_EQ(count(r.output, "error:"), 1u);
+    EXPECT_EQ(occurrences(r.output, "error:"), 1u);
     EXPECT_NE(r.output.find(f.needle), std::string::npos) << f.needle;
     if (f.allExitOne) {
         for (int code : r.rankCodes) EXPECT_EQ(code, 1);
     }
     EXPECT_TRUE(listDir(dir).empty()) << "no output file";
-    EXPECT_NE(std::system(("pgrep -f '[k]dswap render --volume marschner-lobb:32 .*--out " + dir +
-                           "/f.png' > /dev/null")
-                              .c_str()),
-              0)
+    EXPECT_NE(
+        std::system(
+            ("pgrep -f '[k]dswap render --volume .*--out " + dir + "/f.png' > /dev/null").c_str()),
+        0)
         << "a rank was left running";
 }
 
@@ -69,6 +66,28 @@ TEST(BadInputFaults, AFailingRankEndsEveryRankWithOneLine) {
              Fault{"0:render:0:fail", 1, "rank 0 failed at render of frame 0", true},
          })
         expectCleanEnd(f);
+}
+
+// A render rank that fails as the bricks load, before the reads the render ranks make together
+// (a compressed file is decoded once a node, node/brick_read.h): the others must not wait for
+// it there. Its message is the one line.
+TEST(BadInputFaults, ARankFailingAtTheLoadEndsEveryRank) {
+    const std::string dir = freshDir("fault_load");
+    VolumeInfo info;
+    info.dims = {24, 20, 16};
+    info.type = ScalarType::U8;
+    VolumeRegion ramp;
+    ramp.box = info.indexBox();
+    ramp.values.resize(static_cast<std::size_t>(ramp.box.voxelCount()));
+    for (std::size_t i = 0; i < ramp.values.size(); ++i) ramp.values[i] = float(i % 200);
+    writeNifti(dir + "/ramp.nii.gz", info, ramp);
+    for (const char* spec : {"2:load:0:fail", "1:load:0:fail", "3:load:0:fail"}) {
+        const std::string needle = std::string("rank ") + spec[0] + " failed at its brick load";
+        Fault compressed{spec, 4, needle.c_str(), true};
+        compressed.volume = dir + "/ramp.nii.gz";
+        expectCleanEnd(compressed);
+        expectCleanEnd(Fault{spec, 4, needle.c_str(), true});  // the generator: no joint reads
+    }
 }
 
 TEST(BadInputFaults, TheWatchdogNamesAStalledOrCrashedRankAndEndsEveryRank) {

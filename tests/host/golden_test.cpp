@@ -16,6 +16,7 @@
 // A failure writes the difference image next to the renders.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -25,6 +26,7 @@
 
 #include "src/image.h"
 #include "src/log.h"
+#include "src/volume_io.h"
 #include "tests/host/run_kdswap.h"
 
 namespace kdswap::test {
@@ -238,6 +240,78 @@ TEST(Golden, HalfMessagesStayWithinTheirBound) {
     std::printf("half messages: max difference %.6f (bound %.6f)\n", e, bound);
     EXPECT_GT(e, 0.0);
     EXPECT_LE(e, bound);
+}
+
+// Compressed inputs are decoded once a node and scattered to its render ranks
+// (node/brick_read.h): the images must equal the uncompressed file's bit for bit at 1 and 4
+// render ranks, and no render rank may hold the volume. The volume, 288³ int16, is 46 MiB as
+// stored and 182 MiB as floats; a rank's brick with ghosts is about a quarter of the floats. The
+// decoding rank holds a slab and its parts beside its brick (≤ 2·(8 MiB + a slice) + zlib's
+// buffers, node/brick_read.h), so each rank's peak may exceed its peak on the uncompressed file
+// by that, plus 8 MiB for the allocator: 25 MiB in all, where a rank holding the decoded file
+// (46 MiB, as before this path) or its floats fails. Under AddressSanitizer, whose quarantine
+// keeps freed slabs, only the images are compared.
+TEST(Golden, CompressedInputsMatchAndNoRankHoldsTheVolume) {
+    const std::string dir = freshDir("golden_compressed");
+    VolumeInfo info;
+    info.dims = {288, 288, 288};
+    info.type = ScalarType::I16;
+    VolumeRegion field;
+    field.box = info.indexBox();
+    field.values.resize(static_cast<std::size_t>(field.box.voxelCount()));
+    std::size_t i = 0;
+    for (int z = 0; z < 288; ++z)
+        for (int y = 0; y < 288; ++y)
+            for (int x = 0; x < 288; ++x, ++i) {
+                const double r = std::hypot(x - 144.0, y - 130.0, z - 150.0) / 144.0;
+                field.values[i] = static_cast<float>(
+                    std::round(1000.0 * std::max(0.0, 1.0 - r) + 90.0 * std::sin(0.21 * x) +
+                               60.0 * std::cos(0.17 * y + 0.05 * z)));
+            }
+    writeNifti(dir + "/v.nii", info, field);
+    writeNifti(dir + "/v.nii.gz", info, field);
+    writeNrrd(dir + "/v.nrrd", info, field, true);
+    field = VolumeRegion{};
+    const std::string args = " --brick-res 64 --size 96x96 --exr-pixel float --quiet --stats ";
+    struct Run {
+        Image image;
+        std::vector<double> peakMib;
+    };
+    const auto run = [&](int np, const std::string& file) {
+        const std::string out = dir + "/" + file + std::to_string(np) + ".exr";
+        const std::string stats = out + ".json";
+        const RunResult r = runKdswap(
+            np, "render --volume " + dir + "/" + file + args + stats + " --out " + out, 180);
+        EXPECT_EQ(r.status, 0) << r.output;
+        Run result;
+        if (r.status != 0) return result;
+        result.image = readImage(out);
+        std::ifstream in(stats);
+        nlohmann::json j;
+        in >> j;
+        for (const double mib : j["peak_memory_mib_by_rank"]) result.peakMib.push_back(mib);
+        return result;
+    };
+#if defined(__SANITIZE_ADDRESS__)
+    const bool checkMemory = false;
+#else
+    const bool checkMemory = true;
+#endif
+    for (int np : {2, 5}) {
+        const Run plain = run(np, "v.nii");
+        ASSERT_EQ(plain.peakMib.size(), static_cast<std::size_t>(np));
+        for (const char* file : {"v.nii.gz", "v.nrrd"}) {
+            SCOPED_TRACE(fmt(file, " np=", np));
+            const Run compressed = run(np, file);
+            ASSERT_EQ(compressed.peakMib.size(), static_cast<std::size_t>(np));
+            EXPECT_EQ(maxAbsDifference(plain.image, compressed.image), 0.0);
+            for (int rank = 1; rank < np && checkMemory; ++rank) {
+                std::printf("%s np=%d rank %d: peak %.1f MiB (uncompressed %.1f MiB)\n", file, np,
+                            rank, compressed.peakMib[rank], plain.peakMib[rank]);
+                EXPECT_LE(compressed.peakMib[rank], plain.peakMib[rank] + 25.0) << "rank " << rank;
+            }
+        }
+    }
 }
 
 }  // namespace

@@ -25,6 +25,8 @@ RunResult runKdswap(int np, const std::string& args, int timeoutSeconds = 120);
 std::string freshDir(const std::string& name);
 
 bool fileExists(const std::string& path);
+// How often `what` occurs in `text` (e.g. "error: " in a run's output: its error lines).
+std::size_t occurrences(const std::string& text, const std::string& what);
 std::vector<std::string> listDir(const std::string& dir);
 void writeText(const std::string& path, const std::string& text);
 

@@ -1,0 +1,109 @@
+// The slab-by-slab volume writer (see volume_writer.h).
+#include "src/volume_writer.h"
+
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "src/log.h"
+#include "src/volume_io_detail.h"
+
+namespace kdswap {
+
+VolumeWriter::VolumeWriter(std::string path, const VolumeInfo& info)
+    : path_(std::move(path)), info_(info) {
+    using namespace detail;
+    checkDims(path_, "dims", info.dims.x, info.dims.y, info.dims.z);
+    switch (info.type) {
+        case ScalarType::F32:
+        case ScalarType::F64:
+            break;
+        case ScalarType::U8:
+            scale_ = 255.0;
+            break;
+        case ScalarType::U16:
+            scale_ = 65535.0;
+            break;
+        default:
+            throw Error(fmt(path_, ": type ", scalarTypeName(info.type),
+                            ": expected f32, f64, u8 or u16"));
+    }
+    const bool nifti = endsWith(path_, ".nii") || endsWith(path_, ".nii.gz");
+    gzip_ = endsWith(path_, ".gz");
+    if (gzip_ && !nifti)
+        throw Error(fmt(path_, ": expected .nii, .nii.gz or a raw file name (not .gz)"));
+    temporary_ = fmt(path_, ".tmp.", getpid());
+    if (gzip_) {
+        gz_ = ::gzopen(temporary_.c_str(), "wb6");
+        if (!gz_) throw Error(fmt(path_, ": cannot write: ", std::strerror(errno)));
+    } else {
+        file_ = std::fopen(temporary_.c_str(), "wb");
+        if (!file_) throw Error(fmt(path_, ": cannot write: ", std::strerror(errno)));
+    }
+    if (nifti) {
+        const std::vector<unsigned char> header = niftiHeader(info_, NiftiWriteOptions{});
+        write(header.data(), header.size());
+    }
+}
+
+VolumeWriter::~VolumeWriter() {
+    if (file_) std::fclose(file_);
+    if (gz_) ::gzclose(static_cast<gzFile>(gz_));
+    if (file_ || gz_) std::remove(temporary_.c_str());
+}
+
+long long VolumeWriter::voxelBytes() const {
+    return info_.voxelCount() * static_cast<long long>(scalarTypeSize(info_.type));
+}
+
+void VolumeWriter::write(const void* bytes, std::size_t count) {
+    bool ok = true;
+    if (gz_) {
+        const auto* p = static_cast<const unsigned char*>(bytes);
+        while (ok && count > 0) {
+            const unsigned chunk = static_cast<unsigned>(std::min<std::size_t>(count, 1u << 30));
+            ok = ::gzwrite(static_cast<gzFile>(gz_), p, chunk) == static_cast<int>(chunk);
+            p += chunk;
+            count -= chunk;
+        }
+    } else {
+        ok = std::fwrite(bytes, 1, count, file_) == count;
+    }
+    if (!ok) throw Error(fmt(path_, ": write failed: ", std::strerror(errno)));
+}
+
+void VolumeWriter::append(const VolumeRegion& slab) {
+    const glm::ivec3 d = info_.dims;
+    KDSWAP_CHECK(slab.box.lo == glm::ivec3(0, 0, nextZ_));
+    KDSWAP_CHECK(slab.box.hi.x == d.x && slab.box.hi.y == d.y && slab.box.hi.z <= d.z);
+    std::vector<float> values = slab.values;
+    if (scale_ != 1.0)
+        for (float& v : values) v = static_cast<float>(v * scale_);
+    const std::vector<unsigned char> bytes =
+        detail::encodeValues(values, info_.type, false);  // little-endian, as the header says
+    write(bytes.data(), bytes.size());
+    nextZ_ = slab.box.hi.z;
+}
+
+void VolumeWriter::finish() {
+    if (nextZ_ != info_.dims.z)
+        throw Error(fmt(path_, ": ", nextZ_, " of ", info_.dims.z, " slices written"));
+    bool ok = true;
+    if (gz_) {
+        ok = ::gzclose(static_cast<gzFile>(gz_)) == Z_OK;
+        gz_ = nullptr;
+    } else {
+        ok = std::fclose(file_) == 0;
+        file_ = nullptr;
+    }
+    if (!ok || std::rename(temporary_.c_str(), path_.c_str()) != 0) {
+        std::remove(temporary_.c_str());
+        throw Error(fmt(path_, ": write failed: ", std::strerror(errno)));
+    }
+}
+
+}  // namespace kdswap
