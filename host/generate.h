@@ -8,8 +8,8 @@
 namespace kdswap::host {
 
 struct GenerateOptions {
-    std::string spec;        // a generator, as --volume takes it
-    std::string out;         // .raw (any name but .nii/.nii.gz), .nii or .nii.gz
+    std::string spec;          // a generator, as --volume takes it
+    std::string out;           // .raw (any name but .nii/.nii.gz), .nii or .nii.gz
     std::string type = "f32";  // f32, f64, u8 or u16 (integers: v·255 or v·65535)
 };
 

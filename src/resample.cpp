@@ -191,32 +191,32 @@ ResampledBrick resampleBrick(const VolumeRegion& data, const Brick& brick, glm::
     const int z0 = axes[2].usedLo, nz = axes[2].usedHi - z0 + 1;
     const std::size_t n = static_cast<std::size_t>(res);
 
-    // Pass x: every source row the y and z passes use, to res samples.
-    std::vector<float> px(n * static_cast<std::size_t>(ny) * nz);
-    for (int z = 0; z < nz; ++z)
+    // Passes x and y, one source slice at a time (so that only one slice of the x pass is
+    // held): x, every source row the y pass uses to res samples; y, output rows as weighted
+    // sums of whole x-rows (contiguous).
+    std::vector<float> px(n * static_cast<std::size_t>(ny));
+    std::vector<float> py(n * n * static_cast<std::size_t>(nz), 0.0f);
+    for (int z = 0; z < nz; ++z) {
         for (int y = 0; y < ny; ++y) {
             const float* src =
                 data.values.data() + (static_cast<std::size_t>(z0 + z - data.box.lo.z) * e.y +
                                       static_cast<std::size_t>(y0 + y - data.box.lo.y)) *
                                          e.x;
-            float* dst = px.data() + (static_cast<std::size_t>(z) * ny + y) * n;
+            float* dst = px.data() + static_cast<std::size_t>(y) * n;
             for (std::size_t j = 0; j < n; ++j) {
                 float s = 0.0f;
                 for (const Tap& t : axes[0].rows[j]) s += t.weight * src[t.index - data.box.lo.x];
                 dst[j] = s;
             }
         }
-    // Pass y: output rows as weighted sums of whole x-rows (contiguous).
-    std::vector<float> py(n * n * static_cast<std::size_t>(nz), 0.0f);
-    for (int z = 0; z < nz; ++z)
         for (std::size_t j = 0; j < n; ++j) {
             float* dst = py.data() + (static_cast<std::size_t>(z) * n + j) * n;
             for (const Tap& t : axes[1].rows[j]) {
-                const float* src =
-                    px.data() + (static_cast<std::size_t>(z) * ny + (t.index - y0)) * n;
+                const float* src = px.data() + static_cast<std::size_t>(t.index - y0) * n;
                 for (std::size_t x = 0; x < n; ++x) dst[x] += t.weight * src[x];
             }
         }
+    }
     // Pass z: output slices as weighted sums of whole xy-slices.
     ResampledBrick out;
     out.dims = glm::ivec3(res);

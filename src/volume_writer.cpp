@@ -29,8 +29,8 @@ VolumeWriter::VolumeWriter(std::string path, const VolumeInfo& info)
             scale_ = 65535.0;
             break;
         default:
-            throw Error(fmt(path_, ": type ", scalarTypeName(info.type),
-                            ": expected f32, f64, u8 or u16"));
+            throw Error(
+                fmt(path_, ": type ", scalarTypeName(info.type), ": expected f32, f64, u8 or u16"));
     }
     const bool nifti = endsWith(path_, ".nii") || endsWith(path_, ".nii.gz");
     gzip_ = endsWith(path_, ".gz");

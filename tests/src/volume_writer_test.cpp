@@ -39,11 +39,10 @@ TEST(VolumeWriter, SlabsReadBackAsWritten) {
         ScalarType type;
         double scale;
     };
-    for (const Case& c : {Case{"w_f32.raw", ScalarType::F32, 1.0},
-                          Case{"w_u8.raw", ScalarType::U8, 255.0},
-                          Case{"w_f32.nii", ScalarType::F32, 1.0},
-                          Case{"w_u16.nii.gz", ScalarType::U16, 65535.0},
-                          Case{"w_f64.nii.gz", ScalarType::F64, 1.0}}) {
+    for (const Case& c :
+         {Case{"w_f32.raw", ScalarType::F32, 1.0}, Case{"w_u8.raw", ScalarType::U8, 255.0},
+          Case{"w_f32.nii", ScalarType::F32, 1.0}, Case{"w_u16.nii.gz", ScalarType::U16, 65535.0},
+          Case{"w_f64.nii.gz", ScalarType::F64, 1.0}}) {
         SCOPED_TRACE(c.name);
         const std::string path = tmpPath(c.name);
         VolumeRegion expected;
@@ -58,8 +57,8 @@ TEST(VolumeWriter, SlabsReadBackAsWritten) {
         ASSERT_EQ(got.values.size(), expected.values.size());
         int wrong = 0;
         for (std::size_t i = 0; i < got.values.size(); ++i) {
-            const double want = c.scale == 1.0 ? expected.values[i]
-                                               : std::round(expected.values[i] * c.scale);
+            const double want =
+                c.scale == 1.0 ? expected.values[i] : std::round(expected.values[i] * c.scale);
             wrong += got.values[i] != static_cast<float>(want);
         }
         EXPECT_EQ(wrong, 0);
