@@ -65,15 +65,16 @@ endif()
 # Knows nothing of MPI or OpenGL.
 file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(kdswap_core STATIC ${KDSWAP_CORE_SOURCES})
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(TIFF REQUIRED)
 target_include_directories(kdswap_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kdswap_core PUBLIC glm::glm PRIVATE kdswap_warnings OpenEXR::OpenEXR
                       PNG::PNG ZLIB::ZLIB kdswap_nifti nlohmann_json::nlohmann_json
-                      PkgConfig::TURBOJPEG)
+                      PkgConfig::TURBOJPEG PkgConfig::LZ4 TIFF::TIFF)
 
 # Compositor: serial reference and binary swap, MPI behind a thin communicator seam. No GL.
 file(GLOB KDSWAP_COMPOSITOR_SOURCES CONFIGURE_DEPENDS compositor/*.cpp)
 add_library(kdswap_compositor STATIC ${KDSWAP_COMPOSITOR_SOURCES})
-pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 target_link_libraries(kdswap_compositor PUBLIC kdswap_core MPI::MPI_CXX PRIVATE kdswap_warnings
                       PkgConfig::LZ4)
 

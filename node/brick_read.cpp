@@ -130,7 +130,7 @@ void receive(const comp::Communicator& node, const Box3i& box, const Box3i& all,
 }  // namespace
 
 long long readBufferBytes(const VolumeSeries& series) {
-    if (series.bufferBytes() == 0) return 0;
+    if (!series.sequential()) return series.bufferBytes();
     // The decoder's slab and the parts copied out of it (at most a slab again), at least one
     // slice (bufferBytes holds one) each.
     return series.bufferBytes() + 2 * (kSlabBytes + series.bufferBytes());
@@ -140,7 +140,7 @@ VolumeRegion readRegion(const comp::Communicator& comm, VolumeSeries& series, co
                         int step) {
     const auto alone = [&] { return box.empty() ? VolumeRegion{} : series.read(box, step); };
     // The same on every rank (the same files): the collective path or none.
-    if (series.bufferBytes() == 0 || comm.size() == 1) return alone();
+    if (!series.sequential() || comm.size() == 1) return alone();
     const comp::NodeCommunicator nodeComm(comm);
     const comp::Communicator& node = nodeComm.comm();
     if (node.size() == 1) return alone();

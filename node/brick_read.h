@@ -1,6 +1,7 @@
 // Reading the render ranks' regions of a volume. Files read by byte ranges (raw, uncompressed
-// NIfTI and NRRD) are read by every rank on its own, its region alone. A compressed file is a
-// stream that must be decoded from its start: on each node the lowest render rank decodes it
+// NIfTI and NRRD, legacy VTK, VTK XML whose compressed blocks are decoded apart) are read by
+// every rank on its own, its region alone. A gzip file is a stream that must be decoded from
+// its start (VolumeSource::sequential): on each node the lowest render rank decodes it
 // once, in slabs of z, and sends every rank of the node the voxels of its region (shared
 // memory), so that a node decodes the file once instead of once per rank, and no rank holds
 // more than its own region and a slab.

@@ -23,10 +23,11 @@ status=0
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_all fuzz_make_corpus >build-fuzz/build.log 2>&1 || status=$?
 [ "$status" -eq 0 ] || { grep -E "error" build-fuzz/build.log | head -20 >&2; echo "fuzz.sh: the build failed" >&2; exit 1; }
 if [ "$seeds" -eq 1 ]; then
-    rm -rf tests/fuzz/corpus
+    # The generated seeds are rewritten; the regression inputs of findings stay.
+    find tests/fuzz/corpus -type f ! -name 'regression-*' -delete
     build-fuzz/tests/fuzz/fuzz_make_corpus . tests/fuzz/corpus
 fi
-targets=${only:-nifti nifti_gz nrrd raw scene transfer_function frame_message control}
+targets=${only:-nifti nifti_gz nrrd vtk vti tiff raw scene transfer_function frame_message control}
 mkdir -p build-fuzz/findings build-fuzz/logs
 failed=0
 echo "| target | seconds | runs | coverage (edges) | features | corpus | findings |"

@@ -22,6 +22,7 @@ packages=(
     libsdl2-dev                         # --window: the desktop window (SDL2's software renderer, no GL)
     xvfb xdotool x11-apps               # the window's test under Xvfb (ctest -L window)
     libnifti2-dev                       # NIfTI qform/sform placement (the reference library)
+    libtiff-dev                         # TIFF stacks (confocal and light-sheet microscopy)
     clang libclang-rt-14-dev            # the libFuzzer targets (tests/fuzz, scripts/fuzz.sh)
     liblz4-dev                          # lz4 compression in the compositing benchmark
     nlohmann-json3-dev libcli11-dev     # scene/TF JSON, command line

@@ -45,6 +45,35 @@ void checkRegion(const VolumeInfo& info, const Box3i& region) {
     KDSWAP_CHECK(glm::all(glm::lessThanEqual(region.hi, all.hi)));
 }
 
+VolumeRegion readBySlices(const VolumeInfo& info, const Box3i& box, int step, bool bigEndian,
+                          double slope, double inter,
+                          const std::function<void(long long, unsigned char*, long long)>& bytes) {
+    checkRegion(info, box);
+    const std::size_t size = scalarTypeSize(info.type);
+    const glm::ivec3 e = box.extent(), d = info.dims;
+    // Byte offset of voxel (x, y, z): (((step·dz + z)·dy + y)·dx + x)·size.
+    const auto offsetOf = [&](int x, int y, int z) {
+        return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) *
+               static_cast<long long>(size);
+    };
+    VolumeRegion region;
+    region.box = box;
+    region.values.resize(static_cast<std::size_t>(box.voxelCount()));
+    float* out = region.values.data();
+    std::vector<unsigned char> span;
+    for (int z = box.lo.z; z < box.hi.z; ++z) {
+        const long long first = offsetOf(box.lo.x, box.lo.y, z);
+        const long long end =
+            offsetOf(box.lo.x, box.hi.y - 1, z) + static_cast<long long>(e.x) * size;
+        span.resize(static_cast<std::size_t>(end - first));
+        bytes(first, span.data(), end - first);
+        for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x)
+            decodeValues(span.data() + (offsetOf(box.lo.x, y, z) - first),
+                         static_cast<std::size_t>(e.x), info.type, bigEndian, slope, inter, out);
+    }
+    return region;
+}
+
 long long fileSize(const std::string& path) {
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0)
@@ -208,6 +237,8 @@ class StoredSource final : public VolumeSource {
                                               static_cast<long long>(scalarTypeSize(info_.type));
     }
 
+    bool sequential() const override { return layout_.gzip; }
+
     VolumeRegion read(const Box3i& box) override { return readStep(box, 0); }
 
     // Row by row: one pread a row from an uncompressed file; from a gzip stream, each slice's
@@ -225,24 +256,17 @@ class StoredSource final : public VolumeSource {
             return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) *
                    static_cast<long long>(size);
         };
+        if (layout_.gzip)
+            return readBySlices(info_, box, step, layout_.bigEndian, layout_.slope, layout_.inter,
+                                [&](long long first, unsigned char* dst, long long count) {
+                                    gzip_->read(first, dst, count);
+                                });
         VolumeRegion region;
         region.box = box;
         region.values.resize(static_cast<std::size_t>(box.voxelCount()));
         float* out = region.values.data();
         std::vector<unsigned char> bytes;
         for (int z = box.lo.z; z < box.hi.z; ++z) {
-            if (layout_.gzip) {
-                const long long first = offsetOf(box.lo.x, box.lo.y, z);
-                const long long end =
-                    offsetOf(box.lo.x, box.hi.y - 1, z) + static_cast<long long>(rowBytes);
-                bytes.resize(static_cast<std::size_t>(end - first));
-                gzip_->read(first, bytes.data(), end - first);
-                for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x)
-                    decodeValues(bytes.data() + (offsetOf(box.lo.x, y, z) - first),
-                                 static_cast<std::size_t>(e.x), info_.type, layout_.bigEndian,
-                                 layout_.slope, layout_.inter, out);
-                continue;
-            }
             bytes.resize(rowBytes);
             for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x) {
                 preadAll(bytes.data(), rowBytes, layout_.offset + offsetOf(box.lo.x, y, z));
@@ -329,10 +353,15 @@ std::unique_ptr<VolumeSource> openVolume(const std::string& spec, const RawLayou
     if (auto generator = openGenerator(spec)) return generator;
     if (endsWith(spec, ".nii") || endsWith(spec, ".nii.gz")) return openNifti(spec);
     if (endsWith(spec, ".nrrd") || endsWith(spec, ".nhdr")) return openNrrd(spec);
+    if (endsWith(spec, ".vtk")) return openVtk(spec);
+    if (endsWith(spec, ".vti")) return openVti(spec);
+    if (isTiffPath(spec)) return openTiff(spec);
     if (!raw)
-        throw Error(fmt(spec,
-                        ": unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, "
-                        "a generator (marschner-lobb[:N], sphere[:N]) or a raw layout"));
+        throw Error(
+            fmt(spec,
+                ": unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, .vtk, .vti, .tif, "
+                "a folder of .tif, "
+                "a generator (marschner-lobb[:N], sphere[:N]) or a raw layout"));
     return openRaw(spec, *raw);
 }
 

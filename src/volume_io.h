@@ -36,11 +36,16 @@ class VolumeSource {
     // Bytes the source holds beside the regions it returns while it reads: a compressed
     // file's decoder and one slice of decoded voxels; 0 for files read by byte ranges.
     virtual long long bufferBytes() const { return 0; }
+    // Whether the voxels are one stream that must be decoded from its start (gzip): reading a
+    // region then costs decoding everything before it, so that ranks are better served by one
+    // reader (node/brick_read.h). False for files read by byte ranges or by blocks (VTK XML).
+    virtual bool sequential() const { return false; }
 };
 
 // Opens `spec`: a generator ("marschner-lobb[:N]", "sphere[:N]"), or a file chosen by
-// extension: .nii/.nii.gz (NIfTI-1/2), .nrrd/.nhdr (NRRD); any other extension is raw and
-// needs `raw` (throws if raw is null).
+// extension: .nii/.nii.gz (NIfTI-1/2), .nrrd/.nhdr (NRRD), .vtk (legacy VTK structured points),
+// .vti (VTK XML image data), .tif/.tiff or a folder of them (a TIFF stack);
+// any other extension is raw and needs `raw` (throws if raw is null).
 std::unique_ptr<VolumeSource> openVolume(const std::string& spec, const RawLayout* raw);
 
 // Value range over the whole volume (finite values only) and the count of non-finite voxels.
@@ -62,6 +67,27 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
 void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
                bool gzip);
 void writeRaw(const std::string& path, const RawLayout& layout, const VolumeRegion& data);
+// VTK XML image data, appended raw with a UInt64 header: uncompressed, or in blocks of
+// `blockBytes` compressed with "zlib" or "lz4" (little-endian hosts).
+struct VtiWriteOptions {
+    std::string compressor;  // "", "zlib" or "lz4"
+    long long blockBytes = 32768;
+};
+void writeVti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+              const VtiWriteOptions& options);
+// A multi-page TIFF, a page a slice (tests): libtiff's `compression` (COMPRESSION_NONE = 1,
+// LZW = 5, ADOBE_DEFLATE = 8), strips of `rowsPerStrip` rows or square tiles of `tileSize`
+// (a multiple of 16), spacing in the resolution tags and ImageJ's description.
+struct TiffWriteOptions {
+    int compression = 1;
+    int rowsPerStrip = 3;
+    int tileSize = 0;  // > 0: tiled
+};
+void writeTiff(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+               const TiffWriteOptions& options);
+// Legacy VTK structured points, BINARY (big-endian) or ASCII; the volume must be axis-aligned.
+void writeVtk(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+              bool ascii);
 
 // Knobs the tests use to produce the header variants readers must handle.
 struct NiftiWriteOptions {

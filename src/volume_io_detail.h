@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +32,14 @@ void checkDims(const std::string& path, const std::string& field, long long x, l
 // Throws when `region` is not inside the index box of `info`.
 void checkRegion(const VolumeInfo& info, const Box3i& region);
 
+// Reads `box` of time step `step` slice by slice, for sources whose bytes come in spans:
+// for each z, `bytes(first, dst, count)` fills dst with the stored bytes [first, first + count)
+// (offsets from the first voxel of the file's data) that run from voxel (lo.x, lo.y, z) to the
+// end of row hi.y − 1, the bytes between the rows included; the box's voxels are decoded.
+VolumeRegion readBySlices(const VolumeInfo& info, const Box3i& box, int step, bool bigEndian,
+                          double slope, double inter,
+                          const std::function<void(long long, unsigned char*, long long)>& bytes);
+
 // Size in bytes of a regular file; throws naming `path` when it is missing or not readable.
 long long fileSize(const std::string& path);
 // The whole content of a file (headers, small text files).
@@ -53,6 +62,11 @@ std::unique_ptr<VolumeSource> makeStoredSource(const VolumeInfo& info, const Sto
 
 std::unique_ptr<VolumeSource> openNifti(const std::string& path);
 std::unique_ptr<VolumeSource> openNrrd(const std::string& path);
+std::unique_ptr<VolumeSource> openVtk(const std::string& path);
+std::unique_ptr<VolumeSource> openVti(const std::string& path);
+std::unique_ptr<VolumeSource> openTiff(const std::string& path);
+// A .tif/.tiff name, or a folder (a stack of single-page TIFFs).
+bool isTiffPath(const std::string& path);
 std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& layout);
 // Null when `spec` is not a generator name; throws on a malformed generator spec.
 std::unique_ptr<VolumeSource> openGenerator(const std::string& spec);

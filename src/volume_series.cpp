@@ -109,4 +109,6 @@ void VolumeSeries::checkEveryStep() {
 
 long long VolumeSeries::bufferBytes() const { return sources_[0] ? sources_[0]->bufferBytes() : 0; }
 
+bool VolumeSeries::sequential() const { return sources_[0] && sources_[0]->sequential(); }
+
 }  // namespace kdswap

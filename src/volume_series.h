@@ -33,6 +33,7 @@ class VolumeSeries {
     VolumeRegion read(const Box3i& box, int step);
     // VolumeSource::bufferBytes of the files: non-zero for compressed files, decoded as streams.
     long long bufferBytes() const;
+    bool sequential() const;  // VolumeSource::sequential of the files
     // Opens every step's header now and checks it against the first (the host does, before
     // any frame, so that a bad step fails the run before anything is written).
     void checkEveryStep();

@@ -3,7 +3,7 @@
 # ctest -L fuzz runs each target over its seed corpus (tests/fuzz/corpus/<target>) and then
 # fuzzes it for KDSWAP_FUZZ_SECONDS; new inputs go to the build folder, never the sources.
 set(KDSWAP_FUZZ_SECONDS 5 CACHE STRING "Seconds each ctest fuzz entry fuzzes after its corpus")
-set(KDSWAP_FUZZ_TARGETS nifti nifti_gz nrrd raw scene transfer_function frame_message control)
+set(KDSWAP_FUZZ_TARGETS nifti nifti_gz nrrd vtk vti tiff raw scene transfer_function frame_message control)
 add_custom_target(fuzz_all)
 foreach(target ${KDSWAP_FUZZ_TARGETS})
     add_executable(fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${target}.cpp)

@@ -91,6 +91,46 @@ int main(int argc, char** argv) {
                 put(out / "nrrd", "seed" + std::to_string(n++) + ".nrrd", slurp(p));
             }
 
+    // Legacy VTK structured points: binary and ASCII, of each type family.
+    n = 0;
+    for (bool ascii : {false, true})
+        for (ScalarType type :
+             {ScalarType::U8, ScalarType::I16, ScalarType::F32, ScalarType::F64}) {
+            const fs::path p = tmp / "seed.vtk";
+            writeVtk(p.string(), infoOf(dims, type), ramp(dims), ascii);
+            put(out / "vtk", "seed" + std::to_string(n++) + ".vtk", slurp(p));
+        }
+
+    // VTK XML image data: kdswap's writer (each compressor, blocks that cut rows) and the files
+    // VTK itself wrote (tests/data/vti: base64, inline, ASCII, big-endian, UInt32 headers).
+    n = 0;
+    for (const char* compressor : {"", "zlib", "lz4"}) {
+        VtiWriteOptions o;
+        o.compressor = compressor;
+        o.blockBytes = 16;
+        const fs::path p = tmp / "seed.vti";
+        writeVti(p.string(), infoOf(dims, ScalarType::I16), ramp(dims), o);
+        put(out / "vti", "seed" + std::to_string(n++) + ".vti", slurp(p));
+    }
+    for (const auto& e : fs::directory_iterator(source / "tests/data/vti"))
+        put(out / "vti", e.path().filename().string(), slurp(e.path()));
+
+    // TIFF: kdswap's writer in strips and tiles, each compression, and the stacks Pillow and
+    // VTK wrote (tests/data/tiff).
+    n = 0;
+    for (int compression : {1, 5, 8})
+        for (int tile : {0, 16}) {
+            TiffWriteOptions o;
+            o.compression = compression;
+            o.tileSize = tile;
+            const fs::path p = tmp / "seed.tif";
+            writeTiff(p.string(), infoOf(glm::ivec3(17, 3, 2), ScalarType::U16),
+                      ramp(glm::ivec3(17, 3, 2)), o);
+            put(out / "tiff", "seed" + std::to_string(n++) + ".tif", slurp(p));
+        }
+    for (const auto& e : fs::directory_iterator(source / "tests/data/tiff"))
+        if (e.is_regular_file()) put(out / "tiff", e.path().filename().string(), slurp(e.path()));
+
     // Raw: the 16-byte layout prefix of fuzz_raw.cpp, then the voxels.
     for (int t = 0; t < 8; ++t) {
         std::string bytes(16, '\0');

@@ -243,15 +243,16 @@ TEST(Golden, HalfMessagesStayWithinTheirBound) {
 }
 
 // Compressed inputs are decoded once a node and scattered to its render ranks
-// (node/brick_read.h): the images must equal the uncompressed file's bit for bit at 1 and 4
-// render ranks, and no render rank may hold the volume. The volume, 288³ int16, is 46 MiB as
+// (node/brick_read.h), legacy VTK is read by byte ranges, VTK XML by zlib blocks and TIFF by
+// deflate strips on each rank: the images must equal the uncompressed NIfTI's bit for bit at 1 and
+// 4 render ranks, and no render rank may hold the volume. The volume, 288³ int16, is 46 MiB as
 // stored and 182 MiB as floats; a rank's brick with ghosts is about a quarter of the floats. The
 // decoding rank holds a slab and its parts beside its brick (≤ 2·(8 MiB + a slice) + zlib's
 // buffers, node/brick_read.h), so each rank's peak may exceed its peak on the uncompressed file
 // by that, plus 8 MiB for the allocator: 25 MiB in all, where a rank holding the decoded file
 // (46 MiB, as before this path) or its floats fails. Under AddressSanitizer, whose quarantine
 // keeps freed slabs, only the images are compared.
-TEST(Golden, CompressedInputsMatchAndNoRankHoldsTheVolume) {
+TEST(Golden, EveryStoredFormatMatchesAndNoRankHoldsTheVolume) {
     const std::string dir = freshDir("golden_compressed");
     VolumeInfo info;
     info.dims = {288, 288, 288};
@@ -271,6 +272,13 @@ TEST(Golden, CompressedInputsMatchAndNoRankHoldsTheVolume) {
     writeNifti(dir + "/v.nii", info, field);
     writeNifti(dir + "/v.nii.gz", info, field);
     writeNrrd(dir + "/v.nrrd", info, field, true);
+    writeVtk(dir + "/v.vtk", info, field, false);
+    VtiWriteOptions zlib;
+    zlib.compressor = "zlib";
+    writeVti(dir + "/v.vti", info, field, zlib);
+    TiffWriteOptions deflate;
+    deflate.compression = 8;  // COMPRESSION_ADOBE_DEFLATE, strips of 3 rows
+    writeTiff(dir + "/v.tif", info, field, deflate);
     field = VolumeRegion{};
     const std::string args = " --brick-res 64 --size 96x96 --exr-pixel float --quiet --stats ";
     struct Run {
@@ -300,7 +308,7 @@ TEST(Golden, CompressedInputsMatchAndNoRankHoldsTheVolume) {
     for (int np : {2, 5}) {
         const Run plain = run(np, "v.nii");
         ASSERT_EQ(plain.peakMib.size(), static_cast<std::size_t>(np));
-        for (const char* file : {"v.nii.gz", "v.nrrd"}) {
+        for (const char* file : {"v.nii.gz", "v.nrrd", "v.vtk", "v.vti", "v.tif"}) {
             SCOPED_TRACE(fmt(file, " np=", np));
             const Run compressed = run(np, file);
             ASSERT_EQ(compressed.peakMib.size(), static_cast<std::size_t>(np));

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "src/log.h"
+#include "tests/src/volume_test_files.h"
 
 namespace kdswap {
 namespace {
@@ -23,19 +24,10 @@ namespace {
 const ScalarType kTypes[] = {ScalarType::U8,  ScalarType::I8,  ScalarType::U16, ScalarType::I16,
                              ScalarType::U32, ScalarType::I32, ScalarType::F32, ScalarType::F64};
 
-std::string tmpPath(const std::string& name) { return std::string(KDSWAP_TEST_TMP) + "/" + name; }
-
-std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-void spit(const std::string& path, const std::string& bytes) {
-    std::ofstream out(path, std::ios::binary);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
+using test::expectError;
+using test::slurp;
+using test::spit;
+using test::tmpPath;
 
 void spitGzip(const std::string& path, const std::string& bytes) {
     gzFile gz = gzopen(path.c_str(), "wb");
@@ -110,20 +102,6 @@ void expectSameVoxels(VolumeSource& source, const VolumeRegion& data, const std:
                     << what << " sub-box voxel " << x << "," << y << "," << z;
 }
 
-// Expects openVolume (and a full read) to throw one line that names the file and says `what`.
-void expectError(const std::string& spec, const std::string& what, const RawLayout* raw = nullptr) {
-    try {
-        auto source = openVolume(spec, raw);
-        source->read(source->info().indexBox());
-        ADD_FAILURE() << spec << ": expected an error containing '" << what << "'";
-    } catch (const Error& e) {
-        const std::string message = e.what();
-        EXPECT_NE(message.find(what), std::string::npos) << message;
-        EXPECT_NE(message.find(spec), std::string::npos) << message;
-        EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-    }
-}
-
 TEST(VolumeIo, ScalarTypeNames) {
     for (ScalarType t : kTypes) EXPECT_EQ(parseScalarType(scalarTypeName(t), "--type"), t);
     EXPECT_EQ(scalarTypeSize(ScalarType::F64), 8u);
@@ -135,7 +113,7 @@ TEST(VolumeIo, EveryFormatRoundTripsEveryType) {
     const glm::ivec3 dims{7, 5, 4};
     struct Format {
         const char* suffix;
-        int kind;  // 0 nifti, 1 nrrd, 2 raw
+        int kind;  // 0 nifti, 1 nrrd, 2 raw, 3 legacy VTK binary, 4 legacy VTK ASCII
         NiftiWriteOptions nifti;
         NrrdWriteOptions nrrd;
         bool bigEndian;
@@ -167,6 +145,8 @@ TEST(VolumeIo, EveryFormatRoundTripsEveryType) {
     formats.push_back({"_gz.nhdr", 1, {}, gz, false});
     formats.push_back({".raw", 2, {}, {}, false});
     formats.push_back({"_be.raw", 2, {}, {}, true});
+    formats.push_back({".vtk", 3, {}, {}, true});
+    formats.push_back({"_ascii.vtk", 4, {}, {}, false});
     unsigned seed = 1;
     for (ScalarType type : kTypes) {
         for (const Format& f : formats) {
@@ -183,10 +163,12 @@ TEST(VolumeIo, EveryFormatRoundTripsEveryType) {
             if (f.kind == 0) writeNifti(path, info, data, f.nifti);
             if (f.kind == 1) writeNrrd(path, info, data, f.nrrd);
             if (f.kind == 2) writeRaw(path, layout, data);
+            if (f.kind >= 3) writeVtk(path, info, data, f.kind == 4);
             auto source = openVolume(path, f.kind == 2 ? &layout : nullptr);
             const VolumeInfo& got = source->info();
             EXPECT_EQ(got.path, path);
-            EXPECT_EQ(got.format, f.kind == 0 ? "nifti" : f.kind == 1 ? "nrrd" : "raw");
+            const char* format[] = {"nifti", "nrrd", "raw", "vtk", "vtk"};
+            EXPECT_EQ(got.format, format[f.kind]);
             EXPECT_EQ(got.dims, dims) << path;
             EXPECT_EQ(got.type, type) << path;
             EXPECT_EQ(got.spacing, info.spacing) << path;  // exact in float too
@@ -627,6 +609,73 @@ TEST(VolumeIo, CorruptFilesFailWithOneLine) {
     RawLayout zero = layout;
     zero.dims.y = 0;
     expectError(tmpPath("good.raw"), "expected every axis", &zero);
+}
+
+// Legacy VTK headers as VTK and ParaView write them (the 5.1 header, the sized type names, no
+// LOOKUP_TABLE line, blank lines, CRLF) read; what kdswap cannot render is one line naming the
+// file and the line.
+TEST(VolumeIo, LegacyVtkVariantsAndCorruptFiles) {
+    const std::string bytes = std::string("\x00\x01\x00\x02\x00\x03\x00\x04", 8);  // 4 be u16
+    const auto header = [](const std::string& encoding, const std::string& body) {
+        return "# vtk DataFile Version 5.1\r\nvtk output\r\n" + encoding +
+               "\r\n\r\nDATASET STRUCTURED_POINTS\r\n" + body;
+    };
+    const std::string dims = "DIMENSIONS 2 2 1\nSPACING 1 2 3\nORIGIN 4 5 6\nPOINT_DATA 4\n";
+    spit(tmpPath("v51.vtk"), header("BINARY", dims + "SCALARS s vtktypeuint16\n") + bytes);
+    auto source = openVolume(tmpPath("v51.vtk"), nullptr);
+    EXPECT_EQ(source->info().type, ScalarType::U16);
+    EXPECT_EQ(source->info().spacing, glm::dvec3(1, 2, 3));
+    EXPECT_EQ(source->info().origin, glm::dvec3(4, 5, 6));
+    const VolumeRegion all = source->read(source->info().indexBox());
+    EXPECT_EQ(all.values, (std::vector<float>{1, 2, 3, 4}));
+    spit(tmpPath("ascii_nolut.vtk"),
+         header("ASCII", dims + "SCALARS s float 1\n1.5 -2\n\n 3e2\t4\n"));
+    source = openVolume(tmpPath("ascii_nolut.vtk"), nullptr);
+    EXPECT_EQ(source->read(source->info().indexBox()).values,
+              (std::vector<float>{1.5f, -2.0f, 300.0f, 4.0f}));
+    EXPECT_EQ(source->read({{1, 1, 0}, {2, 2, 1}}).values, (std::vector<float>{4.0f}));
+
+    const std::string scalars = "SCALARS s unsigned_short\nLOOKUP_TABLE default\n";
+    struct Bad {
+        const char* name;
+        std::string text;
+        const char* what;
+    };
+    for (const Bad& b : std::vector<Bad>{
+             {"magic.vtk", "# vtk file\n", "bad legacy VTK magic"},
+             {"encoding.vtk", "# vtk DataFile Version 3.0\nt\nHEX\n", "expected ASCII or BINARY"},
+             {"polydata.vtk",
+              header("BINARY", "")
+                  .replace(header("BINARY", "").find("STRUCTURED_POINTS"), 17, "POLYDATA"),
+              "DATASET POLYDATA: expected STRUCTURED_POINTS"},
+             {"nodims.vtk", header("BINARY", "SPACING 1 1 1\nPOINT_DATA 4\n" + scalars),
+              "no DIMENSIONS before POINT_DATA"},
+             {"halfdim.vtk", header("BINARY", "DIMENSIONS 2 2.5 1\n"), "expected three integers"},
+             {"zerodim.vtk", header("BINARY", "DIMENSIONS 2 0 1\n"), "expected every axis in"},
+             {"spacing.vtk", header("BINARY", "DIMENSIONS 2 2 1\nSPACING 1 -1 1\n"),
+              "expected positive values"},
+             {"keyword.vtk", header("BINARY", "DIMENSIONS 2 2 1\nEXTENT 0 1\n"),
+              "EXTENT: unknown keyword"},
+             {"count.vtk", header("BINARY", "DIMENSIONS 2 2 1\nPOINT_DATA 5\n" + scalars),
+              "POINT_DATA 5: expected the 4 points of DIMENSIONS"},
+             {"celldata.vtk", header("BINARY", "DIMENSIONS 2 2 1\nCELL_DATA 1\n"),
+              "CELL_DATA: expected POINT_DATA"},
+             {"vectors.vtk", header("BINARY", dims + "VECTORS v float\n"),
+              "VECTORS: expected SCALARS"},
+             {"components.vtk", header("BINARY", dims + "SCALARS s float 3\n"),
+              "SCALARS with 3 components: expected 1"},
+             {"type.vtk", header("BINARY", dims + "SCALARS s bit\n"), "SCALARS type 'bit'"},
+             {"truncated.vtk", header("BINARY", dims + scalars) + bytes.substr(0, 5), "truncated"},
+             {"noscalars.vtk", header("BINARY", dims), "truncated: expected SCALARS"},
+             {"ascii_short.vtk", header("ASCII", dims + scalars + "1 2 3\n"),
+              "truncated: expected 4 ASCII values, found 3"},
+             {"ascii_word.vtk", header("ASCII", dims + scalars + "1 2 x 4\n"),
+              "value 2 'x' is not a number"},
+         }) {
+        SCOPED_TRACE(b.name);
+        spit(tmpPath(b.name), b.text);
+        expectError(tmpPath(b.name), b.what);
+    }
 }
 
 TEST(VolumeIo, MricronColin27WhenInstalled) {

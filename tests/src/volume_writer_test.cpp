@@ -13,11 +13,12 @@
 
 #include "src/log.h"
 #include "src/volume_io.h"
+#include "tests/src/volume_test_files.h"
 
 namespace kdswap {
 namespace {
 
-std::string tmpPath(const std::string& name) { return std::string(KDSWAP_TEST_TMP) + "/" + name; }
+using test::tmpPath;
 
 bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
 

@@ -1,0 +1,707 @@
+// VTK XML image data (.vti), ParaView's own format for volumes: a strict reader of one piece
+// with one point-data scalar array of one component, in any of the encodings VTK writes —
+// appended (raw bytes or base64), inline binary (base64) or ASCII — uncompressed or in blocks
+// compressed with zlib or lz4 (vtkZLibDataCompressor, vtkLZ4DataCompressor), with a UInt32 or
+// UInt64 header, either byte order, and Direction. A region is read by byte ranges: raw bytes
+// by pread, base64 by the quads that hold them, compressed blocks by decompressing only the
+// blocks its rows fall in, so a render rank decodes its brick's share of the file. ASCII arrays
+// are parsed whole. Anything else (several pieces, cell data only, vectors, 64-bit integers,
+// other compressors) is one kdswap::Error line.
+#include <fcntl.h>
+#include <lz4.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "src/log.h"
+#include "src/volume_io_detail.h"
+
+namespace kdswap::detail {
+namespace {
+
+// ---- the XML header: tags and attributes, as far as image data needs them ----
+
+struct Tag {
+    std::string name;  // "/Piece" for a closing tag
+    std::map<std::string, std::string> attributes;
+    bool selfClosing = false;
+    std::size_t begin = 0, end = 0;  // '<' and one past '>'
+};
+
+// The tags of `text` from `from` up to and including the first one named `stop`.
+std::vector<Tag> scanTags(const std::string& path, const std::string& text, const char* stop) {
+    std::vector<Tag> tags;
+    std::size_t at = 0;
+    for (;;) {
+        at = text.find('<', at);
+        if (at == std::string::npos) return tags;
+        if (text.compare(at, 4, "<!--") == 0) {
+            const std::size_t close = text.find("-->", at);
+            if (close == std::string::npos) throw Error(fmt(path, ": unterminated XML comment"));
+            at = close + 3;
+            continue;
+        }
+        if (text.compare(at, 2, "<?") == 0) {
+            const std::size_t close = text.find("?>", at);
+            if (close == std::string::npos) throw Error(fmt(path, ": unterminated '<?'"));
+            at = close + 2;
+            continue;
+        }
+        Tag tag;
+        tag.begin = at;
+        std::size_t i = at + 1;
+        const auto nameEnd = [&](std::size_t j) {
+            while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j])) &&
+                   text[j] != '>' && text[j] != '/')
+                ++j;
+            return j;
+        };
+        if (i < text.size() && text[i] == '/') ++i;
+        std::size_t j = nameEnd(i);
+        tag.name = text.substr(at + 1, j - at - 1);
+        if (tag.name.empty() || tag.name == "/")
+            throw Error(fmt(path, ": malformed XML at byte ", at));
+        for (i = j;;) {
+            while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+            if (i >= text.size()) throw Error(fmt(path, ": truncated XML tag <", tag.name, ">"));
+            if (text[i] == '>') break;
+            if (text[i] == '/' && i + 1 < text.size() && text[i + 1] == '>') {
+                tag.selfClosing = true;
+                ++i;
+                break;
+            }
+            j = i;
+            while (j < text.size() && text[j] != '=' && text[j] != '>' &&
+                   !std::isspace(static_cast<unsigned char>(text[j])))
+                ++j;
+            const std::string key = text.substr(i, j - i);
+            if (key.empty() || j + 1 >= text.size() || text[j] != '=' ||
+                (text[j + 1] != '"' && text[j + 1] != '\''))
+                throw Error(fmt(path, ": malformed XML attribute in <", tag.name, "> at byte ", i));
+            const std::size_t close = text.find(text[j + 1], j + 2);
+            if (close == std::string::npos)
+                throw Error(fmt(path, ": truncated XML attribute '", key, "' in <", tag.name, ">"));
+            tag.attributes[key] = text.substr(j + 2, close - j - 2);
+            i = close + 1;
+        }
+        tag.end = i + 1;
+        at = tag.end;
+        tags.push_back(tag);
+        if (tag.name == stop) return tags;
+    }
+}
+
+std::vector<double> numbers(const std::string& path, const std::string& field,
+                            const std::string& text, std::size_t count) {
+    std::istringstream in(text);
+    std::vector<double> out;
+    for (std::string w; in >> w;) {
+        char* end = nullptr;
+        const double v = std::strtod(w.c_str(), &end);
+        if (*end != '\0' || !std::isfinite(v))
+            throw Error(fmt(path, ": ", field, " '", text, "': '", w, "' is not a finite number"));
+        out.push_back(v);
+    }
+    if (out.size() != count)
+        throw Error(fmt(path, ": ", field, " '", text, "': expected ", count, " numbers"));
+    return out;
+}
+
+bool vtiType(const std::string& name, ScalarType* type) {
+    static const std::map<std::string, ScalarType> names = {
+        {"Int8", ScalarType::I8},     {"UInt8", ScalarType::U8},   {"Int16", ScalarType::I16},
+        {"UInt16", ScalarType::U16},  {"Int32", ScalarType::I32},  {"UInt32", ScalarType::U32},
+        {"Float32", ScalarType::F32}, {"Float64", ScalarType::F64}};
+    const auto it = names.find(name);
+    if (it == names.end()) return false;
+    *type = it->second;
+    return true;
+}
+
+// ---- byte streams: where an array's stored bytes are ----
+
+// A stream of bytes, read at any offset.
+class Stream {
+  public:
+    virtual ~Stream() = default;
+    // Exactly [at, at + count), or one line naming the file.
+    virtual void read(long long at, unsigned char* dst, long long count) = 0;
+};
+
+// Raw bytes in the file from `start`.
+class FileStream final : public Stream {
+  public:
+    FileStream(std::string path, int fd, long long start)
+        : path_(std::move(path)), fd_(fd), start_(start) {}
+    void read(long long at, unsigned char* dst, long long count) override {
+        long long offset = start_ + at;
+        while (count > 0) {
+            const ssize_t n = ::pread(fd_, dst, static_cast<std::size_t>(count), offset);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0)
+                throw Error(fmt(path_, ": truncated: expected appended data at byte ", offset));
+            dst += n, count -= n, offset += n;
+        }
+    }
+
+  private:
+    std::string path_;
+    int fd_;
+    long long start_;
+};
+
+// The characters of a base64 text: in the file from `start`, or held.
+class Base64Stream final : public Stream {
+  public:
+    Base64Stream(std::string path, Stream* chars, long long start)
+        : path_(std::move(path)), chars_(chars), start_(start) {}
+    // Byte b lies in quad b/3: characters [4·(b/3), 4·(b/3) + 4).
+    void read(long long at, unsigned char* dst, long long count) override {
+        if (count <= 0) return;
+        const long long q0 = at / 3, q1 = (at + count + 2) / 3;
+        std::vector<unsigned char> text(static_cast<std::size_t>(4 * (q1 - q0)));
+        chars_->read(start_ + 4 * q0, text.data(), static_cast<long long>(text.size()));
+        std::vector<unsigned char> bytes;
+        bytes.reserve(static_cast<std::size_t>(3 * (q1 - q0)));
+        for (std::size_t q = 0; q < text.size(); q += 4) {
+            unsigned v = 0;
+            int pad = 0;
+            for (std::size_t k = 0; k < 4; ++k) {
+                const int c = sextet(text[q + k]);
+                if (c == -2) {
+                    ++pad;
+                    v <<= 6;
+                    continue;
+                }
+                if (c < 0 || pad > 0)
+                    throw Error(fmt(path_, ": corrupt base64 data at character ",
+                                    start_ + 4 * q0 + static_cast<long long>(q + k)));
+                v = (v << 6) | static_cast<unsigned>(c);
+            }
+            if (pad > 2) throw Error(fmt(path_, ": corrupt base64 data (padding)"));
+            for (int k = 0; k < 3 - pad; ++k)
+                bytes.push_back(static_cast<unsigned char>(v >> (16 - 8 * k)));
+        }
+        const std::size_t skip = static_cast<std::size_t>(at - 3 * q0);
+        if (bytes.size() < skip + static_cast<std::size_t>(count))
+            throw Error(fmt(path_, ": truncated base64 data"));
+        std::memcpy(dst, bytes.data() + skip, static_cast<std::size_t>(count));
+    }
+
+  private:
+    static int sextet(unsigned char c) {
+        if (c >= 'A' && c <= 'Z') return c - 'A';
+        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+        if (c >= '0' && c <= '9') return c - '0' + 52;
+        if (c == '+') return 62;
+        if (c == '/') return 63;
+        if (c == '=') return -2;
+        return -1;
+    }
+    std::string path_;
+    Stream* chars_;
+    long long start_;
+};
+
+// Bytes held in memory (an inline array's text).
+class HeldStream final : public Stream {
+  public:
+    HeldStream(std::string path, std::string bytes)
+        : path_(std::move(path)), bytes_(std::move(bytes)) {}
+    void read(long long at, unsigned char* dst, long long count) override {
+        if (at < 0 || at + count > static_cast<long long>(bytes_.size()))
+            throw Error(fmt(path_, ": truncated: the inline array ends at byte ", bytes_.size()));
+        std::memcpy(dst, bytes_.data() + at, static_cast<std::size_t>(count));
+    }
+
+  private:
+    std::string path_;
+    std::string bytes_;
+};
+
+// ---- the source ----
+
+constexpr long long kMaxBlockBytes = 256LL << 20;
+
+struct ArrayLayout {
+    std::string path;
+    ScalarType type = ScalarType::U8;
+    bool bigEndian = false;
+    bool header64 = false;
+    std::string compressor;      // "", "zlib" or "lz4"
+    long long payloadBytes = 0;  // what the volume needs
+};
+
+class VtiSource final : public VolumeSource {
+  public:
+    // `start`: where the array begins in the file (raw, base64) or the held text; `available`:
+    // the stream's bytes from there to its end, which no block may claim past.
+    VtiSource(VolumeInfo info, ArrayLayout layout, int fd, std::unique_ptr<Stream> chars,
+              bool base64, bool appendedRaw, long long start, long long available)
+        : info_(std::move(info)), layout_(std::move(layout)), fd_(fd), chars_(std::move(chars)) {
+        // The header: one size uncompressed; nblocks, block size, last block size and the
+        // compressed sizes in blocks. Base64: a compressed array's header is its own text.
+        const long long word = layout_.header64 ? 8 : 4;
+        const auto streamAt = [&](long long charsOrBytes) -> std::unique_ptr<Stream> {
+            if (base64)
+                return std::make_unique<Base64Stream>(layout_.path, chars_.get(), charsOrBytes);
+            if (appendedRaw) return std::make_unique<FileStream>(layout_.path, fd_, charsOrBytes);
+            KDSWAP_CHECK(false);
+            return nullptr;
+        };
+        header_ = streamAt(start);
+        if (layout_.compressor.empty()) {
+            const long long size = word_(0);
+            if (size < layout_.payloadBytes)
+                throw Error(fmt(layout_.path, ": the array holds ", size, " bytes, expected ",
+                                layout_.payloadBytes, " (", info_.dims.x, "x", info_.dims.y, "x",
+                                info_.dims.z, " ", scalarTypeName(info_.type), ")"));
+            if (word + layout_.payloadBytes > available)
+                throw Error(fmt(layout_.path, ": truncated: the array needs ", layout_.payloadBytes,
+                                " bytes, the file holds at most ", available - word));
+            data_ = std::move(header_);
+            dataOffset_ = word;  // the size, then the bytes, in one stream
+            return;
+        }
+        const long long blocks = word_(0);
+        blockBytes_ = word_(1);
+        const long long last = word_(2);
+        if (blocks < 1 || blocks > (1LL << 32) || blockBytes_ < 1 || blockBytes_ > kMaxBlockBytes ||
+            last < 0 || last > blockBytes_)
+            throw Error(fmt(layout_.path, ": compressed array header: ", blocks, " blocks of ",
+                            blockBytes_, " bytes (last ", last,
+                            "): expected 1 or more blocks of 1 to ", kMaxBlockBytes, " bytes"));
+        lastBytes_ = last == 0 ? blockBytes_ : last;
+        const long long total = (blocks - 1) * blockBytes_ + lastBytes_;
+        if (total < layout_.payloadBytes)
+            throw Error(fmt(layout_.path, ": the compressed array holds ", total,
+                            " bytes, expected ", layout_.payloadBytes));
+        if (blocks > (1 << 24)) throw Error(fmt(layout_.path, ": ", blocks, " blocks: too many"));
+        std::vector<unsigned char> sizes(static_cast<std::size_t>(blocks * word));
+        header_->read(3 * word, sizes.data(), static_cast<long long>(sizes.size()));
+        long long at = 0;
+        for (long long b = 0; b < blocks; ++b) {
+            const long long size = decodeWord(sizes.data() + b * word);
+            if (size < 1 || size > 2 * blockBytes_ + 1024)
+                throw Error(fmt(layout_.path, ": compressed block ", b, " of ", size,
+                                " bytes: expected 1 to about its ", blockBytes_,
+                                " decompressed bytes"));
+            blockAt_.push_back(at);
+            blockSize_.push_back(size);
+            at += size;
+        }
+        const long long headerBytes = (3 + blocks) * word;
+        if (headerBytes + at > available)
+            throw Error(fmt(layout_.path, ": truncated: the blocks claim ", at,
+                            " compressed bytes, the file holds at most ", available - headerBytes));
+        data_ =
+            base64 ? streamAt(start + 4 * ((headerBytes + 2) / 3)) : streamAt(start + headerBytes);
+        dataOffset_ = 0;
+    }
+    ~VtiSource() override {
+        if (fd_ >= 0) ::close(fd_);
+    }
+    VtiSource(const VtiSource&) = delete;
+    VtiSource& operator=(const VtiSource&) = delete;
+
+    const VolumeInfo& info() const override { return info_; }
+    long long bufferBytes() const override {
+        return layout_.compressor.empty() ? 0 : 2 * blockBytes_;
+    }
+
+    VolumeRegion read(const Box3i& box) override {
+        return readBySlices(info_, box, 0, layout_.bigEndian, 0.0, 0.0,
+                            [&](long long first, unsigned char* dst, long long count) {
+                                payload(first, dst, count);
+                            });
+    }
+
+  private:
+    long long decodeWord(const unsigned char* p) const {
+        unsigned char b[8] = {};
+        const std::size_t n = layout_.header64 ? 8 : 4;
+        std::memcpy(b, p, n);
+        if (layout_.bigEndian != hostIsBigEndian()) swapBytes(b, 1, n);
+        if (n == 4) {
+            std::uint32_t v;
+            std::memcpy(&v, b, 4);
+            return v;
+        }
+        std::uint64_t v;
+        std::memcpy(&v, b, 8);
+        return v > (1ULL << 62) ? -1 : static_cast<long long>(v);
+    }
+    long long word_(int i) {
+        const long long word = layout_.header64 ? 8 : 4;
+        unsigned char b[8];
+        header_->read(i * word, b, word);
+        return decodeWord(b);
+    }
+
+    // The array's decoded bytes [at, at + count).
+    void payload(long long at, unsigned char* dst, long long count) {
+        if (layout_.compressor.empty()) {
+            data_->read(dataOffset_ + at, dst, count);
+            return;
+        }
+        while (count > 0) {
+            const long long b = at / blockBytes_;
+            const std::vector<unsigned char>& block = decoded(b);
+            const long long within = at - b * blockBytes_;
+            const long long n = std::min(count, static_cast<long long>(block.size()) - within);
+            std::memcpy(dst, block.data() + within, static_cast<std::size_t>(n));
+            dst += n, at += n, count -= n;
+        }
+    }
+
+    const std::vector<unsigned char>& decoded(long long b) {
+        if (b == cachedBlock_) return block_;
+        const long long want =
+            b + 1 == static_cast<long long>(blockAt_.size()) ? lastBytes_ : blockBytes_;
+        // zlib reaches at most 1032:1, lz4 255:1: a block that claims more is refused before
+        // its buffer exists.
+        const long long ratio = layout_.compressor == "zlib" ? 1032 : 255;
+        if (want > ratio * blockSize_[b] + 64)
+            throw Error(fmt(layout_.path, ": corrupt ", layout_.compressor, " block ", b,
+                            ": it claims ", want, " bytes from ", blockSize_[b],
+                            ", more than the compressor can hold"));
+        std::vector<unsigned char> packed(static_cast<std::size_t>(blockSize_[b]));
+        data_->read(blockAt_[b], packed.data(), blockSize_[b]);
+        block_.assign(static_cast<std::size_t>(want), 0);
+        bool ok = false;
+        if (layout_.compressor == "zlib") {
+            uLongf got = static_cast<uLongf>(want);
+            ok = ::uncompress(block_.data(), &got, packed.data(),
+                              static_cast<uLong>(packed.size())) == Z_OK &&
+                 static_cast<long long>(got) == want;
+        } else {
+            ok = ::LZ4_decompress_safe(reinterpret_cast<const char*>(packed.data()),
+                                       reinterpret_cast<char*>(block_.data()),
+                                       static_cast<int>(packed.size()),
+                                       static_cast<int>(want)) == want;
+        }
+        if (!ok)
+            throw Error(fmt(layout_.path, ": corrupt ", layout_.compressor, " block ", b,
+                            ": expected ", want, " bytes from its ", blockSize_[b]));
+        cachedBlock_ = b;
+        return block_;
+    }
+
+    VolumeInfo info_;
+    ArrayLayout layout_;
+    int fd_ = -1;
+    std::unique_ptr<Stream> chars_;   // inline text, or the file (base64)
+    std::unique_ptr<Stream> header_;  // the array's header words
+    std::unique_ptr<Stream> data_;    // its data (uncompressed: after the size word)
+    long long dataOffset_ = 0;
+    long long blockBytes_ = 0, lastBytes_ = 0;
+    std::vector<long long> blockAt_, blockSize_;
+    long long cachedBlock_ = -1;
+    std::vector<unsigned char> block_;
+};
+
+// An ASCII array: parsed whole.
+class AsciiArraySource final : public VolumeSource {
+  public:
+    AsciiArraySource(VolumeInfo info, const std::string& text) : info_(std::move(info)) {
+        std::istringstream in(text);
+        const long long n = info_.voxelCount();
+        // Each value takes two characters at least: no more than the text can hold is reserved.
+        values_.reserve(static_cast<std::size_t>(
+            std::min<long long>(n, static_cast<long long>(text.size()) / 2 + 1)));
+        for (std::string w; static_cast<long long>(values_.size()) < n && in >> w;) {
+            char* end = nullptr;
+            const double v = std::strtod(w.c_str(), &end);
+            if (*end != '\0')
+                throw Error(fmt(info_.path, ": ASCII value ", values_.size(), " '", w,
+                                "' is not a number"));
+            values_.push_back(std::isfinite(v) ? static_cast<float>(v)
+                                               : std::numeric_limits<float>::quiet_NaN());
+        }
+        if (static_cast<long long>(values_.size()) < n)
+            throw Error(fmt(info_.path, ": truncated: expected ", n, " ASCII values, found ",
+                            values_.size()));
+    }
+    const VolumeInfo& info() const override { return info_; }
+    VolumeRegion read(const Box3i& box) override {
+        checkRegion(info_, box);
+        VolumeRegion region;
+        region.box = box;
+        region.values.reserve(static_cast<std::size_t>(box.voxelCount()));
+        const glm::ivec3 d = info_.dims;
+        for (int z = box.lo.z; z < box.hi.z; ++z)
+            for (int y = box.lo.y; y < box.hi.y; ++y)
+                for (int x = box.lo.x; x < box.hi.x; ++x)
+                    region.values.push_back(values_[static_cast<std::size_t>(
+                        (static_cast<long long>(z) * d.y + y) * d.x + x)]);
+        return region;
+    }
+
+  private:
+    VolumeInfo info_;
+    std::vector<float> values_;
+};
+
+const std::string& attribute(const std::string& path, const Tag& tag, const char* name) {
+    const auto it = tag.attributes.find(name);
+    if (it == tag.attributes.end())
+        throw Error(fmt(path, ": <", tag.name, "> has no '", name, "' attribute"));
+    return it->second;
+}
+
+std::string optional(const Tag& tag, const char* name, const std::string& otherwise) {
+    const auto it = tag.attributes.find(name);
+    return it == tag.attributes.end() ? otherwise : it->second;
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openVti(const std::string& path) {
+    const long long fileBytes = fileSize(path);
+    // The XML up to the appended data (or the whole file when the arrays are inline).
+    const std::string text =
+        readPrefix(path, static_cast<std::size_t>(std::min<long long>(fileBytes, 256LL << 20)));
+    const std::vector<Tag> tags = scanTags(path, text, "AppendedData");
+    const auto find = [&](const std::string& name, std::size_t from = 0) -> const Tag* {
+        for (std::size_t i = from; i < tags.size(); ++i)
+            if (tags[i].name == name) return &tags[i];
+        return nullptr;
+    };
+    const Tag* file = find("VTKFile");
+    if (!file) throw Error(fmt(path, ": not VTK XML: expected a <VTKFile> element"));
+    if (optional(*file, "type", "") != "ImageData")
+        throw Error(fmt(path, ": VTKFile type '", optional(*file, "type", ""),
+                        "': expected ImageData (.vti)"));
+    ArrayLayout layout;
+    layout.path = path;
+    const std::string order = optional(*file, "byte_order", "LittleEndian");
+    if (order != "LittleEndian" && order != "BigEndian")
+        throw Error(fmt(path, ": byte_order '", order, "': expected LittleEndian or BigEndian"));
+    layout.bigEndian = order == "BigEndian";
+    const std::string headerType = optional(*file, "header_type", "UInt32");
+    if (headerType != "UInt32" && headerType != "UInt64")
+        throw Error(fmt(path, ": header_type '", headerType, "': expected UInt32 or UInt64"));
+    layout.header64 = headerType == "UInt64";
+    const std::string compressor = optional(*file, "compressor", "");
+    if (compressor == "vtkZLibDataCompressor")
+        layout.compressor = "zlib";
+    else if (compressor == "vtkLZ4DataCompressor")
+        layout.compressor = "lz4";
+    else if (!compressor.empty())
+        throw Error(fmt(path, ": compressor '", compressor,
+                        "': expected vtkZLibDataCompressor or vtkLZ4DataCompressor"));
+
+    const Tag* image = find("ImageData");
+    if (!image) throw Error(fmt(path, ": no <ImageData> element"));
+    const std::vector<double> whole =
+        numbers(path, "WholeExtent", attribute(path, *image, "WholeExtent"), 6);
+    VolumeInfo info;
+    info.path = path;
+    info.format = "vti";
+    glm::dvec3 lo(0.0);
+    for (int a = 0; a < 3; ++a) {
+        const std::size_t at = 2 * static_cast<std::size_t>(a);
+        const double l = whole[at], h = whole[at + 1];
+        if (l != std::floor(l) || h != std::floor(h) || h < l || h - l > 65535)
+            throw Error(fmt(path, ": WholeExtent '", attribute(path, *image, "WholeExtent"),
+                            "': expected integer ranges lo hi with hi ≥ lo"));
+        lo[a] = l;
+        info.dims[a] = static_cast<int>(h - l) + 1;
+    }
+    checkDims(path, "WholeExtent", info.dims.x, info.dims.y, info.dims.z);
+    const std::vector<double> origin =
+        numbers(path, "Origin", optional(*image, "Origin", "0 0 0"), 3);
+    const std::vector<double> spacing =
+        numbers(path, "Spacing", optional(*image, "Spacing", "1 1 1"), 3);
+    const std::vector<double> direction =
+        numbers(path, "Direction", optional(*image, "Direction", "1 0 0 0 1 0 0 0 1"), 9);
+    for (double s : spacing)
+        if (!(s > 0.0)) throw Error(fmt(path, ": Spacing: expected positive values"));
+    // VTK: world = Origin + Direction·(Spacing ∘ (extent lo + index)); Direction row-major.
+    glm::dmat4 worldFromIndex(1.0);
+    glm::dvec3 first(origin[0], origin[1], origin[2]);
+    for (int a = 0; a < 3; ++a) {
+        const std::size_t column = static_cast<std::size_t>(a);
+        glm::dvec3 axis(direction[column], direction[3 + column], direction[6 + column]);
+        axis *= spacing[static_cast<std::size_t>(a)];
+        worldFromIndex[a] = glm::dvec4(axis, 0.0);
+        first += axis * lo[a];
+    }
+    worldFromIndex[3] = glm::dvec4(first, 1.0);
+    setWorldFromIndex(info, worldFromIndex, fmt(path, ": Direction"));
+
+    int pieces = 0;
+    for (const Tag& t : tags) pieces += t.name == "Piece";
+    if (pieces != 1) throw Error(fmt(path, ": ", pieces, " <Piece> elements: expected one"));
+    const Tag* piece = find("Piece");
+    if (numbers(path, "Piece Extent", optional(*piece, "Extent", ""), 6) != whole)
+        throw Error(fmt(path,
+                        ": the piece's Extent differs from WholeExtent: expected one piece "
+                        "holding the whole image"));
+    std::size_t at = 0;
+    while (at < tags.size() && &tags[at] != piece) ++at;
+    const Tag* pointData = find("PointData", at);
+    std::size_t pointIndex = 0;
+    while (pointData && &tags[pointIndex] != pointData) ++pointIndex;
+    const Tag* array = nullptr;
+    if (pointData && !pointData->selfClosing) {
+        const std::string wanted = optional(*pointData, "Scalars", "");
+        for (std::size_t i = pointIndex + 1; i < tags.size() && tags[i].name != "/PointData"; ++i)
+            if (tags[i].name == "DataArray" &&
+                (wanted.empty() || optional(tags[i], "Name", "") == wanted)) {
+                array = &tags[i];
+                break;
+            }
+    }
+    if (!array)
+        throw Error(fmt(path,
+                        ": no point-data array: expected a <DataArray> in <PointData> (cell "
+                        "data is not rendered)"));
+    if (!vtiType(optional(*array, "type", ""), &info.type))
+        throw Error(fmt(path, ": DataArray type '", optional(*array, "type", ""),
+                        "': expected Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32 or "
+                        "Float64"));
+    if (optional(*array, "NumberOfComponents", "1") != "1")
+        throw Error(fmt(path, ": DataArray with ", optional(*array, "NumberOfComponents", ""),
+                        " components: expected 1"));
+    layout.type = info.type;
+    layout.payloadBytes = info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
+    const std::string format = optional(*array, "format", "");
+    if (format == "ascii" || format == "binary") {
+        if (array->selfClosing) throw Error(fmt(path, ": the inline DataArray is empty"));
+        const std::size_t close = text.find("</DataArray>", array->end);
+        if (close == std::string::npos)
+            throw Error(fmt(path, ": truncated: no </DataArray> after the inline array"));
+        const std::string content = text.substr(array->end, close - array->end);
+        if (format == "ascii") return std::make_unique<AsciiArraySource>(info, content);
+        std::string compact;
+        for (char c : content)
+            if (!std::isspace(static_cast<unsigned char>(c))) compact += c;
+        const long long available = static_cast<long long>(compact.size()) / 4 * 3;
+        auto chars = std::make_unique<HeldStream>(path, std::move(compact));
+        return std::make_unique<VtiSource>(info, layout, -1, std::move(chars), true, false, 0,
+                                           available);
+    }
+    if (format != "appended")
+        throw Error(
+            fmt(path, ": DataArray format '", format, "': expected appended, binary or ascii"));
+    const Tag* appended = find("AppendedData");
+    if (!appended) throw Error(fmt(path, ": truncated: no <AppendedData> for the appended array"));
+    const std::string encoding = optional(*appended, "encoding", "");
+    if (encoding != "raw" && encoding != "base64")
+        throw Error(fmt(path, ": AppendedData encoding '", encoding, "': expected raw or base64"));
+    std::size_t underscore = appended->end;
+    while (underscore < text.size() && std::isspace(static_cast<unsigned char>(text[underscore])))
+        ++underscore;
+    if (underscore >= text.size() || text[underscore] != '_')
+        throw Error(fmt(path, ": <AppendedData>: expected '_' before the data"));
+    const std::string offsetText = optional(*array, "offset", "");
+    char* end = nullptr;
+    const long long offset = std::strtoll(offsetText.c_str(), &end, 10);
+    if (offsetText.empty() || *end != '\0' || offset < 0)
+        throw Error(fmt(path, ": DataArray offset '", offsetText, "': expected an integer ≥ 0"));
+    const long long start = static_cast<long long>(underscore) + 1 + offset;
+    if (start >= fileBytes)
+        throw Error(fmt(path, ": truncated: the array's data would start at byte ", start, " of ",
+                        fileBytes));
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
+    std::unique_ptr<Stream> chars;
+    if (encoding == "base64") chars = std::make_unique<FileStream>(path, fd, 0);
+    try {
+        const long long available =
+            encoding == "base64" ? (fileBytes - start) / 4 * 3 : fileBytes - start;
+        return std::make_unique<VtiSource>(info, layout, fd, std::move(chars), encoding == "base64",
+                                           encoding == "raw", start, available);
+    } catch (...) {
+        ::close(fd);  // the source closes it once made; a constructor that threw made none
+        throw;
+    }
+}
+
+}  // namespace kdswap::detail
+
+namespace kdswap {
+
+void writeVti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+              const VtiWriteOptions& options) {
+    using namespace detail;
+    KDSWAP_CHECK(data.box == info.indexBox());
+    KDSWAP_CHECK(options.compressor.empty() || options.compressor == "zlib" ||
+                 options.compressor == "lz4");
+    KDSWAP_CHECK_GE(options.blockBytes, 1);
+    const std::vector<unsigned char> voxels = encodeValues(data.values, info.type, false);
+    // Appended raw: UInt64 header words, then the bytes (uncompressed) or the blocks.
+    std::vector<std::uint64_t> words;
+    std::string blocks;
+    if (options.compressor.empty()) {
+        words.push_back(voxels.size());
+        blocks.assign(voxels.begin(), voxels.end());
+    } else {
+        const std::size_t size = static_cast<std::size_t>(options.blockBytes);
+        const std::size_t count = std::max<std::size_t>(1, (voxels.size() + size - 1) / size);
+        words = {
+            count, size,
+            voxels.size() - (count - 1) * size == size ? 0 : voxels.size() - (count - 1) * size};
+        for (std::size_t b = 0; b < count; ++b) {
+            const std::size_t n = std::min(size, voxels.size() - b * size);
+            std::string packed;
+            if (options.compressor == "zlib") {
+                uLongf bound = ::compressBound(static_cast<uLong>(n));
+                packed.resize(bound);
+                KDSWAP_CHECK(::compress(reinterpret_cast<Bytef*>(&packed[0]), &bound,
+                                        voxels.data() + b * size, static_cast<uLong>(n)) == Z_OK);
+                packed.resize(bound);
+            } else {
+                packed.resize(static_cast<std::size_t>(::LZ4_compressBound(static_cast<int>(n))));
+                const int got = ::LZ4_compress_default(
+                    reinterpret_cast<const char*>(voxels.data() + b * size), &packed[0],
+                    static_cast<int>(n), static_cast<int>(packed.size()));
+                KDSWAP_CHECK_LT(0, got);
+                packed.resize(static_cast<std::size_t>(got));
+            }
+            words.push_back(packed.size());
+            blocks += packed;
+        }
+    }
+    static const std::map<ScalarType, const char*> names = {
+        {ScalarType::I8, "Int8"},     {ScalarType::U8, "UInt8"},   {ScalarType::I16, "Int16"},
+        {ScalarType::U16, "UInt16"},  {ScalarType::I32, "Int32"},  {ScalarType::U32, "UInt32"},
+        {ScalarType::F32, "Float32"}, {ScalarType::F64, "Float64"}};
+    std::ostringstream xml;
+    xml << std::setprecision(17);
+    const glm::dmat4 m = info.worldFromIndexMatrix();
+    const glm::dvec3 s = info.spacing;
+    xml << "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" "
+           "byte_order=\"LittleEndian\" header_type=\"UInt64\"";
+    if (options.compressor == "zlib") xml << " compressor=\"vtkZLibDataCompressor\"";
+    if (options.compressor == "lz4") xml << " compressor=\"vtkLZ4DataCompressor\"";
+    const glm::ivec3 d = info.dims;
+    const std::string extent = fmt("0 ", d.x - 1, " 0 ", d.y - 1, " 0 ", d.z - 1);
+    xml << ">\n  <ImageData WholeExtent=\"" << extent << "\" Origin=\"" << m[3].x << " " << m[3].y
+        << " " << m[3].z << "\" Spacing=\"" << s.x << " " << s.y << " " << s.z << "\" Direction=\"";
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) xml << (r || c ? " " : "") << m[c][r] / s[c];
+    xml << "\">\n    <Piece Extent=\"" << extent << "\">\n      <PointData Scalars=\"v\">\n"
+        << "        <DataArray type=\"" << names.at(info.type)
+        << "\" Name=\"v\" format=\"appended\" offset=\"0\"/>\n      </PointData>\n"
+        << "    </Piece>\n  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _";
+    std::ofstream out(path, std::ios::binary);
+    out << xml.str();
+    out.write(reinterpret_cast<const char*>(words.data()),
+              static_cast<std::streamsize>(words.size() * sizeof(std::uint64_t)));
+    out << blocks << "\n  </AppendedData>\n</VTKFile>\n";
+    if (!out) throw Error(fmt(path, ": write failed"));
+}
+
+}  // namespace kdswap
