@@ -110,7 +110,7 @@ add_test(NAME cluster_compositor_4nodes
                  $<TARGET_FILE:test_compositor>)
 add_test(NAME cluster_golden_2nodes
          COMMAND ${KDSWAP_ON_CLUSTER} 2 $<TARGET_FILE:test_host>
-                 --gtest_filter=Golden.NativeBricksMatchTheSingleRankRender)
+                 --gtest_filter=Golden.NativeBricksMatchTheSingleRankRender:Golden.EveryStoredFormatMatchesAndNoRankHoldsTheVolume)
 add_test(NAME cluster_golden_4nodes
          COMMAND ${KDSWAP_ON_CLUSTER} 4 $<TARGET_FILE:test_host>
                  --gtest_filter=Golden.NativeBricksMatchTheSingleRankRender:Golden.SharedWindowAndMessagesAgreeExactly)
