@@ -30,7 +30,8 @@ const char* phaseName(int phase);
 // This process's CPU seconds so far, all threads (CLOCK_PROCESS_CPUTIME_ID).
 double processCpuSeconds();
 
-// This process's peak resident memory in bytes (VmHWM of /proc/self/status); 0 where unknown.
+// This process's peak resident memory in bytes (its VmHWM, from getrusage's ru_maxrss); 0 where
+// unknown.
 double peakResidentBytes();
 
 }  // namespace kdswap
