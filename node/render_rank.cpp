@@ -185,18 +185,16 @@ RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& s
     }
     // Every step the first frame shows (with temporal enhancement, its neighbours too), read
     // and resampled by all render ranks alike before any GL work, which fails on one rank alone.
-    loading_ = true;
     for (std::size_t i = 0; i < layers_.size(); ++i) {
         Layer& layer = layers_[i];
         const int step = setup.volumes[i].step;
         if (step < 0 || step >= layer.series->steps()) continue;  // show() says so, below
-        resampled(layer, step);
+        resampled(layer, step, true);
         if (layer.temporal) {
-            resampled(layer, std::max(step - 1, 0));
-            resampled(layer, std::min(step + 1, layer.series->steps() - 1));
+            resampled(layer, std::max(step - 1, 0), true);
+            resampled(layer, std::min(step + 1, layer.series->steps() - 1), true);
         }
     }
-    loading_ = false;
     renderer_ = std::make_unique<VolumeRenderer>();
     if (setup.previewBricks) preview_ = std::make_unique<VolumeRenderer>();
     for (std::size_t i = 0; i < layers_.size(); ++i) {
@@ -260,14 +258,14 @@ std::vector<double> RenderRank::histogram(int i, double lo, double hi, int bins)
     return counts;
 }
 
-const RenderRank::Texels& RenderRank::resampled(Layer& layer, int step) {
+const RenderRank::Texels& RenderRank::resampled(Layer& layer, int step, bool joint) {
     const auto it = layer.steps.find(step);
     if (it != layer.steps.end()) return it->second;
-    // While loading, every render rank reads at once (compressed files decoded once a node);
-    // a step changed by a frame is read by each rank alone (its own stream).
+    // `joint` (the constructor's reads): every render rank reads at once (compressed files
+    // decoded once a node); a step changed by a frame is read by each rank alone.
     const VolumeRegion region =
-        loading_ ? readRegion(comm_, *layer.series, layer.read, step)
-                 : (layer.read.empty() ? VolumeRegion{} : layer.series->read(layer.read, step));
+        joint ? readRegion(comm_, *layer.series, layer.read, step)
+              : (layer.read.empty() ? VolumeRegion{} : layer.series->read(layer.read, step));
     if (layer.onSceneGrid && layer.steps.empty())
         for (int z = brick_.owned.lo.z; z < brick_.owned.hi.z; ++z)
             for (int y = brick_.owned.lo.y; y < brick_.owned.hi.y; ++y)

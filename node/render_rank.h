@@ -151,8 +151,8 @@ class RenderRank {
         long long nonFinite = 0;
         std::vector<std::uint8_t> labels;
     };
-    const Texels& resampled(Layer& layer, int step);
-    bool loading_ = false;  // the constructor's reads: collective over comm_
+    // `joint`: collective over comm_, every render rank reading at once (the constructor).
+    const Texels& resampled(Layer& layer, int step, bool joint = false);
     void show(int i, int step);
     std::vector<Layer> layers_;
     Brick brick_;

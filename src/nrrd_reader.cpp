@@ -92,22 +92,6 @@ const char* canonicalNrrdType(ScalarType type) {
     return "";
 }
 
-// Whole-token numbers: "12" and "1.5e3" parse, "12x" and "" do not.
-bool parseLong(const std::string& s, long long* v) {
-    if (s.empty()) return false;
-    char* end = nullptr;
-    errno = 0;
-    *v = std::strtoll(s.c_str(), &end, 10);
-    return errno == 0 && *end == '\0';
-}
-
-bool parseDouble(const std::string& s, double* v) {
-    if (s.empty()) return false;
-    char* end = nullptr;
-    *v = std::strtod(s.c_str(), &end);
-    return *end == '\0';
-}
-
 std::vector<std::string> words(const std::string& s) {
     std::istringstream in(s);
     std::vector<std::string> out;

@@ -21,6 +21,27 @@
 namespace kdswap {
 namespace detail {
 
+bool parseLong(const std::string& s, long long* v) {
+    if (s.empty()) return false;
+    char* end = nullptr;
+    errno = 0;
+    *v = std::strtoll(s.c_str(), &end, 10);
+    return errno == 0 && *end == '\0';
+}
+
+bool parseDouble(const std::string& s, double* v) {
+    if (s.empty()) return false;
+    char* end = nullptr;
+    *v = std::strtod(s.c_str(), &end);
+    return *end == '\0';
+}
+
+long long storedOffset(const VolumeInfo& info, int step, int x, int y, int z) {
+    const glm::ivec3 d = info.dims;
+    return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) *
+           static_cast<long long>(scalarTypeSize(info.type));
+}
+
 bool endsWith(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() &&
            s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -50,12 +71,8 @@ VolumeRegion readBySlices(const VolumeInfo& info, const Box3i& box, int step, bo
                           const std::function<void(long long, unsigned char*, long long)>& bytes) {
     checkRegion(info, box);
     const std::size_t size = scalarTypeSize(info.type);
-    const glm::ivec3 e = box.extent(), d = info.dims;
-    // Byte offset of voxel (x, y, z): (((step·dz + z)·dy + y)·dx + x)·size.
-    const auto offsetOf = [&](int x, int y, int z) {
-        return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) *
-               static_cast<long long>(size);
-    };
+    const glm::ivec3 e = box.extent();
+    const auto offsetOf = [&](int x, int y, int z) { return storedOffset(info, step, x, y, z); };
     VolumeRegion region;
     region.box = box;
     region.values.resize(static_cast<std::size_t>(box.voxelCount()));
@@ -96,9 +113,6 @@ std::string readPrefix(const std::string& path, std::size_t maxBytes) {
 }
 
 namespace {
-
-// Deflate's largest expansion: a 258-byte match coded in about 2 bits.
-constexpr long long kDeflateMaxRatio = 1032;
 
 // A gzip stream read forward on demand: `skip` and `read` move through the decoded bytes
 // (after the layout's byte skip), reopening the stream only to go back. Nothing is kept but
@@ -247,15 +261,8 @@ class StoredSource final : public VolumeSource {
     VolumeRegion readStep(const Box3i& box, int step) override {
         checkRegion(info_, box);
         KDSWAP_CHECK(step >= 0 && step < info_.steps);
-        const std::size_t size = scalarTypeSize(info_.type);
         const glm::ivec3 e = box.extent();
-        const glm::ivec3 d = info_.dims;
-        const std::size_t rowBytes = static_cast<std::size_t>(e.x) * size;
-        // Byte offset of voxel (x, y, z): (((step·dz + z)·dy + y)·dx + x)·size.
-        const auto offsetOf = [&](int x, int y, int z) {
-            return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) *
-                   static_cast<long long>(size);
-        };
+        const std::size_t rowBytes = static_cast<std::size_t>(e.x) * scalarTypeSize(info_.type);
         if (layout_.gzip)
             return readBySlices(info_, box, step, layout_.bigEndian, layout_.slope, layout_.inter,
                                 [&](long long first, unsigned char* dst, long long count) {
@@ -269,7 +276,8 @@ class StoredSource final : public VolumeSource {
         for (int z = box.lo.z; z < box.hi.z; ++z) {
             bytes.resize(rowBytes);
             for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x) {
-                preadAll(bytes.data(), rowBytes, layout_.offset + offsetOf(box.lo.x, y, z));
+                preadAll(bytes.data(), rowBytes,
+                         layout_.offset + storedOffset(info_, step, box.lo.x, y, z));
                 decodeValues(bytes.data(), static_cast<std::size_t>(e.x), info_.type,
                              layout_.bigEndian, layout_.slope, layout_.inter, out);
             }

@@ -73,6 +73,16 @@ std::unique_ptr<VolumeSource> openGenerator(const std::string& spec);
 
 bool endsWith(const std::string& s, const std::string& suffix);
 
+// Whole-token numbers for the header parsers: "12" and "1.5e3" parse, "12x" and "" do not.
+bool parseLong(const std::string& s, long long* v);
+bool parseDouble(const std::string& s, double* v);
+
+// Deflate's largest expansion: a 258-byte match coded in about 2 bits (lz4's is 255:1).
+constexpr long long kDeflateMaxRatio = 1032;
+
+// Byte offset of voxel (x, y, z) of time step `step` in a file's voxel data (x fastest).
+long long storedOffset(const VolumeInfo& info, int step, int x, int y, int z);
+
 // A NIfTI-1/2 header for `info` up to the voxel offset (the bytes before the voxel data).
 std::vector<unsigned char> niftiHeader(const VolumeInfo& info, const NiftiWriteOptions& options);
 

@@ -80,11 +80,14 @@ void VolumeWriter::append(const VolumeRegion& slab) {
     const glm::ivec3 d = info_.dims;
     KDSWAP_CHECK(slab.box.lo == glm::ivec3(0, 0, nextZ_));
     KDSWAP_CHECK(slab.box.hi.x == d.x && slab.box.hi.y == d.y && slab.box.hi.z <= d.z);
-    std::vector<float> values = slab.values;
-    if (scale_ != 1.0)
-        for (float& v : values) v = static_cast<float>(v * scale_);
+    std::vector<float> scaled;
+    if (scale_ != 1.0) {
+        scaled.reserve(slab.values.size());
+        for (float v : slab.values) scaled.push_back(static_cast<float>(v * scale_));
+    }
     const std::vector<unsigned char> bytes =
-        detail::encodeValues(values, info_.type, false);  // little-endian, as the header says
+        detail::encodeValues(scale_ != 1.0 ? scaled : slab.values, info_.type,
+                             false);  // little-endian, as the header says
     write(bytes.data(), bytes.size());
     nextZ_ = slab.box.hi.z;
 }

@@ -106,9 +106,8 @@ std::vector<double> numbers(const std::string& path, const std::string& field,
     std::istringstream in(text);
     std::vector<double> out;
     for (std::string w; in >> w;) {
-        char* end = nullptr;
-        const double v = std::strtod(w.c_str(), &end);
-        if (*end != '\0' || !std::isfinite(v))
+        double v = 0.0;
+        if (!parseDouble(w, &v) || !std::isfinite(v))
             throw Error(fmt(path, ": ", field, " '", text, "': '", w, "' is not a finite number"));
         out.push_back(v);
     }
@@ -370,7 +369,7 @@ class VtiSource final : public VolumeSource {
             b + 1 == static_cast<long long>(blockAt_.size()) ? lastBytes_ : blockBytes_;
         // zlib reaches at most 1032:1, lz4 255:1: a block that claims more is refused before
         // its buffer exists.
-        const long long ratio = layout_.compressor == "zlib" ? 1032 : 255;
+        const long long ratio = layout_.compressor == "zlib" ? kDeflateMaxRatio : 255;
         if (want > ratio * blockSize_[b] + 64)
             throw Error(fmt(layout_.path, ": corrupt ", layout_.compressor, " block ", b,
                             ": it claims ", want, " bytes from ", blockSize_[b],
@@ -420,9 +419,8 @@ class AsciiArraySource final : public VolumeSource {
         values_.reserve(static_cast<std::size_t>(
             std::min<long long>(n, static_cast<long long>(text.size()) / 2 + 1)));
         for (std::string w; static_cast<long long>(values_.size()) < n && in >> w;) {
-            char* end = nullptr;
-            const double v = std::strtod(w.c_str(), &end);
-            if (*end != '\0')
+            double v = 0.0;
+            if (!parseDouble(w, &v))
                 throw Error(fmt(info_.path, ": ASCII value ", values_.size(), " '", w,
                                 "' is not a number"));
             values_.push_back(std::isfinite(v) ? static_cast<float>(v)
@@ -606,9 +604,8 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path) {
     if (underscore >= text.size() || text[underscore] != '_')
         throw Error(fmt(path, ": <AppendedData>: expected '_' before the data"));
     const std::string offsetText = optional(*array, "offset", "");
-    char* end = nullptr;
-    const long long offset = std::strtoll(offsetText.c_str(), &end, 10);
-    if (offsetText.empty() || *end != '\0' || offset < 0)
+    long long offset = 0;
+    if (!parseLong(offsetText, &offset) || offset < 0)
         throw Error(fmt(path, ": DataArray offset '", offsetText, "': expected an integer ≥ 0"));
     const long long start = static_cast<long long>(underscore) + 1 + offset;
     if (start >= fileBytes)

@@ -75,19 +75,12 @@ std::string upper(std::string s) {
     return s;
 }
 
-bool wholeNumber(const std::string& s, double* v) {
-    if (s.empty()) return false;
-    char* end = nullptr;
-    *v = std::strtod(s.c_str(), &end);
-    return *end == '\0';
-}
-
 // Three numbers after a keyword: "DIMENSIONS 64 64 32".
 glm::dvec3 triple(const std::vector<std::string>& w, const std::string& where) {
     glm::dvec3 v(0.0);
     if (w.size() != 4) throw Error(fmt(where, ": expected ", w[0], " and three numbers"));
     for (int i = 0; i < 3; ++i)
-        if (!wholeNumber(w[static_cast<std::size_t>(i) + 1], &v[i]) || !std::isfinite(v[i]))
+        if (!parseDouble(w[static_cast<std::size_t>(i) + 1], &v[i]) || !std::isfinite(v[i]))
             throw Error(
                 fmt(where, ": '", w[static_cast<std::size_t>(i) + 1], "' is not a finite number"));
     return v;
@@ -125,7 +118,7 @@ class AsciiSource final : public VolumeSource {
             if (x < box.lo.x || x >= box.hi.x || y < box.lo.y || y >= box.hi.y || z < box.lo.z)
                 continue;
             double v = 0.0;
-            if (!wholeNumber(token, &v))
+            if (!parseDouble(token, &v))
                 throw Error(fmt(path_, ": value ", i, " '", token, "' is not a number"));
             *out++ =
                 std::isfinite(v) ? static_cast<float>(v) : std::numeric_limits<float>::quiet_NaN();
@@ -219,7 +212,7 @@ std::unique_ptr<VolumeSource> openVtk(const std::string& path) {
     if (!haveDims) throw Error(fmt(path, ": no DIMENSIONS before POINT_DATA"));
     info.dims = glm::ivec3(dims);
     double points = 0.0;
-    if (w.size() != 2 || !wholeNumber(w[1], &points) ||
+    if (w.size() != 2 || !parseDouble(w[1], &points) ||
         points != static_cast<double>(info.voxelCount()))
         throw Error(fmt(path, ": line ", lineNumber, ": POINT_DATA ", w.size() > 1 ? w[1] : "",
                         ": expected the ", info.voxelCount(), " points of DIMENSIONS"));
