@@ -67,10 +67,13 @@ file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(kdswap_core STATIC ${KDSWAP_CORE_SOURCES})
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(TIFF REQUIRED)
+# HDF5 volumes (Debian's libhdf5-openmpi-dev, the parallel build; each rank reads its own
+# hyperslab through it).
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
 target_include_directories(kdswap_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kdswap_core PUBLIC glm::glm PRIVATE kdswap_warnings OpenEXR::OpenEXR
                       PNG::PNG ZLIB::ZLIB kdswap_nifti nlohmann_json::nlohmann_json
-                      PkgConfig::TURBOJPEG PkgConfig::LZ4 TIFF::TIFF)
+                      PkgConfig::TURBOJPEG PkgConfig::LZ4 TIFF::TIFF PkgConfig::HDF5)
 
 # Compositor: serial reference and binary swap, MPI behind a thin communicator seam. No GL.
 file(GLOB KDSWAP_COMPOSITOR_SOURCES CONFIGURE_DEPENDS compositor/*.cpp)

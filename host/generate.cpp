@@ -30,7 +30,8 @@ int runGenerate(const GenerateOptions& o) {
     const glm::dvec3 s = info.spacing;
     std::printf("wrote %s: %dx%dx%d %s, %lld bytes of voxels", o.out.c_str(), info.dims.x,
                 info.dims.y, info.dims.z, scalarTypeName(info.type), writer.voxelBytes());
-    if (info.format == "generator" && o.out.find(".nii") == std::string::npos)
+    if (info.format == "generator" && o.out.find(".nii") == std::string::npos &&
+        !parseHdf5Name(o.out, nullptr))
         std::printf(
             " (read it with --raw-dims %d,%d,%d --raw-type %s --raw-spacing %.9g,%.9g,%.9g)",
             info.dims.x, info.dims.y, info.dims.z, scalarTypeName(info.type), s.x, s.y, s.z);

@@ -52,8 +52,13 @@ std::string folderOf(const std::string& path) {
     return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
 }
 
-// Scene paths are relative to the scene file; generator specs and absolute paths stay.
+// Scene paths are relative to the scene file; generator specs and absolute paths stay. An HDF5
+// name's file part is relative, its dataset path not.
 std::string sceneRelative(const std::string& sceneFolder, const std::string& path) {
+    Hdf5Name hdf5;
+    if (parseHdf5Name(path, &hdf5) && !hdf5.dataset.empty() && !hdf5.file.empty() &&
+        hdf5.file[0] != '/')
+        return fmt(sceneFolder, "/", hdf5.file, ":", hdf5.dataset);
     if (path.empty() || path[0] == '/' || path.find(':') != std::string::npos || path == "sphere" ||
         path == "marschner-lobb")
         return path;
@@ -619,11 +624,15 @@ Command parseCommandLine(int argc, char** argv) {
 
     // generate
     CLI::App* generate = app.add_subcommand(
-        "generate", "Write a generated volume (marschner-lobb:N, sphere:N) to a raw or NIfTI file");
+        "generate",
+        "Write a generated volume (marschner-lobb:N, sphere:N) to a raw, NIfTI or HDF5 file");
     GenerateOptions generateOptions;
     generate->add_option("spec", generateOptions.spec, "Generator, as --volume takes it")
         ->required();
-    generate->add_option("out", generateOptions.out, "Output: .raw (any other name), .nii, .nii.gz")
+    generate
+        ->add_option(
+            "out", generateOptions.out,
+            "Output: .raw (any other name), .nii, .nii.gz, .h5[:/dataset] (chunked 64^3, deflated)")
         ->required();
     generate->add_option("--type", generateOptions.type,
                          "Stored type: f32 (default), f64, u8 or u16 (v·255, v·65535)");

@@ -6,10 +6,12 @@
 #   scripts/bench_vs_icet.sh [--kdswap build/kdswap] [--ranks "2 4 8"] [--sizes "512 1024"]
 #                            [--formats "rgba8 rgba32f"] [--fills "kd dense"] [--strategy binary-swap]
 #                            [--no-shared]   (kdswap by messages only, as between nodes)
+#                            [--half-messages] (kdswap's messages carry rgba32f colours as half
+#                                             floats; IceT's stay float: say so beside the figure)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kdswap=build/kdswap ranks="2 4 8" sizes="512 1024" formats="rgba8 rgba32f" fills="kd dense"
-strategy=binary-swap shared=--shared
+strategy=binary-swap shared=--shared half=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --kdswap) kdswap=$2; shift 2 ;;
@@ -19,6 +21,7 @@ while [ $# -gt 0 ]; do
         --fills) fills=$2; shift 2 ;;
         --strategy) strategy=$2; shift 2 ;;
         --no-shared) shared=--no-shared; shift ;;
+        --half-messages) half=--half-messages; shift ;;
         *) echo "bench_vs_icet.sh: unknown option '$1'" >&2; exit 2 ;;
     esac
 done
@@ -33,7 +36,7 @@ for fill in $fills; do
       for p in $ranks; do
         json="bench-out/icet_${fill}_${format}_${s}_p${p}.json"
         "${mpi[@]}" -np "$p" "$kdswap" bench composite --fill "$fill" --format "$format" \
-            --size "${s}x${s}" --frames 11 --strategy "$strategy" "$shared" --vs-icet --check --json "$json" \
+            --size "${s}x${s}" --frames 11 --strategy "$strategy" "$shared" $half --vs-icet --check --json "$json" \
             >/dev/null
         /usr/bin/python3 - "$json" "$p" "$s" "$format" "$fill" <<'PY'
 import json, sys

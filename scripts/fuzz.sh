@@ -27,7 +27,7 @@ if [ "$seeds" -eq 1 ]; then
     find tests/fuzz/corpus -type f ! -name 'regression-*' -delete
     build-fuzz/tests/fuzz/fuzz_make_corpus . tests/fuzz/corpus
 fi
-targets=${only:-nifti nifti_gz nrrd vtk vti tiff raw scene transfer_function frame_message control}
+targets=${only:-nifti nifti_gz nrrd vtk vti tiff hdf5 raw scene transfer_function frame_message control}
 mkdir -p build-fuzz/findings build-fuzz/logs
 failed=0
 echo "| target | seconds | runs | coverage (edges) | features | corpus | findings |"
@@ -37,9 +37,14 @@ for t in $targets; do
     log=build-fuzz/logs/$t.log
     mkdir -p "$work"
     status=0
-    (cd build-fuzz/findings && "../tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 \
-        -rss_limit_mb=2048 -print_final_stats=1 "../../$work" "../../tests/fuzz/corpus/$t") \
-        >"$log" 2>&1 || status=$?
+    env=()
+    # HDF5: the library's allocations as glibc answers them, its known leak suppressed
+    # (tests/sanitizers/lsan.supp); see the findings check below.
+    [ "$t" = hdf5 ] && env=(ASAN_OPTIONS=allocator_may_return_null=1
+        LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0)
+    (cd build-fuzz/findings && env "${env[@]}" "../tests/fuzz/fuzz_$t" -max_total_time="$seconds" \
+        -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "../../$work" \
+        "../../tests/fuzz/corpus/$t") >"$log" 2>&1 || status=$?
     # The last status line: "#RUNS DONE cov: C ft: F corp: N/SIZE ...".
     last=$(grep -E "^#[0-9]+" "$log" | tail -1)
     runs=$(echo "$last" | sed -E 's/^#([0-9]+).*/\1/')
@@ -50,7 +55,19 @@ for t in $targets; do
     if [ "$status" -ne 0 ] || ls build-fuzz/findings/crash-* build-fuzz/findings/timeout-* \
             build-fuzz/findings/oom-* >/dev/null 2>&1; then
         found="see $log"
-        failed=1
+        library=0
+        # A memory error whose innermost frame outside the sanitizer runtime is in libhdf5 is
+        # the library's (1.10.8 has known ones on corrupt files, docs/RELIABILITY.md): reported,
+        # not failed. One in kdswap's code fails like any other target's.
+        first=$(grep -E "^ +#[0-9]+ 0x" "$log" | grep -vE "fuzz_$t\+0x|libFuzzer|compiler-rt" | head -1)
+        if [ "$t" = hdf5 ] && echo "$first" | grep -q "libhdf5"; then
+            found="in libhdf5, not kdswap: see $log"
+            library=1
+            mkdir -p build-fuzz/findings/libhdf5
+            mv build-fuzz/findings/crash-* build-fuzz/findings/oom-* build-fuzz/findings/leak-* \
+                build-fuzz/findings/libhdf5/ 2>/dev/null || true
+        fi
+        [ "$library" -eq 1 ] || failed=1
     fi
     echo "| fuzz_$t | $seconds | $runs | $cov | $ft | $corp | $found |"
 done

@@ -23,6 +23,7 @@ packages=(
     xvfb xdotool x11-apps               # the window's test under Xvfb (ctest -L window)
     libnifti2-dev                       # NIfTI qform/sform placement (the reference library)
     libtiff-dev                         # TIFF stacks (confocal and light-sheet microscopy)
+    libhdf5-openmpi-dev                 # HDF5 volumes (simulation output, microscopy)
     clang libclang-rt-14-dev            # the libFuzzer targets (tests/fuzz, scripts/fuzz.sh)
     liblz4-dev                          # lz4 compression in the compositing benchmark
     nlohmann-json3-dev libcli11-dev     # scene/TF JSON, command line

@@ -363,12 +363,13 @@ std::unique_ptr<VolumeSource> openVolume(const std::string& spec, const RawLayou
     if (endsWith(spec, ".nrrd") || endsWith(spec, ".nhdr")) return openNrrd(spec);
     if (endsWith(spec, ".vtk")) return openVtk(spec);
     if (endsWith(spec, ".vti")) return openVti(spec);
+    if (parseHdf5Name(spec, nullptr)) return openHdf5(spec);
     if (isTiffPath(spec)) return openTiff(spec);
     if (!raw)
         throw Error(
             fmt(spec,
                 ": unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, .vtk, .vti, .tif, "
-                "a folder of .tif, "
+                "a folder of .tif, .h5[:/dataset], "
                 "a generator (marschner-lobb[:N], sphere[:N]) or a raw layout"));
     return openRaw(spec, *raw);
 }

@@ -42,9 +42,17 @@ class VolumeSource {
     virtual bool sequential() const { return false; }
 };
 
+// An HDF5 volume's name, "file.h5:/group/dataset" (.h5, .hdf5 or .he5) or "file.h5" alone (the
+// file's one 3D or 4D dataset): false for other names.
+struct Hdf5Name {
+    std::string file;
+    std::string dataset;  // "" when not named; otherwise starting with '/'
+};
+bool parseHdf5Name(const std::string& spec, Hdf5Name* name);
+
 // Opens `spec`: a generator ("marschner-lobb[:N]", "sphere[:N]"), or a file chosen by
 // extension: .nii/.nii.gz (NIfTI-1/2), .nrrd/.nhdr (NRRD), .vtk (legacy VTK structured points),
-// .vti (VTK XML image data), .tif/.tiff or a folder of them (a TIFF stack);
+// .vti (VTK XML image data), .tif/.tiff or a folder of them (a TIFF stack), an HDF5 name;
 // any other extension is raw and needs `raw` (throws if raw is null).
 std::unique_ptr<VolumeSource> openVolume(const std::string& spec, const RawLayout* raw);
 
@@ -85,6 +93,19 @@ struct TiffWriteOptions {
 };
 void writeTiff(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
                const TiffWriteOptions& options);
+// HDF5: a dataset of (z, y, x), or (t, z, y, x) when `steps` > 1, with the placement as
+// attributes ("spacing" and "origin" in x, y, z, or Fiji's "element_size_um" in z, y, x µm).
+struct Hdf5WriteOptions {
+    std::string dataset = "/volume";
+    glm::ivec3 chunk{0};  // x, y, z voxels a chunk (clipped to the volume); 0: contiguous
+    int deflate = 0;      // 1 to 9: gzip level of each chunk (needs chunks)
+    bool shuffle = false;
+    bool bigEndian = false;  // the stored byte order
+    bool elementSizeUm = false;
+    int steps = 1;  // data holds `steps` volumes one after another
+};
+void writeHdf5(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
+               const Hdf5WriteOptions& options);
 // Legacy VTK structured points, BINARY (big-endian) or ASCII; the volume must be axis-aligned.
 void writeVtk(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
               bool ascii);

@@ -65,6 +65,7 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path);
 std::unique_ptr<VolumeSource> openVtk(const std::string& path);
 std::unique_ptr<VolumeSource> openVti(const std::string& path);
 std::unique_ptr<VolumeSource> openTiff(const std::string& path);
+std::unique_ptr<VolumeSource> openHdf5(const std::string& spec);
 // A .tif/.tiff name, or a folder (a stack of single-page TIFFs).
 bool isTiffPath(const std::string& path);
 std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& layout);

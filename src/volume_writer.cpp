@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include "src/hdf5_file.h"
 #include "src/log.h"
 #include "src/volume_io_detail.h"
 
@@ -32,6 +33,19 @@ VolumeWriter::VolumeWriter(std::string path, const VolumeInfo& info)
             throw Error(
                 fmt(path_, ": type ", scalarTypeName(info.type), ": expected f32, f64, u8 or u16"));
     }
+    Hdf5Name hdf5;
+    if (parseHdf5Name(path_, &hdf5)) {
+        path_ = hdf5.file;
+        temporary_ = fmt(path_, ".tmp.", getpid());
+        Hdf5WriteOptions options;
+        if (!hdf5.dataset.empty()) options.dataset = hdf5.dataset;
+        options.chunk = glm::ivec3(64);
+        options.shuffle = true;
+        options.deflate = 4;
+        hdf5_ = std::make_unique<Hdf5Writer>(temporary_, fmt(path_, ":", options.dataset), info,
+                                             options);
+        return;
+    }
     const bool nifti = endsWith(path_, ".nii") || endsWith(path_, ".nii.gz");
     gzip_ = endsWith(path_, ".gz");
     if (gzip_ && !nifti)
@@ -53,7 +67,9 @@ VolumeWriter::VolumeWriter(std::string path, const VolumeInfo& info)
 VolumeWriter::~VolumeWriter() {
     if (file_) std::fclose(file_);
     if (gz_) ::gzclose(static_cast<gzFile>(gz_));
-    if (file_ || gz_) std::remove(temporary_.c_str());
+    const bool open = file_ || gz_ || hdf5_;
+    hdf5_.reset();
+    if (open) std::remove(temporary_.c_str());
 }
 
 long long VolumeWriter::voxelBytes() const {
@@ -87,8 +103,12 @@ void VolumeWriter::append(const VolumeRegion& slab) {
     }
     const std::vector<unsigned char> bytes =
         detail::encodeValues(scale_ != 1.0 ? scaled : slab.values, info_.type,
-                             false);  // little-endian, as the header says
-    write(bytes.data(), bytes.size());
+                             hdf5_ ? detail::hostIsBigEndian()  // the library converts
+                                   : false);                    // little-endian, as the header says
+    if (hdf5_)
+        hdf5_->write(0, slab.box.lo.z, slab.box.hi.z, bytes.data());
+    else
+        write(bytes.data(), bytes.size());
     nextZ_ = slab.box.hi.z;
 }
 
@@ -96,7 +116,16 @@ void VolumeWriter::finish() {
     if (nextZ_ != info_.dims.z)
         throw Error(fmt(path_, ": ", nextZ_, " of ", info_.dims.z, " slices written"));
     bool ok = true;
-    if (gz_) {
+    if (hdf5_) {
+        try {
+            hdf5_->close();
+        } catch (...) {
+            hdf5_.reset();
+            std::remove(temporary_.c_str());
+            throw;
+        }
+        hdf5_.reset();
+    } else if (gz_) {
         ok = ::gzclose(static_cast<gzFile>(gz_)) == Z_OK;
         gz_ = nullptr;
     } else {

@@ -1,7 +1,9 @@
 // Writing a volume slab by slab in z order, so that a volume larger than memory can be written
-// (`kdswap generate`): a headerless raw file (any extension but .nii and .nii.gz) or NIfTI-1
-// (.nii, .nii.gz). The file is written under a temporary name beside it and renamed into place
-// by finish(); a writer that goes without finish() removes it, so a failed write leaves nothing.
+// (`kdswap generate`): a headerless raw file (any extension but .nii, .nii.gz and HDF5's), NIfTI-1
+// (.nii, .nii.gz) or HDF5 (.h5[:/dataset], dataset /volume when not named; chunks of 64³
+// voxels, shuffled and deflated at level 4, so that ranks decompress only their own). The file is
+// written under a temporary name beside it and renamed into place by finish(); a writer that goes
+// without finish() removes it, so a failed write leaves nothing.
 #pragma once
 
 #include <cstdio>
@@ -11,6 +13,9 @@
 #include "src/volume.h"
 
 namespace kdswap {
+namespace detail {
+class Hdf5Writer;
+}
 
 class VolumeWriter {
   public:
@@ -38,6 +43,7 @@ class VolumeWriter {
     int nextZ_ = 0;
     std::FILE* file_ = nullptr;
     void* gz_ = nullptr;  // gzFile
+    std::unique_ptr<detail::Hdf5Writer> hdf5_;
 };
 
 }  // namespace kdswap

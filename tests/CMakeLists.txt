@@ -42,7 +42,7 @@ string(JOIN " " KDSWAP_MPIEXEC_FLAG_STRING ${KDSWAP_MPIEXEC_FLAGS})
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
 kdswap_test_binary(test_src src kdswap_core test_main.cpp)
-target_link_libraries(test_src PRIVATE PkgConfig::TURBOJPEG)
+target_link_libraries(test_src PRIVATE PkgConfig::TURBOJPEG PkgConfig::HDF5)
 kdswap_test_binary(test_compositor compositor kdswap_compositor mpi_test_main.cpp)
 kdswap_test_binary(test_node node kdswap_node test_main.cpp)
 kdswap_test_binary(test_host host kdswap_host test_main.cpp)

@@ -131,6 +131,29 @@ int main(int argc, char** argv) {
     for (const auto& e : fs::directory_iterator(source / "tests/data/tiff"))
         if (e.is_regular_file()) put(out / "tiff", e.path().filename().string(), slurp(e.path()));
 
+    // HDF5: kdswap's writer (contiguous, chunks deflated and shuffled, big-endian with Fiji's
+    // element_size_um, a 4D series) and the files h5py wrote (tests/data/hdf5).
+    n = 0;
+    for (int layout = 0; layout < 4; ++layout) {
+        Hdf5WriteOptions o;
+        if (layout == 1 || layout == 3) {
+            o.chunk = glm::ivec3(3, 2, 2);
+            o.deflate = 6;
+            o.shuffle = true;
+        }
+        o.bigEndian = o.elementSizeUm = layout == 2;
+        o.steps = layout == 3 ? 2 : 1;
+        VolumeRegion data = ramp(dims);
+        if (o.steps == 2)
+            data.values.insert(data.values.end(), data.values.begin(), data.values.end());
+        const fs::path p = tmp / "seed.h5";
+        writeHdf5(p.string(), infoOf(dims, ScalarType::U16), data, o);
+        put(out / "hdf5", "seed" + std::to_string(n++) + ".h5", slurp(p));
+    }
+    for (const auto& e : fs::directory_iterator(source / "tests/data/hdf5"))
+        if (e.path().extension() == ".h5")
+            put(out / "hdf5", e.path().filename().string(), slurp(e.path()));
+
     // Raw: the 16-byte layout prefix of fuzz_raw.cpp, then the voxels.
     for (int t = 0; t < 8; ++t) {
         std::string bytes(16, '\0');

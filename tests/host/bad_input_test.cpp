@@ -105,6 +105,30 @@ TEST_F(BadInput, TruncatedCompressedNifti) {
     expectFailure("truncated_gz", "--volume " + p, "short.nii.gz");
 }
 
+// HDF5: a chunk whose deflate stream is damaged fails the render rank that reads it, at the
+// load; a dataset that is not in the file fails on the host, naming those that are.
+TEST_F(BadInput, CorruptHdf5Chunk) {
+    const std::string p = path("chunks.h5");
+    Hdf5WriteOptions options;
+    options.chunk = glm::ivec3(16);
+    options.deflate = 6;
+    writeHdf5(p, rampInfo({40, 40, 40}), rampRegion({40, 40, 40}), options);
+    std::ifstream in(p, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t zlib = bytes.rfind("\x78\x9c");  // the last chunk's zlib header
+    ASSERT_NE(zlib, std::string::npos);
+    for (std::size_t i = zlib + 2; i < zlib + 14 && i < bytes.size(); ++i) bytes[i] ^= 0x5a;
+    std::ofstream(p, std::ios::binary) << bytes;
+    expectFailure("hdf5_chunk", "--volume " + p, "chunks.h5:/volume: slices");
+}
+
+TEST_F(BadInput, Hdf5DatasetMissing) {
+    const std::string p = path("one.h5");
+    writeHdf5(p, rampInfo({8, 8, 8}), rampRegion({8, 8, 8}), Hdf5WriteOptions{});
+    expectFailure("hdf5_missing_dataset", "--volume " + p + ":/nope",
+                  "one.h5:/nope: no such dataset (/nope does not exist; datasets: /volume)");
+}
+
 // ---- Memory and input guards ----
 
 // A detached gzip NRRD whose header claims `claimed` voxels (uint8) for the gzip stream of

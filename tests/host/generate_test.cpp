@@ -1,6 +1,7 @@
 // `kdswap generate`: a generated volume written to a file renders as the generator itself (the
-// values and, in NIfTI, the placement travel exactly: sphere:33 has spacing 1/16 and origin −1,
-// both exact in the header's floats), and what it cannot do is one line with nothing written.
+// values and, in NIfTI and HDF5, the placement travel exactly: sphere:33 has spacing 1/16 and
+// origin −1, both exact in the header's floats), and what it cannot do is one line with nothing
+// written.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -22,16 +23,19 @@ TEST(UnitGenerate, AFileRendersAsItsGenerator) {
     EXPECT_NE(raw.output.find("--raw-dims 33,33,33 --raw-type u8 --raw-spacing 0.0625"),
               std::string::npos)
         << raw.output;
+    const RunResult h5 = runKdswap(1, "generate sphere:33 " + dir + "/s.h5:/fields/sphere");
+    ASSERT_EQ(h5.status, 0) << h5.output;
     const std::string args = " --size 64x64 --exr-pixel float --quiet --out ";
-    for (const char* volume : {"sphere:33", "s.nii.gz"}) {
-        const std::string spec = std::string(volume) == "sphere:33" ? volume : dir + "/" + volume;
-        const RunResult r =
-            runKdswap(3, "render --volume " + spec + args + dir + "/" + volume + ".exr");
+    const std::vector<std::string> volumes = {"sphere:33", dir + "/s.nii.gz",
+                                              dir + "/s.h5:/fields/sphere"};
+    for (std::size_t i = 0; i < volumes.size(); ++i) {
+        const RunResult r = runKdswap(
+            3, "render --volume " + volumes[i] + args + dir + "/" + std::to_string(i) + ".exr");
         ASSERT_EQ(r.status, 0) << r.output;
     }
-    const Image generated = readImage(dir + "/sphere:33.exr");
-    const Image file = readImage(dir + "/s.nii.gz.exr");
-    EXPECT_EQ(maxAbsDifference(generated, file), 0.0);
+    const Image generated = readImage(dir + "/0.exr");
+    EXPECT_EQ(maxAbsDifference(generated, readImage(dir + "/1.exr")), 0.0);
+    EXPECT_EQ(maxAbsDifference(generated, readImage(dir + "/2.exr")), 0.0);
 }
 
 TEST(BadInputGenerate, NotAGeneratorOrAnUnwritableTypeIsOneLine) {

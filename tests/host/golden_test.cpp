@@ -243,8 +243,10 @@ TEST(Golden, HalfMessagesStayWithinTheirBound) {
 }
 
 // Compressed inputs are decoded once a node and scattered to its render ranks
-// (node/brick_read.h), legacy VTK is read by byte ranges, VTK XML by zlib blocks and TIFF by
-// deflate strips on each rank: the images must equal the uncompressed NIfTI's bit for bit at 1 and
+// (node/brick_read.h), legacy VTK is read by byte ranges, VTK XML by zlib blocks, TIFF by
+// deflate strips and HDF5 by hyperslabs of deflated 64³ chunks on each rank (a slab of a chunk's
+// depth, at most 288²·2·64 bytes = 10.1 MiB, + a chunk + 1 MiB of chunk cache beside the brick):
+// the images must equal the uncompressed NIfTI's bit for bit at 1 and
 // 4 render ranks, and no render rank may hold the volume. The volume, 288³ int16, is 46 MiB as
 // stored and 182 MiB as floats; a rank's brick with ghosts is about a quarter of the floats. The
 // decoding rank holds a slab and its parts beside its brick (≤ 2·(8 MiB + a slice) + zlib's
@@ -279,6 +281,11 @@ TEST(Golden, EveryStoredFormatMatchesAndNoRankHoldsTheVolume) {
     TiffWriteOptions deflate;
     deflate.compression = 8;  // COMPRESSION_ADOBE_DEFLATE, strips of 3 rows
     writeTiff(dir + "/v.tif", info, field, deflate);
+    Hdf5WriteOptions chunks;  // as kdswap generate writes them: 64^3, shuffled and deflated
+    chunks.chunk = glm::ivec3(64);
+    chunks.shuffle = true;
+    chunks.deflate = 4;
+    writeHdf5(dir + "/v.h5", info, field, chunks);
     field = VolumeRegion{};
     const std::string args = " --brick-res 64 --size 96x96 --exr-pixel float --quiet --stats ";
     struct Run {
@@ -308,7 +315,7 @@ TEST(Golden, EveryStoredFormatMatchesAndNoRankHoldsTheVolume) {
     for (int np : {2, 5}) {
         const Run plain = run(np, "v.nii");
         ASSERT_EQ(plain.peakMib.size(), static_cast<std::size_t>(np));
-        for (const char* file : {"v.nii.gz", "v.nrrd", "v.vtk", "v.vti", "v.tif"}) {
+        for (const char* file : {"v.nii.gz", "v.nrrd", "v.vtk", "v.vti", "v.tif", "v.h5"}) {
             SCOPED_TRACE(fmt(file, " np=", np));
             const Run compressed = run(np, file);
             ASSERT_EQ(compressed.peakMib.size(), static_cast<std::size_t>(np));

@@ -746,5 +746,19 @@ TEST(UnitVolumeOptions, SceneVolumesAndTheirOverrides) {
     EXPECT_EQ((*b.transform)[0], glm::dvec4(0, 1, 0, 0));
 }
 
+// A scene's volume paths are relative to the scene file; of an HDF5 name only the file part is
+// (its dataset path is inside the file); generators and absolute paths stay as written.
+TEST(UnitVolumeOptions, SceneVolumePathsResolveAgainstTheSceneFolder) {
+    const std::string dir = test::freshDir("options_paths");
+    test::writeText(dir + "/s.json", R"({"volumes": [{"path": "data/v.h5:/g/d"}, {"path": "w.h5"},
+        {"path": "/abs/x.h5:/d"}, {"path": "sphere:32"}]})");
+    const RenderOptions o = parse({"render", "--scene", dir + "/s.json"}).render;
+    ASSERT_EQ(o.volumeCount(), 4);
+    EXPECT_EQ(o.volumeAt(0).volume, dir + "/data/v.h5:/g/d");
+    EXPECT_EQ(o.volumeAt(1).volume, dir + "/w.h5");
+    EXPECT_EQ(o.volumeAt(2).volume, "/abs/x.h5:/d");
+    EXPECT_EQ(o.volumeAt(3).volume, "sphere:32");
+}
+
 }  // namespace
 }  // namespace kdswap::host

@@ -1,4 +1,4 @@
-// The slab-by-slab writer behind `kdswap generate`: raw, .nii and .nii.gz files written in
+// The slab-by-slab writer behind `kdswap generate`: raw, .nii, .nii.gz and HDF5 files written in
 // slabs read back through the readers as the values written (floats exactly; u8 and u16 as
 // round(v·255), round(v·65535)); an unfinished or incomplete write leaves no file behind; types
 // and names it cannot write are refused with one line.
@@ -43,7 +43,8 @@ TEST(VolumeWriter, SlabsReadBackAsWritten) {
     for (const Case& c :
          {Case{"w_f32.raw", ScalarType::F32, 1.0}, Case{"w_u8.raw", ScalarType::U8, 255.0},
           Case{"w_f32.nii", ScalarType::F32, 1.0}, Case{"w_u16.nii.gz", ScalarType::U16, 65535.0},
-          Case{"w_f64.nii.gz", ScalarType::F64, 1.0}}) {
+          Case{"w_f64.nii.gz", ScalarType::F64, 1.0}, Case{"w_u16.h5", ScalarType::U16, 65535.0},
+          Case{"w_f32.h5:/a/b", ScalarType::F32, 1.0}}) {
         SCOPED_TRACE(c.name);
         const std::string path = tmpPath(c.name);
         VolumeRegion expected;
@@ -63,7 +64,8 @@ TEST(VolumeWriter, SlabsReadBackAsWritten) {
             wrong += got.values[i] != static_cast<float>(want);
         }
         EXPECT_EQ(wrong, 0);
-        if (std::string(c.name).find(".nii") != std::string::npos) {
+        if (std::string(c.name).find(".nii") != std::string::npos ||
+            std::string(c.name).find(".h5") != std::string::npos) {
             // The generator's placement travels in the header: origin −1, spacing 2/16.
             EXPECT_NEAR(back->info().origin.x, -1.0, 1e-6);
             EXPECT_NEAR(back->info().spacing.z, 0.125, 1e-7);
@@ -72,27 +74,30 @@ TEST(VolumeWriter, SlabsReadBackAsWritten) {
 }
 
 TEST(VolumeWriter, AnUnfinishedOrIncompleteWriteLeavesNothing) {
-    const std::string path = tmpPath("w_partial.nii");
-    std::remove(path.c_str());
-    const auto source = openVolume("sphere:8", nullptr);
-    {
-        VolumeWriter writer(path, source->info());
-        writer.append(source->read({{0, 0, 0}, {8, 8, 3}}));
-        EXPECT_THROW(
-            {
-                try {
-                    writer.finish();
-                } catch (const Error& e) {
-                    EXPECT_NE(std::string(e.what()).find("3 of 8 slices written"),
-                              std::string::npos)
-                        << e.what();
-                    throw;
-                }
-            },
-            Error);
+    for (const char* name : {"w_partial.nii", "w_partial.h5"}) {
+        SCOPED_TRACE(name);
+        const std::string path = tmpPath(name);
+        std::remove(path.c_str());
+        const auto source = openVolume("sphere:8", nullptr);
+        {
+            VolumeWriter writer(path, source->info());
+            writer.append(source->read({{0, 0, 0}, {8, 8, 3}}));
+            EXPECT_THROW(
+                {
+                    try {
+                        writer.finish();
+                    } catch (const Error& e) {
+                        EXPECT_NE(std::string(e.what()).find("3 of 8 slices written"),
+                                  std::string::npos)
+                            << e.what();
+                        throw;
+                    }
+                },
+                Error);
+        }
+        EXPECT_FALSE(exists(path));
+        EXPECT_FALSE(exists(fmt(path, ".tmp.", getpid())));
     }
-    EXPECT_FALSE(exists(path));
-    EXPECT_FALSE(exists(fmt(path, ".tmp.", getpid())));
 }
 
 TEST(VolumeWriter, RefusesWhatItCannotWrite) {

@@ -1,0 +1,86 @@
+// HDF5 identifiers, errors and names (see hdf5_file.h and volume_io.h).
+#include "src/hdf5_file.h"
+
+#include "src/log.h"
+#include "src/volume_io_detail.h"
+
+namespace kdswap {
+
+bool parseHdf5Name(const std::string& spec, Hdf5Name* name) {
+    for (const char* extension : {".h5", ".hdf5", ".he5", ".H5", ".HDF5"}) {
+        const std::string e = extension;
+        std::string file, dataset;
+        if (detail::endsWith(spec, e)) {
+            file = spec;
+        } else {
+            const auto at = spec.find(e + ":");
+            if (at == std::string::npos) continue;
+            file = spec.substr(0, at + e.size());
+            dataset = spec.substr(at + e.size() + 1);
+            if (dataset.empty()) continue;
+            if (dataset[0] != '/') dataset = "/" + dataset;
+        }
+        if (name) *name = {file, dataset};
+        return true;
+    }
+    return false;
+}
+
+}  // namespace kdswap
+
+namespace kdswap::detail {
+namespace {
+
+herr_t innermost(unsigned, const H5E_error2_t* e, void* data) {
+    if (e && e->desc && *e->desc) *static_cast<std::string*>(data) = e->desc;
+    return 0;
+}
+
+}  // namespace
+
+void quietHdf5() {
+    static const bool quiet = [] {
+        H5open();
+        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+        return true;
+    }();
+    (void)quiet;
+    H5Eclear2(H5E_DEFAULT);
+}
+
+std::string hdf5Error() {
+    std::string text;
+    // Downward: from the API call to where it failed; the last message is the most specific.
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, innermost, &text);
+    H5Eclear2(H5E_DEFAULT);
+    return text;
+}
+
+std::string withHdf5Error(const std::string& what) {
+    const std::string error = hdf5Error();
+    return error.empty() ? what : fmt(what, ": ", error);
+}
+
+hid_t hdf5NativeType(ScalarType type) {
+    switch (type) {
+        case ScalarType::U8:
+            return H5T_NATIVE_UINT8;
+        case ScalarType::I8:
+            return H5T_NATIVE_INT8;
+        case ScalarType::U16:
+            return H5T_NATIVE_UINT16;
+        case ScalarType::I16:
+            return H5T_NATIVE_INT16;
+        case ScalarType::U32:
+            return H5T_NATIVE_UINT32;
+        case ScalarType::I32:
+            return H5T_NATIVE_INT32;
+        case ScalarType::F32:
+            return H5T_NATIVE_FLOAT;
+        case ScalarType::F64:
+            return H5T_NATIVE_DOUBLE;
+    }
+    return H5T_NATIVE_FLOAT;
+}
+
+}  // namespace kdswap::detail

@@ -1,0 +1,9 @@
+// HDF5 (.h5): libhdf5's superblock, object headers, B-trees and filters as kdswap reads them
+// (the one volume-shaped dataset, its type, chunks and placement attributes), then every voxel.
+#include "tests/fuzz/fuzz_input.h"
+#include "tests/fuzz/fuzz_volume.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    kdswap::fuzz::openAndRead(kdswap::fuzz::writeInput("input.h5", data, size), nullptr);
+    return 0;
+}
