@@ -1,12 +1,15 @@
 // MPI behind the compositor's communicator seam.
 #include "compositor/communicator.h"
 
+#include <sched.h>
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 #include "src/log.h"
 
@@ -58,30 +61,56 @@ MPI_Datatype rowsType(int rows, std::size_t rowBytes, std::size_t strideBytes) {
 
 namespace {
 
-// Polls `done` until it says so: a short spin, then sleeps that grow from 20 µs to 400 µs.
-template <typename Done>
-void pollQuietly(Done done) {
+// What one poll of a wait found.
+enum class Poll { Done, Progressed, Waiting };
+
+// Polls until `poll` says Done. MPI moves a transfer only inside its calls, and a message sent
+// in fragments (a strided region on the node, every message over TCP) moves one fragment a
+// poll, so a wait that sleeps between polls stalls it: the gather of a k-d footprint took
+// 7.9 ms sleeping and 0.3 ms polling (bench composite --fill kd --no-shared, 512² rgba32f,
+// P = 2). So the wait polls with sched_yield (the core goes to any thread that is ready,
+// llvmpipe's included, and comes straight back when none is) for 2 ms from its start and from
+// every completion; a wait that long without any is a partner still rendering, and sleeps
+// between polls (20 µs, doubling to 400 µs) so as not to take its core.
+template <typename PollOnce>
+void pollQuietly(PollOnce poll) {
     using Clock = std::chrono::steady_clock;
-    const auto spinUntil = Clock::now() + std::chrono::microseconds(50);
-    while (Clock::now() < spinUntil)
-        if (done()) return;
+    constexpr auto kYieldFor = std::chrono::milliseconds(2);
+    auto yieldUntil = Clock::now() + kYieldFor;
     long sleepNs = 20000;
-    while (!done()) {
+    for (;;) {
+        const Poll p = poll();
+        if (p == Poll::Done) return;
+        if (p == Poll::Progressed) {
+            yieldUntil = Clock::now() + kYieldFor;
+            sleepNs = 20000;
+            continue;
+        }
+        if (Clock::now() < yieldUntil) {
+            sched_yield();
+            continue;
+        }
         const timespec pause{0, sleepNs};
         nanosleep(&pause, nullptr);
         sleepNs = std::min(sleepNs * 2, 400000L);
     }
 }
 
+// One MPI_Testsome over `requests`: Done when none is active any more (completed requests
+// become MPI_REQUEST_NULL), Progressed when some completed.
+Poll testSome(int count, MPI_Request* requests, std::vector<int>& indices) {
+    int completed = 0;
+    KDSWAP_MPI(MPI_Testsome(count, requests, &completed, indices.data(), MPI_STATUSES_IGNORE));
+    if (completed == MPI_UNDEFINED) return Poll::Done;
+    return completed > 0 ? Poll::Progressed : Poll::Waiting;
+}
+
 }  // namespace
 
 void waitAllQuietly(int count, MPI_Request* requests) {
     if (count <= 0) return;
-    pollQuietly([&] {
-        int flag = 0;
-        KDSWAP_MPI(MPI_Testall(count, requests, &flag, MPI_STATUSES_IGNORE));
-        return flag != 0;
-    });
+    std::vector<int> indices(static_cast<std::size_t>(count));
+    pollQuietly([&] { return testSome(count, requests, indices); });
 }
 
 int waitAnyQuietly(int count, MPI_Request* requests) {
@@ -89,7 +118,7 @@ int waitAnyQuietly(int count, MPI_Request* requests) {
     pollQuietly([&] {
         int flag = 0;
         KDSWAP_MPI(MPI_Testany(count, requests, &index, &flag, MPI_STATUS_IGNORE));
-        return flag != 0;
+        return flag != 0 ? Poll::Done : Poll::Waiting;
     });
     return index;
 }
@@ -101,19 +130,20 @@ Requests::~Requests() {
 bool Requests::waitFor(double seconds, std::vector<bool>* done) {
     using Clock = std::chrono::steady_clock;
     const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
-    int flag = 0;
+    const int count = static_cast<int>(pending_.size());
+    std::vector<int> indices(pending_.size());
+    bool all = count == 0;
     pollQuietly([&] {
-        KDSWAP_MPI(MPI_Testall(static_cast<int>(pending_.size()), pending_.data(), &flag,
-                               MPI_STATUSES_IGNORE));
-        return flag != 0 || Clock::now() >= deadline;
+        const Poll p = testSome(count, pending_.data(), indices);
+        all = p == Poll::Done;
+        return all || Clock::now() >= deadline ? Poll::Done : p;
     });
-    if (flag) {
+    if (all) {
         pending_.clear();
         return true;
     }
     if (done) {
-        // A completed request is MPI_REQUEST_NULL now (MPI_Testall frees what completed only
-        // when all did: test each).
+        // A completed request is MPI_REQUEST_NULL now, which MPI_Test reports complete.
         done->assign(pending_.size(), false);
         for (std::size_t i = 0; i < pending_.size(); ++i) {
             int one = 0;

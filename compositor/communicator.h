@@ -19,11 +19,12 @@ namespace kdswap::comp {
             ::kdswap::comp::mpiFailed(#call, kdswapCode_, __FILE__, __LINE__); \
     } while (0)
 
-// Waiting without holding a core. Open MPI's waits spin (with mpi_yield_when_idle through
-// sched_yield, which still takes the core's time slices); on a workstation the ranks share the
+// Waiting without holding a core. Open MPI's waits spin; on a workstation the ranks share the
 // cores with llvmpipe's threads, so a rank waiting for a partner that is still rendering slows
-// that partner down. These poll for ~50 µs, then sleep between polls (20 µs, doubling to
-// 400 µs): a wait costs the others nothing, at most ~0.4 ms of added latency on a long one.
+// that partner down. These poll with sched_yield for 2 ms from the start and from each
+// completion (a transfer in fragments moves only while its ends poll), then sleep between polls
+// (20 µs, doubling to 400 µs): a long wait costs the others next to nothing, and adds at most
+// ~0.4 ms before a late partner's transfer starts moving.
 void waitAllQuietly(int count, MPI_Request* requests);
 // Waits until one of `count` requests completes; returns its index (MPI_UNDEFINED when none
 // was active).
