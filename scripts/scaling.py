@@ -4,6 +4,7 @@ configuration, writes a CSV of per-phase medians and draws PNG plots.
 
     scripts/scaling.py [--ranks 1,2,4,8] [--volumes ch2,sphere:512] [--weak sphere:128]
                        [--sizes 512] [--frames 5] [--binding none|core] [--tcp]
+                       [--netcluster [--rate 1gbit] [--delay D]]
                        [--out scaling-out] [--kdswap build/kdswap] [--smoke]
 
 Runs (every run uses N render ranks plus the host, so mpirun -np N+1):
@@ -17,6 +18,15 @@ Runs (every run uses N render ranks plus the host, so mpirun -np N+1):
   is GEN:round(B*N^(1/3)) and the image side round(S*N^(1/3)) for each S of --sizes. At
   N = 1, 2, 4, 8 that is 128^3, 161^3, 203^3, 256^3 voxels (about B^3 a rank) and 512^2, 645^2,
   813^2, 1024^2 pixels; the samples grow as D*S^2, that is as N.
+
+--netcluster runs every configuration across the namespace cluster of scripts/netcluster.sh
+(root only): the script brings up as many nodes as the largest N (one render rank a node, each
+node's link limited by --rate and, where the kernel has netem, delayed by --delay), places the
+host on the first node with render rank N (mpirun --map-by node: rank i on node i mod nodes), so
+that every round of the composite and the gather crosses the network, and takes the cluster
+down at the end. The nodes are namespaces of this one machine: they share its cores, so the
+compute does not scale with them (the report says so and uses E_cpu); what the runs measure is
+the network's part. The CSV and the plots carry the network settings (nodes, rate, delay).
 
 Per run, each phase's figure is the median over frames (the first --warmup frames dropped) of the
 median over the ranks that take part; `total` is the host's wall time a frame; `cpu` is the
@@ -58,7 +68,7 @@ from pathlib import Path
 PHASES = ["broadcast", "render", "composite", "gather", "write"]
 COLUMNS = (["kind", "volume", "dims", "voxels", "ranks", "size", "frames", "total"] + PHASES +
            ["render_max", "cpu", "cpu_max", "speedup", "efficiency", "speedup_cpu",
-            "efficiency_cpu"])
+            "efficiency_cpu", "transport", "nodes", "rate", "delay"])
 REPO = Path(__file__).resolve().parent.parent
 
 
@@ -84,6 +94,14 @@ def parse_args(argv):
     p.add_argument("--tcp", action="store_true",
                    help="force MPI's TCP transport (--mca pml ob1 --mca btl tcp,self) and "
                         "composite by messages (render --no-shared)")
+    p.add_argument("--netcluster", action="store_true",
+                   help="run across scripts/netcluster.sh's namespace nodes, one render rank a "
+                        "node (root only)")
+    p.add_argument("--rate", default="1gbit",
+                   help="--netcluster: each node's link rate (tc tbf), e.g. 1gbit, 100mbit; "
+                        "'none' for the veth pair's own")
+    p.add_argument("--delay", default="none",
+                   help="--netcluster: added latency (tc netem), e.g. 50us; 'none'")
     p.add_argument("--out", default="scaling-out", help="output folder")
     p.add_argument("--kdswap", default=str(REPO / "build" / "kdswap"), help="kdswap binary")
     p.add_argument("--mpirun", default="mpirun", help="mpirun command")
@@ -106,6 +124,10 @@ def parse_args(argv):
     if a.frames < 1 or a.warmup < 0:
         p.error("--frames must be at least 1 and --warmup at least 0")
     a.warmup = min(a.warmup, a.frames - 1)  # keep at least one frame
+    if a.netcluster and a.tcp:
+        p.error("--netcluster and --tcp: choose one (between nodes the cluster is TCP already)")
+    if a.netcluster and os.geteuid() != 0:
+        p.error("--netcluster needs root (network namespaces)")
     a.volumes = [v for v in a.volumes.split(",") if v and v != "none"]
     if a.weak != "none" and not re.fullmatch(r"[a-z-]+:\d+", a.weak):
         p.error("--weak expects GEN:B, e.g. sphere:128, or 'none'")
@@ -131,7 +153,21 @@ def plan(a):
     return runs
 
 
+NETCLUSTER = str(REPO / "scripts" / "netcluster.sh")
+
+
+def nodes_for(n):
+    """--netcluster: the nodes a run of n render ranks takes (one render rank a node)."""
+    return max(n, 1)
+
+
 def mpirun_prefix(a, processes, cores):
+    if a.netcluster:
+        # netcluster.sh adds the hostfile, the launcher and --allow-run-as-root; rank i goes to
+        # node i mod nodes, so the host shares the first node with the last render rank.
+        nodes = nodes_for(processes - 1)
+        return [NETCLUSTER, "mpirun", "--nodes", str(nodes), "--oversubscribe", "--bind-to",
+                "none", "--map-by", "node", "-np", str(processes)]
     cmd = [a.mpirun, "--oversubscribe"]
     if os.geteuid() == 0:
         cmd.append("--allow-run-as-root")
@@ -177,6 +213,21 @@ def run_one(a, kind, vol, n, size, cores, out):
     return json.loads(stats.read_text())
 
 
+def netcluster(*args):
+    """Runs scripts/netcluster.sh ARGS; a failure is a RunFailed naming it."""
+    r = subprocess.run([NETCLUSTER, *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       text=True)
+    if r.returncode != 0:
+        raise RunFailed(f"netcluster.sh {' '.join(args)}: {r.stdout.strip()}")
+    return r.stdout.strip()
+
+
+def transport_of(a):
+    if a.netcluster:
+        return "netcluster"
+    return "tcp" if a.tcp else "default"
+
+
 def summarise(a, kind, vol, n, size, stats):
     frames = stats["frames"][a.warmup:] or stats["frames"]
     med = lambda f: statistics.median(f(fr) for fr in frames)
@@ -189,6 +240,10 @@ def summarise(a, kind, vol, n, size, stats):
     row["render_max"] = med(lambda f: f["phases"]["render"]["max"])
     row["cpu"] = med(lambda f: f["cpu_s"]["sum"])
     row["cpu_max"] = med(lambda f: f["cpu_s"]["max"])
+    row["transport"] = transport_of(a)
+    row["nodes"] = nodes_for(n) if a.netcluster else 1
+    row["rate"] = a.rate if a.netcluster else "none"
+    row["delay"] = a.delay if a.netcluster else "none"
     return row
 
 
@@ -272,6 +327,8 @@ def plot(rows, out, use_cpu, title_note):
         ax.xaxis.set_minor_formatter(NullFormatter())
         ax.grid(True, alpha=0.3)
     ax_s.legend(fontsize=7)
+    if title_note:
+        fig.suptitle(title_note.strip(" —\n").replace("\n", "; "), fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "speedup.png", dpi=90)
     plt.close(fig)
@@ -290,16 +347,25 @@ def main(argv):
     runs = plan(a)
     rows = []
     start = time.monotonic()
-    for i, (kind, vol, n, size) in enumerate(runs):
-        print(f"[{i + 1}/{len(runs)}] {kind} {vol} n={n} {size}² … "
-              f"({i} done, {len(runs) - i} to go, {time.monotonic() - start:.0f} s so far)",
-              file=sys.stderr, flush=True)
-        try:
+    try:
+        if a.netcluster:
+            up = ["up", str(nodes_for(max(a.ranks)))]
+            up += [] if a.rate == "none" else ["--rate", a.rate]
+            up += [] if a.delay == "none" else ["--delay", a.delay]
+            print(netcluster(*up), file=sys.stderr, flush=True)
+        for i, (kind, vol, n, size) in enumerate(runs):
+            print(f"[{i + 1}/{len(runs)}] {kind} {vol} n={n} {size}² … "
+                  f"({i} done, {len(runs) - i} to go, {time.monotonic() - start:.0f} s so far)",
+                  file=sys.stderr, flush=True)
             stats = run_one(a, kind, vol, n, size, cores, out)
-        except RunFailed as e:
-            print(f"scaling.py: run failed: {e}", file=sys.stderr)
-            return 1
-        rows.append(summarise(a, kind, vol, n, size, stats))
+            rows.append(summarise(a, kind, vol, n, size, stats))
+    except RunFailed as e:
+        print(f"scaling.py: run failed: {e}", file=sys.stderr)
+        return 1
+    finally:
+        if a.netcluster:
+            subprocess.run([NETCLUSTER, "down"], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
     add_efficiency(rows)
 
     with open(out / "scaling.csv", "w", newline="") as f:
@@ -317,18 +383,25 @@ def main(argv):
         why = (f"efficiency from wall time (E = w*T(1)/(N*T(N))): {cores} usable cores for at "
                f"most {max_n} render ranks")
     note = " — ranks share cores; efficiency from CPU time" if use_cpu else ""
+    if a.netcluster:
+        note += (f"\nnetcluster: 1 render rank a node, link rate {a.rate}, delay {a.delay}; "
+                 f"the nodes share this machine's {cores} cores")
     plot(rows, out, use_cpu, note)
     transport = ("tcp (--mca btl tcp,self, render --no-shared)" if a.tcp
+                 else f"netcluster (one render rank a node over TCP, link rate {a.rate}, delay "
+                      f"{a.delay}; the host on node 1)" if a.netcluster
                  else "Open MPI default (shared memory; compositing in a shared window)")
     report = [f"kdswap scaling: {len(rows)} runs, {a.frames} frames each ({a.warmup} warm-up), "
               f"binding {a.binding}, transport {transport}", why, f"csv: {out / 'scaling.csv'}",
               f"plots: {out / 'phases.png'} {out / 'speedup.png'}", "",
-              "| kind | volume | N | image | total s | render | composite | cpu s | E | E_cpu |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "| kind | volume | N | nodes | image | total s | render | composite | gather | "
+              "cpu s | E | E_cpu |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        report.append(f"| {r['kind']} | {r['volume']} | {r['ranks']} | {r['size']}² | "
-                      f"{r['total']:.3f} | {r['render']:.3f} | {r['composite']:.4f} | "
-                      f"{r['cpu']:.3f} | {r['efficiency']:.2f} | {r['efficiency_cpu']:.2f} |")
+        report.append(f"| {r['kind']} | {r['volume']} | {r['ranks']} | {r['nodes']} | "
+                      f"{r['size']}² | {r['total']:.3f} | {r['render']:.3f} | "
+                      f"{r['composite']:.4f} | {r['gather']:.4f} | {r['cpu']:.3f} | "
+                      f"{r['efficiency']:.2f} | {r['efficiency_cpu']:.2f} |")
     (out / "report.txt").write_text("\n".join(report) + "\n")
     print("\n".join(report))
     print(f"done: {len(rows)} runs in {time.monotonic() - start:.0f} s", file=sys.stderr)

@@ -73,6 +73,13 @@ if(EXISTS /usr/bin/python3)
                      --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/scaling-smoke)
     set_tests_properties(scaling_smoke PROPERTIES LABELS smoke TIMEOUT 600 SKIP_RETURN_CODE 77
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+    # The same across the namespace cluster (label cluster: root and network namespaces).
+    add_test(NAME cluster_scaling_smoke
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_scaling_smoke.py
+                     --kdswap $<TARGET_FILE:kdswap> --netcluster
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/scaling-smoke-netcluster)
+    set_tests_properties(cluster_scaling_smoke PROPERTIES LABELS cluster TIMEOUT 600
+                         SKIP_RETURN_CODE 77 ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
 endif()
 
 # The viewer in Debian's headless chromium through chromium-driver and python3-selenium

@@ -5,13 +5,22 @@ files, not empty) and the report; then checks that a failing run stops the scrip
 `scaling.py: run failed` line and a non-zero status.
 
     /usr/bin/python3 tests/scripts/test_scaling_smoke.py --kdswap build/kdswap --out DIR
+                                                   [--netcluster]
 
-Exits 77 (ctest's skip code here) when this python lacks numpy or matplotlib.
+With --netcluster the runs go across scripts/netcluster.sh's nodes (one render rank a node):
+the CSV must carry the network settings, and every frame of the 2-rank runs must have composited
+by messages only (no round in place: its ranks were on different nodes).
+
+Exits 77 (ctest's skip code here) when this python lacks numpy or matplotlib, or, with
+--netcluster, without root or network namespaces.
 """
 
 import argparse
 import csv
+import json
 import math
+import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -29,7 +38,15 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--kdswap", required=True)
     p.add_argument("--out", required=True)
+    p.add_argument("--netcluster", action="store_true")
     a = p.parse_args()
+    extra = []
+    if a.netcluster:
+        if os.geteuid() != 0 or subprocess.run(["unshare", "--net", "true"],
+                                               stderr=subprocess.DEVNULL).returncode != 0:
+            print("test_scaling_smoke: skipped: --netcluster needs root and network namespaces")
+            return 77
+        extra = ["--netcluster", "--rate", "1gbit"]
     try:
         import matplotlib  # noqa: F401
         import numpy  # noqa: F401
@@ -43,8 +60,8 @@ def main():
 
     out = Path(a.out)
     r = subprocess.run([sys.executable, str(SCRIPT), "--smoke", "--kdswap", a.kdswap,
-                        "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                       text=True, timeout=300)
+                        "--out", str(out), *extra], stdout=subprocess.PIPE,
+                       stderr=subprocess.PIPE, text=True, timeout=300)
     if r.returncode != 0:
         fail(f"scaling.py --smoke exited {r.returncode}: {r.stderr.strip()}")
     smoke = scaling.parse_args(["--smoke"])
@@ -84,6 +101,20 @@ def main():
         dims = [int(d) for d in row["dims"].split("x")]
         if dims[0] * dims[1] * dims[2] != int(row["voxels"]):
             fail(f"voxels disagree with dims in row {row}")
+        want = (("netcluster", str(n), "1gbit", "none") if a.netcluster
+                else ("default", "1", "none", "none"))
+        got_net = (row["transport"], row["nodes"], row["rate"], row["delay"])
+        if got_net != want:
+            fail(f"network settings {got_net}, expected {want}, in row {row}")
+        if a.netcluster and n == 2:
+            # Both render ranks on nodes of their own: every round of every frame by messages.
+            name = f"{row['kind']}_{re.sub(r'[^A-Za-z0-9]+', '_', row['volume'])}_n2_{row['size']}"
+            stats = json.loads((out / "json" / f"{name}.json").read_text())
+            for frame in stats["frames"]:
+                rounds = frame["rounds"]
+                if rounds["in_place"] != 0 or rounds["messages"] < 1:
+                    fail(f"{name}: frame {frame.get('frame')} rounds {rounds}: expected messages "
+                         f"only (the ranks on different nodes)")
 
     for png in ["phases.png", "speedup.png"]:
         path = out / png
@@ -94,6 +125,14 @@ def main():
     report = (out / "report.txt").read_text()
     if "efficiency from" not in report:
         fail(f"report.txt does not say which efficiency it used:\n{report}")
+    if a.netcluster:
+        if "netcluster (one render rank a node over TCP, link rate 1gbit" not in report:
+            fail(f"report.txt does not give the network settings:\n{report}")
+        if subprocess.run(["ip", "netns", "list"], stdout=subprocess.PIPE,
+                          text=True).stdout.count("kdn"):
+            fail("scaling.py --netcluster left its nodes up")
+        print(f"test_scaling_smoke: ok ({len(rows)} rows across the namespace nodes)")
+        return 0
 
     # A failing run: one clear line, non-zero exit.
     r = subprocess.run([sys.executable, str(SCRIPT), "--smoke", "--kdswap", "/bin/false",
