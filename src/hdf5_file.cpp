@@ -83,4 +83,19 @@ hid_t hdf5NativeType(ScalarType type) {
     return H5T_NATIVE_FLOAT;
 }
 
+bool selectSlab(hid_t fileSpace, int rank, int step, int z0, int z1, const Box3i& box,
+                H5Id* memory) {
+    hsize_t start[4], count[4];
+    const int t = rank == 4 ? 1 : 0;
+    if (t) start[0] = static_cast<hsize_t>(step), count[0] = 1;
+    start[t] = static_cast<hsize_t>(z0), count[t] = static_cast<hsize_t>(z1 - z0);
+    start[t + 1] = static_cast<hsize_t>(box.lo.y);
+    count[t + 1] = static_cast<hsize_t>(box.hi.y - box.lo.y);
+    start[t + 2] = static_cast<hsize_t>(box.lo.x);
+    count[t + 2] = static_cast<hsize_t>(box.hi.x - box.lo.x);
+    *memory = H5Id(H5Screate_simple(rank, count, nullptr), H5Sclose);
+    return fileSpace >= 0 && memory->valid() &&
+           H5Sselect_hyperslab(fileSpace, H5S_SELECT_SET, start, nullptr, count, nullptr) >= 0;
+}
+
 }  // namespace kdswap::detail

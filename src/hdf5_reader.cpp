@@ -163,16 +163,8 @@ class Hdf5Source final : public VolumeSource {
         for (int z0 = box.lo.z; z0 < box.hi.z;) {
             // Slabs end on multiples of the depth, so that a chunk is not split between two.
             const int z1 = std::min(box.hi.z, (z0 / depth + 1) * depth);
-            hsize_t start[4], count[4];
-            const int t = rank_ == 4 ? 1 : 0;
-            if (t) start[0] = static_cast<hsize_t>(step), count[0] = 1;
-            start[t] = static_cast<hsize_t>(z0), count[t] = static_cast<hsize_t>(z1 - z0);
-            start[t + 1] = static_cast<hsize_t>(box.lo.y), count[t + 1] = static_cast<hsize_t>(e.y);
-            start[t + 2] = static_cast<hsize_t>(box.lo.x), count[t + 2] = static_cast<hsize_t>(e.x);
-            H5Id memory(H5Screate_simple(rank_, count, nullptr), H5Sclose);
-            if (!fileSpace.valid() || !memory.valid() ||
-                H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, start, nullptr, count,
-                                    nullptr) < 0 ||
+            H5Id memory;
+            if (!selectSlab(fileSpace.get(), rank_, step, z0, z1, box, &memory) ||
                 H5Dread(dataset_.get(), hdf5NativeType(info_.type), memory.get(), fileSpace.get(),
                         H5P_DEFAULT, bytes.data()) < 0)
                 throw Error(withHdf5Error(fmt(where_, ": slices ", z0, " to ", z1 - 1,

@@ -84,17 +84,9 @@ Hdf5Writer::Hdf5Writer(const std::string& file, const std::string& where, const 
 }
 
 void Hdf5Writer::write(int step, int z0, int z1, const unsigned char* bytes) {
-    const glm::ivec3 d = info_.dims;
-    const int t = rank_ == 4 ? 1 : 0;
-    hsize_t start[4], count[4];
-    if (t) start[0] = static_cast<hsize_t>(step), count[0] = 1;
-    start[t] = static_cast<hsize_t>(z0), count[t] = static_cast<hsize_t>(z1 - z0);
-    start[t + 1] = 0, count[t + 1] = static_cast<hsize_t>(d.y);
-    start[t + 2] = 0, count[t + 2] = static_cast<hsize_t>(d.x);
     H5Id fileSpace(H5Dget_space(dataset_.get()), H5Sclose);
-    H5Id memory(H5Screate_simple(rank_, count, nullptr), H5Sclose);
-    if (!fileSpace.valid() || !memory.valid() ||
-        H5Sselect_hyperslab(fileSpace.get(), H5S_SELECT_SET, start, nullptr, count, nullptr) < 0 ||
+    H5Id memory;
+    if (!selectSlab(fileSpace.get(), rank_, step, z0, z1, info_.indexBox(), &memory) ||
         H5Dwrite(dataset_.get(), hdf5NativeType(info_.type), memory.get(), fileSpace.get(),
                  H5P_DEFAULT, bytes) < 0)
         throw Error(withHdf5Error(fmt(where_, ": slices ", z0, " to ", z1 - 1, " do not write")));
