@@ -8,10 +8,12 @@
 #                            [--no-shared]   (kdswap by messages only, as between nodes)
 #                            [--half-messages] (kdswap's messages carry rgba32f colours as half
 #                                             floats; IceT's stay float: say so beside the figure)
+#                            [--netcluster]  (across scripts/netcluster.sh's nodes, one rank a
+#                                             node: bring up at least max(--ranks) nodes first)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kdswap=build/kdswap ranks="2 4 8" sizes="512 1024" formats="rgba8 rgba32f" fills="kd dense"
-strategy=binary-swap shared=--shared half=""
+strategy=binary-swap shared=--shared half="" netcluster=0
 while [ $# -gt 0 ]; do
     case "$1" in
         --kdswap) kdswap=$2; shift 2 ;;
@@ -22,12 +24,15 @@ while [ $# -gt 0 ]; do
         --strategy) strategy=$2; shift 2 ;;
         --no-shared) shared=--no-shared; shift ;;
         --half-messages) half=--half-messages; shift ;;
+        --netcluster) netcluster=1; shift ;;
         *) echo "bench_vs_icet.sh: unknown option '$1'" >&2; exit 2 ;;
     esac
 done
 mkdir -p bench-out
 mpi=(mpirun --oversubscribe --bind-to none)
 [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)
+# Across the namespace nodes: rank i on node i (every round and the gather over the links).
+[ "$netcluster" -eq 1 ] && mpi=(scripts/netcluster.sh mpirun --oversubscribe --bind-to none --map-by node)
 echo "| P | size | format | fill | kdswap ms | IceT ms | kdswap/IceT | ideal ms | kdswap/ideal | kdswap bytes/rank | IceT bytes/rank | IceT strategy |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for fill in $fills; do

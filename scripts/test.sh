@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test (ctest). Arguments go to ctest,
-# e.g. scripts/test.sh -L unit. KDSWAP_SANITIZE=address,undefined builds build/ with sanitizers.
+# e.g. scripts/test.sh -L unit. KDSWAP_SANITIZE=address,undefined builds build/ with sanitizers;
+# KDSWAP_WITH_ICET=1 builds with IceT (paraview-dev) and runs its tests too.
 # Without arguments (the whole suite, as CI runs it) it also builds the libFuzzer targets with
 # clang in build-fuzz/ and runs them (ctest label fuzz: each target over its seed corpus, then
 # 5 s of fuzzing; scripts/fuzz.sh runs them longer).
@@ -54,6 +55,9 @@ fi
 setup_flags=()
 [ -n "${KDSWAP_SANITIZE:-}" ] && setup_flags+=(--sanitize "$KDSWAP_SANITIZE")
 [ -n "${CI:-}" ] && setup_flags+=(--werror)
+# KDSWAP_WITH_ICET=1 (CI sets it): also install ParaView's IceT and build its comparison and
+# tests (icet_mpi: IceT against the serial reference at 1 to 9 ranks).
+[ "${KDSWAP_WITH_ICET:-0}" = 1 ] && setup_flags+=(--with-icet)
 scripts/setup.sh "${setup_flags[@]}"
 cd build
 # No tests selected (a label typo, BUILD_TESTING=OFF) is a failure, not a pass.
