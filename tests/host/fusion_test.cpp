@@ -474,6 +474,11 @@ class GoldenSeries : public ::testing::Test {
         NiftiWriteOptions four;
         four.steps = kSteps;
         writeNifti(dir_ + "/t4d.nii", info, all, four);
+        Hdf5WriteOptions series;  // (t, z, y, x), a chunk 16 voxels deep within each step
+        series.steps = kSteps;
+        series.chunk = glm::ivec3(16);
+        series.deflate = 4;
+        writeHdf5(dir_ + "/t4d.h5", info, all, series);
         writeText(
             dir_ + "/white.json",
             R"([{"RGBPoints": [0, 1, 1, 1, 1, 1, 1, 1], "Points": [0.05, 0, 0.5, 0, 1, 0.5, 0.5, 0]}])");
@@ -491,8 +496,8 @@ class GoldenSeries : public ::testing::Test {
 };
 std::string GoldenSeries::dir_;
 
-// Frames that run over the steps show exactly the steps rendered one by one, from files or a
-// 4D file, on 1 and 3 render ranks; a step change re-reads only the series.
+// Frames that run over the steps show exactly the steps rendered one by one, from files, a
+// 4D NIfTI or a 4D HDF5 dataset, on 1 and 3 render ranks; a step change re-reads only the series.
 TEST_F(GoldenSeries, FramesOverStepsShowEachStep) {
     for (int np : {2, 4}) {
         const RunResult seq = run(np, "--volume " + dir_ +
@@ -505,6 +510,11 @@ TEST_F(GoldenSeries, FramesOverStepsShowEachStep) {
                                            "--time-per-frame 1" +
                                            view() + " --out " + dir_ + "/four.exr");
         ASSERT_EQ(four.status, 0) << four.output;
+        const RunResult hdf5 = run(np, "--volume " + dir_ +
+                                           "/t4d.h5 --time 1 --frames 3 "
+                                           "--time-per-frame 1" +
+                                           view() + " --out " + dir_ + "/hdf5.exr");
+        ASSERT_EQ(hdf5.status, 0) << hdf5.output;
         for (int f = 0; f < 3; ++f) {
             const std::string one = fmt(dir_, "/one_", f, ".exr");
             const RunResult r = run(
@@ -515,6 +525,8 @@ TEST_F(GoldenSeries, FramesOverStepsShowEachStep) {
             const Image b = readImage(fmt(dir_, "/four_000", f, ".exr"));
             EXPECT_EQ(maxAbsDifference(want, a), 0.0) << "np " << np << " frame " << f;
             EXPECT_EQ(maxAbsDifference(want, b), 0.0) << "np " << np << " frame " << f;
+            const Image c = readImage(fmt(dir_, "/hdf5_000", f, ".exr"));
+            EXPECT_EQ(maxAbsDifference(want, c), 0.0) << "np " << np << " frame " << f << " (.h5)";
             // The steps differ: the blob moved by 2 voxels.
             if (f > 0) {
                 EXPECT_GT(maxAbsDifference(a, readImage(fmt(dir_, "/seq_000", f - 1, ".exr"))),
