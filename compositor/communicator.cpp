@@ -109,7 +109,9 @@ Poll testSome(int count, MPI_Request* requests, std::vector<int>& indices) {
 
 void waitAllQuietly(int count, MPI_Request* requests) {
     if (count <= 0) return;
-    std::vector<int> indices(static_cast<std::size_t>(count));
+    // Every round of every frame waits here: the index buffer is kept, not made each time.
+    thread_local std::vector<int> indices;
+    if (indices.size() < static_cast<std::size_t>(count)) indices.resize(count);
     pollQuietly([&] { return testSome(count, requests, indices); });
 }
 

@@ -52,14 +52,17 @@ ScalarType scalarTypeOf(hid_t type, const std::string& where) {
     throw Error(fmt(where, ": ", name, ": expected integers or floats"));
 }
 
+constexpr int kMaxLinks = 10000;
+
 struct Candidates {
     std::vector<std::string> volumes;  // datasets of rank 3 or 4
-    int visited = 0;
+    int visited = 0;                   // links seen; the walk stops after kMaxLinks
 };
 
 herr_t collect(hid_t group, const char* name, const H5L_info_t* info, void* data) {
     auto* c = static_cast<Candidates*>(data);
-    if (info->type != H5L_TYPE_HARD || ++c->visited > 10000) return c->visited > 10000 ? 1 : 0;
+    if (++c->visited > kMaxLinks) return 1;  // a file of more links is not listed further
+    if (info->type != H5L_TYPE_HARD) return 0;
     H5Id object(H5Oopen(group, name, H5P_DEFAULT), H5Oclose);
     if (!object.valid() || H5Iget_type(object.get()) != H5I_DATASET) return 0;
     H5Id space(H5Dget_space(object.get()), H5Sclose);
@@ -201,14 +204,19 @@ class Hdf5Source final : public VolumeSource {
 std::unique_ptr<VolumeSource> openHdf5(const std::string& spec) {
     Hdf5Name name;
     KDSWAP_CHECK(parseHdf5Name(spec, &name));
-    fileSize(name.file);  // missing or unreadable: one line
+    const long long size = fileSize(name.file);  // missing or unreadable: one line
     quietHdf5();
-    if (H5Fis_hdf5(name.file.c_str()) <= 0) {
-        hdf5Error();
-        throw Error(fmt(name.file, ": not an HDF5 file (no HDF5 signature)"));
-    }
     H5Id file(H5Fopen(name.file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-    if (!file.valid()) throw Error(withHdf5Error(fmt(name.file, ": not a readable HDF5 file")));
+    if (!file.valid()) {
+        // Which failure: no signature at all, or a damaged HDF5 file (the library's reason).
+        const std::string reason = hdf5Error();
+        if (H5Fis_hdf5(name.file.c_str()) <= 0) {
+            hdf5Error();
+            throw Error(fmt(name.file, ": not an HDF5 file (no HDF5 signature)"));
+        }
+        throw Error(
+            fmt(name.file, ": not a readable HDF5 file", reason.empty() ? "" : ": " + reason));
+    }
     const std::string path = chooseDataset(file.get(), name);
     const std::string where = fmt(name.file, ":", path);
     H5Id dataset(H5Oopen(file.get(), path.c_str(), H5P_DEFAULT), H5Oclose);
@@ -280,7 +288,6 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& spec) {
     // must be in the file: a truncated or corrupt file is refused here, before the library
     // allocates what a chunk claims.
     const long long stored = static_cast<long long>(H5Dget_storage_size(dataset.get()));
-    const long long size = fileSize(name.file);
     if (stored > size)
         throw Error(fmt(where, ": truncated or corrupt: its data claims ", stored,
                         " bytes, the file holds ", size));
