@@ -326,7 +326,8 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
                 std::unique_ptr<node::RenderRank>& local, const comp::Communicator* localComm,
                 node::FrameBuffers& buffers, int status, std::string* lastFailure) {
     const int renderRanks = world.size() == 1 ? 1 : world.size() - 1;
-    std::vector<FrameStats> frames;
+    // Every frame's stats for --stats, else the last ones for the closing summary.
+    FrameHistory frames(!session.host.options.stats.empty());
     node::FrameTables tables;
     int exitCode = 0;
     for (;;) {
@@ -342,14 +343,14 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
             message = std::move(*next);
         } else if (stopRequested() && !source.interactive()) {
             // An interrupted batch: every rank stops here and the run fails.
-            logError(fmt("interrupted by ", stopSignalName(), " after ", frames.size(),
-                         " complete frame", frames.size() == 1 ? "" : "s"));
+            logError(fmt("interrupted by ", stopSignalName(), " after ", frames.count(),
+                         " complete frame", frames.count() == 1 ? "" : "s"));
             message.params.command = FrameCommand::Abort;
         } else {
             message.params.command = FrameCommand::Quit;
         }
-        // The fault points of the tests (src/fault_injection.h), at frame `frames.size()`.
-        const int frame = static_cast<int>(frames.size());
+        // The fault points of the tests (src/fault_injection.h), at frame `frames.count()`.
+        const int frame = static_cast<int>(frames.count());
         const auto fault = [&](int phase) { return faultPoint(kHost, phase, frame); };
         if (message.params.command == FrameCommand::Render) {
             if (const std::string f = fault(kBroadcast); !f.empty()) {
@@ -414,8 +415,8 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         }
         all[kHost].phases[kWrite] = secondsSince(t);
         all[kHost].cpuSeconds = processCpuSeconds() - cpuStart;
-        frames.push_back(summarise(message.params.frame, secondsSince(frameStart), all));
-        if (!session.host.options.quiet) logInfo(formatFrameLine(frames.back()));
+        frames.add(summarise(message.params.frame, secondsSince(frameStart), all));
+        if (!session.host.options.quiet) logInfo(formatFrameLine(frames.last()));
     }
 
     const HostState& host = session.host;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "src/log.h"
 #include "src/statistics.h"
@@ -69,7 +70,14 @@ std::string formatFrameLine(const FrameStats& s) {
     return line + "  (min/median/max s over ranks)";
 }
 
-std::string formatRunSummary(const std::vector<FrameStats>& frames) {
+void FrameHistory::add(FrameStats stats) {
+    ++count_;
+    kept_.push_back(std::move(stats));
+    if (!keepAll_ && kept_.size() > kSummaryFrames) kept_.pop_front();
+}
+
+std::string formatRunSummary(const FrameHistory& history) {
+    const std::deque<FrameStats>& frames = history.kept();
     std::vector<double> total;
     std::array<std::vector<double>, kPhaseCount> phase;
     for (const FrameStats& f : frames) {
@@ -77,13 +85,18 @@ std::string formatRunSummary(const std::vector<FrameStats>& frames) {
         for (int p = 0; p < kPhaseCount; ++p) phase[p].push_back(f.phases[p].median);
     }
     char buf[96];
-    std::snprintf(buf, sizeof buf, "%zu frames, median total %.4f s", frames.size(), median(total));
+    std::snprintf(buf, sizeof buf, "%lld frames, median total %.4f s", history.count(),
+                  median(total));
     std::string line = buf;
     for (int p = 0; p < kPhaseCount; ++p) {
         std::snprintf(buf, sizeof buf, "  %s %.4f", phaseName(p), median(phase[p]));
         line += buf;
     }
-    line += "  (medians over frames of the per-rank medians, s)";
+    if (static_cast<long long>(frames.size()) < history.count())
+        line +=
+            fmt("  (medians over the last ", frames.size(), " frames of the per-rank medians, s)");
+    else
+        line += "  (medians over frames of the per-rank medians, s)";
     if (!frames.empty() && !frames.back().peakMemoryBytes.empty()) {
         const FrameStats& last = frames.back();
         const auto [lo, hi] =
@@ -98,8 +111,10 @@ std::string formatRunSummary(const std::vector<FrameStats>& frames) {
     return line;
 }
 
-void writeStatsJson(const std::string& path, const std::vector<FrameStats>& frames,
+void writeStatsJson(const std::string& path, const FrameHistory& history,
                     const std::string& metadataJson) {
+    KDSWAP_CHECK(history.keepsAll());
+    const std::deque<FrameStats>& frames = history.kept();
     nlohmann::json root = nlohmann::json::parse(metadataJson.empty() ? "{}" : metadataJson);
     nlohmann::json list = nlohmann::json::array();
     for (const FrameStats& f : frames) {

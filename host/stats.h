@@ -9,6 +9,8 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -51,11 +53,35 @@ FrameStats summarise(int frame, double totalSeconds, const std::vector<RankFrame
 // "frame 3  0.412 s  broadcast 0.000/0.000/0.000  render 0.20/0.25/0.31 ..." (min/median/max).
 std::string formatFrameLine(const FrameStats& stats);
 
-// Writes all frames as JSON (via a temporary file renamed into place), with run metadata.
-void writeStatsJson(const std::string& path, const std::vector<FrameStats>& frames,
+// The frames' stats the host keeps over a run: every frame's when --stats is to write them
+// all, otherwise only the last kSummaryFrames, over which the closing summary's medians are
+// taken, so that an interactive session of hours holds a bounded history (each frame's stats
+// take ~300 bytes: 30 MB over an hour at 30 frames a second, found by scripts/soak.sh; the
+// window holds 300 KB).
+class FrameHistory {
+  public:
+    static constexpr std::size_t kSummaryFrames = 1000;
+
+    explicit FrameHistory(bool keepAll) : keepAll_(keepAll) {}
+    void add(FrameStats stats);
+    long long count() const { return count_; }  // every frame added
+    const FrameStats& last() const { return kept_.back(); }
+    const std::deque<FrameStats>& kept() const { return kept_; }  // all, or the last ones
+    bool keepsAll() const { return keepAll_; }
+
+  private:
+    bool keepAll_;
+    long long count_ = 0;
+    std::deque<FrameStats> kept_;
+};
+
+// Writes every frame as JSON (via a temporary file renamed into place), with run metadata;
+// `history` must keep all of them.
+void writeStatsJson(const std::string& path, const FrameHistory& history,
                     const std::string& metadataJson);
 
-// Median over frames of each phase's median (for the closing summary line).
-std::string formatRunSummary(const std::vector<FrameStats>& frames);
+// "N frames, median total ..." over the kept frames, each phase's median of its per-rank
+// medians (for the closing summary line; it says so when the medians are over the last ones).
+std::string formatRunSummary(const FrameHistory& history);
 
 }  // namespace kdswap::host
