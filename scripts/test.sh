@@ -10,9 +10,9 @@
 # UndefinedBehaviorSanitizer and runs the unit, mpi (the compositor's), golden and badinput
 # labels there (or the given ctest arguments). Any finding fails the run: undefined behaviour
 # stops the process, an ASan error aborts it, and a leak makes it exit non-zero, which every
-# test counts. Leaks of Open MPI's own allocations are suppressed in tests/sanitizers/lsan.supp,
-# each with its reason; leaks are not checked in the host tests, which launch kdswap under MPI
-# (docs/RELIABILITY.md says why).
+# test counts, the kdswap processes that the host tests launch included. Leaks of Open MPI's own
+# allocations are suppressed in tests/sanitizers/lsan.supp, each with its reason
+# (docs/RELIABILITY.md#sanitizers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # MPI tests oversubscribe this machine's cores; as root, mpirun needs leave.
@@ -32,24 +32,39 @@ if [ "${1:-}" = --sanitize ]; then
         echo "test.sh: the sanitizer build failed (build-sanitize/build.log)" >&2
         exit 1
     fi
+    # A finding exits 23, never 1 (kdswap's own failure code), so that a bad-input case whose
+    # error path leaks or corrupts memory fails its "every rank exits 1" check.
     export LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0
-    export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+    export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:exitcode=23
+    asan=exitcode=23:detect_leaks=1
     run() { ctest --test-dir build-sanitize --output-on-failure --no-tests=error "$@"; }
+    # The host tests, which launch kdswap under MPI, check leaks with the fast unwinder (the slow
+    # one is ~60x slower through llvmpipe's JIT): every process keeps the libraries it loads to
+    # the end (keep_loaded.cpp), so that the stacks of Open MPI's leaks name its components,
+    # which lsan.supp suppresses. GCC 12's LeakSanitizer misreads a dynamic TLS block of those
+    # processes and crashes at exit unless it leaves __tls_get_addr alone
+    # (intercept_tls_get_addr=0: such blocks are then found as heap reachable from each thread's
+    # TLS, as any allocation is). lsan.supp's vasprintf entry holds only while kdswap's own code
+    # calls no asprintf: checked here.
+    if grep -rnE '\bv?asprintf\b' src compositor node host >&2; then
+        echo "test.sh: kdswap code calls asprintf, which lsan.supp suppresses as Open MPI's" >&2
+        exit 1
+    fi
+    run_kept() {
+        LD_PRELOAD=$PWD/build-sanitize/tests/libkdswap_keep_loaded.so \
+            ASAN_OPTIONS=$asan:verify_asan_link_order=0:intercept_tls_get_addr=0 run "$@"
+    }
     if [ $# -gt 0 ]; then
-        ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 run "$@"
+        run_kept "$@"
         exit 0
     fi
-    # Leaks: the tests without MPI as they are; the compositor's MPI tests with the slow
-    # unwinder, whose stacks reach the Open MPI libraries that lsan.supp names (1 to 5 ranks:
-    # every fold and 1 to 2 swap rounds; 7 to 9 add 7 minutes under the sanitizers for no new
-    # path, and CI has 90 minutes for everything).
-    ASAN_OPTIONS=detect_leaks=1 run -R '^(src|node)_unit$'
-    ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 run -R '^compositor_mpi_np[1-5]$'
-    # The host tests, which launch kdswap under MPI (unit, golden, badinput): memory errors and
-    # undefined behaviour, not leaks (docs/RELIABILITY.md: Open MPI's, from components it has
-    # unloaded, cannot be told from ours there without the slow unwinder, which llvmpipe's JIT
-    # makes ~60x slower).
-    ASAN_OPTIONS=detect_leaks=0 run -R '^host_(unit|golden|badinput)$'
+    # The tests without MPI as they are; the compositor's MPI tests with the slow unwinder,
+    # whose stacks reach the Open MPI libraries that lsan.supp names (1 to 5 ranks: every fold
+    # and 1 to 2 swap rounds; 7 to 9 add 7 minutes under the sanitizers for no new path, and CI
+    # has 90 minutes for everything); the host tests (unit, golden, badinput) as above.
+    ASAN_OPTIONS=$asan run -R '^(src|node)_unit$'
+    ASAN_OPTIONS=$asan:fast_unwind_on_malloc=0 run -R '^compositor_mpi_np[1-5]$'
+    run_kept -R '^host_(unit|golden|badinput)$'
     exit 0
 fi
 setup_flags=()

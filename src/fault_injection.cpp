@@ -37,7 +37,7 @@ const Fault& fault() {
         if (std::strcmp(phase, "load") == 0) parsed.phase = kLoadFault;
         parsed.action = action;
         parsed.armed = parsed.phase >= 0 && (parsed.action == "fail" || parsed.action == "stall" ||
-                                             parsed.action == "exit");
+                                             parsed.action == "exit" || parsed.action == "leak");
         if (!parsed.armed)
             std::fprintf(stderr, "KDSWAP_FAULT '%s': unknown phase or action\n", text);
         return parsed;
@@ -51,6 +51,11 @@ std::string faultPoint(int rank, int phase, int frame) {
     const Fault& f = fault();
     if (!f.armed || rank != f.rank || phase != f.phase || frame != f.frame) return {};
     if (f.action == "exit") std::_Exit(3);
+    if (f.action == "leak") {
+        void* volatile lost = std::malloc(4096);  // stored, so not optimised away; then dropped
+        static_cast<void>(lost);
+        return {};
+    }
     if (f.action == "stall")
         for (;;) pause();  // until a signal ends the process
     if (phase == kLoadFault)

@@ -6,7 +6,9 @@
 //   fail   returns the failure "injected fault: …", which the caller takes as the phase's, as
 //          a failing read, shader or write would be;
 //   stall  sleeps until it is killed, as a rank on a hung filesystem or stopped would;
-//   exit   ends the process at once with code 3, as a crash would.
+//   exit   ends the process at once with code 3, as a crash would;
+//   leak   allocates 4 KiB, drops the pointer and goes on: the leak that the sanitizer run's
+//          leak check must report from that rank (tests/host/fault_test.cpp).
 // Unset (always, outside tests), faultPoint costs one comparison and returns "".
 #pragma once
 

@@ -22,9 +22,16 @@ function(kdswap_test_binary name folder library main)
 endfunction()
 
 # A serial gtest run: `filter` selects the tests.
+# Under the sanitizers every process runs 2 to 3 times slower and checks its leaks at exit: the
+# golden tests take ~10 minutes there.
+if(KDSWAP_SANITIZE)
+    set(KDSWAP_TEST_TIMEOUT 1800)
+else()
+    set(KDSWAP_TEST_TIMEOUT 600)
+endif()
 function(kdswap_unit_test name binary filter labels)
     add_test(NAME ${name} COMMAND ${binary} --gtest_filter=${filter})
-    set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 600)
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT ${KDSWAP_TEST_TIMEOUT})
 endfunction()
 
 # The same gtest filter under mpiexec at each rank count in `counts`.
@@ -47,6 +54,10 @@ kdswap_test_binary(test_compositor compositor kdswap_compositor mpi_test_main.cp
 kdswap_test_binary(test_node node kdswap_node test_main.cpp)
 kdswap_test_binary(test_host host kdswap_host test_main.cpp)
 add_dependencies(test_host kdswap)
+if(KDSWAP_SANITIZE)
+    # Preloaded into the host tests' processes by scripts/test.sh --sanitize (the file says why).
+    add_library(kdswap_keep_loaded SHARED sanitizers/keep_loaded.cpp)
+endif()
 
 kdswap_unit_test(src_unit test_src "*" unit)
 kdswap_mpi_test(compositor_mpi test_compositor "*" mpi 1 2 3 4 5 7 8 9)

@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "src/log.h"
 #include "src/volume_io.h"
@@ -103,6 +105,30 @@ TEST(BadInputFaults, TheWatchdogNamesAStalledOrCrashedRankAndEndsEveryRank) {
          })
         expectCleanEnd(f);
 }
+
+#if defined(__SANITIZE_ADDRESS__)
+// The sanitizer run checks leaks in the kdswap processes of the host tests (scripts/test.sh
+// --sanitize): a render rank that leaks 4 KiB must fail with LeakSanitizer's report naming the
+// allocation's place, while the others, and the frames, are unharmed. This is what the
+// suppressions of Open MPI's leaks (tests/sanitizers/lsan.supp) must not hide.
+TEST(BadInputFaults, ALeakInARenderRankIsReportedByTheSanitizerRun) {
+    const char* options = std::getenv("ASAN_OPTIONS");
+    if (options && std::string(options).find("detect_leaks=0") != std::string::npos)
+        GTEST_SKIP() << "leak checks are off (ASAN_OPTIONS=" << options << ")";
+    const std::string dir = freshDir("fault_leak");
+    setenv("KDSWAP_FAULT", "1:render:0:leak", 1);
+    const RunResult r =
+        runKdswap(3, "render --volume marschner-lobb:32 --size 64x64 --frames 2 --quiet --out " +
+                         dir + "/f.png");
+    unsetenv("KDSWAP_FAULT");
+    SCOPED_TRACE(r.output);
+    EXPECT_EQ(r.rankCodes, (std::vector<int>{0, 23, 0})) << "LeakSanitizer exits 23";
+    EXPECT_EQ(occurrences(r.output, "ERROR: LeakSanitizer: detected memory leaks"), 1u);
+    EXPECT_NE(r.output.find("Direct leak of 4096 byte(s) in 1 object(s)"), std::string::npos);
+    EXPECT_NE(r.output.find("src/fault_injection.cpp"), std::string::npos);
+    EXPECT_EQ(listDir(dir).size(), 2u) << "both frames written";
+}
+#endif
 
 }  // namespace
 }  // namespace kdswap::test
