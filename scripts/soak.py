@@ -9,30 +9,20 @@ descriptors grow, and no steady frame is slower than 3x the median of frames of 
 frame right after a change, which rebuilds the table or the frame buffers, is reported apart).
 
     scripts/soak.py [--frames 2000] [--kdswap build/kdswap] [--volume marschner-lobb:48]
+        [--warm-up 300] [--no-check-times] [--verbose]
 """
 import argparse
 import json
 import os
-import re
 import shutil
 import socket
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
-
-def rss_kib(pid):
-    with open(f"/proc/{pid}/status") as f:
-        for line in f:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1])
-    return 0
-
-
-def fds(pid):
-    return len(os.listdir(f"/proc/{pid}/fd"))
+from soak_measure import (add_arguments, sample, session_pids, size_at, table_command,
+                          verdict)
 
 
 class Client:
@@ -67,11 +57,8 @@ class Client:
 
 
 def main():
-    here = os.path.dirname(os.path.abspath(__file__))
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=2000)
-    parser.add_argument("--kdswap", default=os.path.join(here, "..", "build", "kdswap"))
-    parser.add_argument("--volume", default="marschner-lobb:48")
+    add_arguments(parser, 300, "frames before the memory and descriptors are compared")
     args = parser.parse_args()
     work = tempfile.mkdtemp(prefix="kdswap-soak-")
     sock = os.path.join(work, "control.sock")
@@ -83,19 +70,7 @@ def main():
                "--control", "unix:" + sock, "--out", os.path.join(work, "x.png")],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     client = Client(sock)
-    pids = subprocess.run(["pgrep", "-f", f"[k]dswap render .*{re.escape(sock)}"],
-                          capture_output=True, text=True).stdout.split()
-    def comm(p):
-        try:
-            with open(f"/proc/{p}/comm") as f:
-                return f.read().strip()
-        except OSError:
-            return ""
-    pids = [p for p in pids if comm(p) == "kdswap"]  # not mpiexec
-    if len(pids) != 3:
-        sys.exit(f"soak: expected 3 kdswap processes, found {pids}")
-    sizes = [64, 96, 128]
-    tables = [[0, 0, 0.5, 0, 1, 0.8, 0.5, 0], [0, 0, 0.5, 0, 0.4, 0.1, 0.5, 0, 1, 0.9, 0.5, 0]]
+    pids = session_pids("render", sock, 3)
     samples = []  # (frame, {pid: (rss, fds)})
     times = {}    # size -> [seconds]
     start = time.time()
@@ -104,51 +79,29 @@ def main():
             client.close()  # a client that drops, and the next that connects
             client = Client(sock)
         if frame % 100 == 0:
-            n = sizes[(frame // 100) % len(sizes)]
+            n = size_at(frame)
             client.ask({"cmd": "set", "scene": {"image": {"size": [n, n]}}})
         if frame % 50 == 0:
-            client.ask({"cmd": "volume", "volume": 1, "set": {"transfer_function": [
-                {"RGBPoints": [0, 0.2, 0.3, 1, 1, 1, 0.9, 0.4],
-                 "Points": tables[(frame // 50) % 2]}]}})
+            client.ask(table_command(frame))
         client.ask({"cmd": "camera", "azimuth": 3})
         reply = client.ask({"cmd": "render"})
         # A frame right after a change rebuilds what changed (the pre-integration table, the
         # frame buffers): counted apart from the steady frames.
         key = ("change" if frame % 50 == 0 else "steady", reply["size"][0])
-        times.setdefault(key, []).append(reply["seconds"])
+        times.setdefault(key, []).append((frame, reply["seconds"]))
         if frame % 50 == 0 or frame == args.frames - 1:
-            samples.append((frame, {p: (rss_kib(p), fds(p)) for p in pids}))
+            samples.append((frame, sample(pids)))
     client.ask({"cmd": "quit"})
     client.close()
     code = session.wait(timeout=60)
     elapsed = time.time() - start
     shutil.rmtree(work, ignore_errors=True)
 
-    # Warm-up: one cycle of the three sizes and both tables (300 frames), or a fifth.
-    warm = [s for s in samples if s[0] >= max(300, args.frames // 5)]
-    if len(warm) < 2:
-        sys.exit("soak: too few frames after the warm-up (300): run more")
-    first, last = warm[0][1], warm[-1][1]
-    ok = code == 0
     print(f"soak: {args.frames} frames of {args.volume} in {elapsed:.0f} s, host + 2 render "
           f"ranks, session exit {code}")
-    for rank, p in enumerate(pids):
-        growth = 100.0 * (last[p][0] - first[p][0]) / first[p][0]
-        peak = max(s[1][p][0] for s in warm)
-        fd_growth = last[p][1] - first[p][1]
-        good = growth <= 1.0 and fd_growth <= 0
-        ok = ok and good
-        print(f"  process {rank} (pid {p}): RSS {first[p][0] / 1024:.1f} -> "
-              f"{last[p][0] / 1024:.1f} MiB after frame {warm[0][0]} ({growth:+.2f} %, peak "
-              f"{peak / 1024:.1f}), descriptors {first[p][1]} -> {last[p][1]}"
-              f"{'' if good else '  FAIL'}")
-    for kind, n in sorted(times, key=lambda k: (k[0] != "steady", k[1])):
-        t = times[(kind, n)]
-        median, worst = statistics.median(t), max(t)
-        good = kind != "steady" or worst <= 3.0 * median
-        ok = ok and good
-        print(f"  {n}x{n} {kind}: {len(t)} frames, median {1000 * median:.1f} ms, slowest "
-              f"{1000 * worst:.1f} ms ({worst / median:.2f}x the median){'' if good else '  FAIL'}")
+    # Warm-up: by default one cycle of the three sizes and both tables (300 frames).
+    ok = verdict(pids, samples, times, args.warm_up, not args.no_check_times,
+                 args.verbose) and code == 0
     print("soak: passed" if ok else "soak: FAILED")
     sys.exit(0 if ok else 1)
 

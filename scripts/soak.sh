@@ -1,4 +1,11 @@
 #!/usr/bin/env bash
-# The soak of docs/RELIABILITY.md#soak: one session of 2,000 frames (scripts/soak.py says how).
-#   scripts/soak.sh [--frames 2000] [--volume marschner-lobb:48]
-exec /usr/bin/python3 "$(dirname "$0")/soak.py" "$@"
+# The soaks of docs/RELIABILITY.md#soak: one session of 2,000 frames.
+#   scripts/soak.sh [--frames 2000] [--volume marschner-lobb:48]           # a control session
+#   scripts/soak.sh --viewer [--frames 2000] [--volume marschner-lobb:48]  # a viewer session,
+#       browsers coming and going (Debian's chromium, chromium-driver, python3-selenium)
+here=$(dirname "$0")
+if [ "${1:-}" = --viewer ]; then
+    shift
+    exec /usr/bin/python3 "$here/soak_viewer.py" "$@"
+fi
+exec /usr/bin/python3 "$here/soak.py" "$@"

@@ -106,6 +106,22 @@ if(EXISTS /usr/bin/python3)
                      --kdswap $<TARGET_FILE:kdswap> --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/web-protocol)
     set_tests_properties(web_protocol PROPERTIES LABELS web TIMEOUT 600
                          ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+    # The soaks of docs/RELIABILITY.md, short: a control session of 500 frames, and a viewer
+    # session of 500 with 5 browsers coming and going (2 of them taking control, the first in
+    # the second cycle), each judged after 300 frames (one cycle of the sizes, every event
+    # once). Memory, descriptors, processes and exit codes are judged; frame times are printed,
+    # not judged (speed is for the full soak to report).
+    add_test(NAME soak_smoke
+             COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/soak.py --frames 500
+                     --no-check-times --kdswap $<TARGET_FILE:kdswap>)
+    set_tests_properties(soak_smoke PROPERTIES LABELS smoke TIMEOUT 600
+                         ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
+    add_test(NAME web_soak_smoke
+             COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/soak_viewer.py --frames 500
+                     --warm-up 300 --handover-every 2 --no-check-times
+                     --kdswap $<TARGET_FILE:kdswap>)
+    set_tests_properties(web_soak_smoke PROPERTIES LABELS web TIMEOUT 600 SKIP_RETURN_CODE 77
+                         ENVIRONMENT "OMPI_MCA_rmaps_base_oversubscribe=1")
     # The desktop window under Xvfb (xvfb, xdotool and x11-apps from scripts/setup.sh).
     add_test(NAME window
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/window/test_window.py

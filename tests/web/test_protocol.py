@@ -12,94 +12,18 @@ Marschner-Lobb volume, host + 2 render ranks:
   - SIGINT to mpiexec ends the session within 5 s: the host quits cleanly (its run summary is
     its last line) and no rank is left.
 """
-import base64
 import json
 import os
-import re
 import signal
-import socket
-import struct
 import subprocess
 import sys
-import threading
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, ".."))
+sys.path.insert(0, os.path.join(here, "..", "..", "scripts"))
 from kdswap_checks import arguments, check, finish, mpiexec  # noqa: E402
-
-
-class Client:
-    """A WebSocket client: masked frames out, text and binary frames in."""
-
-    def __init__(self, port, token):
-        self.s = socket.create_connection(("127.0.0.1", port), timeout=60)
-        key = base64.b64encode(os.urandom(16)).decode()
-        self.s.sendall((f"GET /ws?token={token} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n"
-                        "Upgrade: websocket\r\nConnection: Upgrade\r\n"
-                        f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
-        self.buffer = b""
-        while b"\r\n\r\n" not in self.buffer:
-            self.buffer += self.s.recv(4096)
-        head, self.buffer = self.buffer.split(b"\r\n\r\n", 1)
-        if b" 101 " not in head.split(b"\r\n")[0]:
-            raise RuntimeError("upgrade refused: " + head.decode(errors="replace"))
-
-    def send(self, text):
-        data = text.encode() if isinstance(text, str) else text
-        mask = os.urandom(4)
-        n = len(data)
-        header = bytes([0x81])
-        if n < 126:
-            header += bytes([0x80 | n])
-        elif n < 65536:
-            header += bytes([0x80 | 126]) + struct.pack(">H", n)
-        else:
-            header += bytes([0x80 | 127]) + struct.pack(">Q", n)
-        masked = bytes(b ^ mask[i % 4] for i, b in enumerate(data))
-        self.s.sendall(header + mask + masked)
-
-    def _read(self, n):
-        while len(self.buffer) < n:
-            chunk = self.s.recv(65536)
-            if not chunk:
-                raise EOFError
-            self.buffer += chunk
-        out, self.buffer = self.buffer[:n], self.buffer[n:]
-        return out
-
-    def receive(self):
-        """(opcode, payload) of the next frame."""
-        b0, b1 = self._read(2)
-        n = b1 & 0x7F
-        if n == 126:
-            n = struct.unpack(">H", self._read(2))[0]
-        elif n == 127:
-            n = struct.unpack(">Q", self._read(8))[0]
-        return b0 & 0x0F, self._read(n)
-
-    def next_json(self, want=lambda m: True):
-        """The next text message matching `want` (frames and others skipped)."""
-        while True:
-            op, payload = self.receive()
-            if op == 1:
-                m = json.loads(payload)
-                if want(m):
-                    return m
-
-    def next_frame(self):
-        """The next frame's header, once its image has arrived."""
-        header = None
-        while True:
-            op, payload = self.receive()
-            if op == 1:
-                m = json.loads(payload)
-                if m.get("type") == "frame":
-                    header = m
-            elif op == 2 and header:
-                return header, payload
-
-    def close(self):
-        self.s.close()
+from websocket_client import Client, serve_url  # noqa: E402
 
 
 def start(kdswap, out, extra=()):
@@ -107,14 +31,8 @@ def start(kdswap, out, extra=()):
         mpiexec(3) + [kdswap, "serve", "--port", "0", "--volume", "marschner-lobb:32", "--size",
                   "96x96", "--out", os.path.join(out, "x.png")] + list(extra),
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    lines = []
-    for line in serve.stdout:
-        lines.append(line)
-        m = re.match(r"^http://127\.0\.0\.1:(\d+)/\?token=([0-9a-f]{32})$", line.strip())
-        if m:
-            threading.Thread(target=lambda: lines.extend(serve.stdout), daemon=True).start()
-            return serve, int(m.group(1)), m.group(2), lines
-    sys.exit("FAIL  kdswap serve printed no URL:\n" + "".join(lines))
+    _, port, token, lines = serve_url(serve, "FAIL ")
+    return serve, port, token, lines
 
 
 def main():

@@ -18,11 +18,9 @@ Exit 77 (ctest: skipped) when selenium or chromium is not installed.
 """
 import json
 import os
-import re
 import socket
 import subprocess
 import sys
-import threading
 import time
 import urllib.error
 import urllib.request
@@ -38,8 +36,11 @@ except ImportError:
     print("skipped: python3-selenium is not installed")
     sys.exit(77)
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, ".."))
+sys.path.insert(0, os.path.join(here, "..", "..", "scripts"))
 from kdswap_checks import arguments, check, finish, mpiexec, psnr  # noqa: E402
+from websocket_client import serve_url  # noqa: E402
 
 VOLUME = ["--volume", "marschner-lobb:48", "--size", "256x256"]
 def status_of(url):
@@ -88,23 +89,7 @@ def main():
         mpiexec(3) + [args.kdswap, "serve", "--port", "0", "--exit-when-idle", "--quiet"] + VOLUME
         + ["--out", os.path.join(args.out, "x.png")],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    lines = []
-    url = None
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        line = serve.stdout.readline()
-        if not line:
-            break
-        lines.append(line)
-        m = re.match(r"^http://127\.0\.0\.1:(\d+)/\?token=([0-9a-f]{32})$", line.strip())
-        if m:
-            url, port, token = m.group(0), int(m.group(1)), m.group(2)
-            break
-    if not url:
-        print("".join(lines))
-        sys.exit("FAIL  kdswap serve printed no URL with a token")
-    # The rest of its output, in the background (printed at the end).
-    threading.Thread(target=lambda: lines.extend(serve.stdout), daemon=True).start()
+    url, port, token, lines = serve_url(serve, "FAIL ")  # the rest of the output kept behind
 
     base = f"http://127.0.0.1:{port}"
     check(status_of(base + "/") == 403, "the page without the token: 403")
