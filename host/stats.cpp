@@ -113,8 +113,8 @@ std::string formatRunSummary(const FrameHistory& history) {
 
 void writeStatsJson(const std::string& path, const FrameHistory& history,
                     const std::string& metadataJson) {
-    KDSWAP_CHECK(history.keepsAll());
     const std::deque<FrameStats>& frames = history.kept();
+    KDSWAP_CHECK(static_cast<long long>(frames.size()) == history.count());
     nlohmann::json root = nlohmann::json::parse(metadataJson.empty() ? "{}" : metadataJson);
     nlohmann::json list = nlohmann::json::array();
     for (const FrameStats& f : frames) {

@@ -67,7 +67,6 @@ class FrameHistory {
     long long count() const { return count_; }  // every frame added
     const FrameStats& last() const { return kept_.back(); }
     const std::deque<FrameStats>& kept() const { return kept_; }  // all, or the last ones
-    bool keepsAll() const { return keepAll_; }
 
   private:
     bool keepAll_;
@@ -76,7 +75,7 @@ class FrameHistory {
 };
 
 // Writes every frame as JSON (via a temporary file renamed into place), with run metadata;
-// `history` must keep all of them.
+// `history` must hold every frame added (a FrameHistory(true)).
 void writeStatsJson(const std::string& path, const FrameHistory& history,
                     const std::string& metadataJson);
 

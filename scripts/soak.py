@@ -21,7 +21,7 @@ import sys
 import tempfile
 import time
 
-from soak_measure import (add_arguments, sample, session_pids, size_at, table_command,
+from soak_measure import (add_arguments, checked, is_change, sample, schedule, session_pids,
                           verdict)
 
 
@@ -47,10 +47,7 @@ class Client:
                 sys.exit("soak: the session closed the connection")
             self.buffer += chunk
         line, self.buffer = self.buffer.split(b"\n", 1)
-        reply = json.loads(line)
-        if not reply.get("ok"):
-            sys.exit(f"soak: {message['cmd']} failed: {reply.get('error')}")
-        return reply
+        return checked(message, json.loads(line))
 
     def close(self):
         self.s.close()
@@ -78,18 +75,13 @@ def main():
         if frame % 100 == 0 and frame:
             client.close()  # a client that drops, and the next that connects
             client = Client(sock)
-        if frame % 100 == 0:
-            n = size_at(frame)
-            client.ask({"cmd": "set", "scene": {"image": {"size": [n, n]}}})
-        if frame % 50 == 0:
-            client.ask(table_command(frame))
+        for command in schedule(frame):
+            client.ask(command)
         client.ask({"cmd": "camera", "azimuth": 3})
         reply = client.ask({"cmd": "render"})
-        # A frame right after a change rebuilds what changed (the pre-integration table, the
-        # frame buffers): counted apart from the steady frames.
-        key = ("change" if frame % 50 == 0 else "steady", reply["size"][0])
+        key = ("change" if is_change(frame) else "steady", reply["size"][0])
         times.setdefault(key, []).append((frame, reply["seconds"]))
-        if frame % 50 == 0 or frame == args.frames - 1:
+        if is_change(frame) or frame == args.frames - 1:
             samples.append((frame, sample(pids)))
     client.ask({"cmd": "quit"})
     client.close()

@@ -19,10 +19,31 @@ def size_at(frame):
     return SIZES[(frame // 100) % len(SIZES)]
 
 
-def table_command(frame):
-    """The control command that sets frame `frame`'s transfer function on volume 1."""
-    return {"cmd": "volume", "volume": 1, "set": {"transfer_function": [
-        {"RGBPoints": [0, 0.2, 0.3, 1, 1, 1, 0.9, 0.4], "Points": TABLES[(frame // 50) % 2]}]}}
+def is_change(frame):
+    """Whether the schedule changes something before frame `frame`: such a frame rebuilds what
+    changed (the pre-integration table, the frame buffers), and its time is reported apart from
+    the steady frames'."""
+    return frame % 50 == 0
+
+
+def schedule(frame):
+    """The control commands the schedule sends before frame `frame`'s camera step: the image
+    size every 100 frames, the transfer function of volume 1 every 50."""
+    commands = []
+    if frame % 100 == 0:
+        n = size_at(frame)
+        commands.append({"cmd": "set", "scene": {"image": {"size": [n, n]}}})
+    if frame % 50 == 0:
+        commands.append({"cmd": "volume", "volume": 1, "set": {"transfer_function": [
+            {"RGBPoints": [0, 0.2, 0.3, 1, 1, 1, 0.9, 0.4], "Points": TABLES[(frame // 50) % 2]}]}})
+    return commands
+
+
+def checked(message, reply):
+    """`reply` when the session accepted `message`; otherwise exits naming the command."""
+    if not reply.get("ok"):
+        sys.exit(f"soak: {message['cmd']} failed: {reply.get('error')}")
+    return reply
 
 
 def add_arguments(parser, warm_up, warm_up_help):

@@ -39,7 +39,7 @@ import sys
 import tempfile
 import time
 
-from soak_measure import (add_arguments, sample, session_pids, size_at, table_command,
+from soak_measure import (add_arguments, checked, is_change, sample, schedule, session_pids,
                           verdict)
 from websocket_client import Client, serve_url
 
@@ -121,10 +121,7 @@ class Driver:
 
     def ask(self, message):
         self.client.send(json.dumps(message))
-        reply = self.client.next_json(lambda m: "ok" in m)
-        if not reply["ok"]:
-            sys.exit(f"soak: {message['cmd']} failed: {reply.get('error')}")
-        return reply
+        return checked(message, self.client.next_json(lambda m: "ok" in m))
 
     def render(self):
         """Renders the current parameters: the full frame's header."""
@@ -202,18 +199,14 @@ def main():
             browser = None
             came_or_went = time.time()
             counts["killed" if kill else "closed"] += 1
-        if at == 0:
-            n = size_at(frame)
-            driver.ask({"cmd": "set", "scene": {"image": {"size": [n, n]}}})
-        if frame % 50 == 0:
-            driver.ask(table_command(frame))
+        for command in schedule(frame):
+            driver.ask(command)
         begun = time.time()
         driver.ask({"cmd": "camera", "azimuth": 3})
         header = driver.render()
-        # A frame right after a change rebuilds what changed, and in the second after a browser
-        # came or went chromium's start or exit takes the 2 cores from the ranks: both counted
-        # apart from the steady frames.
-        kind = "change" if frame % 50 == 0 else \
+        # In the second after a browser came or went chromium's start or exit takes the 2 cores
+        # from the ranks: counted apart from the steady frames, as a change's frame is.
+        kind = "change" if is_change(frame) else \
             "browser came or went" if begun - came_or_went < 1.0 else "steady"
         key = (kind, header["size"][0])
         times.setdefault(key, []).append((frame, header["seconds"]))
