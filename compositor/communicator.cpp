@@ -69,13 +69,15 @@ enum class Poll { Done, Progressed, Waiting };
 // poll, so a wait that sleeps between polls stalls it: the gather of a k-d footprint took
 // 7.9 ms sleeping and 0.3 ms polling (bench composite --fill kd --no-shared, 512² rgba32f,
 // P = 2). So the wait polls with sched_yield (the core goes to any thread that is ready,
-// llvmpipe's included, and comes straight back when none is) for 2 ms from its start and from
-// every completion; a wait that long without any is a partner still rendering, and sleeps
-// between polls (20 µs, doubling to 400 µs) so as not to take its core.
+// llvmpipe's included, and comes straight back when none is): until done when the partners are
+// present, otherwise for 2 ms from its start and from every completion; a wait that long
+// without any is a partner still rendering, and sleeps between polls (20 µs, doubling to
+// 400 µs) so as not to take its core.
 template <typename PollOnce>
-void pollQuietly(PollOnce poll) {
+void pollQuietly(Partners partners, PollOnce poll) {
     using Clock = std::chrono::steady_clock;
     constexpr auto kYieldFor = std::chrono::milliseconds(2);
+    const bool maySleep = partners == Partners::Anywhere;
     auto yieldUntil = Clock::now() + kYieldFor;
     long sleepNs = 20000;
     for (;;) {
@@ -86,7 +88,7 @@ void pollQuietly(PollOnce poll) {
             sleepNs = 20000;
             continue;
         }
-        if (Clock::now() < yieldUntil) {
+        if (!maySleep || Clock::now() < yieldUntil) {
             sched_yield();
             continue;
         }
@@ -107,17 +109,17 @@ Poll testSome(int count, MPI_Request* requests, std::vector<int>& indices) {
 
 }  // namespace
 
-void waitAllQuietly(int count, MPI_Request* requests) {
+void waitAllQuietly(int count, MPI_Request* requests, Partners partners) {
     if (count <= 0) return;
     // Every round of every frame waits here: the index buffer is kept, not made each time.
     thread_local std::vector<int> indices;
     if (indices.size() < static_cast<std::size_t>(count)) indices.resize(count);
-    pollQuietly([&] { return testSome(count, requests, indices); });
+    pollQuietly(partners, [&] { return testSome(count, requests, indices); });
 }
 
-int waitAnyQuietly(int count, MPI_Request* requests) {
+int waitAnyQuietly(int count, MPI_Request* requests, Partners partners) {
     int index = MPI_UNDEFINED;
-    pollQuietly([&] {
+    pollQuietly(partners, [&] {
         int flag = 0;
         KDSWAP_MPI(MPI_Testany(count, requests, &index, &flag, MPI_STATUS_IGNORE));
         return flag != 0 ? Poll::Done : Poll::Waiting;
@@ -135,7 +137,7 @@ bool Requests::waitFor(double seconds, std::vector<bool>* done) {
     const int count = static_cast<int>(pending_.size());
     std::vector<int> indices(pending_.size());
     bool all = count == 0;
-    pollQuietly([&] {
+    pollQuietly(Partners::Anywhere, [&] {
         const Poll p = testSome(count, pending_.data(), indices);
         all = p == Poll::Done;
         return all || Clock::now() >= deadline ? Poll::Done : p;
@@ -156,9 +158,9 @@ bool Requests::waitFor(double seconds, std::vector<bool>* done) {
     return false;
 }
 
-void Requests::wait() {
+void Requests::wait(Partners partners) {
     if (pending_.empty()) return;
-    waitAllQuietly(static_cast<int>(pending_.size()), pending_.data());
+    waitAllQuietly(static_cast<int>(pending_.size()), pending_.data(), partners);
     pending_.clear();
 }
 

@@ -24,11 +24,17 @@ namespace kdswap::comp {
 // that partner down. These poll with sched_yield for 2 ms from the start and from each
 // completion (a transfer in fragments moves only while its ends poll), then sleep between polls
 // (20 µs, doubling to 400 µs): a long wait costs the others next to nothing, and adds at most
-// ~0.4 ms before a late partner's transfer starts moving.
-void waitAllQuietly(int count, MPI_Request* requests);
+// ~0.4 ms before a late partner's transfer starts moving. A wait whose partners are known to be
+// at their ends (their header of this round has come) never sleeps: its transfer is under way,
+// and sleeping would move it one fragment a sleep.
+enum class Partners {
+    Anywhere,  // perhaps still rendering: yield for 2 ms, then sleep
+    Present,   // posted their side already: yield until done
+};
+void waitAllQuietly(int count, MPI_Request* requests, Partners partners = Partners::Anywhere);
 // Waits until one of `count` requests completes; returns its index (MPI_UNDEFINED when none
 // was active).
-int waitAnyQuietly(int count, MPI_Request* requests);
+int waitAnyQuietly(int count, MPI_Request* requests, Partners partners = Partners::Anywhere);
 
 // Pending non-blocking operations; wait() completes them all. Destroying a set that still holds
 // pending requests waits for them first, so buffers are never released under MPI's feet.
@@ -39,7 +45,7 @@ class Requests {
     Requests& operator=(const Requests&) = delete;
     ~Requests();
 
-    void wait();
+    void wait(Partners partners = Partners::Anywhere);
     // Waits at most `seconds` for them all; true when all completed. Otherwise `done` (when
     // given) says which did, in the order they were posted, and the others stay pending.
     bool waitFor(double seconds, std::vector<bool>* done = nullptr);

@@ -14,7 +14,7 @@ namespace kdswap::comp {
 
 void gatherInPlace(const Communicator& comm, int root, const CompositeResult& result, Frame& image,
                    const SharedFrames* shared, bool halfMessages) {
-    constexpr int kTagColour = 8900, kTagDepth = 8901;
+    constexpr int kTagColour = 8900, kTagDepth = 8901, kTagGo = 8902;
     const std::size_t bpp = bytesPerPixel(image.format);
     const int w = image.width;
     const bool withDepth = !image.depth.empty();
@@ -58,7 +58,15 @@ void gatherInPlace(const Communicator& comm, int root, const CompositeResult& re
         if (withDepth)
             comm.isendRows(image.depth.data() + start, s.height(), s.width() * 4, w * 4, root,
                            kTagDepth, sending);
-        sending.wait();
+        // Root says "posted" once its receives are: until then it may be late (the host still
+        // busy with the last frame) and this wait may sleep; after it the transfer is under way,
+        // and a sender that slept would move a piece sent in fragments (strided rows, TCP) one
+        // fragment a sleep.
+        char go = 0;
+        Requests posted;
+        comm.irecv(&go, 1, root, kTagGo, posted);
+        posted.wait();
+        sending.wait(Partners::Present);
         return;
     }
     if (shared) shared->sync();
@@ -97,9 +105,13 @@ void gatherInPlace(const Communicator& comm, int root, const CompositeResult& re
             comm.irecvRows(image.depth.data() + start, s.height(), s.width() * 4, w * 4, r,
                            kTagDepth, receiving);
     }
+    const char go = 1;
+    for (int r = 0; r < comm.size(); ++r)
+        if (r != root && !parts[r].delivered && !parts[r].sent.empty())
+            comm.isend(&go, 1, r, kTagGo, receiving);
     for (int r = 0; r < comm.size(); ++r)
         if (!parts[r].region.empty()) clearAround(image, parts[r].region, parts[r].sent);
-    receiving.wait();
+    receiving.wait(Partners::Present);  // every sender's parts came: its sends are posted
     for (int r = 0; r < comm.size(); ++r) {
         if (halves[r].empty()) continue;
         const Rect& s = parts[r].sent;

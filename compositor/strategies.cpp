@@ -609,7 +609,9 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     };
     for (int band = 0; band < bands; ++band) advance(band);
     for (std::size_t done = 0; done < recvs.size(); ++done) {
-        const int index = waitAnyQuietly(static_cast<int>(recvs.size()), recvs.data());
+        // The partners' headers came: they are at their ends, so the wait never sleeps.
+        const int index =
+            waitAnyQuietly(static_cast<int>(recvs.size()), recvs.data(), Partners::Present);
         KDSWAP_CHECK(index != MPI_UNDEFINED);
         const auto [j, band] = recvOwner[index];
         --pending[static_cast<std::size_t>(band) * k + j];
@@ -617,7 +619,7 @@ bool Engine::runRound(const Round& round, int roundIndex, bool deliver) {
     }
     for (int band = 0; band < bands; ++band)
         KDSWAP_CHECK(nextFront[band] < 0 && nextBack[band] >= k);
-    sends.wait();
+    sends.wait(Partners::Present);
     st_->bytesSentPerRound.push_back(st_->bytesSent - sentBefore);
     st_->roundLog.push_back({roundIndex, false, secondsSince(roundStart)});
     active_ = grown;
