@@ -11,11 +11,13 @@
 // the library for its own box only, so of a chunked, compressed dataset each rank decompresses
 // only the chunks its box touches (every chunk once: a slab spans a chunk's z range).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "src/hdf5_file.h"
+#include "src/isolated.h"
 #include "src/log.h"
 #include "src/volume_io_detail.h"
 
@@ -199,9 +201,13 @@ class Hdf5Source final : public VolumeSource {
     long long chunkBytes_ = 0;
 };
 
-}  // namespace
+std::atomic<bool> isolated{true};
 
-std::unique_ptr<VolumeSource> openHdf5(const std::string& spec) {
+// A corrupt file's metadata can crash libhdf5, or loop in it, for as long as it likes; a real
+// one's reads in well under a second.
+constexpr double kMetadataSeconds = 60;
+
+std::unique_ptr<VolumeSource> openInProcess(const std::string& spec) {
     Hdf5Name name;
     KDSWAP_CHECK(parseHdf5Name(spec, &name));
     const long long size = fileSize(name.file);  // missing or unreadable: one line
@@ -304,6 +310,27 @@ std::unique_ptr<VolumeSource> openHdf5(const std::string& spec) {
     if (numbers(dataset.get(), "origin", 3, v, where)) info.origin = {v[0], v[1], v[2]};
     return std::make_unique<Hdf5Source>(info, where, std::move(file), std::move(dataset), rank,
                                         chunkDepth, chunkBytes);
+}
+
+}  // namespace
+
+void setHdf5Isolation(bool on) { isolated = on; }
+
+std::unique_ptr<VolumeSource> openHdf5(const std::string& spec) {
+    if (isolated) {
+        // The whole open (superblock, links, object headers, attributes, the checks) first in
+        // a child: where libhdf5 crashes or hangs on the file there, this process says so in
+        // one line; where the child refused it, the same refusal is repeated here for its
+        // message. The voxels are read in process only (docs/RELIABILITY.md).
+        const IsolatedOutcome probe = runIsolated([&] { openInProcess(spec); }, kMetadataSeconds);
+        if (probe.kind == IsolatedOutcome::Kind::Crashed)
+            throw Error(fmt(spec, ": libhdf5 crashed reading the file's metadata (", probe.how,
+                            "): the file is corrupt"));
+        if (probe.kind == IsolatedOutcome::Kind::TimedOut)
+            throw Error(fmt(spec, ": libhdf5 did not finish reading the file's metadata (",
+                            probe.how, "): the file is corrupt"));
+    }
+    return openInProcess(spec);
 }
 
 }  // namespace kdswap::detail

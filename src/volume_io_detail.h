@@ -65,7 +65,12 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path);
 std::unique_ptr<VolumeSource> openVtk(const std::string& path);
 std::unique_ptr<VolumeSource> openVti(const std::string& path);
 std::unique_ptr<VolumeSource> openTiff(const std::string& path);
+// Opens the file's metadata in a child process first (runIsolated), unless isolation is off:
+// libhdf5 trusts a file's metadata and can crash on a corrupt one (docs/RELIABILITY.md), which
+// then becomes one line instead of a signal. The HDF5 fuzz target turns it off, to see those
+// crashes itself and to run at its speed.
 std::unique_ptr<VolumeSource> openHdf5(const std::string& spec);
+void setHdf5Isolation(bool on);
 // A .tif/.tiff name, or a folder (a stack of single-page TIFFs).
 bool isTiffPath(const std::string& path);
 std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& layout);

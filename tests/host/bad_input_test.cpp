@@ -129,6 +129,16 @@ TEST_F(BadInput, Hdf5DatasetMissing) {
                   "one.h5:/nope: no such dataset (/nope does not exist; datasets: /volume)");
 }
 
+// A file on which libhdf5 itself crashes (tests/data/hdf5/crashes_libhdf5.h5): the host's
+// open and every render rank's meet it in a child process, so the job ends as for any bad
+// file, not with a rank's SIGSEGV.
+TEST_F(BadInput, Hdf5ThatCrashesTheLibrary) {
+    expectFailure(
+        "hdf5_crash",
+        "--volume " + std::string(KDSWAP_SOURCE_DIR) + "/tests/data/hdf5/crashes_libhdf5.h5",
+        "crashes_libhdf5.h5: libhdf5 crashed reading the file's metadata (");
+}
+
 // ---- Memory and input guards ----
 
 // A detached gzip NRRD whose header claims `claimed` voxels (uint8) for the gzip stream of

@@ -1,7 +1,7 @@
 // HDF5 volumes through libhdf5, against files another writer made (tests/data/hdf5, h5py 3.7:
 // make_fixtures.py; values v = x + 10y + 100z (+ 1000t), arrays shaped (z, y, x)): contiguous,
 // chunked with gzip and shuffle (chunks overhanging every axis), big-endian with Fiji's
-// element_size_um, a 4D time series, and fuzz_hdf5's finding); every voxel, sub-boxes that cut
+// element_size_um, a 4D time series, and fuzz_hdf5's findings); every voxel, sub-boxes that cut
 // chunks, the placement; kdswap's writer round-trips every type and layout; names; and one-line
 // errors for what is not a volume or not readable.
 #include <gtest/gtest.h>
@@ -224,6 +224,18 @@ TEST_F(Hdf5Reader, WhatIsNotAReadableVolumeIsOneLine) {
     // 8 KiB reached the library, which allocated it before failing. Refused from the header now.
     expectError(fixture("chunk_claims_4gib.h5"),
                 "truncated or corrupt: its data claims 4244637706 bytes, the file holds 8798");
+}
+
+// A file on which libhdf5 itself crashes (a null pointer followed while it lists the links;
+// fuzz_hdf5 found it): the open runs in a child first, whose signal becomes one line here, and
+// this process is left as it was (no HDF5 object open: the fixture's check).
+TEST_F(Hdf5Reader, AFileThatCrashesTheLibraryIsOneLine) {
+    const std::string crash = fixture("crashes_libhdf5.h5");
+    expectError(crash, "crashes_libhdf5.h5: libhdf5 crashed reading the file's metadata (");
+    expectError(crash + ":/volume", "libhdf5 crashed reading the file's metadata (");
+    // A readable file still opens, every time (the child's open left nothing behind).
+    for (int i = 0; i < 3; ++i)
+        EXPECT_EQ(openVolume(fixture("plain.h5"), nullptr)->info().dims.x, 3);
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 # independent writer. Values v = x + 10y + 100z (+ 1000t), x fastest, arrays shaped (z, y, x).
 # Run from this folder: /usr/bin/python3 make_fixtures.py
 # chunk_claims_4gib.h5 is not made here: it is fuzz_hdf5's input that found the missing storage
-# check (a mutation of chunked_gzip.h5 whose chunk index claims 4 GiB).
+# check (a mutation of chunked_gzip.h5 whose chunk index claims 4 GiB). Nor is
+# crashes_libhdf5.h5: a fuzz_hdf5 input on which libhdf5 1.10.8 dereferences a null pointer
+# while it lists the file's links (H5Lvisit, H5F__accum_read), the probe's test.
 import h5py
 import numpy as np
 
