@@ -260,7 +260,12 @@ std::unique_ptr<VolumeSource> openInProcess(const std::string& spec) {
     int chunkDepth = 0;
     long long chunkBytes = 0;
     H5Id create(H5Dget_create_plist(dataset.get()), H5Pclose);
-    if (create.valid() && H5Pget_layout(create.get()) == H5D_CHUNKED) {
+    const H5D_layout_t layout = create.valid() ? H5Pget_layout(create.get()) : H5D_LAYOUT_ERROR;
+    if (layout == H5D_VIRTUAL)
+        throw Error(fmt(where,
+                        ": a virtual dataset (its data in other datasets): expected "
+                        "contiguous, chunked or compact storage"));
+    if (layout == H5D_CHUNKED) {
         hsize_t chunk[4] = {1, 1, 1, 1};
         if (H5Pget_chunk(create.get(), rank, chunk) != rank)
             throw Error(withHdf5Error(fmt(where, ": chunk sizes do not read")));
@@ -297,6 +302,15 @@ std::unique_ptr<VolumeSource> openInProcess(const std::string& spec) {
     if (stored > size)
         throw Error(fmt(where, ": truncated or corrupt: its data claims ", stored,
                         " bytes, the file holds ", size));
+    // Unchunked data is stored whole, or not at all: exactly the dataset's bytes. (libhdf5 1.10.8
+    // reads past a buffer for a contiguous dataset with no storage: found by fuzz_hdf5.)
+    const long long needed = static_cast<long long>(scalarTypeSize(info.type)) * info.steps *
+                             info.dims.x * info.dims.y * info.dims.z;
+    if (layout != H5D_CHUNKED && stored != needed)
+        throw Error(fmt(where, ": truncated or corrupt: its ",
+                        layout == H5D_COMPACT ? "compact" : "contiguous", " data holds ", stored,
+                        " bytes, its ", info.steps > 1 ? fmt(info.steps, " steps of ") : "",
+                        info.dims.x, "x", info.dims.y, "x", info.dims.z, " voxels need ", needed));
 
     double v[3];
     if (numbers(dataset.get(), "spacing", 3, v, where)) {

@@ -226,6 +226,32 @@ TEST_F(Hdf5Reader, WhatIsNotAReadableVolumeIsOneLine) {
                 "truncated or corrupt: its data claims 4244637706 bytes, the file holds 8798");
 }
 
+// A contiguous dataset whose data was never written (late allocation: no storage at all), as
+// libhdf5's own writer leaves it. Reading it made libhdf5 1.10.8 read past a buffer
+// (H5VM_memcpyvv under H5D__contig_read; fuzz_hdf5 found it, its input is a regression seed):
+// refused from the header, as is unchunked storage of any size but the dataset's.
+TEST_F(Hdf5Reader, UnchunkedStorageMustHoldTheWholeDataset) {
+    const std::string path = tmpPath("never_written.h5");
+    {
+        const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+        const hsize_t dims[3] = {4, 5, 6};
+        const hid_t space = H5Screate_simple(3, dims, nullptr);
+        const hid_t create = H5Pcreate(H5P_DATASET_CREATE);
+        H5Pset_layout(create, H5D_CONTIGUOUS);
+        H5Pset_alloc_time(create, H5D_ALLOC_TIME_LATE);
+        const hid_t set =
+            H5Dcreate2(file, "/volume", H5T_NATIVE_UINT16, space, H5P_DEFAULT, create, H5P_DEFAULT);
+        ASSERT_GE(set, 0);
+        H5Dclose(set);
+        H5Pclose(create);
+        H5Sclose(space);
+        H5Fclose(file);
+    }
+    expectError(path,
+                "/volume: truncated or corrupt: its contiguous data holds 0 bytes, its "
+                "6x5x4 voxels need 240");
+}
+
 // A file on which libhdf5 itself crashes (a null pointer followed while it lists the links;
 // fuzz_hdf5 found it): the open runs in a child first, whose signal becomes one line here, and
 // this process is left as it was (no HDF5 object open: the fixture's check).
