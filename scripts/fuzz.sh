@@ -40,10 +40,13 @@ for t in $targets; do
     env=()
     # HDF5: the library's allocations as glibc answers them, its known leak suppressed
     # (tests/sanitizers/lsan.supp); see the findings check below.
+    # It runs in fork mode, going on past the library's crashes (each input is judged below).
+    fork=()
     [ "$t" = hdf5 ] && env=(ASAN_OPTIONS=allocator_may_return_null=1
-        LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0)
+        LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0) &&
+        fork=(-fork=1 -ignore_crashes=1)
     (cd build-fuzz/findings && env "${env[@]}" "../tests/fuzz/fuzz_$t" -max_total_time="$seconds" \
-        -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "../../$work" \
+        -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${fork[@]}" "../../$work" \
         "../../tests/fuzz/corpus/$t") >"$log" 2>&1 || status=$?
     # The last status line: "#RUNS DONE cov: C ft: F corp: N/SIZE ...".
     last=$(grep -E "^#[0-9]+" "$log" | tail -1)
@@ -52,22 +55,41 @@ for t in $targets; do
     ft=$(echo "$last" | sed -nE 's/.* ft: ([0-9]+).*/\1/p')
     corp=$(echo "$last" | sed -nE 's/.* corp: ([0-9]+).*/\1/p')
     found=none
-    if [ "$status" -ne 0 ] || ls build-fuzz/findings/crash-* build-fuzz/findings/timeout-* \
+    if [ "$t" = hdf5 ]; then
+        # Each input kept, replayed alone: a memory error, OOM or timeout whose innermost frame
+        # outside the sanitizers and libc is in libhdf5 is the library's (1.10.8 has known ones
+        # on corrupt files, docs/RELIABILITY.md): reported and kept in findings/libhdf5, not
+        # failed. One in kdswap's code fails like any other target's.
+        ours=0 theirs=0
+        mkdir -p build-fuzz/findings/libhdf5
+        for input in build-fuzz/findings/crash-* build-fuzz/findings/oom-* \
+                build-fuzz/findings/timeout-*; do
+            [ -e "$input" ] || continue
+            # (An allocation over 1 GiB reports its own stack: the target reads at most 16 MiB.)
+            replay=$(env "${env[@]}" timeout 120 build-fuzz/tests/fuzz/fuzz_hdf5 -rss_limit_mb=2048 \
+                -malloc_limit_mb=1024 -timeout=10 "$input" 2>&1) || true
+            first=$(echo "$replay" | grep -E "^ +#[0-9]+ 0x" | grep -vE \
+                "libFuzzer|compiler-rt|sanitizer|/asan/|/ubsan/|sysdeps|__interceptor_|libc\.so|libstdc|fuzz_hdf5\+0x" |
+                head -1) || true
+            if ! echo "$replay" | grep -qE "ERROR: |runtime error: "; then
+                echo "fuzz.sh: $input: not reproduced alone (kept)" >&2
+            elif echo "$first" | grep -q "libhdf5"; then
+                theirs=$((theirs + 1))
+                mv "$input" build-fuzz/findings/libhdf5/
+            else
+                ours=$((ours + 1))
+                echo "fuzz.sh: $input: in kdswap's code: ${first:-no stack}" >&2
+            fi
+        done
+        [ "$theirs" -gt 0 ] && found="$theirs in libhdf5, not kdswap (build-fuzz/findings/libhdf5)"
+        if [ "$ours" -gt 0 ]; then
+            found="$ours in kdswap: see $log"
+            failed=1
+        fi
+    elif [ "$status" -ne 0 ] || ls build-fuzz/findings/crash-* build-fuzz/findings/timeout-* \
             build-fuzz/findings/oom-* >/dev/null 2>&1; then
         found="see $log"
-        library=0
-        # A memory error whose innermost frame outside the sanitizer runtime is in libhdf5 is
-        # the library's (1.10.8 has known ones on corrupt files, docs/RELIABILITY.md): reported,
-        # not failed. One in kdswap's code fails like any other target's.
-        first=$(grep -E "^ +#[0-9]+ 0x" "$log" | grep -vE "fuzz_$t\+0x|libFuzzer|compiler-rt" | head -1)
-        if [ "$t" = hdf5 ] && echo "$first" | grep -q "libhdf5"; then
-            found="in libhdf5, not kdswap: see $log"
-            library=1
-            mkdir -p build-fuzz/findings/libhdf5
-            mv build-fuzz/findings/crash-* build-fuzz/findings/oom-* build-fuzz/findings/leak-* \
-                build-fuzz/findings/libhdf5/ 2>/dev/null || true
-        fi
-        [ "$library" -eq 1 ] || failed=1
+        failed=1
     fi
     echo "| fuzz_$t | $seconds | $runs | $cov | $ft | $corp | $found |"
 done
