@@ -38,13 +38,10 @@ mpi=(mpirun --oversubscribe --bind-to none)
 [ "$(id -u)" -eq 0 ] && mpi+=(--allow-run-as-root)
 # Across the namespace nodes: rank i on node i (every round and the gather over the links).
 [ "$netcluster" -eq 1 ] && mpi=(scripts/netcluster.sh mpirun --oversubscribe --bind-to none --map-by node)
-if [ "$repeat" -gt 1 ]; then
-    echo "| P | size | format | fill | kdswap ms | IceT ms | kdswap/IceT | ratio range ($repeat runs) | ideal ms | kdswap/ideal | kdswap bytes/rank | IceT bytes/rank | IceT strategy |"
-    echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-else
-    echo "| P | size | format | fill | kdswap ms | IceT ms | kdswap/IceT | ideal ms | kdswap/ideal | kdswap bytes/rank | IceT bytes/rank | IceT strategy |"
-    echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
-fi
+range="" rule=""
+[ "$repeat" -gt 1 ] && range=" ratio range ($repeat runs) |" rule="---|"
+echo "| P | size | format | fill | kdswap ms | IceT ms | kdswap/IceT |$range ideal ms | kdswap/ideal | kdswap bytes/rank | IceT bytes/rank | IceT strategy |"
+echo "|---|---|---|---|---|---|---|$rule---|---|---|---|---|"
 for fill in $fills; do
   for format in $formats; do
     for s in $sizes; do

@@ -304,8 +304,8 @@ std::unique_ptr<VolumeSource> openInProcess(const std::string& spec) {
                         " bytes, the file holds ", size));
     // Unchunked data is stored whole, or not at all: exactly the dataset's bytes. (libhdf5 1.10.8
     // reads past a buffer for a contiguous dataset with no storage: found by fuzz_hdf5.)
-    const long long needed = static_cast<long long>(scalarTypeSize(info.type)) * info.steps *
-                             info.dims.x * info.dims.y * info.dims.z;
+    const long long needed =
+        static_cast<long long>(scalarTypeSize(info.type)) * info.steps * info.voxelCount();
     if (layout != H5D_CHUNKED && stored != needed)
         throw Error(fmt(where, ": truncated or corrupt: its ",
                         layout == H5D_COMPACT ? "compact" : "contiguous", " data holds ", stored,
