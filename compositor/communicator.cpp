@@ -1,7 +1,6 @@
 // MPI behind the compositor's communicator seam.
 #include "compositor/communicator.h"
 
-#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -68,30 +67,30 @@ enum class Poll { Done, Progressed, Waiting };
 // in fragments (a strided region on the node, every message over TCP) moves one fragment a
 // poll, so a wait that sleeps between polls stalls it: the gather of a k-d footprint took
 // 7.9 ms sleeping and 0.3 ms polling (bench composite --fill kd --no-shared, 512² rgba32f,
-// P = 2). So the wait polls with sched_yield (the core goes to any thread that is ready,
-// llvmpipe's included, and comes straight back when none is): until done when the partners are
-// present, otherwise for 2 ms from its start and from every completion; a wait that long
-// without any is a partner still rendering, and sleeps between polls (20 µs, doubling to
-// 400 µs) so as not to take its core.
+// P = 2). So the wait polls: until done when the partners are present, otherwise for 2 ms from
+// its start and from every completion; a wait that long without any is a partner still
+// rendering, and sleeps between polls (20 µs, doubling to 400 µs) so as not to take its core.
+// Each idle poll yields the core once, inside MPI (kdswap sets mpi_yield_when_idle,
+// host/app.cpp). A second sched_yield of ours after it made a wait notice its partner's message
+// late where ranks outnumber the cores (Linux's EEVDF scheduler moves a task's deadline back a
+// slice at every yield): 8 ranks on 2 cores composited 64² k-d frames by messages in 1.23 ms
+// with it and 0.57 ms without (bench composite --no-shared --vs-icet, IceT 0.38 ms).
 template <typename PollOnce>
 void pollQuietly(Partners partners, PollOnce poll) {
     using Clock = std::chrono::steady_clock;
-    constexpr auto kYieldFor = std::chrono::milliseconds(2);
+    constexpr auto kPollFor = std::chrono::milliseconds(2);
     const bool maySleep = partners == Partners::Anywhere;
-    auto yieldUntil = Clock::now() + kYieldFor;
+    auto pollUntil = Clock::now() + kPollFor;
     long sleepNs = 20000;
     for (;;) {
         const Poll p = poll();
         if (p == Poll::Done) return;
         if (p == Poll::Progressed) {
-            yieldUntil = Clock::now() + kYieldFor;
+            pollUntil = Clock::now() + kPollFor;
             sleepNs = 20000;
             continue;
         }
-        if (!maySleep || Clock::now() < yieldUntil) {
-            sched_yield();
-            continue;
-        }
+        if (!maySleep || Clock::now() < pollUntil) continue;
         const timespec pause{0, sleepNs};
         nanosleep(&pause, nullptr);
         sleepNs = std::min(sleepNs * 2, 400000L);

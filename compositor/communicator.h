@@ -21,15 +21,16 @@ namespace kdswap::comp {
 
 // Waiting without holding a core. Open MPI's waits spin; on a workstation the ranks share the
 // cores with llvmpipe's threads, so a rank waiting for a partner that is still rendering slows
-// that partner down. These poll with sched_yield for 2 ms from the start and from each
-// completion (a transfer in fragments moves only while its ends poll), then sleep between polls
-// (20 µs, doubling to 400 µs): a long wait costs the others next to nothing, and adds at most
-// ~0.4 ms before a late partner's transfer starts moving. A wait whose partners are known to be
-// at their ends (their header of this round has come) never sleeps: its transfer is under way,
-// and sleeping would move it one fragment a sleep.
+// that partner down. These poll for 2 ms from the start and from each completion (a transfer in
+// fragments moves only while its ends poll), then sleep between polls (20 µs, doubling to
+// 400 µs): a long wait costs the others next to nothing, and adds at most ~0.4 ms before a late
+// partner's transfer starts moving. A wait whose partners are known to be at their ends (their
+// header of this round has come) never sleeps: its transfer is under way, and sleeping would
+// move it one fragment a sleep. An idle poll yields the core inside MPI (kdswap sets
+// mpi_yield_when_idle unless the user did), and only there (see communicator.cpp).
 enum class Partners {
-    Anywhere,  // perhaps still rendering: yield for 2 ms, then sleep
-    Present,   // posted their side already: yield until done
+    Anywhere,  // perhaps still rendering: poll for 2 ms, then sleep
+    Present,   // posted their side already: poll until done
 };
 void waitAllQuietly(int count, MPI_Request* requests, Partners partners = Partners::Anywhere);
 // Waits until one of `count` requests completes; returns its index (MPI_UNDEFINED when none
