@@ -119,8 +119,17 @@ namespace {
 // zlib's own buffers, so a rank holds its region, not the file.
 class GzipCursor {
   public:
+    // Deflate reaches at most 1032:1 (a maximal match of 258 bytes in about 2 bits): a header
+    // that claims more than that of the stream is refused here, when the volume is opened,
+    // before any rank sizes a region by the claim or decodes a byte.
     GzipCursor(const StoredLayout& layout, long long expected)
-        : layout_(layout), expected_(expected) {}
+        : layout_(layout), expected_(expected) {
+        const long long stream = fileSize(layout_.dataPath) - layout_.offset;
+        if (expected_ + layout_.skipAfterDecode > kDeflateMaxRatio * stream + 1024)
+            throw Error(fmt(layout_.dataPath, ": the header claims ", expected_,
+                            " bytes of voxel data, more than a gzip stream of ", stream,
+                            " bytes can hold (deflate reaches at most ", kDeflateMaxRatio, ":1)"));
+    }
     ~GzipCursor() { close(); }
     GzipCursor(const GzipCursor&) = delete;
     GzipCursor& operator=(const GzipCursor&) = delete;
@@ -156,13 +165,6 @@ class GzipCursor {
     void open() {
         close();
         const std::string& path = layout_.dataPath;
-        // Deflate reaches at most 1032:1 (a maximal match of 258 bytes in about 2 bits): a
-        // header that claims more than that of the stream is refused before any decoding.
-        const long long stream = fileSize(path) - layout_.offset;
-        if (expected_ + layout_.skipAfterDecode > kDeflateMaxRatio * stream + 1024)
-            throw Error(fmt(path, ": the header claims ", expected_,
-                            " bytes of voxel data, more than a gzip stream of ", stream,
-                            " bytes can hold (deflate reaches at most ", kDeflateMaxRatio, ":1)"));
         const int fd = ::open(path.c_str(), O_RDONLY);
         if (fd < 0) throw Error(fmt(path, ": cannot read: ", std::strerror(errno)));
         if (::lseek(fd, static_cast<off_t>(layout_.offset), SEEK_SET) < 0) {
