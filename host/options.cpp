@@ -426,6 +426,39 @@ void checkOutputsAreNotInputs(const RenderOptions& o) {
     if (!o.stats.empty()) check(o.stats, "--stats");
 }
 
+// The file a path names, whether or not it exists yet: an existing file by device and inode
+// (so links and other spellings count), a new one by its folder's real path and its name.
+std::string fileIdentity(const std::string& path) {
+    struct stat st {};
+    if (stat(path.c_str(), &st) == 0) return fmt("inode ", st.st_dev, ":", st.st_ino);
+    std::string target = path;
+    char link[4096];
+    const ssize_t n = readlink(path.c_str(), link, sizeof link - 1);
+    if (n > 0) {  // a link to a file not made yet: the file it will make
+        link[n] = '\0';
+        target = link[0] == '/' ? std::string(link) : folderOf(path) + "/" + link;
+    }
+    const auto slash = target.find_last_of('/');
+    const std::string name = slash == std::string::npos ? target : target.substr(slash + 1);
+    char* real = realpath(folderOf(target).c_str(), nullptr);
+    const std::string folder = real ? real : folderOf(target);
+    std::free(real);
+    return "path " + folder + "/" + name;
+}
+
+// Two outputs of one run that name the same file (the statistics written over a frame) are
+// refused before anything is written, as an output that is an input is.
+void checkOutputsAreDistinct(const RenderOptions& o) {
+    if (o.stats.empty()) return;
+    const std::string stats = fileIdentity(o.stats);
+    for (int f = 0; f < o.frames; ++f) {
+        const std::string frame = framePath(o.out, f, o.frames);
+        if (fileIdentity(frame) == stats)
+            throw Error(fmt("--stats ", o.stats, ": is also the image output '", frame,
+                            "' (--out); two outputs of one run cannot name the same file"));
+    }
+}
+
 }  // namespace
 
 void validateOptions(const RenderOptions& o) {
@@ -494,6 +527,7 @@ void validateOptions(const RenderOptions& o) {
         throw Error(
             fmt("--out ", o.out, ": folder '", folder, "' does not exist or is not writable"));
     checkOutputsAreNotInputs(o);
+    checkOutputsAreDistinct(o);
     if (!o.stats.empty()) {
         const std::string statsFolder = folderOf(o.stats);
         if (stat(statsFolder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) ||

@@ -213,6 +213,22 @@ TEST_F(BadInput, OutputThatIsAnInput) {
                   scene);
 }
 
+// Two outputs of one run naming the same file (the statistics over a frame), under its own
+// name, a frame of a sequence, or a link to a file not made yet: refused, nothing written.
+TEST_F(BadInput, TwoOutputsNameTheSameFile) {
+    const std::string out = path("same.png");
+    expectFailureAt(dir_, "stats_is_out", "--volume sphere:16 --out " + out + " --stats " + out,
+                    "--stats " + out + ": is also the image output '" + out + "' (--out)");
+    expectFailureAt(dir_, "stats_is_a_frame",
+                    "--volume sphere:16 --frames 3 --out " + path("seq.png") + " --stats " +
+                        path("seq_0002.png"),
+                    "is also the image output '" + path("seq_0002.png") + "'");
+    ASSERT_EQ(::symlink("same.png", path("link.json").c_str()), 0);
+    expectFailureAt(dir_, "stats_links_to_out",
+                    "--volume sphere:16 --out " + out + " --stats " + path("link.json"),
+                    "two outputs of one run cannot name the same file");
+}
+
 TEST_F(BadInput, NrrdSizesDisagreeWithData) {
     writeText(path("bad.nhdr"),
               "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 10 10 10\nencoding: raw\n"
