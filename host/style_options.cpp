@@ -404,7 +404,9 @@ void applySceneClip(const Json& c, const std::string& what, RenderOptions& o) {
                                        vec3(list[i]["normal"], wi + ".normal"), wi);
         }
     }
-    if (c.contains("box")) {
+    if (c.contains("box") && c["box"].is_null()) {
+        o.clip.box = false;  // null: no box (the viewer's box switched off)
+    } else if (c.contains("box")) {
         o.clip.box = true;
         o.clip.boxWorld =
             boxOf(numbers(c["box"], what + ".box", 6, "[x0, y0, z0, x1, y1, z1]"), what + ".box");

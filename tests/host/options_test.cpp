@@ -394,6 +394,13 @@ TEST(UnitStyleOptions, EverySceneFieldParses) {
     EXPECT_TRUE(o.clip.box);
     EXPECT_EQ(o.clip.boxWorld.hi, glm::dvec3(1, 2, 3));
     EXPECT_FALSE(o.clip.capping);
+    // "box": null turns the box off (the viewer's box unchecked: a partial set that left the
+    // field out would keep the session's box), and leaves the rest of the clip as it was.
+    RenderOptions off = o;
+    applySceneClip(nlohmann::json::parse(R"({"box": null})"), "clip", off);
+    EXPECT_FALSE(off.clip.box);
+    EXPECT_EQ(off.clip.planeCount, 1);
+    EXPECT_FALSE(off.clip.capping);
 
     // The short forms, a preset and inline points.
     test::writeText(dir + "/short.json", R"({"volume": {"path": "sphere", "style": {
