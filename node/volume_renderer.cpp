@@ -598,8 +598,8 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
     r.brickLayout.indexDomain = brick.indexDomain;
     r.brickLayout.ownedIndexRegion = brick.ownedIndexRegion;
     r.hasBrick = true;
-    uploadFirst(brick);
     r.fused.setFirst(r.volumeTexture, brick, volume.spacing, label);
+    uploadFirst(brick);
 }
 
 void VolumeRenderer::updateBrick(int volume, const ResampledBrick& brick) {
@@ -607,8 +607,8 @@ void VolumeRenderer::updateBrick(int volume, const ResampledBrick& brick) {
     KDSWAP_CHECK(r.hasBrick);
     KDSWAP_CHECK(brick.dims == r.brickLayout.dims);
     r.context.makeCurrent();
-    if (volume == 0) uploadFirst(brick);
     r.fused.replace(volume, brick);
+    if (volume == 0) uploadFirst(brick);
 }
 
 void VolumeRenderer::setRate(int volume, const ResampledBrick& rate) {
@@ -628,7 +628,9 @@ void VolumeRenderer::uploadFirst(const ResampledBrick& brick) {
     checkGl("brick upload");
     r.minValue = brick.minValue;
     r.maxValue = brick.maxValue;
-    r.cells = EmptySpaceGrid(brick);
+    // The first layer's grid, built from these texels already (FusedLayers::uploadValues):
+    // a copy of its cells' ranges, not a second pass over the 256³ texels.
+    r.cells = r.fused.cells();
     // The cells' value ranges, for the projections' leaps.
     const glm::ivec3 c = r.cells.cells();
     glActiveTexture(GL_TEXTURE0 + kCellRangeUnit);

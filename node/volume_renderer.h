@@ -98,6 +98,8 @@ class VolumeRenderer {
     Plan plan(const RenderParams& params, const TransferFunction& tf,
               const GradientOpacity* gradientOpacity);
     Plan planFused(const FrameMessage& message);
+    // The first volume's texture and cell ranges; after the fused layers hold the same brick
+    // as their first, whose empty-space grid it copies.
     void uploadFirst(const ResampledBrick& brick);
     std::unique_ptr<Impl> impl_;
 };
