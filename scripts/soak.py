@@ -3,13 +3,16 @@
 with host + 2 render ranks renders FRAMES frames of an orbit while the transfer function changes
 every 50 frames and the image size every 100 (64², 96², 128²), and the client drops its
 connection and connects again every 100 frames. Every 50 frames each rank's resident memory
-(VmRSS) and open file descriptors are read from /proc. Passes when, after the warm-up (the first
-300 frames: a cycle of the sizes and tables), no rank's memory grows by more than 1 %, no rank's
+(VmRSS) and open file descriptors are read from /proc, and the bytes it holds on the heap from
+its preloaded counter (tests/soak/heap_count.cpp). Passes when, after the warm-up (the first
+1,000 frames: cycles of the sizes and tables, and the host's history of the last 1,000 frames'
+timings full), no rank's heap grows by more than 150 bytes a
+frame nor its VmRSS by more than 1 KiB a frame (fitted: scripts/soak_measure.py), no rank's
 descriptors grow, and no steady frame is slower than 3x the median of frames of its size (the
 frame right after a change, which rebuilds the table or the frame buffers, is reported apart).
 
     scripts/soak.py [--frames 2000] [--kdswap build/kdswap] [--volume marschner-lobb:48]
-        [--warm-up 300] [--no-check-times] [--verbose]
+        [--warm-up 1000] [--no-check-times] [--verbose]
 """
 import argparse
 import json
@@ -21,8 +24,8 @@ import sys
 import tempfile
 import time
 
-from soak_measure import (add_arguments, checked, is_change, sample, schedule, session_pids,
-                          verdict)
+from soak_measure import (add_arguments, checked, heap_environment, is_change, sample, schedule,
+                          session_pids, verdict)
 
 
 class Client:
@@ -55,7 +58,8 @@ class Client:
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    add_arguments(parser, 300, "frames before the memory and descriptors are compared")
+    add_arguments(parser, 1000, "frames before the memory and descriptors are compared (the "
+                  "host's history of the last 1,000 frames' timings is full by then)")
     args = parser.parse_args()
     work = tempfile.mkdtemp(prefix="kdswap-soak-")
     sock = os.path.join(work, "control.sock")
@@ -65,10 +69,11 @@ def main():
     session = subprocess.Popen(
         mpi + [args.kdswap, "render", "--volume", args.volume, "--size", "64x64", "--quiet",
                "--control", "unix:" + sock, "--out", os.path.join(work, "x.png")],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        env=heap_environment(args.kdswap, work))
     client = Client(sock)
     pids = session_pids("render", sock, 3)
-    samples = []  # (frame, {pid: (rss, fds)})
+    samples = []  # (frame, {pid: (rss, fds, heap)})
     times = {}    # size -> [seconds]
     start = time.time()
     for frame in range(args.frames):
@@ -82,7 +87,7 @@ def main():
         key = ("change" if is_change(frame) else "steady", reply["size"][0])
         times.setdefault(key, []).append((frame, reply["seconds"]))
         if is_change(frame) or frame == args.frames - 1:
-            samples.append((frame, sample(pids)))
+            samples.append((frame, sample(pids, work)))
     client.ask({"cmd": "quit"})
     client.close()
     code = session.wait(timeout=60)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The soaks of docs/RELIABILITY.md#soak: one session of 2,000 frames.
-#   scripts/soak.sh [--frames 2000] [--volume marschner-lobb:48]           # a control session
-#   scripts/soak.sh --viewer [--frames 2000] [--volume marschner-lobb:48]  # a viewer session,
+# The soaks of docs/RELIABILITY.md#soak: one long session (ctest runs shorter ones).
+#   scripts/soak.sh [--frames 6000] [--volume marschner-lobb:48]           # a control session
+#   scripts/soak.sh --viewer [--frames 3000] [--volume marschner-lobb:48]  # a viewer session,
 #       browsers coming and going (Debian's chromium, chromium-driver, python3-selenium)
 here=$(dirname "$0")
 if [ "${1:-}" = --viewer ]; then

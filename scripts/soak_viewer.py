@@ -10,22 +10,24 @@ cycle of 100 frames:
   - at frame 30 a client connects, sends half a message and resets its connection;
   - at frame 80 the browser leaves: in turn by closing the page, and by being killed (SIGKILL to
     every process of it: no WebSocket close, the kernel closes its connections);
-  - every fifth cycle (--handover-every) the browser takes control at frame 60 instead: the
+  - every third cycle (--handover-every) the browser takes control at frame 60 instead: the
     driver leaves, the page gets control and orbits by mouse drags until each drag's full frame
     shows, the driver comes back and watches, the browser leaves (closed or killed), and the
     driver controls again.
 
-Each rank's resident memory (VmRSS) and open descriptors are read at every hundredth frame,
-when no browser is connected, and at the end. Passes when, after the warm-up (the first 500
-frames: every size, table and event once, the first handover included, whose previews are the
-first JPEG frames), no rank's memory grows by more than 1 %, no rank's descriptors grow, no
+Each rank's resident memory (VmRSS), open descriptors and bytes on the heap (its preloaded
+counter, tests/soak/heap_count.cpp) are read at every hundredth frame, when no browser is
+connected (the last left 20 frames before), and at the end. Passes when, after the warm-up (the first 500 frames: every size,
+table and event once, the first handover included, whose previews are the first JPEG frames),
+no rank's heap grows by more than 150 bytes a frame nor its VmRSS by more than 1 KiB a frame
+(fitted: scripts/soak_measure.py), no rank's descriptors grow, no
 steady frame is slower than 3x the median of its size (the frame after a change of size or
 table, and those begun within 1 s after a browser came or went, are reported apart), every
 page showed at least 10 frames after its first, control passed both ways, no browser process
 is left, and the session ends with every rank's exit code 0.
 
     scripts/soak_viewer.py [--frames 2000] [--kdswap build/kdswap] [--volume marschner-lobb:48]
-        [--warm-up 500] [--handover-every 5] [--no-check-times] [--verbose]
+        [--warm-up 500] [--handover-every 3] [--no-check-times] [--verbose]
         [--host-wrap COMMAND]
 """
 import argparse
@@ -39,8 +41,8 @@ import sys
 import tempfile
 import time
 
-from soak_measure import (add_arguments, checked, is_change, sample, schedule, session_pids,
-                          verdict)
+from soak_measure import (add_arguments, checked, heap_environment, is_change, sample, schedule,
+                          session_pids, verdict)
 from websocket_client import Client, serve_url
 
 try:
@@ -52,9 +54,15 @@ try:
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
 except ImportError:
-    print("soak: needs python3-selenium (apt-get install python3-selenium chromium "
-          "chromium-driver)")
-    sys.exit(77)  # ctest: skipped
+    webdriver = None  # main() says so and skips (or fails, with KDSWAP_REQUIRE_ALL=1)
+
+
+def skip(reason):
+    """Exit 77 (ctest: skipped), or 1 with KDSWAP_REQUIRE_ALL=1 (CI: a missing dependency is a
+    failure)."""
+    required = os.environ.get("KDSWAP_REQUIRE_ALL") == "1"
+    print(f"soak: {'FAIL: ' if required else 'skipped: '}{reason}")
+    sys.exit(1 if required else 77)
 
 
 class Browser:
@@ -137,14 +145,17 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_arguments(parser, 500, "frames before the memory and descriptors are compared "
                   "(default: one of every event, the first handover included)")
-    parser.add_argument("--handover-every", type=int, default=5,
-                        help="in every Kth cycle of 100 frames the browser takes control")
+    parser.add_argument("--handover-every", type=int, default=3,
+                        help="in every Kth cycle of 100 frames the browser takes control (3: "
+                             "the schedule then repeats every 300 frames, as the memory "
+                             "verdict's fit assumes)")
     parser.add_argument("--host-wrap", default="",
                         help="a command that runs the host process, e.g. \"heaptrack -o FILE\"")
     args = parser.parse_args()
+    if webdriver is None:
+        skip("needs python3-selenium (apt-get install python3-selenium chromium chromium-driver)")
     if not (os.path.exists("/usr/bin/chromium") and os.path.exists("/usr/bin/chromedriver")):
-        print("soak: needs Debian's chromium and chromium-driver")
-        sys.exit(77)
+        skip("needs Debian's chromium and chromium-driver")
     work = tempfile.mkdtemp(prefix="kdswap-soak-viewer-")
     mpi = ["mpiexec", "--oversubscribe"]
     if os.geteuid() == 0:
@@ -154,7 +165,8 @@ def main():
     # The host alone under --host-wrap (e.g. "heaptrack -o /tmp/host"), the render ranks bare.
     host = args.host_wrap.split() + serve
     session = subprocess.Popen(mpi + ["-n", "1"] + host + [":", "-n", "2"] + serve,
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                               env=heap_environment(args.kdswap, work))
     url, port, token, lines = serve_url(session, "soak")
 
     driver = Driver(port, token)
@@ -170,7 +182,7 @@ def main():
     for frame in range(args.frames):
         cycle, at = divmod(frame, 100)
         if at == 0 or frame == args.frames - 1:
-            samples.append((frame, sample(pids)))
+            samples.append((frame, sample(pids, work)))
         if at == 10:
             browser = Browser(url, os.path.join(work, f"profile-{cycle}"))
             came_or_went = time.time()
@@ -213,7 +225,7 @@ def main():
     if browser:
         watched.append(browser.leave(False))
         counts["closed"] += 1
-    samples.append((args.frames, sample(pids)))
+    samples.append((args.frames, sample(pids, work)))
     driver.ask({"cmd": "quit"})
     driver.client.close()
     try:
