@@ -14,8 +14,14 @@ import threading
 class Client:
     """One connection to /ws?token=TOKEN on 127.0.0.1:PORT."""
 
-    def __init__(self, port, token, timeout=60):
-        self.s = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+    def __init__(self, port, token, timeout=60, receive_buffer=None):
+        """`receive_buffer`: the socket's SO_RCVBUF in bytes, set before it connects (so the
+        window it offers stays that small): a client that reads slowly fills it at once."""
+        self.s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        if receive_buffer:
+            self.s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, receive_buffer)
+        self.s.settimeout(timeout)
+        self.s.connect(("127.0.0.1", port))
         key = base64.b64encode(os.urandom(16)).decode()
         self.s.sendall((f"GET /ws?token={token} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n"
                         "Upgrade: websocket\r\nConnection: Upgrade\r\n"
@@ -57,15 +63,27 @@ class Client:
         out, self.buffer = self.buffer[:n], self.buffer[n:]
         return out
 
-    def receive(self):
-        """(opcode, payload) of the next frame."""
+    def _frame(self):
+        """(fin, opcode, payload) of the next WebSocket frame on the wire."""
         b0, b1 = self._read(2)
         n = b1 & 0x7F
         if n == 126:
             n = struct.unpack(">H", self._read(2))[0]
         elif n == 127:
             n = struct.unpack(">Q", self._read(8))[0]
-        return b0 & 0x0F, self._read(n)
+        return bool(b0 & 0x80), b0 & 0x0F, self._read(n)
+
+    def receive(self):
+        """(opcode, payload) of the next message: a message the server sent in fragments (a
+        first frame, then continuation frames of opcode 0 up to the one with FIN set) is
+        returned whole."""
+        fin, op, payload = self._frame()
+        while not fin:
+            fin, more, part = self._frame()
+            if more != 0:
+                raise RuntimeError(f"WebSocket: opcode {more} inside a fragmented message")
+            payload += part
+        return op, payload
 
     def next_json(self, want=lambda m: True):
         """The next text message matching `want` (frames and others skipped)."""

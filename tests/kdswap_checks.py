@@ -9,6 +9,16 @@ import sys
 failures = []
 
 
+def skip(reason):
+    """A test that cannot run here (a dependency missing): exit 77, which ctest counts as
+    skipped; with KDSWAP_REQUIRE_ALL=1 (CI) a failure instead, exit 1."""
+    if os.environ.get("KDSWAP_REQUIRE_ALL") == "1":
+        print(f"FAIL  {reason} (KDSWAP_REQUIRE_ALL=1: a missing dependency is a failure)")
+        sys.exit(1)
+    print(f"skipped: {reason}")
+    sys.exit(77)
+
+
 def check(ok, what):
     """Prints `what` as passed or failed; a failure fails the test at finish()."""
     print(("ok    " if ok else "FAIL  ") + what, flush=True)
@@ -51,8 +61,13 @@ def mpiexec(n):
 
 
 def psnr(kdswap, a, b):
-    """`kdswap compare a b`'s PSNR in dB (inf for equal images; 0 when it reports none)."""
-    out = subprocess.run([kdswap, "compare", a, b], capture_output=True, text=True).stdout
-    print("   ", out.strip(), flush=True)
-    m = re.search(r"PSNR (\S+) dB", out)
-    return float(m.group(1)) if m else 0.0
+    """`kdswap compare a b`'s PSNR in dB (inf for equal images). When the comparison fails (a
+    file missing or unreadable, no PSNR in its output) that is a failed check of its own, and
+    the value is NaN, which passes no bound either way (>= 50 and < 30 are both false)."""
+    r = subprocess.run([kdswap, "compare", a, b], capture_output=True, text=True)
+    print("   ", (r.stdout + r.stderr).strip(), flush=True)
+    m = re.search(r"PSNR (\S+) dB", r.stdout)
+    if r.returncode != 0 or not m:
+        check(False, f"kdswap compare {a} {b} gives a PSNR (exit {r.returncode})")
+        return float("nan")
+    return float(m.group(1))

@@ -1,6 +1,7 @@
 // GoogleTest main for MPI test binaries: every rank runs every test, rank 0 prints the usual
 // report, other ranks print only their failed assertions (prefixed with the rank), and all
-// ranks agree on the verdict (a failure on any rank fails the run on every rank).
+// ranks agree on the verdict (a failure on any rank fails the run on every rank); a skipped
+// test fails where KDSWAP_REQUIRE_ALL=1 (tests/require_all.h).
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -8,6 +9,7 @@
 #include <string>
 
 #include "src/log.h"
+#include "tests/require_all.h"
 
 namespace {
 
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
                          ::testing::GTEST_FLAG(filter).c_str());
         failed = 1;
     }
+    if (rank == 0 && kdswap::test::skippedTestsFail("kdswap[0] ")) failed = 1;
     int anyFailed = 0;
     MPI_Allreduce(&failed, &anyFailed, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
     if (rank == 0 && anyFailed && !failed)

@@ -3,14 +3,23 @@
 # (scripts/netcluster.sh), the host tests' launcher set to run across them
 # (KDSWAP_TEST_MPIEXEC), and checks afterwards that every node's link carried the job's traffic
 # (at least 64 KiB each way), so that a run that stayed on one node cannot pass. Skipped (77)
-# without root or network namespaces. Usage: on_cluster.sh NODES COMMAND...
+# without root or network namespaces; with KDSWAP_REQUIRE_ALL=1 (CI) that fails instead.
+# Usage: on_cluster.sh NODES COMMAND...
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 netcluster=$here/scripts/netcluster.sh
 nodes=$1
 shift
-[ "$(id -u)" -eq 0 ] || { echo "on_cluster.sh: needs root (network namespaces): skipped"; exit 77; }
-unshare --net true 2>/dev/null || { echo "on_cluster.sh: no network namespaces here: skipped"; exit 77; }
+skip() {
+    if [ "${KDSWAP_REQUIRE_ALL:-0}" = 1 ]; then
+        echo "on_cluster.sh: FAIL: $1 (KDSWAP_REQUIRE_ALL=1)"
+        exit 1
+    fi
+    echo "on_cluster.sh: $1: skipped"
+    exit 77
+}
+[ "$(id -u)" -eq 0 ] || skip "needs root (network namespaces)"
+unshare --net true 2>/dev/null || skip "no network namespaces here"
 "$netcluster" up "$nodes"
 trap '"$netcluster" down >/dev/null' EXIT
 export KDSWAP_TEST_MPIEXEC="$netcluster mpirun --oversubscribe"

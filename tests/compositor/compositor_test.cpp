@@ -422,7 +422,7 @@ TEST(BinarySwap, OnlyActivePixelsTravel) {
 // a shared window over the world, the render ranks' last round writes into the host's frame.
 TEST(GatherPieces, HostWithoutPieceAssemblesRenderRanks) {
     const int rank = worldRank(), size = worldSize();
-    if (size < 2) GTEST_SKIP() << "needs a host and a render rank";
+    ASSERT_GE(size, 2) << "needs a host and a render rank (ctest runs it at 2 to 9 only)";
     MPI_Comm renderComm;
     MPI_Comm_split(MPI_COMM_WORLD, rank == 0 ? MPI_UNDEFINED : 0, rank, &renderComm);
     const Communicator world(MPI_COMM_WORLD);

@@ -564,7 +564,7 @@ TEST(Strategies, RoundFactorsMultiplyToTheSurvivors) {
 // depth) against 20, and rounds read in place (the whole machine a node) send no half.
 TEST(Strategies, HalfMessagesHalveTheColourBytes) {
     const Communicator comm(MPI_COMM_WORLD);
-    if (comm.size() < 2) GTEST_SKIP() << "needs two ranks";
+    ASSERT_GE(comm.size(), 2) << "needs two ranks (ctest runs it at 2 to 9 only)";
     Layout c;
     c.width = 64, c.height = 48, c.dense = true, c.withDepth = true, c.seed = 77;
     const std::vector<int> order = makeOrder(c.seed, comm.size());

@@ -26,6 +26,10 @@ namespace {
 using Json = nlohmann::json;
 
 const char* kVolume = "--volume marschner-lobb:40 --size 96x96 --quiet";
+// Bricks of 64³ where the brick resolution is not what a test is about: the protocol's answers
+// and a session's frames against batch renders hold at any, and 256³ texels resampled from 40³
+// voxels on every rank of every run are most of these tests' time under the sanitizers.
+const char* kBricks = " --brick-res 64";
 
 // The reply lines (those that parse as JSON objects) of a run's output, in order.
 std::vector<Json> replies(const std::string& output) {
@@ -71,7 +75,7 @@ TEST(ControlStdin, SavedFramesEqualBatchRenders) {
         dir + "/tf.json",
         R"([{"RGBPoints": [0, 0.2, 0.3, 1, 1, 1, 0.9, 0.4], "Points": [0, 0, 0.5, 0, 1, 0.8, 0.5, 0]}])");
     const RunResult batch =
-        runKdswap(3, fmt("render ", kVolume, " --shading phong --tf ", dir,
+        runKdswap(3, fmt("render ", kVolume, kBricks, " --shading phong --tf ", dir,
                          "/tf.json --frames 2 --orbit 60 --out ", dir, "/batch.exr"));
     ASSERT_EQ(batch.status, 0) << batch.output;
     const RunResult r = runControl(
@@ -84,7 +88,7 @@ TEST(ControlStdin, SavedFramesEqualBatchRenders) {
          R"({"id": 5, "cmd": "save", "file": "c1.exr"})",
          R"({"id": 6, "cmd": "save_scene", "file": "session.json"})",
          R"({"id": "last", "cmd": "quit"})"},
-        "");
+        kBricks);
     ASSERT_EQ(r.status, 0) << r.output;
     for (int code : r.rankCodes) EXPECT_EQ(code, 0) << r.output;
     const std::vector<Json> got = replies(r.output);
@@ -213,7 +217,8 @@ TEST(ControlStdin, LoadSceneReplacesTheVolumes) {
 // after them equals a batch render of the starting parameters.
 TEST(ControlStdin, BadMessagesGetErrorsAndChangeNothing) {
     const std::string dir = freshDir("control_bad");
-    const RunResult batch = runKdswap(3, fmt("render ", kVolume, " --out ", dir, "/batch.exr"));
+    const RunResult batch =
+        runKdswap(3, fmt("render ", kVolume, kBricks, " --out ", dir, "/batch.exr"));
     ASSERT_EQ(batch.status, 0) << batch.output;
     struct Bad {
         std::string message, needle;
@@ -252,7 +257,7 @@ TEST(ControlStdin, BadMessagesGetErrorsAndChangeNothing) {
     std::vector<std::string> commands;
     for (const Bad& b : bad) commands.push_back(b.message);
     commands.emplace_back(R"({"id": "after", "cmd": "save", "file": "after.exr"})");
-    const RunResult r = runControl(dir, commands, "");
+    const RunResult r = runControl(dir, commands, kBricks);
     ASSERT_EQ(r.status, 0) << r.output;  // input ended: the session ends cleanly
     EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
     const std::vector<Json> got = replies(r.output);
@@ -296,7 +301,7 @@ class Client {
         return ::send(fd_, out.data(), out.size(), MSG_NOSIGNAL) ==
                static_cast<ssize_t>(out.size());
     }
-    // The next reply line, or "" after 60 s.
+    // The next reply line, or "" after 60 s or at the end of the connection.
     std::string readLine() {
         for (;;) {
             const auto nl = buffer_.find('\n');
@@ -309,14 +314,20 @@ class Client {
             if (poll(&p, 1, 60000) <= 0) return "";
             char chunk[4096];
             const ssize_t n = read(fd_, chunk, sizeof chunk);
-            if (n <= 0) return "";
+            if (n <= 0) {
+                closedByPeer_ = true;  // end of file, or reset by the session
+                return "";
+            }
             buffer_.append(chunk, static_cast<std::size_t>(n));
         }
     }
+    // Whether a read met the end of the connection (not a timeout).
+    bool closedByPeer() const { return closedByPeer_; }
 
   private:
     int fd_ = -1;
     std::string buffer_;
+    bool closedByPeer_ = false;
 };
 
 TEST(ControlSocket, ClientsComeAndGoAndASlowOneDoesNotStall) {
@@ -324,9 +335,10 @@ TEST(ControlSocket, ClientsComeAndGoAndASlowOneDoesNotStall) {
     const std::string path = dir + "/kdswap.sock";
     RunResult r;
     std::thread session([&] {
-        r = runKdswap(
-            3, fmt("render ", kVolume, " --control unix:", path, " --out ", dir, "/unused.png"),
-            120);
+        r = runKdswap(3,
+                      fmt("render ", kVolume, kBricks, " --control unix:", path, " --out ", dir,
+                          "/unused.png"),
+                      120);
     });
     {
         // One client asks and leaves without a word.
@@ -351,6 +363,13 @@ TEST(ControlSocket, ClientsComeAndGoAndASlowOneDoesNotStall) {
         const std::string saved = c.readLine();
         ASSERT_FALSE(saved.empty()) << "no reply to the client after the slow one";
         EXPECT_TRUE(Json::parse(saved)["ok"].get<bool>()) << saved;
+        // The slow client was dropped, not merely outlasted: what the session sent it before
+        // ends in end-of-file (its replies were far fewer than the commands it sent).
+        int replies = 0;
+        while (!slow.readLine().empty()) ++replies;
+        std::printf("the slow client had %d replies waiting when it was dropped\n", replies);
+        EXPECT_TRUE(slow.closedByPeer()) << "the session never dropped the slow client";
+        EXPECT_LT(replies, sent);
         ASSERT_TRUE(c.send(R"({"id": "bye", "cmd": "quit"})"));
         EXPECT_EQ(Json::parse(c.readLine())["id"], "bye");
     }

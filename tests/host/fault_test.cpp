@@ -34,7 +34,7 @@ void expectCleanEnd(const Fault& f) {
     setenv("KDSWAP_FAULT", f.spec, 1);
     const RunResult r = runKdswap(f.np,
                                   "render --volume " + f.volume +
-                                      " --size 64x64 --frames 2 "
+                                      " --brick-res native --size 64x64 --frames 2 "
                                       "--quiet --frame-timeout 4 --out " +
                                       dir + "/f.png",
                                   60);

@@ -10,8 +10,11 @@
 // pixels far more (measured: alternate's opacity not corrected for M steps 21 dB, intermix's
 // colour not opacity-weighted 14 dB), and a label blended across a boundary moves those pixels
 // by the distance between two table colours. Bound: PSNR ≥ 40 dB. The same renders at 3 and 8
-// render ranks hold ≥ 45 dB against the single-rank one, as issue 8 asks (measured 141–148 dB:
-// every sample is drawn by one brick from the same texels). A label map alone shows, wherever a
+// render ranks against the single-rank one (measured 141–148 dB: every sample is drawn by one
+// brick from the same texels) are held to what a seam would break: a sample missed or drawn
+// twice on a brick face moves its pixels by one sample's contribution (≥ 3e-3 for these
+// tables), a line of them across the 96² image is ~70 dB; so max error ≤ 1e-3 and
+// PSNR ≥ 90 dB. A label map alone shows, wherever a
 // pixel's ray crosses one label only, that label's table colour.
 #include <gtest/gtest.h>
 
@@ -212,9 +215,11 @@ class GoldenFusion : public ::testing::Test {
         if (!rankInvariance) return;
         for (int np : {4, 9}) {
             const Image n = render(np, volumes, extra, name);
-            const double q = psnr(rendered, n);
-            std::printf("%s: %d render ranks against 1: %.1f dB\n", name.c_str(), np - 1, q);
-            EXPECT_GE(q, 45.0) << name << " np " << np;
+            const double q = psnr(rendered, n), qe = maxAbsDifference(rendered, n);
+            std::printf("%s: %d render ranks against 1: %.1f dB, max error %.2g\n", name.c_str(),
+                        np - 1, q, qe);
+            EXPECT_GE(q, 90.0) << name << " np " << np;
+            EXPECT_LE(qe, 1e-3) << name << " np " << np;
         }
     }
 

@@ -34,9 +34,11 @@ namespace {
 
 const char* kCh2 = "/usr/share/mricron/templates/ch2.nii.gz";
 
-// ch2 when mricron-data is installed (setup.sh installs it), else a generated field.
+// ch2 (mricron-data, which scripts/setup.sh installs); missing, the test fails rather than
+// render something else.
 std::string goldenVolume() {
-    return fileExists(kCh2) ? std::string(kCh2) + " --tf mri" : std::string("marschner-lobb:64");
+    EXPECT_TRUE(fileExists(kCh2)) << kCh2 << " is missing: scripts/setup.sh installs mricron-data";
+    return std::string(kCh2) + " --tf mri";
 }
 
 // Renders two frames of an orbit (the default camera, then 40° round) into `dir`.
@@ -107,56 +109,126 @@ TEST(Golden, OrthographicNativeBricksMatch) {
                       90.0, 1e-3);
 }
 
-// Every style and both methods are seamless: 3 and 8 render ranks against the 1-rank image,
-// native bricks, default early termination. PSNR ≥ 45 dB (the issue's bar; measured 50–70 dB).
+// Every style and both methods are seamless: 3 and 8 render ranks against one process alone,
+// native bricks, every sample taken (--early-termination 1, as above). One control session a
+// rank count (docs/control-protocol.md) renders all 24 (style, method) pairs, each set in full
+// (every style field, the clip, the method and classification) so that nothing carries over
+// from the one before; a session's frames equal batch renders of the same parameters
+// (tests/host/control_test.cpp). Bounds as for the native bricks above, from what they must
+// catch: a sample missed or drawn twice along a seam moves its pixels by one sample's
+// opacity-weighted colour, ≥ 3e-3 here, and a seam line of such pixels across the 96² image is
+// ~70 dB; so max error ≤ 1e-3 and PSNR ≥ 90 dB.
 TEST(Golden, EveryStyleIsRankInvariant) {
     const std::string dir = freshDir("golden_styles");
-    const std::string base =
-        "render --volume marschner-lobb:48 --brick-res native --size 96x96 --quiet";
-    // Opaque at every value, for the minimum-intensity projection.
-    writeText(dir + "/opaque.json",
-              R"({"RGBPoints": [0, 0.1, 0.2, 0.9, 1, 1, 0.8, 0.2],
-                  "Points": [0, 0.8, 0.5, 0, 1, 0.8, 0.5, 0]})");
-    const std::vector<std::pair<std::string, std::string>> styles = {
-        {"post", "--classification post"},
-        {"pre", "--classification pre"},
-        {"phong", "--shading phong"},
-        {"gooch", "--shading gooch --light 1,1,0.5"},
-        {"silhouettes", "--silhouettes --shading phong"},
-        {"gradient_opacity", "--gradient-opacity ramp"},
-        {"depth_cue", "--depth-cue"},
-        {"iso", "--iso 0.5:1,0.8,0.3,0.6 --iso 0.8:0.3,0.6,1,1 --shading phong"},
-        {"clip", "--clip-plane 0.1,0,0,-1,0.3,0.2 --clip-box -0.9,-0.9,-0.5,0.9,0.9,0.9"},
-        {"mip", "--projection mip"},
-        {"minip", "--projection minip --tf " + dir + "/opaque.json"},
-        {"average", "--projection average"},
+    using Json = nlohmann::json;
+    // Every field of the style, at its default; each case changes some.
+    const Json plain = {{"projection", "composite"},
+                        {"shading", "none"},
+                        {"lighting", {{"light", "headlight"}}},
+                        {"silhouettes", false},
+                        {"gradient_opacity", false},
+                        {"depth_cue", false},
+                        {"isosurfaces", Json::array()}};
+    const auto with = [&](const Json& changes) {
+        Json style = plain;
+        style.update(changes);
+        return style;
+    };
+    const Json noClip = {{"planes", Json::array()}, {"box", nullptr}};
+    struct Case {
+        std::string name;
+        Json style;
+        std::string classification = "pre";
+        Json clip;
+    };
+    const Json iso = Json::array({{{"value", 0.5}, {"color", {1, 0.8, 0.3, 0.6}}},
+                                  {{"value", 0.8}, {"color", {0.3, 0.6, 1, 1}}}});
+    const std::vector<Case> cases = {
+        {"post", plain, "post", noClip},
+        {"pre", plain, "pre", noClip},
+        {"phong", with({{"shading", "phong"}}), "pre", noClip},
+        {"gooch", with({{"shading", "gooch"}, {"lighting", {{"light", {1, 1, 0.5}}}}}), "pre",
+         noClip},
+        {"silhouettes", with({{"silhouettes", true}, {"shading", "phong"}}), "pre", noClip},
+        {"gradient_opacity", with({{"gradient_opacity", "ramp"}}), "pre", noClip},
+        {"depth_cue", with({{"depth_cue", true}}), "pre", noClip},
+        {"iso", with({{"isosurfaces", iso}, {"shading", "phong"}}), "pre", noClip},
+        {"clip",
+         plain,
+         "pre",
+         {{"planes", {{{"point", {0.1, 0, 0}}, {"normal", {-1, 0.3, 0.2}}}}},
+          {"box", {-0.9, -0.9, -0.5, 0.9, 0.9, 0.9}}}},
+        {"mip", with({{"projection", "mip"}}), "pre", noClip},
+        {"average", with({{"projection", "average"}}), "pre", noClip},
+    };
+    // The minimum-intensity projection needs a table opaque at every value; it comes last, so
+    // the grey ramp of the others is never replaced.
+    const Json opaque = Json::array({{{"RGBPoints", {0, 0.1, 0.2, 0.9, 1, 1, 0.8, 0.2}},
+                                      {"Points", {0, 0.8, 0.5, 0, 1, 0.8, 0.5, 0}}}});
+    std::vector<std::string> commands, names;
+    const auto render = [&](const std::string& method, const Case& c) {
+        commands.push_back(Json{
+            {"cmd", "set"},
+            {"scene",
+             {{"render", {{"method", method}, {"classification", c.classification}}},
+              {"clip",
+               c.clip}}}}.dump());
+        commands.push_back(
+            Json{{"cmd", "volume"}, {"volume", 1}, {"set", {{"style", c.style}}}}.dump());
+        names.push_back(method + "_" + c.name);
+        commands.push_back(Json{{"cmd", "save"}, {"file", names.back() + ".exr"}}.dump());
     };
     for (const char* method : {"raycast", "slice"})
-        for (const auto& [name, flags] : styles) {
-            std::vector<Image> images;
-            for (int np : {1, 4, 9}) {
-                const std::string out = fmt(dir, "/", method, "_", name, "_np", np, ".exr");
-                const RunResult r =
-                    runKdswap(np, fmt(base, " --method ", method, " ", flags, " --out ", out), 120);
-                ASSERT_EQ(r.status, 0) << r.output;
-                EXPECT_EQ(r.output.find("error:"), std::string::npos) << r.output;
-                images.push_back(readImage(out));
-            }
-            double alpha = 0.0;
-            for (int i = 0; i < images[0].width() * images[0].height(); ++i)
-                alpha += images[0].rgba()[i].a;
-            EXPECT_GT(alpha / (96.0 * 96.0), 0.05) << method << " " << name << ": nearly empty";
-            for (int i = 1; i < 3; ++i) {
-                const double p = psnr(images[0], images[i]);
-                std::printf("%s %s: %d render ranks: PSNR %.1f dB\n", method, name.c_str(),
-                            i == 1 ? 3 : 8, p);
-                EXPECT_GE(p, 45.0)
-                    << method << " " << name << " at " << (i == 1 ? 3 : 8) << " render ranks";
-                if (p < 45.0)
-                    writeImage(fmt(dir, "/diff_", method, "_", name, "_", i, ".png"),
-                               differenceImage(images[0], images[i], 50.0f));
-            }
+        for (const Case& c : cases) render(method, c);
+    commands.push_back(
+        Json{{"cmd", "volume"}, {"volume", 1}, {"set", {{"transfer_function", opaque}}}}.dump());
+    for (const char* method : {"raycast", "slice"})
+        render(method, {"minip", with({{"projection", "minip"}}), "pre", noClip});
+    commands.push_back(R"({"cmd": "quit"})");
+    std::ofstream(dir + "/commands.jsonl") << [&] {
+        std::string text;
+        for (const std::string& c : commands) text += c + "\n";
+        return text;
+    }();
+
+    std::vector<std::vector<Image>> images;  // [rank count][case]
+    for (int np : {1, 4, 9}) {               // one process alone, a host and 3 or 8 render ranks
+        const std::string out = fmt(dir, "/np", np);
+        std::system(("mkdir -p '" + out + "'").c_str());
+        const RunResult r =
+            runKdswap(np,
+                      fmt("render --volume marschner-lobb:48 --brick-res native --size 96x96 "
+                          "--early-termination 1 --quiet --control stdin --out ",
+                          out, "/unused.exr < ", dir, "/commands.jsonl"),
+                      300);
+        ASSERT_EQ(r.status, 0) << r.output;
+        EXPECT_EQ(r.output.find("error"), std::string::npos) << r.output;
+        EXPECT_EQ(occurrences(r.output, "\"ok\":true"), commands.size()) << r.output;
+        std::vector<Image> frames;
+        for (const std::string& name : names) {
+            ASSERT_TRUE(fileExists(out + "/" + name + ".exr")) << name << " np=" << np;
+            frames.push_back(readImage(out + "/" + name + ".exr"));
         }
+        images.push_back(std::move(frames));
+    }
+    for (std::size_t c = 0; c < names.size(); ++c) {
+        const Image& one = images[0][c];
+        double alpha = 0.0;
+        for (int i = 0; i < one.width() * one.height(); ++i) alpha += one.rgba()[i].a;
+        EXPECT_GT(alpha / (96.0 * 96.0), 0.05) << names[c] << ": nearly empty";
+        for (int i = 1; i < 3; ++i) {
+            const int ranks = i == 1 ? 3 : 8;
+            const double p = psnr(one, images[i][c]);
+            const double e = maxAbsDifference(one, images[i][c]);
+            std::printf("%s: %d render ranks: PSNR %.1f dB, max error %.2g\n", names[c].c_str(),
+                        ranks, p, e);
+            EXPECT_GE(p, 90.0) << names[c] << " at " << ranks << " render ranks";
+            EXPECT_LE(e, 1e-3) << names[c] << " at " << ranks << " render ranks";
+            if (p < 90.0 || e > 1e-3)
+                writeImage(fmt(dir, "/diff_", names[c], "_", ranks, ".png"),
+                           differenceImage(one, images[i][c], 50.0f));
+        }
+    }
 }
 
 // The two transports of the compositor give the same image bit for bit: in binary swap every
@@ -170,11 +242,13 @@ TEST(Golden, SharedWindowAndMessagesAgreeExactly) {
         for (const char* transport : {"", "--no-shared"}) {
             const std::string stats = dir + "/stats.json";
             const std::string out = dir + "/t" + std::to_string(images.size()) + ".exr";
-            const RunResult r = runKdswap(np,
-                                          std::string("render --volume sphere:40 --size 90x70 "
-                                                      "--depth --exr-pixel float --quiet --out ") +
-                                              out + " --stats " + stats + " " + transport,
-                                          120);
+            const RunResult r =
+                runKdswap(np,
+                          std::string("render --volume sphere:40 --brick-res native "
+                                      "--size 90x70 "
+                                      "--depth --exr-pixel float --quiet --out ") +
+                              out + " --stats " + stats + " " + transport,
+                          120);
             ASSERT_EQ(r.status, 0) << r.output;
             images.push_back(readImage(out));
             std::ifstream in(stats);
@@ -228,7 +302,8 @@ TEST(Golden, HalfMessagesStayWithinTheirBound) {
     for (const char* half : {"", "--half-messages"}) {
         const std::string out = dir + "/h" + std::to_string(images.size()) + ".exr";
         const RunResult r = runKdswap(5,
-                                      std::string("render --volume sphere:40 --size 90x70 "
+                                      std::string("render --volume sphere:40 --brick-res native "
+                                                  "--size 90x70 "
                                                   "--exr-pixel float --no-shared --quiet --out ") +
                                           out + " " + half,
                                       120);
@@ -253,23 +328,35 @@ TEST(Golden, HalfMessagesStayWithinTheirBound) {
 // buffers, node/brick_read.h), so each rank's peak may exceed its peak on the uncompressed file
 // by that, plus 8 MiB for the allocator: 25 MiB in all, where a rank holding the decoded file
 // (46 MiB, as before this path) or its floats fails. Under AddressSanitizer, whose quarantine
-// keeps freed slabs, only the images are compared.
+// keeps freed slabs, only the images are compared, and the volume is 96³: the reads of every
+// format's regions (several HDF5 chunks a brick, partial ones at the faces, TIFF strips, VTK
+// blocks) are what the sanitizers check there, and the memory bounds, which need the volume to
+// dwarf a slab, run in the Release build (docs/RELIABILITY.md#what-runs-where).
 TEST(Golden, EveryStoredFormatMatchesAndNoRankHoldsTheVolume) {
+#if defined(__SANITIZE_ADDRESS__)
+    const bool checkMemory = false;
+    const int n = 96;
+#else
+    const bool checkMemory = true;
+    const int n = 288;
+#endif
     const std::string dir = freshDir("golden_compressed");
     VolumeInfo info;
-    info.dims = {288, 288, 288};
+    info.dims = glm::ivec3(n);
     info.type = ScalarType::I16;
     VolumeRegion field;
     field.box = info.indexBox();
     field.values.resize(static_cast<std::size_t>(field.box.voxelCount()));
+    const double scale = 288.0 / n;  // the same field at either size
     std::size_t i = 0;
-    for (int z = 0; z < 288; ++z)
-        for (int y = 0; y < 288; ++y)
-            for (int x = 0; x < 288; ++x, ++i) {
-                const double r = std::hypot(x - 144.0, y - 130.0, z - 150.0) / 144.0;
+    for (int z = 0; z < n; ++z)
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x, ++i) {
+                const double px = x * scale, py = y * scale, pz = z * scale;
+                const double r = std::hypot(px - 144.0, py - 130.0, pz - 150.0) / 144.0;
                 field.values[i] = static_cast<float>(
-                    std::round(1000.0 * std::max(0.0, 1.0 - r) + 90.0 * std::sin(0.21 * x) +
-                               60.0 * std::cos(0.17 * y + 0.05 * z)));
+                    std::round(1000.0 * std::max(0.0, 1.0 - r) + 90.0 * std::sin(0.21 * px) +
+                               60.0 * std::cos(0.17 * py + 0.05 * pz)));
             }
     writeNifti(dir + "/v.nii", info, field);
     writeNifti(dir + "/v.nii.gz", info, field);
@@ -307,11 +394,6 @@ TEST(Golden, EveryStoredFormatMatchesAndNoRankHoldsTheVolume) {
         for (const double mib : j["peak_memory_mib_by_rank"]) result.peakMib.push_back(mib);
         return result;
     };
-#if defined(__SANITIZE_ADDRESS__)
-    const bool checkMemory = false;
-#else
-    const bool checkMemory = true;
-#endif
     for (int np : {2, 5}) {
         const Run plain = run(np, "v.nii");
         ASSERT_EQ(plain.peakMib.size(), static_cast<std::size_t>(np));

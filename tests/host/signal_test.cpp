@@ -25,8 +25,9 @@ TEST(BadInputSignals, SigintEndsABatchAtAFrameBoundary) {
     const std::string script =
         fmt("OMPI_MCA_rmaps_base_oversubscribe=1 ", KDSWAP_MPIEXEC, " ", KDSWAP_MPIEXEC_FLAGS,
             " -n 3 ", KDSWAP_BINARY,
-            " render --volume marschner-lobb:48 --size 96x96 --frames 100000 --quiet --out ", dir,
-            "/f.png > ", dir, "/log 2>&1 & pid=$!; ", "for i in $(seq 1 600); do [ -e ", dir,
+            " render --volume marschner-lobb:48 --brick-res native --size 96x96 --frames 100000 "
+            "--quiet --out ",
+            dir, "/f.png > ", dir, "/log 2>&1 & pid=$!; ", "for i in $(seq 1 600); do [ -e ", dir,
             "/f_0003.png ] && break; sleep 0.1; done; ",
             "start=$(date +%s%N); kill -INT $pid; wait $pid; code=$?; end=$(date +%s%N); ",
             "echo \"code $code ms $(( (end - start) / 1000000 ))\" > ", dir, "/result");

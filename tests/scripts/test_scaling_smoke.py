@@ -12,7 +12,9 @@ the CSV must carry the network settings, and every frame of the 2-rank runs must
 by messages only (no round in place: its ranks were on different nodes).
 
 Exits 77 (ctest's skip code here) when this python lacks numpy or matplotlib, or, with
---netcluster, without root or network namespaces.
+--netcluster, without root or network namespaces; with KDSWAP_REQUIRE_ALL=1 (CI) that is a
+failure. The runs and columns expected are written here, not taken from scaling.py, so that a
+plan or a header that changes there fails here.
 """
 
 import argparse
@@ -29,9 +31,27 @@ REPO = Path(__file__).resolve().parent.parent.parent
 SCRIPT = REPO / "scripts" / "scaling.py"
 
 
+# --smoke: sphere:32 for strong scaling and sphere:32 as weak scaling's base (GEN:round(32*N^(1/3))
+# at N ranks, the image side round(64*N^(1/3))), 64x64, render ranks 1 and 2, 2 frames a run of
+# which the first is the warm-up.
+SMOKE_RUNS = [("strong", "sphere:32", 1, 64), ("strong", "sphere:32", 2, 64),
+              ("weak", "sphere:32", 1, 64), ("weak", "sphere:40", 2, 81)]
+PHASES = ["broadcast", "render", "composite", "gather", "write"]
+COLUMNS = (["kind", "volume", "dims", "voxels", "ranks", "size", "frames", "total"] + PHASES +
+           ["render_max", "cpu", "cpu_max", "speedup", "efficiency", "speedup_cpu",
+            "efficiency_cpu", "transport", "nodes", "rate", "delay"])
+
+
 def fail(msg):
     print(f"test_scaling_smoke: FAIL: {msg}", file=sys.stderr)
     sys.exit(1)
+
+
+def skip(reason):
+    if os.environ.get("KDSWAP_REQUIRE_ALL") == "1":
+        fail(f"{reason} (KDSWAP_REQUIRE_ALL=1: a missing dependency is a failure)")
+    print(f"test_scaling_smoke: skipped: {reason}")
+    return 77
 
 
 def main():
@@ -44,19 +64,14 @@ def main():
     if a.netcluster:
         if os.geteuid() != 0 or subprocess.run(["unshare", "--net", "true"],
                                                stderr=subprocess.DEVNULL).returncode != 0:
-            print("test_scaling_smoke: skipped: --netcluster needs root and network namespaces")
-            return 77
+            return skip("--netcluster needs root and network namespaces")
         extra = ["--netcluster", "--rate", "1gbit"]
     try:
         import matplotlib  # noqa: F401
         import numpy  # noqa: F401
     except ImportError as e:
-        print(f"test_scaling_smoke: skipped: {sys.executable} lacks {e.name} "
-              f"(scripts/setup.sh installs python3-numpy and python3-matplotlib)")
-        return 77
-
-    sys.path.insert(0, str(SCRIPT.parent))
-    import scaling  # the plan and the columns come from the script itself
+        return skip(f"{sys.executable} lacks {e.name} "
+                    f"(scripts/setup.sh installs python3-numpy and python3-matplotlib)")
 
     out = Path(a.out)
     r = subprocess.run([sys.executable, str(SCRIPT), "--smoke", "--kdswap", a.kdswap,
@@ -64,8 +79,7 @@ def main():
                        stderr=subprocess.PIPE, text=True, timeout=300)
     if r.returncode != 0:
         fail(f"scaling.py --smoke exited {r.returncode}: {r.stderr.strip()}")
-    smoke = scaling.parse_args(["--smoke"])
-    runs = scaling.plan(smoke)
+    runs = SMOKE_RUNS
     for i, (kind, vol, n, size) in enumerate(runs):
         line = f"[{i + 1}/{len(runs)}] {kind} {vol} n={n} {size}²"
         if line not in r.stderr:
@@ -78,17 +92,20 @@ def main():
         reader = csv.DictReader(f)
         header = reader.fieldnames
         rows = list(reader)
-    if header != scaling.COLUMNS:
-        fail(f"CSV columns {header}, expected {scaling.COLUMNS}")
+    if header != COLUMNS:
+        fail(f"CSV columns {header}, expected {COLUMNS}")
     got = [(row["kind"], row["volume"], int(row["ranks"]), int(row["size"])) for row in rows]
     if got != runs:
         fail(f"CSV rows {got}, expected {runs}")
     for row in rows:
+        if row["frames"] != "1":
+            fail(f"--smoke renders 2 frames a run and leaves the first out of the medians (its "
+                 f"warm-up): the row must count 1, it says {row['frames']}: {row}")
         for key in ["total", "render", "cpu", "speedup", "efficiency", "efficiency_cpu"]:
             v = float(row[key])
             if not (math.isfinite(v) and v > 0):
                 fail(f"{key} = {row[key]} in row {row}")
-        for key in scaling.PHASES:
+        for key in PHASES:
             if not float(row[key]) >= 0:
                 fail(f"{key} = {row[key]} in row {row}")
         if float(row["render_max"]) < float(row["render"]):

@@ -678,9 +678,12 @@ TEST(VolumeIo, LegacyVtkVariantsAndCorruptFiles) {
     }
 }
 
-TEST(VolumeIo, MricronColin27WhenInstalled) {
+// mricron-data is one of kdswap's dependencies (scripts/setup.sh installs it): missing, this
+// fails rather than skips.
+TEST(VolumeIo, MricronColin27) {
     const std::string path = "/usr/share/mricron/templates/ch2.nii.gz";
-    if (!std::ifstream(path)) GTEST_SKIP() << path << " not installed";
+    ASSERT_TRUE(std::ifstream(path))
+        << path << " is missing: scripts/setup.sh installs mricron-data";
     auto source = openVolume(path, nullptr);
     const VolumeInfo& info = source->info();
     // ch2: 181×217×181 uint8 (datatype 2), 1 mm voxels, qform_code 0 and sform_code 4 with the

@@ -8,7 +8,8 @@ Marschner-Lobb volume, host + 2 render ranks:
   - a second client watches: it receives frames, its commands that change the session are
     refused, `get` is answered; when the first leaves, it controls;
   - a client that stops reading does not stall the session: while it holds its connection
-    unread, the other client's commands still get their frames;
+    unread (a 4 KiB receive window), the other client's commands still get their frames, and
+    when it reads again it has been sent fewer frames than were rendered, the newest last;
   - SIGINT to mpiexec ends the session within 5 s: the host quits cleanly (its run summary is
     its last line) and no rank is left.
 """
@@ -38,7 +39,10 @@ def start(kdswap, out, extra=()):
 def main():
     args = arguments()
 
-    serve, port, token, lines = start(args.kdswap, args.out, ["--exit-when-idle"])
+    # Native bricks (32³): the slow-reader check below renders 120 frames, and resampling to
+    # 256³ on every rank is most of a session's start under the sanitizers.
+    serve, port, token, lines = start(args.kdswap, args.out,
+                                      ["--exit-when-idle", "--brick-res", "native"])
     a = Client(port, token)
     hello = a.next_json(lambda m: m.get("type") == "hello")
     check(hello["controls"], "the first client controls the session")
@@ -62,7 +66,9 @@ def main():
     encoded = image[:4] == b"\x89PNG" or image[:3] == b"\xff\xd8\xff"
     check(reply["ok"] and encoded, "after the bad messages a valid one still renders a frame")
 
-    b = Client(port, token)
+    # The watcher offers a 4 KiB receive window, so that its unread frames back up in the
+    # server's queue at once instead of in the loopback buffers.
+    b = Client(port, token, receive_buffer=4096)
     hello = b.next_json(lambda m: m.get("type") == "hello")
     check(not hello["controls"], "a second client watches")
     b.next_frame()
@@ -73,15 +79,35 @@ def main():
     b.send('{"id": 21, "cmd": "get"}')
     check(b.next_json(lambda m: "ok" in m)["ok"], "the watcher's get is answered")
 
-    # B stops reading; A keeps driving: A's frames keep coming.
-    shown = 0
+    # B stops reading; A keeps driving full frames at 384x384 (PNGs of 40-60 KB: 120 of them
+    # are far more than B's window and the server's socket buffer, which Linux lets grow to
+    # 4 MiB here, hold; 40 fitted): A's frames keep coming, and the server keeps only B's
+    # newest frame queued, dropping the ones B could not take.
+    a.send('{"id": 99, "cmd": "set", "scene": {"image": {"size": [384, 384]}}}')
+    a.next_json(lambda m: m.get("id") == 99)
+    frames = 120
+    shown, last = 0, None
     start_time = time.time()
-    for k in range(12):
+    for k in range(frames):
         a.send(json.dumps({"id": 100 + k, "cmd": "camera", "azimuth": 3}))
-        a.next_frame()
+        a.send(json.dumps({"id": 200 + k, "cmd": "render"}))
+        last, _ = a.next_frame(lambda h: not h.get("lod"))
         shown += 1
-    check(shown == 12, f"a client that stops reading does not stall the other "
-                       f"({shown} frames in {time.time() - start_time:.1f} s)")
+    check(shown == frames, f"a client that stops reading does not stall the other "
+                           f"({shown} frames in {time.time() - start_time:.1f} s)")
+    # B reads again: it receives the newest frame, and fewer frames than were rendered.
+    received, newest = 0, None
+    while True:
+        header, image = b.next_frame()
+        received += 1
+        if header["frame"] == last["frame"]:
+            newest = header
+            break
+    check(image[:4] == b"\x89PNG" and len(image) > 20000,
+          f"the slow client's last frame is a whole PNG ({len(image)} bytes)")
+    check(newest is not None and received < frames,
+          f"the slow client's queue dropped frames: it received {received} of the {frames} "
+          f"frames rendered while it did not read, the newest (frame {last['frame']}) last")
     a.close()
     hello = b.next_json(lambda m: m.get("type") == "hello")
     check(hello["controls"], "when the controller leaves, the watcher controls")
@@ -94,7 +120,7 @@ def main():
     check(code == 0, f"--exit-when-idle: the last client left, every rank exits 0 ({code})")
 
     # Ctrl-C: SIGINT to mpiexec.
-    serve, port, token, lines = start(args.kdswap, args.out)
+    serve, port, token, lines = start(args.kdswap, args.out, ["--brick-res", "native"])
     c = Client(port, token)
     c.next_frame()
     t = time.time()

@@ -14,9 +14,12 @@ Marschner-Lobb volume, host + 2 render ranks:
   - silhouettes, depth cue and an isosurface from the volume's panel each change the image;
   - when the page closes, --exit-when-idle ends every rank with exit code 0.
 
-Exit 77 (ctest: skipped) when selenium or chromium is not installed.
+Exit 77 (ctest: skipped) when selenium or chromium is not installed; with KDSWAP_REQUIRE_ALL=1
+(CI) that is a failure.
 """
+import base64
 import json
+import math
 import os
 import socket
 import subprocess
@@ -24,6 +27,12 @@ import sys
 import time
 import urllib.error
 import urllib.request
+
+here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(here, ".."))
+sys.path.insert(0, os.path.join(here, "..", "..", "scripts"))
+from kdswap_checks import arguments, check, finish, mpiexec, psnr, skip  # noqa: E402
+from websocket_client import serve_url  # noqa: E402
 
 try:
     from selenium import webdriver
@@ -33,14 +42,7 @@ try:
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
 except ImportError:
-    print("skipped: python3-selenium is not installed")
-    sys.exit(77)
-
-here = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(here, ".."))
-sys.path.insert(0, os.path.join(here, "..", "..", "scripts"))
-from kdswap_checks import arguments, check, finish, mpiexec, psnr  # noqa: E402
-from websocket_client import serve_url  # noqa: E402
+    skip("python3-selenium is not installed")
 
 VOLUME = ["--volume", "marschner-lobb:48", "--size", "256x256"]
 def status_of(url):
@@ -71,6 +73,38 @@ def frame_data(driver):
         "return c.toDataURL();")
 
 
+def orbit_matches(before, after, azimuth, elevation, tolerance=0.5):
+    """Whether camera `after` is `before` orbited by `azimuth` then `elevation` degrees about
+    its focal point, judged without kdswap's camera code: the angle the eye turned through, and
+    the side of the view it moved to (right for a positive azimuth, up for a positive
+    elevation)."""
+    def sub(a, b):
+        return [x - y for x, y in zip(a, b)]
+
+    def dot(a, b):
+        return sum(x * y for x, y in zip(a, b))
+
+    def cross(a, b):
+        return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+    def unit(a):
+        n = math.sqrt(dot(a, a))
+        return [x / n for x in a]
+
+    if sub(before["focal_point"], after["focal_point"]) != [0, 0, 0]:
+        return False
+    eye0 = unit(sub(before["position"], before["focal_point"]))
+    eye1 = unit(sub(after["position"], after["focal_point"]))
+    turned = math.degrees(math.acos(max(-1.0, min(1.0, dot(eye0, eye1)))))
+    want = math.degrees(math.acos(math.cos(math.radians(azimuth)) *
+                                  math.cos(math.radians(elevation))))
+    right = unit(cross([-x for x in eye0], before["view_up"]))
+    up = unit(cross(right, [-x for x in eye0]))
+    moved = sub(eye1, eye0)
+    return (abs(turned - want) <= tolerance and
+            (dot(moved, right) > 0) == (azimuth > 0) and (dot(moved, up) > 0) == (elevation > 0))
+
+
 def wait_full_frame(driver, after, timeout=60):
     """Waits for a full-quality frame newer than count `after`; returns the new count."""
     WebDriverWait(driver, timeout).until(
@@ -83,8 +117,7 @@ def wait_full_frame(driver, after, timeout=60):
 def main():
     args = arguments()
     if not (os.path.exists("/usr/bin/chromium") and os.path.exists("/usr/bin/chromedriver")):
-        print("skipped: chromium or chromium-driver is not installed")
-        sys.exit(77)
+        skip("chromium or chromium-driver is not installed")
     serve = subprocess.Popen(
         mpiexec(3) + [args.kdswap, "serve", "--port", "0", "--exit-when-idle", "--quiet"] + VOLUME
         + ["--out", os.path.join(args.out, "x.png")],
@@ -109,7 +142,8 @@ def main():
         count = wait_full_frame(driver, 0)
         check(count >= 1, "the page shows a first frame")
         first = frame_data(driver)
-        camera = driver.execute_script("return window.kdswap.state.camera.position")
+        camera0 = driver.execute_script("return window.kdswap.state.camera")
+        camera = camera0["position"]
 
         view = driver.find_element(By.ID, "frame")
         ActionChains(driver).move_to_element(view).click_and_hold().move_by_offset(40, 0) \
@@ -119,6 +153,16 @@ def main():
         count = wait_full_frame(driver, count)
         dragged = frame_data(driver)
         check(dragged != first, "a drag changes the camera and a different image arrives")
+        drag_camera = driver.execute_script("return window.kdswap.state.camera")
+        with open(os.path.join(args.out, "dragged.png"), "wb") as f:
+            f.write(base64.b64decode(dragged.split(",", 1)[1]))
+        # The page's rule: a drag of (dx, dy) pixels orbits by azimuth -0.4 dx and elevation
+        # +0.4 dy degrees about the focal point; this one, (80, 15), by -32 and +6: the eye
+        # turns by acos(cos 32° cos 6°) = 32.5° and moves against the view's right (a negative
+        # azimuth, vtkCamera's sense) and towards its up.
+        check(orbit_matches(camera0, drag_camera, -32.0, 6.0),
+              f"the drag orbits the camera as the page's rule says: from {camera0} to "
+              f"{drag_camera}")
 
         canvas = driver.find_element(By.CSS_SELECTOR, "canvas.tf")
         # The last opacity point (the ramp's top, 6 px inside the canvas's right edge, 4 px
@@ -211,6 +255,20 @@ def main():
     check(render.returncode == 0, "the batch render of the saved parameters runs")
     value = psnr(args.kdswap, path, batch)
     check(value >= 50.0, f"the saved PNG equals the batch render: {value} dB >= 50")
+
+    # The picture after the drag is the frame of the camera the page reports (default table).
+    batch = os.path.join(args.out, "batch_drag.png")
+    render = subprocess.run(
+        mpiexec(3) + [args.kdswap, "render"] + VOLUME
+        + ["--camera-position", vec(drag_camera["position"]),
+           "--camera-focal-point", vec(drag_camera["focal_point"]),
+           "--camera-view-up", vec(drag_camera["view_up"]),
+           "--view-angle", repr(drag_camera["view_angle"]), "--quiet", "--out", batch],
+        capture_output=True, text=True, timeout=120)
+    check(render.returncode == 0, "the batch render of the dragged camera runs")
+    value = psnr(args.kdswap, os.path.join(args.out, "dragged.png"), batch)
+    check(value >= 50.0, f"the picture after the drag equals a batch render at the camera the "
+                         f"page reports: {value} dB >= 50")
 
     try:
         code = serve.wait(timeout=60)

@@ -140,9 +140,10 @@ def main():
         first = session.wait_for(r"frame 0 ")
         found = subprocess.run(["xdotool", "search", "--sync", "--name", "kdswap"], env=xenv,
                                capture_output=True, text=True, timeout=60).stdout.split()
-        check(first >= 0 and bool(found), "the window opens and shows a first frame")
-        if first < 0 or not found:
-            return
+        if not check(first >= 0 and bool(found), "the window opens and shows a first frame"):
+            # Nothing else can be checked; the failure must still fail the test (finish()).
+            raise SystemExit("test_window: FAIL: no window or no first frame\n" +
+                             "\n".join(session.lines[-30:]))
         window = found[0]
         time.sleep(0.5)
         shot0 = os.path.join(args.out, "shot0.png")
