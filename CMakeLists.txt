@@ -22,6 +22,9 @@ if(KDSWAP_FUZZ)
 endif()
 
 find_package(MPI REQUIRED COMPONENTS CXX)
+# kdswap calls MPI's C interface only: without Open MPI's deprecated C++ bindings, <mpi.h> costs
+# 0.06 s a compile instead of 1.7 s under the sanitizers (13 headers and sources include it).
+add_compile_definitions(OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 find_package(glm REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -58,6 +61,13 @@ if(KDSWAP_SANITIZE)
     if(KDSWAP_SANITIZE MATCHES "undefined")
         # Undefined behaviour stops the run (a finding), rather than printing and going on.
         target_compile_options(kdswap_warnings INTERFACE -fno-sanitize-recover=undefined)
+    endif()
+    if(NOT KDSWAP_FUZZ)
+        # -O1 and line tables only (-g1: every report still names file and line): UBSan's
+        # checks at -O2 with full debug information made this build 3x the Release build's
+        # time (the Boost.Beast server alone 167 s a compile against 71 s so), for no check
+        # more; ASan's own advice is -O1 or higher.
+        target_compile_options(kdswap_warnings INTERFACE -O1 -g1)
     endif()
 endif()
 
@@ -142,8 +152,11 @@ if(KDSWAP_WITH_ICET)
     target_include_directories(kdswap_icet SYSTEM PRIVATE ${ICET_INCLUDE_DIR})
     target_link_libraries(kdswap_icet PUBLIC kdswap_compositor MPI::MPI_CXX
                           PRIVATE kdswap_warnings ${ICET_MPI_LIBRARY} ${ICET_CORE_LIBRARY})
-    target_compile_definitions(kdswap_icet PUBLIC KDSWAP_WITH_ICET=1)
     target_link_libraries(kdswap_host PUBLIC kdswap_icet)
+    # Only the benchmark's source asks whether IceT is there: the define is its alone, so that
+    # switching IceT on or off rebuilds that one file, not every file of the host and the tests.
+    set_source_files_properties(host/bench_composite.cpp PROPERTIES
+                                COMPILE_DEFINITIONS KDSWAP_WITH_ICET=1)
 endif()
 
 # The program (not in the fuzz build, whose host library has no viewer).

@@ -5,6 +5,8 @@
 #   --werror                       warnings as errors (CI)
 #   --with-icet                    also install ParaView's IceT (paraview-dev, paraview) and
 #                                  build the IceT comparison (-DKDSWAP_WITH_ICET=ON)
+#   --tests all|release|sanitize   which tests build/ registers (default all; tests/CMakeLists.txt)
+#   --packages-only                install the packages and stop (scripts/test.sh builds itself)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -32,13 +34,18 @@ packages=(
     mricron-data                        # ch2 MRI and atlases (demo, golden tests)
 )
 
-cmake_flags=(-DCMAKE_BUILD_TYPE=Release -DKDSWAP_SANITIZE= -DKDSWAP_WERROR=OFF -DKDSWAP_WITH_ICET=OFF)
+cmake_flags=(-DCMAKE_BUILD_TYPE=Release -DKDSWAP_SANITIZE= -DKDSWAP_WERROR=OFF -DKDSWAP_WITH_ICET=OFF
+             -DKDSWAP_TESTS=all)
+packages_only=0
 while [ $# -gt 0 ]; do
     case "$1" in
         --sanitize) cmake_flags+=("-DKDSWAP_SANITIZE=$2" -DCMAKE_BUILD_TYPE=RelWithDebInfo); shift 2 ;;
         --werror) cmake_flags+=(-DKDSWAP_WERROR=ON); shift ;;
         --with-icet) cmake_flags+=(-DKDSWAP_WITH_ICET=ON); packages+=(paraview-dev paraview); shift ;;
-        *) echo "setup.sh: unknown option '$1'; expected --sanitize LIST, --werror or --with-icet" >&2; exit 2 ;;
+        --tests) cmake_flags+=("-DKDSWAP_TESTS=$2"); shift 2 ;;
+        --packages-only) packages_only=1; shift ;;
+        *) echo "setup.sh: unknown option '$1'; expected --sanitize LIST, --werror, --with-icet," \
+                "--tests SET or --packages-only" >&2; exit 2 ;;
     esac
 done
 
@@ -54,6 +61,7 @@ if [ ${#missing[@]} -gt 0 ]; then
     $SUDO apt-get update -qq
     $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
+[ "$packages_only" = 1 ] && exit 0
 
 cmake -S . -B build "${cmake_flags[@]}" >/dev/null
 # The build's own status decides (a failed compile must not leave old binaries to test); the

@@ -2,8 +2,8 @@
 // Frame every rank holds with IceT's ordered blend (binary swap or radix-k), in the same
 // process run and on the same communicator as kdswap's own strategies, and reports IceT's
 // frame times, its own per-phase timers and its bytes sent. Built only with
-// -DKDSWAP_WITH_ICET=ON (Debian's paraview-dev: IceT 2.2 inside ParaView 5.11); the target
-// kdswap_icet defines KDSWAP_WITH_ICET=1 for whoever links it. No IceT type appears here.
+// -DKDSWAP_WITH_ICET=ON (Debian's paraview-dev: IceT 2.2 inside ParaView 5.11), which defines
+// KDSWAP_WITH_ICET=1 for host/bench_composite.cpp, its one user. No IceT type appears here.
 #pragma once
 
 #include <mpi.h>

@@ -3,15 +3,11 @@
 # ctest -L fuzz runs each target over its seed corpus (tests/fuzz/corpus/<target>) and then
 # fuzzes it for KDSWAP_FUZZ_SECONDS; new inputs go to the build folder, never the sources.
 set(KDSWAP_FUZZ_SECONDS 5 CACHE STRING "Seconds each ctest fuzz entry fuzzes after its corpus")
-set(KDSWAP_FUZZ_TARGETS nifti nifti_gz nrrd vtk vti tiff hdf5 raw scene transfer_function frame_message control)
+include(${CMAKE_CURRENT_SOURCE_DIR}/targets.cmake)
 add_custom_target(fuzz_all)
 foreach(target ${KDSWAP_FUZZ_TARGETS})
     add_executable(fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${target}.cpp)
-    if(target STREQUAL "scene" OR target STREQUAL "control")
-        target_link_libraries(fuzz_${target} PRIVATE kdswap_host kdswap_warnings)
-    else()
-        target_link_libraries(fuzz_${target} PRIVATE kdswap_core kdswap_warnings ZLIB::ZLIB)
-    endif()
+    kdswap_link_fuzz_target(fuzz_${target} ${target})
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
     add_dependencies(fuzz_all fuzz_${target})
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${target})
@@ -29,10 +25,7 @@ foreach(target ${KDSWAP_FUZZ_TARGETS})
                      ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
     set_tests_properties(fuzz_${target} PROPERTIES LABELS fuzz TIMEOUT 120)
     if(target STREQUAL "hdf5")
-        # The library's allocations as glibc answers them (a size beyond memory returns null,
-        # which libhdf5 handles) and its leak on a corrupt layout suppressed (lsan.supp).
-        set_tests_properties(fuzz_${target} PROPERTIES ENVIRONMENT
-            "ASAN_OPTIONS=allocator_may_return_null=1;LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitizers/lsan.supp:print_suppressions=0")
+        set_tests_properties(fuzz_${target} PROPERTIES ENVIRONMENT "${KDSWAP_FUZZ_HDF5_ENVIRONMENT}")
     endif()
 endforeach()
 
