@@ -25,29 +25,60 @@ EmptySpaceGrid::EmptySpaceGrid(const ResampledBrick& brick) {
     const auto firstCell = [](int p) {
         return p <= 1 ? 0 : (p - 1 + kCell - 1) / kCell - 1;  // ⌈(p − 1)/kCell⌉ − 1, ≥ 0
     };
-    std::vector<int> c0[3], c1[3];
-    for (int a = 0; a < 3; ++a)
-        for (int p = 0; p < d[a]; ++p) {
-            c0[a].push_back(std::max(firstCell(p), 0));
-            c1[a].push_back(std::min((p + 1) / kCell, cells_[a] - 1));
-        }
+    // Membership is a product of one condition an axis, whose bounds on c grow with p, so cell
+    // c's texels along axis a are one run [first[a][c], last[a][c]]. The ranges are then taken one
+    // axis at a time (min and max are exact, so in any order): each texel read once a row for
+    // the ≤ 2 cells of x it counts for, rather than once for each of up to 8 cells.
+    std::vector<int> first[3], last[3];
+    for (int a = 0; a < 3; ++a) {
+        first[a].assign(static_cast<std::size_t>(cells_[a]), d[a]);
+        last[a].assign(static_cast<std::size_t>(cells_[a]), -1);
+        for (int p = 0; p < d[a]; ++p)
+            for (int c = std::max(firstCell(p), 0); c <= std::min((p + 1) / kCell, cells_[a] - 1);
+                 ++c) {
+                first[a][c] = std::min(first[a][c], p);
+                last[a][c] = std::max(last[a][c], p);
+            }
+    }
+    const glm::ivec3 n = cells_;
+    const glm::vec2 none(inf, -inf);
+    const auto widen = [](glm::vec2& r, glm::vec2 v) {
+        r.x = std::min(r.x, v.x);
+        r.y = std::max(r.y, v.y);
+    };
+    // Along x: (z, y, cx).
+    std::vector<glm::vec2> alongX(static_cast<std::size_t>(d.z) * d.y * n.x, none);
     for (int z = 0; z < d.z; ++z)
         for (int y = 0; y < d.y; ++y) {
-            const float* row = brick.values.data() + (static_cast<std::size_t>(z) * d.y + y) * d.x;
-            for (int x = 0; x < d.x; ++x) {
-                const float v = row[x];
-                if (!std::isfinite(v)) continue;
-                for (int cz = c0[2][z]; cz <= c1[2][z]; ++cz)
-                    for (int cy = c0[1][y]; cy <= c1[1][y]; ++cy)
-                        for (int cx = c0[0][x]; cx <= c1[0][x]; ++cx) {
-                            glm::vec2& r =
-                                ranges_[(static_cast<std::size_t>(cz) * cells_.y + cy) * cells_.x +
-                                        cx];
-                            r.x = std::min(r.x, v);
-                            r.y = std::max(r.y, v);
-                        }
+            const std::size_t row = static_cast<std::size_t>(z) * d.y + y;
+            const float* values = brick.values.data() + row * d.x;
+            glm::vec2* out = alongX.data() + row * n.x;
+            for (int cx = 0; cx < n.x; ++cx) {
+                glm::vec2 r = none;
+                for (int x = first[0][cx]; x <= last[0][cx]; ++x)
+                    if (std::isfinite(values[x])) widen(r, glm::vec2(values[x]));
+                out[cx] = r;
             }
         }
+    // Along y: (z, cy, cx).
+    std::vector<glm::vec2> alongY(static_cast<std::size_t>(d.z) * n.y * n.x, none);
+    for (int z = 0; z < d.z; ++z)
+        for (int cy = 0; cy < n.y; ++cy) {
+            glm::vec2* out = alongY.data() + (static_cast<std::size_t>(z) * n.y + cy) * n.x;
+            for (int y = first[1][cy]; y <= last[1][cy]; ++y) {
+                const glm::vec2* in = alongX.data() + (static_cast<std::size_t>(z) * d.y + y) * n.x;
+                for (int cx = 0; cx < n.x; ++cx) widen(out[cx], in[cx]);
+            }
+        }
+    // Along z: the cells.
+    for (int cz = 0; cz < n.z; ++cz)
+        for (int z = first[2][cz]; z <= last[2][cz]; ++z)
+            for (int cy = 0; cy < n.y; ++cy) {
+                glm::vec2* out = ranges_.data() + (static_cast<std::size_t>(cz) * n.y + cy) * n.x;
+                const glm::vec2* in =
+                    alongY.data() + (static_cast<std::size_t>(z) * n.y + cy) * n.x;
+                for (int cx = 0; cx < n.x; ++cx) widen(out[cx], in[cx]);
+            }
 }
 
 std::vector<std::uint8_t> EmptySpaceGrid::occupancy(const TransferFunction& tf, double widen,
