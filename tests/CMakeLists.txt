@@ -163,6 +163,12 @@ if(KDSWAP_SANITIZE_TESTS)
     # stalled only if no other test takes the cores meanwhile.
     set_tests_properties(host_faults PROPERTIES RUN_SERIAL TRUE)
     kdswap_unit_test(host_control test_host "Control*" "control;mpi")
+    # A fresh clone has no ctest cost data, and ctest would start the tests in the order above,
+    # the two longest side by side and bad input after them alone. Their costs (seconds in a
+    # CI run) start the longest first, so that the two lanes end together.
+    set_tests_properties(host_golden PROPERTIES COST 280)
+    set_tests_properties(host_golden_fusion PROPERTIES COST 260)
+    set_tests_properties(host_badinput PROPERTIES COST 200)
     # The viewer's WebSocket protocol, spoken by hand (no browser): the server that faces the
     # network, under the sanitizers where this build has them.
     kdswap_python_test(web_protocol web ${CMAKE_CURRENT_SOURCE_DIR}/web/test_protocol.py
