@@ -138,8 +138,14 @@ def main():
     try:
         session = Session(args.kdswap, display, os.path.join(args.out, "window.png"))
         first = session.wait_for(r"frame 0 ")
-        found = subprocess.run(["xdotool", "search", "--sync", "--name", "kdswap"], env=xenv,
-                               capture_output=True, text=True, timeout=60).stdout.split()
+        found = []
+        if first >= 0:
+            try:
+                found = subprocess.run(["xdotool", "search", "--sync", "--name", "kdswap"],
+                                       env=xenv, capture_output=True, text=True,
+                                       timeout=60).stdout.split()
+            except subprocess.TimeoutExpired:
+                pass  # no window: the check below fails
         if not check(first >= 0 and bool(found), "the window opens and shows a first frame"):
             # Nothing else can be checked; the failure must still fail the test (finish()).
             raise SystemExit("test_window: FAIL: no window or no first frame\n" +
