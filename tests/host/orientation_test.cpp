@@ -44,8 +44,9 @@ glm::dvec2 pixelOf(double sx, double sy) {
     return {(sx + 1.0) / 2.0 * kSize - 0.5, (1.0 - sy) / 2.0 * kSize - 0.5};
 }
 
-TEST(GoldenOrientation, PngPixelsFollowTheHandProjectionAndTheOrbitTurnsRightHanded) {
-    const std::string dir = freshDir("orientation");
+// The blob at kBlob in a 33³ volume over [−1, 1]³ (dir/blob.nii) and a white transfer function
+// opaque above 0.5 (dir/white.json).
+void writeBlob(const std::string& dir) {
     VolumeInfo info;
     info.dims = glm::ivec3(33);
     info.origin = glm::dvec3(-1.0);
@@ -62,6 +63,11 @@ TEST(GoldenOrientation, PngPixelsFollowTheHandProjectionAndTheOrbitTurnsRightHan
     writeText(
         dir + "/white.json",
         R"([{"RGBPoints": [0, 1, 1, 1, 1, 1, 1, 1], "Points": [0.1, 0, 0.5, 0, 0.5, 1, 0.5, 0]}])");
+}
+
+TEST(GoldenOrientation, PngPixelsFollowTheHandProjectionAndTheOrbitTurnsRightHanded) {
+    const std::string dir = freshDir("orientation");
+    writeBlob(dir);
     const RunResult r =
         runKdswap(2,
                   "render --volume " + dir + "/blob.nii --tf " + dir +
@@ -91,22 +97,7 @@ TEST(GoldenOrientation, PngPixelsFollowTheHandProjectionAndTheOrbitTurnsRightHan
 // the bound is 1.5. After a +90° azimuth (the eye at +x) its screen x is −z at depth 5 − x.
 TEST(GoldenOrientation, PerspectiveOnANonSquareImageFollowsTheHandProjection) {
     const std::string dir = freshDir("orientation_perspective");
-    VolumeInfo info;
-    info.dims = glm::ivec3(33);
-    info.origin = glm::dvec3(-1.0);
-    info.spacing = glm::dvec3(2.0 / 32);
-    VolumeRegion data;
-    data.box = info.indexBox();
-    for (int z = 0; z < 33; ++z)
-        for (int y = 0; y < 33; ++y)
-            for (int x = 0; x < 33; ++x) {
-                const glm::dvec3 d = info.worldFromIndex({x, y, z}) - kBlob;
-                data.values.push_back(static_cast<float>(std::exp(-glm::dot(d, d) / (2 * 0.01))));
-            }
-    writeNifti(dir + "/blob.nii", info, data);
-    writeText(
-        dir + "/white.json",
-        R"([{"RGBPoints": [0, 1, 1, 1, 1, 1, 1, 1], "Points": [0.1, 0, 0.5, 0, 0.5, 1, 0.5, 0]}])");
+    writeBlob(dir);
     constexpr int kWidth = 96, kHeight = 64;
     const RunResult r =
         runKdswap(3,
