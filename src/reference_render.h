@@ -54,7 +54,7 @@ Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
                       const ScalarField& field, const Box3d& worldBox,
                       const GradientOpacity* gradientOpacity = nullptr);
 
-// The reference's per-point styles, for the fused reference (src/reference_fusion.h): the
+// The reference's per-point styles, for the fused reference (renderReferenceFused, below): the
 // shaded and silhouetted colour of straight colour c with field gradient g (world units; no
 // normal at or below epsilon), seen along −view; and depth cueing at view depth t.
 glm::dvec3 referenceStyled(const VolumeStyle& style, const glm::dvec3& c, const glm::dvec3& g,

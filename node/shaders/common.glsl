@@ -58,7 +58,7 @@ uniform float preCurve;       // a second difference above this may hide such a 
 uniform float depthThreshold;
 
 // Gradients and styles.
-uniform sampler3D gradientField;  // node/gradient_field.h: xyz = gradient/gradientScale
+uniform sampler3D gradientField;  // node/gradient_texture.h: xyz = gradient/gradientScale
 uniform float gradientScale;
 uniform float gradientEpsilon;
 uniform vec3 lightDir;        // towards the light, world (a world light)
@@ -218,7 +218,7 @@ void depthCued(float t, vec3 nearC, vec3 farC, vec3 params, inout vec3 colour, i
 
 #if NEEDS_GRADIENT || CAPPING
 // Central differences one texel either way along each axis of the brick's texture, in data
-// units per world unit: one fetch of the gradient field (node/gradient_field.h), whose
+// units per world unit: one fetch of the gradient field (node/gradient_texture.h), whose
 // trilinear filter gives exactly that; near a non-finite value (w < 1), no gradient.
 vec3 gradientAt(vec3 q) {
 #if COUNT_SAMPLES
