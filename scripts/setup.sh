@@ -5,7 +5,6 @@
 #   --werror                       warnings as errors (CI)
 #   --with-icet                    also install ParaView's IceT (paraview-dev, paraview) and
 #                                  build the IceT comparison (-DKDSWAP_WITH_ICET=ON)
-#   --tests all|release|sanitize   which tests build/ registers (default all; tests/CMakeLists.txt)
 #   --packages-only                install the packages and stop (scripts/test.sh builds itself)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,10 +41,9 @@ while [ $# -gt 0 ]; do
         --sanitize) cmake_flags+=("-DKDSWAP_SANITIZE=$2" -DCMAKE_BUILD_TYPE=RelWithDebInfo); shift 2 ;;
         --werror) cmake_flags+=(-DKDSWAP_WERROR=ON); shift ;;
         --with-icet) cmake_flags+=(-DKDSWAP_WITH_ICET=ON); packages+=(paraview-dev paraview); shift ;;
-        --tests) cmake_flags+=("-DKDSWAP_TESTS=$2"); shift 2 ;;
         --packages-only) packages_only=1; shift ;;
         *) echo "setup.sh: unknown option '$1'; expected --sanitize LIST, --werror, --with-icet," \
-                "--tests SET or --packages-only" >&2; exit 2 ;;
+                "or --packages-only" >&2; exit 2 ;;
     esac
 done
 
