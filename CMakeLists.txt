@@ -81,8 +81,8 @@ find_package(TIFF REQUIRED)
 # hyperslab through it).
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
 target_include_directories(kdswap_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(kdswap_core PUBLIC glm::glm PRIVATE kdswap_warnings OpenEXR::OpenEXR
-                      PNG::PNG ZLIB::ZLIB kdswap_nifti nlohmann_json::nlohmann_json
+target_link_libraries(kdswap_core PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE kdswap_warnings OpenEXR::OpenEXR
+                      PNG::PNG ZLIB::ZLIB kdswap_nifti
                       PkgConfig::TURBOJPEG PkgConfig::LZ4 TIFF::TIFF PkgConfig::HDF5)
 
 # Compositor: serial reference and binary swap, MPI behind a thin communicator seam. No GL.

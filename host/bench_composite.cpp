@@ -35,9 +35,9 @@
 #include "compositor/gather.h"
 #include "compositor/pixel_kernels.h"
 #include "compositor/strategies.h"
-#include "host/parse_helpers.h"
 #include "src/kd_tree.h"
 #include "src/log.h"
+#include "src/parse.h"
 #include "src/statistics.h"
 #ifdef KDSWAP_WITH_ICET
 #include "compositor/icet/icet_compositor.h"

@@ -4,9 +4,9 @@
 #include <cctype>
 #include <cmath>
 
-#include "host/parse_helpers.h"
 #include "src/json_document.h"
 #include "src/log.h"
+#include "src/parse.h"
 #include "src/render_style.h"
 
 namespace kdswap::host {

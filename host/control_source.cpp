@@ -2,10 +2,11 @@
 #include "host/control_source.h"
 
 #include "host/batch_source.h"
-#include "host/parse_helpers.h"
 #include "host/scene_writer.h"
 #include "host/style_options.h"
 #include "src/log.h"
+#include "src/parse.h"
+#include "src/volume_parameters.h"
 
 namespace kdswap::host {
 namespace {
@@ -26,27 +27,6 @@ Json presetJson(const TransferFunctionSpec& spec) {
               {"RGBPoints", rgb}};
     if (!points.empty()) j["Points"] = points;
     return j;
-}
-
-// A volume's style as the page's controls show it: the names, whether each style is on, the
-// gradient-opacity preset (or "custom" for a table; false when off) and the isosurfaces.
-Json styleState(const VolumeOptions& v) {
-    const VolumeStyle& st = v.style;
-    Json isos = Json::array();
-    for (int k = 0; k < st.isoCount; ++k) {
-        const glm::vec4 c = st.iso[k].rgba;
-        isos.push_back({{"value", st.iso[k].value}, {"color", {c.r, c.g, c.b, c.a}}});
-    }
-    Json go = false;
-    if (st.gradientOpacity)
-        go = v.gradientOpacity == "ramp" || v.gradientOpacity == "step" ? v.gradientOpacity
-                                                                        : "custom";
-    return {{"shading", shadingName(st.shading)},
-            {"projection", projectionName(st.projection)},
-            {"silhouettes", st.silhouettes.enabled},
-            {"depth_cue", st.depthCue.enabled},
-            {"gradient_opacity", go},
-            {"isosurfaces", isos}};
 }
 
 // What a running session cannot change per volume: whether it is a label map, and whether the
@@ -79,7 +59,7 @@ Json sessionState(const Session& session) {
         Json volume = {{"path", v.volume},         {"label", v.label},
                        {"visible", v.visible},     {"time", v.time},
                        {"steps", hv.steps},        {"range", Json::array({d.min, d.max})},
-                       {"histogram", d.histogram}, {"style", styleState(v)}};
+                       {"histogram", d.histogram}, {"style", viewerStyleState(v)}};
         if (!v.label) volume["transfer_function"] = presetJson(hv.tfSpec);
         list.push_back(volume);
     }

@@ -14,12 +14,13 @@
 #include <utility>
 #include <vector>
 
-#include "host/parse_helpers.h"
 #include "host/style_options.h"
 #include "host/volume_flags.h"
 #include "src/json_document.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
+#include "src/parse.h"
+#include "src/volume_parameters.h"
 
 namespace kdswap::host {
 namespace {
@@ -50,19 +51,6 @@ bool parseEndian(const std::string& text, const std::string& what) {
 std::string folderOf(const std::string& path) {
     const auto slash = path.find_last_of('/');
     return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-}
-
-// Scene paths are relative to the scene file; generator specs and absolute paths stay. An HDF5
-// name's file part is relative, its dataset path not.
-std::string sceneRelative(const std::string& sceneFolder, const std::string& path) {
-    Hdf5Name hdf5;
-    if (parseHdf5Name(path, &hdf5) && !hdf5.dataset.empty() && !hdf5.file.empty() &&
-        hdf5.file[0] != '/')
-        return fmt(sceneFolder, "/", hdf5.file, ":", hdf5.dataset);
-    if (path.empty() || path[0] == '/' || path.find(':') != std::string::npos || path == "sphere" ||
-        path == "marschner-lobb")
-        return path;
-    return sceneFolder + "/" + path;
 }
 
 // A 4×4 matrix written as four rows of four numbers (row-major, as printed).
@@ -114,9 +102,11 @@ RawLayout sceneRaw(const Json& r, const std::string& rw) {
 // "volumes".
 void applySceneVolume(const Json& v, const std::string& what, const std::string& folder,
                       VolumeOptions& o) {
-    checkKeys(v, what,
-              {"path", "raw", "brick_res", "style", "transform", "transfer_function", "visible",
-               "label", "weight_by", "series", "time", "temporal"});
+    // The table's fields (the style, visibility, the label map, the weight, the time step,
+    // temporal enhancement), then what the volume is.
+    applyVolumeParametersJson(
+        v, what, folder, {"path", "raw", "brick_res", "transform", "transfer_function", "series"},
+        o);
     if (v.contains("series")) {
         const Json& list = v["series"];
         if (!list.is_array() || list.empty())
@@ -126,75 +116,11 @@ void applySceneVolume(const Json& v, const std::string& what, const std::string&
             o.series.push_back(sceneRelative(folder, string(f, what + ".series")));
         if (!v.contains("path")) o.volume = o.series.front();
     }
-    if (v.contains("time")) {
-        o.time = integer(v["time"], what + ".time");
-        if (o.time < 0) throw Error(fmt(what, ".time ", o.time, ": expected a step from 0"));
-    }
-    if (v.contains("temporal")) {
-        const Json& t = v["temporal"];
-        const std::string w = what + ".temporal";
-        if (t.is_boolean()) {
-            o.temporal = t.get<bool>();
-        } else {
-            if (!t.is_object()) throw Error(fmt(w, ": expected true, false or an object"));
-            checkKeys(t, w, {"color", "band", "opacity", "rate_max"});
-            o.temporal = true;
-            if (t.contains("color")) {
-                const auto c = numbers(t["color"], w + ".color", 3, "[r, g, b] in [0, 1]");
-                for (int k = 0; k < 3; ++k)
-                    if (!(c[k] >= 0 && c[k] <= 1))
-                        throw Error(fmt(w, ".color: expected [r, g, b] in [0, 1]"));
-                o.temporalColour = glm::vec3(c[0], c[1], c[2]);
-            }
-            if (t.contains("band")) {
-                const auto b = numbers(t["band"], w + ".band", 2, "[lo, hi]");
-                if (!(b[0] >= 0 && b[0] < b[1]))
-                    throw Error(fmt(w, ".band: expected [lo, hi] with 0 <= lo < hi"));
-                o.temporalBand = glm::dvec2(b[0], b[1]);
-            }
-            if (t.contains("opacity"))
-                o.temporalOpacity = sceneRelative(folder, string(t["opacity"], w + ".opacity"));
-            if (t.contains("rate_max")) {
-                o.temporalRateMax = number(t["rate_max"], w + ".rate_max");
-                if (!(o.temporalRateMax > 0))
-                    throw Error(fmt(w, ".rate_max: expected a positive rate"));
-            }
-        }
-    }
-    if (v.contains("style")) applySceneStyle(v["style"], what + ".style", folder, o);
     if (v.contains("path")) o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
     if (v.contains("transform")) o.transform = matrix4(v["transform"], what + ".transform");
     if (v.contains("raw")) o.raw = sceneRaw(v["raw"], what + ".raw");
     if (v.contains("transfer_function"))
         applySceneTransferFunction(v["transfer_function"], what + ".transfer_function", folder, o);
-    if (v.contains("visible")) o.visible = boolean(v["visible"], what + ".visible");
-    if (v.contains("label")) {
-        const Json& l = v["label"];
-        const std::string w = what + ".label";
-        if (l.is_boolean()) {
-            o.label = l.get<bool>();
-        } else {
-            if (!l.is_object()) throw Error(fmt(w, ": expected true, false or an object"));
-            checkKeys(l, w, {"table", "hide", "opacity"});
-            o.label = true;
-            if (l.contains("table"))
-                o.labelTable = sceneRelative(folder, string(l["table"], w + ".table"));
-            if (l.contains("hide")) {
-                if (!l["hide"].is_array()) throw Error(fmt(w, ".hide: expected a list of labels"));
-                for (const Json& h : l["hide"]) o.labelHide.push_back(integer(h, w + ".hide"));
-            }
-            if (l.contains("opacity")) o.labelOpacity = number(l["opacity"], w + ".opacity");
-        }
-    }
-    if (v.contains("weight_by")) {
-        const Json& wb = v["weight_by"];
-        const std::string w = what + ".weight_by";
-        checkKeys(wb, w, {"volume", "map"});
-        if (!wb.contains("volume") || !wb.contains("map"))
-            throw Error(fmt(w, ": expected {\"volume\": N (1-based), \"map\": FILE}"));
-        o.weightBy = integer(wb["volume"], w + ".volume") - 1;
-        o.weightFile = sceneRelative(folder, string(wb["map"], w + ".map"));
-    }
 }
 
 }  // namespace
@@ -743,7 +669,6 @@ Command parseCommandLine(int argc, char** argv) {
         volumeApp.add_option("--volume", path)->required();
         const RawFlags raw(&volumeApp);
         const VolumeFlags flags(&volumeApp);
-        const StyleFlags style(&volumeApp);
         std::vector<std::string> volumeWords(segments[k].rbegin(), segments[k].rend());
         try {
             volumeApp.parse(volumeWords);
@@ -751,11 +676,7 @@ Command parseCommandLine(int argc, char** argv) {
             throw Error(fmt(what, e.what(), " (see kdswap render --help)"));
         }
         if (o.moreVolumes.size() < k) o.moreVolumes.resize(k);
-        RenderOptions styled;
-        static_cast<VolumeOptions&>(styled) = o.moreVolumes[k - 1];
-        style.apply(&volumeApp, styled);
         VolumeOptions& v = o.moreVolumes[k - 1];
-        v = static_cast<const VolumeOptions&>(styled);
         v.volume = path;
         v.series.clear();
         if (raw.apply(&volumeApp, layout)) v.raw = layout;

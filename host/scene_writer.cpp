@@ -4,12 +4,12 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 
 #include "src/log.h"
 #include "src/render_style.h"
 #include "src/volume.h"
+#include "src/volume_parameters.h"
 
 namespace kdswap::host {
 namespace {
@@ -19,70 +19,11 @@ using Json = nlohmann::json;
 Json vec3(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
 Json vec3(const glm::vec3& v) { return Json::array({v.x, v.y, v.z}); }
 
-// Paths absolute, so that the scene loads from any folder; generator specs as they are.
-std::string absolute(const std::string& path) {
-    if (path.empty() || path[0] == '/' || path.find(':') != std::string::npos || path == "sphere" ||
-        path == "marschner-lobb")
-        return path;
-    return std::filesystem::absolute(path).lexically_normal().string();
-}
-
-// A file path, a preset name, or an inline JSON object: what the options hold.
-Json fileOrInline(const std::string& file, const std::string& inlineJson) {
-    if (!file.empty()) {
-        const bool preset =
-            file.find('/') == std::string::npos && file.find('.') == std::string::npos;
-        return preset ? file : absolute(file);
-    }
-    return Json::parse(inlineJson);
-}
-
-Json styleJson(const VolumeOptions& v) {
-    const VolumeStyle& st = v.style;
-    const Lighting& l = st.lighting;
-    Json s = {{"projection", projectionName(st.projection)},
-              {"shading", shadingName(st.shading)},
-              {"lighting",
-               {{"ambient", l.ambient},
-                {"diffuse", l.diffuse},
-                {"specular", l.specular},
-                {"shininess", l.shininess},
-                {"light", l.headlight ? Json("headlight") : vec3(l.direction)}}},
-              {"gooch",
-               {{"cool", vec3(st.gooch.cool)},
-                {"warm", vec3(st.gooch.warm)},
-                {"alpha", st.gooch.alpha},
-                {"beta", st.gooch.beta}}}};
-    const Silhouettes& sil = st.silhouettes;
-    Json silhouettes = {{"enabled", sil.enabled},
-                        {"color", vec3(sil.colour)},
-                        {"threshold", sil.threshold},
-                        {"sharpness", sil.sharpness}};
-    if (sil.gradient > 0.0f) silhouettes["gradient"] = sil.gradient;
-    s["silhouettes"] = silhouettes;
-    if (st.gradientOpacity)
-        s["gradient_opacity"] = fileOrInline(v.gradientOpacity, v.gradientOpacityJson);
-    const DepthCue& cue = st.depthCue;
-    Json depthCue = {{"enabled", cue.enabled},
-                     {"near_color", vec3(cue.nearColour)},
-                     {"far_color", vec3(cue.farColour)},
-                     {"strength", cue.strength}};
-    if (v.depthCueRangeGiven) depthCue["range"] = Json::array({cue.near, cue.far});
-    s["depth_cue"] = depthCue;
-    Json isos = Json::array();
-    for (int i = 0; i < st.isoCount; ++i)
-        isos.push_back({{"value", st.iso[i].value},
-                        {"color", Json::array({st.iso[i].rgba.r, st.iso[i].rgba.g, st.iso[i].rgba.b,
-                                               st.iso[i].rgba.a})}});
-    s["isosurfaces"] = isos;
-    return s;
-}
-
+// What the volume is, then the table's fields (the style, visibility, the label map, the weight,
+// the time step, temporal enhancement).
 Json volumeJson(const VolumeOptions& v) {
-    Json j = {{"path", absolute(v.volume)},
-              {"style", styleJson(v)},
-              {"visible", v.visible},
-              {"time", v.time}};
+    Json j = volumeParametersJson(v);
+    j["path"] = absolutePath(v.volume);
     if (v.raw) {
         const RawLayout& r = *v.raw;
         j["raw"] = {{"dims", Json::array({r.dims.x, r.dims.y, r.dims.z})},
@@ -98,30 +39,16 @@ Json volumeJson(const VolumeOptions& v) {
                                         (*v.transform)[2][r], (*v.transform)[3][r]}));
         j["transform"] = rows;
     }
-    if (!v.transferFunction.empty() || !v.transferFunctionJson.empty())
-        j["transfer_function"] = fileOrInline(v.transferFunction, v.transferFunctionJson);
-    if (v.label) {
-        Json label = {{"hide", v.labelHide}, {"opacity", v.labelOpacity}};
-        if (!v.labelTable.empty()) label["table"] = absolute(v.labelTable);
-        j["label"] = label;
-    } else {
-        j["label"] = false;
+    if (!v.transferFunction.empty() || !v.transferFunctionJson.empty()) {
+        const std::string& f = v.transferFunction;
+        const bool preset = f.find('/') == std::string::npos && f.find('.') == std::string::npos;
+        j["transfer_function"] =
+            !f.empty() ? Json(preset ? f : absolutePath(f)) : Json::parse(v.transferFunctionJson);
     }
-    if (v.weightBy >= 0)
-        j["weight_by"] = {{"volume", v.weightBy + 1}, {"map", absolute(v.weightFile)}};
     if (!v.series.empty()) {
         Json series = Json::array();
-        for (const std::string& s : v.series) series.push_back(absolute(s));
+        for (const std::string& s : v.series) series.push_back(absolutePath(s));
         j["series"] = series;
-    }
-    if (v.temporal) {
-        Json t = {{"color", vec3(v.temporalColour)}};
-        if (v.temporalBand) t["band"] = Json::array({v.temporalBand->x, v.temporalBand->y});
-        if (!v.temporalOpacity.empty()) t["opacity"] = absolute(v.temporalOpacity);
-        if (v.temporalRateMax > 0.0) t["rate_max"] = v.temporalRateMax;
-        j["temporal"] = t;
-    } else {
-        j["temporal"] = false;
     }
     return j;
 }
@@ -162,10 +89,10 @@ Json sceneJson(const RenderOptions& o, const Camera& c) {
         const Box3d& b = o.clip.boxWorld;
         clip["box"] = Json::array({b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z});
     }
-    Json output = {{"path", absolute(o.out)},
+    Json output = {{"path", absolutePath(o.out)},
                    {"exr_pixel", o.exrPixel == ExrPixel::Half ? "half" : "float"},
                    {"depth", o.depth}};
-    if (!o.stats.empty()) output["stats"] = absolute(o.stats);
+    if (!o.stats.empty()) output["stats"] = absolutePath(o.stats);
     return {
         {"volumes", volumes},
         {"fusion", fusionName(o.fusion)},

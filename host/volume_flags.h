@@ -1,12 +1,11 @@
 // The command-line flags that belong to one volume, and the split of a `kdswap render`
 // command line into the volumes it names. `--volume` may be repeated: the per-volume flags
-// (the transfer function, the raw layout, the label map, the weight, visibility, the time
-// step and temporal enhancement, and every
-// style flag of host/style_options.h but the render method, classification, early
-// termination and clipping) that follow the second or a later `--volume` apply to that
-// volume; those before it, to the first. Every other flag is the scene's, wherever it stands.
+// (the transfer function, the raw layout, and every row of the parameter table,
+// src/volume_parameters.h) that follow the second or a later `--volume` apply to that volume;
+// those before it, to the first. Every other flag is the scene's, wherever it stands.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,14 +15,13 @@ class App;
 
 namespace kdswap {
 struct RawLayout;
-}
+struct VolumeOptions;
+}  // namespace kdswap
 
 namespace kdswap::host {
 
-struct VolumeOptions;
-
-// The per-volume flags that are not style flags: registered on a (sub)command, applied after
-// parsing to the volume they came with.
+// The per-volume flags: --tf and the parameter table's, registered on a (sub)command, applied
+// after parsing to the volume they came with.
 class VolumeFlags {
   public:
     explicit VolumeFlags(CLI::App* app);
@@ -32,11 +30,12 @@ class VolumeFlags {
     void apply(const CLI::App* app, VolumeOptions& volume, const std::string& what) const;
 
   private:
-    std::string tf_, labelTable_, labelHide_, weightBy_, temporalColour_, temporalBand_;
-    std::string temporalOpacity_;
-    double labelOpacity_ = 1.0, temporalRateMax_ = 0.0;
-    int time_ = 0;
-    bool label_ = false, hidden_ = false, temporal_ = false;
+    std::string tf_;
+    // One entry a row of the table: the text of a flag given once, the texts of a repeatable
+    // one, whether a switch was given.
+    std::vector<std::string> text_;
+    std::vector<std::vector<std::string>> texts_;
+    std::unique_ptr<bool[]> given_;
 };
 
 // The raw-layout flags (--raw-dims and the ones that need it) of render and info.

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "node/gl_helpers.h"
+#include "node/style_uniforms.h"
 #include "src/log.h"
 
 namespace kdswap::node {
@@ -276,21 +277,7 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
                            static_cast<float>(0.5 / wn - p.weightMin * ws));
         glProgramUniform1f(id, loc("layerGradScale"), gradient ? l.gradient->scale() : 1.0f);
         glProgramUniform1f(id, loc("layerEpsilon"), p.gradientEpsilon);
-        glProgramUniform1i(id, loc("layerHeadlight"), st.lighting.headlight ? 1 : 0);
-        const glm::vec3 dir = glm::normalize(st.lighting.direction);
-        glProgramUniform3f(id, loc("layerLightDir"), dir.x, dir.y, dir.z);
-        glProgramUniform4f(id, loc("layerLightTerms"), st.lighting.ambient, st.lighting.diffuse,
-                           st.lighting.specular, st.lighting.shininess);
-        glProgramUniform3fv(id, loc("layerWarm"), 1, &st.gooch.warm.x);
-        glProgramUniform3fv(id, loc("layerCool"), 1, &st.gooch.cool.x);
-        glProgramUniform2f(id, loc("layerGoochAB"), st.gooch.alpha, st.gooch.beta);
-        glProgramUniform3fv(id, loc("layerSilColour"), 1, &st.silhouettes.colour.x);
-        glProgramUniform3f(id, loc("layerSilParams"), st.silhouettes.threshold,
-                           st.silhouettes.sharpness, st.silhouettes.gradient);
-        glProgramUniform3fv(id, loc("layerCueNear"), 1, &st.depthCue.nearColour.x);
-        glProgramUniform3fv(id, loc("layerCueFar"), 1, &st.depthCue.farColour.x);
-        glProgramUniform3f(id, loc("layerCueParams"), st.depthCue.near, st.depthCue.far,
-                           st.depthCue.strength);
+        bindStyle(prog, st, i);
         for (int j = 0; gradient && j < st.isoCount; ++j) {
             glProgramUniform1f(id, prog.location(indexed("layerIsoValue", 4 * i + j).c_str()),
                                st.iso[j].value);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "node/shader_sources.h"
+#include "node/style_uniforms.h"
 #include "src/log.h"
 
 namespace kdswap::node {
@@ -113,12 +114,14 @@ Program& ProgramCache::get(const ShaderVariant& variant) {
         if (variant.proxyPass)
             fs = compile(GL_FRAGMENT_SHADER, {header, shaders::proxy_frag}, "proxy");
         else if (variant.fusedVolumes > 0)
-            fs = compile(GL_FRAGMENT_SHADER,
-                         {header, shaders::common_glsl, shaders::fusion_glsl,
-                          variant.method == RenderMethod::Slice ? body : shaders::fused_frag},
-                         fmt("fused ", methodName(variant.method)));
+            fs = compile(
+                GL_FRAGMENT_SHADER,
+                {header, styleDeclarations().c_str(), shaders::common_glsl, shaders::fusion_glsl,
+                 variant.method == RenderMethod::Slice ? body : shaders::fused_frag},
+                fmt("fused ", methodName(variant.method)));
         else
-            fs = compile(GL_FRAGMENT_SHADER, {header, shaders::common_glsl, body},
+            fs = compile(GL_FRAGMENT_SHADER,
+                         {header, styleDeclarations().c_str(), shaders::common_glsl, body},
                          methodName(variant.method));
     } catch (...) {
         glDeleteShader(vs);

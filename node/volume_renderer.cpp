@@ -28,6 +28,7 @@
 #include "node/osmesa_context.h"
 #include "node/program_cache.h"
 #include "node/slicing.h"
+#include "node/style_uniforms.h"
 #include "src/log.h"
 #include "src/preintegration.h"
 
@@ -484,20 +485,7 @@ struct VolumeRenderer::Impl {
         u1f("depthThreshold", params.depthThreshold);
 
         u1f("gradientEpsilon", params.gradientEpsilon);
-        const Lighting& l = st.lighting;
-        u3f("lightDir", glm::normalize(l.direction));
-        u1i("headlight", l.headlight ? 1 : 0);
-        glProgramUniform4f(id, prog.location("lightTerms"), l.ambient, l.diffuse, l.specular,
-                           l.shininess);
-        u3f("goochCool", st.gooch.cool);
-        u3f("goochWarm", st.gooch.warm);
-        u2f("goochAB", st.gooch.alpha, st.gooch.beta);
-        u3f("silColour", st.silhouettes.colour);
-        u3f("silParams",
-            glm::vec3(st.silhouettes.threshold, st.silhouettes.sharpness, st.silhouettes.gradient));
-        u3f("cueNear", st.depthCue.nearColour);
-        u3f("cueFar", st.depthCue.farColour);
-        u3f("cueParams", glm::vec3(st.depthCue.near, st.depthCue.far, st.depthCue.strength));
+        bindStyle(prog, st, 0);
         if (st.gradientOpacity && go) {
             constexpr int g = GradientOpacity::kTableSize;
             const double goScale = (g - 1) / (go->max * g);

@@ -21,21 +21,6 @@
 namespace kdswap {
 namespace detail {
 
-bool parseLong(const std::string& s, long long* v) {
-    if (s.empty()) return false;
-    char* end = nullptr;
-    errno = 0;
-    *v = std::strtoll(s.c_str(), &end, 10);
-    return errno == 0 && *end == '\0';
-}
-
-bool parseDouble(const std::string& s, double* v) {
-    if (s.empty()) return false;
-    char* end = nullptr;
-    *v = std::strtod(s.c_str(), &end);
-    return *end == '\0';
-}
-
 long long storedOffset(const VolumeInfo& info, int step, int x, int y, int z) {
     const glm::ivec3 d = info.dims;
     return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) *

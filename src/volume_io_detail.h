@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "src/parse.h"
 #include "src/volume_io.h"
 
 namespace kdswap::detail {
@@ -78,10 +79,6 @@ std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& 
 std::unique_ptr<VolumeSource> openGenerator(const std::string& spec);
 
 bool endsWith(const std::string& s, const std::string& suffix);
-
-// Whole-token numbers for the header parsers: "12" and "1.5e3" parse, "12x" and "" do not.
-bool parseLong(const std::string& s, long long* v);
-bool parseDouble(const std::string& s, double* v);
 
 // Deflate's largest expansion: a 258-byte match coded in about 2 bits (lz4's is 255:1).
 constexpr long long kDeflateMaxRatio = 1032;

@@ -61,17 +61,8 @@ uniform float depthThreshold;
 uniform sampler3D gradientField;  // node/gradient_texture.h: xyz = gradient/gradientScale
 uniform float gradientScale;
 uniform float gradientEpsilon;
-uniform vec3 lightDir;        // towards the light, world (a world light)
-uniform bool headlight;       // the light sits at the eye: towards it is V, along every ray
-uniform vec4 lightTerms;      // ambient, diffuse, specular, shininess
-uniform vec3 goochCool;
-uniform vec3 goochWarm;
-uniform vec2 goochAB;         // α, β
-uniform vec3 silColour;
-uniform vec3 silParams;       // threshold, sharpness, gradient
-uniform vec3 cueNear;
-uniform vec3 cueFar;
-uniform vec3 cueParams;       // near, far, strength
+// Each volume's style values are members of styles[i] (node/style_uniforms.h, declared from
+// the parameter table before this file): styles[0] here, styles[i] for fused volume i.
 uniform sampler1D gradOpacity;
 uniform vec2 goMap;           // lookup coordinate |∇f|·goMap.x + goMap.y
 uniform float isoValue[4];
@@ -177,43 +168,47 @@ vec2 slab(vec3 base, vec3 dir, vec3 lo, vec3 hi) {
 }
 
 // Two-sided Blinn–Phong or Gooch of straight colour c with unit normal n (when hasNormal),
-// view direction V (towards the eye), clamped to [0, 1]; a light at the eye (head) or from the
-// world direction L0, terms = (ambient, diffuse, specular, shininess), Gooch's warm, cool and
-// (α, β). Every volume's style goes through here: the uniforms of one, or a fused layer's.
-vec3 shadeWith(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V, bool head, vec3 L0,
-               vec4 terms, vec3 warm, vec3 cool, vec2 ab) {
+// view direction V (towards the eye), clamped to [0, 1], in the lighting of style s: a light at
+// the eye (headlight) or from the world direction lightDir, Blinn–Phong's terms, Gooch's warm,
+// cool, α and β. Every volume's style goes through here.
+vec3 shadeWith(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V, int s) {
     if (shading == 0) return c;
     float nl = 1.0, nh = 0.0;
     if (hasNormal) {
         if (dot(n, V) < 0.0) n = -n;
-        vec3 L = head ? V : L0;
+        vec3 L = styles[s].headlight ? V : styles[s].lightDir;
         nl = dot(n, L);
         nh = max(dot(n, normalize(L + V)), 0.0);
     }
-    float spec = hasNormal && terms.z > 0.0 ? terms.z * pow(nh, terms.w) : 0.0;
+    float spec = hasNormal && styles[s].specular > 0.0
+                     ? styles[s].specular * pow(nh, styles[s].shininess)
+                     : 0.0;
     vec3 outColour;
     if (shading == 1) {
-        outColour = c * (terms.x + terms.y * max(nl, 0.0)) + spec;
+        outColour = c * (styles[s].ambient + styles[s].diffuse * max(nl, 0.0)) + spec;
     } else {
         float w = 0.5 * (1.0 + nl);
-        outColour = w * (warm + ab.y * c) + (1.0 - w) * (cool + ab.x * c) + spec;
+        outColour = w * (styles[s].goochWarm + styles[s].goochBeta * c) +
+                    (1.0 - w) * (styles[s].goochCool + styles[s].goochAlpha * c) + spec;
     }
     return clamp(outColour, 0.0, 1.0);
 }
 
-// Silhouettes: colour towards `sil` where the unit normal n turns away from V, only where the
-// gradient magnitude gm is large; params = (threshold, sharpness, gradient).
-vec3 silhouetted(vec3 colour, vec3 n, vec3 V, float gm, vec3 sil, vec3 params) {
-    float e = clamp(params.y * (1.0 - abs(dot(n, V)) / params.x), 0.0, 1.0);
-    float m = clamp(2.0 * gm / params.z - 1.0, 0.0, 1.0);
-    return mix(colour, sil, e * m);
+// Silhouettes of style s: colour towards its colour where the unit normal n turns away from V,
+// only where the gradient magnitude gm is large.
+vec3 silhouetted(vec3 colour, vec3 n, vec3 V, float gm, int s) {
+    float e = clamp(styles[s].silSharpness * (1.0 - abs(dot(n, V)) / styles[s].silThreshold), 0.0,
+                    1.0);
+    float m = clamp(2.0 * gm / styles[s].silGradient - 1.0, 0.0, 1.0);
+    return mix(colour, styles[s].silColour, e * m);
 }
 
-// Depth cueing at view depth t: params = (near, far, strength).
-void depthCued(float t, vec3 nearC, vec3 farC, vec3 params, inout vec3 colour, inout float alpha) {
-    float d = clamp((t - params.x) / (params.y - params.x), 0.0, 1.0);
-    colour *= mix(vec3(1.0), mix(nearC, farC, d), params.z);
-    alpha *= 1.0 - params.z * d;
+// Depth cueing of style s at view depth t.
+void depthCued(float t, int s, inout vec3 colour, inout float alpha) {
+    float d = clamp((t - styles[s].cueNearDepth) / (styles[s].cueFarDepth - styles[s].cueNearDepth),
+                    0.0, 1.0);
+    colour *= mix(vec3(1.0), mix(styles[s].cueNear, styles[s].cueFar, d), styles[s].cueStrength);
+    alpha *= 1.0 - styles[s].cueStrength * d;
 }
 
 #if NEEDS_GRADIENT || CAPPING
@@ -229,8 +224,7 @@ vec3 gradientAt(vec3 q) {
 }
 
 vec3 shade(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V) {
-    return shadeWith(shading, c, hasNormal, n, V, headlight, lightDir, lightTerms, goochWarm,
-                     goochCool, goochAB);
+    return shadeWith(shading, c, hasNormal, n, V, 0);
 }
 
 vec3 litSurface(int shading, vec3 c, vec3 normal, vec3 V) {
@@ -296,7 +290,7 @@ vec4 styledPoint(vec3 c, vec3 g, vec3 V) {
 #endif
     vec3 colour = shade(SHADING, c, hasNormal, n, V);
 #if SILHOUETTES
-    if (hasNormal) colour = silhouetted(colour, n, V, gm, silColour, silParams);
+    if (hasNormal) colour = silhouetted(colour, n, V, gm, 0);
 #endif
     return vec4(colour, factor);
 }
@@ -323,7 +317,7 @@ bool styleSample(float t, vec3 g0, vec3 g1, vec3 g2, vec3 V, inout vec3 colour,
 #endif
 #endif
 #if DEPTH_CUE
-    depthCued(t, cueNear, cueFar, cueParams, colour, alpha);
+    depthCued(t, 0, colour, alpha);
 #endif
     return alpha > 0.0;
 }

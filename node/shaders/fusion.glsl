@@ -24,17 +24,6 @@ uniform int layerWeightBy[VOLUMES];     // the volume whose value weights this o
 uniform vec2 layerWeightMap[VOLUMES];   // weight table coordinate v·x + y
 uniform float layerGradScale[VOLUMES];
 uniform float layerEpsilon[VOLUMES];
-uniform int layerHeadlight[VOLUMES];
-uniform vec3 layerLightDir[VOLUMES];
-uniform vec4 layerLightTerms[VOLUMES];
-uniform vec3 layerWarm[VOLUMES];
-uniform vec3 layerCool[VOLUMES];
-uniform vec2 layerGoochAB[VOLUMES];
-uniform vec3 layerSilColour[VOLUMES];
-uniform vec3 layerSilParams[VOLUMES];
-uniform vec3 layerCueNear[VOLUMES];
-uniform vec3 layerCueFar[VOLUMES];
-uniform vec3 layerCueParams[VOLUMES];
 // What each volume's sample does, fixed per program (node/fused_layers.h, fusedFeatures): code
 // for a feature no volume uses is not compiled, since llvmpipe runs both sides of a branch.
 //   1 visible, 2 label map, 4 weighted, 8 gradient, 16 temporal, 32 silhouettes, 64 depth
@@ -119,15 +108,13 @@ void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, ve
         bool hasNormal = gm > layerEpsilon[i];
         vec3 n = hasNormal ? -g / gm : vec3(0.0);
         if (HAS(i, 512)) e.a *= textureLod(layerAux[i], gm * layerGoMap[i].x + layerGoMap[i].y, 0.0).a;
-        e.rgb = shadeWith(SHADING_OF(i), e.rgb, hasNormal, n, V, layerHeadlight[i] != 0,
-                          layerLightDir[i], layerLightTerms[i], layerWarm[i], layerCool[i],
-                          layerGoochAB[i]);
+        e.rgb = shadeWith(SHADING_OF(i), e.rgb, hasNormal, n, V, i);
         if (HAS(i, 32) && hasNormal)
-            e.rgb = silhouetted(e.rgb, n, V, gm, layerSilColour[i], layerSilParams[i]);
+            e.rgb = silhouetted(e.rgb, n, V, gm, i);
     }
     // α' = 1 − (1 − α)^(Δs·stepScale/u), of M steps for alternating sampling.
     float a = 1.0 - pow(1.0 - e.a, exponent);
-    if (HAS(i, 64)) depthCued(t, layerCueNear[i], layerCueFar[i], layerCueParams[i], e.rgb, a);
+    if (HAS(i, 64)) depthCued(t, i, e.rgb, a);
     if (fusionMode == FUSION_CHANNELS) e.rgb = vec3(i == 0, i == 1, i == 2) * max(e.r, max(e.g, e.b));
     if (fusionMode == FUSION_PRIORITY) {
         if (e.a > f.best) {
@@ -262,9 +249,7 @@ void layerCrossings(const int i, vec3 base, vec3 dir, float tp, vec4 vp, float t
         float gm = length(g);
         int mode = SHADING_OF(i) == 0 ? 1 : SHADING_OF(i);
         vec4 col = layerIsoColour[4 * i + j];
-        vec3 lit = shadeWith(mode, col.rgb, gm > 0.0, gm > 0.0 ? -g / gm : vec3(0.0), V,
-                             layerHeadlight[i] != 0, layerLightDir[i], layerLightTerms[i],
-                             layerWarm[i], layerCool[i], layerGoochAB[i]);
+        vec3 lit = shadeWith(mode, col.rgb, gm > 0.0, gm > 0.0 ? -g / gm : vec3(0.0), V, i);
         // Insertion by depth.
         int at = h.n++;
         while (at > 0 && h.t[at - 1] > th) {

@@ -1,7 +1,7 @@
-// The small parsers that the command line and the scene file share: comma-separated numbers
-// from a flag, and strict JSON field access (unknown keys are typos, and typos must not pass
-// silently). Each throws kdswap::Error with one line naming the flag or field and what was
-// expected.
+// The number and field parsers of the whole project: whole-token numbers (the file headers'
+// readers), comma-separated numbers from a flag, and strict JSON field access (unknown keys are
+// typos, and typos must not pass silently). The throwing ones throw kdswap::Error with one line
+// naming the flag or field and what was expected.
 #pragma once
 
 #include <glm/glm.hpp>
@@ -10,7 +10,11 @@
 #include <string>
 #include <vector>
 
-namespace kdswap::host {
+namespace kdswap {
+
+// Whole-token numbers: "12" and "1.5e3" parse, "12x" and "" do not (no exception).
+bool parseLong(const std::string& s, long long* v);
+bool parseDouble(const std::string& s, double* v);
 
 using Json = nlohmann::json;
 
@@ -23,6 +27,8 @@ int parseInt(const std::string& text, const std::string& what, const char* expec
 
 void checkKeys(const Json& object, const std::string& what,
                std::initializer_list<const char*> allowed);
+void checkKeys(const Json& object, const std::string& what,
+               const std::vector<std::string>& allowed);
 double number(const Json& j, const std::string& what);
 int integer(const Json& j, const std::string& what);
 std::string string(const Json& j, const std::string& what);
@@ -32,4 +38,4 @@ glm::dvec3 vec3(const Json& j, const std::string& what);
 std::vector<double> numbers(const Json& j, const std::string& what, std::size_t count,
                             const char* shape);
 
-}  // namespace kdswap::host
+}  // namespace kdswap

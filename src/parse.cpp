@@ -1,6 +1,7 @@
-// Shared flag and JSON field parsers (see parse_helpers.h).
-#include "host/parse_helpers.h"
+// The number and field parsers (see parse.h).
+#include "src/parse.h"
 
+#include <cerrno>
 #include <climits>
 #include <cmath>
 #include <cstdlib>
@@ -8,7 +9,22 @@
 
 #include "src/log.h"
 
-namespace kdswap::host {
+namespace kdswap {
+
+bool parseLong(const std::string& s, long long* v) {
+    if (s.empty()) return false;
+    char* end = nullptr;
+    errno = 0;
+    *v = std::strtoll(s.c_str(), &end, 10);
+    return errno == 0 && *end == '\0';
+}
+
+bool parseDouble(const std::string& s, double* v) {
+    if (s.empty()) return false;
+    char* end = nullptr;
+    *v = std::strtod(s.c_str(), &end);
+    return *end == '\0';
+}
 
 std::vector<double> parseNumbers(const std::string& text, const std::string& what,
                                  std::size_t count, const char* shape) {
@@ -16,9 +32,8 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& wha
     std::stringstream in(text);
     std::string item;
     while (std::getline(in, item, ',')) {
-        char* end = nullptr;
-        const double v = std::strtod(item.c_str(), &end);
-        if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(v))
+        double v = 0.0;
+        if (!parseDouble(item, &v) || !std::isfinite(v))
             throw Error(fmt(what, " '", text, "': expected ", shape));
         values.push_back(v);
     }
@@ -37,25 +52,29 @@ double parseNumber(const std::string& text, const std::string& what, const char*
 }
 
 int parseInt(const std::string& text, const std::string& what, const char* expected) {
-    char* end = nullptr;
-    const long v = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || v < INT32_MIN || v > INT32_MAX)
+    long long v = 0;
+    if (!parseLong(text, &v) || v < INT32_MIN || v > INT32_MAX)
         throw Error(fmt(what, " '", text, "': expected ", expected));
     return static_cast<int>(v);
 }
 
 void checkKeys(const Json& object, const std::string& what,
-               std::initializer_list<const char*> allowed) {
+               const std::vector<std::string>& allowed) {
     if (!object.is_object()) throw Error(fmt(what, ": expected a JSON object"));
     for (const auto& item : object.items()) {
         bool known = false;
-        for (const char* a : allowed) known = known || item.key() == a;
+        for (const std::string& a : allowed) known = known || item.key() == a;
         if (!known) {
             std::string list;
-            for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+            for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
             throw Error(fmt(what, ": unknown field '", item.key(), "'; expected one of ", list));
         }
     }
+}
+
+void checkKeys(const Json& object, const std::string& what,
+               std::initializer_list<const char*> allowed) {
+    checkKeys(object, what, std::vector<std::string>(allowed.begin(), allowed.end()));
 }
 
 double number(const Json& j, const std::string& what) {
@@ -97,4 +116,4 @@ std::vector<double> numbers(const Json& j, const std::string& what, std::size_t 
     return out;
 }
 
-}  // namespace kdswap::host
+}  // namespace kdswap
