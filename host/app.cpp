@@ -139,7 +139,7 @@ int run(int argc, char** argv) {
             try {
                 for (int i = 0; i < volumes; ++i)
                     if (data[static_cast<std::size_t>(i)].nonFinite > 0)
-                        logWarning(fmt(host.options.volumeAt(i).volume, ": ",
+                        logWarning(fmt(host.options.volumes[i].volume, ": ",
                                        data[static_cast<std::size_t>(i)].nonFinite,
                                        " non-finite voxels (NaN/Inf) are treated as transparent"));
                 session.scene = resolveScene(host, data);

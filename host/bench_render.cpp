@@ -48,20 +48,20 @@ std::vector<Variant> variantsFor(const std::string& which) {
     if (which == "styles" || which == "all") {
         both("post", [](RenderOptions& o) { o.classification = Classification::Post; });
         both("pre", [](RenderOptions& o) { o.classification = Classification::Pre; });
-        both("phong", [](RenderOptions& o) { o.style.shading = Shading::Phong; });
-        both("gooch", [](RenderOptions& o) { o.style.shading = Shading::Gooch; });
+        both("phong", [](RenderOptions& o) { o.first().style.shading = Shading::Phong; });
+        both("gooch", [](RenderOptions& o) { o.first().style.shading = Shading::Gooch; });
         both("silhouettes", [](RenderOptions& o) {
-            o.style.shading = Shading::Phong;
-            o.style.silhouettes.enabled = true;
+            o.first().style.shading = Shading::Phong;
+            o.first().style.silhouettes.enabled = true;
         });
         both("gradient opacity", [](RenderOptions& o) {
-            o.style.gradientOpacity = true;
-            o.gradientOpacity = "ramp";
+            o.first().style.gradientOpacity = true;
+            o.first().gradientOpacity = "ramp";
         });
-        both("depth cue", [](RenderOptions& o) { o.style.depthCue.enabled = true; });
-        both("mip", [](RenderOptions& o) { o.style.projection = Projection::Mip; });
-        both("minip", [](RenderOptions& o) { o.style.projection = Projection::Minip; });
-        both("average", [](RenderOptions& o) { o.style.projection = Projection::Average; });
+        both("depth cue", [](RenderOptions& o) { o.first().style.depthCue.enabled = true; });
+        both("mip", [](RenderOptions& o) { o.first().style.projection = Projection::Mip; });
+        both("minip", [](RenderOptions& o) { o.first().style.projection = Projection::Minip; });
+        both("average", [](RenderOptions& o) { o.first().style.projection = Projection::Average; });
     }
     if (which == "techniques" || which == "all") {
         // What each technique buys: the same frame with it switched off.
@@ -153,8 +153,8 @@ int bench(int argc, char** argv) {
     }
     const Scene scene = resolveScene(host, data);
     std::printf("kdswap bench render: %s, %dx%d, %d brick(s) in one process, LP_NUM_THREADS=%s\n",
-                host.options.volume.c_str(), host.options.width, host.options.height, bricks,
-                std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "default");
+                host.options.first().volume.c_str(), host.options.width, host.options.height,
+                bricks, std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "default");
     std::printf(
         "texture peak: %.0f M trilinear samples/s (%.0f M/s with a 1D TF lookup and over)\n",
         peak.samplesPerSecond / 1e6, peak.withTransferPerSecond / 1e6);
@@ -166,7 +166,7 @@ int bench(int argc, char** argv) {
         v.apply(variant.options);
         validateOptions(variant.options);
         const Scene vs =
-            variant.options.style.gradientOpacity ? resolveScene(variant, data) : scene;
+            variant.options.first().style.gradientOpacity ? resolveScene(variant, data) : scene;
         const FrameMessage message = frameMessage(variant, vs, 0);
         comp::Frame frame;
         frame.width = message.params.width, frame.height = message.params.height;
@@ -197,7 +197,7 @@ int bench(int argc, char** argv) {
                            {"fraction_of_peak", rate / peak.samplesPerSecond}});
     }
     if (!json.empty()) {
-        const nlohmann::json root = {{"volume", host.options.volume},
+        const nlohmann::json root = {{"volume", host.options.first().volume},
                                      {"size", {host.options.width, host.options.height}},
                                      {"peak_samples_per_s", peak.samplesPerSecond},
                                      {"peak_with_transfer_per_s", peak.withTransferPerSecond},

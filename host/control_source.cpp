@@ -33,7 +33,7 @@ Json presetJson(const TransferFunctionSpec& spec) {
 // frames take the fused sample (the render ranks set both up with the data).
 void checkFixed(const HostState& before, const HostState& after) {
     for (int i = 0; i < before.options.volumeCount(); ++i)
-        if (before.options.volumeAt(i).label != after.options.volumeAt(i).label)
+        if (before.options.volumes[i].label != after.options.volumes[i].label)
             throw Error(fmt("control: volume ", i + 1, ".label: whether a volume is a label map ",
                             "is fixed when the session starts"));
     if (before.fused() != after.fused())
@@ -53,7 +53,7 @@ Json sessionState(const Session& session) {
     const RenderOptions& o = session.host.options;
     Json list = Json::array();
     for (int i = 0; i < o.volumeCount(); ++i) {
-        const VolumeOptions& v = o.volumeAt(i);
+        const VolumeOptions& v = o.volumes[i];
         const HostVolume& hv = session.host.volumes[static_cast<std::size_t>(i)];
         const VolumeData& d = session.data[static_cast<std::size_t>(i)];
         Json volume = {{"path", v.volume},         {"label", v.label},
@@ -96,7 +96,7 @@ Json applyControl(Session& session, const ControlCommand& c) {
                 throw Error(fmt("control: volume ", c.volume + 1, ": the session has ", volumes,
                                 " volume", volumes > 1 ? "s" : ""));
             applySceneVolumeJson(c.body, fmt("control: volume ", c.volume + 1), cwd,
-                                 o.volumeAt(c.volume));
+                                 o.volumes[c.volume]);
             break;
         }
         case ControlKind::Camera: {
@@ -136,7 +136,7 @@ Json applyControl(Session& session, const ControlCommand& c) {
                     throw Error(fmt("control: time.step ", c.step, ": volume ", i + 1, " has ",
                                     steps, " step", steps > 1 ? "s" : "", ", expected 0 to ",
                                     steps - 1));
-                o.volumeAt(i).time = c.step;
+                o.volumes[i].time = c.step;
                 ++series;
             }
             if (series == 0) throw Error("control: time: no volume is a time series");
@@ -156,7 +156,7 @@ Json applyControl(Session& session, const ControlCommand& c) {
     for (int i = 0; i < volumes; ++i)
         if (c.kind == ControlKind::Volume ? i == c.volume
                                           : i == 0 && c.body.contains("transfer_function"))
-            loadVolumeTables(o.volumeAt(i), candidate.volumes[static_cast<std::size_t>(i)]);
+            loadVolumeTables(o.volumes[i], candidate.volumes[static_cast<std::size_t>(i)]);
     Scene scene = resolveScene(candidate, session.data);
     session.host = std::move(candidate);
     session.scene = std::move(scene);

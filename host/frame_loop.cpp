@@ -30,7 +30,7 @@ std::string runMetadata(const Session& session, int worldSize, int renderRanks) 
     nlohmann::json meta = {
         {"ranks", worldSize},
         {"render_ranks", renderRanks},
-        {"volume", o.volume},
+        {"volume", o.first().volume},
         {"dims", {s.volume.dims.x, s.volume.dims.y, s.volume.dims.z}},
         {"size", {o.width, o.height}},
         {"brick_res",
@@ -38,8 +38,8 @@ std::string runMetadata(const Session& session, int worldSize, int renderRanks) 
         {"compositing", o.sharedFrames ? "shared window" : "messages"},
         {"method", methodName(o.method)},
         {"classification", classificationName(o.classification)},
-        {"projection", projectionName(o.style.projection)},
-        {"shading", shadingName(o.style.shading)},
+        {"projection", projectionName(o.first().style.projection)},
+        {"shading", shadingName(o.first().style.shading)},
         {"load_s", session.loadSeconds},
     };
     return meta.dump();
@@ -74,7 +74,7 @@ void defaultTransferFunction(HostVolume& v, const VolumeData& data) {
 
 LayerScene resolveLayer(HostState& host, int i, const std::vector<VolumeData>& data) {
     HostVolume& hv = host.volumes[static_cast<std::size_t>(i)];
-    const VolumeOptions& vo = host.options.volumeAt(i);
+    const VolumeOptions& vo = host.options.volumes[i];
     const VolumeData& d = data[static_cast<std::size_t>(i)];
     LayerScene layer;
     defaultTransferFunction(hv, d);
@@ -156,8 +156,8 @@ Scene resolveScene(HostState& host, const std::vector<VolumeData>& data) {
     const RenderOptions& o = host.options;
     scene.baseCamera = resetCamera(host.volume.worldBox(), o.camera, o.cameraGiven);
     validateCamera(scene.baseCamera, "camera");
-    if (o.style.gradientOpacity)
-        scene.gradientOpacity = resolveGradientOpacity(o, scene.tf, host.volume);
+    if (o.first().style.gradientOpacity)
+        scene.gradientOpacity = resolveGradientOpacity(o.first(), scene.tf, host.volume);
     return scene;
 }
 
@@ -210,15 +210,15 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
     p.earlyTermination = o.earlyTermination;
     p.emptySpaceSkipping = o.emptySpaceSkipping;
     p.occlusionPass = o.occlusionPass;
-    p.style = o.style;
+    p.style = o.first().style;
     p.clip = o.clip;
 
-    resolveStyle(host, tf, o.depthCueRangeGiven, p, p.style, p.gradientEpsilon);
+    resolveStyle(host, tf, o.first().depthCueRangeGiven, p, p.style, p.gradientEpsilon);
     // Every series shows step time + frame·timePerFrame, round its steps.
     for (int i = 0; i < o.volumeCount(); ++i) {
         const int steps = host.volumes[static_cast<std::size_t>(i)].steps;
         p.timeStep[i] = static_cast<int>(
-            (o.volumeAt(i).time + static_cast<long long>(frame) * o.timePerFrame) % steps);
+            (o.volumes[i].time + static_cast<long long>(frame) * o.timePerFrame) % steps);
     }
     if (p.style.gradientOpacity)
         p.style.gradientOpacityMax = static_cast<float>(scene.gradientOpacity.max);
@@ -230,7 +230,7 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
         // validateStyle refuses pre for them).
         p.classification = Classification::Post;
         for (int i = 0; i < p.volumeCount; ++i) {
-            const VolumeOptions& vo = o.volumeAt(i);
+            const VolumeOptions& vo = o.volumes[i];
             const LayerScene& ls = scene.layers[static_cast<std::size_t>(i)];
             VolumeLayer& layer = p.layers[i];
             layer.label = vo.label;

@@ -188,9 +188,9 @@ void applySceneJson(const Json& scene, const std::string& path, const std::strin
         const Json& v = scene["volume"];
         const std::string what = path + ": volume";
         if (v.is_string()) {
-            o.volume = sceneRelative(folder, v.get<std::string>());
+            o.first().volume = sceneRelative(folder, v.get<std::string>());
         } else {
-            applySceneVolume(v, what, folder, o);
+            applySceneVolume(v, what, folder, o.first());
             if (v.contains("brick_res")) {
                 const Json& b = v["brick_res"];
                 o.brickRes = parseBrickRes(b.is_string() ? b.get<std::string>() : b.dump(),
@@ -203,7 +203,10 @@ void applySceneJson(const Json& scene, const std::string& path, const std::strin
         const std::string what = path + ": volumes";
         if (!list.is_array() || list.empty() || list.size() > kMaxVolumes)
             throw Error(fmt(what, ": expected a list of 1 to ", kMaxVolumes, " volume objects"));
-        o.moreVolumes.assign(list.size() - 1, VolumeOptions{});
+        // The first volume keeps what it had (a control `set` of a scene object changes only
+        // the fields it gives); the others start afresh.
+        o.volumes.resize(1);
+        o.volumes.resize(list.size());
         for (std::size_t i = 0; i < list.size(); ++i) {
             const std::string w = fmt(what, "[", i, "]");
             if (!list[i].is_object()) throw Error(fmt(w, ": expected a volume object"));
@@ -212,14 +215,14 @@ void applySceneJson(const Json& scene, const std::string& path, const std::strin
                 throw Error(fmt(w,
                                 ".brick_res: one grid serves every volume: give it as "
                                 "render.brick_res"));
-            applySceneVolume(list[i], w, folder, o.volumeAt(static_cast<int>(i)));
+            applySceneVolume(list[i], w, folder, o.volumes[i]);
         }
     }
     if (scene.contains("fusion"))
         o.fusion = parseFusion(string(scene["fusion"], path + ": fusion"), path + ": fusion");
     if (scene.contains("transfer_function")) {
         const Json& t = scene["transfer_function"];
-        applySceneTransferFunction(t, path + ": transfer_function", folder, o);
+        applySceneTransferFunction(t, path + ": transfer_function", folder, o.first());
     }
     if (scene.contains("camera")) {
         const Json& c = scene["camera"];
@@ -323,7 +326,7 @@ void checkOutputsAreNotInputs(const RenderOptions& o) {
     };
     std::vector<Input> inputs = {{o.sceneFile, "the scene file"}};
     for (int i = 0; i < o.volumeCount(); ++i) {
-        const VolumeOptions& v = o.volumeAt(i);
+        const VolumeOptions& v = o.volumes[i];
         for (const auto& [file, what] : {std::pair{v.volume, "an input volume"},
                                          {v.transferFunction, "a transfer function"},
                                          {v.gradientOpacity, "a gradient-opacity file"},
@@ -388,17 +391,17 @@ void checkOutputsAreDistinct(const RenderOptions& o) {
 }  // namespace
 
 void validateOptions(const RenderOptions& o) {
-    if (o.volume.empty())
+    if (o.first().volume.empty())
         throw Error(
             "--volume: missing; expected a file path or a generator "
             "(marschner-lobb[:N], sphere[:N])");
     for (int i = 1; i < o.volumeCount(); ++i)
-        if (o.volumeAt(i).volume.empty())
+        if (o.volumes[i].volume.empty())
             throw Error(fmt("volume ", i + 1,
                             ": missing its path (--volume FILE, or 'path' in "
                             "the scene's volumes)"));
     for (int i = 0; i < o.volumeCount(); ++i) {
-        const VolumeOptions& v = o.volumeAt(i);
+        const VolumeOptions& v = o.volumes[i];
         const std::string what = fmt("volume ", i + 1, " (", v.volume, ")");
         if (v.weightBy >= 0 || !v.weightFile.empty()) {
             if (v.weightBy < 0 || v.weightBy >= o.volumeCount() || v.weightBy == i)
@@ -656,10 +659,10 @@ Command parseCommandLine(int argc, char** argv) {
         o.sceneFile = scene;
     }
     if (render->count("--max-memory")) o.maxMemory = parseByteSize(maxMemory, "--max-memory");
-    if (render->count("--volume")) o.volume = volume, o.series.clear();
+    if (render->count("--volume")) o.first().volume = volume, o.first().series.clear();
     RawLayout layout;
-    if (rawFlags.apply(render, layout)) o.raw = layout;
-    volumeFlags.apply(render, o, "");
+    if (rawFlags.apply(render, layout)) o.first().raw = layout;
+    volumeFlags.apply(render, o.first(), "");
     if (render->count("--fusion")) o.fusion = parseFusion(fusion, "--fusion");
     // The volumes after the first: each its own flags over what the scene said of it.
     for (std::size_t k = 1; k < segments.size(); ++k) {
@@ -675,8 +678,8 @@ Command parseCommandLine(int argc, char** argv) {
         } catch (const CLI::ParseError& e) {
             throw Error(fmt(what, e.what(), " (see kdswap render --help)"));
         }
-        if (o.moreVolumes.size() < k) o.moreVolumes.resize(k);
-        VolumeOptions& v = o.moreVolumes[k - 1];
+        if (o.volumes.size() < k + 1) o.volumes.resize(k + 1);
+        VolumeOptions& v = o.volumes[k];
         v.volume = path;
         v.series.clear();
         if (raw.apply(&volumeApp, layout)) v.raw = layout;

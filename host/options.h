@@ -20,10 +20,11 @@ namespace kdswap::host {
 
 constexpr int kMaxImageSize = 16384;
 
-struct RenderOptions : VolumeOptions {
-    std::vector<VolumeOptions> moreVolumes;  // the volumes after the first
-    Fusion fusion = Fusion::Intermix;        // how several volumes combine per sample
-    BrickResolution brickRes{false, 256};    // default: 256³ per brick
+// A scene: its volumes (one or more, src/volume_options.h) and the fields of the whole scene.
+struct RenderOptions {
+    std::vector<VolumeOptions> volumes = std::vector<VolumeOptions>(1);
+    Fusion fusion = Fusion::Intermix;      // how several volumes combine per sample
+    BrickResolution brickRes{false, 256};  // default: 256³ per brick
     int width = 512;
     int height = 512;
     Camera camera;
@@ -73,15 +74,11 @@ struct RenderOptions : VolumeOptions {
     bool occlusionPass = true;
     Clipping clip;
 
-    int volumeCount() const { return 1 + static_cast<int>(moreVolumes.size()); }
-    const VolumeOptions& volumeAt(int i) const {
-        return i == 0 ? static_cast<const VolumeOptions&>(*this)
-                      : moreVolumes[static_cast<std::size_t>(i - 1)];
-    }
-    VolumeOptions& volumeAt(int i) {
-        return i == 0 ? static_cast<VolumeOptions&>(*this)
-                      : moreVolumes[static_cast<std::size_t>(i - 1)];
-    }
+    int volumeCount() const { return static_cast<int>(volumes.size()); }
+    // The first volume: the one of a one-volume scene, and what the scene's one-volume fields
+    // ("volume", "transfer_function") and the flags before a second --volume set.
+    const VolumeOptions& first() const { return volumes.front(); }
+    VolumeOptions& first() { return volumes.front(); }
 };
 
 struct InfoOptions {

@@ -69,7 +69,7 @@ Json cameraJson(const Camera& c) {
 
 Json sceneJson(const RenderOptions& o, const Camera& c) {
     Json volumes = Json::array();
-    for (int i = 0; i < o.volumeCount(); ++i) volumes.push_back(volumeJson(o.volumeAt(i)));
+    for (int i = 0; i < o.volumeCount(); ++i) volumes.push_back(volumeJson(o.volumes[i]));
     const Json camera = cameraJson(c);
     Json render = {{"method", methodName(o.method)},
                    {"early_termination", o.earlyTermination},

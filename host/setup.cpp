@@ -119,7 +119,7 @@ Setup hostSetup(const RenderOptions& options, HostState& state) {
     std::vector<VolumeInfo> placed;
     std::vector<int> stepCounts;
     for (int i = 0; i < o.volumeCount(); ++i) {
-        const VolumeOptions& v = o.volumeAt(i);
+        const VolumeOptions& v = o.volumes[i];
         node::VolumeSpec spec;
         spec.path = v.volume;
         spec.hasRaw = v.raw.has_value();
@@ -166,7 +166,7 @@ Setup hostSetup(const RenderOptions& options, HostState& state) {
     }
     state.volume = sceneGrid(placed);
     for (int i = 0; i < o.volumeCount(); ++i) {
-        const VolumeOptions& v = o.volumeAt(i);
+        const VolumeOptions& v = o.volumes[i];
         HostVolume hv;
         hv.placed = placed[static_cast<std::size_t>(i)];
         hv.steps = stepCounts[static_cast<std::size_t>(i)];

@@ -50,7 +50,8 @@ struct HostState {
     // Whether the frames go through the fused sample (several volumes, a label map, temporal
     // enhancement, or one volume loaded hidden).
     bool fused() const {
-        return volumes.size() > 1 || options.label || options.temporal || !options.visible;
+        return volumes.size() > 1 || options.first().label || options.first().temporal ||
+               !options.first().visible;
     }
 };
 

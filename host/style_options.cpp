@@ -129,20 +129,20 @@ void applySceneClip(const Json& c, const std::string& what, RenderOptions& o) {
 void validateStyle(const RenderOptions& o) {
     const int m = o.volumeCount();
     for (int i = 0; i < m; ++i) {
-        const VolumeStyle& st = o.volumeAt(i).style;
+        const VolumeStyle& st = o.volumes[i].style;
         const std::string which = m > 1 ? fmt("volume ", i + 1, ": ") : std::string();
         if (st.projection != Projection::Composite && st.isoCount > 0)
             throw Error(fmt(which, "isosurfaces (--iso, volume.style.isosurfaces) need the ",
                             "composite projection (--projection, volume.style.projection), not ",
                             projectionName(st.projection)));
-        if (st.isoCount > 0 && o.volumeAt(i).label)
+        if (st.isoCount > 0 && o.volumes[i].label)
             throw Error(fmt(which, "isosurfaces (--iso) of a label map (--label): its values are ",
                             "categories, not a field; give the labels opacity instead"));
         if (m == 1) continue;
         // Fused projections (docs/fusion.md): one projection for all, three values a pixel.
-        if (st.projection != o.style.projection)
+        if (st.projection != o.first().style.projection)
             throw Error(fmt(which, "projection ", projectionName(st.projection),
-                            " but volume 1's is ", projectionName(o.style.projection),
+                            " but volume 1's is ", projectionName(o.first().style.projection),
                             ": fused volumes are projected together; give every volume the "
                             "same --projection"));
         if (st.projection != Projection::Composite && m > 3)
@@ -154,9 +154,10 @@ void validateStyle(const RenderOptions& o) {
             "--classification pre: several volumes are fused per sample with post-"
             "classification (the default for them); drop the flag or pass post");
     // One volume takes the fused sample too when it is a label map or temporal.
-    if (o.classificationGiven && o.classification == Classification::Pre && (o.label || o.temporal))
+    if (o.classificationGiven && o.classification == Classification::Pre &&
+        (o.first().label || o.first().temporal))
         throw Error(fmt("--classification pre: a ",
-                        o.label ? "label map" : "temporally enhanced volume",
+                        o.first().label ? "label map" : "temporally enhanced volume",
                         " is classified per sample (post-classification, the default for it); ",
                         "drop the flag or pass post"));
 }

@@ -13,9 +13,8 @@
 
 namespace kdswap {
 
-// One volume of the scene and how it is drawn. The first volume's are host::RenderOptions' own
-// (a one-volume scene is what it always was); the others, from `--volume` repeated or the
-// scene's "volumes", are RenderOptions::moreVolumes.
+// One volume of the scene and how it is drawn: an entry of host::RenderOptions::volumes, from
+// `--volume` (repeated for several) and the scene's "volume" or "volumes".
 struct VolumeOptions {
     std::string volume;                   // file path or generator spec
     std::optional<RawLayout> raw;         // layout of a headerless raw file

@@ -37,7 +37,7 @@ TEST(UnitOptions, FlagsParse) {
                "--background", "0.1,0.2,0.3", "--out", "x.exr"});
     ASSERT_EQ(c.kind, CommandKind::Render);
     const RenderOptions& o = c.render;
-    EXPECT_EQ(o.volume, "sphere:32");
+    EXPECT_EQ(o.first().volume, "sphere:32");
     EXPECT_EQ(o.width, 640);
     EXPECT_EQ(o.height, 480);
     EXPECT_EQ(o.camera.position, glm::dvec3(1, 2, 3));
@@ -75,14 +75,14 @@ TEST(UnitOptions, SceneFileWithFlagOverrides) {
     })");
     const RenderOptions o =
         parse({"render", "--scene", dir + "/scene.json", "--size", "100x50"}).render;
-    EXPECT_EQ(o.volume, dir + "/data/v.raw");
-    ASSERT_TRUE(o.raw.has_value());
-    EXPECT_EQ(o.raw->dims, glm::ivec3(4, 5, 6));
-    EXPECT_EQ(o.raw->type, ScalarType::U16);
-    EXPECT_TRUE(o.raw->bigEndian);
-    EXPECT_EQ(o.raw->skipBytes, 8);
+    EXPECT_EQ(o.first().volume, dir + "/data/v.raw");
+    ASSERT_TRUE(o.first().raw.has_value());
+    EXPECT_EQ(o.first().raw->dims, glm::ivec3(4, 5, 6));
+    EXPECT_EQ(o.first().raw->type, ScalarType::U16);
+    EXPECT_TRUE(o.first().raw->bigEndian);
+    EXPECT_EQ(o.first().raw->skipBytes, 8);
     EXPECT_EQ(o.brickRes.res, 128);
-    EXPECT_NE(o.transferFunction.find("presets/ct.json"), std::string::npos);
+    EXPECT_NE(o.first().transferFunction.find("presets/ct.json"), std::string::npos);
     EXPECT_TRUE(o.camera.parallelProjection);
     EXPECT_DOUBLE_EQ(o.camera.parallelScale, 3.0);
     EXPECT_EQ(o.camera.focalPoint, glm::dvec3(1, 1, 1));
@@ -238,14 +238,14 @@ TEST(UnitStyleOptions, DefaultsWithoutStyleFlags) {
     EXPECT_FLOAT_EQ(o.earlyTermination, 0.99f);
     EXPECT_TRUE(o.emptySpaceSkipping);
     EXPECT_TRUE(o.occlusionPass);
-    EXPECT_EQ(o.style.projection, Projection::Composite);
-    EXPECT_EQ(o.style.shading, Shading::None);
-    EXPECT_TRUE(o.style.lighting.headlight);
-    EXPECT_FALSE(o.style.silhouettes.enabled);
-    EXPECT_FALSE(o.style.gradientOpacity);
-    EXPECT_FALSE(o.style.depthCue.enabled);
-    EXPECT_FALSE(o.depthCueRangeGiven);
-    EXPECT_EQ(o.style.isoCount, 0);
+    EXPECT_EQ(o.first().style.projection, Projection::Composite);
+    EXPECT_EQ(o.first().style.shading, Shading::None);
+    EXPECT_TRUE(o.first().style.lighting.headlight);
+    EXPECT_FALSE(o.first().style.silhouettes.enabled);
+    EXPECT_FALSE(o.first().style.gradientOpacity);
+    EXPECT_FALSE(o.first().style.depthCue.enabled);
+    EXPECT_FALSE(o.first().depthCueRangeGiven);
+    EXPECT_EQ(o.first().style.isoCount, 0);
     EXPECT_FALSE(o.clip.active());
     EXPECT_TRUE(o.clip.capping);
     EXPECT_EQ(errorOf({"render", "--volume", "sphere"}), "no error");
@@ -270,7 +270,7 @@ TEST(UnitStyleOptions, EveryStyleFlagParses) {
     EXPECT_FLOAT_EQ(o.earlyTermination, 0.8f);
     EXPECT_FALSE(o.emptySpaceSkipping);
     EXPECT_FALSE(o.occlusionPass);
-    const VolumeStyle& s = o.style;
+    const VolumeStyle& s = o.first().style;
     EXPECT_EQ(s.shading, Shading::Gooch);
     EXPECT_FLOAT_EQ(s.lighting.ambient, 0.1f);
     EXPECT_FLOAT_EQ(s.lighting.diffuse, 0.2f);
@@ -288,14 +288,14 @@ TEST(UnitStyleOptions, EveryStyleFlagParses) {
     EXPECT_FLOAT_EQ(s.silhouettes.sharpness, 3.5f);
     EXPECT_FLOAT_EQ(s.silhouettes.gradient, 0.05f);
     EXPECT_TRUE(s.gradientOpacity);
-    EXPECT_EQ(o.gradientOpacity, "step");
-    EXPECT_TRUE(o.gradientOpacityJson.empty());
+    EXPECT_EQ(o.first().gradientOpacity, "step");
+    EXPECT_TRUE(o.first().gradientOpacityJson.empty());
     EXPECT_TRUE(s.depthCue.enabled);
     expectVec(s.depthCue.nearColour, {0.9f, 0.8f, 0.7f}, "--depth-cue-near");
     expectVec(s.depthCue.farColour, {0.1f, 0.2f, 0.3f}, "--depth-cue-far");
     EXPECT_FLOAT_EQ(s.depthCue.near, 2.0f);
     EXPECT_FLOAT_EQ(s.depthCue.far, 9.0f);
-    EXPECT_TRUE(o.depthCueRangeGiven);
+    EXPECT_TRUE(o.first().depthCueRangeGiven);
     EXPECT_FLOAT_EQ(s.depthCue.strength, 0.4f);
     ASSERT_EQ(s.isoCount, 2);
     EXPECT_FLOAT_EQ(s.iso[0].value, 0.25f);
@@ -315,13 +315,15 @@ TEST(UnitStyleOptions, EveryStyleFlagParses) {
 
     // Every projection and shading name, and the flags that switch things back on.
     for (const char* p : {"composite", "mip", "minip", "average"})
-        EXPECT_STREQ(projectionName(parse({"render", "--projection", p}).render.style.projection),
-                     p);
+        EXPECT_STREQ(
+            projectionName(parse({"render", "--projection", p}).render.first().style.projection),
+            p);
     for (const char* sh : {"none", "phong", "gooch"})
-        EXPECT_STREQ(shadingName(parse({"render", "--shading", sh}).render.style.shading), sh);
+        EXPECT_STREQ(shadingName(parse({"render", "--shading", sh}).render.first().style.shading),
+                     sh);
     EXPECT_TRUE(parse({"render", "--occlusion-pass"}).render.occlusionPass);
-    EXPECT_TRUE(parse({"render", "--light", "headlight"}).render.style.lighting.headlight);
-    EXPECT_EQ(parse({"render", "--gradient-opacity", "a/go.json"}).render.gradientOpacity,
+    EXPECT_TRUE(parse({"render", "--light", "headlight"}).render.first().style.lighting.headlight);
+    EXPECT_EQ(parse({"render", "--gradient-opacity", "a/go.json"}).render.first().gradientOpacity,
               "a/go.json");
 }
 
@@ -357,7 +359,7 @@ TEST(UnitStyleOptions, EverySceneFieldParses) {
     EXPECT_FLOAT_EQ(o.earlyTermination, 0.95f);
     EXPECT_FALSE(o.emptySpaceSkipping);
     EXPECT_FALSE(o.occlusionPass);
-    const VolumeStyle& s = o.style;
+    const VolumeStyle& s = o.first().style;
     EXPECT_EQ(s.projection, Projection::Minip);
     EXPECT_EQ(s.shading, Shading::Phong);
     EXPECT_FLOAT_EQ(s.lighting.ambient, 0.05f);
@@ -376,13 +378,13 @@ TEST(UnitStyleOptions, EverySceneFieldParses) {
     EXPECT_FLOAT_EQ(s.silhouettes.sharpness, 5.0f);
     EXPECT_FLOAT_EQ(s.silhouettes.gradient, 0.2f);
     EXPECT_TRUE(s.gradientOpacity);
-    EXPECT_EQ(o.gradientOpacity, dir + "/go/points.json");  // relative to the scene
+    EXPECT_EQ(o.first().gradientOpacity, dir + "/go/points.json");  // relative to the scene
     EXPECT_TRUE(s.depthCue.enabled);
     expectVec(s.depthCue.nearColour, {1.0f, 1.0f, 0.5f}, "depth_cue.near_color");
     expectVec(s.depthCue.farColour, {0.0f, 0.0f, 0.5f}, "depth_cue.far_color");
     EXPECT_FLOAT_EQ(s.depthCue.near, 1.0f);
     EXPECT_FLOAT_EQ(s.depthCue.far, 20.0f);
-    EXPECT_TRUE(o.depthCueRangeGiven);
+    EXPECT_TRUE(o.first().depthCueRangeGiven);
     EXPECT_FLOAT_EQ(s.depthCue.strength, 0.25f);
     ASSERT_EQ(s.isoCount, 2);
     EXPECT_FLOAT_EQ(s.iso[0].value, 0.1f);
@@ -407,22 +409,22 @@ TEST(UnitStyleOptions, EverySceneFieldParses) {
         "silhouettes": true, "depth_cue": true, "gradient_opacity": "ramp",
         "lighting": {"light": "headlight"}}}})");
     const RenderOptions b = parse({"render", "--scene", dir + "/short.json"}).render;
-    EXPECT_TRUE(b.style.silhouettes.enabled);
-    EXPECT_TRUE(b.style.depthCue.enabled);
-    EXPECT_FALSE(b.depthCueRangeGiven);
-    EXPECT_EQ(b.gradientOpacity, "ramp");  // a preset, not a path
-    EXPECT_TRUE(b.style.lighting.headlight);
+    EXPECT_TRUE(b.first().style.silhouettes.enabled);
+    EXPECT_TRUE(b.first().style.depthCue.enabled);
+    EXPECT_FALSE(b.first().depthCueRangeGiven);
+    EXPECT_EQ(b.first().gradientOpacity, "ramp");  // a preset, not a path
+    EXPECT_TRUE(b.first().style.lighting.headlight);
     test::writeText(dir + "/inline.json", R"({"volume": {"path": "sphere", "style": {
         "silhouettes": {"enabled": false}, "depth_cue": {"enabled": false},
         "gradient_opacity": {"Points": [0, 0, 0.5, 0, 1, 1, 0.5, 0]}}}})");
     const RenderOptions c = parse({"render", "--scene", dir + "/inline.json"}).render;
-    EXPECT_FALSE(c.style.silhouettes.enabled);
-    EXPECT_FALSE(c.style.depthCue.enabled);
-    EXPECT_TRUE(c.style.gradientOpacity);
-    EXPECT_TRUE(c.gradientOpacity.empty());
-    EXPECT_EQ(nlohmann::json::parse(c.gradientOpacityJson),
+    EXPECT_FALSE(c.first().style.silhouettes.enabled);
+    EXPECT_FALSE(c.first().style.depthCue.enabled);
+    EXPECT_TRUE(c.first().style.gradientOpacity);
+    EXPECT_TRUE(c.first().gradientOpacity.empty());
+    EXPECT_EQ(nlohmann::json::parse(c.first().gradientOpacityJson),
               nlohmann::json::parse(R"({"Points": [0, 0, 0.5, 0, 1, 1, 0.5, 0]})"));
-    EXPECT_EQ(c.gradientOpacityWhat, dir + "/inline.json: volume.style.gradient_opacity");
+    EXPECT_EQ(c.first().gradientOpacityWhat, dir + "/inline.json: volume.style.gradient_opacity");
 }
 
 TEST(UnitStyleOptions, FlagsOverrideSceneFieldsOneByOne) {
@@ -452,27 +454,27 @@ TEST(UnitStyleOptions, FlagsOverrideSceneFieldsOneByOne) {
                                 .render;
     // The flags win ...
     EXPECT_EQ(o.method, RenderMethod::Raycast);
-    EXPECT_FLOAT_EQ(o.style.lighting.ambient, 0.3f);
-    EXPECT_FLOAT_EQ(o.style.lighting.shininess, 2.0f);
-    EXPECT_TRUE(o.style.lighting.headlight);
+    EXPECT_FLOAT_EQ(o.first().style.lighting.ambient, 0.3f);
+    EXPECT_FLOAT_EQ(o.first().style.lighting.shininess, 2.0f);
+    EXPECT_TRUE(o.first().style.lighting.headlight);
     EXPECT_TRUE(o.occlusionPass);
-    EXPECT_EQ(o.style.projection, Projection::Composite);
-    ASSERT_EQ(o.style.isoCount, 1);
-    EXPECT_FLOAT_EQ(o.style.iso[0].value, 0.9f);
+    EXPECT_EQ(o.first().style.projection, Projection::Composite);
+    ASSERT_EQ(o.first().style.isoCount, 1);
+    EXPECT_FLOAT_EQ(o.first().style.iso[0].value, 0.9f);
     ASSERT_EQ(o.clip.planeCount, 1);
     EXPECT_EQ(o.clip.planes[0].point, glm::dvec3(5, 5, 5));
-    EXPECT_EQ(o.gradientOpacity, "ramp");
-    EXPECT_FLOAT_EQ(o.style.silhouettes.threshold, 0.9f);
-    EXPECT_FLOAT_EQ(o.style.depthCue.strength, 1.0f);
+    EXPECT_EQ(o.first().gradientOpacity, "ramp");
+    EXPECT_FLOAT_EQ(o.first().style.silhouettes.threshold, 0.9f);
+    EXPECT_FLOAT_EQ(o.first().style.depthCue.strength, 1.0f);
     // ... and every field no flag named keeps the scene's value.
     EXPECT_EQ(o.classification, Classification::Post);
     EXPECT_FLOAT_EQ(o.earlyTermination, 0.95f);
     EXPECT_FALSE(o.emptySpaceSkipping);
-    EXPECT_EQ(o.style.shading, Shading::Phong);
-    EXPECT_FLOAT_EQ(o.style.gooch.alpha, 0.15f);
-    EXPECT_TRUE(o.style.silhouettes.enabled);
-    EXPECT_FLOAT_EQ(o.style.silhouettes.sharpness, 5.0f);
-    EXPECT_FLOAT_EQ(o.style.depthCue.far, 20.0f);
+    EXPECT_EQ(o.first().style.shading, Shading::Phong);
+    EXPECT_FLOAT_EQ(o.first().style.gooch.alpha, 0.15f);
+    EXPECT_TRUE(o.first().style.silhouettes.enabled);
+    EXPECT_FLOAT_EQ(o.first().style.silhouettes.sharpness, 5.0f);
+    EXPECT_FLOAT_EQ(o.first().style.depthCue.far, 20.0f);
     EXPECT_TRUE(o.clip.box);
     EXPECT_FALSE(o.clip.capping);
     // A file flag replaces the scene's inline points.
@@ -480,8 +482,8 @@ TEST(UnitStyleOptions, FlagsOverrideSceneFieldsOneByOne) {
         "gradient_opacity": {"Points": [0, 0, 0.5, 0, 1, 1, 0.5, 0]}}}})");
     const RenderOptions g =
         parse({"render", "--scene", dir + "/inline.json", "--gradient-opacity", "x/g.json"}).render;
-    EXPECT_EQ(g.gradientOpacity, "x/g.json");
-    EXPECT_TRUE(g.gradientOpacityJson.empty());
+    EXPECT_EQ(g.first().gradientOpacity, "x/g.json");
+    EXPECT_TRUE(g.first().gradientOpacityJson.empty());
 }
 
 TEST(UnitStyleOptions, UnknownOrMistypedSceneFieldsNameTheField) {
@@ -708,20 +710,20 @@ TEST(UnitVolumeOptions, RepeatedVolumesTakeTheFlagsThatFollowThem) {
                "--iso",  "0.5",      "--fusion",  "priority"})
             .render;
     ASSERT_EQ(o.volumeCount(), 3);
-    EXPECT_EQ(o.volume, "a.nii");
-    EXPECT_NE(o.transferFunction.find("mri.json"), std::string::npos);
-    EXPECT_EQ(o.style.shading, Shading::Phong);
-    EXPECT_FALSE(o.label);
-    const VolumeOptions& b = o.volumeAt(1);
+    EXPECT_EQ(o.first().volume, "a.nii");
+    EXPECT_NE(o.first().transferFunction.find("mri.json"), std::string::npos);
+    EXPECT_EQ(o.first().style.shading, Shading::Phong);
+    EXPECT_FALSE(o.first().label);
+    const VolumeOptions& b = o.volumes[1];
     EXPECT_EQ(b.volume, "b.nii");
     EXPECT_NE(b.transferFunction.find("ct.json"), std::string::npos);
     EXPECT_TRUE(b.label);
     EXPECT_FALSE(b.visible);
     EXPECT_EQ(b.style.shading, Shading::Gooch);
-    const VolumeOptions& c = o.volumeAt(2);
+    const VolumeOptions& c = o.volumes[2];
     EXPECT_EQ(c.volume, "c.nii");
     EXPECT_EQ(c.style.isoCount, 1);
-    EXPECT_EQ(o.style.isoCount, 0);
+    EXPECT_EQ(o.first().style.isoCount, 0);
     EXPECT_EQ(o.width, 64);
     EXPECT_EQ(o.height, 48);
     EXPECT_EQ(o.fusion, Fusion::Priority);
@@ -739,9 +741,9 @@ TEST(UnitVolumeOptions, SceneVolumesAndTheirOverrides) {
                                 .render;
     ASSERT_EQ(o.volumeCount(), 2);
     EXPECT_EQ(o.fusion, Fusion::Alternate);
-    EXPECT_EQ(o.volume, "x.nii");
-    EXPECT_EQ(o.style.shading, Shading::Phong);
-    const VolumeOptions& b = o.volumeAt(1);
+    EXPECT_EQ(o.first().volume, "x.nii");
+    EXPECT_EQ(o.first().style.shading, Shading::Phong);
+    const VolumeOptions& b = o.volumes[1];
     EXPECT_EQ(b.volume, "y.nii");
     EXPECT_TRUE(b.label);
     EXPECT_EQ(b.labelTable, dir + "/lut.txt");
@@ -761,10 +763,10 @@ TEST(UnitVolumeOptions, SceneVolumePathsResolveAgainstTheSceneFolder) {
         {"path": "/abs/x.h5:/d"}, {"path": "sphere:32"}]})");
     const RenderOptions o = parse({"render", "--scene", dir + "/s.json"}).render;
     ASSERT_EQ(o.volumeCount(), 4);
-    EXPECT_EQ(o.volumeAt(0).volume, dir + "/data/v.h5:/g/d");
-    EXPECT_EQ(o.volumeAt(1).volume, dir + "/w.h5");
-    EXPECT_EQ(o.volumeAt(2).volume, "/abs/x.h5:/d");
-    EXPECT_EQ(o.volumeAt(3).volume, "sphere:32");
+    EXPECT_EQ(o.volumes[0].volume, dir + "/data/v.h5:/g/d");
+    EXPECT_EQ(o.volumes[1].volume, dir + "/w.h5");
+    EXPECT_EQ(o.volumes[2].volume, "/abs/x.h5:/d");
+    EXPECT_EQ(o.volumes[3].volume, "sphere:32");
 }
 
 }  // namespace

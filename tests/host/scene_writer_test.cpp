@@ -160,7 +160,7 @@ TEST(UnitSceneWriter, EveryFieldSurvivesTheRoundTrip) {
     ASSERT_EQ(a.volumeCount(), b.volumeCount());
     for (int i = 0; i < a.volumeCount(); ++i) {
         SCOPED_TRACE(fmt("volume ", i + 1));
-        expectSameVolume(a.volumeAt(i), b.volumeAt(i));
+        expectSameVolume(a.volumes[i], b.volumes[i]);
     }
     EXPECT_EQ(a.fusion, b.fusion);
     EXPECT_EQ(a.brickRes.native, b.brickRes.native);
@@ -216,7 +216,7 @@ TEST(UnitSceneWriter, ShippedScenesWriteTheSameAfterAReadBack) {
         const Json written = sceneJson(a, a.camera);
         const RenderOptions b = read(written);
         EXPECT_TRUE(near(sceneJson(b, b.camera), written)) << sceneJson(b, b.camera).dump();
-        for (int i = 0; i < a.volumeCount(); ++i) expectSameVolume(a.volumeAt(i), b.volumeAt(i));
+        for (int i = 0; i < a.volumeCount(); ++i) expectSameVolume(a.volumes[i], b.volumes[i]);
         ++scenes;
     }
     EXPECT_GE(scenes, 6);
