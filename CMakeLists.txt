@@ -73,7 +73,7 @@ endif()
 
 # Core library: volumes, readers, k-d tree, resampling, transfer functions, cameras, images.
 # Knows nothing of MPI or OpenGL.
-file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp src/io/*.cpp)
 add_library(kdswap_core STATIC ${KDSWAP_CORE_SOURCES})
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(TIFF REQUIRED)
@@ -90,6 +90,13 @@ file(GLOB KDSWAP_COMPOSITOR_SOURCES CONFIGURE_DEPENDS compositor/*.cpp)
 add_library(kdswap_compositor STATIC ${KDSWAP_COMPOSITOR_SOURCES})
 target_link_libraries(kdswap_compositor PUBLIC kdswap_core MPI::MPI_CXX PRIVATE kdswap_warnings
                       PkgConfig::LZ4)
+
+# Session: the run's collectives between the host and the render ranks (the setup, the frame
+# message, the gather, the watchdog, loading bricks), their order in one header
+# (session/frame_protocol.h). No GL: the bricks a rank renders are an interface node/ fills.
+file(GLOB KDSWAP_SESSION_SOURCES CONFIGURE_DEPENDS session/*.cpp)
+add_library(kdswap_session STATIC ${KDSWAP_SESSION_SOURCES})
+target_link_libraries(kdswap_session PUBLIC kdswap_core kdswap_compositor PRIVATE kdswap_warnings)
 
 # Node: a render rank's whole role; every OpenGL/OSMesa type lives here. The GLSL sources in
 # node/shaders/ are compiled into the library as strings (re-generated when one changes).
@@ -110,7 +117,7 @@ string(APPEND KDSWAP_SHADER_TEXT "}  // namespace kdswap::node::shaders\n")
 file(CONFIGURE OUTPUT ${KDSWAP_SHADER_CPP} CONTENT "${KDSWAP_SHADER_TEXT}" @ONLY)
 file(GLOB KDSWAP_NODE_SOURCES CONFIGURE_DEPENDS node/*.cpp)
 add_library(kdswap_node STATIC ${KDSWAP_NODE_SOURCES} ${KDSWAP_SHADER_CPP})
-target_link_libraries(kdswap_node PUBLIC kdswap_core kdswap_compositor PRIVATE kdswap_warnings
+target_link_libraries(kdswap_node PUBLIC kdswap_core kdswap_compositor kdswap_session PRIVATE kdswap_warnings
                       PkgConfig::OSMESA)
 target_compile_definitions(kdswap_node PRIVATE GL_GLEXT_PROTOTYPES)
 
@@ -124,7 +131,7 @@ if(KDSWAP_FUZZ)
          ".*/(web_server|viewer_source|window_source|app)\\.cpp$")
 endif()
 add_library(kdswap_host STATIC ${KDSWAP_HOST_SOURCES})
-target_link_libraries(kdswap_host PUBLIC kdswap_core kdswap_compositor kdswap_node
+target_link_libraries(kdswap_host PUBLIC kdswap_core kdswap_compositor kdswap_session kdswap_node
                       Threads::Threads
                       PRIVATE kdswap_warnings nlohmann_json::nlohmann_json CLI11::CLI11
                       Boost::headers PkgConfig::SDL2)

@@ -9,11 +9,11 @@
 
 #include "compositor/frame_convert.h"
 #include "compositor/pixel_kernels.h"
+#include "src/clock.h"
 
 namespace kdswap::comp {
 
 double measureBlendRate(PixelFormat format, bool withDepth, int pixels, BlendOp op) {
-    using Clock = std::chrono::steady_clock;
     Image a(pixels, 1, withDepth), b(pixels, 1, withDepth);
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);
@@ -29,7 +29,7 @@ double measureBlendRate(PixelFormat format, bool withDepth, int pixels, BlendOp 
         const auto t = Clock::now();
         blendRow(op, format, fa.color.data(), fb.color.data(), fb.color.data(), pixels);
         if (withDepth) minDepthRow(fa.depth.data(), fb.depth.data(), fb.depth.data(), pixels);
-        best = std::min(best, std::chrono::duration<double>(Clock::now() - t).count());
+        best = std::min(best, secondsSince(t));
     }
     return pixels / std::max(best, 1e-9);
 }

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "src/clock.h"
 #include "src/log.h"
 
 namespace kdswap::comp {
@@ -77,7 +78,6 @@ enum class Poll { Done, Progressed, Waiting };
 // with it and 0.57 ms without (bench composite --no-shared --vs-icet, IceT 0.38 ms).
 template <typename PollOnce>
 void pollQuietly(Partners partners, PollOnce poll) {
-    using Clock = std::chrono::steady_clock;
     constexpr auto kPollFor = std::chrono::milliseconds(2);
     const bool maySleep = partners == Partners::Anywhere;
     auto pollUntil = Clock::now() + kPollFor;
@@ -131,7 +131,6 @@ Requests::~Requests() {
 }
 
 bool Requests::waitFor(double seconds, std::vector<bool>* done) {
-    using Clock = std::chrono::steady_clock;
     const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
     const int count = static_cast<int>(pending_.size());
     std::vector<int> indices(pending_.size());
@@ -155,6 +154,11 @@ bool Requests::waitFor(double seconds, std::vector<bool>* done) {
         }
     }
     return false;
+}
+
+int Requests::waitAny(Partners partners) {
+    const int index = waitAnyQuietly(static_cast<int>(pending_.size()), pending_.data(), partners);
+    return index == MPI_UNDEFINED ? -1 : index;
 }
 
 void Requests::wait(Partners partners) {

@@ -51,6 +51,10 @@ class Requests {
     // given) says which did, in the order they were posted, and the others stay pending.
     bool waitFor(double seconds, std::vector<bool>* done = nullptr);
     bool empty() const { return pending_.empty(); }
+    std::size_t size() const { return pending_.size(); }
+    // Waits until one of them completes and returns its index in the order they were posted
+    // (each index once; -1 when none is pending any more).
+    int waitAny(Partners partners = Partners::Anywhere);
 
   private:
     friend class Communicator;

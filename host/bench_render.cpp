@@ -3,7 +3,6 @@
 // counting render for the samples.
 #include "host/bench_render.h"
 
-#include <mpi.h>
 #include <sched.h>
 
 #include <algorithm>
@@ -24,6 +23,8 @@
 #include "host/setup.h"
 #include "node/render_rank.h"
 #include "node/texture_peak.h"
+#include "session/mpi_runtime.h"
+#include "src/clock.h"
 #include "src/log.h"
 #include "src/statistics.h"
 
@@ -101,7 +102,7 @@ int usableCores() {
     return std::max(1, CPU_COUNT(&set));
 }
 
-int bench(int argc, char** argv) {
+int bench(int argc, char** argv, const comp::Communicator& self) {
     // Our own flags first; the rest is a `kdswap render` command line.
     int timed = 5, bricks = 1;
     std::string which = "default", json;
@@ -135,7 +136,6 @@ int bench(int argc, char** argv) {
 
     node::setRenderThreads(usableCores());
     const node::TexturePeak peak = node::measureTexturePeak();
-    const comp::Communicator self(MPI_COMM_SELF);
     // The bricks of a k-d decomposition into `bricks`, rendered one after another here: what
     // the decomposition costs, apart from processes sharing cores.
     std::vector<std::unique_ptr<node::RenderRank>> ranks;
@@ -176,10 +176,9 @@ int bench(int argc, char** argv) {
         for (auto& r : ranks) r->renderOnly(message, frame, false);  // warm-up: programs, tables
         std::vector<double> seconds;
         for (int i = 0; i < timed; ++i) {
-            const auto t = std::chrono::steady_clock::now();
+            const auto t = Clock::now();
             for (auto& r : ranks) r->renderOnly(message, frame, false);
-            seconds.push_back(
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+            seconds.push_back(secondsSince(t));
         }
         node::RenderCounters counted;
         for (auto& r : ranks) counted.samples += r->renderOnly(message, frame, true).samples;
@@ -213,22 +212,19 @@ int bench(int argc, char** argv) {
 }  // namespace
 
 int runBenchRender(int argc, char** argv) {
-    MPI_Init(&argc, &argv);
-    int size = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    session::MpiRuntime mpi(argc, argv);
     int code = 1;
-    if (size != 1) {
+    if (mpi.world().size() != 1) {
         logError(
             "bench render: runs in one process (it measures one rank's renderer); "
             "expected mpirun -np 1 or no mpirun");
     } else {
         try {
-            code = bench(argc, argv);
+            code = bench(argc, argv, mpi.self());
         } catch (const Error& e) {
             logError(e.what());
         }
     }
-    MPI_Finalize();
     return code;
 }
 

@@ -32,6 +32,114 @@ void checkSessionKeys(const Json& object, const std::string& what,
     checkKeys(object, what, allowed);
 }
 
+// save, save_scene, load_scene with a file: a plain name in the output folder.
+void parseFileCommand(const Json& m, const std::string& cmd, const std::string& what,
+                      ControlCommand& c) {
+    if (cmd == "save")
+        checkKeys(m, what, {"cmd", "id", "file", "preview"});
+    else
+        checkKeys(m, what, {"cmd", "id", "file"});
+    if (!m.contains("file"))
+        throw Error(fmt(
+            what, cmd == "load_scene" ? ": expected 'file' or 'scene'" : ": missing field 'file'"));
+    const bool scene = cmd != "save";
+    c.kind = cmd == "save"         ? ControlKind::Save
+             : cmd == "save_scene" ? ControlKind::SaveScene
+                                   : ControlKind::LoadScene;
+    c.file = string(m["file"], what + ".file");
+    // A plain name, in the output folder: nothing that climbs or hides.
+    bool plain = !c.file.empty() && c.file.size() <= 128 && c.file[0] != '.';
+    for (char ch : c.file)
+        plain = plain && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' ||
+                          ch == '-');
+    const auto ends = [&](const char* ext) {
+        const std::string e(ext);
+        return c.file.size() > e.size() &&
+               c.file.compare(c.file.size() - e.size(), e.size(), e) == 0;
+    };
+    const bool extension = scene ? ends(".json") : ends(".png") || ends(".exr");
+    if (!plain || !extension)
+        throw Error(fmt(what, ".file '", c.file, "': expected a plain file name of letters, ",
+                        "digits, '.', '_' and '-' ending in ", scene ? ".json" : ".png or .exr",
+                        " (it is in the output folder)"));
+}
+
+// set: scene fields to change.
+void parseSet(const Json& m, const std::string& /*cmd*/, const std::string& what,
+              ControlCommand& c) {
+    checkKeys(m, what, {"cmd", "id", "scene"});
+    if (!m.contains("scene") || !m["scene"].is_object())
+        throw Error(fmt(what, ": expected \"scene\": {…} with the scene fields to change"));
+    c.kind = ControlKind::Set;
+    c.body = m["scene"];
+    checkSessionKeys(c.body, what + ".scene",
+                     {"fusion", "transfer_function", "camera", "render", "clip", "image"},
+                     {"volume", "volumes", "animation", "output"});
+    if (c.body.contains("render") && c.body["render"].is_object() &&
+        c.body["render"].contains("brick_res"))
+        throw Error(fmt(what, ".scene.render.brick_res: fixed when the session starts (the ",
+                        "render ranks hold the data); start a new session to change it"));
+}
+
+// volume: one volume's fields to change.
+void parseVolume(const Json& m, const std::string& /*cmd*/, const std::string& what,
+                 ControlCommand& c) {
+    checkKeys(m, what, {"cmd", "id", "volume", "set"});
+    if (!m.contains("volume") || !m.contains("set") || !m["set"].is_object())
+        throw Error(fmt(what, ": expected \"volume\": N (from 1) and \"set\": {…}"));
+    c.kind = ControlKind::Volume;
+    c.volume = static_cast<int>(bounded(m["volume"], what + ".volume", 1, kMaxVolumes)) - 1;
+    if (!m["volume"].is_number_integer())
+        throw Error(fmt(what, ".volume: expected an integer from 1"));
+    c.body = m["set"];
+    checkSessionKeys(c.body, what + ".set",
+                     {"style", "transfer_function", "visible", "time", "label", "weight_by"},
+                     {"path", "raw", "transform", "series", "temporal", "brick_res"});
+}
+
+// camera: orbit, zoom, pan, or camera fields.
+void parseCamera(const Json& m, const std::string& /*cmd*/, const std::string& what,
+                 ControlCommand& c) {
+    checkKeys(m, what,
+              {"cmd", "id", "reset", "azimuth", "elevation", "zoom", "pan", "position",
+               "focal_point", "view_up", "view_angle", "parallel_projection", "parallel_scale"});
+    c.kind = ControlKind::Camera;
+    if (m.contains("reset")) c.reset = boolean(m["reset"], what + ".reset");
+    if (m.contains("azimuth")) c.azimuth = bounded(m["azimuth"], what + ".azimuth", -360, 360);
+    if (m.contains("elevation"))
+        c.elevation = bounded(m["elevation"], what + ".elevation", -360, 360);
+    if (m.contains("zoom")) c.zoom = bounded(m["zoom"], what + ".zoom", 1e-3, 1e3);
+    if (m.contains("pan")) {
+        const auto p = numbers(m["pan"], what + ".pan", 2, "[dx, dy]");
+        for (double v : p)
+            if (!(std::abs(v) <= 100))
+                throw Error(fmt(what, ".pan: expected [dx, dy] within ±100 view half-heights"));
+        c.panX = p[0], c.panY = p[1];
+    }
+    for (const char* key : {"position", "focal_point", "view_up", "view_angle",
+                            "parallel_projection", "parallel_scale"})
+        if (m.contains(key)) c.body[key] = m[key];
+    if (c.body.contains("view_angle"))
+        bounded(c.body["view_angle"], what + ".view_angle", 1e-3, 179);
+    if (c.body.contains("parallel_scale"))
+        bounded(c.body["parallel_scale"], what + ".parallel_scale", 1e-9, 1e12);
+}
+
+// time: the step of one volume or of every series.
+void parseTime(const Json& m, const std::string& /*cmd*/, const std::string& what,
+               ControlCommand& c) {
+    checkKeys(m, what, {"cmd", "id", "step", "volume"});
+    if (!m.contains("step")) throw Error(fmt(what, ": missing field 'step'"));
+    c.kind = ControlKind::Time;
+    c.step = integer(m["step"], what + ".step");
+    if (c.step < 0) throw Error(fmt(what, ".step ", c.step, ": expected a step from 0"));
+    if (m.contains("volume")) {
+        c.volume = integer(m["volume"], what + ".volume") - 1;
+        if (c.volume < 0 || c.volume >= kMaxVolumes)
+            throw Error(fmt(what, ".volume: expected 1 to ", kMaxVolumes));
+    }
+}
+
 }  // namespace
 
 ControlCommand parseControlCommand(std::string_view line, Json* id) {
@@ -76,94 +184,15 @@ ControlCommand parseControlCommand(std::string_view line, Json* id) {
         c.kind = ControlKind::LoadScene;
         c.body = m["scene"];
     } else if (cmd == "save" || cmd == "save_scene" || cmd == "load_scene") {
-        if (cmd == "save")
-            checkKeys(m, what, {"cmd", "id", "file", "preview"});
-        else
-            checkKeys(m, what, {"cmd", "id", "file"});
-        if (!m.contains("file"))
-            throw Error(fmt(what, cmd == "load_scene" ? ": expected 'file' or 'scene'"
-                                                      : ": missing field 'file'"));
-        const bool scene = cmd != "save";
-        c.kind = cmd == "save"         ? ControlKind::Save
-                 : cmd == "save_scene" ? ControlKind::SaveScene
-                                       : ControlKind::LoadScene;
-        c.file = string(m["file"], what + ".file");
-        // A plain name, in the output folder: nothing that climbs or hides.
-        bool plain = !c.file.empty() && c.file.size() <= 128 && c.file[0] != '.';
-        for (char ch : c.file)
-            plain = plain && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' ||
-                              ch == '_' || ch == '-');
-        const auto ends = [&](const char* ext) {
-            const std::string e(ext);
-            return c.file.size() > e.size() &&
-                   c.file.compare(c.file.size() - e.size(), e.size(), e) == 0;
-        };
-        const bool extension = scene ? ends(".json") : ends(".png") || ends(".exr");
-        if (!plain || !extension)
-            throw Error(fmt(what, ".file '", c.file, "': expected a plain file name of letters, ",
-                            "digits, '.', '_' and '-' ending in ", scene ? ".json" : ".png or .exr",
-                            " (it is in the output folder)"));
+        parseFileCommand(m, cmd, what, c);
     } else if (cmd == "set") {
-        checkKeys(m, what, {"cmd", "id", "scene"});
-        if (!m.contains("scene") || !m["scene"].is_object())
-            throw Error(fmt(what, ": expected \"scene\": {…} with the scene fields to change"));
-        c.kind = ControlKind::Set;
-        c.body = m["scene"];
-        checkSessionKeys(c.body, what + ".scene",
-                         {"fusion", "transfer_function", "camera", "render", "clip", "image"},
-                         {"volume", "volumes", "animation", "output"});
-        if (c.body.contains("render") && c.body["render"].is_object() &&
-            c.body["render"].contains("brick_res"))
-            throw Error(fmt(what, ".scene.render.brick_res: fixed when the session starts (the ",
-                            "render ranks hold the data); start a new session to change it"));
+        parseSet(m, cmd, what, c);
     } else if (cmd == "volume") {
-        checkKeys(m, what, {"cmd", "id", "volume", "set"});
-        if (!m.contains("volume") || !m.contains("set") || !m["set"].is_object())
-            throw Error(fmt(what, ": expected \"volume\": N (from 1) and \"set\": {…}"));
-        c.kind = ControlKind::Volume;
-        c.volume = static_cast<int>(bounded(m["volume"], what + ".volume", 1, kMaxVolumes)) - 1;
-        if (!m["volume"].is_number_integer())
-            throw Error(fmt(what, ".volume: expected an integer from 1"));
-        c.body = m["set"];
-        checkSessionKeys(c.body, what + ".set",
-                         {"style", "transfer_function", "visible", "time", "label", "weight_by"},
-                         {"path", "raw", "transform", "series", "temporal", "brick_res"});
+        parseVolume(m, cmd, what, c);
     } else if (cmd == "camera") {
-        checkKeys(
-            m, what,
-            {"cmd", "id", "reset", "azimuth", "elevation", "zoom", "pan", "position", "focal_point",
-             "view_up", "view_angle", "parallel_projection", "parallel_scale"});
-        c.kind = ControlKind::Camera;
-        if (m.contains("reset")) c.reset = boolean(m["reset"], what + ".reset");
-        if (m.contains("azimuth")) c.azimuth = bounded(m["azimuth"], what + ".azimuth", -360, 360);
-        if (m.contains("elevation"))
-            c.elevation = bounded(m["elevation"], what + ".elevation", -360, 360);
-        if (m.contains("zoom")) c.zoom = bounded(m["zoom"], what + ".zoom", 1e-3, 1e3);
-        if (m.contains("pan")) {
-            const auto p = numbers(m["pan"], what + ".pan", 2, "[dx, dy]");
-            for (double v : p)
-                if (!(std::abs(v) <= 100))
-                    throw Error(fmt(what, ".pan: expected [dx, dy] within ±100 view half-heights"));
-            c.panX = p[0], c.panY = p[1];
-        }
-        for (const char* key : {"position", "focal_point", "view_up", "view_angle",
-                                "parallel_projection", "parallel_scale"})
-            if (m.contains(key)) c.body[key] = m[key];
-        if (c.body.contains("view_angle"))
-            bounded(c.body["view_angle"], what + ".view_angle", 1e-3, 179);
-        if (c.body.contains("parallel_scale"))
-            bounded(c.body["parallel_scale"], what + ".parallel_scale", 1e-9, 1e12);
+        parseCamera(m, cmd, what, c);
     } else if (cmd == "time") {
-        checkKeys(m, what, {"cmd", "id", "step", "volume"});
-        if (!m.contains("step")) throw Error(fmt(what, ": missing field 'step'"));
-        c.kind = ControlKind::Time;
-        c.step = integer(m["step"], what + ".step");
-        if (c.step < 0) throw Error(fmt(what, ".step ", c.step, ": expected a step from 0"));
-        if (m.contains("volume")) {
-            c.volume = integer(m["volume"], what + ".volume") - 1;
-            if (c.volume < 0 || c.volume >= kMaxVolumes)
-                throw Error(fmt(what, ".volume: expected 1 to ", kMaxVolumes));
-        }
+        parseTime(m, cmd, what, c);
     } else {
         throw Error(fmt("control: cmd '", cmd,
                         "': expected render, save, save_scene, load_scene, set, ",

@@ -2,6 +2,7 @@
 #include "host/control_source.h"
 
 #include "host/batch_source.h"
+#include "host/scene_file.h"
 #include "host/scene_writer.h"
 #include "host/style_options.h"
 #include "src/log.h"
@@ -149,7 +150,6 @@ Json applyControl(Session& session, const ControlCommand& c) {
     }
     // Checked as a new scene would be, then swapped in whole.
     validateOptions(o);
-    validateStyle(o);
     checkFixed(session.host, candidate);
     // The files only the changed volume names (its transfer function, label table, maps) are
     // read again; `set` names the first volume's transfer function alone.

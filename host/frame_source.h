@@ -8,7 +8,7 @@
 #include <string>
 
 #include "compositor/frame.h"
-#include "host/frame_loop.h"
+#include "host/scene.h"
 #include "host/stats.h"
 #include "src/frame_message.h"
 #include "src/log.h"
@@ -35,7 +35,7 @@ class FrameSource {
     // loop loads its bricks on the render ranks and calls loaded().
     struct Load {
         HostState host;
-        node::BrickSetup brick;
+        session::BrickSetup brick;
     };
     virtual Load takeLoad() { throw Error("this source loads no scenes"); }
     // After a Load: `error` empty when `session` now holds the new scene, else why not (the

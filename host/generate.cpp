@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "src/io/volume_io.h"
+#include "src/io/volume_writer.h"
 #include "src/log.h"
-#include "src/volume_io.h"
-#include "src/volume_writer.h"
 
 namespace kdswap::host {
 

@@ -9,14 +9,13 @@
 #include <iterator>
 #include <optional>
 
+#include "src/clock.h"
 #include "src/frame_message.h"
 
 namespace kdswap::host {
 
 class LevelOfDetail {
   public:
-    using Clock = std::chrono::steady_clock;
-
     // Without input for this long, the view is at rest.
     static constexpr std::chrono::milliseconds kRefine{250};
     // The preview's frame time to aim at: a page or window that waits for a frame before it

@@ -1,8 +1,9 @@
-// What the user asked for: the command line and the scene file, merged (flags override the
-// scene). Only the host parses them; render ranks receive what they need by broadcast.
+// What the user asked for: the option structs the command line (host/command_line.h) and the
+// scene file (host/scene_file.h) fill, merged (flags override the scene), and the checks and
+// small parsers both share. Only the host parses them; render ranks receive what they need by
+// broadcast.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,9 +12,9 @@
 #include "host/generate.h"
 #include "src/camera.h"
 #include "src/image.h"
+#include "src/io/volume_io.h"
 #include "src/render_style.h"
 #include "src/resample.h"
-#include "src/volume_io.h"
 #include "src/volume_options.h"
 
 namespace kdswap::host {
@@ -98,19 +99,6 @@ struct Command {
     std::string exitMessage;  // printed by the host for Exit
 };
 
-// Parses argv. Throws kdswap::Error with one line for bad flags or scene fields.
-Command parseCommandLine(int argc, char** argv);
-
-// Applies a scene JSON file's fields to `options` (relative paths resolve against the scene's
-// folder). Throws kdswap::Error naming the file and field.
-void applySceneFile(const std::string& path, RenderOptions& options);
-// The same for a scene object already parsed (`what` names it in messages; fields absent stay
-// as they are), and for one volume object (docs/scene-format.md) applied to one volume.
-void applySceneJson(const nlohmann::json& scene, const std::string& what, const std::string& folder,
-                    RenderOptions& options);
-void applySceneVolumeJson(const nlohmann::json& volume, const std::string& what,
-                          const std::string& folder, VolumeOptions& options);
-
 // The options a session keeps when it loads a new scene (the scene decides the rest): where it
 // writes (--out, --stats, --quiet), how it is driven (serve, --window, --control and theirs), and
 // how the ranks hold and composite the bricks (--preview-bricks, --shared, --max-memory).
@@ -120,10 +108,22 @@ RenderOptions sessionOptions(const RenderOptions& options);
 // "out_0000.png", "out_0001.png", ...
 std::string framePath(const std::string& out, int frame, int frames);
 
-// Checks the options that need no volume: image size, output extension and folder, counts.
+// Checks the options that need no volume: image size, output extension and folder, counts, and
+// the styles (validateStyle).
 void validateOptions(const RenderOptions& options);
+// Checks what several volumes cannot do together, and what a style cannot do with a
+// projection or a label map (one line naming it).
+void validateStyle(const RenderOptions& options);
 
 // Resolves a transfer-function name: a shipped preset ("mri", "ct") or a file path.
 std::string resolvePreset(const std::string& name);
+
+// The folder of a file path ("." for a bare name).
+std::string folderOf(const std::string& path);
+
+// "WxH" into the image size; `what` names the flag or field. Throws kdswap::Error.
+void parseSize(const std::string& text, const std::string& what, RenderOptions& options);
+// "native" or samples per brick axis, 2 to 2048. Throws kdswap::Error.
+BrickResolution parseBrickRes(const std::string& text, const std::string& what);
 
 }  // namespace kdswap::host

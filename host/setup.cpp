@@ -3,11 +3,12 @@
 
 #include <cstdio>
 
+#include "host/command_line.h"
 #include "src/frame_message.h"
+#include "src/io/volume_io.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
 #include "src/scene_grid.h"
-#include "src/volume_io.h"
 #include "src/volume_series.h"
 #include "src/wire.h"
 
@@ -47,7 +48,7 @@ std::vector<char> encodeSetup(const Setup& s) {
     ByteWriter w;
     w.put(kTagStatus, s.status);
     w.put(kTagExit, s.exitCode);
-    w.putVector(kTagBrick, node::encodeBrickSetup(s.brick));
+    w.putVector(kTagBrick, session::encodeBrickSetup(s.brick));
     w.put(kTagShared, static_cast<int>(s.sharedFrames));
     w.put(kTagHalf, static_cast<int>(s.halfMessages));
     return w.bytes();
@@ -58,7 +59,7 @@ Setup decodeSetup(const std::vector<char>& bytes) {
     Setup s;
     s.status = r.get<int>(kTagStatus);
     s.exitCode = r.get<int>(kTagExit);
-    s.brick = node::decodeBrickSetup(r.getVector<char>(kTagBrick));
+    s.brick = session::decodeBrickSetup(r.getVector<char>(kTagBrick));
     s.sharedFrames = r.get<int>(kTagShared) != 0;
     s.halfMessages = r.get<int>(kTagHalf) != 0;
     return s;
@@ -120,7 +121,7 @@ Setup hostSetup(const RenderOptions& options, HostState& state) {
     std::vector<int> stepCounts;
     for (int i = 0; i < o.volumeCount(); ++i) {
         const VolumeOptions& v = o.volumes[i];
-        node::VolumeSpec spec;
+        session::VolumeSpec spec;
         spec.path = v.volume;
         spec.hasRaw = v.raw.has_value();
         if (v.raw) spec.raw = *v.raw;
@@ -133,7 +134,7 @@ Setup hostSetup(const RenderOptions& options, HostState& state) {
         spec.step = v.time;
         spec.temporal = v.temporal;
         placed.emplace_back();
-        const std::unique_ptr<VolumeSeries> series = node::openPlaced(spec, placed.back());
+        const std::unique_ptr<VolumeSeries> series = session::openPlaced(spec, placed.back());
         series->checkEveryStep();
         const int steps = series->steps();
         const std::string which = fmt("volume ", i + 1, " (", v.volume, ")");

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "host/options.h"
-#include "node/render_rank.h"
+#include "session/brick_setup.h"
 #include "src/label_table.h"
 #include "src/transfer_function.h"
 #include "src/volume.h"
@@ -22,7 +22,7 @@ enum SetupStatus : int { kSetupRender = 0, kSetupExit = 1, kSetupFailed = 2 };
 struct Setup {
     int status = kSetupFailed;
     int exitCode = 1;
-    node::BrickSetup brick;
+    session::BrickSetup brick;
     bool sharedFrames = true;
     bool halfMessages = false;  // --half-messages
 };

@@ -126,40 +126,4 @@ void applySceneClip(const Json& c, const std::string& what, RenderOptions& o) {
     if (c.contains("capping")) o.clip.capping = boolean(c["capping"], what + ".capping");
 }
 
-void validateStyle(const RenderOptions& o) {
-    const int m = o.volumeCount();
-    for (int i = 0; i < m; ++i) {
-        const VolumeStyle& st = o.volumes[i].style;
-        const std::string which = m > 1 ? fmt("volume ", i + 1, ": ") : std::string();
-        if (st.projection != Projection::Composite && st.isoCount > 0)
-            throw Error(fmt(which, "isosurfaces (--iso, volume.style.isosurfaces) need the ",
-                            "composite projection (--projection, volume.style.projection), not ",
-                            projectionName(st.projection)));
-        if (st.isoCount > 0 && o.volumes[i].label)
-            throw Error(fmt(which, "isosurfaces (--iso) of a label map (--label): its values are ",
-                            "categories, not a field; give the labels opacity instead"));
-        if (m == 1) continue;
-        // Fused projections (docs/fusion.md): one projection for all, three values a pixel.
-        if (st.projection != o.first().style.projection)
-            throw Error(fmt(which, "projection ", projectionName(st.projection),
-                            " but volume 1's is ", projectionName(o.first().style.projection),
-                            ": fused volumes are projected together; give every volume the "
-                            "same --projection"));
-        if (st.projection != Projection::Composite && m > 3)
-            throw Error(fmt("projection ", projectionName(st.projection), ": at most 3 volumes ",
-                            "are fused into one projection (one colour channel each), not ", m));
-    }
-    if (m > 1 && o.classificationGiven && o.classification == Classification::Pre)
-        throw Error(
-            "--classification pre: several volumes are fused per sample with post-"
-            "classification (the default for them); drop the flag or pass post");
-    // One volume takes the fused sample too when it is a label map or temporal.
-    if (o.classificationGiven && o.classification == Classification::Pre &&
-        (o.first().label || o.first().temporal))
-        throw Error(fmt("--classification pre: a ",
-                        o.first().label ? "label map" : "temporally enhanced volume",
-                        " is classified per sample (post-classification, the default for it); ",
-                        "drop the flag or pass post"));
-}
-
 }  // namespace kdswap::host

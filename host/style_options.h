@@ -40,8 +40,4 @@ void applySceneMethod(const Json& render, const std::string& what, RenderOptions
 // "capping": bool}.
 void applySceneClip(const Json& clip, const std::string& what, RenderOptions& options);
 
-// Checks the ranges of every style field (one line naming the flag or field), and what
-// several volumes cannot do yet together (one line naming it).
-void validateStyle(const RenderOptions& options);
-
 }  // namespace kdswap::host

@@ -17,6 +17,7 @@
 #include "host/image_writer.h"
 #include "host/level_of_detail.h"
 #include "host/web_server.h"
+#include "src/clock.h"
 
 namespace kdswap::host {
 
@@ -37,7 +38,6 @@ class ViewerSource : public FrameSource {
     void loaded(const Session& session, const std::string& error) override;
 
   private:
-    using Clock = std::chrono::steady_clock;
     // Applies one event; false when the session should end.
     bool handle(Session& session, const WebServer::Event& event);
 

@@ -1,8 +1,6 @@
-// The render rank: brick loading, the per-frame render and composite, and the frame protocol
-// that the host shares (see render_rank.h).
+// The render rank: brick loading, the per-frame render and composite, and the render ranks'
+// loop over the session's collectives (see render_rank.h).
 #include "node/render_rank.h"
-
-#include <mpi.h>
 
 #include <algorithm>
 #include <chrono>
@@ -17,7 +15,8 @@
 #include "compositor/gather.h"
 #include "node/brick_read.h"
 #include "node/occlusion.h"
-#include "node/volume_summary.h"
+#include "session/frame_protocol.h"
+#include "src/clock.h"
 #include "src/fault_injection.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
@@ -25,11 +24,6 @@
 
 namespace kdswap::node {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 // Tiles of the occlusion pass: one corner ray per 8² pixels (1/64 of the rays).
 constexpr int kOcclusionTile = 8;
@@ -70,50 +64,10 @@ ResampledBrick rateOf(const ResampledBrick& now, const ResampledBrick& a, const 
     return rate;
 }
 
-void broadcastBytes(const comp::Communicator& comm, std::vector<char>& bytes, int root) {
-    std::uint64_t size = bytes.size();
-    comm.broadcast(&size, sizeof size, root);
-    bytes.resize(size);
-    if (size) comm.broadcast(bytes.data(), size, root);
-}
-
-// The host's side, bounded by the frame's watch.
-void broadcastBytesWatched(const comp::Communicator& comm, std::vector<char>& bytes, int root,
-                           FrameWatch& watch) {
-    std::uint64_t size = bytes.size();
-    if (!comm.broadcastWithin(&size, sizeof size, root, watch.secondsLeft())) watch.broadcastLate();
-    if (size && !comm.broadcastWithin(bytes.data(), size, root, watch.secondsLeft()))
-        watch.broadcastLate();
-}
-
 }  // namespace
-
-void FrameBuffers::prepare(const comp::Communicator& world, const RenderParams& params) {
-    if (made_ && frame_.width == params.width && frame_.height == params.height &&
-        frame_.depth.empty() != params.withDepth)
-        return;
-    shared_.reset();
-    const std::size_t pixels = static_cast<std::size_t>(params.width) * params.height;
-    frame_ = comp::Frame{};
-    frame_.format = comp::PixelFormat::Rgba32f;
-    frame_.width = params.width, frame_.height = params.height;
-    frame_.color.assign(pixels * 16, 0);
-    frame_.depth.assign(params.withDepth ? pixels : 0, kNoDepth);
-    if (sharedFrames_) shared_ = std::make_unique<comp::SharedFrames>(world, frame_);
-    made_ = true;
-}
 
 RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup)
     : RenderRank(renderComm, setup, renderComm.size(), renderComm.rank()) {}
-
-std::unique_ptr<VolumeSeries> openPlaced(const VolumeSpec& spec, VolumeInfo& placed) {
-    auto series = std::make_unique<VolumeSeries>(
-        spec.steps.empty() ? std::vector<std::string>{spec.path} : spec.steps,
-        spec.hasRaw ? &spec.raw : nullptr);
-    placed = series->info();
-    if (spec.hasTransform) applyTransform(placed, spec.transform, placed.path + ": transform");
-    return series;
-}
 
 RenderRank::RenderRank(const comp::Communicator& renderComm, const BrickSetup& setup, int leafCount,
                        int leaf)
@@ -421,152 +375,16 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
     return counters;
 }
 
-FrameMessage exchangeFrame(const comp::Communicator& world, int host, const FrameMessage& message,
-                           FrameTables& tables, FrameWatch* watch) {
-    std::vector<char> bytes;
-    if (world.rank() == host) bytes = encodeFrame(message, &tables.sent);
-    if (watch)
-        broadcastBytesWatched(world, bytes, host, *watch);
-    else
-        broadcastBytes(world, bytes, host);
-    try {
-        return decodeFrame(bytes, &tables.received);
-    } catch (const Error& e) {
-        // Every rank holds the same bytes, so every rank ends here: all stop, the host says why.
-        if (world.rank() == host) logError(e.what());
-        FrameMessage abort;
-        abort.params.command = FrameCommand::Abort;
-        return abort;
-    }
-}
-
-bool finishFrame(const comp::Communicator& world, int host, const comp::CompositeResult& piece,
-                 FrameBuffers& buffers, const std::string& failure, RankFrameTimes times,
-                 std::vector<RankFrameTimes>* all) {
-    const auto t = Clock::now();
-    comp::gatherInPlace(world, host, piece, buffers.frame(), buffers.shared(),
-                        buffers.halfMessages());
-    times.phases[kGather] = secondsSince(t);
-    times.peakMemoryBytes = peakResidentBytes();
-    const bool ok = comp::agreeOnSuccess(world, host, failure);
-    if (world.rank() == host) all->resize(world.size());
-    world.gather(&times, sizeof times, world.rank() == host ? all->data() : nullptr, host);
-    return ok;
-}
-
-namespace {
-constexpr int kTagProgress = 9100;
-// The reports, in the order each render rank sends them in a frame.
-const int kReports[kFrameReports] = {0, 1, 2, 3, 4, 5};
-}  // namespace
-
-void reportProgress(const comp::Communicator& world, int host, int report,
-                    comp::Requests& requests) {
-    world.isend(&kReports[report], sizeof(int), host, kTagProgress, requests);
-}
-
-FrameWatch::FrameWatch(const comp::Communicator& world, int host, int frame, double seconds)
-    : world_(world), host_(host), frame_(frame), seconds_(seconds) {
-    deadline_ = std::chrono::steady_clock::now() +
-                std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
-    for (int r = 0; r < world.size(); ++r)
-        if (r != host) ranks_.push_back(r);
-    got_.assign(kFrameReports * ranks_.size(), -1);
-    for (std::size_t k = 0; k < ranks_.size(); ++k)
-        world.irecv(&got_[kFrameReports * k], sizeof(int), ranks_[k], kTagProgress, byReport_[0]);
-}
-
-void FrameWatch::expectFrame() {
-    // Report n of every rank, posted in the order each rank sends them.
-    for (std::size_t k = 0; k < ranks_.size(); ++k)
-        for (int n = 1; n < kFrameReports; ++n)
-            world_.irecv(&got_[kFrameReports * k + static_cast<std::size_t>(n)], sizeof(int),
-                         ranks_[k], kTagProgress, byReport_[static_cast<std::size_t>(n)]);
-}
-
-double FrameWatch::secondsLeft() const {
-    if (seconds_ <= 0) return 0.0;
-    const double left =
-        std::chrono::duration<double>(deadline_ - std::chrono::steady_clock::now()).count();
-    return std::max(left, 1e-3);
-}
-
-void FrameWatch::await(int count) {
-    for (; awaited_ < count; ++awaited_) {
-        comp::Requests& r = byReport_[static_cast<std::size_t>(awaited_)];
-        if (seconds_ <= 0) {
-            r.wait();
-            continue;
-        }
-        std::vector<bool> done;
-        if (r.waitFor(secondsLeft(), &done)) continue;
-        // The earliest report some rank has not sent: those ranks stopped first.
-        std::vector<int> missing;
-        for (std::size_t k = 0; k < ranks_.size(); ++k)
-            if (!done[k]) missing.push_back(ranks_[k]);
-        late(awaited_, missing);
-    }
-}
-
-void FrameWatch::broadcastLate() {
-    await(1);  // names the ranks that never came to the broadcast
-    late(1, {});
-}
-
-void FrameWatch::late(int report, const std::vector<int>& ranks) {
-    std::string names;
-    for (int r : ranks) names += (names.empty() ? "" : ", ") + std::to_string(r);
-    const char* what = report == 0   ? "take the frame's parameters"
-                       : report <= 2 ? "finish rendering"
-                       : report <= 4 ? "finish compositing"
-                                     : "come to the gather";
-    logError(fmt("frame ", frame_, ": ",
-                 ranks.empty() ? std::string("a render rank")
-                               : fmt("render rank", ranks.size() > 1 ? "s " : " ", names),
-                 " did not ", what, " within ", seconds_,
-                 " s (--frame-timeout); ending every rank"));
-    world_.abort(1);
-}
-
-bool makeRenderRank(const comp::Communicator& world, int host, const comp::Communicator* renderComm,
-                    std::unique_ptr<RenderRank>& rank, const BrickSetup& setup, std::string mine,
-                    std::string* failure) {
-    if (renderComm) {
-        rank.reset();  // the old bricks go first: both at once might not fit
-        if (mine.empty()) {
-            try {
-                rank = std::make_unique<RenderRank>(*renderComm, setup);
-            } catch (const Error& e) {
-                mine = e.what();
-            } catch (const PeerFailed&) {
-                rank.reset();  // another render rank failed: its message is the one reported
-            }
-        }
-    }
-    const bool loaded = comp::agreeOnSuccess(world, host, mine, failure);
-    if (!loaded) rank.reset();
-    return loaded;
-}
-
-bool loadBricks(const comp::Communicator& world, int host, const comp::Communicator* renderComm,
-                std::unique_ptr<RenderRank>& rank, BrickSetup& setup, std::string* failure,
-                std::vector<VolumeSummary>* summary) {
-    std::vector<char> bytes;
-    if (world.rank() == host) bytes = encodeBrickSetup(setup);
-    broadcastBytes(world, bytes, host);
-    std::string mine;
-    try {
-        setup = decodeBrickSetup(bytes);
-    } catch (const Error& e) {
-        mine = e.what();  // the same bytes everywhere: every rank fails alike
-    }
-    if (!makeRenderRank(world, host, renderComm, rank, setup, mine, failure)) return false;
-    *summary = summarizeVolumes(world, host, rank.get(), setup);
-    return true;
+session::BrickFactory renderRankFactory(const comp::Communicator& renderComm) {
+    return [&renderComm](const BrickSetup& setup) -> std::unique_ptr<session::RankBricks> {
+        return std::make_unique<RenderRank>(renderComm, setup);
+    };
 }
 
 int runRenderLoop(const comp::Communicator& world, int host, const comp::Communicator& renderComm,
-                  std::unique_ptr<RenderRank>& render, FrameBuffers& buffers) {
+                  std::unique_ptr<session::RankBricks>& render, FrameBuffers& buffers) {
+    using namespace session;  // the collectives of session/frame_protocol.h
+    const BrickFactory factory = renderRankFactory(renderComm);
     FrameTables tables;
     for (int frame = 0;; ++frame) {
         const double cpuStart = processCpuSeconds();
@@ -585,7 +403,7 @@ int runRenderLoop(const comp::Communicator& world, int host, const comp::Communi
         if (message.params.command == FrameCommand::Load) {
             BrickSetup setup;
             std::vector<VolumeSummary> summary;
-            loadBricks(world, host, &renderComm, render, setup, nullptr, &summary);
+            loadBricks(world, host, &factory, render, setup, nullptr, &summary);
             --frame;  // not a frame
             continue;
         }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "node/osmesa_context.h"
+#include "src/clock.h"
 #include "src/log.h"
 
 namespace kdswap::node {
@@ -75,11 +76,10 @@ double timeProgram(bool withTransfer) {
     glUniform1i(glGetUniformLocation(program, "steps"), kSteps);
     double best = 1e30;
     for (int run = 0; run < 5; ++run) {
-        const auto t = std::chrono::steady_clock::now();
+        const auto t = Clock::now();
         glDrawArrays(GL_TRIANGLES, 0, 6);
         glFinish();
-        best = std::min(
-            best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count());
+        best = std::min(best, secondsSince(t));
     }
     glDeleteProgram(program);
     return double(kSize) * kSize * kSteps / best;

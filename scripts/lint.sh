@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # clang-tidy (Debian's clang-tidy 14) with the project's chosen checks (.clang-tidy: bugprone,
-# performance, a few modernize) over every C++ source of src/, compositor/, node/, host/ and
+# performance, a few modernize) over every C++ source of src/, compositor/, session/, node/, host/ and
 # tests/ (not the fuzz targets, which only build-fuzz/ compiles). Configures build/ with
 # compile_commands.json first.
 # Exit 1 when any check warns, with the warnings; 0 and a count when the tree is clean.
@@ -20,7 +20,7 @@ cmake --build build -j"$jobs" >/dev/null
 if [ $# -gt 0 ]; then
     files=("$@")
 else
-    mapfile -t files < <(git ls-files 'src/*.cpp' 'compositor/*.cpp' 'node/*.cpp' 'host/*.cpp' \
+    mapfile -t files < <(git ls-files 'src/*.cpp' 'compositor/*.cpp' 'session/*.cpp' 'node/*.cpp' 'host/*.cpp' \
         'tests/*.cpp' | grep -v '^tests/fuzz/')
 fi
 log=$(mktemp)

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <thread>
 
+#include "src/clock.h"
 #include "src/log.h"
 
 namespace kdswap {
@@ -43,7 +44,6 @@ std::string describe(int status) {
 }  // namespace
 
 IsolatedOutcome runIsolated(const std::function<void()>& step, double seconds) {
-    using Clock = std::chrono::steady_clock;
     IsolatedOutcome out;
     const pid_t child = fork();
     if (child < 0) return out;

@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <vector>
 
 #include "src/log.h"
+#include "src/reference_ray.h"
 
 namespace kdswap {
 
@@ -33,80 +33,7 @@ ReferenceParams referenceParams(const RenderParams& params, glm::dvec3 gradientS
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-bool insideClosed(const Box3d& box, const glm::dvec3& p) {
-    return p.x >= box.lo.x && p.y >= box.lo.y && p.z >= box.lo.z && p.x <= box.hi.x &&
-           p.y <= box.hi.y && p.z <= box.hi.z;
-}
-
-// The interval [t0, t1] where p(t) = a + t·b lies in the box (slab method), empty when
-// t0 > t1; `entryNormal` is the outward normal of the face the ray enters through.
-void clipRay(const Box3d& box, const glm::dvec3& a, const glm::dvec3& b, double* t0, double* t1,
-             glm::dvec3* entryNormal = nullptr) {
-    double lo = -kInf, hi = kInf;
-    glm::dvec3 normal(0.0);
-    for (int axis = 0; axis < 3; ++axis) {
-        if (b[axis] == 0.0) {
-            if (a[axis] < box.lo[axis] || a[axis] > box.hi[axis]) {
-                *t0 = 1.0;
-                *t1 = 0.0;
-                return;
-            }
-            continue;
-        }
-        double ta = (box.lo[axis] - a[axis]) / b[axis];
-        double tb = (box.hi[axis] - a[axis]) / b[axis];
-        glm::dvec3 n(0.0);
-        n[axis] = b[axis] > 0.0 ? -1.0 : 1.0;  // the face met first faces the ray
-        if (ta > tb) std::swap(ta, tb);
-        if (ta > lo) lo = ta, normal = n;
-        hi = std::min(hi, tb);
-    }
-    *t0 = lo;
-    *t1 = hi;
-    if (entryNormal) *entryNormal = normal;
-}
-
-// The kept region of the clipping along a ray: [in, out], with the outward normal of the
-// surface entered at `in` (zero when the ray starts inside every plane and the box).
-struct KeptInterval {
-    double in = -kInf, out = kInf;
-    glm::dvec3 entryNormal{0.0};
-};
-
-KeptInterval keptInterval(const Clipping& clip, const glm::dvec3& a, const glm::dvec3& b) {
-    KeptInterval k;
-    for (int i = 0; i < clip.planeCount; ++i) {
-        const ClipPlane& pl = clip.planes[i];
-        // (a + t·b − o)·n ≥ 0  ⇔  d0 + t·d1 ≥ 0.
-        const double d0 = glm::dot(a - pl.point, pl.normal), d1 = glm::dot(b, pl.normal);
-        if (d1 == 0.0) {
-            if (d0 < 0.0) k.in = kInf, k.out = -kInf;
-            continue;
-        }
-        const double t = -d0 / d1;
-        if (d1 > 0.0) {
-            if (t > k.in) k.in = t, k.entryNormal = -pl.normal;
-        } else {
-            k.out = std::min(k.out, t);
-        }
-    }
-    if (clip.box) {
-        double t0, t1;
-        glm::dvec3 n;
-        clipRay(clip.boxWorld, a, b, &t0, &t1, &n);
-        if (t0 > k.in) k.in = t0, k.entryNormal = n;
-        k.out = std::min(k.out, t1);
-    }
-    return k;
-}
-
-bool kept(const Clipping& clip, const glm::dvec3& p) {
-    for (int i = 0; i < clip.planeCount; ++i)
-        if (glm::dot(p - clip.planes[i].point, clip.planes[i].normal) < 0.0) return false;
-    return !clip.box || insideClosed(clip.boxWorld, p);
-}
+using namespace reference;  // the ray geometry (src/reference_ray.h)
 
 // The shading context of one ray.
 struct Ray {
@@ -237,6 +164,68 @@ class PixelRenderer {
         return shade(p_.style, shading, c, len > 0.0, len > 0.0 ? normal / len : normal, ray);
     }
 
+    // The cap where the ray enters the kept region through a clip surface inside the volume.
+    void cap(const glm::dvec3& a, const glm::dvec3& b, double t0, double t1, const Ray& ray,
+             glm::dvec4* out, float* depth) const {
+        const KeptInterval k = keptInterval(p_.clip, a, b);
+        const bool entersInside =
+            k.in > t0 && k.in <= t1 && k.in <= k.out && (frame_.orthographic || k.in > 0.0);
+        if (entersInside) {
+            const double v = field_(a + k.in * b);
+            if (std::isfinite(v)) {
+                const glm::vec4 c = tf_.lookup(v);
+                const double alpha = std::min(1.0, double(c.a) * p_.clip.capGain);
+                if (alpha > 0.0) {
+                    const glm::dvec3 col =
+                        litSurface(glm::dvec3(c), k.entryNormal, ray, p_.style.shading);
+                    accumulate(col, alpha, alpha, k.in, out, depth);
+                }
+            }
+        }
+    }
+
+    // The isosurfaces the ray crosses between (prevT, prevV) and (t, v), composited nearest
+    // first (bisection on the field itself, to double precision).
+    void crossings(const glm::dvec3& a, const glm::dvec3& b, double prevV, double prevT, double v,
+                   double t, const Ray& ray, glm::dvec4* out, float* depth) const {
+        const VolumeStyle& st = p_.style;
+        const double ert = p_.earlyTermination;
+        struct Hit {
+            double t;
+            int iso;
+        };
+        Hit hits[kMaxIsosurfaces];
+        int n = 0;
+        for (int i = 0; i < st.isoCount; ++i) {
+            const double w = st.iso[i].value;
+            if ((prevV < w) == (v < w)) continue;
+            // Bisection on the field itself, to double precision.
+            double lo = prevT, hi = t;
+            const bool loBelow = prevV < w;
+            for (int it = 0; it < 60; ++it) {
+                const double mid = 0.5 * (lo + hi);
+                const double fm = field_(a + mid * b);
+                if ((fm < w) == loBelow)
+                    lo = mid;
+                else
+                    hi = mid;
+            }
+            const double th = 0.5 * (lo + hi);
+            if (!kept(p_.clip, a + th * b)) continue;
+            // Insertion by depth.
+            int j = n++;
+            for (; j > 0 && hits[j - 1].t > th; --j) hits[j] = hits[j - 1];
+            hits[j] = {th, i};
+        }
+        for (int h = 0; h < n && out->a < ert; ++h) {
+            const Isosurface& iso = st.iso[hits[h].iso];
+            const glm::dvec3 ph = a + hits[h].t * b;
+            const glm::dvec3 col =
+                litSurface(glm::dvec3(iso.rgba), -gradient(ph), ray, isoShading_);
+            accumulate(col, iso.rgba.a, iso.rgba.a, hits[h].t, out, depth);
+        }
+    }
+
     void composite(const glm::dvec3& a, const glm::dvec3& b, double t0, double t1, long long k0,
                    long long k1, double stepScale, const Ray& ray, glm::dvec4* out,
                    float* depth) const {
@@ -245,24 +234,7 @@ class PixelRenderer {
         const double exponent = ds * stepScale / p_.opacityUnitDistance;
         const double ert = p_.earlyTermination;
 
-        // The cap where the ray enters the kept region through a clip surface inside the volume.
-        if (p_.clip.active() && p_.clip.capping) {
-            const KeptInterval k = keptInterval(p_.clip, a, b);
-            const bool entersInside =
-                k.in > t0 && k.in <= t1 && k.in <= k.out && (frame_.orthographic || k.in > 0.0);
-            if (entersInside) {
-                const double v = field_(a + k.in * b);
-                if (std::isfinite(v)) {
-                    const glm::vec4 c = tf_.lookup(v);
-                    const double alpha = std::min(1.0, double(c.a) * p_.clip.capGain);
-                    if (alpha > 0.0) {
-                        const glm::dvec3 col =
-                            litSurface(glm::dvec3(c), k.entryNormal, ray, st.shading);
-                        accumulate(col, alpha, alpha, k.in, out, depth);
-                    }
-                }
-            }
-        }
+        if (p_.clip.active() && p_.clip.capping) cap(a, b, t0, t1, ray, out, depth);
 
         double prevV = std::nan(""), prevT = 0.0;
         for (long long k = k0; k <= k1 && out->a < ert; ++k) {
@@ -275,40 +247,7 @@ class PixelRenderer {
             const glm::dvec3 pt = a + t * b;
             // Isosurfaces crossed since the previous sample, nearest first.
             if (st.isoCount > 0 && !std::isnan(prevV)) {
-                struct Hit {
-                    double t;
-                    int iso;
-                };
-                Hit hits[kMaxIsosurfaces];
-                int n = 0;
-                for (int i = 0; i < st.isoCount; ++i) {
-                    const double w = st.iso[i].value;
-                    if ((prevV < w) == (v < w)) continue;
-                    // Bisection on the field itself, to double precision.
-                    double lo = prevT, hi = t;
-                    const bool loBelow = prevV < w;
-                    for (int it = 0; it < 60; ++it) {
-                        const double mid = 0.5 * (lo + hi);
-                        const double fm = field_(a + mid * b);
-                        if ((fm < w) == loBelow)
-                            lo = mid;
-                        else
-                            hi = mid;
-                    }
-                    const double th = 0.5 * (lo + hi);
-                    if (!kept(p_.clip, a + th * b)) continue;
-                    // Insertion by depth.
-                    int j = n++;
-                    for (; j > 0 && hits[j - 1].t > th; --j) hits[j] = hits[j - 1];
-                    hits[j] = {th, i};
-                }
-                for (int h = 0; h < n && out->a < ert; ++h) {
-                    const Isosurface& iso = st.iso[hits[h].iso];
-                    const glm::dvec3 ph = a + hits[h].t * b;
-                    const glm::dvec3 col =
-                        litSurface(glm::dvec3(iso.rgba), -gradient(ph), ray, isoShading_);
-                    accumulate(col, iso.rgba.a, iso.rgba.a, hits[h].t, out, depth);
-                }
+                crossings(a, b, prevV, prevT, v, t, ray, out, depth);
                 if (!(out->a < ert)) break;
             }
             prevV = v, prevT = t;
@@ -322,7 +261,7 @@ class PixelRenderer {
                 if (!(c.a > 0.0f)) continue;
                 colour = glm::dvec3(c);
                 classified = c.a;
-                alpha = 1.0 - std::pow(1.0 - double(c.a), exponent);
+                alpha = referenceStepOpacity(p_.style, c.a, exponent);
             } else {
                 // The segment to the next plane. The one that leaves the volume stops at the
                 // exit face (at this sample's value); the first sample also takes the part from
@@ -387,7 +326,7 @@ class PixelRenderer {
         *colour = cs / as;
         *classified = as;
         // The integral is over a segment of Δs; this one is Δs·stepScale·span long.
-        *alpha = 1.0 - std::pow(1.0 - as, stepScale * span);
+        *alpha = referenceStepOpacity(p_.style, as, stepScale * span);
         return true;
     }
 
@@ -479,6 +418,10 @@ glm::dvec3 referenceStyled(const VolumeStyle& style, const glm::dvec3& c, const 
     return styledColour(style, c, g, epsilon, ray);
 }
 
+double referenceStepOpacity(const VolumeStyle& /*style*/, double alpha, double exponent) {
+    return 1.0 - std::pow(1.0 - alpha, exponent);
+}
+
 void referenceDepthCue(const DepthCue& dc, double t, glm::dvec3* colour, double* alpha) {
     const double d = std::clamp((t - dc.near) / (dc.far - dc.near), 0.0, 1.0);
     const glm::dvec3 tint = glm::mix(glm::dvec3(dc.nearColour), glm::dvec3(dc.farColour), d);
@@ -496,242 +439,6 @@ Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
     Image image(params.width, params.height, params.withDepth);
     for (int py = 0; py < params.height; ++py)
         for (int px = 0; px < params.width; ++px) renderer.render(px, py, image);
-    return image;
-}
-
-Image renderReferenceFused(const ReferenceParams& p, const std::vector<ReferenceLayer>& layers,
-                           Fusion fusion) {
-    KDSWAP_CHECK(!layers.empty());
-    const int m = static_cast<int>(layers.size());
-    Box3d box = layers[0].worldBox;
-    for (const ReferenceLayer& l : layers) {
-        box.lo = glm::min(box.lo, l.worldBox.lo);
-        box.hi = glm::max(box.hi, l.worldBox.hi);
-    }
-    const CameraFrame frame = cameraFrame(p.camera, static_cast<double>(p.width) / p.height);
-    Image image(p.width, p.height, p.withDepth);
-    const double ds = p.sampleDistance;
-    const Projection projection = layers[0].style.projection;
-    // The field, its gradient (a label map's: of its region) at a point, per layer.
-    const auto valueOf = [&](const ReferenceLayer& l, const glm::dvec3& pt) {
-        return insideClosed(l.worldBox, pt) ? l.field(pt) : std::nan("");
-    };
-    const auto gradientOf = [&](const ReferenceLayer& l, const glm::dvec3& pt) {
-        glm::dvec3 g(0.0);
-        for (int axis = 0; axis < 3; ++axis) {
-            glm::dvec3 h(0.0);
-            h[axis] = p.gradientStep[axis];
-            double f1 = l.field(pt + h), f0 = l.field(pt - h);
-            if (l.label) f1 = f1 != 0.0 && std::isfinite(f1), f0 = f0 != 0.0 && std::isfinite(f0);
-            if (!std::isfinite(f1 - f0)) return glm::dvec3(0.0);
-            g[axis] = (f1 - f0) / (2.0 * p.gradientStep[axis]);
-        }
-        return g;
-    };
-    for (int py = 0; py < p.height; ++py)
-        for (int px = 0; px < p.width; ++px) {
-            const glm::dvec2 ndc = pixelNdc(px, py, p.width, p.height);
-            const glm::dvec3 a = frame.pointAt(ndc, 0.0);
-            const glm::dvec3 b = frame.pointAt(ndc, 1.0) - a;
-            double t0, t1;
-            clipRay(box, a, b, &t0, &t1);
-            if (!frame.orthographic) t0 = std::max(t0, 0.0);
-            if (!(t0 <= t1)) continue;
-            const glm::dvec3 view = -glm::normalize(b);
-            const double stepScale = frame.stepScale(ndc);
-            glm::dvec4 out(0.0);
-            float depth = kNoDepth;
-            const long long k0 = static_cast<long long>(std::ceil(t0 / ds)) - 1;
-            const long long k1 = static_cast<long long>(std::floor(t1 / ds)) + 1;
-            // The fused classification of values v (one a layer, NaN: none there) with opacity
-            // exponent `exponent`, of layer `only` alone when ≥ 0, styled at point pt (view
-            // depth t) or not: straight colour, opacity, the largest classified opacity.
-            const auto fuse = [&](const std::vector<double>& v, double exponent, int only,
-                                  bool styled, double t, const glm::dvec3& pt,
-                                  glm::dvec3* colourOut, double* alphaOut, double* classifiedOut) {
-                glm::dvec3 sumC(0.0), bestC(0.0);
-                double sumA = 0.0, transmit = 1.0, best = 0.0, bestAlpha = 0.0, classified = 0.0;
-                for (int i = 0; i < m; ++i) {
-                    const ReferenceLayer& l = layers[static_cast<std::size_t>(i)];
-                    const double vi = v[static_cast<std::size_t>(i)];
-                    if ((only >= 0 && i != only) || !l.visible || !std::isfinite(vi)) continue;
-                    glm::dvec4 e(0.0);
-                    if (l.label) {
-                        const long long label = std::llround(vi);
-                        if (label >= 0 && label < static_cast<long long>(l.labels.size()))
-                            e = glm::dvec4(l.labels[static_cast<std::size_t>(label)]);
-                    } else {
-                        e = glm::dvec4(l.tf.lookup(vi));
-                    }
-                    if (l.weightBy >= 0) {
-                        const double w = v[static_cast<std::size_t>(l.weightBy)];
-                        e.a *= std::isfinite(w) ? l.weight(w) : 0.0;
-                    }
-                    if (!(e.a > 0.0)) continue;
-                    glm::dvec3 colour(e);
-                    if (styled && (l.style.shading != Shading::None ||
-                                   l.style.silhouettes.enabled || l.style.gradientOpacity)) {
-                        const glm::dvec3 g = gradientOf(l, pt);
-                        if (l.style.gradientOpacity)
-                            e.a *= double(l.gradientOpacity->lookup(glm::length(g)));
-                        colour = referenceStyled(l.style, colour, g, l.gradientEpsilon, view);
-                    }
-                    double alpha = 1.0 - std::pow(1.0 - e.a, exponent);
-                    if (styled && l.style.depthCue.enabled)
-                        referenceDepthCue(l.style.depthCue, t, &colour, &alpha);
-                    if (fusion == Fusion::Channels) {
-                        glm::dvec3 channel(0.0);
-                        channel[i] = 1.0;
-                        colour = channel * std::max({colour.r, colour.g, colour.b});
-                    }
-                    if (fusion == Fusion::Priority) {
-                        if (e.a > best) best = e.a, bestC = colour, bestAlpha = alpha;
-                        continue;
-                    }
-                    sumC += alpha * colour;
-                    sumA += alpha;
-                    transmit *= 1.0 - alpha;
-                    classified = std::max(classified, e.a);
-                }
-                *colourOut = sumA > 0.0 ? sumC / sumA : glm::dvec3(0.0);
-                *alphaOut = 1.0 - transmit;
-                *classifiedOut = classified;
-                if (fusion == Fusion::Priority)
-                    *colourOut = bestC, *alphaOut = bestAlpha, *classifiedOut = best;
-            };
-            // The samples of the ray in the scene's box: each point's layer values.
-            const auto samples = [&](auto&& visit) {
-                for (long long k = k0; k <= k1; ++k) {
-                    const double t = static_cast<double>(k) * ds;
-                    const glm::dvec3 pt = a + t * b;
-                    if ((!frame.orthographic && t <= 0.0) || !insideClosed(box, pt) ||
-                        !kept(p.clip, pt))
-                        continue;
-                    std::vector<double> v(static_cast<std::size_t>(m));
-                    for (int i = 0; i < m; ++i)
-                        v[static_cast<std::size_t>(i)] =
-                            valueOf(layers[static_cast<std::size_t>(i)], pt);
-                    if (!visit(k, t, pt, v)) break;
-                }
-            };
-            if (projection == Projection::Composite) {
-                // The previous sample (k − 1 when it was in the box and kept), for the
-                // isosurfaces crossed since.
-                std::vector<double> prev;
-                long long prevK = 0;
-                samples([&](long long k, double t, const glm::dvec3& pt,
-                            const std::vector<double>& v) {
-                    if (!prev.empty() && prevK == k - 1) {
-                        // Every visible layer's isosurfaces crossed since, nearest first:
-                        // bisection on its field, lit by its shading (none: Phong).
-                        std::vector<std::pair<double, glm::dvec4>> hits;
-                        for (int i = 0; i < m; ++i) {
-                            const ReferenceLayer& l = layers[static_cast<std::size_t>(i)];
-                            const double v0 = prev[static_cast<std::size_t>(i)];
-                            const double v1 = v[static_cast<std::size_t>(i)];
-                            if (!l.visible || !std::isfinite(v0) || !std::isfinite(v1)) continue;
-                            for (int j = 0; j < l.style.isoCount; ++j) {
-                                const double w = l.style.iso[j].value;
-                                if ((v0 < w) == (v1 < w)) continue;
-                                double lo = t - ds, hi = t;
-                                for (int it = 0; it < 60; ++it) {
-                                    const double mid = 0.5 * (lo + hi);
-                                    if ((l.field(a + mid * b) < w) == (v0 < w))
-                                        lo = mid;
-                                    else
-                                        hi = mid;
-                                }
-                                const double th = 0.5 * (lo + hi);
-                                if (!kept(p.clip, a + th * b)) continue;
-                                VolumeStyle surface = l.style;
-                                if (surface.shading == Shading::None)
-                                    surface.shading = Shading::Phong;
-                                surface.silhouettes.enabled = false;
-                                const glm::dvec4 c(l.style.iso[j].rgba);
-                                hits.emplace_back(
-                                    th, glm::dvec4(
-                                            referenceStyled(surface, glm::dvec3(c),
-                                                            gradientOf(l, a + th * b), 0.0, view),
-                                            c.a));
-                            }
-                        }
-                        std::sort(hits.begin(), hits.end(),
-                                  [](const auto& x, const auto& y) { return x.first < y.first; });
-                        for (const auto& [th, c] : hits) {
-                            if (p.withDepth && depth == kNoDepth && c.a >= p.depthThreshold)
-                                depth = static_cast<float>(th);
-                            out += (1.0 - out.a) * glm::dvec4(glm::dvec3(c) * c.a, c.a);
-                        }
-                    }
-                    prev = v;
-                    prevK = k;
-                    if (!(out.a < p.earlyTermination)) return false;
-                    // Alternating sampling: sample k is volume k mod M's, with the opacity of
-                    // M steps.
-                    const int only =
-                        fusion == Fusion::Alternate ? static_cast<int>(((k % m) + m) % m) : -1;
-                    const double exponent =
-                        ds * stepScale / p.opacityUnitDistance * (only >= 0 ? m : 1);
-                    glm::dvec3 colour;
-                    double alpha, classified;
-                    fuse(v, exponent, only, true, t, pt, &colour, &alpha, &classified);
-                    if (alpha > 0.0) {
-                        if (p.withDepth && depth == kNoDepth && classified >= p.depthThreshold)
-                            depth = static_cast<float>(t);
-                        out += (1.0 - out.a) * glm::dvec4(colour * alpha, alpha);
-                    }
-                    return out.a < p.earlyTermination;
-                });
-            } else {
-                // Each visible layer's values projected over the samples where some visible
-                // layer has one (the average divides each sum by their count), then fused as
-                // one unstyled sample whose opacities are the classified ones.
-                const double init = projection == Projection::Mip     ? -kInf
-                                    : projection == Projection::Minip ? kInf
-                                                                      : 0.0;
-                std::vector<double> acc(static_cast<std::size_t>(m), init);
-                std::vector<bool> seen(static_cast<std::size_t>(m), false);
-                long long count = 0;
-                samples(
-                    [&](long long, double t, const glm::dvec3& pt, const std::vector<double>& v) {
-                        bool any = false;
-                        for (int i = 0; i < m; ++i) {
-                            const double vi = v[static_cast<std::size_t>(i)];
-                            if (!layers[static_cast<std::size_t>(i)].visible || std::isnan(vi))
-                                continue;
-                            any = true;
-                            double& ai = acc[static_cast<std::size_t>(i)];
-                            seen[static_cast<std::size_t>(i)] = true;
-                            ai = projection == Projection::Mip     ? std::max(ai, vi)
-                                 : projection == Projection::Minip ? std::min(ai, vi)
-                                                                   : ai + vi;
-                        }
-                        if (!any) return true;
-                        ++count;
-                        if (p.withDepth && depth == kNoDepth) {
-                            glm::dvec3 colour;
-                            double alpha, classified;
-                            fuse(v, 1.0, -1, false, t, pt, &colour, &alpha, &classified);
-                            if (classified >= p.depthThreshold) depth = static_cast<float>(t);
-                        }
-                        return true;
-                    });
-                if (count > 0) {
-                    std::vector<double> value(static_cast<std::size_t>(m), std::nan(""));
-                    for (std::size_t i = 0; i < value.size(); ++i)
-                        if (projection == Projection::Average)
-                            value[i] = acc[i] / static_cast<double>(count);
-                        else if (seen[i])
-                            value[i] = acc[i];
-                    glm::dvec3 colour;
-                    double alpha, classified;
-                    fuse(value, 1.0, -1, false, 0.0, glm::dvec3(0.0), &colour, &alpha, &classified);
-                    out = glm::dvec4(colour * alpha, alpha);
-                }
-            }
-            image.at(px, py) = glm::vec4(out);
-            if (p.withDepth) image.depthAt(px, py) = depth;
-        }
     return image;
 }
 

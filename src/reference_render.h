@@ -60,6 +60,10 @@ Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
 glm::dvec3 referenceStyled(const VolumeStyle& style, const glm::dvec3& c, const glm::dvec3& g,
                            double epsilon, const glm::dvec3& view);
 void referenceDepthCue(const DepthCue& cue, double t, glm::dvec3* colour, double* alpha);
+// The opacity α' of a step of `style` whose classified opacity is α (docs/styles.md, "The
+// samples"), `exponent` the step's length over the opacity unit distance (of an integrated
+// segment: its share of one).
+double referenceStepOpacity(const VolumeStyle& style, double alpha, double exponent);
 
 // One volume of a fused reference render: its field in world space (NaN outside its box),
 // classification (a scalar transfer function, or a label map's straight RGBA per label value,

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap {
 

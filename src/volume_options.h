@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "src/io/volume_io.h"
 #include "src/render_style.h"
-#include "src/volume_io.h"
 
 namespace kdswap {
 

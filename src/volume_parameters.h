@@ -61,6 +61,8 @@ struct VolumeParameter {
     void (*fromJson)(const Json& j, const std::string& what, const std::string& folder,
                      VolumeOptions& v) = nullptr;
     Json (*toJson)(const VolumeOptions& v) = nullptr;
+    // Its value in the viewer's state where that differs from the scene's (nullptr: the same).
+    Json (*viewerJson)(const VolumeOptions& v) = nullptr;
 };
 
 const std::vector<VolumeParameter>& volumeParameters();

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "src/volume_io.h"
+#include "src/io/volume_io.h"
 
 namespace kdswap {
 

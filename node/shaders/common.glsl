@@ -194,6 +194,11 @@ vec3 shadeWith(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V, int s) {
     return clamp(outColour, 0.0, 1.0);
 }
 
+// The opacity α' of a step of style s whose classified opacity is α (docs/styles.md, "The
+// samples"), `exponent` the step's length over the opacity unit distance (of a table's segment:
+// its share of one).
+float stepOpacity(float alpha, float exponent, int s) { return 1.0 - pow(1.0 - alpha, exponent); }
+
 // Silhouettes of style s: colour towards its colour where the unit normal n turns away from V,
 // only where the gradient magnitude gm is large.
 vec3 silhouetted(vec3 colour, vec3 n, vec3 V, float gm, int s) {
@@ -266,13 +271,13 @@ bool classifySegment(float v, float vb, float vm, float span, float stepScale, o
     colour = e.a > 0.0 ? e.rgb / e.a : vec3(0.0);
     // The table is for a segment of Δs; this one is Δs·stepScale·span long (exact for the
     // constant segments that end at a face).
-    alpha = 1.0 - pow(1.0 - e.a, stepScale * span);
+    alpha = stepOpacity(e.a, stepScale * span, 0);
 #else
     vec4 c = textureLod(transfer, v * tfMap.x + tfMap.y, 0.0);
     classified = c.a;
     colour = c.rgb;
     // α' = 1 − (1 − α)^(Δs·stepScale/u).
-    alpha = 1.0 - pow(1.0 - c.a, alphaExponent * stepScale);
+    alpha = stepOpacity(c.a, alphaExponent * stepScale, 0);
 #endif
     return alpha > 0.0;
 }

@@ -113,7 +113,7 @@ void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, ve
             e.rgb = silhouetted(e.rgb, n, V, gm, i);
     }
     // α' = 1 − (1 − α)^(Δs·stepScale/u), of M steps for alternating sampling.
-    float a = 1.0 - pow(1.0 - e.a, exponent);
+    float a = stepOpacity(e.a, exponent, i);
     if (HAS(i, 64)) depthCued(t, i, e.rgb, a);
     if (fusionMode == FUSION_CHANNELS) e.rgb = vec3(i == 0, i == 1, i == 2) * max(e.r, max(e.g, e.b));
     if (fusionMode == FUSION_PRIORITY) {

@@ -3,6 +3,7 @@
 // parser into a copy of default options, as a session's copy does.
 #include "host/control_protocol.h"
 #include "host/options.h"
+#include "host/scene_file.h"
 #include "src/log.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

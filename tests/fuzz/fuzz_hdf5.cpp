@@ -1,6 +1,6 @@
 // HDF5 (.h5): libhdf5's superblock, object headers, B-trees and filters as kdswap reads them
 // (the one volume-shaped dataset, its type, chunks and placement attributes), then every voxel.
-#include "src/volume_io_detail.h"
+#include "src/io/volume_io_detail.h"
 #include "tests/fuzz/fuzz_input.h"
 #include "tests/fuzz/fuzz_volume.h"
 

@@ -1,5 +1,6 @@
 // Scene JSON (host/options.cpp): every field parsed and validated as `render --scene` does.
 #include "host/options.h"
+#include "host/scene_file.h"
 #include "src/log.h"
 #include "tests/fuzz/fuzz_input.h"
 

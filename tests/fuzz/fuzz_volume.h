@@ -6,8 +6,8 @@
 
 #include <string>
 
+#include "src/io/volume_io.h"
 #include "src/log.h"
-#include "src/volume_io.h"
 
 namespace kdswap::fuzz {
 

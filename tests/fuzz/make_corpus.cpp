@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "src/frame_message.h"
-#include "src/volume_io.h"
+#include "src/io/volume_io.h"
 
 namespace fs = std::filesystem;
 using namespace kdswap;

@@ -155,7 +155,7 @@ TEST(BadInputBenchComposite, UnknownFormatIsOneLine) {
     expectBadFlag(1, "--format rgb9", "--format 'rgb9'");
 }
 
-// The numeric lists go through the same parser as render's flags (host/parse_helpers).
+// The numeric lists go through the same parser as render's flags (src/parse.h).
 TEST(BadInputBenchComposite, MalformedNumberListsAreOneLine) {
     expectBadFlag(2, "--volume-dims 64,64", "--volume-dims '64,64': expected three integers");
     expectBadFlag(2, "--volume-dims 64,64.5,64", "--volume-dims '64,64.5,64': expected three");

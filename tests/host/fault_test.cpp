@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "src/io/volume_io.h"
 #include "src/log.h"
-#include "src/volume_io.h"
 #include "tests/host/run_kdswap.h"
 
 namespace kdswap::test {

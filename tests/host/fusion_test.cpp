@@ -23,11 +23,11 @@
 
 #include "src/gradient_opacity.h"
 #include "src/image.h"
+#include "src/io/volume_io.h"
 #include "src/label_table.h"
 #include "src/log.h"
 #include "src/reference_render.h"
 #include "src/transfer_function.h"
-#include "src/volume_io.h"
 #include "tests/host/run_kdswap.h"
 
 namespace kdswap::test {

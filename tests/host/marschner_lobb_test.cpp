@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "src/image.h"
+#include "src/io/volume_io.h"
 #include "src/log.h"
 #include "src/reference_render.h"
 #include "src/transfer_function.h"
-#include "src/volume_io.h"
 #include "tests/host/run_kdswap.h"
 
 namespace kdswap::test {

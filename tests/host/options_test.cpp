@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "host/command_line.h"
 #include "host/frame_loop.h"
+#include "host/scene_file.h"
 #include "host/setup.h"
 #include "host/style_options.h"
 #include "src/image.h"

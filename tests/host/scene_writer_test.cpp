@@ -12,7 +12,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "host/command_line.h"
 #include "host/options.h"
+#include "host/scene_file.h"
 #include "src/log.h"
 
 namespace kdswap::host {

@@ -9,8 +9,8 @@
 
 #include <string>
 
+#include "src/io/volume_io.h"
 #include "src/log.h"
-#include "src/volume_io.h"
 #include "tests/src/volume_test_files.h"
 
 namespace kdswap {

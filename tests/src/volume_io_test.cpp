@@ -2,7 +2,7 @@
 // and sub-box, anisotropic spacing, non-zero origin, both byte orders); NIfTI scaling,
 // vox_offset and qform/sform origins; NRRD type spellings, skips and detached data; NaN/Inf;
 // generators against their analytic functions; and one-line errors for corrupt input.
-#include "src/volume_io.h"
+#include "src/io/volume_io.h"
 
 #include <gtest/gtest.h>
 #include <zlib.h>

@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "src/io/volume_io.h"
 #include "src/log.h"
-#include "src/volume_io.h"
 
 namespace kdswap::test {
 

@@ -2,7 +2,7 @@
 // slabs read back through the readers as the values written (floats exactly; u8 and u16 as
 // round(v·255), round(v·65535)); an unfinished or incomplete write leaves no file behind; types
 // and names it cannot write are refused with one line.
-#include "src/volume_writer.h"
+#include "src/io/volume_writer.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,8 +11,8 @@
 #include <cstdio>
 #include <string>
 
+#include "src/io/volume_io.h"
 #include "src/log.h"
-#include "src/volume_io.h"
 #include "tests/src/volume_test_files.h"
 
 namespace kdswap {

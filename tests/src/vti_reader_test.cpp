@@ -11,8 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "src/io/volume_io.h"
 #include "src/log.h"
-#include "src/volume_io.h"
 #include "tests/src/volume_test_files.h"
 
 namespace kdswap {

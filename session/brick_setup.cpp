@@ -1,11 +1,12 @@
 // The brick setup's bytes (see brick_setup.h).
-#include "node/brick_setup.h"
+#include "session/brick_setup.h"
 
 #include "src/log.h"
 #include "src/render_style.h"
+#include "src/volume.h"
 #include "src/wire.h"
 
-namespace kdswap::node {
+namespace kdswap::session {
 namespace {
 
 enum BrickTag : std::uint32_t {
@@ -30,6 +31,15 @@ std::vector<char> chars(const std::string& s) { return {s.begin(), s.end()}; }
 std::string text(const std::vector<char>& v) { return {v.begin(), v.end()}; }
 
 }  // namespace
+
+std::unique_ptr<VolumeSeries> openPlaced(const VolumeSpec& spec, VolumeInfo& placed) {
+    auto series = std::make_unique<VolumeSeries>(
+        spec.steps.empty() ? std::vector<std::string>{spec.path} : spec.steps,
+        spec.hasRaw ? &spec.raw : nullptr);
+    placed = series->info();
+    if (spec.hasTransform) applyTransform(placed, spec.transform, placed.path + ": transform");
+    return series;
+}
 
 std::vector<char> encodeBrickSetup(const BrickSetup& s) {
     ByteWriter w;
@@ -82,4 +92,4 @@ BrickSetup decodeBrickSetup(const std::vector<char>& bytes) {
     return s;
 }
 
-}  // namespace kdswap::node
+}  // namespace kdswap::session

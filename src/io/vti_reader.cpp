@@ -23,109 +23,14 @@
 #include <map>
 #include <sstream>
 
+#include "src/io/volume_io_detail.h"
+#include "src/io/vti_xml.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap::detail {
 namespace {
 
-// ---- the XML header: tags and attributes, as far as image data needs them ----
-
-struct Tag {
-    std::string name;  // "/Piece" for a closing tag
-    std::map<std::string, std::string> attributes;
-    bool selfClosing = false;
-    std::size_t begin = 0, end = 0;  // '<' and one past '>'
-};
-
-// The tags of `text` from `from` up to and including the first one named `stop`.
-std::vector<Tag> scanTags(const std::string& path, const std::string& text, const char* stop) {
-    std::vector<Tag> tags;
-    std::size_t at = 0;
-    for (;;) {
-        at = text.find('<', at);
-        if (at == std::string::npos) return tags;
-        if (text.compare(at, 4, "<!--") == 0) {
-            const std::size_t close = text.find("-->", at);
-            if (close == std::string::npos) throw Error(fmt(path, ": unterminated XML comment"));
-            at = close + 3;
-            continue;
-        }
-        if (text.compare(at, 2, "<?") == 0) {
-            const std::size_t close = text.find("?>", at);
-            if (close == std::string::npos) throw Error(fmt(path, ": unterminated '<?'"));
-            at = close + 2;
-            continue;
-        }
-        Tag tag;
-        tag.begin = at;
-        std::size_t i = at + 1;
-        const auto nameEnd = [&](std::size_t j) {
-            while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j])) &&
-                   text[j] != '>' && text[j] != '/')
-                ++j;
-            return j;
-        };
-        if (i < text.size() && text[i] == '/') ++i;
-        std::size_t j = nameEnd(i);
-        tag.name = text.substr(at + 1, j - at - 1);
-        if (tag.name.empty() || tag.name == "/")
-            throw Error(fmt(path, ": malformed XML at byte ", at));
-        for (i = j;;) {
-            while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
-            if (i >= text.size()) throw Error(fmt(path, ": truncated XML tag <", tag.name, ">"));
-            if (text[i] == '>') break;
-            if (text[i] == '/' && i + 1 < text.size() && text[i + 1] == '>') {
-                tag.selfClosing = true;
-                ++i;
-                break;
-            }
-            j = i;
-            while (j < text.size() && text[j] != '=' && text[j] != '>' &&
-                   !std::isspace(static_cast<unsigned char>(text[j])))
-                ++j;
-            const std::string key = text.substr(i, j - i);
-            if (key.empty() || j + 1 >= text.size() || text[j] != '=' ||
-                (text[j + 1] != '"' && text[j + 1] != '\''))
-                throw Error(fmt(path, ": malformed XML attribute in <", tag.name, "> at byte ", i));
-            const std::size_t close = text.find(text[j + 1], j + 2);
-            if (close == std::string::npos)
-                throw Error(fmt(path, ": truncated XML attribute '", key, "' in <", tag.name, ">"));
-            tag.attributes[key] = text.substr(j + 2, close - j - 2);
-            i = close + 1;
-        }
-        tag.end = i + 1;
-        at = tag.end;
-        tags.push_back(tag);
-        if (tag.name == stop) return tags;
-    }
-}
-
-std::vector<double> numbers(const std::string& path, const std::string& field,
-                            const std::string& text, std::size_t count) {
-    std::istringstream in(text);
-    std::vector<double> out;
-    for (std::string w; in >> w;) {
-        double v = 0.0;
-        if (!parseDouble(w, &v) || !std::isfinite(v))
-            throw Error(fmt(path, ": ", field, " '", text, "': '", w, "' is not a finite number"));
-        out.push_back(v);
-    }
-    if (out.size() != count)
-        throw Error(fmt(path, ": ", field, " '", text, "': expected ", count, " numbers"));
-    return out;
-}
-
-bool vtiType(const std::string& name, ScalarType* type) {
-    static const std::map<std::string, ScalarType> names = {
-        {"Int8", ScalarType::I8},     {"UInt8", ScalarType::U8},   {"Int16", ScalarType::I16},
-        {"UInt16", ScalarType::U16},  {"Int32", ScalarType::I32},  {"UInt32", ScalarType::U32},
-        {"Float32", ScalarType::F32}, {"Float64", ScalarType::F64}};
-    const auto it = names.find(name);
-    if (it == names.end()) return false;
-    *type = it->second;
-    return true;
-}
+using namespace vti;  // the XML header (src/io/vti_xml.h)
 
 // ---- byte streams: where an array's stored bytes are ----
 
@@ -449,37 +354,9 @@ class AsciiArraySource final : public VolumeSource {
     VolumeInfo info_;
     std::vector<float> values_;
 };
-
-const std::string& attribute(const std::string& path, const Tag& tag, const char* name) {
-    const auto it = tag.attributes.find(name);
-    if (it == tag.attributes.end())
-        throw Error(fmt(path, ": <", tag.name, "> has no '", name, "' attribute"));
-    return it->second;
-}
-
-std::string optional(const Tag& tag, const char* name, const std::string& otherwise) {
-    const auto it = tag.attributes.find(name);
-    return it == tag.attributes.end() ? otherwise : it->second;
-}
-
-}  // namespace
-
-std::unique_ptr<VolumeSource> openVti(const std::string& path) {
-    const long long fileBytes = fileSize(path);
-    // The XML up to the appended data (or the whole file when the arrays are inline).
-    const std::string text =
-        readPrefix(path, static_cast<std::size_t>(std::min<long long>(fileBytes, 256LL << 20)));
-    const std::vector<Tag> tags = scanTags(path, text, "AppendedData");
-    const auto find = [&](const std::string& name, std::size_t from = 0) -> const Tag* {
-        for (std::size_t i = from; i < tags.size(); ++i)
-            if (tags[i].name == name) return &tags[i];
-        return nullptr;
-    };
-    const Tag* file = find("VTKFile");
-    if (!file) throw Error(fmt(path, ": not VTK XML: expected a <VTKFile> element"));
-    if (optional(*file, "type", "") != "ImageData")
-        throw Error(fmt(path, ": VTKFile type '", optional(*file, "type", ""),
-                        "': expected ImageData (.vti)"));
+// The <VTKFile> element's byte order, header type and compressor.
+ArrayLayout fileLayout(const std::string& path, const Tag& fileTag) {
+    const Tag* file = &fileTag;
     ArrayLayout layout;
     layout.path = path;
     const std::string order = optional(*file, "byte_order", "LittleEndian");
@@ -498,14 +375,15 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path) {
     else if (!compressor.empty())
         throw Error(fmt(path, ": compressor '", compressor,
                         "': expected vtkZLibDataCompressor or vtkLZ4DataCompressor"));
+    return layout;
+}
 
-    const Tag* image = find("ImageData");
-    if (!image) throw Error(fmt(path, ": no <ImageData> element"));
+// The <ImageData> element's extent, origin, spacing and direction into `info`; returns the
+// whole extent.
+std::vector<double> placeImage(const std::string& path, const Tag& imageTag, VolumeInfo& info) {
+    const Tag* image = &imageTag;
     const std::vector<double> whole =
         numbers(path, "WholeExtent", attribute(path, *image, "WholeExtent"), 6);
-    VolumeInfo info;
-    info.path = path;
-    info.format = "vti";
     glm::dvec3 lo(0.0);
     for (int a = 0; a < 3; ++a) {
         const std::size_t at = 2 * static_cast<std::size_t>(a);
@@ -537,7 +415,17 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path) {
     }
     worldFromIndex[3] = glm::dvec4(first, 1.0);
     setWorldFromIndex(info, worldFromIndex, fmt(path, ": Direction"));
+    return whole;
+}
 
+// The one piece's point-data scalar array (its type into `info`).
+const Tag* findArray(const std::string& path, const std::vector<Tag>& tags,
+                     const std::vector<double>& whole, VolumeInfo& info) {
+    const auto find = [&](const std::string& name, std::size_t from = 0) -> const Tag* {
+        for (std::size_t i = from; i < tags.size(); ++i)
+            if (tags[i].name == name) return &tags[i];
+        return nullptr;
+    };
     int pieces = 0;
     for (const Tag& t : tags) pieces += t.name == "Piece";
     if (pieces != 1) throw Error(fmt(path, ": ", pieces, " <Piece> elements: expected one"));
@@ -572,28 +460,36 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path) {
     if (optional(*array, "NumberOfComponents", "1") != "1")
         throw Error(fmt(path, ": DataArray with ", optional(*array, "NumberOfComponents", ""),
                         " components: expected 1"));
-    layout.type = info.type;
-    layout.payloadBytes = info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
-    const std::string format = optional(*array, "format", "");
-    if (format == "ascii" || format == "binary") {
-        if (array->selfClosing) throw Error(fmt(path, ": the inline DataArray is empty"));
-        const std::size_t close = text.find("</DataArray>", array->end);
-        if (close == std::string::npos)
-            throw Error(fmt(path, ": truncated: no </DataArray> after the inline array"));
-        const std::string content = text.substr(array->end, close - array->end);
-        if (format == "ascii") return std::make_unique<AsciiArraySource>(info, content);
-        std::string compact;
-        for (char c : content)
-            if (!std::isspace(static_cast<unsigned char>(c))) compact += c;
-        const long long available = static_cast<long long>(compact.size()) / 4 * 3;
-        auto chars = std::make_unique<HeldStream>(path, std::move(compact));
-        return std::make_unique<VtiSource>(info, layout, -1, std::move(chars), true, false, 0,
-                                           available);
-    }
-    if (format != "appended")
-        throw Error(
-            fmt(path, ": DataArray format '", format, "': expected appended, binary or ascii"));
-    const Tag* appended = find("AppendedData");
+    return array;
+}
+
+// An inline array (ascii, or base64 "binary") of `text`, whose tag ends at array.end.
+std::unique_ptr<VolumeSource> inlineSource(const std::string& path, const std::string& text,
+                                           const Tag& arrayTag, const std::string& format,
+                                           const VolumeInfo& info, const ArrayLayout& layout) {
+    const Tag* array = &arrayTag;
+    if (array->selfClosing) throw Error(fmt(path, ": the inline DataArray is empty"));
+    const std::size_t close = text.find("</DataArray>", array->end);
+    if (close == std::string::npos)
+        throw Error(fmt(path, ": truncated: no </DataArray> after the inline array"));
+    const std::string content = text.substr(array->end, close - array->end);
+    if (format == "ascii") return std::make_unique<AsciiArraySource>(info, content);
+    std::string compact;
+    for (char c : content)
+        if (!std::isspace(static_cast<unsigned char>(c))) compact += c;
+    const long long available = static_cast<long long>(compact.size()) / 4 * 3;
+    auto chars = std::make_unique<HeldStream>(path, std::move(compact));
+    return std::make_unique<VtiSource>(info, layout, -1, std::move(chars), true, false, 0,
+                                       available);
+}
+
+// The appended array: raw bytes or base64 after the '_' of <AppendedData>, at the array's
+// offset.
+std::unique_ptr<VolumeSource> appendedSource(const std::string& path, const std::string& text,
+                                             const Tag* appended, const Tag& arrayTag,
+                                             long long fileBytes, const VolumeInfo& info,
+                                             const ArrayLayout& layout) {
+    const Tag* array = &arrayTag;
     if (!appended) throw Error(fmt(path, ": truncated: no <AppendedData> for the appended array"));
     const std::string encoding = optional(*appended, "encoding", "");
     if (encoding != "raw" && encoding != "base64")
@@ -626,79 +522,41 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path) {
     }
 }
 
-}  // namespace kdswap::detail
+}  // namespace
 
-namespace kdswap {
-
-void writeVti(const std::string& path, const VolumeInfo& info, const VolumeRegion& data,
-              const VtiWriteOptions& options) {
-    using namespace detail;
-    KDSWAP_CHECK(data.box == info.indexBox());
-    KDSWAP_CHECK(options.compressor.empty() || options.compressor == "zlib" ||
-                 options.compressor == "lz4");
-    KDSWAP_CHECK_GE(options.blockBytes, 1);
-    const std::vector<unsigned char> voxels = encodeValues(data.values, info.type, false);
-    // Appended raw: UInt64 header words, then the bytes (uncompressed) or the blocks.
-    std::vector<std::uint64_t> words;
-    std::string blocks;
-    if (options.compressor.empty()) {
-        words.push_back(voxels.size());
-        blocks.assign(voxels.begin(), voxels.end());
-    } else {
-        const std::size_t size = static_cast<std::size_t>(options.blockBytes);
-        const std::size_t count = std::max<std::size_t>(1, (voxels.size() + size - 1) / size);
-        words = {
-            count, size,
-            voxels.size() - (count - 1) * size == size ? 0 : voxels.size() - (count - 1) * size};
-        for (std::size_t b = 0; b < count; ++b) {
-            const std::size_t n = std::min(size, voxels.size() - b * size);
-            std::string packed;
-            if (options.compressor == "zlib") {
-                uLongf bound = ::compressBound(static_cast<uLong>(n));
-                packed.resize(bound);
-                KDSWAP_CHECK(::compress(reinterpret_cast<Bytef*>(&packed[0]), &bound,
-                                        voxels.data() + b * size, static_cast<uLong>(n)) == Z_OK);
-                packed.resize(bound);
-            } else {
-                packed.resize(static_cast<std::size_t>(::LZ4_compressBound(static_cast<int>(n))));
-                const int got = ::LZ4_compress_default(
-                    reinterpret_cast<const char*>(voxels.data() + b * size), &packed[0],
-                    static_cast<int>(n), static_cast<int>(packed.size()));
-                KDSWAP_CHECK_LT(0, got);
-                packed.resize(static_cast<std::size_t>(got));
-            }
-            words.push_back(packed.size());
-            blocks += packed;
-        }
-    }
-    static const std::map<ScalarType, const char*> names = {
-        {ScalarType::I8, "Int8"},     {ScalarType::U8, "UInt8"},   {ScalarType::I16, "Int16"},
-        {ScalarType::U16, "UInt16"},  {ScalarType::I32, "Int32"},  {ScalarType::U32, "UInt32"},
-        {ScalarType::F32, "Float32"}, {ScalarType::F64, "Float64"}};
-    std::ostringstream xml;
-    xml << std::setprecision(17);
-    const glm::dmat4 m = info.worldFromIndexMatrix();
-    const glm::dvec3 s = info.spacing;
-    xml << "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" "
-           "byte_order=\"LittleEndian\" header_type=\"UInt64\"";
-    if (options.compressor == "zlib") xml << " compressor=\"vtkZLibDataCompressor\"";
-    if (options.compressor == "lz4") xml << " compressor=\"vtkLZ4DataCompressor\"";
-    const glm::ivec3 d = info.dims;
-    const std::string extent = fmt("0 ", d.x - 1, " 0 ", d.y - 1, " 0 ", d.z - 1);
-    xml << ">\n  <ImageData WholeExtent=\"" << extent << "\" Origin=\"" << m[3].x << " " << m[3].y
-        << " " << m[3].z << "\" Spacing=\"" << s.x << " " << s.y << " " << s.z << "\" Direction=\"";
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) xml << (r || c ? " " : "") << m[c][r] / s[c];
-    xml << "\">\n    <Piece Extent=\"" << extent << "\">\n      <PointData Scalars=\"v\">\n"
-        << "        <DataArray type=\"" << names.at(info.type)
-        << "\" Name=\"v\" format=\"appended\" offset=\"0\"/>\n      </PointData>\n"
-        << "    </Piece>\n  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _";
-    std::ofstream out(path, std::ios::binary);
-    out << xml.str();
-    out.write(reinterpret_cast<const char*>(words.data()),
-              static_cast<std::streamsize>(words.size() * sizeof(std::uint64_t)));
-    out << blocks << "\n  </AppendedData>\n</VTKFile>\n";
-    if (!out) throw Error(fmt(path, ": write failed"));
+std::unique_ptr<VolumeSource> openVti(const std::string& path) {
+    const long long fileBytes = fileSize(path);
+    // The XML up to the appended data (or the whole file when the arrays are inline).
+    const std::string text =
+        readPrefix(path, static_cast<std::size_t>(std::min<long long>(fileBytes, 256LL << 20)));
+    const std::vector<Tag> tags = scanTags(path, text, "AppendedData");
+    const auto find = [&](const std::string& name) -> const Tag* {
+        for (const Tag& t : tags)
+            if (t.name == name) return &t;
+        return nullptr;
+    };
+    const Tag* file = find("VTKFile");
+    if (!file) throw Error(fmt(path, ": not VTK XML: expected a <VTKFile> element"));
+    if (optional(*file, "type", "") != "ImageData")
+        throw Error(fmt(path, ": VTKFile type '", optional(*file, "type", ""),
+                        "': expected ImageData (.vti)"));
+    ArrayLayout layout = fileLayout(path, *file);
+    const Tag* image = find("ImageData");
+    if (!image) throw Error(fmt(path, ": no <ImageData> element"));
+    VolumeInfo info;
+    info.path = path;
+    info.format = "vti";
+    const std::vector<double> whole = placeImage(path, *image, info);
+    const Tag* array = findArray(path, tags, whole, info);
+    layout.type = info.type;
+    layout.payloadBytes = info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
+    const std::string format = optional(*array, "format", "");
+    if (format == "ascii" || format == "binary")
+        return inlineSource(path, text, *array, format, info, layout);
+    if (format != "appended")
+        throw Error(
+            fmt(path, ": DataArray format '", format, "': expected appended, binary or ascii"));
+    return appendedSource(path, text, find("AppendedData"), *array, fileBytes, info, layout);
 }
 
-}  // namespace kdswap
+}  // namespace kdswap::detail

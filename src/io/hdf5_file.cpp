@@ -1,8 +1,8 @@
 // HDF5 identifiers, errors and names (see hdf5_file.h and volume_io.h).
-#include "src/hdf5_file.h"
+#include "src/io/hdf5_file.h"
 
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap {
 

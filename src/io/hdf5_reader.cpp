@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "src/hdf5_file.h"
+#include "src/io/hdf5_file.h"
+#include "src/io/volume_io_detail.h"
 #include "src/isolated.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap::detail {
 namespace {

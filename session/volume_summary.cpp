@@ -1,14 +1,15 @@
 // The volumes' summary over the render ranks (see volume_summary.h).
-#include "node/volume_summary.h"
+#include "session/volume_summary.h"
 
 #include <cmath>
 
+#include "session/rank_bricks.h"
 #include "src/frame_message.h"
 
-namespace kdswap::node {
+namespace kdswap::session {
 
 std::vector<VolumeSummary> summarizeVolumes(const comp::Communicator& world, int host,
-                                            const RenderRank* rank, const BrickSetup& setup) {
+                                            const RankBricks* rank, const BrickSetup& setup) {
     std::vector<VolumeSummary> out(setup.volumes.size());
     for (std::size_t k = 0; k < out.size(); ++k) {
         const int i = static_cast<int>(k);
@@ -33,4 +34,4 @@ std::vector<VolumeSummary> summarizeVolumes(const comp::Communicator& world, int
     return out;
 }
 
-}  // namespace kdswap::node
+}  // namespace kdswap::session

@@ -17,8 +17,8 @@
 #include <map>
 #include <sstream>
 
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap::detail {
 namespace {

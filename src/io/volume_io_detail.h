@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "src/io/volume_io.h"
 #include "src/parse.h"
-#include "src/volume_io.h"
 
 namespace kdswap::detail {
 

@@ -10,8 +10,8 @@
 #include <cstring>
 #include <fstream>
 
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap::detail {
 namespace {
@@ -103,6 +103,112 @@ std::string readHeaderBytes(const std::string& path, bool gzip, int count) {
     return s;
 }
 
+// The fields of a NIfTI-1 or -2 header that place and decode the volume.
+struct NiftiFields {
+    long long dim[8];
+    double pixdim[8];
+    int datatype, bitpix, qformCode, sformCode;
+    double voxOffset, slope, inter;
+    double quatern[3], qoffset[3], srow[3][4];
+};
+
+NiftiFields niftiFields(const HeaderBytes& h, int version) {
+    NiftiFields n;
+    if (version == 1) {
+        for (int i = 0; i < 8; ++i) n.dim[i] = h.get<std::int16_t>(40 + 2 * i);
+        for (int i = 0; i < 8; ++i) n.pixdim[i] = h.get<float>(76 + 4 * i);
+        n.datatype = h.get<std::int16_t>(70);
+        n.bitpix = h.get<std::int16_t>(72);
+        n.voxOffset = h.get<float>(108);
+        n.slope = h.get<float>(112);
+        n.inter = h.get<float>(116);
+        n.qformCode = h.get<std::int16_t>(252);
+        n.sformCode = h.get<std::int16_t>(254);
+        for (int i = 0; i < 3; ++i) n.quatern[i] = h.get<float>(256 + 4 * i);
+        for (int i = 0; i < 3; ++i) n.qoffset[i] = h.get<float>(268 + 4 * i);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) n.srow[r][c] = h.get<float>(280 + 16 * r + 4 * c);
+    } else {
+        for (int i = 0; i < 8; ++i) n.dim[i] = h.get<std::int64_t>(16 + 8 * i);
+        for (int i = 0; i < 8; ++i) n.pixdim[i] = h.get<double>(104 + 8 * i);
+        n.datatype = h.get<std::int16_t>(12);
+        n.bitpix = h.get<std::int16_t>(14);
+        n.voxOffset = static_cast<double>(h.get<std::int64_t>(168));
+        n.slope = h.get<double>(176);
+        n.inter = h.get<double>(184);
+        n.qformCode = h.get<std::int32_t>(344);
+        n.sformCode = h.get<std::int32_t>(348);
+        for (int i = 0; i < 3; ++i) n.quatern[i] = h.get<double>(352 + 8 * i);
+        for (int i = 0; i < 3; ++i) n.qoffset[i] = h.get<double>(376 + 8 * i);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) n.srow[r][c] = h.get<double>(400 + 32 * r + 8 * c);
+    }
+
+    return n;
+}
+
+// The volume the fields describe: dims, steps, type, spacing and placement. Throws
+// kdswap::Error naming the field.
+VolumeInfo niftiInfo(const std::string& path, const NiftiFields& n, int headerSize) {
+    // 3D volumes, or a time series of them along the fourth axis (n.dim[0] = 4); every axis
+    // past those of size 1.
+    if (n.dim[0] < 3 || n.dim[0] > 7)
+        throw Error(fmt(path, ": n.dim[0] ", n.dim[0], ": expected a 3D volume or a 4D series"));
+    for (int i = 5; i <= n.dim[0]; ++i)
+        if (n.dim[i] != 1)
+            throw Error(fmt(path, ": n.dim[", i, "] ", n.dim[i],
+                            ": expected 1 (only 3D volumes and 4D time series are supported)"));
+    const long long steps = n.dim[0] >= 4 ? n.dim[4] : 1;
+    if (steps < 1 || steps > 100000)
+        throw Error(fmt(path, ": n.dim[4] ", steps, ": expected 1 to 100000 time steps"));
+    checkDims(path, "n.dim[1..3]", n.dim[1], n.dim[2], n.dim[3]);
+
+    VolumeInfo info;
+    info.path = path;
+    info.format = "nifti";
+    info.dims = glm::ivec3(static_cast<int>(n.dim[1]), static_cast<int>(n.dim[2]),
+                           static_cast<int>(n.dim[3]));
+    info.steps = static_cast<int>(steps);
+    if (info.voxelCount() * steps > (1ll << 40))
+        throw Error(fmt(path, ": ", info.voxelCount(), " voxels x ", steps,
+                        " steps: expected at most 2^40 in all"));
+    if (!niftiType(n.datatype, &info.type))
+        throw Error(fmt(path, ": n.datatype ", n.datatype,
+                        ": expected one of 2 (u8) 4 (i16) 8 (i32) 16 (f32) 64 (f64) 256 (i8) "
+                        "512 (u16) 768 (u32)"));
+    if (n.bitpix != static_cast<int>(8 * scalarTypeSize(info.type)))
+        throw Error(fmt(path, ": n.bitpix ", n.bitpix, " disagrees with n.datatype ", n.datatype,
+                        ": expected ", 8 * scalarTypeSize(info.type)));
+    for (int i = 1; i <= 3; ++i) {
+        const double s = std::fabs(n.pixdim[i]);
+        if (!(s > 0.0) || !std::isfinite(s))
+            throw Error(fmt(path, ": n.pixdim[", i, "] ", n.pixdim[i],
+                            ": expected a non-zero finite voxel size"));
+        info.spacing[i - 1] = s;
+    }
+    // Placement: the sform when its code is set (any affine: rotations, shears, flips), else
+    // the qform (a rotation from the quaternion, qfac = sign of n.pixdim[0] flipping k), computed
+    // by the reference NIfTI library; with neither, NIfTI's method 1: voxel sizes, origin 0.
+    glm::dmat4 worldFromIndex(1.0);
+    if (n.sformCode > 0) {
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) worldFromIndex[c][r] = n.srow[r][c];
+        setWorldFromIndex(info, worldFromIndex, fmt(path, ": sform (srow_x/y/z)"));
+    } else if (n.qformCode > 0) {
+        const nifti_dmat44 q = nifti_quatern_to_dmat44(
+            n.quatern[0], n.quatern[1], n.quatern[2], n.qoffset[0], n.qoffset[1], n.qoffset[2],
+            n.pixdim[1], n.pixdim[2], n.pixdim[3], n.pixdim[0] < 0.0 ? -1.0 : 1.0);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 4; ++c) worldFromIndex[c][r] = q.m[r][c];
+        setWorldFromIndex(info, worldFromIndex, fmt(path, ": qform (quatern_b/c/d, n.qoffset)"));
+    }
+    if (!(n.voxOffset >= headerSize) || n.voxOffset != std::floor(n.voxOffset) ||
+        n.voxOffset > 1e15)
+        throw Error(
+            fmt(path, ": vox_offset ", n.voxOffset, ": expected an integer >= ", headerSize));
+    return info;
+}
+
 }  // namespace
 
 std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
@@ -144,97 +250,9 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
                             "' (a .hdr/.img pair): expected a single-file n+", version, " .nii"));
         throw Error(fmt(path, ": bad NIfTI-", version, " magic: expected 'n+", version, "'"));
     }
-
-    long long dim[8];
-    double pixdim[8];
-    int datatype, bitpix, qformCode, sformCode;
-    double voxOffset, slope, inter;
-    double quatern[3], qoffset[3], srow[3][4];
-    if (version == 1) {
-        for (int i = 0; i < 8; ++i) dim[i] = h.get<std::int16_t>(40 + 2 * i);
-        for (int i = 0; i < 8; ++i) pixdim[i] = h.get<float>(76 + 4 * i);
-        datatype = h.get<std::int16_t>(70);
-        bitpix = h.get<std::int16_t>(72);
-        voxOffset = h.get<float>(108);
-        slope = h.get<float>(112);
-        inter = h.get<float>(116);
-        qformCode = h.get<std::int16_t>(252);
-        sformCode = h.get<std::int16_t>(254);
-        for (int i = 0; i < 3; ++i) quatern[i] = h.get<float>(256 + 4 * i);
-        for (int i = 0; i < 3; ++i) qoffset[i] = h.get<float>(268 + 4 * i);
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) srow[r][c] = h.get<float>(280 + 16 * r + 4 * c);
-    } else {
-        for (int i = 0; i < 8; ++i) dim[i] = h.get<std::int64_t>(16 + 8 * i);
-        for (int i = 0; i < 8; ++i) pixdim[i] = h.get<double>(104 + 8 * i);
-        datatype = h.get<std::int16_t>(12);
-        bitpix = h.get<std::int16_t>(14);
-        voxOffset = static_cast<double>(h.get<std::int64_t>(168));
-        slope = h.get<double>(176);
-        inter = h.get<double>(184);
-        qformCode = h.get<std::int32_t>(344);
-        sformCode = h.get<std::int32_t>(348);
-        for (int i = 0; i < 3; ++i) quatern[i] = h.get<double>(352 + 8 * i);
-        for (int i = 0; i < 3; ++i) qoffset[i] = h.get<double>(376 + 8 * i);
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) srow[r][c] = h.get<double>(400 + 32 * r + 8 * c);
-    }
-
-    // 3D volumes, or a time series of them along the fourth axis (dim[0] = 4); every axis
-    // past those of size 1.
-    if (dim[0] < 3 || dim[0] > 7)
-        throw Error(fmt(path, ": dim[0] ", dim[0], ": expected a 3D volume or a 4D series"));
-    for (int i = 5; i <= dim[0]; ++i)
-        if (dim[i] != 1)
-            throw Error(fmt(path, ": dim[", i, "] ", dim[i],
-                            ": expected 1 (only 3D volumes and 4D time series are supported)"));
-    const long long steps = dim[0] >= 4 ? dim[4] : 1;
-    if (steps < 1 || steps > 100000)
-        throw Error(fmt(path, ": dim[4] ", steps, ": expected 1 to 100000 time steps"));
-    checkDims(path, "dim[1..3]", dim[1], dim[2], dim[3]);
-
-    VolumeInfo info;
-    info.path = path;
-    info.format = "nifti";
-    info.dims =
-        glm::ivec3(static_cast<int>(dim[1]), static_cast<int>(dim[2]), static_cast<int>(dim[3]));
-    info.steps = static_cast<int>(steps);
-    if (info.voxelCount() * steps > (1ll << 40))
-        throw Error(fmt(path, ": ", info.voxelCount(), " voxels x ", steps,
-                        " steps: expected at most 2^40 in all"));
-    if (!niftiType(datatype, &info.type))
-        throw Error(fmt(path, ": datatype ", datatype,
-                        ": expected one of 2 (u8) 4 (i16) 8 (i32) 16 (f32) 64 (f64) 256 (i8) "
-                        "512 (u16) 768 (u32)"));
-    if (bitpix != static_cast<int>(8 * scalarTypeSize(info.type)))
-        throw Error(fmt(path, ": bitpix ", bitpix, " disagrees with datatype ", datatype,
-                        ": expected ", 8 * scalarTypeSize(info.type)));
-    for (int i = 1; i <= 3; ++i) {
-        const double s = std::fabs(pixdim[i]);
-        if (!(s > 0.0) || !std::isfinite(s))
-            throw Error(fmt(path, ": pixdim[", i, "] ", pixdim[i],
-                            ": expected a non-zero finite voxel size"));
-        info.spacing[i - 1] = s;
-    }
-    // Placement: the sform when its code is set (any affine: rotations, shears, flips), else
-    // the qform (a rotation from the quaternion, qfac = sign of pixdim[0] flipping k), computed
-    // by the reference NIfTI library; with neither, NIfTI's method 1: voxel sizes, origin 0.
-    glm::dmat4 worldFromIndex(1.0);
-    if (sformCode > 0) {
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) worldFromIndex[c][r] = srow[r][c];
-        setWorldFromIndex(info, worldFromIndex, fmt(path, ": sform (srow_x/y/z)"));
-    } else if (qformCode > 0) {
-        const nifti_dmat44 q = nifti_quatern_to_dmat44(
-            quatern[0], quatern[1], quatern[2], qoffset[0], qoffset[1], qoffset[2], pixdim[1],
-            pixdim[2], pixdim[3], pixdim[0] < 0.0 ? -1.0 : 1.0);
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) worldFromIndex[c][r] = q.m[r][c];
-        setWorldFromIndex(info, worldFromIndex, fmt(path, ": qform (quatern_b/c/d, qoffset)"));
-    }
-    if (!(voxOffset >= headerSize) || voxOffset != std::floor(voxOffset) || voxOffset > 1e15)
-        throw Error(fmt(path, ": vox_offset ", voxOffset, ": expected an integer >= ", headerSize));
-
+    const NiftiFields n = niftiFields(h, version);
+    const VolumeInfo info = niftiInfo(path, n, headerSize);
+    const double voxOffset = n.voxOffset, slope = n.slope, inter = n.inter;
     StoredLayout layout;
     layout.dataPath = path;
     layout.bigEndian = bigEndian;

@@ -16,8 +16,8 @@
 #include <map>
 #include <sstream>
 
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap::detail {
 namespace {
@@ -156,174 +156,184 @@ long long skipLines(const std::string& path, long long offset, long long lines) 
     return at;
 }
 
-}  // namespace
+// The header's lines up to the first empty one (or the end of a detached header), numbered.
+struct NrrdHeader {
+    std::vector<std::pair<int, std::string>> lines;
+    long long dataStart = 0;  // the bytes of the header, its blank line included
+    bool sawBlank = false;
+};
 
-std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
-    fileSize(path);  // missing or unreadable: one line
+NrrdHeader readNrrdHeader(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(fmt(path, ": cannot read"));
-
-    // The header: lines up to the first empty one (or the end of a detached header).
+    NrrdHeader h;
     std::string line;
-    long long dataStart = 0;
-    bool sawBlank = false;
-    std::vector<std::pair<int, std::string>> lines;
     int lineNumber = 0;
     while (std::getline(in, line)) {
         ++lineNumber;
-        dataStart += static_cast<long long>(line.size()) + 1;
+        h.dataStart += static_cast<long long>(line.size()) + 1;
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.empty()) {
-            sawBlank = true;
+            h.sawBlank = true;
             break;
         }
-        lines.emplace_back(lineNumber, line);
-        if (dataStart > (1 << 24))
+        h.lines.emplace_back(lineNumber, line);
+        if (h.dataStart > (1 << 24))
             throw Error(fmt(path,
                             ": NRRD header longer than 16 MiB: expected a blank line "
                             "ending it"));
     }
+    const auto& lines = h.lines;
     if (lines.empty() || lines[0].second.size() != 8 || lines[0].second.compare(0, 7, "NRRD000") ||
         lines[0].second[7] < '1' || lines[0].second[7] > '5')
         throw Error(fmt(path, ": bad NRRD magic: expected NRRD0001..NRRD0005 on the first line"));
+    return h;
+}
 
+// The header's fields, as they are read.
+struct NrrdFields {
     VolumeInfo info;
-    info.path = path;
-    info.format = "nrrd";
     long long dimension = -1;
     std::vector<long long> sizes;
     bool haveType = false, haveEndian = false, bigEndian = false, haveEncoding = false;
     bool gzip = false, haveSpacings = false, haveDirections = false;
     glm::dvec3 directions[3];
-    glm::dvec3 spaceFlip(1.0);
+    glm::dvec3 spaceFlip{1.0};
     long long byteSkip = 0, lineSkip = 0;
     std::string dataFile;
-    static const char* ignored[] = {"content",     "thicknesses", "axis mins",
-                                    "axismins",    "axis maxs",   "axismaxs",
-                                    "centers",     "centerings",  "labels",
-                                    "units",       "kinds",       "min",
-                                    "max",         "old min",     "oldmin",
-                                    "old max",     "oldmax",      "sample units",
-                                    "sampleunits", "space units", "measurement frame",
-                                    "number",      "block size",  "blocksize"};
 
-    for (std::size_t i = 1; i < lines.size(); ++i) {
-        const std::string& text = lines[i].second;
-        const std::string where = fmt(path, ": line ", lines[i].first);
-        if (text[0] == '#') continue;
-        const std::size_t colon = text.find(':');
-        if (colon == std::string::npos)
-            throw Error(fmt(where, ": expected 'field: value', got '", text, "'"));
-        if (colon + 1 < text.size() && text[colon + 1] == '=') continue;  // key:=value pair
-        const std::string key = lower(trim(text.substr(0, colon)));
-        const std::string value = trim(text.substr(colon + 1));
-        const std::string field = fmt(where, ": field '", key, "'");
-        if (key == "dimension") {
-            if (!parseLong(value, &dimension))
-                throw Error(fmt(field, ": expected an integer, got '", value, "'"));
-            if (dimension != 3)
-                throw Error(fmt(field, " ", dimension, ": expected 3 (only 3D volumes)"));
-        } else if (key == "type") {
-            if (!nrrdType(lower(value), &info.type))
-                throw Error(fmt(field, ": '", value,
-                                "': expected one of the teem spellings of "
-                                "int8 uint8 int16 uint16 int32 uint32 float "
-                                "double"));
-            haveType = true;
-        } else if (key == "sizes") {
-            sizes.clear();
-            for (const std::string& w : words(value)) {
-                long long v;
-                if (!parseLong(w, &v)) throw Error(fmt(field, ": '", w, "' is not an integer"));
-                sizes.push_back(v);
-            }
-        } else if (key == "endian") {
-            const std::string v = lower(value);
-            if (v != "little" && v != "big")
-                throw Error(fmt(field, ": '", value, "': expected little or big"));
-            haveEndian = true;
-            bigEndian = v == "big";
-        } else if (key == "encoding") {
-            const std::string v = lower(value);
-            if (v == "raw") {
-                gzip = false;
-            } else if (v == "gzip" || v == "gz") {
-                gzip = true;
-            } else {
-                throw Error(fmt(field, ": '", value, "' is not supported: expected raw or gzip"));
-            }
-            haveEncoding = true;
-        } else if (key == "spacings") {
-            const std::vector<std::string> w = words(value);
-            if (w.size() != 3) throw Error(fmt(field, ": expected 3 values, got ", w.size()));
-            for (int a = 0; a < 3; ++a) {
-                double v;
-                if (lower(w[static_cast<std::size_t>(a)]) == "nan") {
-                    v = 1.0;  // unknown spacing
-                } else if (!parseDouble(w[static_cast<std::size_t>(a)], &v) || v == 0.0 ||
-                           !std::isfinite(v)) {
-                    throw Error(fmt(field, ": '", w[static_cast<std::size_t>(a)],
-                                    "': expected a non-zero number"));
-                }
-                info.spacing[a] = std::fabs(v);
-            }
-            haveSpacings = true;
-        } else if (key == "space directions") {
-            const std::vector<std::string> t = vectorTokens(value);
-            if (t.size() != 3) throw Error(fmt(field, ": expected 3 vectors, got ", t.size()));
-            for (int a = 0; a < 3; ++a) {
-                glm::dvec3 d;
-                if (!parseVector(t[static_cast<std::size_t>(a)], &d))
-                    throw Error(fmt(field, ": '", t[static_cast<std::size_t>(a)],
-                                    "': expected a vector (x,y,z)"));
-                const double len = glm::length(d);
-                if (!(len > 0.0) || !std::isfinite(len))
-                    throw Error(fmt(field, ": axis ", a, ": expected a non-zero direction"));
-                directions[a] = d;
-            }
-            haveDirections = true;
-        } else if (key == "space") {
-            // World axes as NIfTI's (RAS: x to the right, y anterior, z superior); LPS and LAS
-            // spaces flip x and y, or x, into it.
-            const std::string v = lower(value);
-            if (v == "right-anterior-superior" || v == "ras" || v == "3d-right-handed" ||
-                v == "scanner-xyz") {
-                spaceFlip = glm::dvec3(1.0);
-            } else if (v == "left-posterior-superior" || v == "lps") {
-                spaceFlip = glm::dvec3(-1.0, -1.0, 1.0);
-            } else if (v == "left-anterior-superior" || v == "las") {
-                spaceFlip = glm::dvec3(-1.0, 1.0, 1.0);
-            } else {
-                throw Error(fmt(field, ": '", value,
-                                "': expected right-anterior-superior, left-posterior-superior, "
-                                "left-anterior-superior, 3D-right-handed or scanner-xyz"));
-            }
-        } else if (key == "space origin") {
-            if (!parseVector(value, &info.origin))
-                throw Error(fmt(field, ": '", value, "': expected (x,y,z)"));
-        } else if (key == "space dimension") {
+    // One "key: value" line (`field` names it in messages); false when the key is not one of
+    // these.
+    bool readSample(const std::string& key, const std::string& value, const std::string& field);
+    bool readSpace(const std::string& key, const std::string& value, const std::string& field);
+    bool readData(const std::string& key, const std::string& value, const std::string& field);
+    // The fields agree and place the volume: dims, the world transform. Throws kdswap::Error.
+    void place(const std::string& path);
+};
+
+bool NrrdFields::readSample(const std::string& key, const std::string& value,
+                            const std::string& field) {
+    if (key == "dimension") {
+        if (!parseLong(value, &dimension))
+            throw Error(fmt(field, ": expected an integer, got '", value, "'"));
+        if (dimension != 3)
+            throw Error(fmt(field, " ", dimension, ": expected 3 (only 3D volumes)"));
+    } else if (key == "type") {
+        if (!nrrdType(lower(value), &info.type))
+            throw Error(fmt(field, ": '", value,
+                            "': expected one of the teem spellings of "
+                            "int8 uint8 int16 uint16 int32 uint32 float "
+                            "double"));
+        haveType = true;
+    } else if (key == "sizes") {
+        sizes.clear();
+        for (const std::string& w : words(value)) {
             long long v;
-            if (!parseLong(value, &v) || v != 3)
-                throw Error(fmt(field, ": '", value, "': expected 3"));
-        } else if (key == "byte skip" || key == "byteskip") {
-            if (!parseLong(value, &byteSkip) || byteSkip < -1)
-                throw Error(fmt(field, ": '", value, "': expected an integer >= -1"));
-        } else if (key == "line skip" || key == "lineskip") {
-            if (!parseLong(value, &lineSkip) || lineSkip < 0)
-                throw Error(fmt(field, ": '", value, "': expected an integer >= 0"));
-        } else if (key == "data file" || key == "datafile") {
-            if (value.empty() || value.find(' ') != std::string::npos ||
-                value.find('%') != std::string::npos || value == "LIST")
-                throw Error(fmt(field, ": '", value,
-                                "': expected one file name (multi-file data is not supported)"));
-            dataFile = value;
-        } else {
-            bool known = false;
-            for (const char* k : ignored) known = known || key == k;
-            if (!known) throw Error(fmt(field, ": unknown NRRD field"));
+            if (!parseLong(w, &v)) throw Error(fmt(field, ": '", w, "' is not an integer"));
+            sizes.push_back(v);
         }
+    } else if (key == "endian") {
+        const std::string v = lower(value);
+        if (v != "little" && v != "big")
+            throw Error(fmt(field, ": '", value, "': expected little or big"));
+        haveEndian = true;
+        bigEndian = v == "big";
+    } else if (key == "encoding") {
+        const std::string v = lower(value);
+        if (v == "raw") {
+            gzip = false;
+        } else if (v == "gzip" || v == "gz") {
+            gzip = true;
+        } else {
+            throw Error(fmt(field, ": '", value, "' is not supported: expected raw or gzip"));
+        }
+        haveEncoding = true;
+    } else {
+        return false;
     }
+    return true;
+}
 
+bool NrrdFields::readSpace(const std::string& key, const std::string& value,
+                           const std::string& field) {
+    if (key == "spacings") {
+        const std::vector<std::string> w = words(value);
+        if (w.size() != 3) throw Error(fmt(field, ": expected 3 values, got ", w.size()));
+        for (int a = 0; a < 3; ++a) {
+            double v;
+            if (lower(w[static_cast<std::size_t>(a)]) == "nan") {
+                v = 1.0;  // unknown spacing
+            } else if (!parseDouble(w[static_cast<std::size_t>(a)], &v) || v == 0.0 ||
+                       !std::isfinite(v)) {
+                throw Error(fmt(field, ": '", w[static_cast<std::size_t>(a)],
+                                "': expected a non-zero number"));
+            }
+            info.spacing[a] = std::fabs(v);
+        }
+        haveSpacings = true;
+    } else if (key == "space directions") {
+        const std::vector<std::string> t = vectorTokens(value);
+        if (t.size() != 3) throw Error(fmt(field, ": expected 3 vectors, got ", t.size()));
+        for (int a = 0; a < 3; ++a) {
+            glm::dvec3 d;
+            if (!parseVector(t[static_cast<std::size_t>(a)], &d))
+                throw Error(fmt(field, ": '", t[static_cast<std::size_t>(a)],
+                                "': expected a vector (x,y,z)"));
+            const double len = glm::length(d);
+            if (!(len > 0.0) || !std::isfinite(len))
+                throw Error(fmt(field, ": axis ", a, ": expected a non-zero direction"));
+            directions[a] = d;
+        }
+        haveDirections = true;
+    } else if (key == "space") {
+        // World axes as NIfTI's (RAS: x to the right, y anterior, z superior); LPS and LAS
+        // spaces flip x and y, or x, into it.
+        const std::string v = lower(value);
+        if (v == "right-anterior-superior" || v == "ras" || v == "3d-right-handed" ||
+            v == "scanner-xyz") {
+            spaceFlip = glm::dvec3(1.0);
+        } else if (v == "left-posterior-superior" || v == "lps") {
+            spaceFlip = glm::dvec3(-1.0, -1.0, 1.0);
+        } else if (v == "left-anterior-superior" || v == "las") {
+            spaceFlip = glm::dvec3(-1.0, 1.0, 1.0);
+        } else {
+            throw Error(fmt(field, ": '", value,
+                            "': expected right-anterior-superior, left-posterior-superior, "
+                            "left-anterior-superior, 3D-right-handed or scanner-xyz"));
+        }
+    } else if (key == "space origin") {
+        if (!parseVector(value, &info.origin))
+            throw Error(fmt(field, ": '", value, "': expected (x,y,z)"));
+    } else if (key == "space dimension") {
+        long long v;
+        if (!parseLong(value, &v) || v != 3) throw Error(fmt(field, ": '", value, "': expected 3"));
+    } else {
+        return false;
+    }
+    return true;
+}
+
+bool NrrdFields::readData(const std::string& key, const std::string& value,
+                          const std::string& field) {
+    if (key == "byte skip" || key == "byteskip") {
+        if (!parseLong(value, &byteSkip) || byteSkip < -1)
+            throw Error(fmt(field, ": '", value, "': expected an integer >= -1"));
+    } else if (key == "line skip" || key == "lineskip") {
+        if (!parseLong(value, &lineSkip) || lineSkip < 0)
+            throw Error(fmt(field, ": '", value, "': expected an integer >= 0"));
+    } else if (key == "data file" || key == "datafile") {
+        if (value.empty() || value.find(' ') != std::string::npos ||
+            value.find('%') != std::string::npos || value == "LIST")
+            throw Error(fmt(field, ": '", value,
+                            "': expected one file name (multi-file data is not supported)"));
+        dataFile = value;
+    } else {
+        return false;
+    }
+    return true;
+}
+
+void NrrdFields::place(const std::string& path) {
     if (dimension < 0) throw Error(fmt(path, ": missing NRRD field 'dimension'"));
     if (!haveType) throw Error(fmt(path, ": missing NRRD field 'type'"));
     if (!haveEncoding) throw Error(fmt(path, ": missing NRRD field 'encoding'"));
@@ -353,19 +363,26 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
         worldFromIndex[3] = glm::dvec4(spaceFlip * info.origin, 1.0);
         setWorldFromIndex(info, worldFromIndex, fmt(path, ": field 'space directions'"));
     }
+}
 
+// Where the data lie: after the header, or in the detached data file, past the skipped lines
+// and bytes.
+StoredLayout nrrdLayout(const std::string& path, const NrrdHeader& header, const NrrdFields& f) {
+    const VolumeInfo& info = f.info;
+    const bool gzip = f.gzip;
+    const long long byteSkip = f.byteSkip;
     StoredLayout layout;
-    layout.bigEndian = bigEndian;
+    layout.bigEndian = f.bigEndian;
     layout.gzip = gzip;
-    if (dataFile.empty()) {
-        if (!sawBlank)
+    if (f.dataFile.empty()) {
+        if (!header.sawBlank)
             throw Error(fmt(path,
                             ": NRRD header has no blank line before the data (and no "
                             "'data file' field)"));
         layout.dataPath = path;
-        layout.offset = dataStart;
+        layout.offset = header.dataStart;
     } else {
-        layout.dataPath = dataFile[0] == '/' ? dataFile : directoryOf(path) + dataFile;
+        layout.dataPath = f.dataFile[0] == '/' ? f.dataFile : directoryOf(path) + f.dataFile;
         layout.offset = 0;
         try {
             fileSize(layout.dataPath);
@@ -373,7 +390,7 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
             throw Error(fmt(path, ": field 'data file': ", e.what()));
         }
     }
-    layout.offset = skipLines(layout.dataPath, layout.offset, lineSkip);
+    layout.offset = skipLines(layout.dataPath, layout.offset, f.lineSkip);
     const long long dataBytes =
         info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
     if (byteSkip == -1) {
@@ -388,7 +405,45 @@ std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
     } else {
         layout.offset += byteSkip;
     }
-    return makeStoredSource(info, layout);
+    return layout;
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeSource> openNrrd(const std::string& path) {
+    fileSize(path);  // missing or unreadable: one line
+    const NrrdHeader header = readNrrdHeader(path);
+    NrrdFields f;
+    f.info.path = path;
+    f.info.format = "nrrd";
+    static const char* ignored[] = {"content",     "thicknesses", "axis mins",
+                                    "axismins",    "axis maxs",   "axismaxs",
+                                    "centers",     "centerings",  "labels",
+                                    "units",       "kinds",       "min",
+                                    "max",         "old min",     "oldmin",
+                                    "old max",     "oldmax",      "sample units",
+                                    "sampleunits", "space units", "measurement frame",
+                                    "number",      "block size",  "blocksize"};
+    for (std::size_t i = 1; i < header.lines.size(); ++i) {
+        const std::string& text = header.lines[i].second;
+        const std::string where = fmt(path, ": line ", header.lines[i].first);
+        if (text[0] == '#') continue;
+        const std::size_t colon = text.find(':');
+        if (colon == std::string::npos)
+            throw Error(fmt(where, ": expected 'field: value', got '", text, "'"));
+        if (colon + 1 < text.size() && text[colon + 1] == '=') continue;  // key:=value pair
+        const std::string key = lower(trim(text.substr(0, colon)));
+        const std::string value = trim(text.substr(colon + 1));
+        const std::string field = fmt(where, ": field '", key, "'");
+        if (f.readSample(key, value, field) || f.readSpace(key, value, field) ||
+            f.readData(key, value, field))
+            continue;
+        bool known = false;
+        for (const char* k : ignored) known = known || key == k;
+        if (!known) throw Error(fmt(field, ": unknown NRRD field"));
+    }
+    f.place(path);
+    return makeStoredSource(f.info, nrrdLayout(path, header, f));
 }
 
 }  // namespace kdswap::detail

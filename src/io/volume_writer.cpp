@@ -1,5 +1,5 @@
 // The slab-by-slab volume writer (see volume_writer.h).
-#include "src/volume_writer.h"
+#include "src/io/volume_writer.h"
 
 #include <unistd.h>
 #include <zlib.h>
@@ -9,9 +9,9 @@
 #include <cstring>
 #include <vector>
 
-#include "src/hdf5_file.h"
+#include "src/io/hdf5_file.h"
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap {
 

@@ -1,8 +1,7 @@
-// openVolume's dispatch by name, the shared checks, and the source that reads stored voxels:
-// by byte ranges (one pread per row of the requested box) from uncompressed files, and by
-// decoding a gzip stream forward to the requested box, keeping only its voxels.
-#include "src/volume_io.h"
-
+// The shared checks and helpers of the readers (src/io/volume_io_detail.h), and the source that
+// reads stored voxels: by byte ranges (one pread per row of the requested box) from
+// uncompressed files, and by decoding a gzip stream forward to the requested box, keeping only
+// its voxels. Which reader opens a file is open_volume.cpp's.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -15,8 +14,9 @@
 #include <fstream>
 #include <limits>
 
+#include "src/io/volume_io.h"
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap {
 namespace detail {
@@ -342,24 +342,6 @@ std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& 
 }
 
 }  // namespace detail
-
-std::unique_ptr<VolumeSource> openVolume(const std::string& spec, const RawLayout* raw) {
-    using namespace detail;
-    if (auto generator = openGenerator(spec)) return generator;
-    if (endsWith(spec, ".nii") || endsWith(spec, ".nii.gz")) return openNifti(spec);
-    if (endsWith(spec, ".nrrd") || endsWith(spec, ".nhdr")) return openNrrd(spec);
-    if (endsWith(spec, ".vtk")) return openVtk(spec);
-    if (endsWith(spec, ".vti")) return openVti(spec);
-    if (parseHdf5Name(spec, nullptr)) return openHdf5(spec);
-    if (isTiffPath(spec)) return openTiff(spec);
-    if (!raw)
-        throw Error(
-            fmt(spec,
-                ": unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, .vtk, .vti, .tif, "
-                "a folder of .tif, .h5[:/dataset], "
-                "a generator (marschner-lobb[:N], sphere[:N]) or a raw layout"));
-    return openRaw(spec, *raw);
-}
 
 void writeRaw(const std::string& path, const RawLayout& layout, const VolumeRegion& data) {
     KDSWAP_CHECK(data.box == (Box3i{glm::ivec3(0), layout.dims}));

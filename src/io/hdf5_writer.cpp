@@ -2,9 +2,9 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "src/hdf5_file.h"
+#include "src/io/hdf5_file.h"
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap::detail {
 namespace {

@@ -1,16 +1,18 @@
 // What a render rank needs to load its brick of every volume, as the host sends it: at the
 // start of a run (inside host/setup.h's message) and when a session loads a new scene
-// (FrameCommand::Load). Node-level so that the render-rank loop decodes it itself.
+// (FrameCommand::Load, session/frame_protocol.h).
 #pragma once
 
 #include <glm/glm.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "src/io/volume_io.h"
 #include "src/resample.h"
-#include "src/volume_io.h"
+#include "src/volume_series.h"
 
-namespace kdswap::node {
+namespace kdswap::session {
 
 // One volume of the scene, as a render rank opens it.
 struct VolumeSpec {
@@ -38,9 +40,12 @@ struct BrickSetup {
     bool previewBricks = false;
 };
 
+// A volume of `spec`, opened and placed (its header, and the scene's transform).
+std::unique_ptr<VolumeSeries> openPlaced(const VolumeSpec& spec, VolumeInfo& placed);
+
 // The tagged bytes of a BrickSetup (src/wire.h), and back. Malformed bytes throw
 // kdswap::Error "wire: …".
 std::vector<char> encodeBrickSetup(const BrickSetup& setup);
 BrickSetup decodeBrickSetup(const std::vector<char>& bytes);
 
-}  // namespace kdswap::node
+}  // namespace kdswap::session

@@ -8,24 +8,25 @@
 #include <vector>
 
 #include "compositor/communicator.h"
-#include "node/brick_setup.h"
-#include "node/render_rank.h"
+#include "session/brick_setup.h"
 
-namespace kdswap::node {
+namespace kdswap::session {
+
+class RankBricks;
 
 constexpr int kHistogramBins = 128;
 
 struct VolumeSummary {
     double min = 0.0, max = 0.0;       // of the finite resampled values (every rank)
     long long nonFinite = 0;           // NaN/Inf voxels owned by the bricks (the host)
-    std::vector<std::uint8_t> labels;  // label maps: RenderRank::labelsPresent (every rank)
+    std::vector<std::uint8_t> labels;  // label maps: RankBricks::labelsPresent (every rank)
     std::vector<double> histogram;     // scalar volumes: kHistogramBins over [min, max] (host)
 };
 
-// Collective over `world`: every rank calls it with the same `setup`; `rank` is null on a rank
+// Collective over `world`: every rank calls it with the same `setup`; `bricks` is null on a rank
 // without bricks (the host of a run with render ranks). The host (rank `host`) gets every field;
 // the others the range and the labels.
 std::vector<VolumeSummary> summarizeVolumes(const comp::Communicator& world, int host,
-                                            const RenderRank* rank, const BrickSetup& setup);
+                                            const RankBricks* bricks, const BrickSetup& setup);
 
-}  // namespace kdswap::node
+}  // namespace kdswap::session

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "src/io/volume_io_detail.h"
 #include "src/log.h"
-#include "src/volume_io_detail.h"
 
 namespace kdswap::detail {
 namespace {

@@ -1,0 +1,270 @@
+// The scene file (nlohmann-json) into RenderOptions: docs/scene-format.md, read field by field
+// with one line naming the file and the field for what is wrong (see scene_file.h).
+#include "host/scene_file.h"
+
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <utility>
+
+#include "host/style_options.h"
+#include "src/json_document.h"
+#include "src/log.h"
+#include "src/parse.h"
+#include "src/volume_parameters.h"
+
+namespace kdswap::host {
+namespace {
+
+bool parseEndian(const std::string& text, const std::string& what) {
+    if (text == "little") return false;
+    if (text == "big") return true;
+    throw Error(fmt(what, " '", text, "': expected 'little' or 'big'"));
+}
+
+// A 4×4 matrix written as four rows of four numbers (row-major, as printed).
+glm::dmat4 matrix4(const Json& j, const std::string& what) {
+    if (!j.is_array() || j.size() != 4)
+        throw Error(fmt(what, ": expected 4 rows of 4 numbers, [[...], [...], [...], [...]]"));
+    glm::dmat4 m(1.0);
+    for (int r = 0; r < 4; ++r) {
+        const Json& row = j[static_cast<std::size_t>(r)];
+        if (!row.is_array() || row.size() != 4)
+            throw Error(fmt(what, ": row ", r, ": expected 4 numbers"));
+        for (int c = 0; c < 4; ++c)
+            m[c][r] = number(row[static_cast<std::size_t>(c)], fmt(what, "[", r, "][", c, "]"));
+    }
+    return m;
+}
+
+void applySceneTransferFunction(const Json& t, const std::string& what, const std::string& folder,
+                                VolumeOptions& v) {
+    if (t.is_string()) {
+        const std::string name = t.get<std::string>();
+        const std::string resolved = resolvePreset(name);
+        v.transferFunction = resolved == name ? sceneRelative(folder, name) : resolved;
+        v.transferFunctionJson.clear();
+    } else {
+        v.transferFunctionJson = t.dump();
+        v.transferFunctionWhat = what;
+        v.transferFunction.clear();
+    }
+}
+
+RawLayout sceneRaw(const Json& r, const std::string& rw) {
+    checkKeys(r, rw, {"dims", "type", "spacing", "endian", "skip"});
+    RawLayout layout;
+    if (!r.contains("dims")) throw Error(fmt(rw, ": missing field 'dims'"));
+    const glm::dvec3 d = vec3(r["dims"], rw + ".dims");
+    layout.dims = glm::ivec3(d);
+    if (glm::dvec3(layout.dims) != d) throw Error(fmt(rw, ".dims: expected integers"));
+    if (r.contains("type"))
+        layout.type = parseScalarType(string(r["type"], rw + ".type"), rw + ".type");
+    if (r.contains("spacing")) layout.spacing = vec3(r["spacing"], rw + ".spacing");
+    if (r.contains("endian"))
+        layout.bigEndian = parseEndian(string(r["endian"], rw + ".endian"), rw + ".endian");
+    if (r.contains("skip")) layout.skipBytes = integer(r["skip"], rw + ".skip");
+    return layout;
+}
+
+// A volume object: "volume" (which may also give the global brick_res) or an entry of
+// "volumes".
+void applySceneVolume(const Json& v, const std::string& what, const std::string& folder,
+                      VolumeOptions& o) {
+    // The table's fields (the style, visibility, the label map, the weight, the time step,
+    // temporal enhancement), then what the volume is.
+    applyVolumeParametersJson(
+        v, what, folder, {"path", "raw", "brick_res", "transform", "transfer_function", "series"},
+        o);
+    if (v.contains("series")) {
+        const Json& list = v["series"];
+        if (!list.is_array() || list.empty())
+            throw Error(fmt(what, ".series: expected a list of files, one per time step"));
+        o.series.clear();
+        for (const Json& f : list)
+            o.series.push_back(sceneRelative(folder, string(f, what + ".series")));
+        if (!v.contains("path")) o.volume = o.series.front();
+    }
+    if (v.contains("path")) o.volume = sceneRelative(folder, string(v["path"], what + ".path"));
+    if (v.contains("transform")) o.transform = matrix4(v["transform"], what + ".transform");
+    if (v.contains("raw")) o.raw = sceneRaw(v["raw"], what + ".raw");
+    if (v.contains("transfer_function"))
+        applySceneTransferFunction(v["transfer_function"], what + ".transfer_function", folder, o);
+}
+
+// Scene "camera": position, focal point, view up, projection.
+void applySceneCamera(const Json& c, const std::string& what, const std::string& /*folder*/,
+                      RenderOptions& o) {
+    checkKeys(c, what,
+              {"position", "focal_point", "view_up", "parallel_projection", "parallel_scale",
+               "view_angle"});
+    if (c.contains("position")) {
+        o.camera.position = vec3(c["position"], what + ".position");
+        o.cameraGiven.position = true;
+    }
+    if (c.contains("focal_point")) {
+        o.camera.focalPoint = vec3(c["focal_point"], what + ".focal_point");
+        o.cameraGiven.focalPoint = true;
+    }
+    if (c.contains("view_up")) {
+        o.camera.viewUp = vec3(c["view_up"], what + ".view_up");
+        o.cameraGiven.viewUp = true;
+    }
+    if (c.contains("parallel_projection"))
+        o.camera.parallelProjection =
+            boolean(c["parallel_projection"], what + ".parallel_projection");
+    if (c.contains("parallel_scale")) {
+        o.camera.parallelScale = number(c["parallel_scale"], what + ".parallel_scale");
+        o.cameraGiven.parallelScale = true;
+    }
+    if (c.contains("view_angle"))
+        o.camera.viewAngle = number(c["view_angle"], what + ".view_angle");
+}
+
+// Scene "render": the sampling, the method and the brick resolution.
+void applySceneRender(const Json& r, const std::string& what, const std::string& /*folder*/,
+                      RenderOptions& o) {
+    checkKeys(
+        r, what,
+        {"sample_distance", "opacity_unit_distance", "depth_threshold", "method", "classification",
+         "early_termination", "empty_space_skipping", "occlusion_pass", "brick_res"});
+    if (r.contains("brick_res")) {
+        const Json& b = r["brick_res"];
+        o.brickRes =
+            parseBrickRes(b.is_string() ? b.get<std::string>() : b.dump(), what + ".brick_res");
+    }
+    applySceneMethod(r, what, o);
+    if (r.contains("sample_distance"))
+        o.sampleDistance = number(r["sample_distance"], what + ".sample_distance");
+    if (r.contains("opacity_unit_distance"))
+        o.opacityUnitDistance = number(r["opacity_unit_distance"], what + ".opacity_unit_distance");
+    if (r.contains("depth_threshold"))
+        o.depthThreshold =
+            static_cast<float>(number(r["depth_threshold"], what + ".depth_threshold"));
+}
+
+// Scene "image": size and background.
+void applySceneImage(const Json& im, const std::string& what, const std::string& /*folder*/,
+                     RenderOptions& o) {
+    checkKeys(im, what, {"size", "background"});
+    if (im.contains("size")) {
+        const Json& s = im["size"];
+        if (!s.is_array() || s.size() != 2)
+            throw Error(fmt(what, ".size: expected [width, height]"));
+        o.width = integer(s[0], what + ".size");
+        o.height = integer(s[1], what + ".size");
+    }
+    if (im.contains("background"))
+        o.background = glm::vec3(vec3(im["background"], what + ".background"));
+}
+
+// Scene "animation": frames, orbit, time steps a frame.
+void applySceneAnimation(const Json& a, const std::string& what, const std::string& /*folder*/,
+                         RenderOptions& o) {
+    checkKeys(a, what, {"frames", "orbit", "time_per_frame"});
+    if (a.contains("frames")) o.frames = integer(a["frames"], what + ".frames");
+    if (a.contains("time_per_frame"))
+        o.timePerFrame = integer(a["time_per_frame"], what + ".time_per_frame");
+    if (a.contains("orbit")) o.orbitDegrees = number(a["orbit"], what + ".orbit");
+}
+
+// Scene "output": the image's path and pixel type, statistics, depth.
+void applySceneOutput(const Json& out, const std::string& what, const std::string& folder,
+                      RenderOptions& o) {
+    checkKeys(out, what, {"path", "stats", "exr_pixel", "depth"});
+    if (out.contains("path")) o.out = sceneRelative(folder, string(out["path"], what + ".path"));
+    if (out.contains("stats"))
+        o.stats = sceneRelative(folder, string(out["stats"], what + ".stats"));
+    if (out.contains("exr_pixel")) {
+        const std::string p = string(out["exr_pixel"], what + ".exr_pixel");
+        if (p != "half" && p != "float")
+            throw Error(fmt(what, ".exr_pixel '", p, "': expected 'half' or 'float'"));
+        o.exrPixel = p == "half" ? ExrPixel::Half : ExrPixel::Float;
+    }
+    if (out.contains("depth")) o.depth = boolean(out["depth"], what + ".depth");
+}
+
+// Scene "volume" (one volume) or "volumes" (a list).
+void applySceneVolumes(const Json& scene, const std::string& path, const std::string& folder,
+                       RenderOptions& o) {
+    if (scene.contains("volume")) {
+        const Json& v = scene["volume"];
+        const std::string what = path + ": volume";
+        if (v.is_string()) {
+            o.first().volume = sceneRelative(folder, v.get<std::string>());
+        } else {
+            applySceneVolume(v, what, folder, o.first());
+            if (v.contains("brick_res")) {
+                const Json& b = v["brick_res"];
+                o.brickRes = parseBrickRes(b.is_string() ? b.get<std::string>() : b.dump(),
+                                           what + ".brick_res");
+            }
+        }
+    }
+    if (scene.contains("volumes")) {
+        const Json& list = scene["volumes"];
+        const std::string what = path + ": volumes";
+        if (!list.is_array() || list.empty() || list.size() > kMaxVolumes)
+            throw Error(fmt(what, ": expected a list of 1 to ", kMaxVolumes, " volume objects"));
+        // The first volume keeps what it had (a control `set` of a scene object changes only
+        // the fields it gives); the others start afresh.
+        o.volumes.resize(1);
+        o.volumes.resize(list.size());
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            const std::string w = fmt(what, "[", i, "]");
+            if (!list[i].is_object()) throw Error(fmt(w, ": expected a volume object"));
+            if (!list[i].contains("path")) throw Error(fmt(w, ": missing field 'path'"));
+            if (list[i].contains("brick_res"))
+                throw Error(fmt(w,
+                                ".brick_res: one grid serves every volume: give it as "
+                                "render.brick_res"));
+            applySceneVolume(list[i], w, folder, o.volumes[i]);
+        }
+    }
+}
+
+}  // namespace
+
+void applySceneFile(const std::string& path, RenderOptions& o) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(fmt(path, ": cannot open scene file"));
+    std::ostringstream text;
+    text << in.rdbuf();
+    const Json scene = parseJsonDocument(text.str(), path);
+    if (!scene.is_object()) throw Error(fmt(path, ": expected a scene object"));
+    applySceneJson(scene, path, folderOf(path), o);
+}
+
+void applySceneVolumeJson(const Json& v, const std::string& what, const std::string& folder,
+                          VolumeOptions& o) {
+    if (!v.is_object()) throw Error(fmt(what, ": expected a volume object"));
+    applySceneVolume(v, what, folder, o);
+}
+
+void applySceneJson(const Json& scene, const std::string& path, const std::string& folder,
+                    RenderOptions& o) {
+    checkKeys(scene, path,
+              {"volume", "volumes", "fusion", "transfer_function", "camera", "render", "image",
+               "animation", "output", "clip"});
+    if (scene.contains("volume") && scene.contains("volumes"))
+        throw Error(fmt(path, ": both 'volume' and 'volumes' given: expected one"));
+    applySceneVolumes(scene, path, folder, o);
+    if (scene.contains("fusion"))
+        o.fusion = parseFusion(string(scene["fusion"], path + ": fusion"), path + ": fusion");
+    if (scene.contains("transfer_function")) {
+        const Json& t = scene["transfer_function"];
+        applySceneTransferFunction(t, path + ": transfer_function", folder, o.first());
+    }
+    const std::pair<const char*,
+                    void (*)(const Json&, const std::string&, const std::string&, RenderOptions&)>
+        parts[] = {{"camera", applySceneCamera},
+                   {"render", applySceneRender},
+                   {"image", applySceneImage},
+                   {"animation", applySceneAnimation},
+                   {"output", applySceneOutput}};
+    for (const auto& [key, apply] : parts)
+        if (scene.contains(key)) apply(scene[key], fmt(path, ": ", key), folder, o);
+    if (scene.contains("clip")) applySceneClip(scene["clip"], path + ": clip", o);
+}
+
+}  // namespace kdswap::host
