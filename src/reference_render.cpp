@@ -418,8 +418,8 @@ glm::dvec3 referenceStyled(const VolumeStyle& style, const glm::dvec3& c, const 
     return styledColour(style, c, g, epsilon, ray);
 }
 
-double referenceStepOpacity(const VolumeStyle& /*style*/, double alpha, double exponent) {
-    return 1.0 - std::pow(1.0 - alpha, exponent);
+double referenceStepOpacity(const VolumeStyle& style, double alpha, double exponent) {
+    return 1.0 - std::pow(1.0 - alpha, exponent * double(style.density));
 }
 
 void referenceDepthCue(const DepthCue& dc, double t, glm::dvec3* colour, double* alpha) {

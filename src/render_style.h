@@ -121,6 +121,9 @@ struct VolumeStyle {
     float gradientOpacityMax = 1.0f;
     int isoCount = 0;
     Isosurface iso[kMaxIsosurfaces];
+    // The volume's optical density: a step's opacity α' = 1 − (1 − α)^(density·Δs/u), as if the
+    // opacity unit distance u were u/density for this volume alone.
+    float density = 1.0f;
 
     bool needsGradient() const {
         return projection == Projection::Composite &&

@@ -496,6 +496,11 @@ std::vector<VolumeParameter> styleRows() {
         real(
             "--depth-cue-strength", "style.depth_cue.strength", "Depth cue strength in [0,1] (0.7)",
             [](VolumeStyle& s) -> float& { return s.depthCue.strength; }, kUnit, "cueStrength"),
+        real(
+            "--density", "style.density",
+            "Optical density: a step's opacity as if the opacity unit distance were u/density "
+            "(default 1; balances fused volumes)",
+            [](VolumeStyle& s) -> float& { return s.density; }, kPositive, "density"),
         shown(repeatable(custom("--iso", "style.isosurfaces",
                                 "Isosurface VALUE[:r,g,b,a] (repeatable, up to 4)", isosOfText,
                                 isosOfJson, isosJson)),

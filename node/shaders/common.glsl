@@ -197,7 +197,9 @@ vec3 shadeWith(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V, int s) {
 // The opacity α' of a step of style s whose classified opacity is α (docs/styles.md, "The
 // samples"), `exponent` the step's length over the opacity unit distance (of a table's segment:
 // its share of one).
-float stepOpacity(float alpha, float exponent, int s) { return 1.0 - pow(1.0 - alpha, exponent); }
+float stepOpacity(float alpha, float exponent, int s) {
+    return 1.0 - pow(1.0 - alpha, exponent * styles[s].density);
+}
 
 // Silhouettes of style s: colour towards its colour where the unit normal n turns away from V,
 // only where the gradient magnitude gm is large.

@@ -384,6 +384,11 @@ TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
         a() + " --shading gooch --gradient-opacity " + dir_ + "/go.json" + b() + " --shading phong",
         "--fusion intermix", renderReferenceFused(p, {tone, litB}, Fusion::Intermix), false, false,
         50.0);
+    // A denser volume beside a plain one: each takes its own density from its own flags.
+    ReferenceLayer dense = layerA();
+    dense.style.density = 3.0f;
+    compare("styles_density", a() + " --density 3" + b(), "--fusion intermix",
+            renderReferenceFused(p, {dense, layerB()}, Fusion::Intermix), false);
     // Gradient opacity alone, unlit.
     ReferenceLayer faded = tone;
     faded.style.shading = Shading::None;

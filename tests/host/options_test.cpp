@@ -586,6 +586,7 @@ TEST(UnitStyleOptions, BadStyleFlagsNameTheFlag) {
         {{"--gooch-cool", "2,0,0"}, "--gooch-cool '2,0,0': expected r,g,b in [0,1]"},
         {{"--gooch-alpha", "-1"}, "--gooch-alpha -1: expected a number ≥ 0"},
         {{"--gooch-beta", "-2"}, "--gooch-beta -2: expected a number ≥ 0"},
+        {{"--density", "0"}, "--density 0: expected a positive number"},
         {{"--silhouette-threshold", "0"}, "--silhouette-threshold 0: expected a number in (0, 1]"},
         {{"--silhouette-threshold", "1.5"}, "--silhouette-threshold 1.5"},
         {{"--silhouette-sharpness", "0"}, "--silhouette-sharpness 0"},

@@ -74,6 +74,7 @@ void expectSameStyle(const VolumeStyle& a, const VolumeStyle& b) {
     EXPECT_EQ(a.depthCue.far, b.depthCue.far);
     EXPECT_EQ(a.gradientOpacity, b.gradientOpacity);
     EXPECT_EQ(a.gradientOpacityMax, b.gradientOpacityMax);
+    EXPECT_EQ(a.density, b.density);
     ASSERT_EQ(a.isoCount, b.isoCount);
     for (int i = 0; i < a.isoCount; ++i) {
         EXPECT_EQ(a.iso[i].value, b.iso[i].value);
@@ -135,7 +136,8 @@ TEST(UnitSceneWriter, EveryFieldSurvivesTheRoundTrip) {
                    "gradient_opacity": "ramp",
                    "depth_cue": {"enabled": true, "near_color": [1, 1, 0.9], "far_color": [0.3, 0.4, 0.9],
                                  "range": [10, 90], "strength": 0.5},
-                   "isosurfaces": [{"value": 3, "color": [1, 0, 0, 0.5]}, {"value": 5, "color": [0, 1, 0, 1]}]},
+                   "isosurfaces": [{"value": 3, "color": [1, 0, 0, 0.5]}, {"value": 5, "color": [0, 1, 0, 1]}],
+                   "density": 1.75},
          "visible": false, "time": 0},
         {"path": "/data/labels.nii", "label": {"table": "/data/labels.txt", "hide": [2, 7], "opacity": 0.4},
          "weight_by": {"volume": 1, "map": "/data/w.json"}, "style": {"shading": "phong"}},

@@ -384,6 +384,7 @@ std::vector<StyleCase> styleCases(const Grid& g) {
          },
          1e-3, false, 2},
         {"gooch", [](RenderParams& p) { p.style.shading = Shading::Gooch; }, 1e-3},
+        {"density", [](RenderParams& p) { p.style.density = 2.5f; }, kPostBound},
         {"silhouettes",
          [](RenderParams& p) {
              p.style.silhouettes.enabled = true;
