@@ -550,8 +550,8 @@ int runBench(int argc, char** argv) {
         }
         const auto x = o.size.find_first_of("xX");
         if (x == std::string::npos) throw Error(fmt("--size '", o.size, "': expected WxH"));
-        o.width = std::atoi(o.size.substr(0, x).c_str());
-        o.height = std::atoi(o.size.substr(x + 1).c_str());
+        o.width = parseInt(o.size.substr(0, x), "--size", "WxH from 1 to 4096");
+        o.height = parseInt(o.size.substr(x + 1), "--size", "WxH from 1 to 4096");
         if (o.width < 1 || o.height < 1 || o.width > 4096 || o.height > 4096)
             throw Error(fmt("--size '", o.size, "': expected WxH from 1 to 4096"));
         if (o.radixK < 2) throw Error(fmt("--radix-k ", o.radixK, ": expected 2 or more"));

@@ -164,10 +164,12 @@ int runHostLoop(const comp::Communicator& world, Session& session, FrameSource& 
         comp::Frame& composited = buffers.frame();
         glm::vec4* pixels = reinterpret_cast<glm::vec4*>(composited.color.data());
         const std::size_t count = static_cast<std::size_t>(composited.width) * composited.height;
-        if (message.params.fused && message.params.style.projection != Projection::Composite)
+        if (message.params.fused &&
+            message.params.layers[0].style.projection != Projection::Composite)
             classifyFusedProjected(message, pixels, count);
         else
-            classifyProjected(message.params.style.projection, pixels, count, session.scene.tf);
+            classifyProjected(message.params.layers[0].style.projection, pixels, count,
+                              session.scene.tf);
         FrameStats stats = summarise(message.params.frame, secondsSince(frameStart), all);
         std::string error = fault(kWrite);
         if (error.empty()) error = source.deliver(session, message, composited, stats);

@@ -165,8 +165,8 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
     const glm::dvec3 sp = glm::abs(host.volume.spacing);
     p.sampleDistance = o.sampleDistance.value_or(std::min({sp.x, sp.y, sp.z}));
     p.opacityUnitDistance = o.opacityUnitDistance.value_or((sp.x + sp.y + sp.z) / 3.0);
-    p.tfRangeMin = tf.rangeMin();
-    p.tfRangeMax = tf.rangeMax();
+    p.layers[0].tfRangeMin = tf.rangeMin();
+    p.layers[0].tfRangeMax = tf.rangeMax();
     p.withDepth = o.depth;
     p.depthThreshold = o.depthThreshold;
     p.method = o.method;
@@ -174,18 +174,19 @@ RenderParams frameParams(const HostState& host, const Scene& scene, int frame) {
     p.earlyTermination = o.earlyTermination;
     p.emptySpaceSkipping = o.emptySpaceSkipping;
     p.occlusionPass = o.occlusionPass;
-    p.style = o.first().style;
+    p.layers[0].style = o.first().style;
     p.clip = o.clip;
 
-    resolveStyle(host, tf, o.first().depthCueRangeGiven, p, p.style, p.gradientEpsilon);
+    resolveStyle(host, tf, o.first().depthCueRangeGiven, p, p.layers[0].style,
+                 p.layers[0].gradientEpsilon);
     // Every series shows step time + frame·timePerFrame, round its steps.
     for (int i = 0; i < o.volumeCount(); ++i) {
         const int steps = host.volumes[static_cast<std::size_t>(i)].steps;
         p.timeStep[i] = static_cast<int>(
             (o.volumes[i].time + static_cast<long long>(frame) * o.timePerFrame) % steps);
     }
-    if (p.style.gradientOpacity)
-        p.style.gradientOpacityMax = static_cast<float>(scene.gradientOpacity.max);
+    if (p.layers[0].style.gradientOpacity)
+        p.layers[0].style.gradientOpacityMax = static_cast<float>(scene.gradientOpacity.max);
     if (host.fused()) {
         p.fused = true;
         p.volumeCount = static_cast<int>(host.volumes.size());
@@ -232,7 +233,9 @@ FrameMessage frameMessage(const HostState& host, const Scene& scene, int frame) 
     FrameMessage message;
     message.params = frameParams(host, scene, frame);
     message.transferTable = scene.tf.table();
-    if (message.params.style.gradientOpacity) message.gradientOpacity = scene.gradientOpacity;
+    // One volume's gradient-opacity table (a fused frame's are per layer, below).
+    if (!message.params.fused && message.params.layers[0].style.gradientOpacity)
+        message.gradientOpacity = scene.gradientOpacity;
     for (int i = 0; message.params.fused && i < message.params.volumeCount; ++i) {
         const LayerScene& layer = scene.layers[static_cast<std::size_t>(i)];
         message.layerTables.push_back(message.params.layers[i].label ? layer.labels

@@ -172,7 +172,7 @@ std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
     const int rows = (params.height + tileSize - 1) / tileSize + 1;
     std::vector<float> alpha(static_cast<std::size_t>(cols) * rows, 0.0f);
     Plan p = plan(params, tf, gradientOpacity);
-    if (!p.draws || params.style.projection != Projection::Composite) return alpha;
+    if (!p.draws || params.layers[0].style.projection != Projection::Composite) return alpha;
     // The corners of the tiles the brick's rectangle touches, one ray each: corner (i, j) is
     // frame pixel (tileSize·i, tileSize·j).
     const int c0 = p.rect.x0 / tileSize, r0 = p.rect.y0 / tileSize;
@@ -237,7 +237,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     const Box3d& box = p.box;
     ShaderVariant& variant = p.variant;
     variant.countSamples = countSamples;
-    const VolumeStyle& st = params.style;
+    const VolumeStyle& st = params.layers[0].style;
     const bool slicing = params.method == RenderMethod::Slice;
     std::vector<SliceVertex> vertices;
     if (slicing) {

@@ -17,7 +17,7 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params, const Tran
     const int W = params.width, H = params.height;
     r.checkImageSize(W, H);
     Plan plan;
-    const VolumeStyle& st = params.style;
+    const VolumeStyle& st = params.layers[0].style;
     const bool composite = st.projection == Projection::Composite;
     const bool pre = composite && params.classification == Classification::Pre;
     const int isoCount = composite ? st.isoCount : 0;
@@ -78,7 +78,7 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     Plan plan;
     plan.box = r.ownedIndex;
     // Projections look at every finite value: no box but the brick's, no leaps.
-    const bool composite = params.style.projection == Projection::Composite;
+    const bool composite = params.layers[0].style.projection == Projection::Composite;
     // The cells some volume can show, before any GL work: the rays' box (none: the brick draws
     // nothing), and the cells the rays leap over.
     std::vector<std::uint8_t> occupancy;
@@ -119,7 +119,7 @@ VolumeRenderer::Plan VolumeRenderer::planFused(const FrameMessage& message) {
     v.orthographic = plan.camera.orthographic;
     v.fusedVolumes = params.volumeCount;
     v.fusionMode = static_cast<int>(params.fusion);
-    v.projection = params.style.projection;
+    v.projection = params.layers[0].style.projection;
     for (int i = 0; i < params.volumeCount; ++i)
         v.layerFeatures[i] = r.fused.features(i, params.layers[i]);
     v.clipPlanes = params.clip.planeCount;

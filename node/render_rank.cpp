@@ -296,7 +296,10 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     comp::Frame& frame = buffers.frame();
     const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
     const std::vector<int> order = tree_->visibilityOrder(camera, grid_.origin, grid_.spacing);
-    const GradientOpacity* go = params.style.gradientOpacity ? &message.gradientOpacity : nullptr;
+    // One volume's gradient-opacity table (a fused frame's layers bring their own).
+    const GradientOpacity* go = !params.fused && params.layers[0].style.gradientOpacity
+                                    ? &message.gradientOpacity
+                                    : nullptr;
     auto t = Clock::now();
     if (hooks.before && failure.empty()) failure = hooks.before(kRender);
     if (hooks.begun) hooks.begun(kRender);  // a failure too: every report is sent each frame
@@ -311,7 +314,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     std::vector<float> front;
     const TileGrid grid = tileGrid(params.width, params.height, kOcclusionTile);
     if (params.occlusionPass && comm_.size() > 1 && params.method == RenderMethod::Raycast &&
-        params.style.projection == Projection::Composite && !params.fused) {
+        params.layers[0].style.projection == Projection::Composite && !params.fused) {
         std::vector<std::uint8_t> mine(static_cast<std::size_t>(grid.tilesX) * grid.tilesY, 0);
         try {
             mine =
@@ -351,7 +354,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
         }
     }
     comp::CompositeOptions co;
-    co.op = blendOpOf(params.style.projection);
+    co.op = blendOpOf(params.layers[0].style.projection);
     co.shared = buffers.shared();
     co.deliverTo = buffers.shared() ? deliverTo : -1;
     co.halfMessages = buffers.halfMessages();
@@ -370,7 +373,9 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
     RenderCounters counters;
     showSteps(params);
     rendererFor(params).render(params, message.transferFunction(),
-                               params.style.gradientOpacity ? &message.gradientOpacity : nullptr,
+                               !params.fused && params.layers[0].style.gradientOpacity
+                                   ? &message.gradientOpacity
+                                   : nullptr,
                                frame, &counters, countSamples, nullptr, 0, &message);
     return counters;
 }

@@ -17,7 +17,7 @@ void VolumeRenderer::Impl::updateTables(const RenderParams& params, const Transf
                                         const GradientOpacity* go) {
     constexpr int n = TransferFunction::kTableSize;
     const std::uint64_t h = hashBytes(tf.table().data(), n * sizeof(glm::vec4),
-                                      hashBytes(&params.tfRangeMin, 2 * sizeof(double)));
+                                      hashBytes(&params.layers[0].tfRangeMin, 2 * sizeof(double)));
     if (h != tfHash) {
         glActiveTexture(GL_TEXTURE0 + kTransferUnit);
         glBindTexture(GL_TEXTURE_1D, tfTexture);
@@ -25,7 +25,7 @@ void VolumeRenderer::Impl::updateTables(const RenderParams& params, const Transf
         tfHash = h;
     }
     if (params.classification == Classification::Pre &&
-        params.style.projection == Projection::Composite) {
+        params.layers[0].style.projection == Projection::Composite) {
         const double length = params.sampleDistance, unit = params.opacityUnitDistance;
         const std::uint64_t key =
             hashBytes(&unit, sizeof unit, hashBytes(&length, sizeof length, h));
@@ -45,7 +45,7 @@ void VolumeRenderer::Impl::updateTables(const RenderParams& params, const Transf
             preintKey = key;
         }
     }
-    if (params.style.gradientOpacity) {
+    if (params.layers[0].style.gradientOpacity) {
         KDSWAP_CHECK(go != nullptr);
         KDSWAP_CHECK_EQ(static_cast<int>(go->table.size()), GradientOpacity::kTableSize);
         const std::uint64_t g = hashBytes(go->table.data(), go->table.size() * sizeof(float));
@@ -64,7 +64,7 @@ void VolumeRenderer::Impl::updateTables(const RenderParams& params, const Transf
 // The cells the frame's classification can show, uploaded when they changed.
 void VolumeRenderer::Impl::updateOccupancy(const RenderParams& params, const TransferFunction& tf,
                                            double widen) {
-    const VolumeStyle& st = params.style;
+    const VolumeStyle& st = params.layers[0].style;
     std::uint64_t key = hashBytes(&widen, sizeof widen, tfHash);
     key = hashBytes(&st.projection, sizeof st.projection, key);
     float isos[kMaxIsosurfaces] = {};
@@ -104,7 +104,7 @@ void VolumeRenderer::Impl::setUniforms(Program& prog, const RenderParams& params
     };
     const int W = params.width, H = params.height;
     const glm::dvec3 s = index.spacing;
-    const VolumeStyle& st = params.style;
+    const VolumeStyle& st = params.layers[0].style;
 
     u1i("volume", kVolumeUnit);
     u1i("transfer", kTransferUnit);
@@ -156,7 +156,7 @@ void VolumeRenderer::Impl::setUniforms(Program& prog, const RenderParams& params
     u1f("preCurve", kCurveBins * (tf.rangeMax() - tf.rangeMin()) / (m - 1));
     u1f("depthThreshold", params.depthThreshold);
 
-    u1f("gradientEpsilon", params.gradientEpsilon);
+    u1f("gradientEpsilon", params.layers[0].gradientEpsilon);
     bindStyle(prog, st, 0);
     if (st.gradientOpacity && go) {
         constexpr int g = GradientOpacity::kTableSize;

@@ -116,7 +116,8 @@ FrameMessage decodeFrame(const std::vector<char>& bytes, TableCache* received) {
     if (command < 0 || command > static_cast<int>(FrameCommand::Load))
         throw Error(fmt("wire: frame command ", command, ", expected 0 to 3"));
     const unsigned char usesGradient = rawAt<unsigned char>(
-        m.params, offsetof(RenderParams, style) + offsetof(VolumeStyle, gradientOpacity));
+        m.params, offsetof(RenderParams, layers) + offsetof(VolumeLayer, style) +
+                      offsetof(VolumeStyle, gradientOpacity));
     if (usesGradient > 1)
         throw Error(fmt("wire: gradient-opacity flag ", int(usesGradient), ", expected 0 or 1"));
     m.transferTable = getTable<glm::vec4>(r, kTagTransfer, kSlotTransfer, received);
@@ -146,7 +147,8 @@ FrameMessage decodeFrame(const std::vector<char>& bytes, TableCache* received) {
         if (static_cast<int>(m.transferTable.size()) != TransferFunction::kTableSize)
             throw Error(fmt("wire: the frame's transfer table has ", m.transferTable.size(),
                             " entries, expected ", TransferFunction::kTableSize));
-        if (m.params.style.gradientOpacity &&
+        // One volume's gradient-opacity table (a fused frame's are gradientTables).
+        if (!m.params.fused && m.params.layers[0].style.gradientOpacity &&
             static_cast<int>(m.gradientOpacity.table.size()) != GradientOpacity::kTableSize)
             throw Error(fmt("wire: the frame's gradient-opacity table has ",
                             m.gradientOpacity.table.size(), " entries, expected ",

@@ -21,7 +21,8 @@ constexpr int kWeightTableSize = 256;
 struct FrameMessage {
     RenderParams params;
     std::vector<glm::vec4> transferTable;  // TransferFunction::kTableSize entries (Render only)
-    GradientOpacity gradientOpacity;       // table filled when params.style.gradientOpacity
+    GradientOpacity
+        gradientOpacity;  // one volume's table, filled when its style uses it (not fused)
     // The fused sample (params.fused): per volume its table — a scalar volume's
     // TransferFunction::kTableSize entries over its layer's range, a label map's one entry per
     // label value (1 to kMaxLabels) — and its weight table (weight fusion: kWeightTableSize
@@ -36,7 +37,8 @@ struct FrameMessage {
     std::vector<std::vector<float>> gradientTables;
 
     TransferFunction transferFunction() const {
-        return TransferFunction(params.tfRangeMin, params.tfRangeMax, transferTable);
+        return TransferFunction(params.layers[0].tfRangeMin, params.layers[0].tfRangeMax,
+                                transferTable);
     }
 };
 

@@ -9,15 +9,12 @@
 
 #include "src/json_document.h"
 #include "src/log.h"
+#include "src/parse.h"
 
 namespace kdswap {
 namespace {
 
-bool isNumber(const std::string& w, double* v) {
-    char* end = nullptr;
-    *v = std::strtod(w.c_str(), &end);
-    return !w.empty() && end == w.c_str() + w.size() && std::isfinite(*v);
-}
+bool isNumber(const std::string& w, double* v) { return parseDouble(w, v) && std::isfinite(*v); }
 
 int labelValue(double v, int maxLabel, const std::string& where) {
     if (v != std::floor(v) || v < 0 || v > maxLabel)

@@ -42,7 +42,7 @@ float weightAt(const std::vector<float>& table, double lo, double hi, double v) 
 
 void classifyFusedProjected(const FrameMessage& m, glm::vec4* pixels, std::size_t count) {
     const RenderParams& p = m.params;
-    const Projection proj = p.style.projection;
+    const Projection proj = p.layers[0].style.projection;
     KDSWAP_CHECK(p.fused);
     KDSWAP_CHECK(proj != Projection::Composite);
     KDSWAP_CHECK(p.volumeCount >= 1 && p.volumeCount <= 3);

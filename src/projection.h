@@ -20,9 +20,9 @@ void classifyProjected(Projection projection, glm::vec4* pixels, std::size_t cou
                        const TransferFunction& tf);
 
 // Fused projections (message.params.fused, every volume with the projection of
-// message.params.style; docs/fusion.md). A pixel holds in component i < volumeCount ≤ 3 volume
-// i's projected value — MIP/MinIP: its max/min, ∓FLT_MAX where its box gave the ray no sample;
-// average: its sum — and in a the coverage (1; average: the samples of the ray that some
+// message.params.layers[0].style; docs/fusion.md). A pixel holds in component i < volumeCount ≤ 3
+// volume i's projected value — MIP/MinIP: its max/min, ∓FLT_MAX where its box gave the ray no
+// sample; average: its sum — and in a the coverage (1; average: the samples of the ray that some
 // visible volume had, each volume's sum divided by it). Each visible volume's value is
 // classified by its own table (a label map's entry), weighted (weight fusion) by its weighting
 // volume's projected value, and the volumes combine by the fusion mode's rule with their

@@ -24,9 +24,9 @@ ReferenceParams referenceParams(const RenderParams& params, glm::dvec3 gradientS
     r.depthThreshold = params.depthThreshold;
     r.classification = params.classification;
     r.earlyTermination = params.earlyTermination;
-    r.gradientEpsilon = params.gradientEpsilon;
+    r.gradientEpsilon = params.layers[0].gradientEpsilon;
     r.gradientStep = gradientStep;
-    r.style = params.style;
+    r.style = params.layers[0].style;
     r.clip = params.clip;
     return r;
 }

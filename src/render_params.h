@@ -16,8 +16,9 @@ namespace kdswap {
 // message (node::loadBricks), for a session that loads a new scene.
 enum class FrameCommand : int { Render = 0, Quit = 1, Abort = 2, Load = 3 };
 
-// One volume of a multi-volume frame (RenderParams::volumeCount > 1): its classification
-// range and style. Its table travels in FrameMessage::layerTables.
+// One volume of the frame: its classification range and style. A frame of one volume has one
+// layer (RenderParams::volumeCount 1), whose table is FrameMessage::transferTable; the fused
+// sample's layers (RenderParams::fused) have theirs in FrameMessage::layerTables.
 struct VolumeLayer {
     double tfRangeMin = 0.0;  // scalar volumes: the table covers [min, max]
     double tfRangeMax = 1.0;
@@ -30,7 +31,9 @@ struct VolumeLayer {
     int weightBy = -1;
     double weightMin = 0.0;
     double weightMax = 1.0;
-    float gradientEpsilon = 0.0f;  // as RenderParams::gradientEpsilon, for this volume
+    // |∇f| (data units per world unit) at or below which a sample has no normal: lit as if it
+    // faced the light, never a silhouette. The host sets it from the transfer function.
+    float gradientEpsilon = 0.0f;
     // Temporal enhancement: at rate r = |∂f/∂t| (data units per step), the colour mixes
     // towards temporalColour by g(r) and the opacity scales by o(r), (g, o) the temporal table
     // (FrameMessage::temporalTables[i]) over r ∈ [0, rateMax].
@@ -48,8 +51,6 @@ struct RenderParams {
     Camera camera;
     double sampleDistance = 1.0;       // world units between slicing planes
     double opacityUnitDistance = 1.0;  // α' = 1 − (1 − α)^(Δs/u)
-    double tfRangeMin = 0.0;           // the table that follows covers [min, max]
-    double tfRangeMax = 1.0;
     bool withDepth = false;
     float depthThreshold = 0.5f;  // sample opacity that counts as the first opaque hit
     RenderMethod method = RenderMethod::Raycast;
@@ -61,14 +62,10 @@ struct RenderParams {
     // Ray casting: before rendering, the render ranks exchange coarse tile opacities, and each
     // ray stops at the opacity its front bricks leave (node/occlusion.h). Composite only.
     bool occlusionPass = true;
-    // |∇f| (data units per world unit) at or below which a sample has no normal: lit as if it
-    // faced the light, never a silhouette. The host sets it from the transfer function.
-    float gradientEpsilon = 0.0f;
-    VolumeStyle style;
     Clipping clip;
     // The fused sample (several volumes, or a label map): each of the volumeCount volumes
-    // classified and styled by its layer (style, tfRange* above are then unused), fused per
-    // sample. Off: the single-volume path above.
+    // classified and styled by its layer, fused per sample. Off: one volume, layers[0], whose
+    // projection is every layer's (fused volumes are projected together).
     bool fused = false;
     // Render from the preview bricks (half the texels per axis) where the render ranks keep
     // them (interactive sessions, node::BrickSetup::previewBricks); the full ones elsewhere.

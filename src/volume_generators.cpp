@@ -8,6 +8,7 @@
 
 #include "src/io/volume_io_detail.h"
 #include "src/log.h"
+#include "src/parse.h"
 
 namespace kdswap {
 
@@ -66,11 +67,8 @@ std::unique_ptr<VolumeSource> openGenerator(const std::string& spec) {
         long long n = k.defaultN;
         if (!rest.empty()) {
             const std::string digits = rest.substr(1);
-            char* end = nullptr;
-            n = digits.empty() || !std::isdigit(static_cast<unsigned char>(digits[0]))
-                    ? -1
-                    : std::strtoll(digits.c_str(), &end, 10);
-            if (n < 0 || *end != '\0')
+            if (digits.empty() || !std::isdigit(static_cast<unsigned char>(digits[0])) ||
+                !parseLong(digits, &n))
                 throw Error(fmt("volume '", spec, "': expected ", name,
                                 "[:N] with N an integer grid size"));
         }

@@ -154,8 +154,8 @@ RenderParams viewOf(const Grid& g, bool orthographic, int width = 96, int height
     p.opacityUnitDistance = 1.5;
     p.classification = Classification::Post;
     p.earlyTermination = 1.0f;  // the reference's default: every sample
-    p.gradientEpsilon = 1e-4f;
-    p.style.silhouettes.gradient = 0.05f;
+    p.layers[0].gradientEpsilon = 1e-4f;
+    p.layers[0].style.silhouettes.gradient = 0.05f;
     return p;
 }
 
@@ -194,7 +194,7 @@ Rendered render(VolumeRenderer& renderer, const RenderParams& params, const Tran
 // What the host shows: projections classified.
 Image shown(const Image& raw, const RenderParams& params, const TransferFunction& tf) {
     Image im = raw;
-    classifyProjected(params.style.projection, im.rgba(),
+    classifyProjected(params.layers[0].style.projection, im.rgba(),
                       static_cast<std::size_t>(im.width()) * im.height(), tf);
     return im;
 }
@@ -222,7 +222,8 @@ Image compositeBricks(VolumeRenderer& renderer, const Grid& g, int bricks,
         const Rendered b = render(renderer, params, tf, go);
         for (int y = 0; y < params.height; ++y)
             for (int x = 0; x < params.width; ++x) {
-                sum.at(x, y) = combine(params.style.projection, sum.at(x, y), b.image.at(x, y));
+                sum.at(x, y) =
+                    combine(params.layers[0].style.projection, sum.at(x, y), b.image.at(x, y));
                 if (params.withDepth)
                     sum.depthAt(x, y) = std::min(sum.depthAt(x, y), b.image.depthAt(x, y));
             }
@@ -375,37 +376,38 @@ std::vector<StyleCase> styleCases(const Grid& g) {
     const Box3d box = g.info().worldBox();
     const glm::dvec3 c = box.center();
     return {
-        {"phong", [](RenderParams& p) { p.style.shading = Shading::Phong; }, 1e-3},
+        {"phong", [](RenderParams& p) { p.layers[0].style.shading = Shading::Phong; }, 1e-3},
         {"phong world light",
          [](RenderParams& p) {
-             p.style.shading = Shading::Phong;
-             p.style.lighting.headlight = false;
-             p.style.lighting.direction = glm::normalize(glm::vec3(-0.3f, 0.8f, 0.5f));
+             p.layers[0].style.shading = Shading::Phong;
+             p.layers[0].style.lighting.headlight = false;
+             p.layers[0].style.lighting.direction = glm::normalize(glm::vec3(-0.3f, 0.8f, 0.5f));
          },
          1e-3, false, 2},
-        {"gooch", [](RenderParams& p) { p.style.shading = Shading::Gooch; }, 1e-3},
-        {"density", [](RenderParams& p) { p.style.density = 2.5f; }, kPostBound},
+        {"gooch", [](RenderParams& p) { p.layers[0].style.shading = Shading::Gooch; }, 1e-3},
+        {"density", [](RenderParams& p) { p.layers[0].style.density = 2.5f; }, kPostBound},
         {"silhouettes",
          [](RenderParams& p) {
-             p.style.silhouettes.enabled = true;
-             p.style.silhouettes.colour = glm::vec3(0.1f, 0.0f, 0.2f);
+             p.layers[0].style.silhouettes.enabled = true;
+             p.layers[0].style.silhouettes.colour = glm::vec3(0.1f, 0.0f, 0.2f);
          },
          1e-3},
-        {"gradient opacity", [](RenderParams& p) { p.style.gradientOpacity = true; }, 1e-4},
+        {"gradient opacity", [](RenderParams& p) { p.layers[0].style.gradientOpacity = true; },
+         1e-4},
         {"depth cue",
          [](RenderParams& p) {
-             p.style.depthCue.enabled = true;
+             p.layers[0].style.depthCue.enabled = true;
              const double d = glm::length(p.camera.focalPoint - p.camera.position);
-             p.style.depthCue.near = static_cast<float>(d - 15.0);
-             p.style.depthCue.far = static_cast<float>(d + 15.0);
+             p.layers[0].style.depthCue.near = static_cast<float>(d - 15.0);
+             p.layers[0].style.depthCue.far = static_cast<float>(d + 15.0);
          },
          kPostBound},
         {"isosurfaces",
          [](RenderParams& p) {
-             p.style.shading = Shading::Phong;
-             p.style.isoCount = 2;
-             p.style.iso[0] = {0.85f, glm::vec4(1.0f, 0.8f, 0.2f, 0.5f)};
-             p.style.iso[1] = {0.55f, glm::vec4(0.2f, 0.6f, 1.0f, 0.35f)};
+             p.layers[0].style.shading = Shading::Phong;
+             p.layers[0].style.isoCount = 2;
+             p.layers[0].style.iso[0] = {0.85f, glm::vec4(1.0f, 0.8f, 0.2f, 0.5f)};
+             p.layers[0].style.iso[1] = {0.55f, glm::vec4(0.2f, 0.6f, 1.0f, 0.35f)};
          },
          3e-3, false, 3},
         {"clip plane + caps",
@@ -419,18 +421,19 @@ std::vector<StyleCase> styleCases(const Grid& g) {
          1e-4, false, 4},
         {"clip box + phong caps",
          [c](RenderParams& p) {
-             p.style.shading = Shading::Phong;
+             p.layers[0].style.shading = Shading::Phong;
              p.clip.box = true;
              p.clip.boxWorld = {c - glm::dvec3(20.0, 3.0, 20.0), c + glm::dvec3(4.0, 20.0, 20.0)};
              p.clip.capping = true;
              p.clip.capGain = 1.5f;
          },
          1e-3, false, 4},
-        {"mip", [](RenderParams& p) { p.style.projection = Projection::Mip; }, kPostBound, true},
-        {"minip", [](RenderParams& p) { p.style.projection = Projection::Minip; }, kPostBound,
+        {"mip", [](RenderParams& p) { p.layers[0].style.projection = Projection::Mip; }, kPostBound,
          true},
-        {"average", [](RenderParams& p) { p.style.projection = Projection::Average; }, kPostBound,
-         true},
+        {"minip", [](RenderParams& p) { p.layers[0].style.projection = Projection::Minip; },
+         kPostBound, true},
+        {"average", [](RenderParams& p) { p.layers[0].style.projection = Projection::Average; },
+         kPostBound, true},
     };
 }
 
@@ -487,17 +490,17 @@ TEST(VolumeRenderer, PreIntegratedStylesMatchTheCpuReference) {
     renderer.setBrick(wholeGrid(g), g.info());
     const TransferFunction tf = rampTf(0.25, 0.6f);
     const std::vector<StyleCase> cases = {
-        {"phong", [](RenderParams& p) { p.style.shading = Shading::Phong; }, 1.1e-2},
+        {"phong", [](RenderParams& p) { p.layers[0].style.shading = Shading::Phong; }, 1.1e-2},
         {"gooch + silhouettes",
          [](RenderParams& p) {
-             p.style.shading = Shading::Gooch;
-             p.style.silhouettes.enabled = true;
+             p.layers[0].style.shading = Shading::Gooch;
+             p.layers[0].style.silhouettes.enabled = true;
          },
          1.1e-2},
         {"phong + gradient opacity",
          [](RenderParams& p) {
-             p.style.shading = Shading::Phong;
-             p.style.gradientOpacity = true;
+             p.layers[0].style.shading = Shading::Phong;
+             p.layers[0].style.gradientOpacity = true;
          },
          1.1e-2}};
     for (const StyleCase& s : cases)
@@ -580,10 +583,10 @@ TEST(VolumeRenderer, SilhouettesDarkenEdgesOnly) {
         params.camera.position = {0.0, 0.0, 100.0};
         params.camera.focalPoint = {0.0, 0.0, 0.0};
         params.sampleDistance = 0.5;
-        params.gradientEpsilon = 1e-4f;
-        params.style.silhouettes.gradient = 0.02f;  // |∇f| = 1/16 everywhere: m = 1
+        params.layers[0].gradientEpsilon = 1e-4f;
+        params.layers[0].style.silhouettes.gradient = 0.02f;  // |∇f| = 1/16 everywhere: m = 1
         const Image plain = render(renderer, params, tf).image;
-        params.style.silhouettes.enabled = true;
+        params.layers[0].style.silhouettes.enabled = true;
         const Image sil = render(renderer, params, tf).image;
         // Centre: the shell's front faces the viewer.
         EXPECT_EQ(sil.at(40, 40), plain.at(40, 40)) << methodOf(params);
@@ -612,9 +615,9 @@ TEST(VolumeRenderer, DepthCueingIsMonotoneInDepth) {
     for (RenderMethod m : {RenderMethod::Raycast, RenderMethod::Slice}) {
         RenderParams params = viewOf(g, true);
         params.method = m;
-        params.style.depthCue.enabled = true;
-        params.style.depthCue.near = 20.0f;
-        params.style.depthCue.far = 200.0f;
+        params.layers[0].style.depthCue.enabled = true;
+        params.layers[0].style.depthCue.near = 20.0f;
+        params.layers[0].style.depthCue.far = 200.0f;
         const glm::dvec3 back = glm::normalize(params.camera.position - params.camera.focalPoint);
         double lastLum = 1e9, lastAlpha = 1e9;
         for (double distance : {40.0, 70.0, 100.0, 130.0}) {
@@ -654,7 +657,7 @@ TEST(VolumeRenderer, MipIsTheAnalyticMaximumAlongEachRay) {
             params.camera.position = {40.0, 25.0, 60.0};
             params.camera.focalPoint = {0.0, 0.0, 0.0};
             params.sampleDistance = 0.25;
-            params.style.projection = Projection::Mip;
+            params.layers[0].style.projection = Projection::Mip;
             const Image raw = compositeBricks(renderer, g, bricks, params, tf);
             const CameraFrame f = cameraFrame(params.camera, 1.0);
             double worst = 0.0;
@@ -697,8 +700,8 @@ TEST(VolumeRenderer, IsosurfaceOfASphereLandsAtTheAnalyticRadius) {
             params.method = m;
             params.withDepth = true;
             params.sampleDistance = 0.8;
-            params.style.isoCount = 1;
-            params.style.iso[0] = {0.0f, glm::vec4(1.0f, 0.9f, 0.7f, 1.0f)};
+            params.layers[0].style.isoCount = 1;
+            params.layers[0].style.iso[0] = {0.0f, glm::vec4(1.0f, 0.9f, 0.7f, 1.0f)};
             const Image im = compositeBricks(renderer, g, 3, params, tf);
             const CameraFrame frame = cameraFrame(params.camera, 64.0 / 56.0);
             int hits = 0;

@@ -29,8 +29,8 @@ FrameMessage richMessage() {
     p.camera.viewAngle = 42.0;
     p.sampleDistance = 0.375;
     p.opacityUnitDistance = 1.75;
-    p.tfRangeMin = -3.0;
-    p.tfRangeMax = 1200.0;
+    p.layers[0].tfRangeMin = -3.0;
+    p.layers[0].tfRangeMax = 1200.0;
     p.withDepth = true;
     p.depthThreshold = 0.3f;
     p.method = RenderMethod::Slice;
@@ -39,8 +39,8 @@ FrameMessage richMessage() {
     p.emptySpaceSkipping = false;
     p.occlusionPass = false;
     p.preview = true;
-    p.gradientEpsilon = 0.0125f;
-    VolumeStyle& s = p.style;
+    p.layers[0].gradientEpsilon = 0.0125f;
+    VolumeStyle& s = p.layers[0].style;
     s.projection = Projection::Composite;
     s.shading = Shading::Gooch;
     s.lighting = {0.1f, 0.2f, 0.3f, 12.0f, false, {0.0f, 0.6f, 0.8f}};
@@ -88,15 +88,17 @@ TEST(FrameMessage, RoundTripKeepsEveryFieldAndTable) {
     EXPECT_FALSE(d.params.emptySpaceSkipping);
     EXPECT_FALSE(d.params.occlusionPass);
     EXPECT_TRUE(d.params.preview);
-    EXPECT_EQ(d.params.style.shading, Shading::Gooch);
-    EXPECT_EQ(d.params.style.lighting.direction, m.params.style.lighting.direction);
-    EXPECT_EQ(d.params.style.gooch.warm, m.params.style.gooch.warm);
-    EXPECT_EQ(d.params.style.silhouettes.colour, m.params.style.silhouettes.colour);
-    EXPECT_EQ(d.params.style.depthCue.far, 9.0f);
-    EXPECT_EQ(d.params.style.isoCount, 3);
+    EXPECT_EQ(d.params.layers[0].style.shading, Shading::Gooch);
+    EXPECT_EQ(d.params.layers[0].style.lighting.direction,
+              m.params.layers[0].style.lighting.direction);
+    EXPECT_EQ(d.params.layers[0].style.gooch.warm, m.params.layers[0].style.gooch.warm);
+    EXPECT_EQ(d.params.layers[0].style.silhouettes.colour,
+              m.params.layers[0].style.silhouettes.colour);
+    EXPECT_EQ(d.params.layers[0].style.depthCue.far, 9.0f);
+    EXPECT_EQ(d.params.layers[0].style.isoCount, 3);
     for (int i = 0; i < kMaxIsosurfaces; ++i) {
-        EXPECT_EQ(d.params.style.iso[i].value, m.params.style.iso[i].value);
-        EXPECT_EQ(d.params.style.iso[i].rgba, m.params.style.iso[i].rgba);
+        EXPECT_EQ(d.params.layers[0].style.iso[i].value, m.params.layers[0].style.iso[i].value);
+        EXPECT_EQ(d.params.layers[0].style.iso[i].rgba, m.params.layers[0].style.iso[i].rgba);
     }
     EXPECT_EQ(d.params.clip.planeCount, 2);
     EXPECT_EQ(d.params.clip.planes[1].normal, m.params.clip.planes[1].normal);
@@ -130,7 +132,7 @@ TEST(FrameMessage, QuitAndAbortCarryNoTables) {
 
 TEST(FrameMessage, GradientTableTravelsOnlyWhenTheStyleUsesIt) {
     FrameMessage m = richMessage();
-    m.params.style.gradientOpacity = false;
+    m.params.layers[0].style.gradientOpacity = false;
     m.gradientOpacity = GradientOpacity{};
     const FrameMessage d = decodeFrame(encodeFrame(m));
     EXPECT_TRUE(d.gradientOpacity.table.empty());
@@ -237,6 +239,7 @@ TEST(FrameMessage, UnchangedTablesTravelAsTheirSlotAndDecodeAsBefore) {
     FrameMessage m = richMessage();
     m.params.fused = true;
     m.params.volumeCount = 2;
+    m.params.layers[0].style.gradientOpacity = false;  // no layer uses its gradient table
     m.params.layers[1].label = true;
     m.layerTables = {std::vector<glm::vec4>(TransferFunction::kTableSize, glm::vec4(0.25f)),
                      std::vector<glm::vec4>(kMaxLabels, glm::vec4(1.0f, 0.0f, 0.0f, 0.5f))};
