@@ -22,8 +22,8 @@ if(KDSWAP_FUZZ)
 endif()
 
 find_package(MPI REQUIRED COMPONENTS CXX)
-# kdswap calls MPI's C interface only: without Open MPI's deprecated C++ bindings, <mpi.h> costs
-# 0.06 s a compile instead of 1.7 s under the sanitizers (13 headers and sources include it).
+# kdswap calls MPI's C interface only: without Open MPI's deprecated C++ bindings, <mpi.h> is
+# a small fraction of its cost a compile (docs/PERFORMANCE.md#why-the-code-is-as-it-is).
 add_compile_definitions(OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 find_package(glm REQUIRED)
 find_package(OpenEXR REQUIRED)
@@ -64,9 +64,9 @@ if(KDSWAP_SANITIZE)
     endif()
     if(NOT KDSWAP_FUZZ)
         # -O1 and line tables only (-g1: every report still names file and line): UBSan's
-        # checks at -O2 with full debug information made this build 3x the Release build's
-        # time (the Boost.Beast server alone 167 s a compile against 71 s so), for no check
-        # more; ASan's own advice is -O1 or higher.
+        # checks at -O2 with full debug information made this build several times the Release
+        # build's time for no check more (docs/PERFORMANCE.md#why-the-code-is-as-it-is); ASan's
+        # own advice is -O1 or higher.
         target_compile_options(kdswap_warnings INTERFACE -O1 -g1)
     endif()
 endif()

@@ -66,16 +66,14 @@ enum class Poll { Done, Progressed, Waiting };
 
 // Polls until `poll` says Done. MPI moves a transfer only inside its calls, and a message sent
 // in fragments (a strided region on the node, every message over TCP) moves one fragment a
-// poll, so a wait that sleeps between polls stalls it: the gather of a k-d footprint took
-// 7.9 ms sleeping and 0.3 ms polling (bench composite --fill kd --no-shared, 512² rgba32f,
-// P = 2). So the wait polls: until done when the partners are present, otherwise for 2 ms from
-// its start and from every completion; a wait that long without any is a partner still
-// rendering, and sleeps between polls (20 µs, doubling to 400 µs) so as not to take its core.
-// Each idle poll yields the core once, inside MPI (kdswap sets mpi_yield_when_idle,
-// host/app.cpp). A second sched_yield of ours after it made a wait notice its partner's message
-// late where ranks outnumber the cores (Linux's EEVDF scheduler moves a task's deadline back a
-// slice at every yield): 8 ranks on 2 cores composited 64² k-d frames by messages in 1.23 ms
-// with it and 0.57 ms without (bench composite --no-shared --vs-icet, IceT 0.38 ms).
+// poll, so a wait that sleeps between polls stalls it (a gather an order of magnitude slower:
+// docs/PERFORMANCE.md#why-the-code-is-as-it-is). So the wait polls: until done when the partners
+// are present, otherwise for 2 ms from its start and from every completion; a wait that long
+// without any is a partner still rendering, and sleeps between polls (20 µs, doubling to 400 µs) so
+// as not to take its core. Each idle poll yields the core once, inside MPI (kdswap sets
+// mpi_yield_when_idle, session/mpi_runtime.cpp). A second sched_yield of ours after it made a wait
+// notice its partner's message late where ranks outnumber the cores (Linux's EEVDF scheduler moves
+// a task's deadline back a slice at every yield; docs/PERFORMANCE.md#why-the-code-is-as-it-is).
 template <typename PollOnce>
 void pollQuietly(Partners partners, PollOnce poll) {
     constexpr auto kPollFor = std::chrono::milliseconds(2);

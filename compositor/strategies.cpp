@@ -40,8 +40,9 @@ std::uint32_t hashOrder(const std::vector<int>& order, int strategy) {
 
 // k strips of whole rows while the region has at least k rows, so that every piece of a
 // full-width region is one contiguous block of memory (a strided piece costs MPI a pack and an
-// unpack: about 1 GB/s here against 5–10 GB/s contiguous); columns only for a region shorter
-// than k rows. Strip i = [lo + i·n/k, lo + (i+1)·n/k).
+// unpack, several times slower than a contiguous one:
+// docs/PERFORMANCE.md#why-the-code-is-as-it-is); columns only for a region shorter than k rows.
+// Strip i = [lo + i·n/k, lo + (i+1)·n/k).
 std::vector<Rect> splitInto(const Rect& r, int k) {
     std::vector<Rect> parts(k);
     const bool alongX = r.height() < k;

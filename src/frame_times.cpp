@@ -18,8 +18,9 @@ double processCpuSeconds() {
 }
 
 double peakResidentBytes() {
-    // ru_maxrss is the kernel's same high-water mark as VmHWM, in KiB: one system call (1 µs
-    // here) where parsing /proc/self/status took 17 µs, every rank, every frame.
+    // ru_maxrss is the kernel's same high-water mark as VmHWM, in KiB: one system call where
+    // parsing /proc/self/status costs far more, every rank, every frame
+    // (docs/PERFORMANCE.md#why-the-code-is-as-it-is).
     rusage usage{};
     if (getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
     return double(usage.ru_maxrss) * 1024.0;

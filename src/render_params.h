@@ -13,7 +13,7 @@
 namespace kdswap {
 
 // Load: the render ranks drop their bricks and load those of the brick setup that follows the
-// message (node::loadBricks), for a session that loads a new scene.
+// message (session::loadBricks), for a session that loads a new scene.
 enum class FrameCommand : int { Render = 0, Quit = 1, Abort = 2, Load = 3 };
 
 // One volume of the frame: its classification range and style. A frame of one volume has one

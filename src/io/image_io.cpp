@@ -84,8 +84,9 @@ bool pngWriteRows(PngJump& j, std::FILE* file, png_uint_32 width, png_uint_32 he
         png_init_io(png, file);
     else
         png_set_write_fn(png, memory, pngAppend, pngFlushNothing);
-    // Fast deflate and one row filter (SUB) instead of libpng's adaptive choice among five:
-    // a 512² frame writes in ~3 ms instead of ~40 (level 6, adaptive) for files ~15% larger.
+    // Fast deflate and one row filter (SUB) instead of libpng's adaptive choice among five: a
+    // frame writes an order of magnitude faster for slightly larger files
+    // (docs/PERFORMANCE.md#why-the-code-is-as-it-is).
     png_set_compression_level(png, 2);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,

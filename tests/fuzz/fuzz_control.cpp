@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (c.kind == kdswap::host::ControlKind::Set)
             kdswap::host::applySceneJson(c.body, "control", ".", options);
         if (c.kind == kdswap::host::ControlKind::Volume)
-            kdswap::host::applySceneVolumeJson(c.body, "control", ".", options);
+            kdswap::host::applySceneVolumeJson(c.body, "control", ".", options.first());
         (void)kdswap::host::controlReply(id, nlohmann::json::object());
     } catch (const kdswap::Error& e) {
         (void)kdswap::host::controlError(id, e.what());

@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
     // Frame messages: a render frame with both tables, and a quit.
     FrameMessage m;
     m.transferTable.assign(TransferFunction::kTableSize, glm::vec4(0.5f));
-    m.params.style.gradientOpacity = true;
+    m.params.layers[0].style.gradientOpacity = true;
     m.gradientOpacity.max = 2.0;
     m.gradientOpacity.table.assign(GradientOpacity::kTableSize, 0.25f);
     const std::vector<char> render = encodeFrame(m);
