@@ -36,6 +36,7 @@
 #include "host/bench_input.h"
 #include "session/mpi_runtime.h"
 #include "src/clock.h"
+#include "src/json_fields.h"
 #include "src/kd_tree.h"
 #include "src/log.h"
 #include "src/parse.h"

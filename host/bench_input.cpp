@@ -11,6 +11,7 @@
 #include "compositor/frame_convert.h"
 #include "src/camera.h"
 #include "src/image.h"
+#include "src/json_fields.h"
 #include "src/kd_tree.h"
 #include "src/log.h"
 #include "src/parse.h"

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "src/json_document.h"
+#include "src/json_fields.h"
 #include "src/log.h"
 #include "src/parse.h"
 #include "src/render_style.h"

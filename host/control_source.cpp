@@ -5,6 +5,7 @@
 #include "host/scene_file.h"
 #include "host/scene_writer.h"
 #include "host/style_options.h"
+#include "src/json_fields.h"
 #include "src/log.h"
 #include "src/parse.h"
 #include "src/volume_parameters.h"

@@ -9,6 +9,7 @@
 
 #include "host/style_options.h"
 #include "src/json_document.h"
+#include "src/json_fields.h"
 #include "src/log.h"
 #include "src/parse.h"
 #include "src/volume_parameters.h"

@@ -3,9 +3,11 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "host/options.h"
 #include "src/log.h"
+#include "src/parse.h"
 
 namespace kdswap::host {
 namespace {

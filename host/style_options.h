@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "src/parse.h"
+#include "src/json_fields.h"
 
 namespace CLI {
 class App;

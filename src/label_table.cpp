@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "src/json_document.h"
+#include "src/json_fields.h"
 #include "src/log.h"
 #include "src/parse.h"
 

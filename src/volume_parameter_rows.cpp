@@ -2,8 +2,10 @@
 // factories by kind, the forms of the custom rows, and the table.
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "src/log.h"
+#include "src/parse.h"
 #include "src/volume_parameters.h"
 
 namespace kdswap {

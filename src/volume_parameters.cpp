@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "src/io/volume_io.h"
 #include "src/log.h"
+#include "src/parse.h"
 
 namespace kdswap {
 namespace {

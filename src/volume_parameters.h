@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "src/parse.h"
+#include "src/json_fields.h"
 #include "src/volume_options.h"
 
 namespace kdswap {
