@@ -1,6 +1,6 @@
-// The ray geometry of the CPU reference renderers (src/reference_render.cpp,
-// src/reference_fused.cpp): a ray against a box and against the clipping. Written apart from
-// the shaders' on purpose. Internal to the reference.
+// The ray geometry of the CPU reference renderer (src/reference_render.cpp): a ray against a
+// box and against the clipping. Written apart from the shaders' on purpose. Internal to the
+// reference.
 #pragma once
 
 #include <algorithm>

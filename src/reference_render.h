@@ -1,9 +1,11 @@
-// The CPU reference renderer: the per-sample model of docs/styles.md in double precision and
-// without OpenGL, written apart from the GPU shaders so that tests can hold every method, style
-// and classification of node/volume_renderer to it, and the golden tests can integrate an
-// analytic field at a fine step. For each pixel the ray is CameraFrame::pointAt(pixelNdc(px,
-// py), t) and samples sit on the global planes t_k = k·Δs; a sample counts when its point lies
-// in `worldBox` (closed), in the kept region of the clipping, and the field there is finite.
+// The CPU reference renderer, one for one volume and for several: the per-sample model of
+// docs/styles.md and docs/fusion.md in double precision and without OpenGL, written apart from
+// the GPU shaders so that tests can hold every method, style, classification and fusion mode
+// of node/volume_renderer to it, and the golden tests can integrate an analytic field at a fine
+// step. For each pixel the ray is CameraFrame::pointAt(pixelNdc(px, py), t) and samples sit on
+// the global planes t_k = k·Δs; a sample counts when its point lies in the union of the
+// volumes' boxes (closed) and in the kept region of the clipping; a volume takes part where
+// its field is finite inside its own box.
 #pragma once
 
 #include <functional>
@@ -30,12 +32,13 @@ struct ReferenceParams {
     float depthThreshold = 0.5f;  // first sample with α ≥ threshold (and α > 0)
     Classification classification = Classification::Post;
     float earlyTermination = 1.0f;  // stop at this accumulated opacity (≥ 1: never)
-    float gradientEpsilon = 0.0f;
     // Central differences of the field step this far along each world axis (the voxel
     // spacing of the grid the renderer samples).
     glm::dvec3 gradientStep{1.0};
-    VolumeStyle style;
     Clipping clip;
+    // The volume of the one-volume renderReference (below): its style and gradient epsilon.
+    VolumeStyle style;
+    float gradientEpsilon = 0.0f;
 };
 
 // The renderer's parameters; `sampleDistance` > 0 overrides params.sampleDistance (a finer
@@ -46,26 +49,7 @@ ReferenceParams referenceParams(const RenderParams& params, glm::dvec3 gradientS
 
 using ScalarField = std::function<double(const glm::dvec3& world)>;
 
-// Premultiplied RGBA, the final image (projections classified), accumulated front to back
-// with the style of params.style (docs/styles.md). Depth (when asked) is the view depth of the
-// first sample, isosurface crossing or cap whose classified opacity reaches depthThreshold,
-// kNoDepth where none. `gradientOpacity` is needed when params.style.gradientOpacity.
-Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
-                      const ScalarField& field, const Box3d& worldBox,
-                      const GradientOpacity* gradientOpacity = nullptr);
-
-// The reference's per-point styles, for the fused reference (renderReferenceFused, below): the
-// shaded and silhouetted colour of straight colour c with field gradient g (world units; no
-// normal at or below epsilon), seen along −view; and depth cueing at view depth t.
-glm::dvec3 referenceStyled(const VolumeStyle& style, const glm::dvec3& c, const glm::dvec3& g,
-                           double epsilon, const glm::dvec3& view);
-void referenceDepthCue(const DepthCue& cue, double t, glm::dvec3* colour, double* alpha);
-// The opacity α' of a step of `style` whose classified opacity is α (docs/styles.md, "The
-// samples"), `exponent` the step's length over the opacity unit distance (of an integrated
-// segment: its share of one).
-double referenceStepOpacity(const VolumeStyle& style, double alpha, double exponent);
-
-// One volume of a fused reference render: its field in world space (NaN outside its box),
+// One volume of a reference render: its field in world space (NaN outside its box),
 // classification (a scalar transfer function, or a label map's straight RGBA per label value,
 // the field then giving the label at the nearest voxel), style and weight.
 struct ReferenceLayer {
@@ -82,17 +66,26 @@ struct ReferenceLayer {
     const GradientOpacity* gradientOpacity = nullptr;  // when style.gradientOpacity
 };
 
-// The fused sample of docs/fusion.md, front to back over the union of the layers' boxes, in
-// double precision and without OpenGL: per sample every layer classified (post), styled
-// (gradient opacity, shading and silhouettes from the central differences of its field — a
-// label map's of its region, label ≠ 0 — and depth cueing), opacity-corrected, then fused by
-// `fusion`, after each visible layer's isosurfaces crossed since the sample before (lit by its
-// shading, Phong when none, and its own gradient; nearest first, whatever the mode). A projection
-// (layers[0].style.projection, the same for every layer) projects each visible layer's values along
-// the ray over the samples some visible layer has (the average: sum over their count), then
-// classifies and fuses those values once, unstyled, by their classified opacities (alternate as
-// intermix). params.style and params.classification are ignored.
-Image renderReferenceFused(const ReferenceParams& params, const std::vector<ReferenceLayer>& layers,
-                           Fusion fusion);
+// Premultiplied RGBA, the final image (projections classified), accumulated front to back.
+// Per sample every visible layer is classified (post; pre-integrated where params say so, of
+// one scalar volume only), styled (shading and silhouettes from the central differences of its
+// field — a label map's of its region, label ≠ 0 — then its step's opacity times its gradient
+// opacity, then depth cueing) and fused by `fusion`, after each visible layer's isosurfaces
+// crossed since the sample before (lit by its shading, Phong when none, and its own gradient;
+// nearest first, whatever the mode). A clip cap is drawn for one scalar volume. A projection
+// (layers[0].style.projection, the same for every layer) projects each visible layer's values
+// along the ray over the samples some visible layer has (the average: sum over their count),
+// then classifies and fuses those values once, unstyled, by their classified opacities
+// (alternate as intermix). Depth (when asked) is the view depth of the first sample,
+// isosurface crossing or cap whose classified opacity reaches depthThreshold, kNoDepth where
+// none. params.style and params.gradientEpsilon are not read.
+Image renderReference(const ReferenceParams& params, const std::vector<ReferenceLayer>& layers,
+                      Fusion fusion);
+
+// One volume: the layer of `field` in `worldBox` with params.style and params.gradientEpsilon.
+// `gradientOpacity` is needed when params.style.gradientOpacity.
+Image renderReference(const ReferenceParams& params, const TransferFunction& tf,
+                      const ScalarField& field, const Box3d& worldBox,
+                      const GradientOpacity* gradientOpacity = nullptr);
 
 }  // namespace kdswap

@@ -98,6 +98,7 @@ void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, ve
         e.a *= tt.y;
     }
     if (!(e.a > 0.0)) return;
+    float factor = 1.0;  // gradient opacity: it scales the step's opacity
     if (STYLED(i)) {
 #if COUNT_SAMPLES
         atomicCounterIncrement(sampleCount);
@@ -107,13 +108,13 @@ void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, ve
         float gm = length(g);
         bool hasNormal = gm > layerEpsilon[i];
         vec3 n = hasNormal ? -g / gm : vec3(0.0);
-        if (HAS(i, 512)) e.a *= textureLod(layerAux[i], gm * layerGoMap[i].x + layerGoMap[i].y, 0.0).a;
+        if (HAS(i, 512)) factor = textureLod(layerAux[i], gm * layerGoMap[i].x + layerGoMap[i].y, 0.0).a;
         e.rgb = shadeWith(SHADING_OF(i), e.rgb, hasNormal, n, V, i);
         if (HAS(i, 32) && hasNormal)
             e.rgb = silhouetted(e.rgb, n, V, gm, i);
     }
     // α' = 1 − (1 − α)^(Δs·stepScale/u), of M steps for alternating sampling.
-    float a = stepOpacity(e.a, exponent, i);
+    float a = stepOpacity(e.a, exponent, i) * factor;
     if (HAS(i, 64)) depthCued(t, i, e.rgb, a);
     if (fusionMode == FUSION_CHANNELS) e.rgb = vec3(i == 0, i == 1, i == 2) * max(e.r, max(e.g, e.b));
     if (fusionMode == FUSION_PRIORITY) {

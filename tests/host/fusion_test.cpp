@@ -1,5 +1,5 @@
 // Fused volumes, end to end against the CPU reference (src/reference_render.h,
-// renderReferenceFused, written apart from the shaders): three co-registered volumes — A, a
+// renderReference, written apart from the shaders): three co-registered volumes — A, a
 // Gaussian blob on an axis-aligned grid (the scene grid); B, another blob on a rotated and
 // mirrored grid inside it; C, a label map of a sphere cut into octants on A's grid — rendered
 // by kdswap with every fusion mode, both render methods, one render rank, and by the reference
@@ -237,23 +237,20 @@ TEST_F(GoldenFusion, EveryModeMatchesTheReference) {
         const std::string m = fmt(" --method ", method);
         const bool ranks = std::string(method) == "raycast";
         compare(fmt("intermix_", method), a() + b() + c(0.4), "--fusion intermix" + m,
-                renderReferenceFused(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Intermix),
-                ranks);
+                renderReference(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Intermix), ranks);
         compare(fmt("alternate_", method), a() + b(), "--fusion alternate" + m,
-                renderReferenceFused(p, {layerA(), layerB()}, Fusion::Alternate), ranks);
+                renderReference(p, {layerA(), layerB()}, Fusion::Alternate), ranks);
         compare(fmt("priority_", method), a() + b() + c(0.4), "--fusion priority" + m,
-                renderReferenceFused(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Priority),
-                ranks);
+                renderReference(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Priority), ranks);
         compare(fmt("channels_", method), a() + b() + c(0.4), "--fusion channels" + m,
-                renderReferenceFused(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Channels),
-                ranks);
+                renderReference(p, {layerA(), layerB(), layerC(0.4)}, Fusion::Channels), ranks);
         ReferenceLayer weighted = layerB();
         weighted.weightBy = 0;
         const std::vector<OpacityPoint> points = parseOpacityPoints(kWeight, "weight");
         weighted.weight = [points](double v) { return evaluateOpacity(points, v); };
         compare(fmt("weight_", method), a() + b() + " --weight-by 1:" + dir_ + "/weight.json",
-                "--fusion weight" + m,
-                renderReferenceFused(p, {layerA(), weighted}, Fusion::Weight), ranks);
+                "--fusion weight" + m, renderReference(p, {layerA(), weighted}, Fusion::Weight),
+                ranks);
     }
 }
 
@@ -295,30 +292,30 @@ TEST_F(GoldenFusion, ProjectionsMatchTheReference) {
         compare(fmt("mip_missing_", method),
                 with(pa + " --volume " + dir_ + "/d.nii --tf " + dir_ + "/tfp.json", "mip"),
                 "--fusion intermix" + m,
-                renderReferenceFused(p,
-                                     {projected(layerA(), Projection::Mip, true),
-                                      projected(d, Projection::Mip, true)},
-                                     Fusion::Intermix),
+                renderReference(p,
+                                {projected(layerA(), Projection::Mip, true),
+                                 projected(d, Projection::Mip, true)},
+                                Fusion::Intermix),
                 false);
         compare(fmt("mip_intermix_", method), with(a() + b() + c(0.4), "mip"),
                 "--fusion intermix" + m,
-                renderReferenceFused(p,
-                                     {projected(layerA(), Projection::Mip, false),
-                                      projected(layerB(), Projection::Mip, false),
-                                      projected(layerC(0.4), Projection::Mip, false)},
-                                     Fusion::Intermix),
+                renderReference(p,
+                                {projected(layerA(), Projection::Mip, false),
+                                 projected(layerB(), Projection::Mip, false),
+                                 projected(layerC(0.4), Projection::Mip, false)},
+                                Fusion::Intermix),
                 ranks);
         compare(fmt("minip_priority_", method), with(pa + pb, "minip"), "--fusion priority" + m,
-                renderReferenceFused(p,
-                                     {projected(layerA(), Projection::Minip, true),
-                                      projected(layerB(), Projection::Minip, true)},
-                                     Fusion::Priority),
+                renderReference(p,
+                                {projected(layerA(), Projection::Minip, true),
+                                 projected(layerB(), Projection::Minip, true)},
+                                Fusion::Priority),
                 ranks);
         compare(fmt("average_channels_", method), with(pa + pb, "average"), "--fusion channels" + m,
-                renderReferenceFused(p,
-                                     {projected(layerA(), Projection::Average, true),
-                                      projected(layerB(), Projection::Average, true)},
-                                     Fusion::Channels),
+                renderReference(p,
+                                {projected(layerA(), Projection::Average, true),
+                                 projected(layerB(), Projection::Average, true)},
+                                Fusion::Channels),
                 false);
     }
 }
@@ -349,9 +346,9 @@ TEST_F(GoldenFusion, IsosurfacesMatchTheReference) {
         const std::string m = fmt(" --method ", method);
         const bool ranks = std::string(method) == "raycast";
         compare(fmt("iso_intermix_", method), volumes, "--fusion intermix" + m,
-                renderReferenceFused(p, {isoA, isoB}, Fusion::Intermix), ranks, true, 44.0);
+                renderReference(p, {isoA, isoB}, Fusion::Intermix), ranks, true, 44.0);
         compare(fmt("iso_alternate_", method), volumes, "--fusion alternate" + m,
-                renderReferenceFused(p, {isoA, isoB}, Fusion::Alternate), false, true, 44.0);
+                renderReference(p, {isoA, isoB}, Fusion::Alternate), false, true, 44.0);
     }
 }
 
@@ -366,7 +363,7 @@ TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
     // The host's rule: no normal below 0.1% of the transfer function's range per voxel.
     lit.gradientEpsilon = 1e-3 * (lit.tf.rangeMax() - lit.tf.rangeMin());
     compare("styles", a() + " --shading phong" + b(), "--fusion intermix",
-            renderReferenceFused(p, {lit, layerB()}, Fusion::Intermix), false, false, 50.0);
+            renderReference(p, {lit, layerB()}, Fusion::Intermix), false, false, 50.0);
 
     const char* points = R"({"Points": [0, 0, 0.5, 0, 0.08, 1, 0.5, 0]})";
     writeText(dir_ + "/go.json", points);
@@ -382,19 +379,19 @@ TEST_F(GoldenFusion, EachVolumeKeepsItsOwnStyle) {
     compare(
         "styles_go",
         a() + " --shading gooch --gradient-opacity " + dir_ + "/go.json" + b() + " --shading phong",
-        "--fusion intermix", renderReferenceFused(p, {tone, litB}, Fusion::Intermix), false, false,
+        "--fusion intermix", renderReference(p, {tone, litB}, Fusion::Intermix), false, false,
         50.0);
     // A denser volume beside a plain one: each takes its own density from its own flags.
     ReferenceLayer dense = layerA();
     dense.style.density = 3.0f;
     compare("styles_density", a() + " --density 3" + b(), "--fusion intermix",
-            renderReferenceFused(p, {dense, layerB()}, Fusion::Intermix), false);
+            renderReference(p, {dense, layerB()}, Fusion::Intermix), false);
     // Gradient opacity alone, unlit.
     ReferenceLayer faded = tone;
     faded.style.shading = Shading::None;
     compare("styles_go_flat", a() + " --gradient-opacity " + dir_ + "/go.json" + b(),
-            "--fusion intermix", renderReferenceFused(p, {faded, layerB()}, Fusion::Intermix),
-            false, false, 50.0);
+            "--fusion intermix", renderReference(p, {faded, layerB()}, Fusion::Intermix), false,
+            false, 50.0);
 }
 
 // A label map alone, seen along z with the lower half clipped away, so that each ray crosses
@@ -454,7 +451,7 @@ TEST_F(GoldenFusion, HiddenVolumesDrawNothing) {
     const Image both = render(2, a() + b() + " --hidden", "--fusion intermix", "hidden_b");
     ASSERT_EQ(both.width(), kSize);
     const ReferenceParams p = referenceParams();
-    const Image want = renderReferenceFused(p, {layerA()}, Fusion::Intermix);
+    const Image want = renderReference(p, {layerA()}, Fusion::Intermix);
     EXPECT_GE(psnr(want, both), 40.0);
 }
 
