@@ -63,11 +63,6 @@ std::string ShaderVariant::defines() const {
     s += line("ORTHO", orthographic);
     s += line("PREINT", preintegrated);
     s += line("PROJECTION", static_cast<int>(projection));
-    s += line("SHADING", static_cast<int>(shading));
-    s += line("SILHOUETTES", silhouettes);
-    s += line("GRADIENT_OPACITY", gradientOpacity);
-    s += line("DEPTH_CUE", depthCue);
-    s += line("ISO_COUNT", isoCount);
     s += line("CLIP_PLANES", clipPlanes);
     s += line("CLIP_BOX", clipBox);
     s += line("CAPPING", capping);
@@ -75,13 +70,11 @@ std::string ShaderVariant::defines() const {
     s += line("LEAP", leap);
     s += line("COUNT_SAMPLES", countSamples);
     s += line("FRONT", front);
-    s += line("FUSED", fusedVolumes > 0);
-    if (fusedVolumes > 0) {
-        s += line("VOLUMES", fusedVolumes);
-        s += line("FUSION_MODE", fusionMode);
-        for (int i = 0; i < fusedVolumes; ++i)
-            s += line(fmt("LAYER_FEATURES_", i).c_str(), layerFeatures[i]);
-    }
+    s += line("FUSED", fused);
+    s += line("VOLUMES", volumes);
+    s += line("FUSION_MODE", fusionMode);
+    for (int i = 0; i < volumes; ++i)
+        s += line(fmt("LAYER_FEATURES_", i).c_str(), layerFeatures[i]);
     return s;
 }
 
@@ -113,15 +106,10 @@ Program& ProgramCache::get(const ShaderVariant& variant) {
     try {
         if (variant.proxyPass)
             fs = compile(GL_FRAGMENT_SHADER, {header, shaders::proxy_frag}, "proxy");
-        else if (variant.fusedVolumes > 0)
-            fs = compile(
-                GL_FRAGMENT_SHADER,
-                {header, styleDeclarations().c_str(), shaders::common_glsl, shaders::fusion_glsl,
-                 variant.method == RenderMethod::Slice ? body : shaders::fused_frag},
-                fmt("fused ", methodName(variant.method)));
         else
             fs = compile(GL_FRAGMENT_SHADER,
-                         {header, styleDeclarations().c_str(), shaders::common_glsl, body},
+                         {header, styleDeclarations().c_str(), shaders::common_glsl,
+                          shaders::fusion_glsl, body},
                          methodName(variant.method));
     } catch (...) {
         glDeleteShader(vs);

@@ -1,7 +1,7 @@
 // GL programs of the brick renderer, compiled on first use and kept, keyed by their variant:
-// one source per method (node/shaders/raycast.frag, slice.frag, over common.glsl; fused volumes
-// add fusion.glsl, and ray cast with fused.frag) with the
-// variant's features as #defines, so each program carries only the code its frame needs.
+// one source per method (node/shaders/raycast.frag, slice.frag, over common.glsl and
+// fusion.glsl), for one volume and several alike, with the variant's features as #defines, so
+// each program carries only the code its frame needs.
 // Node-internal: GL types stay in node/.
 #pragma once
 
@@ -23,21 +23,17 @@ struct ShaderVariant {
     bool orthographic = false;
     bool preintegrated = false;
     Projection projection = Projection::Composite;
-    Shading shading = Shading::None;
-    bool silhouettes = false;
-    bool gradientOpacity = false;
-    bool depthCue = false;
-    int isoCount = 0;
     int clipPlanes = 0;
     bool clipBox = false;
     bool capping = false;
     bool withDepth = false;
     bool leap = true;
     bool countSamples = false;
-    bool front = false;    // rays stop at the opacity the bricks in front leave
-    int fusedVolumes = 0;  // > 0: the fused sample of this many volumes (node/shaders/fusion.glsl)
-    int fusionMode = 0;    // Fusion, as int
-    int layerFeatures[4] = {0, 0, 0, 0};  // per volume (node/fused_layers.h, fusedFeatures)
+    bool front = false;  // rays stop at the opacity the bricks in front leave
+    int volumes = 1;     // the frame's volumes (node/layer_textures.h)
+    bool fused = false;  // RenderParams::fused: a projection writes every volume's value
+    int fusionMode = 0;  // Fusion, as int
+    int layerFeatures[4] = {0, 0, 0, 0};  // per volume: LayerTextures::features
 
     // The #define lines, also the cache key.
     std::string defines() const;

@@ -112,8 +112,9 @@ void drawSlices(State& r, const ShaderVariant& variant, const Uniforms& uniforms
 bool VolumeRenderer::Impl::proxyPass(const CameraFrame& camera, const Box3d& box, int W, int H,
                                      const Rect& rect, bool withDepth) {
     std::vector<ProxyVertex> proxy;
-    if (!proxyTriangles(camera, index, cells.occupiedBlocks(occupancy, kProxyCells, 0.0, box), W, H,
-                        rect, proxy))
+    if (!proxyTriangles(camera, index,
+                        layers.cells().occupiedBlocks(layers.occupancy(), kProxyCells, 0.0, box), W,
+                        H, rect, proxy))
         return false;
     const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     ShaderVariant pv;
@@ -161,9 +162,42 @@ void VolumeRenderer::Impl::readBack(comp::Frame& frame, const Rect& rect, int W,
     glDisable(GL_SCISSOR_TEST);
 }
 
+namespace {
+
+// One volume's tables, its layer taking their ranges.
+RenderParams withRangesOf(const RenderParams& params, const TransferFunction& tf,
+                          const GradientOpacity* go) {
+    RenderParams p = params;
+    p.layers[0].tfRangeMin = tf.rangeMin();
+    p.layers[0].tfRangeMax = tf.rangeMax();
+    if (go) p.layers[0].style.gradientOpacityMax = static_cast<float>(go->max);
+    return p;
+}
+
+std::vector<LayerTables> tablesOf(const RenderParams& params, const TransferFunction& tf,
+                                  const GradientOpacity* go) {
+    LayerTables t;
+    t.table = &tf.table();
+    if (params.layers[0].style.gradientOpacity) {
+        KDSWAP_CHECK(go != nullptr);
+        KDSWAP_CHECK_EQ(static_cast<int>(go->table.size()), GradientOpacity::kTableSize);
+        t.gradient = &go->table;
+    }
+    return {t};
+}
+
+}  // namespace
+
 std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
                                                  const TransferFunction& tf,
                                                  const GradientOpacity* gradientOpacity,
+                                                 int tileSize) {
+    return cornerOpacity(withRangesOf(params, tf, gradientOpacity),
+                         tablesOf(params, tf, gradientOpacity), tileSize);
+}
+
+std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
+                                                 const std::vector<LayerTables>& tables,
                                                  int tileSize) {
     Impl& r = *impl_;
     KDSWAP_CHECK_GE(tileSize, 1);
@@ -171,7 +205,7 @@ std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
     const int cols = (params.width + tileSize - 1) / tileSize + 1;
     const int rows = (params.height + tileSize - 1) / tileSize + 1;
     std::vector<float> alpha(static_cast<std::size_t>(cols) * rows, 0.0f);
-    Plan p = plan(params, tf, gradientOpacity);
+    Plan p = plan(params, tables);
     if (!p.draws || params.layers[0].style.projection != Projection::Composite) return alpha;
     // The corners of the tiles the brick's rectangle touches, one ray each: corner (i, j) is
     // frame pixel (tileSize·i, tileSize·j).
@@ -193,8 +227,7 @@ std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
     glEnable(GL_SCISSOR_TEST);
     r.bindTextures();
     Program& prog = r.programs.get(v);
-    r.setUniforms(prog, params, p.camera, tf, gradientOpacity,
-                  Rect{c0 * tileSize, r0 * tileSize, 0, 0}, p.box);
+    r.setUniforms(prog, params, tables, p.camera, Rect{c0 * tileSize, r0 * tileSize, 0, 0}, p.box);
     glProgramUniform1f(prog.id(), prog.location("pixelStride"), static_cast<float>(tileSize));
     glDisable(GL_BLEND);
     glUseProgram(prog.id());
@@ -215,8 +248,14 @@ std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
 void VolumeRenderer::render(const RenderParams& params, const TransferFunction& tf,
                             const GradientOpacity* gradientOpacity, comp::Frame& frame,
                             RenderCounters* counters, bool countSamples,
-                            const std::vector<float>* frontTransmittance, int tileSize,
-                            const FrameMessage* fused) {
+                            const std::vector<float>* frontTransmittance, int tileSize) {
+    render(withRangesOf(params, tf, gradientOpacity), tablesOf(params, tf, gradientOpacity), frame,
+           counters, countSamples, frontTransmittance, tileSize);
+}
+
+void VolumeRenderer::render(const RenderParams& params, const std::vector<LayerTables>& tables,
+                            comp::Frame& frame, RenderCounters* counters, bool countSamples,
+                            const std::vector<float>* frontTransmittance, int tileSize) {
     Impl& r = *impl_;
     const int W = params.width, H = params.height;
     KDSWAP_CHECK(frame.format == comp::PixelFormat::Rgba32f);
@@ -228,8 +267,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     count = {};
     count.empty = true;
     frame.active = {};
-    KDSWAP_CHECK(!params.fused || fused != nullptr);
-    Plan p = params.fused ? planFused(*fused) : plan(params, tf, gradientOpacity);
+    Plan p = plan(params, tables);
     KDSWAP_CHECK_EQ(frame.color.size(), static_cast<std::size_t>(W) * H * 16);
     if (!p.draws) return;
     const CameraFrame& camera = p.camera;
@@ -237,7 +275,7 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     const Box3d& box = p.box;
     ShaderVariant& variant = p.variant;
     variant.countSamples = countSamples;
-    const VolumeStyle& st = params.layers[0].style;
+    const Projection proj = params.layers[0].style.projection;
     const bool slicing = params.method == RenderMethod::Slice;
     std::vector<SliceVertex> vertices;
     if (slicing) {
@@ -254,14 +292,13 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
     glScissor(0, 0, w, h);
     glEnable(GL_SCISSOR_TEST);
     r.bindTextures();
-    if (params.fused) r.fused.bind(kLayerUnit);
     if (countSamples) {
         const GLuint zero = 0;
         glBindBuffer(GL_ATOMIC_COUNTER_BUFFER, r.counterBuffer);
         glBufferSubData(GL_ATOMIC_COUNTER_BUFFER, 0, sizeof zero, &zero);
         glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, 0, r.counterBuffer);
     }
-    if (frontTransmittance && !slicing && !params.fused && st.projection == Projection::Composite) {
+    if (frontTransmittance && !slicing && proj == Projection::Composite) {
         // The transmittance the bricks in front leave, per tile (node/occlusion.h).
         const int tx = (W + tileSize - 1) / tileSize, ty = (H + tileSize - 1) / tileSize;
         KDSWAP_CHECK_EQ(frontTransmittance->size(), static_cast<std::size_t>(tx) * ty);
@@ -273,17 +310,15 @@ void VolumeRenderer::render(const RenderParams& params, const TransferFunction& 
         variant.front = true;
     }
     const auto uniforms = [&](Program& prog) {
-        r.setUniforms(prog, params, camera, tf, gradientOpacity, rect, box);
-        if (params.fused) r.fused.setUniforms(prog, *fused, kLayerUnit);
+        r.setUniforms(prog, params, tables, camera, rect, box);
         if (variant.front)
             glProgramUniform1f(prog.id(), prog.location("tileSize"), static_cast<float>(tileSize));
     };
 
-    const Projection proj = st.projection;
     if (!slicing) {
         // The proxy pass: where each pixel's ray enters the first occupied block and leaves
         // the last, so rays start and stop there and pixels that meet none cost one lookup.
-        if (params.emptySpaceSkipping && !params.fused)
+        if (params.emptySpaceSkipping)
             variant.proxy = r.proxyPass(camera, box, W, H, rect, params.withDepth);
         // One fragment a pixel writes every pixel of the rectangle: nothing to clear or blend.
         Program& prog = r.programs.get(variant);

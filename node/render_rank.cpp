@@ -296,10 +296,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     comp::Frame& frame = buffers.frame();
     const CameraFrame camera = cameraFrame(params.camera, double(params.width) / params.height);
     const std::vector<int> order = tree_->visibilityOrder(camera, grid_.origin, grid_.spacing);
-    // One volume's gradient-opacity table (a fused frame's layers bring their own).
-    const GradientOpacity* go = !params.fused && params.layers[0].style.gradientOpacity
-                                    ? &message.gradientOpacity
-                                    : nullptr;
+    const std::vector<LayerTables> tables = layerTablesOf(message);
     auto t = Clock::now();
     if (hooks.before && failure.empty()) failure = hooks.before(kRender);
     if (hooks.begun) hooks.begun(kRender);  // a failure too: every report is sent each frame
@@ -308,17 +305,16 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     } catch (const Error& e) {
         failure = e.what();
     }
-    const TransferFunction tf = message.transferFunction();
     // The occlusion pass: every rank's tile opacities to every rank (all take part; a failed
     // pass sends zeros), then each ray stops at the opacity its front bricks leave.
     std::vector<float> front;
     const TileGrid grid = tileGrid(params.width, params.height, kOcclusionTile);
     if (params.occlusionPass && comm_.size() > 1 && params.method == RenderMethod::Raycast &&
-        params.layers[0].style.projection == Projection::Composite && !params.fused) {
+        params.layers[0].style.projection == Projection::Composite) {
         std::vector<std::uint8_t> mine(static_cast<std::size_t>(grid.tilesX) * grid.tilesY, 0);
         try {
             mine =
-                tileOpacity(grid, rendererFor(params).cornerOpacity(params, tf, go, grid.tileSize));
+                tileOpacity(grid, rendererFor(params).cornerOpacity(params, tables, grid.tileSize));
         } catch (const Error& e) {
             failure = e.what();
         }
@@ -333,8 +329,8 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     }
     try {
         if (failure.empty())
-            rendererFor(params).render(params, tf, go, frame, nullptr, false,
-                                       front.empty() ? nullptr : &front, grid.tileSize, &message);
+            rendererFor(params).render(params, tables, frame, nullptr, false,
+                                       front.empty() ? nullptr : &front, grid.tileSize);
     } catch (const Error& e) {
         failure = e.what();
     }
@@ -372,11 +368,7 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
     const RenderParams& params = message.params;
     RenderCounters counters;
     showSteps(params);
-    rendererFor(params).render(params, message.transferFunction(),
-                               !params.fused && params.layers[0].style.gradientOpacity
-                                   ? &message.gradientOpacity
-                                   : nullptr,
-                               frame, &counters, countSamples, nullptr, 0, &message);
+    rendererFor(params).render(params, layerTablesOf(message), frame, &counters, countSamples);
     return counters;
 }
 

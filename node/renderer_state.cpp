@@ -52,19 +52,12 @@ VolumeRenderer::Impl::Impl() {
     glGenTextures(1, &volumeTexture);
     glBindTexture(GL_TEXTURE_3D, volumeTexture);
     textureParameters(GL_TEXTURE_3D, GL_LINEAR);
-    // Linear between table entries, clamped at the ends: TransferFunction::lookup.
-    glGenTextures(1, &tfTexture);
-    glBindTexture(GL_TEXTURE_1D, tfTexture);
-    textureParameters(GL_TEXTURE_1D, GL_LINEAR);
     glGenTextures(1, &preintHalfTexture);
     glBindTexture(GL_TEXTURE_2D, preintHalfTexture);
     textureParameters(GL_TEXTURE_2D, GL_LINEAR);
     glGenTextures(1, &preintTexture);
     glBindTexture(GL_TEXTURE_2D, preintTexture);
     textureParameters(GL_TEXTURE_2D, GL_LINEAR);
-    glGenTextures(1, &gradientTexture);
-    glBindTexture(GL_TEXTURE_1D, gradientTexture);
-    textureParameters(GL_TEXTURE_1D, GL_LINEAR);
     glGenTextures(1, &occupancyTexture);
     glBindTexture(GL_TEXTURE_3D, occupancyTexture);
     textureParameters(GL_TEXTURE_3D, GL_NEAREST);
@@ -108,7 +101,6 @@ VolumeRenderer::Impl::Impl() {
 
 VolumeRenderer::Impl::~Impl() {
     context.makeCurrent();
-    gradientField.reset();
     glDeleteFramebuffers(1, &fbo);
     glDeleteRenderbuffers(1, &colorBuffer);
     glDeleteRenderbuffers(1, &depthBuffer);
@@ -118,9 +110,8 @@ VolumeRenderer::Impl::~Impl() {
     glDeleteTextures(1, &frontTexture);
     glDeleteBuffers(1, &proxyVbo);
     glDeleteVertexArrays(1, &proxyVao);
-    const GLuint textures[] = {volumeTexture,   tfTexture,        preintTexture,
-                               gradientTexture, occupancyTexture, cellRangeTexture};
-    glDeleteTextures(6, textures);
+    const GLuint textures[] = {volumeTexture, preintTexture, occupancyTexture, cellRangeTexture};
+    glDeleteTextures(4, textures);
     glDeleteTextures(1, &preintHalfTexture);
     glDeleteBuffers(1, &counterBuffer);
     glDeleteBuffers(1, &sliceVbo);
@@ -178,30 +169,18 @@ void VolumeRenderer::Impl::ensureFramebuffer(int w, int h, bool withDepth) {
     checkGl("framebuffer");
 }
 
-// The gradient texture, built on the first frame that needs it after setBrick.
-void VolumeRenderer::Impl::ensureGradientField() {
-    if (hasGradientField) return;
-    if (!gradientField) gradientField = std::make_unique<GradientTexture>();
-    gradientField->build(volumeTexture, brickLayout.dims,
-                         gradientSteps(brickLayout, index.spacing));
-    hasGradientField = true;
-}
-
 void VolumeRenderer::Impl::bindTextures() {
     const std::pair<int, std::pair<GLenum, GLuint>> units[] = {
-        {kVolumeUnit, {GL_TEXTURE_3D, volumeTexture}},
-        {kTransferUnit, {GL_TEXTURE_1D, tfTexture}},
         {kPreintUnit, {GL_TEXTURE_2D, preintTexture}},
         {kPreintHalfUnit, {GL_TEXTURE_2D, preintHalfTexture}},
-        {kGradientUnit, {GL_TEXTURE_1D, gradientTexture}},
         {kOccupancyUnit, {GL_TEXTURE_3D, occupancyTexture}},
-        {kCellRangeUnit, {GL_TEXTURE_3D, cellRangeTexture}},
-        {kGradientFieldUnit, {GL_TEXTURE_3D, hasGradientField ? gradientField->id() : GLuint(0)}}};
+        {kCellRangeUnit, {GL_TEXTURE_3D, cellRangeTexture}}};
     for (const auto& [unit, tex] : units) {
         glActiveTexture(GL_TEXTURE0 + unit);
         glBindTexture(tex.first, tex.second);
     }
     glActiveTexture(GL_TEXTURE0);
+    layers.bind(kLayerUnit);
 }
 
 }  // namespace kdswap::node

@@ -13,8 +13,7 @@
 
 #include "compositor/frame.h"
 #include "node/empty_space.h"
-#include "node/fused_layers.h"
-#include "node/gradient_texture.h"
+#include "node/layer_textures.h"
 #include "node/osmesa_context.h"
 #include "node/program_cache.h"
 #include "node/slicing.h"
@@ -25,20 +24,17 @@ namespace kdswap::node {
 
 inline glm::vec3 v3(const glm::dvec3& v) { return glm::vec3(v); }
 
-// Texture units.
+// Texture units. Uploads bind on unit 0, which no program samples.
 enum Unit : int {
-    kVolumeUnit = 0,
-    kTransferUnit,
+    kScratchUnit = 0,
     kPreintUnit,
-    kGradientUnit,
+    kPreintHalfUnit,
     kOccupancyUnit,
     kCellRangeUnit,
     kEnterUnit,
     kLeaveUnit,
     kFrontUnit,
-    kPreintHalfUnit,
-    kGradientFieldUnit,
-    kLayerUnit = 12  // fused volumes: 4 units each (node/fused_layers.h)
+    kLayerUnit  // the volumes': LayerTextures::kUnitsPerLayer units each
 };
 
 // Pre-integration: a second difference along the ray above this many table bins may hide a
@@ -59,8 +55,7 @@ struct VolumeRenderer::Impl {
     OsmesaContext context;
     ProgramCache programs;
     GLuint sliceVao = 0, sliceVbo = 0, quadVao = 0, quadVbo = 0;
-    GLuint volumeTexture = 0, tfTexture = 0, preintTexture = 0, gradientTexture = 0;
-    GLuint preintHalfTexture = 0;
+    GLuint volumeTexture = 0, preintTexture = 0, preintHalfTexture = 0;
     GLuint occupancyTexture = 0, cellRangeTexture = 0, counterBuffer = 0;
     GLuint fbo = 0, colorBuffer = 0, depthBuffer = 0;
     GLuint proxyFbo = 0, enterTexture = 0, leaveTexture = 0, proxyVao = 0, proxyVbo = 0;
@@ -76,18 +71,11 @@ struct VolumeRenderer::Impl {
     Box3d ownedIndex;
     glm::bvec3 closedHi{false};
     glm::dvec3 texScale{0.0}, texOffset{0.0};
-    float minValue = 0.0f, maxValue = 0.0f;
-    EmptySpaceGrid cells;
-    // The brick's layout (its texels stay in the volume texture) for the gradient texture.
-    ResampledBrick brickLayout;
-    std::unique_ptr<GradientTexture> gradientField;
-    bool hasGradientField = false;
-    FusedLayers fused;  // every volume's textures, for fused frames
+    glm::ivec3 brickDims{0};
+    LayerTextures layers;  // every volume's textures, the first the brick's own
 
     // What the textures hold now, so unchanged tables are not uploaded or rebuilt again.
-    std::uint64_t tfHash = 0, preintKey = 0, gradientHash = 0, occupancyKey = 0;
-    std::uint64_t fusedOccupancyKey = 0;  // what a fused frame last left in the occupancy texture
-    std::vector<std::uint8_t> occupancy;
+    std::uint64_t preintKey = 0;
 
     Impl();
     ~Impl();
@@ -102,21 +90,19 @@ struct VolumeRenderer::Impl {
     // Grows the renderbuffers to hold w×h (they are reused across frames).
     void ensureFramebuffer(int w, int h, bool withDepth);
 
-    // The per-frame tables, uploaded or rebuilt only when they changed.
-    void updateTables(const RenderParams& params, const TransferFunction& tf,
-                      const GradientOpacity* go);
+    // The pre-integration tables of `tf` for the frame's step, rebuilt only when they changed.
+    void updatePreintegration(const RenderParams& params, const TransferFunction& tf);
 
-    // The gradient texture, built on the first frame that needs it after setBrick.
-    void ensureGradientField();
-
-    // The cells the frame's classification can show, uploaded when they changed.
-    void updateOccupancy(const RenderParams& params, const TransferFunction& tf, double widen);
+    // The occupancy texture, uploaded when the frame's occupancy changed.
+    void updateOccupancy(const RenderParams& params, const std::vector<LayerTables>& tables,
+                         double widen);
 
     void bindTextures();
 
-    void setUniforms(Program& prog, const RenderParams& params, const CameraFrame& frame,
-                     const TransferFunction& tf, const GradientOpacity* go, const Rect& rect,
-                     const Box3d& rayBox);
+    // The scene's uniforms (the rays, the brick, the clipping, the step) and every volume's.
+    void setUniforms(Program& prog, const RenderParams& params,
+                     const std::vector<LayerTables>& tables, const CameraFrame& frame,
+                     const Rect& rect, const Box3d& rayBox);
 
     // The clip planes and box in the brick's index space.
     void setClipUniforms(Program& prog, const Clipping& c);

@@ -1,93 +1,55 @@
-// The brick renderer's per-frame tables (transfer function, pre-integration, gradient opacity,
-// occupancy) and its uniforms (see renderer_state.h).
+// The brick renderer's per-frame tables of its own (pre-integration, occupancy) and the
+// frame's uniforms (see renderer_state.h).
 #include <cmath>
 #include <limits>
 #include <utility>
 
 #include "node/gl_helpers.h"
 #include "node/renderer_state.h"
-#include "node/style_uniforms.h"
 #include "src/log.h"
 #include "src/preintegration.h"
 
 namespace kdswap::node {
 
-// The per-frame tables, uploaded or rebuilt only when they changed.
-void VolumeRenderer::Impl::updateTables(const RenderParams& params, const TransferFunction& tf,
-                                        const GradientOpacity* go) {
-    constexpr int n = TransferFunction::kTableSize;
-    const std::uint64_t h = hashBytes(tf.table().data(), n * sizeof(glm::vec4),
-                                      hashBytes(&params.layers[0].tfRangeMin, 2 * sizeof(double)));
-    if (h != tfHash) {
-        glActiveTexture(GL_TEXTURE0 + kTransferUnit);
-        glBindTexture(GL_TEXTURE_1D, tfTexture);
-        glTexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, n, 0, GL_RGBA, GL_FLOAT, tf.table().data());
-        tfHash = h;
+void VolumeRenderer::Impl::updatePreintegration(const RenderParams& params,
+                                                const TransferFunction& tf) {
+    const double length = params.sampleDistance, unit = params.opacityUnitDistance;
+    std::uint64_t key = hashBytes(tf.table().data(), tf.table().size() * sizeof(glm::vec4));
+    const double range[2] = {tf.rangeMin(), tf.rangeMax()};
+    key = hashBytes(range, sizeof range, key);
+    key = hashBytes(&unit, sizeof unit, hashBytes(&length, sizeof length, key));
+    if (key == preintKey) return;
+    // Segments of the step, and of half of it for curved segments.
+    constexpr int m = PreintegrationTable::kSize;
+    const std::pair<double, std::pair<int, GLuint>> tables[] = {
+        {length, {kPreintUnit, preintTexture}},
+        {0.5 * length, {kPreintHalfUnit, preintHalfTexture}}};
+    for (const auto& [l, unitTexture] : tables) {
+        const PreintegrationTable table(tf, l, unit);
+        glActiveTexture(GL_TEXTURE0 + kScratchUnit);
+        glBindTexture(GL_TEXTURE_2D, unitTexture.second);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, m, m, 0, GL_RGBA, GL_FLOAT,
+                     table.table().data());
     }
-    if (params.classification == Classification::Pre &&
-        params.layers[0].style.projection == Projection::Composite) {
-        const double length = params.sampleDistance, unit = params.opacityUnitDistance;
-        const std::uint64_t key =
-            hashBytes(&unit, sizeof unit, hashBytes(&length, sizeof length, h));
-        if (key != preintKey) {
-            // Segments of the step, and of half of it for curved segments.
-            constexpr int m = PreintegrationTable::kSize;
-            const std::pair<double, std::pair<int, GLuint>> tables[] = {
-                {length, {kPreintUnit, preintTexture}},
-                {0.5 * length, {kPreintHalfUnit, preintHalfTexture}}};
-            for (const auto& [l, unitTexture] : tables) {
-                const PreintegrationTable table(tf, l, unit);
-                glActiveTexture(GL_TEXTURE0 + unitTexture.first);
-                glBindTexture(GL_TEXTURE_2D, unitTexture.second);
-                glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, m, m, 0, GL_RGBA, GL_FLOAT,
-                             table.table().data());
-            }
-            preintKey = key;
-        }
-    }
-    if (params.layers[0].style.gradientOpacity) {
-        KDSWAP_CHECK(go != nullptr);
-        KDSWAP_CHECK_EQ(static_cast<int>(go->table.size()), GradientOpacity::kTableSize);
-        const std::uint64_t g = hashBytes(go->table.data(), go->table.size() * sizeof(float));
-        if (g != gradientHash) {
-            glActiveTexture(GL_TEXTURE0 + kGradientUnit);
-            glBindTexture(GL_TEXTURE_1D, gradientTexture);
-            glTexImage1D(GL_TEXTURE_1D, 0, GL_R32F, GradientOpacity::kTableSize, 0, GL_RED,
-                         GL_FLOAT, go->table.data());
-            gradientHash = g;
-        }
-    }
-    glActiveTexture(GL_TEXTURE0);
-    checkGl("tables");
+    preintKey = key;
+    checkGl("pre-integration tables");
 }
 
-// The cells the frame's classification can show, uploaded when they changed.
-void VolumeRenderer::Impl::updateOccupancy(const RenderParams& params, const TransferFunction& tf,
-                                           double widen) {
-    const VolumeStyle& st = params.layers[0].style;
-    std::uint64_t key = hashBytes(&widen, sizeof widen, tfHash);
-    key = hashBytes(&st.projection, sizeof st.projection, key);
-    float isos[kMaxIsosurfaces] = {};
-    const int isoCount = st.projection == Projection::Composite ? st.isoCount : 0;
-    for (int i = 0; i < isoCount; ++i) isos[i] = st.iso[i].value;
-    key = hashBytes(isos, sizeof isos, hashBytes(&isoCount, sizeof isoCount, key));
-    if (key == occupancyKey) return;
-    fusedOccupancyKey = 0;
-    occupancy = st.projection == Projection::Composite ? cells.occupancy(tf, widen, isos, isoCount)
-                                                       : cells.finiteCells();
-    const glm::ivec3 c = cells.cells();
-    glActiveTexture(GL_TEXTURE0 + kOccupancyUnit);
+void VolumeRenderer::Impl::updateOccupancy(const RenderParams& params,
+                                           const std::vector<LayerTables>& tables, double widen) {
+    if (!layers.updateOccupancy(params, tables, widen)) return;
+    const glm::ivec3 c = layers.cells().cells();
+    glActiveTexture(GL_TEXTURE0 + kScratchUnit);
     glBindTexture(GL_TEXTURE_3D, occupancyTexture);
     glTexImage3D(GL_TEXTURE_3D, 0, GL_R8, c.x, c.y, c.z, 0, GL_RED, GL_UNSIGNED_BYTE,
-                 occupancy.data());
+                 layers.occupancy().data());
     glActiveTexture(GL_TEXTURE0);
     checkGl("occupancy");
-    occupancyKey = key;
 }
 
 void VolumeRenderer::Impl::setUniforms(Program& prog, const RenderParams& params,
-                                       const CameraFrame& frame, const TransferFunction& tf,
-                                       const GradientOpacity* go, const Rect& rect,
+                                       const std::vector<LayerTables>& tables,
+                                       const CameraFrame& frame, const Rect& rect,
                                        const Box3d& rayBox) {
     const GLuint id = prog.id();
     const auto u1f = [&](const char* name, double v) {
@@ -104,21 +66,16 @@ void VolumeRenderer::Impl::setUniforms(Program& prog, const RenderParams& params
     };
     const int W = params.width, H = params.height;
     const glm::dvec3 s = index.spacing;
-    const VolumeStyle& st = params.layers[0].style;
 
-    u1i("volume", kVolumeUnit);
-    u1i("transfer", kTransferUnit);
     u1i("preint", kPreintUnit);
     u1i("preintHalf", kPreintHalfUnit);
-    u1i("gradOpacity", kGradientUnit);
     u1i("occupancy", kOccupancyUnit);
     u1i("cellRange", kCellRangeUnit);
     u1i("rayEnter", kEnterUnit);
     u1i("rayLeave", kLeaveUnit);
     u1i("frontTransmittance", kFrontUnit);
-    u1i("gradientField", kGradientFieldUnit);
-    u1f("gradientScale", hasGradientField ? gradientField->scale() : 1.0f);
     u1f("pixelStride", 1.0);
+    layers.setUniforms(prog, params, tables, kLayerUnit);
 
     u2f("pixelOrigin", rect.x0, rect.y0);
     u2f("ndcScale", 2.0 / W, 2.0 / H);
@@ -143,34 +100,15 @@ void VolumeRenderer::Impl::setUniforms(Program& prog, const RenderParams& params
     u3f("texScale", v3(texScale));
     u3f("texOffset", v3(texOffset));
 
-    // The table as a texture: ((v − min)/(max − min)·(N − 1) + ½)/N hits entry i exactly at
-    // its value, as TransferFunction::lookup does.
-    constexpr int n = TransferFunction::kTableSize;
-    const double tfScale = (n - 1) / ((tf.rangeMax() - tf.rangeMin()) * n);
-    u2f("tfMap", tfScale, 0.5 / n - tf.rangeMin() * tfScale);
     u1f("alphaExponent", params.sampleDistance / params.opacityUnitDistance);
+    // Pre-integration, of the one volume's table over its range.
+    const double tfLo = params.layers[0].tfRangeMin, tfHi = params.layers[0].tfRangeMax;
     constexpr int m = PreintegrationTable::kSize;
-    const double preScale = (m - 1) / ((tf.rangeMax() - tf.rangeMin()) * m);
-    u2f("preMap", preScale, 0.5 / m - tf.rangeMin() * preScale);
-    u1f("preLinear", (tf.rangeMax() - tf.rangeMin()) / (m - 1));
-    u1f("preCurve", kCurveBins * (tf.rangeMax() - tf.rangeMin()) / (m - 1));
+    const double preScale = (m - 1) / ((tfHi - tfLo) * m);
+    u2f("preMap", preScale, 0.5 / m - tfLo * preScale);
+    u1f("preLinear", (tfHi - tfLo) / (m - 1));
+    u1f("preCurve", kCurveBins * (tfHi - tfLo) / (m - 1));
     u1f("depthThreshold", params.depthThreshold);
-
-    u1f("gradientEpsilon", params.layers[0].gradientEpsilon);
-    bindStyle(prog, st, 0);
-    if (st.gradientOpacity && go) {
-        constexpr int g = GradientOpacity::kTableSize;
-        const double goScale = (g - 1) / (go->max * g);
-        u2f("goMap", goScale, 0.5 / g);
-    }
-    float isoValues[kMaxIsosurfaces] = {};
-    glm::vec4 isoColours[kMaxIsosurfaces];
-    for (int i = 0; i < st.isoCount; ++i)
-        isoValues[i] = st.iso[i].value, isoColours[i] = st.iso[i].rgba;
-    if (st.isoCount > 0) {
-        glProgramUniform1fv(id, prog.location("isoValue[0]"), st.isoCount, isoValues);
-        glProgramUniform4fv(id, prog.location("isoColour[0]"), st.isoCount, &isoColours[0].x);
-    }
 
     setClipUniforms(prog, params.clip);
     u3f("spacingSign",
@@ -180,6 +118,7 @@ void VolumeRenderer::Impl::setUniforms(Program& prog, const RenderParams& params
     u1f("ertThreshold", params.earlyTermination);
     u3f("rayLo", v3(rayBox.lo));
     u3f("rayHi", v3(rayBox.hi));
+    const EmptySpaceGrid& cells = layers.cells();
     u3f("cellOrigin", v3(cells.origin()));
     u3f("cellSize", v3(cells.size()));
     const glm::ivec3 cc = cells.cells();

@@ -7,7 +7,6 @@ namespace kdswap::node::shaders {
 extern const char* const common_glsl;
 extern const char* const raycast_frag;
 extern const char* const fusion_glsl;
-extern const char* const fused_frag;
 extern const char* const slice_frag;
 extern const char* const slice_vert;
 extern const char* const quad_vert;

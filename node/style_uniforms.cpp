@@ -26,8 +26,7 @@ const std::string& styleDeclarations() {
         s += "    float cueNearDepth;\n";
         s += "    float cueFarDepth;\n";
         s += "};\n";
-        s += "#if FUSED\n#define STYLES VOLUMES\n#else\n#define STYLES 1\n#endif\n";
-        s += "uniform VolumeStyle styles[STYLES];\n";
+        s += "uniform VolumeStyle styles[VOLUMES];\n";
         return s;
     }();
     return text;

@@ -11,9 +11,8 @@
 
 namespace kdswap::node {
 
-// The GLSL declaration: `struct VolumeStyle {...}; uniform VolumeStyle styles[STYLES];`, with
-// STYLES = VOLUMES in a fused program, else 1. Prepended to every fragment shader after the
-// variant's defines.
+// The GLSL declaration: `struct VolumeStyle {...}; uniform VolumeStyle styles[VOLUMES];`, one a
+// volume of the frame. Prepended to every fragment shader after the variant's defines.
 const std::string& styleDeclarations();
 
 // Binds `style` as styles[index] of `program`.

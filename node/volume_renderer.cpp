@@ -1,8 +1,9 @@
-// The brick renderer: the brick as a GL_R32F 3D texture, its gradient as a GL_RGBA16F one
-// (node/gradient_texture.h, built on the first frame whose style needs it), its macro cells (value
-// ranges, and per frame their occupancy) as two small 3D textures, the transfer function as a
-// 1024-entry RGBA32F 1D texture, its pre-integration table as a 256² RGBA32F 2D texture (rebuilt
-// only when the table or the step changes), the gradient-opacity table as a 1D texture. A frame
+// The brick renderer: the brick as a GL_R32F 3D texture, every volume's textures and tables
+// (node/layer_textures.h: the first volume's is this one; a gradient as a GL_RGBA16F texture,
+// node/gradient_texture.h, built on the first frame whose style needs it), the macro cells
+// (value ranges, and per frame their occupancy) as two small 3D textures, one volume's
+// pre-integration table as a 256² RGBA32F 2D texture (rebuilt only when the table or the step
+// changes). A frame
 // draws either one quad over the brick's rectangle with the ray-casting program, or the slice
 // triangles back to front with the slicing program (then the caps), into a float framebuffer
 // object the size of the rectangle, and reads it back into the compositor's frame in place.
@@ -29,8 +30,7 @@ std::vector<glm::vec4> VolumeRenderer::gradientTexels() {
     Impl& r = *impl_;
     KDSWAP_CHECK(r.hasBrick);
     r.context.makeCurrent();
-    r.ensureGradientField();
-    std::vector<glm::vec4> texels = r.gradientField->read();
+    std::vector<glm::vec4> texels = r.layers.gradient(0).read();
     checkGl("gradient read-back");
     return texels;
 }
@@ -39,7 +39,7 @@ std::string VolumeRenderer::glDescription() const { return impl_->context.descri
 
 void VolumeRenderer::addLayer(const ResampledBrick& brick, bool label) {
     impl_->context.makeCurrent();
-    impl_->fused.add(brick, label);
+    impl_->layers.add(brick, label);
 }
 
 void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& volume, bool label) {
@@ -68,26 +68,24 @@ void VolumeRenderer::setBrick(const ResampledBrick& brick, const VolumeInfo& vol
             r.texOffset[a] = 0.5;
         }
     }
-    r.brickLayout.dims = brick.dims;
-    r.brickLayout.indexDomain = brick.indexDomain;
-    r.brickLayout.ownedIndexRegion = brick.ownedIndexRegion;
+    r.brickDims = brick.dims;
     r.hasBrick = true;
-    r.fused.setFirst(r.volumeTexture, brick, volume.spacing, label);
+    r.layers.setFirst(r.volumeTexture, brick, volume.spacing, label);
     uploadFirst(brick);
 }
 
 void VolumeRenderer::updateBrick(int volume, const ResampledBrick& brick) {
     Impl& r = *impl_;
     KDSWAP_CHECK(r.hasBrick);
-    KDSWAP_CHECK(brick.dims == r.brickLayout.dims);
+    KDSWAP_CHECK(brick.dims == r.brickDims);
     r.context.makeCurrent();
-    r.fused.replace(volume, brick);
+    r.layers.replace(volume, brick);
     if (volume == 0) uploadFirst(brick);
 }
 
 void VolumeRenderer::setRate(int volume, const ResampledBrick& rate) {
     impl_->context.makeCurrent();
-    impl_->fused.setRate(volume, rate);
+    impl_->layers.setRate(volume, rate);
 }
 
 void VolumeRenderer::uploadFirst(const ResampledBrick& brick) {
@@ -95,28 +93,20 @@ void VolumeRenderer::uploadFirst(const ResampledBrick& brick) {
     const glm::ivec3 d = brick.dims;
     KDSWAP_CHECK_EQ(static_cast<long long>(brick.values.size()),
                     static_cast<long long>(d.x) * d.y * d.z);
-    glActiveTexture(GL_TEXTURE0 + kVolumeUnit);
+    glActiveTexture(GL_TEXTURE0 + kScratchUnit);
     glBindTexture(GL_TEXTURE_3D, r.volumeTexture);
     glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, d.x, d.y, d.z, 0, GL_RED, GL_FLOAT,
                  brick.values.data());
     checkGl("brick upload");
-    r.minValue = brick.minValue;
-    r.maxValue = brick.maxValue;
-    // The first layer's grid, built from these texels already (FusedLayers::uploadValues):
-    // a copy of its cells' ranges, not a second pass over the 256³ texels.
-    r.cells = r.fused.cells();
-    // The cells' value ranges, for the projections' leaps.
-    const glm::ivec3 c = r.cells.cells();
-    glActiveTexture(GL_TEXTURE0 + kCellRangeUnit);
+    // The cells' value ranges, for one volume's projections' leaps: the first layer's grid,
+    // built from these texels already (LayerTextures::uploadValues).
+    const EmptySpaceGrid& cells = r.layers.cells();
+    const glm::ivec3 c = cells.cells();
     glBindTexture(GL_TEXTURE_3D, r.cellRangeTexture);
     glTexImage3D(GL_TEXTURE_3D, 0, GL_RG32F, c.x, c.y, c.z, 0, GL_RG, GL_FLOAT,
-                 r.cells.ranges().data());
+                 cells.ranges().data());
     glActiveTexture(GL_TEXTURE0);
     checkGl("cell ranges");
-    r.occupancyKey = 0;
-    r.brickLayout.minValue = brick.minValue;
-    r.brickLayout.maxValue = brick.maxValue;
-    r.hasGradientField = false;
 }
 
 }  // namespace kdswap::node

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "compositor/frame.h"
+#include "node/layer_tables.h"
 #include "src/frame_message.h"
 #include "src/gradient_opacity.h"
 #include "src/render_params.h"
@@ -51,37 +52,43 @@ class VolumeRenderer {
 
     // Uploads the brick's samples as a 3D texture and builds its macro cells. `volume` gives
     // the world transform (origin, spacing) and the global dims: the scene grid's
-    // (src/scene_grid.h). `label`: the brick is a label map's (drawn fused only).
+    // (src/scene_grid.h). `label`: the brick is a label map's (drawn fused).
     void setBrick(const ResampledBrick& brick, const VolumeInfo& volume, bool label = false);
-    // A further volume of a fused scene, resampled onto the same texels (node/fused_layers.h).
+    // A further volume of a fused scene, resampled onto the same texels (node/layer_textures.h).
     void addLayer(const ResampledBrick& brick, bool label);
     // New texels for volume `volume` (0: setBrick's; the same layout): a time step.
     void updateBrick(int volume, const ResampledBrick& brick);
     // Temporal enhancement: |∂f/∂t| at volume `volume`'s texels (data units per step).
     void setRate(int volume, const ResampledBrick& rate);
 
-    // Renders the brick for `params` into `frame` (rgba32f, params.width × params.height, with
-    // depth when params.withDepth): its pixels inside the brick's screen rectangle, and
-    // frame.active = that rectangle (empty when the brick draws nothing); the rest of the frame
-    // is left as it was. Composite pixels are premultiplied RGBA; projections write (value, count,
-    // 0, coverage) for the compositor's max/min/sum. `gradientOpacity` is needed when the style
-    // uses it. `countSamples` (slow) counts the volume samples into `counters`.
-    // Throws kdswap::Error on a GL error or an image larger than GL allows.
+    // Renders the brick for `params`, every volume classified by its tables in `tables` (one
+    // a volume: layerTablesOf a frame message), into `frame` (rgba32f, params.width ×
+    // params.height, with depth when params.withDepth): its pixels inside the brick's screen
+    // rectangle, and frame.active = that rectangle (empty when the brick draws nothing); the
+    // rest of the frame is left as it was. Composite pixels are premultiplied RGBA; one
+    // volume's projections write (value, count, 0, coverage) for the compositor's
+    // max/min/sum, a fused frame's every volume's value (src/projection.h). `countSamples`
+    // (slow) counts the volume samples into `counters`. Throws kdswap::Error on a GL error or
+    // an image larger than GL allows.
     // `frontTransmittance` (optional, ray casting): per tileSize² pixel tile, ⌈W/tileSize⌉ ×
     // ⌈H/tileSize⌉ row by row, the transmittance the bricks in front leave (node/occlusion.h);
     // rays stop once it times their own is down to 1 − earlyTermination.
-    // A fused frame (params.fused) needs its message's tables in `fused`, and draws every
-    // volume's fused samples (node/shaders/fusion.glsl); the rest as for one volume.
+    void render(const RenderParams& params, const std::vector<LayerTables>& tables,
+                comp::Frame& frame, RenderCounters* counters = nullptr, bool countSamples = false,
+                const std::vector<float>* frontTransmittance = nullptr, int tileSize = 0);
+    // One volume: its transfer function and, when its style uses it, its gradient-opacity
+    // table (params.layers[0] takes their ranges).
     void render(const RenderParams& params, const TransferFunction& tf,
                 const GradientOpacity* gradientOpacity, comp::Frame& frame,
                 RenderCounters* counters = nullptr, bool countSamples = false,
-                const std::vector<float>* frontTransmittance = nullptr, int tileSize = 0,
-                const FrameMessage* fused = nullptr);
+                const std::vector<float>* frontTransmittance = nullptr, int tileSize = 0);
 
     // The occlusion pass: the opacity this brick gives the rays through the corners of the
     // tileSize² pixel tiles — corner (i, j) is frame pixel (tileSize·i, tileSize·j),
     // (⌈W/tileSize⌉ + 1) × (⌈H/tileSize⌉ + 1) values row by row, 0 where the brick draws
     // nothing. One ray a tile, by ray casting whatever the method; composite projection only.
+    std::vector<float> cornerOpacity(const RenderParams& params,
+                                     const std::vector<LayerTables>& tables, int tileSize);
     std::vector<float> cornerOpacity(const RenderParams& params, const TransferFunction& tf,
                                      const GradientOpacity* gradientOpacity, int tileSize);
 
@@ -95,11 +102,9 @@ class VolumeRenderer {
   private:
     struct Impl;
     struct Plan;
-    Plan plan(const RenderParams& params, const TransferFunction& tf,
-              const GradientOpacity* gradientOpacity);
-    Plan planFused(const FrameMessage& message);
-    // The first volume's texture and cell ranges; after the fused layers hold the same brick
-    // as their first, whose empty-space grid it copies.
+    Plan plan(const RenderParams& params, const std::vector<LayerTables>& tables);
+    // The first volume's texture and cell ranges, after the layers hold the same brick as
+    // their first.
     void uploadFirst(const ResampledBrick& brick);
     std::unique_ptr<Impl> impl_;
 };

@@ -43,8 +43,8 @@ glm::dvec3 styledColour(const VolumeStyle& st, const glm::dvec3& c, const glm::d
     glm::dvec3 colour = shade(st, st.shading, c, hasNormal, n, view);
     if (st.silhouettes.enabled && hasNormal) {
         const Silhouettes& s = st.silhouettes;
-        const double e = std::clamp(
-            s.sharpness * (1.0 - std::abs(glm::dot(n, view)) / s.threshold), 0.0, 1.0);
+        const double e =
+            std::clamp(s.sharpness * (1.0 - std::abs(glm::dot(n, view)) / s.threshold), 0.0, 1.0);
         const double m = std::clamp(2.0 * gm / s.gradient - 1.0, 0.0, 1.0);
         colour = glm::mix(colour, glm::dvec3(s.colour), e * m);
     }

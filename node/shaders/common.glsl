@@ -1,24 +1,25 @@
-// The per-sample model of docs/styles.md on the GPU, shared by raycast.frag and slice.frag
-// (the CPU reference, src/reference_render.cpp, is written apart on purpose). Prepended by
-// node/program_cache.cpp with "#version 450 core" and the variant's defines:
+// The per-sample model of docs/styles.md and docs/fusion.md on the GPU, for one volume and for
+// several alike: the rays, the brick, the clipping, every volume's textures and tables, the
+// styles; fusion.glsl adds the fused sample, raycast.frag and slice.frag the march (the CPU
+// reference, src/reference_render.cpp, is written apart on purpose). Prepended by
+// node/program_cache.cpp with "#version 450 core", the variant's defines and the style struct
+// (node/style_uniforms.h):
 //   ORTHO            orthographic camera (else perspective)
-//   PREINT           pre-integrated classification (else post)
+//   PREINT           pre-integrated classification of one scalar volume (else post)
 //   PROJECTION       0 composite, 1 mip, 2 minip, 3 average
-//   SHADING          0 none, 1 phong, 2 gooch
-//   SILHOUETTES, GRADIENT_OPACITY, DEPTH_CUE   0/1
-//   ISO_COUNT        isosurfaces, 0..4
-//   CLIP_PLANES      clip planes, 0..6;  CLIP_BOX 0/1;  CAPPING 0/1
+//   CLIP_PLANES      clip planes, 0..6;  CLIP_BOX 0/1;  CAPPING 0/1 (one scalar volume)
 //   WITH_DEPTH       write the view depth of the first opaque sample to location 1
 //   LEAP             skip empty macro cells
-//   COUNT_SAMPLES    count the volume texture's samples in an atomic counter (benchmarks)
+//   COUNT_SAMPLES    count the volume textures' samples in an atomic counter (benchmarks)
 //   FRONT            rays stop at the opacity the bricks in front leave (node/occlusion.h)
+//   VOLUMES          the frame's volumes, 1..4, each with LAYER_FEATURES_i (below)
+//   FUSED            RenderParams::fused: projections write every volume's value
+//   FUSION_MODE      Fusion, as int
 // Positions are continuous index coordinates q of the global voxel grid, computed the same
 // way on every rank from the same uniforms, so that the half-open ownership test gives every
 // sample to exactly one brick.
 
 #define CLIP (CLIP_PLANES > 0 || CLIP_BOX)
-#define NEEDS_GRADIENT \
-    (PROJECTION == 0 && (SHADING != 0 || SILHOUETTES || GRADIENT_OPACITY || ISO_COUNT > 0))
 
 layout(location = 0) out vec4 outColor;
 #if WITH_DEPTH
@@ -42,13 +43,10 @@ uniform float ds;          // Δs between sample planes t_k = k·Δs
 uniform vec3 ownedLo;      // owned: ownedLo ≤ q < ownedHiTest per axis
 uniform vec3 ownedHiTest;
 uniform vec3 volumeHi;     // the volume is the closed index box [0, volumeHi]
-uniform sampler3D volume;
 uniform vec3 texScale;     // texture coordinate = q·texScale + texOffset
 uniform vec3 texOffset;
 
-// Classification.
-uniform sampler1D transfer;
-uniform vec2 tfMap;           // lookup coordinate v·tfMap.x + tfMap.y
+// Classification: the step, pre-integration (one volume's table over its range) and depth.
 uniform float alphaExponent;  // Δs/u
 uniform sampler2D preint;     // segments of Δs
 uniform sampler2D preintHalf; // segments of Δs/2, for the two halves of a curved segment
@@ -57,16 +55,54 @@ uniform float preLinear;      // a segment whose midpoint is this far off its ch
 uniform float preCurve;       // a second difference above this may hide such a midpoint
 uniform float depthThreshold;
 
-// Gradients and styles.
-uniform sampler3D gradientField;  // node/gradient_texture.h: xyz = gradient/gradientScale
-uniform float gradientScale;
-uniform float gradientEpsilon;
-// Each volume's style values are members of styles[i] (node/style_uniforms.h, declared from
-// the parameter table before this file): styles[0] here, styles[i] for fused volume i.
-uniform sampler1D gradOpacity;
-uniform vec2 goMap;           // lookup coordinate |∇f|·goMap.x + goMap.y
-uniform float isoValue[4];
-uniform vec4 isoColour[4];
+// Every volume's textures and tables (node/layer_textures.h), on the brick's texels; its
+// style values are members of styles[i] (node/style_uniforms.h, declared from the parameter
+// table before this file).
+uniform sampler3D layerVolume[VOLUMES];
+uniform sampler1D layerTable[VOLUMES];
+uniform sampler3D layerGradient[VOLUMES];  // node/gradient_texture.h: xyz = gradient/scale
+uniform sampler1D layerAux[VOLUMES];  // (weight, temporal colour, temporal opacity, gradient opacity)
+uniform sampler3D layerRate[VOLUMES];    // temporal enhancement: |∂f/∂t| per texel
+uniform vec2 layerRateMap[VOLUMES];      // aux coordinate of a rate r: r·x + y
+uniform vec2 layerGoMap[VOLUMES];        // aux coordinate of |∇f|: |∇f|·x + y (gradient opacity)
+uniform vec3 layerTemporalColour[VOLUMES];
+uniform vec2 layerMap[VOLUMES];         // scalar table coordinate v·x + y
+uniform int layerTableSize[VOLUMES];    // label maps: entries, label v at texel v
+uniform int layerWeightBy[VOLUMES];     // the volume whose value weights this one
+uniform vec2 layerWeightMap[VOLUMES];   // weight table coordinate v·x + y
+uniform float layerGradScale[VOLUMES];
+uniform float layerEpsilon[VOLUMES];
+// What each volume's sample does, fixed per program (node/layer_textures.h, layerIsoCount): code
+// for a feature no volume uses is not compiled, since llvmpipe runs both sides of a branch.
+//   1 visible, 2 label map, 4 weighted, 8 gradient, 16 temporal, 32 silhouettes, 64 depth
+//   cue, shading in bits 7–8 (0 none, 1 Phong, 2 Gooch), 512 gradient opacity, the number of
+//   isosurfaces in bits 10–12.
+#ifndef LAYER_FEATURES_1
+#define LAYER_FEATURES_1 0
+#endif
+#ifndef LAYER_FEATURES_2
+#define LAYER_FEATURES_2 0
+#endif
+#ifndef LAYER_FEATURES_3
+#define LAYER_FEATURES_3 0
+#endif
+const int kFeatures[4] = int[4](LAYER_FEATURES_0, LAYER_FEATURES_1, LAYER_FEATURES_2, LAYER_FEATURES_3);
+#define HAS(i, bit) ((kFeatures[i] & (bit)) != 0)
+#define SHADING_OF(i) ((kFeatures[i] >> 7) & 3)
+// Whether volume i's samples take styles from its gradient (it may have one for its
+// isosurfaces alone); STYLED_0 the same for the preprocessor.
+#define STYLED(i) (HAS(i, 8) && (HAS(i, 32 | 512) || SHADING_OF(i) != 0))
+#define STYLED_0 \
+    ((LAYER_FEATURES_0 & 8) != 0 && ((LAYER_FEATURES_0 & (32 | 512)) != 0 || ((LAYER_FEATURES_0 >> 7) & 3) != 0))
+#define ISOS_OF(f) (((f) >> 10) & 7)
+#if ISOS_OF(LAYER_FEATURES_0) + ISOS_OF(LAYER_FEATURES_1) + ISOS_OF(LAYER_FEATURES_2) + \
+        ISOS_OF(LAYER_FEATURES_3) > 0
+#define FUSED_ISO 1
+uniform float layerIsoValue[VOLUMES * 4];  // volume i's isosurface j at 4i + j
+uniform vec4 layerIsoColour[VOLUMES * 4];
+#else
+#define FUSED_ISO 0
+#endif
 
 // Clipping, in index space: a plane keeps dot(clipPlane.xyz, q) + clipPlane.w ≥ 0.
 uniform vec4 clipPlane[6];
@@ -143,15 +179,17 @@ bool kept(vec3 q) {
 layout(binding = 0, offset = 0) uniform atomic_uint sampleCount;
 #endif
 
-// Every sample of the volume texture goes through here.
-float fetchTex(vec3 c) {
+// Every sample of a volume texture goes through here (volume i, texture coordinate c; literal
+// i, so that the sampler index is a constant: llvmpipe then reads one texture, not a switch).
+float fetchLayer(const int i, vec3 c) {
 #if COUNT_SAMPLES
     atomicCounterIncrement(sampleCount);
 #endif
-    return textureLod(volume, c, 0.0).r;
+    return textureLod(layerVolume[i], c, 0.0).r;
 }
 
-float fetch(vec3 q) { return fetchTex(q * texScale + texOffset); }
+// The first volume at index point q.
+float fetch(vec3 q) { return fetchLayer(0, q * texScale + texOffset); }
 
 // NaN/Inf samples are transparent (bit test: immune to fast-math folding of isnan).
 bool finite(float v) { return (floatBitsToUint(v) & 0x7f800000u) != 0x7f800000u; }
@@ -218,27 +256,34 @@ void depthCued(float t, int s, inout vec3 colour, inout float alpha) {
     alpha *= 1.0 - styles[s].cueStrength * d;
 }
 
-#if NEEDS_GRADIENT || CAPPING
-// Central differences one texel either way along each axis of the brick's texture, in data
-// units per world unit: one fetch of the gradient field (node/gradient_texture.h), whose
-// trilinear filter gives exactly that; near a non-finite value (w < 1), no gradient.
-vec3 gradientAt(vec3 q) {
+// Volume i's gradient at texture coordinate c: central differences one texel either way along
+// each axis of the brick's texture, in data units per world unit — one fetch of its gradient
+// texture (node/gradient_texture.h), whose trilinear filter gives exactly that; near a
+// non-finite value (w < 1), no gradient. Literal i, as fetchLayer.
+vec3 layerGradientAt(const int i, vec3 c) {
 #if COUNT_SAMPLES
     atomicCounterIncrement(sampleCount);
 #endif
-    vec4 g = textureLod(gradientField, q * texScale + texOffset, 0.0);
-    return g.w < 0.999 ? vec3(0.0) : g.xyz * gradientScale;
+    vec4 g = textureLod(layerGradient[i], c, 0.0);
+    return g.w < 0.999 ? vec3(0.0) : g.xyz * layerGradScale[i];
 }
 
-vec3 shade(int shading, vec3 c, bool hasNormal, vec3 n, vec3 V) {
-    return shadeWith(shading, c, hasNormal, n, V, 0);
+// Straight RGBA of volume i at value v: its table at v, a label map's entry of its label.
+vec4 classifyLayer(int i, float v) {
+    if (HAS(i, 2)) {
+        int label = int(floor(v + 0.5));
+        if (label < 0 || label >= layerTableSize[i]) return vec4(0.0);
+        return texelFetch(layerTable[i], label, 0);
+    }
+    return textureLod(layerTable[i], v * layerMap[i].x + layerMap[i].y, 0.0);
 }
 
-vec3 litSurface(int shading, vec3 c, vec3 normal, vec3 V) {
+// The lit colour of a surface of volume i (an isosurface crossing, a cap) with outward normal
+// `normal` (any length; none when zero), by `shading`.
+vec3 litSurface(int shading, vec3 c, vec3 normal, vec3 V, int i) {
     float len = length(normal);
-    return shade(shading, c, len > 0.0, len > 0.0 ? normal / len : normal, V);
+    return shadeWith(shading, c, len > 0.0, len > 0.0 ? normal / len : normal, V, i);
 }
-#endif
 
 // Front to back: acc += (1 − acc.a)·(C·α, α); depth at the first sample whose classified
 // opacity reaches the threshold.
@@ -250,17 +295,15 @@ void accumulate(inout vec4 acc, inout float depth, vec3 colour, float alpha, flo
     acc += (1.0 - acc.a) * vec4(colour * alpha, alpha);
 }
 
-#if PROJECTION == 0
-// Classification of the composite sample at value v (for pre-integration the next sample's
-// value vb, the value vm halfway to it, and the share `span` of the step the segment covers —
-// less than 1 where it ends at the volume's face): straight colour and the step's opacity.
-// False when it shows nothing.
+#if PREINT
+// Pre-integrated classification of the one volume's segment from value v to the next sample's
+// vb, through vm halfway, over the share `span` of the step (less than 1 where it ends at the
+// volume's face): straight colour and the step's opacity. False when it shows nothing. The
+// table assumes the value runs linearly over the segment; where the midpoint departs from the
+// chord by more than a table bin, the segment is integrated as two halves through it: front
+// half over back half, C = C1 + (1 − α1)·C2.
 bool classifySegment(float v, float vb, float vm, float span, float stepScale, out vec3 colour,
                      out float alpha, out float classified) {
-#if PREINT
-    // The table assumes the value runs linearly over the segment. Where the midpoint departs
-    // from the chord by more than a table bin, the segment is integrated as two halves
-    // through it: front half over back half, C = C1 + (1 − α1)·C2.
     vec4 e;
     if (abs(vm - 0.5 * (v + vb)) <= preLinear) {
         e = textureLod(preint, vec2(v, vb) * preMap.x + preMap.y, 0.0);
@@ -274,108 +317,41 @@ bool classifySegment(float v, float vb, float vm, float span, float stepScale, o
     // The table is for a segment of Δs; this one is Δs·stepScale·span long (exact for the
     // constant segments that end at a face).
     alpha = stepOpacity(e.a, stepScale * span, 0);
-#else
-    vec4 c = textureLod(transfer, v * tfMap.x + tfMap.y, 0.0);
-    classified = c.a;
-    colour = c.rgb;
-    // α' = 1 − (1 − α)^(Δs·stepScale/u).
-    alpha = stepOpacity(c.a, alphaExponent * stepScale, 0);
-#endif
     return alpha > 0.0;
 }
 
-#if NEEDS_GRADIENT
-// The gradient's styles at one point, for straight colour c: rgb shaded and silhouetted, a the
-// gradient-opacity factor (1 without).
+// The one volume's gradient at index point q (for its segments' styles).
+vec3 gradientAt(vec3 q) { return layerGradientAt(0, q * texScale + texOffset); }
+
+// The gradient's styles of the one volume at one point, for straight colour c: rgb shaded and
+// silhouetted, a the gradient-opacity factor (1 without).
 vec4 styledPoint(vec3 c, vec3 g, vec3 V) {
     float gm = length(g);
-    bool hasNormal = gm > gradientEpsilon;
+    bool hasNormal = gm > layerEpsilon[0];
     vec3 n = hasNormal ? -g / gm : vec3(0.0);
     float factor = 1.0;
-#if GRADIENT_OPACITY
-    factor = textureLod(gradOpacity, gm * goMap.x + goMap.y, 0.0).r;
-#endif
-    vec3 colour = shade(SHADING, c, hasNormal, n, V);
-#if SILHOUETTES
-    if (hasNormal) colour = silhouetted(colour, n, V, gm, 0);
-#endif
+    if (HAS(0, 512)) factor = textureLod(layerAux[0], gm * layerGoMap[0].x + layerGoMap[0].y, 0.0).a;
+    vec3 colour = shadeWith(SHADING_OF(0), c, hasNormal, n, V, 0);
+    if (HAS(0, 32) && hasNormal) colour = silhouetted(colour, n, V, gm, 0);
     return vec4(colour, factor);
 }
-#endif
 
-// The styles of a classified sample at view depth t: the gradient's (post: the gradient g0
-// at the sample; pre: Simpson's rule over the segment from the gradients at its front g0,
-// middle g1 and back g2, each point's colour weighted by its gradient opacity), then depth
-// cueing. False when nothing is left to show.
-bool styleSample(float t, vec3 g0, vec3 g1, vec3 g2, vec3 V, inout vec3 colour,
-                 inout float alpha) {
-#if NEEDS_GRADIENT
-#if PREINT
+// The styles of a pre-integrated segment at view depth t: Simpson's rule over the segment from
+// the gradients at its front g0, middle g1 and back g2, each point's colour weighted by its
+// gradient opacity (the factor scales the step's opacity); then depth cueing. False when
+// nothing is left to show.
+bool styleSegment(float t, vec3 g0, vec3 g1, vec3 g2, vec3 V, inout vec3 colour,
+                  inout float alpha) {
+#if STYLED_0
     vec4 s0 = styledPoint(colour, g0, V), s1 = styledPoint(colour, g1, V);
     vec4 s2 = styledPoint(colour, g2, V);
     float f = (s0.a + 4.0 * s1.a + s2.a) / 6.0;
     if (!(f > 0.0)) return false;
     colour = (s0.a * s0.rgb + 4.0 * s1.a * s1.rgb + s2.a * s2.rgb) / (6.0 * f);
     alpha *= f;
-#else
-    vec4 s = styledPoint(colour, g0, V);
-    colour = s.rgb;
-    alpha *= s.a;
 #endif
-#endif
-#if DEPTH_CUE
-    depthCued(t, 0, colour, alpha);
-#endif
+    if (HAS(0, 64)) depthCued(t, 0, colour, alpha);
     return alpha > 0.0;
-}
-#endif
-
-#if ISO_COUNT > 0
-// Isosurfaces crossed between the previous sample (tp, vp) and this one (t, v), composited
-// nearest first: a bracketed secant on the texture along the ray (regula falsi with the
-// Illinois step, 6 iterations: from a bracket of one step to ~1e-6 of it).
-void isoCrossings(inout vec4 acc, inout float depth, vec3 base, vec3 dir, float tp, float vp,
-                  float t, float v, vec3 V) {
-    float hitT[ISO_COUNT];
-    int hitIso[ISO_COUNT];
-    int n = 0;
-    for (int i = 0; i < ISO_COUNT; ++i) {
-        float w = isoValue[i];
-        if ((vp < w) == (v < w)) continue;
-        float a = tp, b = t, fa = vp - w, fb = v - w;
-        int held = 0;  // which end the last step held: −1 a, +1 b
-        for (int it = 0; it < 6; ++it) {
-            float m = (a * fb - b * fa) / (fb - fa);
-            float fm = fetch(base + m * dir) - w;
-            if ((fm < 0.0) == (fa < 0.0)) {
-                a = m;
-                fa = fm;
-                if (held == 1) fb *= 0.5;  // b held twice: Illinois
-                held = 1;
-            } else {
-                b = m;
-                fb = fm;
-                if (held == -1) fa *= 0.5;
-                held = -1;
-            }
-        }
-        float th = (a * fb - b * fa) / (fb - fa);
-        if (!kept(base + th * dir)) continue;
-        // Insertion by depth.
-        int j = n++;
-        while (j > 0 && hitT[j - 1] > th) {
-            hitT[j] = hitT[j - 1];
-            hitIso[j] = hitIso[j - 1];
-            --j;
-        }
-        hitT[j] = th;
-        hitIso[j] = i;
-    }
-    for (int h = 0; h < n; ++h) {
-        vec4 c = isoColour[hitIso[h]];
-        vec3 lit = litSurface(SHADING == 0 ? 1 : SHADING, c.rgb, -gradientAt(base + hitT[h] * dir), V);
-        accumulate(acc, depth, lit, c.a, c.a, hitT[h]);
-    }
 }
 #endif
 
@@ -431,9 +407,9 @@ void cap(inout vec4 acc, inout float depth, vec3 base, vec3 dir, vec3 V) {
     if (!owned(q)) return;
     float v = fetch(q);
     if (!finite(v)) return;
-    vec4 c = textureLod(transfer, v * tfMap.x + tfMap.y, 0.0);
+    vec4 c = classifyLayer(0, v);
     float alpha = min(1.0, c.a * capGain);
     if (!(alpha > 0.0)) return;
-    accumulate(acc, depth, litSurface(SHADING, c.rgb, normal, V), alpha, alpha, tIn);
+    accumulate(acc, depth, litSurface(SHADING_OF(0), c.rgb, normal, V, 0), alpha, alpha, tIn);
 }
 #endif

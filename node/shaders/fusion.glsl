@@ -1,69 +1,16 @@
-// The fused sample of docs/fusion.md: VOLUMES volumes resampled onto the same brick texels,
-// each classified by its own table (a label map by the entry of its label value, never
-// interpolated) and styled by its own style, then combined by the scene's fusion mode into one
-// straight colour and one step opacity. Included after common.glsl when VOLUMES > 1 or the
-// volume is a label map; the CPU reference (src/reference_render.cpp) is written apart.
+// The fused sample of docs/fusion.md: VOLUMES volumes (one or several) resampled onto the same
+// brick texels, each classified by its own table (a label map by the entry of its label value,
+// never interpolated) and styled by its own style, then combined by the scene's fusion mode
+// into one straight colour and one step opacity; their isosurfaces crossed between samples.
+// Included after common.glsl in every program; the CPU reference (src/reference_render.cpp)
+// is written apart.
 
 #define FUSION_ALTERNATE 0
 #define FUSION_INTERMIX 1
 #define FUSION_WEIGHT 2
 #define FUSION_CHANNELS 3
 #define FUSION_PRIORITY 4
-
-uniform sampler3D layerVolume[VOLUMES];
-uniform sampler1D layerTable[VOLUMES];
-uniform sampler3D layerGradient[VOLUMES];
-uniform sampler1D layerAux[VOLUMES];  // (weight, temporal colour, temporal opacity, gradient opacity)
-uniform sampler3D layerRate[VOLUMES];    // temporal enhancement: |∂f/∂t| per texel
-uniform vec2 layerRateMap[VOLUMES];      // aux coordinate of a rate r: r·x + y
-uniform vec2 layerGoMap[VOLUMES];        // aux coordinate of |∇f|: |∇f|·x + y (gradient opacity)
-uniform vec3 layerTemporalColour[VOLUMES];
-uniform vec2 layerMap[VOLUMES];         // scalar table coordinate v·x + y
-uniform int layerTableSize[VOLUMES];    // label maps: entries, label v at texel v
-uniform int layerWeightBy[VOLUMES];     // the volume whose value weights this one
-uniform vec2 layerWeightMap[VOLUMES];   // weight table coordinate v·x + y
-uniform float layerGradScale[VOLUMES];
-uniform float layerEpsilon[VOLUMES];
-// What each volume's sample does, fixed per program (node/fused_layers.h, fusedFeatures): code
-// for a feature no volume uses is not compiled, since llvmpipe runs both sides of a branch.
-//   1 visible, 2 label map, 4 weighted, 8 gradient, 16 temporal, 32 silhouettes, 64 depth
-//   cue, shading in bits 7–8 (0 none, 1 Phong, 2 Gooch), 512 gradient opacity, the number of
-//   isosurfaces in bits 10–12.
-#ifndef LAYER_FEATURES_1
-#define LAYER_FEATURES_1 0
-#endif
-#ifndef LAYER_FEATURES_2
-#define LAYER_FEATURES_2 0
-#endif
-#ifndef LAYER_FEATURES_3
-#define LAYER_FEATURES_3 0
-#endif
-const int kFeatures[4] = int[4](LAYER_FEATURES_0, LAYER_FEATURES_1, LAYER_FEATURES_2, LAYER_FEATURES_3);
-#define HAS(i, bit) ((kFeatures[i] & (bit)) != 0)
-#define SHADING_OF(i) ((kFeatures[i] >> 7) & 3)
-// Whether volume i's samples take styles from its gradient (it may have one for its
-// isosurfaces alone).
-#define STYLED(i) (HAS(i, 8) && (HAS(i, 32 | 512) || SHADING_OF(i) != 0))
-#define ISOS_OF(f) (((f) >> 10) & 7)
-#if ISOS_OF(LAYER_FEATURES_0) + ISOS_OF(LAYER_FEATURES_1) + ISOS_OF(LAYER_FEATURES_2) + \
-        ISOS_OF(LAYER_FEATURES_3) > 0
-#define FUSED_ISO 1
-uniform float layerIsoValue[VOLUMES * 4];  // volume i's isosurface j at 4i + j
-uniform vec4 layerIsoColour[VOLUMES * 4];
-#else
-#define FUSED_ISO 0
-#endif
 #define fusionMode FUSION_MODE
-
-// Straight RGBA of volume i at value v.
-vec4 classifyLayer(int i, float v) {
-    if (HAS(i, 2)) {
-        int label = int(floor(v + 0.5));
-        if (label < 0 || label >= layerTableSize[i]) return vec4(0.0);
-        return texelFetch(layerTable[i], label, 0);
-    }
-    return textureLod(layerTable[i], v * layerMap[i].x + layerMap[i].y, 0.0);
-}
 
 // What the layers add up to at one sample.
 struct FusedSum {
@@ -100,11 +47,7 @@ void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, ve
     if (!(e.a > 0.0)) return;
     float factor = 1.0;  // gradient opacity: it scales the step's opacity
     if (STYLED(i)) {
-#if COUNT_SAMPLES
-        atomicCounterIncrement(sampleCount);
-#endif
-        vec4 gt = textureLod(layerGradient[i], c, 0.0);
-        vec3 g = gt.w < 0.999 ? vec3(0.0) : gt.xyz * layerGradScale[i];
+        vec3 g = layerGradientAt(i, c);
         float gm = length(g);
         bool hasNormal = gm > layerEpsilon[i];
         vec3 n = hasNormal ? -g / gm : vec3(0.0);
@@ -129,13 +72,6 @@ void addLayer(const int i, vec3 c, vec4 v, int only, float exponent, float t, ve
     f.sumA += a;
     f.transmit *= 1.0 - a;
     f.classified = max(f.classified, e.a);
-}
-
-float fetchLayer(const int i, vec3 c) {
-#if COUNT_SAMPLES
-    atomicCounterIncrement(sampleCount);
-#endif
-    return textureLod(layerVolume[i], c, 0.0).r;
 }
 
 // Every volume's value at texture coordinate c, in one vec4 (constant components: no array in
@@ -216,9 +152,9 @@ struct FusedHits {
 };
 
 // Volume i's isosurfaces crossed between the samples (tp, vp) and (t, v) of the ray base + s·dir
-// (both values finite): a bracketed secant on its texture (regula falsi with the Illinois step,
-// 6 iterations, as common.glsl's isoCrossings), lit by its shading (none: Phong) with its own
-// gradient. Volume i's features give the count; literal i, as addLayer.
+// (both values finite): a bracketed secant on its texture (regula falsi with the Illinois
+// step, 6 iterations: from a bracket of one step to ~1e-6 of it), lit by its shading (none:
+// Phong) with its own gradient. Volume i's features give the count; literal i, as addLayer.
 void layerCrossings(const int i, vec3 base, vec3 dir, float tp, vec4 vp, float t, vec4 v, vec3 V,
                     inout FusedHits h) {
     if (!HAS(i, 1) || !finite(vp[i]) || !finite(v[i])) return;
@@ -245,12 +181,10 @@ void layerCrossings(const int i, vec3 base, vec3 dir, float tp, vec4 vp, float t
         float th = (a * fb - b * fa) / (fb - fa);
         vec3 ph = base + th * dir;
         if (!kept(ph)) continue;
-        vec4 gt = textureLod(layerGradient[i], ph * texScale + texOffset, 0.0);
-        vec3 g = gt.w < 0.999 ? vec3(0.0) : gt.xyz * layerGradScale[i];
-        float gm = length(g);
+        vec3 g = layerGradientAt(i, ph * texScale + texOffset);
         int mode = SHADING_OF(i) == 0 ? 1 : SHADING_OF(i);
         vec4 col = layerIsoColour[4 * i + j];
-        vec3 lit = shadeWith(mode, col.rgb, gm > 0.0, gm > 0.0 ? -g / gm : vec3(0.0), V, i);
+        vec3 lit = litSurface(mode, col.rgb, -g, V, i);
         // Insertion by depth.
         int at = h.n++;
         while (at > 0 && h.t[at - 1] > th) {

@@ -1,8 +1,11 @@
-// Ray casting one brick, one fragment a pixel of the brick's rectangle. The samples are the
-// global ones, t_k = k·Δs, each drawn by the brick that owns it; front to back, with early
-// termination at `ertThreshold` and leaps over empty macro cells: a cell whose value range the
-// classification maps to zero opacity (and that holds no isovalue) is left at its far side
-// after its first sample; for projections, a cell that cannot change the ray's max/min.
+// Ray casting one brick, one fragment a pixel of the brick's rectangle, for one volume and for
+// several. The samples are the global ones, t_k = k·Δs, each drawn by the brick that owns it;
+// front to back, each the fused sample of every volume there (node/shaders/fusion.glsl; the
+// one volume's pre-integrated segment with PREINT) after the isosurfaces crossed since the
+// sample before, with early termination at `ertThreshold` and leaps over empty macro cells: a
+// cell no volume can show anything in (and that holds no isovalue) is left at its far side
+// after its first sample; for one volume's projections, a cell that cannot change the ray's
+// max/min.
 
 uniform float ertThreshold;
 uniform vec3 rayLo;      // the samples worth taking lie in the index box [rayLo, rayHi]
@@ -87,22 +90,21 @@ void main() {
 #if !ORTHO
     through.x = max(through.x, 0.0);
 #endif
-#endif
     // Carried between iterations: this sample's value when the last one fetched it (as the
-    // next sample of pre-integration), and the previous sample's for the isosurfaces.
+    // next sample of the segment), and the one before it.
     bool haveV = false;
     float carriedV = 0.0;
-#if PREINT
     float behind = 0.0;  // the previous sample's value, valid with haveV
-#endif
-#if ISO_COUNT > 0
-    bool havePrev = false;
-    float prevV = 0.0;
-#endif
-#if NEEDS_GRADIENT && PREINT
+#if STYLED_0
     // The gradient at sample carriedK, where the last segment ended.
     vec3 carriedG = vec3(0.0);
     int carriedK = k0 - 1;
+#endif
+#endif
+#if FUSED_ISO
+    // The previous sample's values, for the isosurfaces crossed since (valid with havePrev).
+    bool havePrev = false;
+    vec4 prevV = vec4(0.0);
 #endif
 #if LEAP
     // The macro cell the ray is in: every sample before cellExit lies in it.
@@ -119,14 +121,13 @@ void main() {
             cellExit = slab(base, dir, lo, lo + cellSize).y;
             empty = texelFetch(occupancy, cell, 0).r == 0.0;
         }
-#if !PREINT && ISO_COUNT == 0
+#if !PREINT && !FUSED_ISO
         if (empty) {
             // Nothing in this cell can show: go to its far side unfetched.
             k = max(k, int(ceil(cellExit / ds)) - 1);
-            haveV = false;
             continue;
         }
-#elif PREINT && ISO_COUNT == 0
+#elif PREINT && !FUSED_ISO
         if (empty) {
             // A segment with both ends in this cell shows nothing (its values lie in the cell's
             // range): go unfetched to the cell's last sample, whose segment leaves the cell.
@@ -139,29 +140,31 @@ void main() {
         }
 #endif
 #endif
+        vec3 c = q * texScale + texOffset;
 #if PREINT
-        float v = haveV ? carriedV : fetch(q);
+        vec4 v = vec4(haveV ? carriedV : fetch(q), 0.0, 0.0, 0.0);
         const bool curveKnown = haveV;
         haveV = false;
 #else
-        float v = fetch(q);
+        vec4 v = fusedValues(c);
 #endif
-        bool counts = finite(v) && kept(q);
-#if ISO_COUNT > 0
-        if (counts) {
+        bool isKept = kept(q);
+#if FUSED_ISO
+        if (isKept) {
             if (!havePrev) {
-                // The previous sample counts when it lies in the volume, is kept and finite.
+                // The previous sample counts when it lies in the volume and is kept.
                 vec3 qp = base + float(k - 1) * ds * dir;
-                prevV = fetch(qp);
-                havePrev = insideVolume(qp) && kept(qp) && finite(prevV);
+                prevV = fusedValues(qp * texScale + texOffset);
+                havePrev = insideVolume(qp) && kept(qp);
             }
-            if (havePrev) isoCrossings(acc, depth, base, dir, float(k - 1) * ds, prevV, t, v, V);
+            if (havePrev) fusedCrossings(acc, depth, base, dir, t - ds, prevV, t, v, V);
         }
-        havePrev = counts;
+        havePrev = isKept;
         prevV = v;
+        if (acc.a >= ert) break;
 #endif
-        float vb = v, vm = v, span = 1.0;
 #if PREINT
+        float vb = v.x, vm = v.x, span = 1.0;
         {
             // The segment to the next plane: its value, carried to the next iteration, and
             // the value halfway; the segment that leaves the volume stops at its face, at this
@@ -179,39 +182,36 @@ void main() {
                 // segment. Where v_{k−1} was not carried (the ray's first sample in this brick,
                 // or after a leap) it is fetched, so that the test, and so the segment, is the
                 // same whichever brick draws it.
-                vm = 0.5 * (v + vb);
+                vm = 0.5 * (v.x + vb);
                 if (!curveKnown) behind = fetch(base + float(k - 1) * ds * dir);
-                if (!(abs(vb - 2.0 * v + behind) <= preCurve)) {
+                if (!(abs(vb - 2.0 * v.x + behind) <= preCurve)) {
                     float mid = fetch(base + (float(k) + 0.5) * ds * dir);
                     if (finite(mid)) vm = mid;
                 }
             }
-            behind = v;
+            behind = v.x;
         }
-#endif
-        if (counts) {
+        if (finite(v.x) && isKept && HAS(0, 1)) {
             vec3 colour;
             float alpha, classified;
             vec3 g0 = vec3(0.0), g1 = vec3(0.0), g2 = vec3(0.0);
-#if PREINT
             if (t - ds < through.x) {
                 // The first sample of the volume: the part from the face to it, at its value.
                 float part = clamp((t - through.x) / ds, 0.0, 1.0);
-                if (classifySegment(v, v, v, part, stepScale, colour, alpha, classified)) {
-#if NEEDS_GRADIENT
+                if (classifySegment(v.x, v.x, v.x, part, stepScale, colour, alpha, classified)) {
+#if STYLED_0
                     g0 = gradientAt(q - part * ds * dir);
                     g1 = gradientAt(q - 0.5 * part * ds * dir);
                     g2 = gradientAt(q);
                     carriedG = g2;
                     carriedK = k;
 #endif
-                    if (styleSample(t, g0, g1, g2, V, colour, alpha))
+                    if (styleSegment(t, g0, g1, g2, V, colour, alpha))
                         accumulate(acc, depth, colour, alpha, classified, t);
                 }
             }
-#endif
-            if (classifySegment(v, vb, vm, span, stepScale, colour, alpha, classified)) {
-#if NEEDS_GRADIENT && PREINT
+            if (classifySegment(v.x, vb, vm, span, stepScale, colour, alpha, classified)) {
+#if STYLED_0
                 // Simpson over the segment: its front (carried from the last segment's back
                 // where that ended here), middle and back.
                 g0 = carriedK == k ? carriedG : gradientAt(q);
@@ -219,15 +219,23 @@ void main() {
                 g2 = gradientAt(q + (span * ds) * dir);
                 carriedG = g2;
                 carriedK = span == 1.0 ? k + 1 : k0 - 1;
-#elif NEEDS_GRADIENT
-                g0 = gradientAt(q);
 #endif
-                if (styleSample(t, g0, g1, g2, V, colour, alpha))
+                if (styleSegment(t, g0, g1, g2, V, colour, alpha))
                     accumulate(acc, depth, colour, alpha, classified, t);
             }
             if (acc.a >= ert) break;
         }
-#if LEAP && ISO_COUNT > 0
+#else
+        if (isKept) {
+            vec3 colour;
+            float alpha, classified;
+            if (fusedSample(v, c, k, t, stepScale, V, colour, alpha, classified)) {
+                accumulate(acc, depth, colour, alpha, classified, t);
+                if (acc.a >= ert) break;
+            }
+        }
+#endif
+#if LEAP && FUSED_ISO
         if (empty) {
             // Leave the cell after its first sample; with pre-integration its last sample
             // still starts a segment into the next cell.
@@ -237,16 +245,49 @@ void main() {
 #endif
             if (next > k + 1) {
                 k = next - 1;
+#if PREINT
                 haveV = false;
-#if ISO_COUNT > 0
-                havePrev = false;
 #endif
+                havePrev = false;
             }
         }
 #endif
     }
+#elif FUSED
+    // Fused projections: component i the max (MIP), min (MinIP) or sum (average) of volume i's
+    // finite values along the ray, or ∓FLT_MAX where it had none (max, min); a = 1 where any
+    // visible volume had a sample (average: the count of such samples). The host classifies
+    // (src/projection.h, classifyFusedProjected).
+    const float big = 3.402823466e38;
+#if PROJECTION == 1
+    vec4 best = vec4(-big);
+#elif PROJECTION == 2
+    vec4 best = vec4(big);
 #else
-    // Projections: r = max/min/sum of the values, g = count (average), a = 1 where any counted.
+    vec4 best = vec4(0.0);
+#endif
+    float count = 0.0;
+    for (int k = k0; k <= k1; ++k) {
+        vec3 q = base + float(k) * ds * dir;
+        if (!kept(q)) continue;
+        vec4 v = fusedValues(q * texScale + texOffset);
+        bvec4 use = projectedLayers(v);
+        if (!any(use)) continue;
+        count += 1.0;
+#if PROJECTION == 1
+        best = mix(best, max(best, v), use);
+#elif PROJECTION == 2
+        best = mix(best, min(best, v), use);
+#else
+        best += mix(vec4(0.0), v, use);
+#endif
+#if WITH_DEPTH
+        if (depth == infinity() && projectedOpaque(v, use)) depth = float(k) * ds;
+#endif
+    }
+    acc = count > 0.0 ? vec4(best.xyz, PROJECTION == 3 ? count : 1.0) : vec4(0.0);
+#else
+    // One volume's projections: r = max/min/sum of the values, g = count (average), a = 1 where any counted.
 #if PROJECTION == 1
     float best = -infinity();
 #elif PROJECTION == 2
@@ -283,8 +324,7 @@ void main() {
         best += v;
 #endif
 #if WITH_DEPTH
-        if (depth == infinity() && textureLod(transfer, v * tfMap.x + tfMap.y, 0.0).a >= depthThreshold)
-            depth = t;
+        if (depth == infinity() && classifyLayer(0, v).a >= depthThreshold) depth = t;
 #endif
     }
     acc = count > 0.0 ? vec4(best, PROJECTION == 3 ? count : 0.0, 0.0, 1.0) : vec4(0.0);

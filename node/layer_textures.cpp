@@ -1,5 +1,5 @@
-// Fused volumes' textures, tables and uniforms (see fused_layers.h).
-#include "node/fused_layers.h"
+// The frame's volumes' textures, tables, occupancy and uniforms (see layer_textures.h).
+#include "node/layer_textures.h"
 
 #include <GL/glext.h>
 
@@ -16,6 +16,18 @@ namespace {
 
 std::string indexed(const char* name, int i) { return fmt(name, "[", i, "]"); }
 
+// The table of a view, or an empty one.
+template <class T>
+const std::vector<T>& orEmpty(const std::vector<T>* v) {
+    static const std::vector<T> none;
+    return v ? *v : none;
+}
+
+// A scalar layer's table as the transfer function it samples.
+TransferFunction transferOf(const VolumeLayer& p, const LayerTables& t) {
+    return TransferFunction(p.tfRangeMin, p.tfRangeMax, *t.table);
+}
+
 }  // namespace
 
 bool layerNeedsGradient(const VolumeLayer& layer) {
@@ -25,7 +37,7 @@ bool layerNeedsGradient(const VolumeLayer& layer) {
             st.isoCount > 0);
 }
 
-FusedLayers::~FusedLayers() {
+LayerTextures::~LayerTextures() {
     for (Layer& l : layers_) {
         if (l.ownsVolume) glDeleteTextures(1, &l.volume);
         glDeleteTextures(1, &l.mask);
@@ -35,13 +47,15 @@ FusedLayers::~FusedLayers() {
     }
 }
 
-void FusedLayers::uploadValues(Layer& l, const ResampledBrick& brick) {
+void LayerTextures::uploadValues(Layer& l, const ResampledBrick& brick) {
     l.cells = EmptySpaceGrid(brick);
     l.layout.dims = brick.dims;
     l.layout.indexDomain = brick.indexDomain;
     l.layout.ownedIndexRegion = brick.ownedIndexRegion;
     l.layout.minValue = brick.minValue;
     l.layout.maxValue = brick.maxValue;
+    l.minValue = brick.minValue;
+    l.maxValue = brick.maxValue;
     const glm::ivec3 d = brick.dims;
     glActiveTexture(GL_TEXTURE0);
     if (l.ownsVolume) {
@@ -59,13 +73,14 @@ void FusedLayers::uploadValues(Layer& l, const ResampledBrick& brick) {
         l.layout.minValue = 0.0f;
         l.layout.maxValue = 1.0f;
     }
-    // New texels, new gradients (rebuilt when a style next needs them).
+    // New texels, new gradients (rebuilt when a style next needs them) and a new occupancy.
     l.gradient.reset();
+    ++generation_;
     const GLenum error = glGetError();
-    if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: fused volume upload: GL error ", error));
+    if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: volume upload: GL error ", error));
 }
 
-void FusedLayers::upload(Layer& l, const ResampledBrick& brick, bool label) {
+void LayerTextures::upload(Layer& l, const ResampledBrick& brick, bool label) {
     l.label = label;
     glActiveTexture(GL_TEXTURE0);
     if (l.ownsVolume) glGenTextures(1, &l.volume);
@@ -91,14 +106,14 @@ void FusedLayers::upload(Layer& l, const ResampledBrick& brick, bool label) {
     uploadValues(l, brick);
 }
 
-void FusedLayers::replace(int i, const ResampledBrick& brick) {
+void LayerTextures::replace(int i, const ResampledBrick& brick) {
     KDSWAP_CHECK(i >= 0 && i < count());
     Layer& l = layers_[static_cast<std::size_t>(i)];
     KDSWAP_CHECK(brick.dims == l.layout.dims);
     uploadValues(l, brick);
 }
 
-void FusedLayers::setRate(int i, const ResampledBrick& rate) {
+void LayerTextures::setRate(int i, const ResampledBrick& rate) {
     KDSWAP_CHECK(i >= 0 && i < count());
     Layer& l = layers_[static_cast<std::size_t>(i)];
     KDSWAP_CHECK(rate.dims == l.layout.dims);
@@ -111,8 +126,8 @@ void FusedLayers::setRate(int i, const ResampledBrick& rate) {
     if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: rate upload: GL error ", error));
 }
 
-void FusedLayers::setFirst(GLuint volumeTexture, const ResampledBrick& brick, glm::dvec3 spacing,
-                           bool label) {
+void LayerTextures::setFirst(GLuint volumeTexture, const ResampledBrick& brick, glm::dvec3 spacing,
+                             bool label) {
     layers_.clear();
     spacing_ = spacing;
     layers_.emplace_back();
@@ -120,7 +135,7 @@ void FusedLayers::setFirst(GLuint volumeTexture, const ResampledBrick& brick, gl
     upload(layers_.back(), brick, label);
 }
 
-void FusedLayers::add(const ResampledBrick& brick, bool label) {
+void LayerTextures::add(const ResampledBrick& brick, bool label) {
     KDSWAP_CHECK(!layers_.empty());
     KDSWAP_CHECK(brick.dims == layers_[0].layout.dims);
     KDSWAP_CHECK_LT(count(), kMaxVolumes);
@@ -129,46 +144,95 @@ void FusedLayers::add(const ResampledBrick& brick, bool label) {
     upload(layers_.back(), brick, label);
 }
 
-std::vector<std::uint8_t> FusedLayers::occupancy(const FrameMessage& m) const {
-    KDSWAP_CHECK_EQ(m.params.volumeCount, count());
-    std::vector<std::uint8_t> any(layers_[0].cells.cellCount(), 0);
+bool LayerTextures::anyVisible(const RenderParams& params, const std::vector<LayerTables>& tables,
+                               double widen) const {
+    KDSWAP_CHECK_EQ(static_cast<int>(tables.size()), count());
+    if (params.layers[0].style.projection != Projection::Composite) return true;
     for (int i = 0; i < count(); ++i) {
-        const VolumeLayer& p = m.params.layers[i];
+        const VolumeLayer& p = params.layers[i];
         const Layer& l = layers_[static_cast<std::size_t>(i)];
         if (!p.visible) continue;
-        const auto& table = m.layerTables[static_cast<std::size_t>(i)];
+        const std::vector<glm::vec4>& table = *tables[static_cast<std::size_t>(i)].table;
+        const double lo = l.minValue, hi = l.maxValue;
+        if (p.label) {
+            const int first = std::max(0, static_cast<int>(std::floor(lo)));
+            const int last =
+                std::min(static_cast<int>(table.size()) - 1, static_cast<int>(std::ceil(hi)));
+            for (int v = first; v <= last; ++v)
+                if (table[static_cast<std::size_t>(v)].a > 0.0f) return true;
+            continue;
+        }
+        if (transferOf(p, tables[static_cast<std::size_t>(i)]).maxOpacity(lo - widen, hi + widen) >
+            0.0f)
+            return true;
+        for (int j = 0; j < p.style.isoCount; ++j)
+            if (p.style.iso[j].value >= lo && p.style.iso[j].value <= hi) return true;
+    }
+    return false;
+}
+
+bool LayerTextures::updateOccupancy(const RenderParams& params,
+                                    const std::vector<LayerTables>& tables, double widen) {
+    KDSWAP_CHECK_EQ(static_cast<int>(tables.size()), count());
+    const bool composite = params.layers[0].style.projection == Projection::Composite;
+    std::uint64_t key = hashBytes(&generation_, sizeof generation_);
+    key = hashBytes(&composite, sizeof composite, hashBytes(&widen, sizeof widen, key));
+    for (int i = 0; i < count() && composite; ++i) {
+        const VolumeLayer& p = params.layers[i];
+        const std::vector<glm::vec4>& table = *tables[static_cast<std::size_t>(i)].table;
+        key = hashBytes(table.data(), table.size() * sizeof(glm::vec4), key);
+        key = hashBytes(&p.tfRangeMin, 2 * sizeof(double), key);
+        const int isoCount = p.label ? 0 : p.style.isoCount;
+        key = hashBytes(&p.visible, sizeof p.visible, hashBytes(&isoCount, sizeof isoCount, key));
+        for (int j = 0; j < isoCount; ++j)
+            key = hashBytes(&p.style.iso[j].value, sizeof(float), key);
+    }
+    if (key == occupancyKey_ && !occupancy_.empty()) return false;
+    occupancyKey_ = key;
+    if (!composite) {
+        occupancy_ = layers_[0].cells.finiteCells();
+        return true;
+    }
+    occupancy_.assign(layers_[0].cells.cellCount(), 0);
+    for (int i = 0; i < count(); ++i) {
+        const VolumeLayer& p = params.layers[i];
+        const Layer& l = layers_[static_cast<std::size_t>(i)];
+        if (!p.visible) continue;
+        const std::vector<glm::vec4>& table = *tables[static_cast<std::size_t>(i)].table;
         if (p.label) {
             // Nearest sampling reads one of the texels a cell's range covers: a cell shows
             // something when a label in its range has opacity.
             const std::vector<glm::vec2>& ranges = l.cells.ranges();
             for (std::size_t c = 0; c < ranges.size(); ++c) {
-                if (any[c] || !(ranges[c].x <= ranges[c].y)) continue;
+                if (occupancy_[c] || !(ranges[c].x <= ranges[c].y)) continue;
                 const int lo = std::max(0, static_cast<int>(std::floor(ranges[c].x)));
                 const int hi = std::min(static_cast<int>(table.size()) - 1,
                                         static_cast<int>(std::ceil(ranges[c].y)));
-                for (int v = lo; v <= hi && !any[c]; ++v)
-                    any[c] = table[static_cast<std::size_t>(v)].a > 0.0f;
+                for (int v = lo; v <= hi && !occupancy_[c]; ++v)
+                    occupancy_[c] = table[static_cast<std::size_t>(v)].a > 0.0f;
             }
         } else {
             // Cells holding one of its isovalues are marched too.
-            const TransferFunction tf(p.tfRangeMin, p.tfRangeMax, table);
             float isoValues[kMaxIsosurfaces];
             for (int j = 0; j < p.style.isoCount; ++j) isoValues[j] = p.style.iso[j].value;
             const std::vector<std::uint8_t> mine =
-                l.cells.occupancy(tf, 0.0, isoValues, p.style.isoCount);
-            for (std::size_t c = 0; c < any.size(); ++c) any[c] |= mine[c];
+                l.cells.occupancy(transferOf(p, tables[static_cast<std::size_t>(i)]), widen,
+                                  isoValues, p.style.isoCount);
+            for (std::size_t c = 0; c < occupancy_.size(); ++c) occupancy_[c] |= mine[c];
         }
     }
-    return any;
+    return true;
 }
 
-void FusedLayers::update(const FrameMessage& m) {
-    KDSWAP_CHECK_EQ(m.params.volumeCount, count());
+void LayerTextures::update(const RenderParams& params, const std::vector<LayerTables>& tables) {
+    KDSWAP_CHECK_EQ(static_cast<int>(tables.size()), count());
     for (int i = 0; i < count(); ++i) {
         Layer& l = layers_[static_cast<std::size_t>(i)];
-        const VolumeLayer& p = m.params.layers[i];
+        const VolumeLayer& p = params.layers[i];
+        const LayerTables& t = tables[static_cast<std::size_t>(i)];
         KDSWAP_CHECK_EQ(p.label, l.label);
-        const auto& table = m.layerTables[static_cast<std::size_t>(i)];
+        KDSWAP_CHECK(t.table != nullptr && !t.table->empty());
+        const auto& table = *t.table;
         const std::uint64_t h = hashBytes(table.data(), table.size() * sizeof(glm::vec4));
         if (h != l.tableHash) {
             glActiveTexture(GL_TEXTURE0);
@@ -179,9 +243,11 @@ void FusedLayers::update(const FrameMessage& m) {
         }
         // (weight, temporal colour weight, temporal opacity): one table, each channel over
         // its own domain (the weighting volume's value, the rate).
-        const auto& weight = m.weightTables[static_cast<std::size_t>(i)];
-        const auto& temporal = m.temporalTables[static_cast<std::size_t>(i)];
-        const auto& gradient = m.gradientTables[static_cast<std::size_t>(i)];
+        const auto& weight = orEmpty(t.weight);
+        const auto& temporal = orEmpty(t.temporal);
+        const auto& gradient = orEmpty(t.gradient);
+        if (p.style.gradientOpacity && !p.label)
+            KDSWAP_CHECK_EQ(static_cast<int>(gradient.size()), GradientOpacity::kTableSize);
         static_assert(GradientOpacity::kTableSize == kWeightTableSize);
         std::vector<glm::vec4> aux(kWeightTableSize, glm::vec4(1.0f, 0.0f, 1.0f, 1.0f));
         for (std::size_t k = 0; k < aux.size(); ++k) {
@@ -199,17 +265,26 @@ void FusedLayers::update(const FrameMessage& m) {
         }
         if (p.temporal && !l.hasRate)
             throw Error(fmt("fused volume ", i, ": temporal enhancement without its rates"));
-        if (layerNeedsGradient(p) && !l.gradient) {
-            l.gradient = std::make_unique<GradientTexture>();
-            l.gradient->build(l.label ? l.mask : l.volume, l.layout.dims,
-                              gradientSteps(l.layout, spacing_));
-        }
+        if (layerNeedsGradient(p) && !l.gradient) buildGradient(l);
     }
     const GLenum error = glGetError();
     if (error != GL_NO_ERROR) throw Error(fmt("OSMesa: fused tables: GL error ", error));
 }
 
-void FusedLayers::bind(int firstUnit) const {
+void LayerTextures::buildGradient(Layer& l) {
+    l.gradient = std::make_unique<GradientTexture>();
+    l.gradient->build(l.label ? l.mask : l.volume, l.layout.dims,
+                      gradientSteps(l.layout, spacing_));
+}
+
+GradientTexture& LayerTextures::gradient(int i) {
+    KDSWAP_CHECK(i >= 0 && i < count());
+    Layer& l = layers_[static_cast<std::size_t>(i)];
+    if (!l.gradient) buildGradient(l);
+    return *l.gradient;
+}
+
+void LayerTextures::bind(int firstUnit) const {
     for (int i = 0; i < count(); ++i) {
         const Layer& l = layers_[static_cast<std::size_t>(i)];
         const int unit = firstUnit + kUnitsPerLayer * i;
@@ -227,7 +302,7 @@ void FusedLayers::bind(int firstUnit) const {
     glActiveTexture(GL_TEXTURE0);
 }
 
-int FusedLayers::features(int i, const VolumeLayer& p) const {
+int LayerTextures::features(int i, const VolumeLayer& p) const {
     const Layer& l = layers_[static_cast<std::size_t>(i)];
     const bool gradient = layerNeedsGradient(p) && l.gradient;
     return (p.visible ? 1 : 0) | (p.label ? 2 : 0) | (p.weightBy >= 0 ? 4 : 0) |
@@ -239,9 +314,9 @@ int FusedLayers::features(int i, const VolumeLayer& p) const {
            ((gradient ? p.style.isoCount : 0) << 10);
 }
 
-void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUnit) const {
+void LayerTextures::setUniforms(Program& prog, const RenderParams& params,
+                                const std::vector<LayerTables>& tables, int firstUnit) const {
     const GLuint id = prog.id();
-    const RenderParams& params = m.params;
     constexpr int wn0 = kWeightTableSize;
     for (int i = 0; i < count(); ++i) {
         const Layer& l = layers_[static_cast<std::size_t>(i)];
@@ -268,7 +343,7 @@ void FusedLayers::setUniforms(Program& prog, const FrameMessage& m, int firstUni
         glProgramUniform2f(id, loc("layerMap"), static_cast<float>(scale),
                            static_cast<float>(0.5 / n - p.tfRangeMin * scale));
         glProgramUniform1i(id, loc("layerTableSize"),
-                           static_cast<int>(m.layerTables[static_cast<std::size_t>(i)].size()));
+                           static_cast<int>(tables[static_cast<std::size_t>(i)].table->size()));
         const bool gradient = layerNeedsGradient(p) && l.gradient;
         glProgramUniform1i(id, loc("layerWeightBy"), p.weightBy);
         constexpr int wn = kWeightTableSize;
