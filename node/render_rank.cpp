@@ -310,7 +310,7 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
     std::vector<float> front;
     const TileGrid grid = tileGrid(params.width, params.height, kOcclusionTile);
     if (params.occlusionPass && comm_.size() > 1 && params.method == RenderMethod::Raycast &&
-        params.layers[0].style.projection == Projection::Composite) {
+        params.layers[0].style.projection == Projection::Composite && !params.fused) {
         std::vector<std::uint8_t> mine(static_cast<std::size_t>(grid.tilesX) * grid.tilesY, 0);
         try {
             mine =
