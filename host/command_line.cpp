@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "host/scene_file.h"
-#include "host/style_options.h"
+#include "host/scene_parameters.h"
 #include "host/volume_flags.h"
 #include "src/log.h"
 #include "src/memory_limit.h"
@@ -28,24 +28,23 @@ class RenderFlags {
                const std::vector<std::vector<std::string>>& segments, RenderOptions& o) const;
 
   private:
-    // The camera, the sampling, the image and the animation.
-    void applyView(const CLI::App* render, RenderOptions& o) const;
-    // Where the frames go.
+    // The scene-wide parameters' flags (host/scene_parameters.h), over what the scene said.
+    void applyScene(const CLI::App* render, RenderOptions& o) const;
+    // The output flags that are no scene's.
     void applyOutput(const CLI::App* render, RenderOptions& o) const;
     // How the ranks composite and what drives the session (serve, --control, --window).
     void applySession(const CLI::App* render, bool serve, RenderOptions& o) const;
 
-    std::string volume, fusion, scene, size, position, focal, up, brickRes, background, out;
-    std::string stats, maxMemory, exrPixel, dumpImages, bind, control;
-    double parallelScale = 0, viewAngle = 0, sampleDistance = 0, unitDistance = 0, orbit = 0;
+    std::string volume, scene, maxMemory, dumpImages, bind, control;
     double frameTimeout = 600.0;
-    int frames = 1, timePerFrame = 0, port = 8080;
-    bool depth = false, quiet = false, sharedFrames = true, halfMessages = false;
+    int port = 8080;
+    bool quiet = false, sharedFrames = true, halfMessages = false;
     bool exitWhenIdle = false, previewBricks = true, window = false;
-    // The flags of the first volume (those of later ones: applyLaterVolumes) and of the method.
+    // Each scene parameter's texts, a row each (a switch's stay empty).
+    std::vector<std::vector<std::string>> sceneTexts;
+    // The flags of the first volume (those of later ones: applyLaterVolumes).
     std::optional<RawFlags> rawFlags;
     std::optional<VolumeFlags> volumeFlags;
-    std::optional<StyleFlags> styleFlags;
 };
 
 // The volumes after the first: each its own flags over what the scene said of it.
@@ -79,36 +78,28 @@ RenderFlags::RenderFlags(CLI::App* render) {
                        "volumes, each followed by its own flags (docs/fusion.md)");
     rawFlags.emplace(render);
     volumeFlags.emplace(render);
-    render->add_option("--fusion", fusion,
-                       "How several volumes combine: alternate, intermix (default), weight, "
-                       "channels or priority");
     render->add_option("--scene", scene, "Scene JSON file (flags override it)");
     render->add_option("--max-memory", maxMemory,
                        "Memory a render rank may use for its brick, e.g. 4G (default: 3/4 of "
                        "physical memory shared by the node's ranks)");
-    render->add_option("--size", size, "Image size WxH (default 512x512)");
-    render->add_option("--camera-position", position, "Camera position x,y,z");
-    render->add_option("--camera-focal-point", focal, "Camera focal point x,y,z");
-    render->add_option("--camera-view-up", up, "Camera view up x,y,z");
-    auto* scaleOpt = render->add_option("--parallel-scale", parallelScale,
-                                        "Orthographic half-height (selects parallel projection)");
-    auto* angleOpt = render->add_option("--view-angle", viewAngle,
-                                        "Perspective vertical view angle, degrees (default 30)");
-    scaleOpt->excludes(angleOpt);
-    render->add_option("--sample-distance", sampleDistance,
-                       "World distance between slices (default: smallest spacing)");
-    render->add_option("--opacity-unit-distance", unitDistance,
-                       "Scalar opacity unit distance (default: mean spacing)");
-    render->add_option("--brick-res", brickRes, "Samples per brick axis, or native (default 256)");
-    render->add_option("--background", background, "Background r,g,b in [0,1] (PNG)");
-    render->add_option("--frames", frames, "Frames to render (default 1)");
-    render->add_option("--orbit", orbit, "Total azimuth in degrees over the frames");
-    render->add_option("--time-per-frame", timePerFrame,
-                       "Time steps each frame advances every series (default 0)");
-    render->add_option("--out", out, "Output .png or .exr (frames get _NNNN)");
-    render->add_option("--stats", stats, "Write per-phase timings as JSON");
-    render->add_option("--exr-pixel", exrPixel, "EXR pixel type: half or float (default float)");
-    render->add_flag("--depth", depth, "EXR: add the depth of the first opaque sample (Z)");
+    const std::vector<SceneParameter>& rows = sceneParameters();
+    sceneTexts.resize(rows.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const SceneParameter& p = rows[i];
+        if (!p.flag) continue;
+        if (p.isSwitch) {
+            render->add_flag(p.flag)->description(p.help);
+            if (p.offFlag) render->add_flag(p.offFlag)->description(fmt("Off: ", p.flag));
+        } else if (p.repeatable) {
+            render->add_option(p.flag, sceneTexts[i], p.help);
+        } else {
+            render->add_option(p.flag, sceneTexts[i], p.help)
+                ->expected(1)
+                ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+        }
+    }
+    // One projection: a parallel scale or a view angle.
+    render->get_option("--parallel-scale")->excludes(render->get_option("--view-angle"));
     render->add_flag("--quiet", quiet, "No per-frame timing lines");
     render->add_flag("--shared,!--no-shared", sharedFrames,
                      "Ranks on one node composite in a shared window (default on; off: by "
@@ -136,7 +127,6 @@ RenderFlags::RenderFlags(CLI::App* render) {
     render->add_flag("--window", window,
                      "Open a window on the host's display (DISPLAY) and take the mouse and keys "
                      "instead of rendering --frames (docs/viewer.md)");
-    styleFlags.emplace(render);
 }
 
 void RenderFlags::apply(const CLI::App* render, bool serve,
@@ -151,58 +141,27 @@ void RenderFlags::apply(const CLI::App* render, bool serve,
     RawLayout layout;
     if (rawFlags->apply(render, layout)) o.first().raw = layout;
     volumeFlags->apply(render, o.first(), "");
-    if (render->count("--fusion")) o.fusion = parseFusion(fusion, "--fusion");
     applyLaterVolumes(segments, o);
-    applyView(render, o);
+    applyScene(render, o);
     applyOutput(render, o);
     applySession(render, serve, o);
-    styleFlags->apply(render, o);
 }
 
-void RenderFlags::applyView(const CLI::App* render, RenderOptions& o) const {
-    if (render->count("--size")) parseSize(size, "--size", o);
-    if (render->count("--camera-position")) {
-        o.camera.position = parseVec3(position, "--camera-position");
-        o.cameraGiven.position = true;
+void RenderFlags::applyScene(const CLI::App* render, RenderOptions& o) const {
+    const std::vector<SceneParameter>& rows = sceneParameters();
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const SceneParameter& p = rows[i];
+        if (!p.flag) continue;
+        if (p.isSwitch) {
+            if (render->count(p.flag)) p.fromText({"on"}, p.flag, o);
+            if (p.offFlag && render->count(p.offFlag)) p.fromText({"off"}, p.offFlag, o);
+        } else if (render->count(p.flag)) {
+            p.fromText(sceneTexts[i], p.flag, o);
+        }
     }
-    if (render->count("--camera-focal-point")) {
-        o.camera.focalPoint = parseVec3(focal, "--camera-focal-point");
-        o.cameraGiven.focalPoint = true;
-    }
-    if (render->count("--camera-view-up")) {
-        o.camera.viewUp = parseVec3(up, "--camera-view-up");
-        o.cameraGiven.viewUp = true;
-    }
-    if (render->count("--parallel-scale")) {
-        o.camera.parallelProjection = true;
-        o.camera.parallelScale = parallelScale;
-        o.cameraGiven.parallelScale = true;
-    }
-    if (render->count("--view-angle")) {
-        o.camera.parallelProjection = false;
-        o.camera.viewAngle = viewAngle;
-    }
-    if (render->count("--sample-distance")) o.sampleDistance = sampleDistance;
-    if (render->count("--opacity-unit-distance")) o.opacityUnitDistance = unitDistance;
-    if (render->count("--brick-res")) o.brickRes = parseBrickRes(brickRes, "--brick-res");
-    if (render->count("--background")) {
-        const auto b = parseNumbers(background, "--background", 3, "three numbers r,g,b in [0,1]");
-        o.background = glm::vec3(b[0], b[1], b[2]);
-    }
-    if (render->count("--frames")) o.frames = frames;
-    if (render->count("--orbit")) o.orbitDegrees = orbit;
-    if (render->count("--time-per-frame")) o.timePerFrame = timePerFrame;
 }
 
 void RenderFlags::applyOutput(const CLI::App* render, RenderOptions& o) const {
-    if (render->count("--out")) o.out = out;
-    if (render->count("--stats")) o.stats = stats;
-    if (render->count("--exr-pixel")) {
-        if (exrPixel != "half" && exrPixel != "float")
-            throw Error(fmt("--exr-pixel '", exrPixel, "': expected 'half' or 'float'"));
-        o.exrPixel = exrPixel == "half" ? ExrPixel::Half : ExrPixel::Float;
-    }
-    if (depth) o.depth = true;
     o.quiet = quiet;
     if (render->count("--dump-images")) o.dumpImages = dumpImages;
 }

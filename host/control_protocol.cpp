@@ -1,14 +1,17 @@
 // Parsing and checking control messages (see control_protocol.h).
 #include "host/control_protocol.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 
+#include "host/scene_parameters.h"
 #include "src/json_document.h"
 #include "src/json_fields.h"
 #include "src/log.h"
 #include "src/parse.h"
 #include "src/render_style.h"
+#include "src/volume_parameters.h"
 
 namespace kdswap::host {
 namespace {
@@ -23,14 +26,26 @@ double bounded(const Json& j, const std::string& what, double lo, double hi) {
 
 // Keys a message's object may hold; those a running session cannot change get their reason.
 void checkSessionKeys(const Json& object, const std::string& what,
-                      std::initializer_list<const char*> allowed,
-                      std::initializer_list<const char*> fixed) {
-    for (const char* key : fixed)
+                      const std::vector<std::string>& allowed,
+                      const std::vector<std::string>& fixed) {
+    for (const std::string& key : fixed)
         if (object.contains(key))
             throw Error(fmt(what, ".", key,
                             ": fixed when the session starts (the render ranks hold ",
                             "the data); start a new session to change it"));
     checkKeys(object, what, allowed);
+}
+
+// The first part of a dotted key: "style" of "style.gooch.alpha".
+std::string head(const char* key) {
+    const std::string k = key;
+    return k.substr(0, k.find('.'));
+}
+
+void addOnce(std::vector<std::string>& list, const std::string& key) {
+    for (const std::string& k : list)
+        if (k == key) return;
+    list.push_back(key);
 }
 
 // save, save_scene, load_scene with a file: a plain name in the output folder.
@@ -73,13 +88,24 @@ void parseSet(const Json& m, const std::string& /*cmd*/, const std::string& what
         throw Error(fmt(what, ": expected \"scene\": {…} with the scene fields to change"));
     c.kind = ControlKind::Set;
     c.body = m["scene"];
-    checkSessionKeys(c.body, what + ".scene",
-                     {"fusion", "transfer_function", "camera", "render", "clip", "image"},
-                     {"volume", "volumes", "animation", "output"});
-    if (c.body.contains("render") && c.body["render"].is_object() &&
-        c.body["render"].contains("brick_res"))
-        throw Error(fmt(what, ".scene.render.brick_res: fixed when the session starts (the ",
+    // The scene-wide table's sections a session may change (host/scene_parameters.h), and the
+    // transfer function; what the volumes are is fixed, as are the sections of fixed rows.
+    std::vector<std::string> allowed = {"transfer_function"}, fixed = {"volume", "volumes"};
+    for (const SceneParameter& p : sceneParameters())
+        if (p.live) addOnce(allowed, head(p.key));
+    for (const SceneParameter& p : sceneParameters())
+        if (!p.live && std::find(allowed.begin(), allowed.end(), head(p.key)) == allowed.end())
+            addOnce(fixed, head(p.key));
+    checkSessionKeys(c.body, what + ".scene", allowed, fixed);
+    // A fixed row in a section a session may change.
+    for (const SceneParameter& p : sceneParameters()) {
+        const std::string section = sceneSection(p);
+        if (p.live || section.empty() || !c.body.contains(section) ||
+            !c.body[section].is_object() || !c.body[section].contains(sceneField(p)))
+            continue;
+        throw Error(fmt(what, ".scene.", p.key, ": fixed when the session starts (the ",
                         "render ranks hold the data); start a new session to change it"));
+    }
 }
 
 // volume: one volume's fields to change.
@@ -93,9 +119,13 @@ void parseVolume(const Json& m, const std::string& /*cmd*/, const std::string& w
     if (!m["volume"].is_number_integer())
         throw Error(fmt(what, ".volume: expected an integer from 1"));
     c.body = m["set"];
-    checkSessionKeys(c.body, what + ".set",
-                     {"style", "transfer_function", "visible", "time", "label", "weight_by"},
-                     {"path", "raw", "transform", "series", "temporal", "brick_res"});
+    // The per-volume table's fields (src/volume_parameters.h) and the transfer function; what
+    // the volume is, and the rows fixed when the session starts, are not.
+    std::vector<std::string> allowed = {"transfer_function"};
+    std::vector<std::string> fixed = {"path", "raw", "transform", "series", "brick_res"};
+    for (const VolumeParameter& p : volumeParameters())
+        if (p.key) addOnce(p.live ? allowed : fixed, head(p.key));
+    checkSessionKeys(c.body, what + ".set", allowed, fixed);
 }
 
 // camera: orbit, zoom, pan, or camera fields.

@@ -3,8 +3,8 @@
 
 #include "host/batch_source.h"
 #include "host/scene_file.h"
+#include "host/scene_parameters.h"
 #include "host/scene_writer.h"
-#include "host/style_options.h"
 #include "src/json_fields.h"
 #include "src/log.h"
 #include "src/parse.h"
@@ -67,14 +67,11 @@ Json sessionState(const Session& session) {
     }
     const RenderParams p = frameParams(session.host, session.scene, 0);
     const Box3d box = session.host.volume.worldBox();
-    return {{"camera", cameraJson(session.scene.baseCamera)},
-            {"volumes", list},
-            {"fusion", fusionName(o.fusion)},
-            {"size", Json::array({o.width, o.height})},
-            {"method", methodName(o.method)},
-            {"classification", classificationName(p.classification)},
-            {"sample_distance", p.sampleDistance},
-            {"box", {{"lo", vec(box.lo)}, {"hi", vec(box.hi)}}}};
+    Json state = viewerSceneState(o, p);
+    state["camera"] = cameraJson(session.scene.baseCamera);
+    state["volumes"] = list;
+    state["box"] = {{"lo", vec(box.lo)}, {"hi", vec(box.hi)}};
+    return state;
 }
 
 Json applyControl(Session& session, const ControlCommand& c) {

@@ -74,7 +74,7 @@ std::string framePath(const std::string& out, int frame, int frames) {
 }
 
 std::string resolvePreset(const std::string& name) {
-    if (name.find('/') != std::string::npos || name.find('.') != std::string::npos) return name;
+    if (!isPresetName(name)) return name;
     const char* dir = std::getenv("KDSWAP_PRESETS");
     return std::string(dir ? dir : KDSWAP_PRESET_DIR) + "/" + name + ".json";
 }

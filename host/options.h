@@ -66,7 +66,7 @@ struct RenderOptions {
     // before the host names it and ends every rank (0: wait however long it takes).
     double frameTimeout = 600.0;
 
-    // How the volumes are drawn (host/style_options.h).
+    // How the volumes are drawn (host/scene_parameters.h).
     RenderMethod method = RenderMethod::Raycast;
     Classification classification = Classification::Pre;
     bool classificationGiven = false;  // several volumes default to post

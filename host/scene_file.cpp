@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-#include "host/style_options.h"
+#include "host/scene_parameters.h"
 #include "src/json_document.h"
 #include "src/json_fields.h"
 #include "src/log.h"
@@ -93,98 +93,6 @@ void applySceneVolume(const Json& v, const std::string& what, const std::string&
         applySceneTransferFunction(v["transfer_function"], what + ".transfer_function", folder, o);
 }
 
-// Scene "camera": position, focal point, view up, projection.
-void applySceneCamera(const Json& c, const std::string& what, const std::string& /*folder*/,
-                      RenderOptions& o) {
-    checkKeys(c, what,
-              {"position", "focal_point", "view_up", "parallel_projection", "parallel_scale",
-               "view_angle"});
-    if (c.contains("position")) {
-        o.camera.position = vec3(c["position"], what + ".position");
-        o.cameraGiven.position = true;
-    }
-    if (c.contains("focal_point")) {
-        o.camera.focalPoint = vec3(c["focal_point"], what + ".focal_point");
-        o.cameraGiven.focalPoint = true;
-    }
-    if (c.contains("view_up")) {
-        o.camera.viewUp = vec3(c["view_up"], what + ".view_up");
-        o.cameraGiven.viewUp = true;
-    }
-    if (c.contains("parallel_projection"))
-        o.camera.parallelProjection =
-            boolean(c["parallel_projection"], what + ".parallel_projection");
-    if (c.contains("parallel_scale")) {
-        o.camera.parallelScale = number(c["parallel_scale"], what + ".parallel_scale");
-        o.cameraGiven.parallelScale = true;
-    }
-    if (c.contains("view_angle"))
-        o.camera.viewAngle = number(c["view_angle"], what + ".view_angle");
-}
-
-// Scene "render": the sampling, the method and the brick resolution.
-void applySceneRender(const Json& r, const std::string& what, const std::string& /*folder*/,
-                      RenderOptions& o) {
-    checkKeys(
-        r, what,
-        {"sample_distance", "opacity_unit_distance", "depth_threshold", "method", "classification",
-         "early_termination", "empty_space_skipping", "occlusion_pass", "brick_res"});
-    if (r.contains("brick_res")) {
-        const Json& b = r["brick_res"];
-        o.brickRes =
-            parseBrickRes(b.is_string() ? b.get<std::string>() : b.dump(), what + ".brick_res");
-    }
-    applySceneMethod(r, what, o);
-    if (r.contains("sample_distance"))
-        o.sampleDistance = number(r["sample_distance"], what + ".sample_distance");
-    if (r.contains("opacity_unit_distance"))
-        o.opacityUnitDistance = number(r["opacity_unit_distance"], what + ".opacity_unit_distance");
-    if (r.contains("depth_threshold"))
-        o.depthThreshold =
-            static_cast<float>(number(r["depth_threshold"], what + ".depth_threshold"));
-}
-
-// Scene "image": size and background.
-void applySceneImage(const Json& im, const std::string& what, const std::string& /*folder*/,
-                     RenderOptions& o) {
-    checkKeys(im, what, {"size", "background"});
-    if (im.contains("size")) {
-        const Json& s = im["size"];
-        if (!s.is_array() || s.size() != 2)
-            throw Error(fmt(what, ".size: expected [width, height]"));
-        o.width = integer(s[0], what + ".size");
-        o.height = integer(s[1], what + ".size");
-    }
-    if (im.contains("background"))
-        o.background = glm::vec3(vec3(im["background"], what + ".background"));
-}
-
-// Scene "animation": frames, orbit, time steps a frame.
-void applySceneAnimation(const Json& a, const std::string& what, const std::string& /*folder*/,
-                         RenderOptions& o) {
-    checkKeys(a, what, {"frames", "orbit", "time_per_frame"});
-    if (a.contains("frames")) o.frames = integer(a["frames"], what + ".frames");
-    if (a.contains("time_per_frame"))
-        o.timePerFrame = integer(a["time_per_frame"], what + ".time_per_frame");
-    if (a.contains("orbit")) o.orbitDegrees = number(a["orbit"], what + ".orbit");
-}
-
-// Scene "output": the image's path and pixel type, statistics, depth.
-void applySceneOutput(const Json& out, const std::string& what, const std::string& folder,
-                      RenderOptions& o) {
-    checkKeys(out, what, {"path", "stats", "exr_pixel", "depth"});
-    if (out.contains("path")) o.out = sceneRelative(folder, string(out["path"], what + ".path"));
-    if (out.contains("stats"))
-        o.stats = sceneRelative(folder, string(out["stats"], what + ".stats"));
-    if (out.contains("exr_pixel")) {
-        const std::string p = string(out["exr_pixel"], what + ".exr_pixel");
-        if (p != "half" && p != "float")
-            throw Error(fmt(what, ".exr_pixel '", p, "': expected 'half' or 'float'"));
-        o.exrPixel = p == "half" ? ExrPixel::Half : ExrPixel::Float;
-    }
-    if (out.contains("depth")) o.depth = boolean(out["depth"], what + ".depth");
-}
-
 // Scene "volume" (one volume) or "volumes" (a list).
 void applySceneVolumes(const Json& scene, const std::string& path, const std::string& folder,
                        RenderOptions& o) {
@@ -244,28 +152,20 @@ void applySceneVolumeJson(const Json& v, const std::string& what, const std::str
 
 void applySceneJson(const Json& scene, const std::string& path, const std::string& folder,
                     RenderOptions& o) {
-    checkKeys(scene, path,
-              {"volume", "volumes", "fusion", "transfer_function", "camera", "render", "image",
-               "animation", "output", "clip"});
+    // What the volumes are, read here; every scene-wide field is a row of the table.
+    std::vector<std::string> keys = {"volume", "volumes", "transfer_function"};
+    for (const std::string& section : sceneSections()) keys.push_back(section);
+    for (const SceneParameter& p : sceneParameters())
+        if (sceneSection(p).empty()) keys.push_back(p.key);
+    checkKeys(scene, path, keys);
     if (scene.contains("volume") && scene.contains("volumes"))
         throw Error(fmt(path, ": both 'volume' and 'volumes' given: expected one"));
     applySceneVolumes(scene, path, folder, o);
-    if (scene.contains("fusion"))
-        o.fusion = parseFusion(string(scene["fusion"], path + ": fusion"), path + ": fusion");
     if (scene.contains("transfer_function")) {
         const Json& t = scene["transfer_function"];
         applySceneTransferFunction(t, path + ": transfer_function", folder, o.first());
     }
-    const std::pair<const char*,
-                    void (*)(const Json&, const std::string&, const std::string&, RenderOptions&)>
-        parts[] = {{"camera", applySceneCamera},
-                   {"render", applySceneRender},
-                   {"image", applySceneImage},
-                   {"animation", applySceneAnimation},
-                   {"output", applySceneOutput}};
-    for (const auto& [key, apply] : parts)
-        if (scene.contains(key)) apply(scene[key], fmt(path, ": ", key), folder, o);
-    if (scene.contains("clip")) applySceneClip(scene["clip"], path + ": clip", o);
+    applySceneParametersJson(scene, path, folder, o);
 }
 
 }  // namespace kdswap::host

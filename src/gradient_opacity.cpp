@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "src/log.h"
+#include "src/parse.h"
 
 namespace kdswap {
 
@@ -46,7 +47,7 @@ GradientOpacity readGradientOpacity(const std::string& spec, double scale,
                                     {0.25 * scale, 0.0, 0.5, 0.0},
                                     {0.25 * scale, 1.0, 0.5, 0.0},
                                     {scale, 1.0, 0.5, 0.0}});
-    if (spec.find('/') == std::string::npos && spec.find('.') == std::string::npos)
+    if (isPresetName(spec))
         throw Error(
             fmt(what, " '", spec, "': unknown preset; expected 'ramp', 'step' or a JSON file"));
     const std::vector<OpacityPoint> points = readOpacityPoints(spec);

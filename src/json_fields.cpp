@@ -68,4 +68,7 @@ std::vector<double> numbers(const Json& j, const std::string& what, std::size_t 
     return out;
 }
 
+Json vec3Json(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
+Json vec3Json(const glm::vec3& v) { return Json::array({v.x, v.y, v.z}); }
+
 }  // namespace kdswap

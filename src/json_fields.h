@@ -23,6 +23,9 @@ int integer(const Json& j, const std::string& what);
 std::string string(const Json& j, const std::string& what);
 bool boolean(const Json& j, const std::string& what);
 glm::dvec3 vec3(const Json& j, const std::string& what);
+// The inverse, as the scene writers write a vector: [x, y, z].
+Json vec3Json(const glm::dvec3& v);
+Json vec3Json(const glm::vec3& v);
 // An array of `count` numbers.
 std::vector<double> numbers(const Json& j, const std::string& what, std::size_t count,
                             const char* shape);

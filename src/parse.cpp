@@ -58,4 +58,8 @@ int parseInt(const std::string& text, const std::string& what, const char* expec
     return static_cast<int>(v);
 }
 
+bool isPresetName(const std::string& spec) {
+    return spec.find('/') == std::string::npos && spec.find('.') == std::string::npos;
+}
+
 }  // namespace kdswap

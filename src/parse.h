@@ -20,4 +20,7 @@ glm::dvec3 parseVec3(const std::string& text, const std::string& what);
 double parseNumber(const std::string& text, const std::string& what, const char* expected);
 int parseInt(const std::string& text, const std::string& what, const char* expected);
 
+// Whether a spec names a shipped preset ("mri", "ramp") rather than a file: no '/' and no '.'.
+bool isPresetName(const std::string& spec);
+
 }  // namespace kdswap

@@ -18,8 +18,6 @@ constexpr Range kUnitOpen{0.0, 1.0, false, true, "a number in (0, 1]"};
 constexpr Range kUnit{0.0, 1.0, true, true, "a number in [0, 1]"};
 constexpr Range kGradient{0.0, kInf, true, false, "a |gradient| ≥ 0 (0: the default)"};
 
-Json json3(const glm::vec3& v) { return Json::array({v.x, v.y, v.z}); }
-
 // The rows' factories: a value of the style, checked by its kind.
 VolumeParameter real(const char* flag, const char* key, const char* help,
                      float& (*field)(VolumeStyle&), Range range, const char* uniform) {
@@ -60,6 +58,12 @@ VolumeParameter custom(const char* flag, const char* key, const char* help, From
     return p;
 }
 
+// A row fixed when a session starts (control `volume` refuses it): the render ranks derive
+// data from it.
+VolumeParameter fixedInSession(VolumeParameter p) {
+    p.live = false;
+    return p;
+}
 VolumeParameter flagOnly(VolumeParameter p) {
     p.takesValue = false;
     return p;
@@ -196,7 +200,7 @@ void lightOfJson(const Json& light, const std::string& w, const std::string&, Vo
 }
 Json lightJson(const VolumeOptions& o) {
     const Lighting& l = o.style.lighting;
-    return l.headlight ? Json("headlight") : json3(l.direction);
+    return l.headlight ? Json("headlight") : vec3Json(l.direction);
 }
 
 void gradientOpacityOfText(const std::vector<std::string>& t, const std::string& what,
@@ -214,8 +218,7 @@ void gradientOpacityOfJson(const Json& g, const std::string& w, const std::strin
         o.gradientOpacityJson.clear();
     } else if (g.is_string()) {
         const std::string spec = g.get<std::string>();
-        const bool preset =
-            spec.find('/') == std::string::npos && spec.find('.') == std::string::npos;
+        const bool preset = isPresetName(spec);
         o.gradientOpacity = preset || spec[0] == '/' ? spec : folder + "/" + spec;
         o.gradientOpacityJson.clear();
         o.gradientOpacityWhat = w;
@@ -234,8 +237,7 @@ Json gradientOpacityJson(const VolumeOptions& o) {
     if (!o.style.gradientOpacity) return nullptr;
     if (!o.gradientOpacity.empty()) {
         const std::string& f = o.gradientOpacity;
-        const bool preset = f.find('/') == std::string::npos && f.find('.') == std::string::npos;
-        return preset ? f : absolutePath(f);
+        return isPresetName(f) ? f : absolutePath(f);
     }
     return Json::parse(o.gradientOpacityJson);
 }
@@ -351,20 +353,13 @@ void temporalOfText(const std::vector<std::string>&, const std::string&, VolumeO
 }
 void temporalColourOfText(const std::vector<std::string>& t, const std::string& what,
                           VolumeOptions& o) {
-    const auto c = parseNumbers(t.back(), what, 3, "three numbers r,g,b in [0,1]");
-    for (int k = 0; k < 3; ++k)
-        if (!(c[k] >= 0 && c[k] <= 1))
-            throw Error(fmt(what, " '", t.back(), "': expected three numbers r,g,b in [0,1]"));
-    o.temporalColour = glm::vec3(c[0], c[1], c[2]);
+    o.temporalColour = colourOfText(t.back(), what);
 }
 void temporalColourOfJson(const Json& j, const std::string& w, const std::string&,
                           VolumeOptions& o) {
-    const auto c = numbers(j, w, 3, "[r, g, b] in [0, 1]");
-    for (int k = 0; k < 3; ++k)
-        if (!(c[k] >= 0 && c[k] <= 1)) throw Error(fmt(w, ": expected [r, g, b] in [0, 1]"));
-    o.temporalColour = glm::vec3(c[0], c[1], c[2]);
+    o.temporalColour = colourOfJson(j, w);
 }
-Json temporalColourJson(const VolumeOptions& o) { return json3(o.temporalColour); }
+Json temporalColourJson(const VolumeOptions& o) { return vec3Json(o.temporalColour); }
 void temporalBandOfText(const std::vector<std::string>& t, const std::string& what,
                         VolumeOptions& o) {
     const auto b = parseNumbers(t.back(), what, 2, "lo,hi");
@@ -536,19 +531,22 @@ std::vector<VolumeParameter> volumeRows() {
         flagOnly(custom("--temporal", nullptr,
                         "Temporal enhancement: colour (and opacity) by the rate of change |df/dt|",
                         temporalOfText, nullptr, nullptr)),
-        custom("--temporal-color", "temporal.color",
-               "Colour of fast change, r,g,b (default 1,0.15,0.1)", temporalColourOfText,
-               temporalColourOfJson, temporalColourJson),
-        custom("--temporal-band", "temporal.band",
-               "Keep only rates in lo,hi (data units per step): slow features, or a rate",
-               temporalBandOfText, temporalBandOfJson, temporalBandJson),
-        custom("--temporal-opacity", "temporal.opacity",
-               "Opacity factor over the rate: {\"Points\": [rate, factor, mid, sharp, ...]}",
-               temporalOpacityOfText, temporalOpacityOfJson, temporalOpacityJson),
-        custom("--temporal-rate-max", "temporal.rate_max",
-               "Rate at which the colour is fully the temporal colour (default: a quarter of the "
-               "data range)",
-               rateMaxOfText, rateMaxOfJson, rateMaxJson),
+        fixedInSession(custom("--temporal-color", "temporal.color",
+                              "Colour of fast change, r,g,b (default 1,0.15,0.1)",
+                              temporalColourOfText, temporalColourOfJson, temporalColourJson)),
+        fixedInSession(
+            custom("--temporal-band", "temporal.band",
+                   "Keep only rates in lo,hi (data units per step): slow features, or a rate",
+                   temporalBandOfText, temporalBandOfJson, temporalBandJson)),
+        fixedInSession(
+            custom("--temporal-opacity", "temporal.opacity",
+                   "Opacity factor over the rate: {\"Points\": [rate, factor, mid, sharp, ...]}",
+                   temporalOpacityOfText, temporalOpacityOfJson, temporalOpacityJson)),
+        fixedInSession(custom(
+            "--temporal-rate-max", "temporal.rate_max",
+            "Rate at which the colour is fully the temporal colour (default: a quarter of the "
+            "data range)",
+            rateMaxOfText, rateMaxOfJson, rateMaxJson)),
     };
 }
 

@@ -25,22 +25,6 @@ float checkedReal(double v, const Range& r, const std::string& what) {
     return static_cast<float>(v);
 }
 
-glm::vec3 colourOfText(const std::string& text, const std::string& what) {
-    const auto v = parseNumbers(text, what, 3, "three numbers r,g,b in [0,1]");
-    for (double c : v)
-        if (c < 0.0 || c > 1.0) throw Error(fmt(what, " '", text, "': expected r,g,b in [0,1]"));
-    return {v[0], v[1], v[2]};
-}
-
-glm::vec3 colourOfJson(const Json& j, const std::string& what) {
-    const auto v = numbers(j, what, 3, "[r, g, b] in [0,1]");
-    for (double c : v)
-        if (c < 0.0 || c > 1.0) throw Error(fmt(what, ": expected [r, g, b] in [0,1]"));
-    return {v[0], v[1], v[2]};
-}
-
-Json json3(const glm::vec3& v) { return Json::array({v.x, v.y, v.z}); }
-
 // The objects of the volume object that hold rows. A toggle is given as true/false or as the
 // object: silhouettes and depth cueing hold their switch as "enabled" (an object without it is
 // on); a label map and temporal enhancement are on when given as an object, off as false, and
@@ -158,7 +142,7 @@ Json rowJson(const VolumeParameter& p, const VolumeOptions& v) {
         case ParameterKind::Real:
             return p.real(st);
         case ParameterKind::Colour:
-            return json3(p.colour(st));
+            return vec3Json(p.colour(st));
         case ParameterKind::Switch:
             return p.on(st);
         case ParameterKind::Custom:
@@ -168,6 +152,20 @@ Json rowJson(const VolumeParameter& p, const VolumeOptions& v) {
 }
 
 }  // namespace
+
+glm::vec3 colourOfText(const std::string& text, const std::string& what) {
+    const auto v = parseNumbers(text, what, 3, "three numbers r,g,b in [0,1]");
+    for (double c : v)
+        if (c < 0.0 || c > 1.0) throw Error(fmt(what, " '", text, "': expected r,g,b in [0,1]"));
+    return {v[0], v[1], v[2]};
+}
+
+glm::vec3 colourOfJson(const Json& j, const std::string& what) {
+    const auto v = numbers(j, what, 3, "[r, g, b] in [0,1]");
+    for (double c : v)
+        if (c < 0.0 || c > 1.0) throw Error(fmt(what, ": expected [r, g, b] in [0,1]"));
+    return {v[0], v[1], v[2]};
+}
 
 const VolumeParameter* volumeParameterOfFlag(const std::string& word) {
     const std::string name = word.substr(0, word.find('='));

@@ -53,7 +53,9 @@ struct VolumeParameter {
     // Its key in the viewer's style state (the control protocol's `state`); nullptr: not shown.
     const char* viewer = nullptr;
     bool repeatable = false;  // the flag may be given several times (--iso)
-    bool takesValue = true;   // false for a flag that is a switch (Switch, --label)
+    // A running session may change it (control `volume`); false: fixed when the session starts.
+    bool live = true;
+    bool takesValue = true;  // false for a flag that is a switch (Switch, --label)
     // Custom: the value from the flag's texts (one each time it is given), from the scene's JSON
     // (`folder` resolves relative paths), and as the scene's JSON (null: not written).
     void (*fromText)(const std::vector<std::string>& texts, const std::string& what,
@@ -85,6 +87,11 @@ void applyVolumeParametersJson(const Json& volume, const std::string& what,
 Json volumeParametersJson(const VolumeOptions& v);
 // The viewer's style state of `v`: the rows it shows, by their viewer keys.
 Json viewerStyleState(const VolumeOptions& v);
+
+// A colour r,g,b in [0, 1] from a flag's text or the scene's JSON. Throws kdswap::Error naming
+// the flag or field.
+glm::vec3 colourOfText(const std::string& text, const std::string& what);
+glm::vec3 colourOfJson(const Json& j, const std::string& what);
 
 // A path given in a scene file, relative to the scene's folder; generator specs, absolute paths
 // and an HDF5 name's dataset part stay as they are.

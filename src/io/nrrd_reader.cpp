@@ -64,10 +64,7 @@ bool nrrdType(const std::string& name, ScalarType* type) {
                                                             {"uint32_t", ScalarType::U32},
                                                             {"float", ScalarType::F32},
                                                             {"double", ScalarType::F64}};
-    const auto it = names.find(name);
-    if (it == names.end()) return false;
-    *type = it->second;
-    return true;
+    return typeOfName(names, name, type);
 }
 
 const char* canonicalNrrdType(ScalarType type) {
@@ -90,13 +87,6 @@ const char* canonicalNrrdType(ScalarType type) {
             return "double";
     }
     return "";
-}
-
-std::vector<std::string> words(const std::string& s) {
-    std::istringstream in(s);
-    std::vector<std::string> out;
-    for (std::string w; in >> w;) out.push_back(w);
-    return out;
 }
 
 // "(a,b,c)" -> a b c; returns false for anything else.
@@ -227,7 +217,7 @@ bool NrrdFields::readSample(const std::string& key, const std::string& value,
         haveType = true;
     } else if (key == "sizes") {
         sizes.clear();
-        for (const std::string& w : words(value)) {
+        for (const std::string& w : headerWords(value)) {
             long long v;
             if (!parseLong(w, &v)) throw Error(fmt(field, ": '", w, "' is not an integer"));
             sizes.push_back(v);
@@ -257,7 +247,7 @@ bool NrrdFields::readSample(const std::string& key, const std::string& value,
 bool NrrdFields::readSpace(const std::string& key, const std::string& value,
                            const std::string& field) {
     if (key == "spacings") {
-        const std::vector<std::string> w = words(value);
+        const std::vector<std::string> w = headerWords(value);
         if (w.size() != 3) throw Error(fmt(field, ": expected 3 values, got ", w.size()));
         for (int a = 0; a < 3; ++a) {
             double v;

@@ -27,11 +27,6 @@ long long storedOffset(const VolumeInfo& info, int step, int x, int y, int z) {
            static_cast<long long>(scalarTypeSize(info.type));
 }
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-    return s.size() >= suffix.size() &&
-           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 void checkDims(const std::string& path, const std::string& field, long long x, long long y,
                long long z) {
     constexpr long long maxAxis = 65536;

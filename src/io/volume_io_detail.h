@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -78,7 +79,12 @@ std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& 
 // Null when `spec` is not a generator name; throws on a malformed generator spec.
 std::unique_ptr<VolumeSource> openGenerator(const std::string& spec);
 
+// The header readers' text: a suffix, the whitespace-separated words of a line, and `name`'s
+// type in a format's table of type names (false when the table has none).
 bool endsWith(const std::string& s, const std::string& suffix);
+std::vector<std::string> headerWords(const std::string& s);
+bool typeOfName(const std::map<std::string, ScalarType>& names, const std::string& name,
+                ScalarType* type);
 
 // Deflate's largest expansion: a 258-byte match coded in about 2 bits (lz4's is 255:1).
 constexpr long long kDeflateMaxRatio = 1032;

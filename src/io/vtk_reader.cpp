@@ -35,10 +35,7 @@ bool vtkType(const std::string& name, ScalarType* type) {
         {"vtktypeint16", ScalarType::I16},  {"vtktypeuint32", ScalarType::U32},
         {"vtktypeint32", ScalarType::I32},  {"vtktypefloat32", ScalarType::F32},
         {"vtktypefloat64", ScalarType::F64}};
-    const auto it = names.find(name);
-    if (it == names.end()) return false;
-    *type = it->second;
-    return true;
+    return typeOfName(names, name, type);
 }
 
 const char* vtkTypeName(ScalarType type) {
@@ -61,13 +58,6 @@ const char* vtkTypeName(ScalarType type) {
             return "double";
     }
     return "";
-}
-
-std::vector<std::string> words(const std::string& s) {
-    std::istringstream in(s);
-    std::vector<std::string> out;
-    for (std::string w; in >> w;) out.push_back(w);
-    return out;
 }
 
 std::string upper(std::string s) {
@@ -154,7 +144,7 @@ std::unique_ptr<VolumeSource> openVtk(const std::string& path) {
     const auto keywordLine = [&](const char* expected) {
         std::string line;
         while (next(&line))
-            if (!words(line).empty()) return words(line);
+            if (!headerWords(line).empty()) return headerWords(line);
         throw Error(fmt(path, ": truncated: expected ", expected, " after line ", lineNumber));
     };
 
@@ -236,8 +226,9 @@ std::unique_ptr<VolumeSource> openVtk(const std::string& path) {
     const int markLine = lineNumber;
     {
         std::string table;
-        if (next(&table) && !words(table).empty() && upper(words(table)[0]) == "LOOKUP_TABLE") {
-            if (words(table).size() != 2)
+        if (next(&table) && !headerWords(table).empty() &&
+            upper(headerWords(table)[0]) == "LOOKUP_TABLE") {
+            if (headerWords(table).size() != 2)
                 throw Error(fmt(path, ": line ", lineNumber, ": expected LOOKUP_TABLE name"));
             dataStart = offset;
         } else {

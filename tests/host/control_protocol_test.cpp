@@ -62,6 +62,21 @@ TEST(UnitControlProtocol, LimitsAreRefusedWithTheirField) {
     EXPECT_NE(
         errorOf(R"({"cmd": "set", "scene": {"render": {"brick_res": 64}}})").find("brick_res"),
         std::string::npos);
+    // What a session may change comes from the parameter tables' rows: the animation and the
+    // output are fixed, as is a volume's temporal enhancement; the image and the style are not.
+    EXPECT_NE(errorOf(R"({"cmd": "set", "scene": {"animation": {"frames": 2}}})")
+                  .find("set.scene.animation: fixed"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"cmd": "set", "scene": {"output": {"depth": true}}})")
+                  .find("set.scene.output: fixed"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({"cmd": "volume", "volume": 1, "set": {"temporal": {"band": [0, 1]}}})")
+                  .find("volume.set.temporal: fixed"),
+              std::string::npos);
+    EXPECT_EQ(
+        errorOf(R"({"cmd": "set", "scene": {"image": {"size": [64, 64]}, "fusion": "weight"}})"),
+        "");
+    EXPECT_EQ(errorOf(R"({"cmd": "volume", "volume": 1, "set": {"style": {"density": 2}}})"), "");
     EXPECT_NE(errorOf(R"({"cmd": "save", "file": ".hidden.png"})").find("plain file name"),
               std::string::npos);
     EXPECT_NE(errorOf(R"({"cmd": "save", "file": "a/b.png"})").find("plain file name"),

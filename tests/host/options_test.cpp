@@ -17,7 +17,6 @@
 #include "host/frame_loop.h"
 #include "host/scene_file.h"
 #include "host/setup.h"
-#include "host/style_options.h"
 #include "src/image.h"
 #include "src/log.h"
 #include "tests/host/run_kdswap.h"
@@ -401,7 +400,7 @@ TEST(UnitStyleOptions, EverySceneFieldParses) {
     // "box": null turns the box off (the viewer's box unchecked: a partial set that left the
     // field out would keep the session's box), and leaves the rest of the clip as it was.
     RenderOptions off = o;
-    applySceneClip(nlohmann::json::parse(R"({"box": null})"), "clip", off);
+    applySceneJson(nlohmann::json::parse(R"({"clip": {"box": null}})"), "scene", ".", off);
     EXPECT_FALSE(off.clip.box);
     EXPECT_EQ(off.clip.planeCount, 1);
     EXPECT_FALSE(off.clip.capping);

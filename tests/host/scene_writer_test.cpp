@@ -15,6 +15,7 @@
 #include "host/command_line.h"
 #include "host/options.h"
 #include "host/scene_file.h"
+#include "host/scene_parameters.h"
 #include "src/log.h"
 
 namespace kdswap::host {
@@ -161,6 +162,17 @@ TEST(UnitSceneWriter, EveryFieldSurvivesTheRoundTrip) {
     const RenderOptions a = read(scene);
     const Json written = sceneJson(a, a.camera);
     const RenderOptions b = read(written);
+    // Every row of the scene-wide table is in this scene (a perspective camera writes its
+    // view angle instead of the parallel scale), so a row without its reader or writer fails.
+    for (const SceneParameter& p : sceneParameters()) {
+        const std::string section = sceneSection(p), field = sceneField(p);
+        const Json& in = section.empty() ? scene : scene[section];
+        const Json& out = section.empty() ? written : written.at(section);
+        if (std::string(p.key) != "camera.view_angle") {
+            EXPECT_TRUE(in.contains(field)) << p.key;
+            EXPECT_TRUE(out.contains(field)) << p.key;
+        }
+    }
     ASSERT_EQ(a.volumeCount(), b.volumeCount());
     for (int i = 0; i < a.volumeCount(); ++i) {
         SCOPED_TRACE(fmt("volume ", i + 1));
