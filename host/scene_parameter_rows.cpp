@@ -15,7 +15,6 @@ namespace {
 using Texts = std::vector<std::string>;
 using P = SceneParameter;
 
-
 // The last text a flag was given (a flag given twice: the last wins, as CLI11 does).
 const std::string& last(const Texts& t) { return t.back(); }
 
@@ -145,17 +144,17 @@ std::vector<P> renderRows() {
     return {
         // The viewer shows the sampling and the classification the frame resolves them to.
         shown(value(
-            "--sample-distance", "render.sample_distance",
-            "World distance between slices (default: smallest spacing)",
-            [](const Texts& t, const std::string& w, RenderOptions& o) {
-                o.sampleDistance = parseNumber(last(t), w, "a positive number");
-            },
-            [](const Json& j, const std::string& w, const std::string&, RenderOptions& o) {
-                o.sampleDistance = number(j, w);
-            },
-            [](const RenderOptions& o) {
-                return o.sampleDistance ? Json(*o.sampleDistance) : Json();
-            }),
+                  "--sample-distance", "render.sample_distance",
+                  "World distance between slices (default: smallest spacing)",
+                  [](const Texts& t, const std::string& w, RenderOptions& o) {
+                      o.sampleDistance = parseNumber(last(t), w, "a positive number");
+                  },
+                  [](const Json& j, const std::string& w, const std::string&, RenderOptions& o) {
+                      o.sampleDistance = number(j, w);
+                  },
+                  [](const RenderOptions& o) {
+                      return o.sampleDistance ? Json(*o.sampleDistance) : Json();
+                  }),
               "sample_distance",
               [](const RenderOptions&, const RenderParams& f) { return Json(f.sampleDistance); }),
         value(
@@ -176,31 +175,33 @@ std::vector<P> renderRows() {
                 o.depthThreshold = static_cast<float>(number(j, w));
             },
             [](const RenderOptions& o) { return Json(o.depthThreshold); }),
+        shown(
+            value(
+                "--method", "render.method", "Render method: raycast (default) or slice",
+                [](const Texts& t, const std::string& w, RenderOptions& o) {
+                    o.method = parseMethod(last(t), w);
+                },
+                [](const Json& j, const std::string& w, const std::string&, RenderOptions& o) {
+                    o.method = parseMethod(string(j, w), w);
+                },
+                [](const RenderOptions& o) { return Json(methodName(o.method)); }),
+            "method",
+            [](const RenderOptions& o, const RenderParams&) { return Json(methodName(o.method)); }),
         shown(value(
-            "--method", "render.method", "Render method: raycast (default) or slice",
-            [](const Texts& t, const std::string& w, RenderOptions& o) {
-                o.method = parseMethod(last(t), w);
-            },
-            [](const Json& j, const std::string& w, const std::string&, RenderOptions& o) {
-                o.method = parseMethod(string(j, w), w);
-            },
-            [](const RenderOptions& o) { return Json(methodName(o.method)); }),
-              "method",
-              [](const RenderOptions& o, const RenderParams&) { return Json(methodName(o.method)); }),
-        shown(value(
-            "--classification", "render.classification",
-            "Classification: pre (pre-integrated, default) or post",
-            [](const Texts& t, const std::string& w, RenderOptions& o) {
-                o.classification = parseClassification(last(t), w);
-                o.classificationGiven = true;
-            },
-            [](const Json& j, const std::string& w, const std::string&, RenderOptions& o) {
-                o.classification = parseClassification(string(j, w), w);
-                o.classificationGiven = true;
-            },
-            [](const RenderOptions& o) {
-                return o.classificationGiven ? Json(classificationName(o.classification)) : Json();
-            }),
+                  "--classification", "render.classification",
+                  "Classification: pre (pre-integrated, default) or post",
+                  [](const Texts& t, const std::string& w, RenderOptions& o) {
+                      o.classification = parseClassification(last(t), w);
+                      o.classificationGiven = true;
+                  },
+                  [](const Json& j, const std::string& w, const std::string&, RenderOptions& o) {
+                      o.classification = parseClassification(string(j, w), w);
+                      o.classificationGiven = true;
+                  },
+                  [](const RenderOptions& o) {
+                      return o.classificationGiven ? Json(classificationName(o.classification))
+                                                   : Json();
+                  }),
               "classification",
               [](const RenderOptions&, const RenderParams& f) {
                   return Json(classificationName(f.classification));
@@ -225,18 +226,17 @@ std::vector<P> renderRows() {
                 o.emptySpaceSkipping = boolean(j, w);
             },
             [](const RenderOptions& o) { return Json(o.emptySpaceSkipping); })),
-        switched(
-            value(
-                "--occlusion-pass", "render.occlusion_pass",
-                "Ray casting: rays stop at the opacity the bricks in front leave (default on)",
-                [](const Texts& t, const std::string&, RenderOptions& o) {
-                    o.occlusionPass = last(t) == "on";
-                },
-                [](const Json& j, const std::string& w, const std::string&, RenderOptions& o) {
-                    o.occlusionPass = boolean(j, w);
-                },
-                [](const RenderOptions& o) { return Json(o.occlusionPass); }),
-            "--no-occlusion-pass"),
+        switched(value(
+                     "--occlusion-pass", "render.occlusion_pass",
+                     "Ray casting: rays stop at the opacity the bricks in front leave (default on)",
+                     [](const Texts& t, const std::string&, RenderOptions& o) {
+                         o.occlusionPass = last(t) == "on";
+                     },
+                     [](const Json& j, const std::string& w, const std::string&, RenderOptions& o) {
+                         o.occlusionPass = boolean(j, w);
+                     },
+                     [](const RenderOptions& o) { return Json(o.occlusionPass); }),
+                 "--no-occlusion-pass"),
         fixed(value(
             "--brick-res", "render.brick_res", "Samples per brick axis, or native (default 256)",
             [](const Texts& t, const std::string& w, RenderOptions& o) {
@@ -332,7 +332,9 @@ std::vector<P> imageRows() {
                       o.width = integer(s[0], w);
                       o.height = integer(s[1], w);
                   },
-                  [](const RenderOptions& o) { return Json::array({o.width, o.height}); }),
+                  [](const RenderOptions& o) {
+                      return Json::array({o.width, o.height});
+                  }),
               "size",
               [](const RenderOptions& o, const RenderParams&) {
                   return Json::array({o.width, o.height});
@@ -425,9 +427,8 @@ std::vector<P> makeTable() {
                 o.fusion = parseFusion(string(j, w), w);
             },
             [](const RenderOptions& o) { return Json(fusionName(o.fusion)); }),
-        "fusion", [](const RenderOptions& o, const RenderParams&) {
-            return Json(fusionName(o.fusion));
-        })};
+        "fusion",
+        [](const RenderOptions& o, const RenderParams&) { return Json(fusionName(o.fusion)); })};
     for (const std::vector<P>& part : {cameraRows(), renderRows(), clipRows(), imageRows()})
         rows.insert(rows.end(), part.begin(), part.end());
     return rows;

@@ -32,8 +32,8 @@ std::vector<std::string> sceneSections() {
     return sections;
 }
 
-void applySceneParametersJson(const Json& scene, const std::string& path,
-                              const std::string& folder, RenderOptions& o) {
+void applySceneParametersJson(const Json& scene, const std::string& path, const std::string& folder,
+                              RenderOptions& o) {
     for (const std::string& section : sceneSections()) {
         if (!scene.contains(section)) continue;
         std::vector<std::string> fields;

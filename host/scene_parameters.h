@@ -55,8 +55,8 @@ std::vector<std::string> sceneSections();
 
 // The table's fields of a scene object `scene` (named `path` in messages: "scene.json"),
 // section by section, each section's unknown keys refused; fields absent stay as they are.
-void applySceneParametersJson(const Json& scene, const std::string& path,
-                              const std::string& folder, RenderOptions& o);
+void applySceneParametersJson(const Json& scene, const std::string& path, const std::string& folder,
+                              RenderOptions& o);
 // The table's fields of `o`, as the scene writes them (the inverse of the reader).
 Json sceneParametersJson(const RenderOptions& o);
 // The viewer's state of the rows it shows.
