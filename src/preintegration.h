@@ -7,10 +7,14 @@
 //
 // Entry (i, j) is the segment from x_i to x_j, x_i = min + i·(max − min)/(kSize − 1) over the
 // transfer function's range: front to back over n sub-segments (midpoint rule, n from 4 up to
-// 48 as |j − i| grows), each classified as α_m = 1 − (1 − α(s_m))^(length/(n·u)),
-// C += (1 − A)·rgb(s_m)·α_m, A += (1 − A)·α_m. The result is premultiplied (C, A). A segment
-// whose value range the table maps to zero opacity has exactly zero opacity (the empty-space
-// skip relies on it).
+// 48 as |j − i| grows), each classified as α_m = the sub-segment opacity 1 − (1 − α_e)^(length/
+// (n·u)) of the transfer function's entries e around s_m, interpolated between them as the
+// colour rgb(s_m) is; C += (1 − A)·rgb(s_m)·α_m, A += (1 − A)·α_m. (Correcting the entries and
+// then interpolating, rather than the reverse, costs one pow per entry and sub-segment count
+// instead of one per sub-segment: 46 k instead of 3 M; the two differ by the correction's
+// curvature over one entry, ≤ e(1 − e)·Δα²/(8(1 − α)²) for exponent e < 1 and an entry step
+// Δα.) The result is premultiplied (C, A). A segment whose value range the table maps to zero
+// opacity has exactly zero opacity (the empty-space skip relies on it).
 #pragma once
 
 #include <glm/glm.hpp>

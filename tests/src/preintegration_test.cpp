@@ -76,6 +76,43 @@ glm::dvec4 directSegment(const TransferFunction& tf, double sf, double sb, doubl
     return {c, a};
 }
 
+// The header's recipe: n midpoint sub-segments, each α_m the sub-segment opacity of the
+// transfer function's entries interpolated linearly at s_m (the colour likewise), in double.
+glm::dvec4 documentedSegment(const TransferFunction& tf, double sf, double sb, double ell, int n) {
+    const std::vector<glm::vec4>& e = tf.table();
+    const double last = static_cast<double>(e.size() - 1);
+    glm::dvec3 c(0.0);
+    double a = 0.0;
+    for (int m = 0; m < n; ++m) {
+        const double s = sf + (m + 0.5) / n * (sb - sf);
+        const double x =
+            std::clamp((s - tf.rangeMin()) / (tf.rangeMax() - tf.rangeMin()) * last, 0.0, last);
+        const std::size_t k0 = std::min(static_cast<std::size_t>(x), e.size() - 2);
+        const double f = x - static_cast<double>(k0);
+        const auto corrected = [&](std::size_t k) {
+            return 1.0 - std::pow(1.0 - double(e[k].a), ell / n);
+        };
+        const double am = (1.0 - f) * corrected(k0) + f * corrected(k0 + 1);
+        if (!(am > 0.0)) continue;
+        const glm::dvec3 rgb = (1.0 - f) * glm::dvec3(e[k0]) + f * glm::dvec3(e[k0 + 1]);
+        c += (1.0 - a) * am * rgb;
+        a += (1.0 - a) * am;
+    }
+    return {c, a};
+}
+
+// What the recipe's interpolated correction adds to the direct integral's error: per
+// sub-segment the correction's curvature over one transfer-function entry, e(1 − e)·Δα²/
+// (8(1 − α)²) with e = ℓ/n and Δα the ramp's rise over an entry; A = 1 − Π(1 − α_m) takes n of
+// them, and the colour C = Σ c_m·α_m·Π_{l<m}(1 − α_l) twice that times c_max.
+double correctionBound(const RampTf& r, double ell, int n, int k) {
+    const double e = ell / n;
+    const double rise = r.slope() / (TransferFunction::kTableSize - 1);
+    const double opacity =
+        n * std::abs(e * (1.0 - e)) * rise * rise / (8.0 * (1.0 - r.alphaMax) * (1.0 - r.alphaMax));
+    return k == 3 ? opacity : 2.0 * r.cMax(k) * opacity;
+}
+
 glm::dvec4 entry(const PreintegrationTable& t, int i, int j) {
     return glm::dvec4(t.table()[static_cast<std::size_t>(j) * kBins + i]);
 }
@@ -147,8 +184,8 @@ TEST(Preintegration, EntriesFollowTheDocumentedQuadrature) {
         double worst = 0.0;
         for (int j = 0; j < kBins; j += 3)
             for (int i = 0; i < kBins; i += 1) {
-                const glm::dvec4 want = directSegment(tf, i * kBin, j * kBin, c.length / c.unit,
-                                                      documentedSubsegments(i, j));
+                const glm::dvec4 want = documentedSegment(tf, i * kBin, j * kBin, c.length / c.unit,
+                                                          documentedSubsegments(i, j));
                 const glm::dvec4 got = entry(t, i, j);
                 for (int k = 0; k < 4; ++k) worst = std::max(worst, std::abs(got[k] - want[k]));
             }
@@ -173,7 +210,8 @@ TEST(Preintegration, BinEntriesMatchTheDirectIntegral) {
                     worst[k] = std::max(worst[k], err);
                     // The dense integral's own error is the same bound at kDense: (48/2048)²
                     // of it, covered by kFloat.
-                    ASSERT_LE(err, midpointBound(r, ell, std::abs(j - i) * kBin, n, k) + kFloat)
+                    ASSERT_LE(err, midpointBound(r, ell, std::abs(j - i) * kBin, n, k) +
+                                       correctionBound(r, ell, n, k) + kFloat)
                         << "entry (" << i << ", " << j << ") channel " << k << ", L = " << c.length;
                 }
             }
@@ -327,7 +365,9 @@ TEST(Preintegration, ZeroOpacityRangesGiveExactlyZero) {
 TEST(Preintegration, ConstantSegmentOpacityComposesWithLength) {
     // s_f = s_b: the segment is uniform, so twice the length is the segment twice over:
     // α(2L) = 1 − (1 − α(L))², and the colour stays c·α: C(2L) = C(L)·(2 − α(L)). Bound: the
-    // float rounding of the two stored entries (≤ 2⁻²⁴ each, the derivative 2(1 − α) ≤ 2).
+    // float rounding of the two stored entries (≤ 2⁻²⁴ each, the derivative 2(1 − α) ≤ 2), and
+    // each entry's interpolated correction off the exact one (correctionBound, 4 sub-segments;
+    // through the same derivative for the shorter table).
     const RampTf r;
     const TransferFunction tf = r.tf();
     for (const Case& c : kCases) {
@@ -335,13 +375,19 @@ TEST(Preintegration, ConstantSegmentOpacityComposesWithLength) {
         for (int i = 0; i < kBins; ++i) {
             const glm::dvec4 a = entry(once, i, i), b = entry(twice, i, i);
             const double want = 1.0 - (1.0 - a.a) * (1.0 - a.a);
-            EXPECT_NEAR(b.a, want, 3.0 / (1 << 24)) << "bin " << i << ", L = " << c.length;
+            const double ell = c.length / c.unit;
+            const auto off = [&](int k) {
+                return correctionBound(r, 2.0 * ell, 4, k) + 2.0 * correctionBound(r, ell, 4, k);
+            };
+            EXPECT_NEAR(b.a, want, 3.0 / (1 << 24) + off(3)) << "bin " << i << ", L = " << c.length;
             for (int k = 0; k < 3; ++k)
-                EXPECT_NEAR(b[k], a[k] * (2.0 - a.a), 3.0 / (1 << 24))
+                EXPECT_NEAR(b[k], a[k] * (2.0 - a.a), 3.0 / (1 << 24) + 2.0 * off(k))
                     << "bin " << i << " ch " << k;
             // And against the closed form of a uniform segment: 1 − (1 − α(s))^(L/u).
             const double alpha = tf.lookup(i * kBin).a;
-            EXPECT_NEAR(a.a, 1.0 - std::pow(1.0 - alpha, c.length / c.unit), kFloat) << i;
+            EXPECT_NEAR(a.a, 1.0 - std::pow(1.0 - alpha, ell),
+                        kFloat + correctionBound(r, ell, 4, 3))
+                << i;
         }
     }
 }
