@@ -35,11 +35,6 @@ struct FrameMessage {
     // Gradient opacity: per volume GradientOpacity::kTableSize entries over |∇f| ∈ [0, the
     // layer style's gradientOpacityMax] where its style uses it, else empty.
     std::vector<std::vector<float>> gradientTables;
-
-    TransferFunction transferFunction() const {
-        return TransferFunction(params.layers[0].tfRangeMin, params.layers[0].tfRangeMax,
-                                transferTable);
-    }
 };
 
 // The tables of the frames before, so that a frame sends only the tables that changed: the host

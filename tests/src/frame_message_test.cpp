@@ -108,8 +108,10 @@ TEST(FrameMessage, RoundTripKeepsEveryFieldAndTable) {
     EXPECT_EQ(d.transferTable, m.transferTable);
     EXPECT_EQ(d.gradientOpacity.max, 4.5);
     EXPECT_EQ(d.gradientOpacity.table, m.gradientOpacity.table);
-    // The transfer function rebuilt from the message covers the range it was sent with.
-    const TransferFunction tf = d.transferFunction();
+    // The transfer function the ranks rebuild from the message covers the range it was sent
+    // with (node/layer_tables.h reads the table over layers[0]'s range).
+    const TransferFunction tf(d.params.layers[0].tfRangeMin, d.params.layers[0].tfRangeMax,
+                              d.transferTable);
     EXPECT_EQ(tf.rangeMin(), -3.0);
     EXPECT_EQ(tf.rangeMax(), 1200.0);
     EXPECT_EQ(tf.table(), m.transferTable);

@@ -44,9 +44,10 @@ TEST(ReferenceRender, ConstantSlabMatchesTheClosedForm) {
         }
 }
 
-TEST(ReferenceRender, PerspectiveCorrectsForTheRayLength) {
-    // A thin slab z ∈ [−0.05, 0.05] straddling one plane: each pixel takes exactly one sample,
-    // with exponent Δs·stepScale/u.
+// A thin slab z ∈ [−0.05, 0.05] straddling one plane, seen in perspective: each pixel takes
+// exactly one sample, with exponent density·Δs·stepScale/u. Each pixel's opacity, and what
+// 1 − 0.6^(density·0.5·stepScale) makes of it.
+void expectOneSlabSample(float density) {
     const Box3d box{{-50.0, -50.0, -0.05}, {50.0, 50.0, 0.05}};
     const glm::vec4 c(1.0f, 1.0f, 1.0f, 0.4f);
     ReferenceParams p;
@@ -55,37 +56,22 @@ TEST(ReferenceRender, PerspectiveCorrectsForTheRayLength) {
     p.camera.position = {0.0, 0.0, 4.0};
     p.camera.viewAngle = 60.0;
     p.sampleDistance = 0.5;
+    p.style.density = density;
     const Image im = renderReference(
         p, constantTf(c), [](const glm::dvec3&) { return 0.5; }, box);
     const CameraFrame f = cameraFrame(p.camera, 9.0 / 7.0);
     for (int y = 0; y < p.height; ++y)
         for (int x = 0; x < p.width; ++x) {
             const double s = f.stepScale(pixelNdc(x, y, p.width, p.height));
-            EXPECT_NEAR(im.at(x, y).a, 1.0 - std::pow(0.6, 0.5 * s), 1e-6);
+            EXPECT_NEAR(im.at(x, y).a, 1.0 - std::pow(0.6, density * 0.5 * s), 1e-6);
         }
 }
 
+TEST(ReferenceRender, PerspectiveCorrectsForTheRayLength) { expectOneSlabSample(1.0f); }
+
 // A volume's density multiplies each step's exponent: the slab's one sample takes
 // α = 1 − (1 − α0)^(density·Δs·stepScale/u).
-TEST(ReferenceRender, DensityScalesEachStepsOpacity) {
-    const Box3d box{{-50.0, -50.0, -0.05}, {50.0, 50.0, 0.05}};
-    const glm::vec4 c(1.0f, 1.0f, 1.0f, 0.4f);
-    ReferenceParams p;
-    p.width = 9;
-    p.height = 7;
-    p.camera.position = {0.0, 0.0, 4.0};
-    p.camera.viewAngle = 60.0;
-    p.sampleDistance = 0.5;
-    p.style.density = 2.5f;
-    const Image im = renderReference(
-        p, constantTf(c), [](const glm::dvec3&) { return 0.5; }, box);
-    const CameraFrame f = cameraFrame(p.camera, 9.0 / 7.0);
-    for (int y = 0; y < p.height; ++y)
-        for (int x = 0; x < p.width; ++x) {
-            const double s = f.stepScale(pixelNdc(x, y, p.width, p.height));
-            EXPECT_NEAR(im.at(x, y).a, 1.0 - std::pow(0.6, 2.5 * 0.5 * s), 1e-6);
-        }
-}
+TEST(ReferenceRender, DensityScalesEachStepsOpacity) { expectOneSlabSample(2.5f); }
 
 TEST(ReferenceRender, NonFiniteSamplesAreTransparent) {
     const Box3d box{{-1.0, -1.0, -1.0}, {1.0, 1.0, 1.0}};
