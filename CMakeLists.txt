@@ -73,7 +73,7 @@ endif()
 
 # Core library: volumes, readers, k-d tree, resampling, transfer functions, cameras, images.
 # Knows nothing of MPI or OpenGL.
-file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp src/io/*.cpp)
+file(GLOB KDSWAP_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp src/io/*.cpp src/flow/*.cpp)
 add_library(kdswap_core STATIC ${KDSWAP_CORE_SOURCES})
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(TIFF REQUIRED)

@@ -281,6 +281,79 @@ void Communicator::sumTo(long long* values, int count, int root) const {
                           MPI_SUM, root, comm_));
 }
 
+void Communicator::allSum(long long* values, int count) const {
+    MPI_Request request;
+    KDSWAP_MPI(
+        MPI_Iallreduce(MPI_IN_PLACE, values, count, MPI_LONG_LONG, MPI_SUM, comm_, &request));
+    waitAllQuietly(1, &request);
+}
+
+namespace {
+
+// Byte counts as MPI's int counts and displacements; throws past 2 GiB a rank pair.
+std::vector<int> displacements(const std::vector<int>& counts) {
+    std::vector<int> at(counts.size(), 0);
+    long long sum = 0;
+    for (std::size_t i = 0; i < counts.size(); ++i) {
+        at[i] = static_cast<int>(sum);
+        sum += counts[i];
+        KDSWAP_CHECK_LT(sum, 1LL << 31);
+    }
+    return at;
+}
+
+}  // namespace
+
+std::vector<std::vector<char>> Communicator::exchangeBytes(
+    const std::vector<std::vector<char>>& outgoing) const {
+    KDSWAP_CHECK_EQ(static_cast<int>(outgoing.size()), size_);
+    std::vector<int> sendCounts(static_cast<std::size_t>(size_)), recvCounts(sendCounts.size());
+    std::vector<char> sendData;
+    for (int r = 0; r < size_; ++r) {
+        const std::vector<char>& m = outgoing[static_cast<std::size_t>(r)];
+        KDSWAP_CHECK_LT(static_cast<long long>(m.size()), 1LL << 31);
+        sendCounts[static_cast<std::size_t>(r)] = static_cast<int>(m.size());
+        sendData.insert(sendData.end(), m.begin(), m.end());
+    }
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Ialltoall(sendCounts.data(), 1, MPI_INT, recvCounts.data(), 1, MPI_INT, comm_,
+                             &request));
+    waitAllQuietly(1, &request);
+    const std::vector<int> sendAt = displacements(sendCounts), recvAt = displacements(recvCounts);
+    std::vector<char> recvData(static_cast<std::size_t>(recvAt.back() + recvCounts.back()));
+    KDSWAP_MPI(MPI_Ialltoallv(sendData.data(), sendCounts.data(), sendAt.data(), MPI_BYTE,
+                              recvData.data(), recvCounts.data(), recvAt.data(), MPI_BYTE, comm_,
+                              &request));
+    waitAllQuietly(1, &request);
+    std::vector<std::vector<char>> incoming(static_cast<std::size_t>(size_));
+    for (std::size_t r = 0; r < incoming.size(); ++r)
+        incoming[r].assign(recvData.begin() + recvAt[r],
+                           recvData.begin() + recvAt[r] + recvCounts[r]);
+    return incoming;
+}
+
+std::vector<std::vector<char>> Communicator::gatherBytes(const std::vector<char>& bytes,
+                                                         int root) const {
+    KDSWAP_CHECK_LT(static_cast<long long>(bytes.size()), 1LL << 31);
+    const int count = static_cast<int>(bytes.size());
+    std::vector<int> counts(static_cast<std::size_t>(size_), 0);
+    gather(&count, sizeof count, counts.data(), root);
+    std::vector<int> at(counts.size(), 0);
+    std::vector<char> all;
+    if (rank_ == root) {
+        at = displacements(counts);
+        all.resize(static_cast<std::size_t>(at.back() + counts.back()));
+    }
+    MPI_Request request;
+    KDSWAP_MPI(MPI_Igatherv(bytes.data(), count, MPI_BYTE, all.data(), counts.data(), at.data(),
+                            MPI_BYTE, root, comm_, &request));
+    waitAllQuietly(1, &request);
+    std::vector<std::vector<char>> out(rank_ == root ? counts.size() : 0);
+    for (std::size_t r = 0; r < out.size(); ++r)
+        out[r].assign(all.begin() + at[r], all.begin() + at[r] + counts[r]);
+    return out;
+}
+
 void Communicator::abort(int code) const {
     MPI_Abort(comm_, code);
     std::_Exit(code);  // MPI_Abort does not return; should it, the rank still ends

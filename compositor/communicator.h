@@ -105,6 +105,14 @@ class Communicator {
     void allOr(std::uint8_t* values, int count) const;
     void sumTo(double* values, int count, int root) const;
     void sumTo(long long* values, int count, int root) const;
+    // Every rank gets the element-wise sum (exact: integers).
+    void allSum(long long* values, int count) const;
+    // Personalized all-to-all of variable-size messages: outgoing[r] goes to rank r (size()
+    // entries, empty ones allowed); returns what each rank sent this one, in rank order.
+    std::vector<std::vector<char>> exchangeBytes(
+        const std::vector<std::vector<char>>& outgoing) const;
+    // Variable-size gather: `root` gets every rank's bytes in rank order (others: empty).
+    std::vector<std::vector<char>> gatherBytes(const std::vector<char>& bytes, int root) const;
 
   private:
     MPI_Comm comm_;

@@ -22,6 +22,7 @@
 #include "host/frame_loop.h"
 #include "host/setup.h"
 #include "host/stop_signals.h"
+#include "host/streamlines_command.h"
 #include "host/viewer_source.h"
 #include "host/window_source.h"
 #include "node/render_rank.h"
@@ -56,6 +57,8 @@ int run(int argc, char** argv) {
     if (argc > 2 && std::string(argv[1]) == "bench" && std::string(argv[2]) == "render")
         return runBenchRender(argc, argv);
     if (argc > 1 && std::string(argv[1]) == "bench") return runBench(argc, argv);
+    // `kdswap streamlines ...` too: every rank traces (host/streamlines_command.cpp).
+    if (argc > 1 && std::string(argv[1]) == "streamlines") return runStreamlines(argc, argv);
     session::MpiRuntime mpi(argc, argv);
     const comp::Communicator& world = mpi.world();
     setLogRank(world.rank(), world.rank() == kHost);

@@ -225,6 +225,11 @@ Command parseCommandLine(int argc, char** argv) {
     // bench: host/app.cpp hands `kdswap bench ...` to runBench before this parser; listed
     // here so that `kdswap --help` shows it.
     app.add_subcommand("bench", "Benchmarks: kdswap bench composite --help")->allow_extras();
+    // streamlines: host/app.cpp hands it to runStreamlines (host/streamlines_command.h).
+    app.add_subcommand("streamlines",
+                       "Trace streamlines of a vector field across the ranks into a .vtp: "
+                       "kdswap streamlines --help (docs/flow.md)")
+        ->allow_extras();
 
     // info
     CLI::App* info =

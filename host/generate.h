@@ -1,6 +1,7 @@
 // `kdswap generate SPEC OUT [--type T]`: writes a generator's volume (marschner-lobb:N,
 // sphere:N) to a raw or NIfTI file slab by slab, so that volumes larger than memory (the
-// 1024³ demonstration in docs/cluster.md) can be made on any machine.
+// 1024³ demonstration in docs/cluster.md) can be made on any machine; and a vector field's
+// (rotation:N, ..., src/flow/vector_fields.h) whole, to .vti, .nrrd, .nii or raw.
 #pragma once
 
 #include <string>
@@ -8,8 +9,9 @@
 namespace kdswap::host {
 
 struct GenerateOptions {
-    std::string spec;          // a generator, as --volume takes it
-    std::string out;           // .raw (any name but .nii/.nii.gz), .nii or .nii.gz
+    std::string spec;  // a generator, as --volume takes it
+    std::string
+        out;  // .raw (any name but .nii/.nii.gz), .nii or .nii.gz; vectors: also .vti, .nrrd
     std::string type = "f32";  // f32, f64, u8 or u16 (integers: v·255 or v·65535)
 };
 

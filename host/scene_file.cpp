@@ -53,7 +53,7 @@ void applySceneTransferFunction(const Json& t, const std::string& what, const st
 }
 
 RawLayout sceneRaw(const Json& r, const std::string& rw) {
-    checkKeys(r, rw, {"dims", "type", "spacing", "endian", "skip"});
+    checkKeys(r, rw, {"dims", "type", "spacing", "endian", "skip", "components"});
     RawLayout layout;
     if (!r.contains("dims")) throw Error(fmt(rw, ": missing field 'dims'"));
     const glm::dvec3 d = vec3(r["dims"], rw + ".dims");
@@ -65,6 +65,11 @@ RawLayout sceneRaw(const Json& r, const std::string& rw) {
     if (r.contains("endian"))
         layout.bigEndian = parseEndian(string(r["endian"], rw + ".endian"), rw + ".endian");
     if (r.contains("skip")) layout.skipBytes = integer(r["skip"], rw + ".skip");
+    if (r.contains("components")) {
+        layout.components = static_cast<int>(integer(r["components"], rw + ".components"));
+        if (layout.components != 1 && layout.components != 3)
+            throw Error(fmt(rw, ".components: expected 1 or 3"));
+    }
     return layout;
 }
 

@@ -29,7 +29,8 @@ Json volumeJson(const VolumeOptions& v) {
                     {"type", scalarTypeName(r.type)},
                     {"spacing", vec3Json(r.spacing)},
                     {"endian", r.bigEndian ? "big" : "little"},
-                    {"skip", r.skipBytes}};
+                    {"skip", r.skipBytes},
+                    {"components", r.components}};
     }
     if (v.transform) {
         Json rows = Json::array();

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "host/command_line.h"
+#include "src/flow/derived_fields.h"
 #include "src/frame_message.h"
 #include "src/io/volume_io.h"
 #include "src/log.h"
@@ -18,10 +19,13 @@ namespace {
 enum SetupTag : std::uint32_t { kTagStatus = 1, kTagExit, kTagBrick, kTagShared, kTagHalf };
 
 int runInfo(const InfoOptions& o) {
-    auto source = openVolume(o.volume, o.raw ? &*o.raw : nullptr);
+    // A vector field's range is its speed's.
+    const VolumeInfo stored = openVolume(o.volume, o.raw ? &*o.raw : nullptr)->info();
+    auto source = openScalarVolume(o.volume, o.raw ? &*o.raw : nullptr, "");
     const VolumeInfo& info = source->info();
     // The whole volume as floats, and a compressed file's decoder and slice beside it.
-    checkMemory(info.voxelCount() * 4 + source->bufferBytes(), defaultMemoryLimit(1), info.path,
+    checkMemory(info.voxelCount() * 4 * stored.components + source->bufferBytes(),
+                defaultMemoryLimit(1), info.path,
                 "the whole volume (kdswap info reads every voxel)");
     const VolumeRegion all = source->read(info.indexBox());
     const ValueRange range = valueRange(all);
@@ -36,6 +40,10 @@ int runInfo(const InfoOptions& o) {
         std::printf("axes:    i (%g %g %g)  j (%g %g %g)  k (%g %g %g)\n", d[0].x, d[0].y, d[0].z,
                     d[1].x, d[1].y, d[1].z, d[2].x, d[2].y, d[2].z);
     }
+    if (stored.components == 3)
+        std::printf(
+            "vectors: 3 components (the range is of the speed; render --derive for "
+            "others)\n");
     if (info.steps > 1) std::printf("steps:   %d (the range is of step 0)\n", info.steps);
     std::printf("range:   %g %g\n", range.min, range.max);
     if (range.nonFinite) std::printf("non-finite voxels: %lld\n", range.nonFinite);
@@ -133,6 +141,7 @@ Setup hostSetup(const RenderOptions& options, HostState& state) {
                                                  : std::vector<std::string>{};
         spec.step = v.time;
         spec.temporal = v.temporal;
+        spec.derive = v.derive;
         placed.emplace_back();
         const std::unique_ptr<VolumeSeries> series = session::openPlaced(spec, placed.back());
         series->checkEveryStep();

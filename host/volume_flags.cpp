@@ -23,8 +23,8 @@ bool perVolume(const std::string& w, bool* takesValue) {
     }
     const std::string name = w.substr(0, w.find('='));
     *takesValue = true;
-    for (const char* f :
-         {"--tf", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian", "--raw-skip"})
+    for (const char* f : {"--tf", "--raw-dims", "--raw-type", "--raw-spacing", "--raw-endian",
+                          "--raw-skip", "--raw-components"})
         if (name == f) return true;
     return false;
 }
@@ -76,11 +76,14 @@ RawFlags::RawFlags(CLI::App* app) {
     app->add_option("--raw-spacing", spacing, "Raw voxel spacing sx,sy,sz");
     app->add_option("--raw-endian", endian, "Raw byte order: little or big");
     app->add_option("--raw-skip", skip, "Raw header bytes to skip");
+    app->add_option("--raw-components", components,
+                    "Raw values a voxel: 1, or 3 for a vector field (x y z of a voxel together)");
 }
 
 bool RawFlags::apply(const CLI::App* app, RawLayout& layout) const {
     if (!app->count("--raw-dims")) {
-        for (const char* f : {"--raw-type", "--raw-spacing", "--raw-endian", "--raw-skip"})
+        for (const char* f :
+             {"--raw-type", "--raw-spacing", "--raw-endian", "--raw-skip", "--raw-components"})
             if (app->count(f)) throw Error(fmt(f, ": needs --raw-dims too"));
         return false;
     }
@@ -95,6 +98,9 @@ bool RawFlags::apply(const CLI::App* app, RawLayout& layout) const {
     layout.bigEndian = endian == "big";
     if (skip < 0) throw Error(fmt("--raw-skip ", skip, ": expected bytes ≥ 0"));
     layout.skipBytes = skip;
+    if (components != 1 && components != 3)
+        throw Error(fmt("--raw-components ", components, ": expected 1 or 3"));
+    layout.components = components;
     return true;
 }
 

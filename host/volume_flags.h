@@ -46,6 +46,7 @@ struct RawFlags {
 
     std::string dims, type = "u8", spacing = "1,1,1", endian = "little";
     long long skip = 0;
+    int components = 1;
 };
 
 // `args` (the words after `render`) split into the scene's words and those of the first

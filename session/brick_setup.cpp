@@ -21,6 +21,7 @@ enum BrickTag : std::uint32_t {
     kTagStepPath,
     kTagStep,
     kTagTemporal,
+    kTagDerive,
     kTagRes,
     kTagDump,
     kTagMaxMemory,
@@ -35,7 +36,7 @@ std::string text(const std::vector<char>& v) { return {v.begin(), v.end()}; }
 std::unique_ptr<VolumeSeries> openPlaced(const VolumeSpec& spec, VolumeInfo& placed) {
     auto series = std::make_unique<VolumeSeries>(
         spec.steps.empty() ? std::vector<std::string>{spec.path} : spec.steps,
-        spec.hasRaw ? &spec.raw : nullptr);
+        spec.hasRaw ? &spec.raw : nullptr, spec.derive);
     placed = series->info();
     if (spec.hasTransform) applyTransform(placed, spec.transform, placed.path + ": transform");
     return series;
@@ -55,6 +56,7 @@ std::vector<char> encodeBrickSetup(const BrickSetup& s) {
         for (const std::string& step : v.steps) w.putVector(kTagStepPath, chars(step));
         w.put(kTagStep, v.step);
         w.put(kTagTemporal, static_cast<int>(v.temporal));
+        w.putVector(kTagDerive, chars(v.derive));
     }
     w.put(kTagRes, s.brickRes);
     w.putVector(kTagDump, chars(s.dumpDir));
@@ -83,6 +85,7 @@ BrickSetup decodeBrickSetup(const std::vector<char>& bytes) {
         for (int k = 0; k < steps; ++k) v.steps.push_back(text(r.getVector<char>(kTagStepPath)));
         v.step = r.get<int>(kTagStep);
         v.temporal = r.get<int>(kTagTemporal) != 0;
+        v.derive = text(r.getVector<char>(kTagDerive));
         s.volumes.push_back(v);
     }
     s.brickRes = r.get<BrickResolution>(kTagRes);

@@ -27,6 +27,8 @@ struct VolumeSpec {
     std::vector<std::string> steps;
     int step = 0;
     bool temporal = false;  // temporal enhancement: the rate texels beside the brick
+    // A vector field's derived scalar to render (src/flow/derived_fields.h; "": its speed).
+    std::string derive;
 };
 
 // What a render rank needs to load its brick.

@@ -32,6 +32,8 @@ struct VolumeInfo {
     glm::dmat3 direction{1.0};
     ScalarType type = ScalarType::F32;
     int steps = 1;  // time steps stored in the file (a NIfTI fourth dimension), each dims voxels
+    // Values a voxel holds: 1 (a scalar volume) or 3 (a vector field, x y z in world axes).
+    int components = 1;
 
     Box3i indexBox() const { return {glm::ivec3(0), dims}; }
     bool axisAligned() const { return direction == glm::dmat3(1.0); }
@@ -43,6 +45,10 @@ struct VolumeInfo {
     glm::dmat4 worldFromIndexMatrix() const;
     glm::dvec3 indexFromWorld(glm::dvec3 world) const;
     long long voxelCount() const { return indexBox().voxelCount(); }
+    // Bytes a voxel is stored in: every component's.
+    long long voxelBytes() const {
+        return static_cast<long long>(scalarTypeSize(type)) * components;
+    }
 };
 
 // Sets origin, spacing and direction from an affine index-to-world matrix (the last row
@@ -55,15 +61,23 @@ void setWorldFromIndex(VolumeInfo& info, const glm::dmat4& worldFromIndex, const
 // worldFromIndex. Throws like setWorldFromIndex, and when the last row is not (0, 0, 0, 1).
 void applyTransform(VolumeInfo& info, const glm::dmat4& worldFromFile, const std::string& what);
 
-// The voxels of `box` (a sub-range of the volume's index box), x fastest, in data units.
+// The voxels of `box` (a sub-range of the volume's index box), x fastest, in data units; a
+// vector field's `components` values of a voxel one after another.
 struct VolumeRegion {
     Box3i box;
     std::vector<float> values;
+    int components = 1;
 
     float at(glm::ivec3 globalIndex) const {
         const glm::ivec3 p = globalIndex - box.lo;
         const glm::ivec3 e = box.extent();
         return values[(static_cast<std::size_t>(p.z) * e.y + p.y) * e.x + p.x];
+    }
+    glm::dvec3 vectorAt(glm::ivec3 globalIndex) const {
+        const glm::ivec3 p = globalIndex - box.lo;
+        const glm::ivec3 e = box.extent();
+        const float* v = &values[3 * ((static_cast<std::size_t>(p.z) * e.y + p.y) * e.x + p.x)];
+        return {v[0], v[1], v[2]};
     }
 };
 

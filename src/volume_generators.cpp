@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "src/flow/vector_fields.h"
 #include "src/io/volume_io_detail.h"
 #include "src/log.h"
 #include "src/parse.h"
@@ -51,6 +52,24 @@ class GeneratorSource final : public VolumeSource {
 
 }  // namespace
 
+bool generatorSize(const std::string& spec, const std::string& name, long long defaultN,
+                   long long* n) {
+    if (spec.compare(0, name.size(), name) != 0) return false;
+    const std::string rest = spec.substr(name.size());
+    if (!rest.empty() && rest[0] != ':') return false;
+    *n = defaultN;
+    if (!rest.empty()) {
+        const std::string digits = rest.substr(1);
+        if (digits.empty() || !std::isdigit(static_cast<unsigned char>(digits[0])) ||
+            !parseLong(digits, n))
+            throw Error(
+                fmt("volume '", spec, "': expected ", name, "[:N] with N an integer grid size"));
+    }
+    if (*n < 2) throw Error(fmt("volume '", spec, "': grid size ", *n, ": expected at least 2"));
+    checkDims(spec, "grid size", *n, *n, *n);
+    return true;
+}
+
 std::unique_ptr<VolumeSource> openGenerator(const std::string& spec) {
     struct Kind {
         const char* name;
@@ -60,22 +79,10 @@ std::unique_ptr<VolumeSource> openGenerator(const std::string& spec) {
     static const Kind kinds[] = {{"marschner-lobb", 41, marschnerLobb},
                                  {"sphere", 128, sphereField}};
     for (const Kind& k : kinds) {
-        const std::string name = k.name;
-        if (spec.compare(0, name.size(), name) != 0) continue;
-        const std::string rest = spec.substr(name.size());
-        if (!rest.empty() && rest[0] != ':') continue;
-        long long n = k.defaultN;
-        if (!rest.empty()) {
-            const std::string digits = rest.substr(1);
-            if (digits.empty() || !std::isdigit(static_cast<unsigned char>(digits[0])) ||
-                !parseLong(digits, &n))
-                throw Error(fmt("volume '", spec, "': expected ", name,
-                                "[:N] with N an integer grid size"));
-        }
-        if (n < 2) throw Error(fmt("volume '", spec, "': grid size ", n, ": expected at least 2"));
-        checkDims(spec, "grid size", n, n, n);
+        long long n = 0;
+        if (!generatorSize(spec, k.name, k.defaultN, &n)) continue;
         VolumeInfo info;
-        info.path = fmt(name, ":", n);
+        info.path = fmt(k.name, ":", n);
         info.format = "generator";
         info.dims = glm::ivec3(static_cast<int>(n));
         info.type = ScalarType::F32;
@@ -83,7 +90,7 @@ std::unique_ptr<VolumeSource> openGenerator(const std::string& spec) {
         info.spacing = glm::dvec3(2.0 / static_cast<double>(n - 1));
         return std::make_unique<GeneratorSource>(info, k.field);
     }
-    return nullptr;
+    return openVectorGenerator(spec);
 }
 
 }  // namespace detail

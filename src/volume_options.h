@@ -16,7 +16,8 @@ namespace kdswap {
 // One volume of the scene and how it is drawn: an entry of host::RenderOptions::volumes, from
 // `--volume` (repeated for several) and the scene's "volume" or "volumes".
 struct VolumeOptions {
-    std::string volume;                   // file path or generator spec
+    std::string volume;  // file path or generator spec
+    std::string derive;  // a vector field's scalar drawn (src/flow/derived_fields.h; "": speed)
     std::optional<RawLayout> raw;         // layout of a headerless raw file
     std::optional<glm::dmat4> transform;  // scene "transform": world from the file's world
     std::string transferFunction;         // preset name, file path, or empty (grey ramp)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "src/flow/derived_fields.h"
 #include "src/log.h"
 #include "src/parse.h"
 #include "src/volume_parameters.h"
@@ -286,6 +287,17 @@ void timeOfJson(const Json& j, const std::string& w, const std::string&, VolumeO
 }
 Json timeJson(const VolumeOptions& o) { return o.time; }
 
+void deriveOfText(const std::vector<std::string>& t, const std::string& what, VolumeOptions& o) {
+    DerivedField field;
+    if (!parseDerivedField(t.back(), &field))
+        throw Error(fmt(what, " '", t.back(), "': expected one of ", derivedFieldNames()));
+    o.derive = t.back();
+}
+void deriveOfJson(const Json& j, const std::string& w, const std::string&, VolumeOptions& o) {
+    deriveOfText({string(j, w)}, w, o);
+}
+Json deriveJson(const VolumeOptions& o) { return o.derive.empty() ? Json() : Json(o.derive); }
+
 void weightOfText(const std::vector<std::string>& t, const std::string& what, VolumeOptions& o) {
     const std::string& text = t.back();
     const auto colon = text.find(':');
@@ -512,6 +524,11 @@ std::vector<VolumeParameter> volumeRows() {
         flagOnly(custom("--hidden", nullptr, "Load the volume but do not draw it", hiddenOfText,
                         nullptr, nullptr)),
         custom(nullptr, "visible", "", nullptr, visibleOfJson, visibleJson),
+        fixedInSession(custom("--derive", "derive",
+                              "A vector field's scalar to draw: speed (the default), vorticity-x, "
+                              "-y, -z, vorticity-magnitude, q-criterion, lambda2, divergence, "
+                              "helicity (docs/flow.md)",
+                              deriveOfText, deriveOfJson, deriveJson)),
         custom("--time", "time", "Time step of a series shown by the first frame (from 0)",
                timeOfText, timeOfJson, timeJson),
         custom("--weight-by", "weight_by",

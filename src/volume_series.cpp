@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "src/flow/derived_fields.h"
 #include "src/log.h"
 
 namespace kdswap {
@@ -65,10 +66,12 @@ std::vector<std::string> expandSeriesPattern(const std::string& pattern) {
     return paths;
 }
 
-VolumeSeries::VolumeSeries(std::vector<std::string> paths, const RawLayout* raw)
+VolumeSeries::VolumeSeries(std::vector<std::string> paths, const RawLayout* raw,
+                           const std::string& derive)
     : paths_(std::move(paths)) {
     KDSWAP_CHECK(!paths_.empty());
     if (raw) hasRaw_ = true, raw_ = *raw;
+    derive_ = derive;
     sources_.resize(paths_.size());
     info_ = source(0).info();
     if (paths_.size() > 1 && info_.steps > 1)
@@ -80,7 +83,8 @@ VolumeSeries::VolumeSeries(std::vector<std::string> paths, const RawLayout* raw)
 VolumeSource& VolumeSeries::source(int file) {
     auto& s = sources_[static_cast<std::size_t>(file)];
     if (!s) {
-        s = openVolume(paths_[static_cast<std::size_t>(file)], hasRaw_ ? &raw_ : nullptr);
+        s = openScalarVolume(paths_[static_cast<std::size_t>(file)], hasRaw_ ? &raw_ : nullptr,
+                             derive_);
         if (file > 0) {
             const VolumeInfo& i = s->info();
             if (i.dims != info_.dims || i.steps != 1)

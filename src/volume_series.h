@@ -24,7 +24,10 @@ class VolumeSeries {
   public:
     // `paths`: one file (its fourth dimension, if any, the steps) or one file per step.
     // Opens the first step; `raw` is the layout of headerless raw files (null otherwise).
-    VolumeSeries(std::vector<std::string> paths, const RawLayout* raw);
+    // `derive`: the scalar rendered of a vector field (src/flow/derived_fields.h; "" is its
+    // speed).
+    VolumeSeries(std::vector<std::string> paths, const RawLayout* raw,
+                 const std::string& derive = "");
 
     int steps() const { return steps_; }
     const VolumeInfo& info() const { return info_; }  // of step 0 (the steps' shared layout)
@@ -43,6 +46,7 @@ class VolumeSeries {
     std::vector<std::string> paths_;
     bool hasRaw_ = false;
     RawLayout raw_;
+    std::string derive_;
     int steps_ = 1;
     VolumeInfo info_;
     std::vector<std::unique_ptr<VolumeSource>> sources_;  // per file, opened on first use

@@ -163,6 +163,9 @@ if(KDSWAP_SANITIZE_TESTS)
     # stalled only if no other test takes the cores meanwhile.
     set_tests_properties(host_faults PROPERTIES RUN_SERIAL TRUE)
     kdswap_unit_test(host_control test_host "Control*" "control;mpi")
+    # Vector fields: streamlines across 1, 2, 3 and 8 ranks, their bad input, derived fields.
+    kdswap_unit_test(host_flow test_host "Streamlines.*:BadInputStreamlines.*:UnitDerive*"
+                     "flow;mpi")
     # A fresh clone has no ctest cost data, and ctest would start the tests in the order above,
     # the two longest side by side and bad input after them alone. Their costs (seconds in a
     # CI run) start the longest first, so that the two lanes end together.

@@ -6,6 +6,7 @@
 #include <nifti/nifti2_io.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -18,6 +19,40 @@ namespace {
 
 constexpr int kHeader1 = 348;
 constexpr int kHeader2 = 540;
+constexpr int kIntentVector = 1007;
+
+// A vector field's components along the fifth axis (each a whole volume), as kdswap's vectors
+// (a voxel's x y z together): the stored source reads them as 3 × steps scalar steps, component
+// u of step t being stored step u·steps + t.
+class PlanarVectorSource final : public VolumeSource {
+  public:
+    explicit PlanarVectorSource(std::unique_ptr<VolumeSource> planes) : planes_(std::move(planes)) {
+        info_ = planes_->info();
+        info_.components = 3;
+        info_.steps /= 3;
+    }
+    const VolumeInfo& info() const override { return info_; }
+    long long bufferBytes() const override { return planes_->bufferBytes(); }
+    bool sequential() const override { return planes_->sequential(); }
+    VolumeRegion read(const Box3i& box) override { return readStep(box, 0); }
+    VolumeRegion readStep(const Box3i& box, int step) override {
+        KDSWAP_CHECK(step >= 0 && step < info_.steps);
+        VolumeRegion region;
+        region.box = box;
+        region.components = 3;
+        region.values.resize(static_cast<std::size_t>(box.voxelCount() * 3));
+        for (int u = 0; u < 3; ++u) {
+            const VolumeRegion plane = planes_->readStep(box, u * info_.steps + step);
+            for (std::size_t i = 0; i < plane.values.size(); ++i)
+                region.values[3 * i + static_cast<std::size_t>(u)] = plane.values[i];
+        }
+        return region;
+    }
+
+  private:
+    std::unique_ptr<VolumeSource> planes_;
+    VolumeInfo info_;
+};
 
 // Little readers over the header bytes that honour its byte order.
 struct HeaderBytes {
@@ -107,7 +142,7 @@ std::string readHeaderBytes(const std::string& path, bool gzip, int count) {
 struct NiftiFields {
     long long dim[8];
     double pixdim[8];
-    int datatype, bitpix, qformCode, sformCode;
+    int datatype, bitpix, qformCode, sformCode, intentCode;
     double voxOffset, slope, inter;
     double quatern[3], qoffset[3], srow[3][4];
 };
@@ -117,6 +152,7 @@ NiftiFields niftiFields(const HeaderBytes& h, int version) {
     if (version == 1) {
         for (int i = 0; i < 8; ++i) n.dim[i] = h.get<std::int16_t>(40 + 2 * i);
         for (int i = 0; i < 8; ++i) n.pixdim[i] = h.get<float>(76 + 4 * i);
+        n.intentCode = h.get<std::int16_t>(68);
         n.datatype = h.get<std::int16_t>(70);
         n.bitpix = h.get<std::int16_t>(72);
         n.voxOffset = h.get<float>(108);
@@ -138,6 +174,7 @@ NiftiFields niftiFields(const HeaderBytes& h, int version) {
         n.inter = h.get<double>(184);
         n.qformCode = h.get<std::int32_t>(344);
         n.sformCode = h.get<std::int32_t>(348);
+        n.intentCode = h.get<std::int32_t>(504);
         for (int i = 0; i < 3; ++i) n.quatern[i] = h.get<double>(352 + 8 * i);
         for (int i = 0; i < 3; ++i) n.qoffset[i] = h.get<double>(376 + 8 * i);
         for (int r = 0; r < 3; ++r)
@@ -150,15 +187,19 @@ NiftiFields niftiFields(const HeaderBytes& h, int version) {
 // The volume the fields describe: dims, steps, type, spacing and placement. Throws
 // kdswap::Error naming the field.
 VolumeInfo niftiInfo(const std::string& path, const NiftiFields& n, int headerSize) {
-    // 3D volumes, or a time series of them along the fourth axis (n.dim[0] = 4); every axis
-    // past those of size 1.
+    // 3D volumes, or a time series of them along the fourth axis (n.dim[0] = 4); a vector field
+    // (intent vector, 1007) has its 3 components along the fifth; every axis past those of
+    // size 1.
     if (n.dim[0] < 3 || n.dim[0] > 7)
         throw Error(fmt(path, ": n.dim[0] ", n.dim[0], ": expected a 3D volume or a 4D series"));
-    for (int i = 5; i <= n.dim[0]; ++i)
+    const bool vectors = n.dim[0] >= 5 && n.dim[5] == 3 && n.intentCode == kIntentVector;
+    for (int i = vectors ? 6 : 5; i <= n.dim[0]; ++i)
         if (n.dim[i] != 1)
             throw Error(fmt(path, ": n.dim[", i, "] ", n.dim[i],
-                            ": expected 1 (only 3D volumes and 4D time series are supported)"));
-    const long long steps = n.dim[0] >= 4 ? n.dim[4] : 1;
+                            i == 5 ? ": expected 1, or 3 with intent vector (1007)"
+                                   : ": expected 1 (only 3D volumes, 4D time series and vector "
+                                     "fields are supported)"));
+    const long long steps = n.dim[0] >= 4 ? std::max<long long>(n.dim[4], vectors ? 1 : 0) : 1;
     if (steps < 1 || steps > 100000)
         throw Error(fmt(path, ": n.dim[4] ", steps, ": expected 1 to 100000 time steps"));
     checkDims(path, "n.dim[1..3]", n.dim[1], n.dim[2], n.dim[3]);
@@ -169,7 +210,8 @@ VolumeInfo niftiInfo(const std::string& path, const NiftiFields& n, int headerSi
     info.dims = glm::ivec3(static_cast<int>(n.dim[1]), static_cast<int>(n.dim[2]),
                            static_cast<int>(n.dim[3]));
     info.steps = static_cast<int>(steps);
-    if (info.voxelCount() * steps > (1ll << 40))
+    info.components = vectors ? 3 : 1;
+    if (info.voxelCount() * steps * info.components > (1ll << 40))
         throw Error(fmt(path, ": ", info.voxelCount(), " voxels x ", steps,
                         " steps: expected at most 2^40 in all"));
     if (!niftiType(n.datatype, &info.type))
@@ -264,6 +306,12 @@ std::unique_ptr<VolumeSource> openNifti(const std::string& path) {
     } else {
         layout.offset = static_cast<long long>(voxOffset);
     }
+    if (info.components == 3) {
+        VolumeInfo planes = info;
+        planes.components = 1;
+        planes.steps *= 3;
+        return std::make_unique<PlanarVectorSource>(makeStoredSource(planes, layout));
+    }
     return makeStoredSource(info, layout);
 }
 
@@ -314,10 +362,12 @@ std::vector<unsigned char> niftiHeader(const VolumeInfo& info, const NiftiWriteO
     const QformOf place = qformOf(m);
     if (options.version == 1) {
         put(0, std::int32_t{kHeader1});
-        put(40, static_cast<std::int16_t>(options.steps > 1 ? 4 : 3));
+        const bool vectors = info.components == 3;
+        put(40, static_cast<std::int16_t>(vectors ? 5 : options.steps > 1 ? 4 : 3));
         for (int i = 0; i < 3; ++i) put(42 + 2 * i, static_cast<std::int16_t>(info.dims[i]));
         for (int i = 3; i < 7; ++i) put(42 + 2 * i, std::int16_t{1});
         put(48, static_cast<std::int16_t>(options.steps));
+        if (vectors) put(50, std::int16_t{3}), put(68, std::int16_t{kIntentVector});
         put(70, static_cast<std::int16_t>(datatype));
         put(72, bitpix);
         for (int i = 0; i < 3; ++i) put(80 + 4 * i, static_cast<float>(s[i]));
@@ -338,10 +388,12 @@ std::vector<unsigned char> niftiHeader(const VolumeInfo& info, const NiftiWriteO
         std::memcpy(h.data() + 4, "n+2\0\r\n\032\n", 8);
         put(12, static_cast<std::int16_t>(datatype));
         put(14, bitpix);
-        put(16, std::int64_t{options.steps > 1 ? 4 : 3});
+        const bool vectors = info.components == 3;
+        put(16, std::int64_t{vectors ? 5 : options.steps > 1 ? 4 : 3});
         for (int i = 0; i < 3; ++i) put(24 + 8 * i, static_cast<std::int64_t>(info.dims[i]));
         for (int i = 3; i < 7; ++i) put(24 + 8 * i, std::int64_t{1});
         put(48, static_cast<std::int64_t>(options.steps));
+        if (vectors) put(56, std::int64_t{3}), put(504, std::int32_t{kIntentVector});
         for (int i = 0; i < 3; ++i) put(112 + 8 * i, s[i]);
         put(168, static_cast<std::int64_t>(voxOffset));
         put(176, options.sclSlope);
@@ -364,10 +416,21 @@ void writeNifti(const std::string& path, const VolumeInfo& info, const VolumeReg
                 const NiftiWriteOptions& options) {
     using namespace detail;
     KDSWAP_CHECK(data.box == info.indexBox());
-    KDSWAP_CHECK_EQ(static_cast<long long>(data.values.size()), info.voxelCount() * options.steps);
+    KDSWAP_CHECK_EQ(data.components, info.components);
+    KDSWAP_CHECK_EQ(static_cast<long long>(data.values.size()),
+                    info.voxelCount() * options.steps * info.components);
     const std::vector<unsigned char> h = niftiHeader(info, options);
+    // A vector field's components are NIfTI's fifth axis: each a whole volume (of every step).
+    std::vector<float> planar;
+    if (info.components == 3) {
+        const std::size_t n = data.values.size() / 3;
+        planar.resize(data.values.size());
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t u = 0; u < 3; ++u) planar[u * n + i] = data.values[3 * i + u];
+    }
     const std::vector<unsigned char> voxels =
-        encodeValues(data.values, info.type, options.bigEndian, options.sclSlope, options.sclInter);
+        encodeValues(info.components == 3 ? planar : data.values, info.type, options.bigEndian,
+                     options.sclSlope, options.sclInter);
     if (endsWith(path, ".gz")) {
         gzFile gz = ::gzopen(path.c_str(), "wb6");
         if (!gz) throw Error(fmt(path, ": cannot write"));

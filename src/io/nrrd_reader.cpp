@@ -1,6 +1,7 @@
 // NRRD volumes: a strict parser of our own for attached (.nrrd) and detached (.nhdr with
 // "data file:") headers, following teem's field names and type spellings, for 3D raw or gzip
-// data; and the matching writer. Anything the renderer cannot honour (other dimensions,
+// data, or 4D with a first axis of 3 (a vector field: sizes 3 X Y Z, kinds 3-vector); and the
+// matching writer. Anything the renderer cannot honour (other dimensions,
 // encodings, multi-file data, unknown fields) is one kdswap::Error line.
 #include <fcntl.h>
 #include <unistd.h>
@@ -187,6 +188,7 @@ struct NrrdFields {
     std::vector<long long> sizes;
     bool haveType = false, haveEndian = false, bigEndian = false, haveEncoding = false;
     bool gzip = false, haveSpacings = false, haveDirections = false;
+    bool spacingsSkipAxis = false;  // spacings or directions began with nan / none
     glm::dvec3 directions[3];
     glm::dvec3 spaceFlip{1.0};
     long long byteSkip = 0, lineSkip = 0;
@@ -206,8 +208,9 @@ bool NrrdFields::readSample(const std::string& key, const std::string& value,
     if (key == "dimension") {
         if (!parseLong(value, &dimension))
             throw Error(fmt(field, ": expected an integer, got '", value, "'"));
-        if (dimension != 3)
-            throw Error(fmt(field, " ", dimension, ": expected 3 (only 3D volumes)"));
+        if (dimension != 3 && dimension != 4)
+            throw Error(fmt(field, " ", dimension,
+                            ": expected 3 (a volume) or 4 (a vector field, sizes 3 X Y Z)"));
     } else if (key == "type") {
         if (!nrrdType(lower(value), &info.type))
             throw Error(fmt(field, ": '", value,
@@ -247,7 +250,12 @@ bool NrrdFields::readSample(const std::string& key, const std::string& value,
 bool NrrdFields::readSpace(const std::string& key, const std::string& value,
                            const std::string& field) {
     if (key == "spacings") {
-        const std::vector<std::string> w = headerWords(value);
+        std::vector<std::string> w = headerWords(value);
+        // A vector field's first axis (its components) has no spacing.
+        if (w.size() == 4 && lower(w[0]) == "nan") {
+            w.erase(w.begin());
+            spacingsSkipAxis = true;
+        }
         if (w.size() != 3) throw Error(fmt(field, ": expected 3 values, got ", w.size()));
         for (int a = 0; a < 3; ++a) {
             double v;
@@ -262,7 +270,11 @@ bool NrrdFields::readSpace(const std::string& key, const std::string& value,
         }
         haveSpacings = true;
     } else if (key == "space directions") {
-        const std::vector<std::string> t = vectorTokens(value);
+        std::vector<std::string> t = vectorTokens(value);
+        if (t.size() == 4 && lower(t[0]) == "none") {  // a vector field's component axis
+            t.erase(t.begin());
+            spacingsSkipAxis = true;
+        }
         if (t.size() != 3) throw Error(fmt(field, ": expected 3 vectors, got ", t.size()));
         for (int a = 0; a < 3; ++a) {
             glm::dvec3 d;
@@ -337,6 +349,18 @@ void NrrdFields::place(const std::string& path) {
     if (!haveEndian && scalarTypeSize(info.type) > 1)
         throw Error(fmt(path, ": missing NRRD field 'endian': needed for type ",
                         scalarTypeName(info.type)));
+    if (dimension == 4) {
+        // A vector field: the components are the first (fastest) axis.
+        if (sizes[0] != 3)
+            throw Error(fmt(path, ": field 'sizes': a 4D NRRD's first axis has ", sizes[0],
+                            " values: expected 3 (a vector field's components)"));
+        sizes.erase(sizes.begin());
+        info.components = 3;
+    }
+    if ((haveSpacings || haveDirections) && spacingsSkipAxis != (dimension == 4))
+        throw Error(fmt(path, ": field '", haveSpacings ? "spacings" : "space directions",
+                        "': expected ", dimension, " entries, the first ",
+                        haveSpacings ? "nan" : "none", " for a vector field's components"));
     checkDims(path, "sizes", sizes[0], sizes[1], sizes[2]);
     info.dims = glm::ivec3(static_cast<int>(sizes[0]), static_cast<int>(sizes[1]),
                            static_cast<int>(sizes[2]));
@@ -381,8 +405,7 @@ StoredLayout nrrdLayout(const std::string& path, const NrrdHeader& header, const
         }
     }
     layout.offset = skipLines(layout.dataPath, layout.offset, f.lineSkip);
-    const long long dataBytes =
-        info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
+    const long long dataBytes = info.voxelCount() * info.voxelBytes();
     if (byteSkip == -1) {
         if (gzip) throw Error(fmt(path, ": field 'byte skip' -1 is only valid with raw encoding"));
         const long long fileBytes = fileSize(layout.dataPath);
@@ -451,6 +474,7 @@ void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegi
                const NrrdWriteOptions& options) {
     using namespace detail;
     KDSWAP_CHECK(data.box == info.indexBox());
+    KDSWAP_CHECK_EQ(data.components, info.components);
     const bool detached = endsWith(path, ".nhdr");
     std::string dataPath = path, dataName;
     if (detached) {
@@ -463,11 +487,12 @@ void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegi
     h << "NRRD0004\n# written by kdswap\n";
     h << "type: " << (options.typeName.empty() ? canonicalNrrdType(info.type) : options.typeName)
       << "\n";
-    h << "dimension: 3\n";
+    const bool vectors = info.components == 3;
+    h << "dimension: " << (vectors ? 4 : 3) << "\n";
     const glm::dvec3 s = info.spacing, o = info.origin;
     if (options.spaceDirections) {
         h << "space: right-anterior-superior\n";
-        h << "space directions:";
+        h << "space directions:" << (vectors ? " none" : "");
         for (int a = 0; a < 3; ++a) {
             const glm::dvec3 d = info.direction[a] * s[a];
             h << " (" << d.x << "," << d.y << "," << d.z << ")";
@@ -475,9 +500,11 @@ void writeNrrd(const std::string& path, const VolumeInfo& info, const VolumeRegi
         h << "\n";
         h << "space origin: (" << o.x << "," << o.y << "," << o.z << ")\n";
     } else {
-        h << "spacings: " << s.x << " " << s.y << " " << s.z << "\n";
+        h << "spacings: " << (vectors ? "nan " : "") << s.x << " " << s.y << " " << s.z << "\n";
     }
-    h << "sizes: " << info.dims.x << " " << info.dims.y << " " << info.dims.z << "\n";
+    if (vectors) h << "kinds: 3-vector domain domain domain\n";
+    h << "sizes: " << (vectors ? "3 " : "") << info.dims.x << " " << info.dims.y << " "
+      << info.dims.z << "\n";
     h << "endian: " << (options.bigEndian ? "big" : "little") << "\n";
     h << "encoding: " << (options.gzip ? "gzip" : "raw") << "\n";
     if (detached) h << "data file: " << dataName << "\n";

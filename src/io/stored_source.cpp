@@ -23,8 +23,7 @@ namespace detail {
 
 long long storedOffset(const VolumeInfo& info, int step, int x, int y, int z) {
     const glm::ivec3 d = info.dims;
-    return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) *
-           static_cast<long long>(scalarTypeSize(info.type));
+    return (((static_cast<long long>(step) * d.z + z) * d.y + y) * d.x + x) * info.voxelBytes();
 }
 
 void checkDims(const std::string& path, const std::string& field, long long x, long long y,
@@ -50,12 +49,14 @@ VolumeRegion readBySlices(const VolumeInfo& info, const Box3i& box, int step, bo
                           double slope, double inter,
                           const std::function<void(long long, unsigned char*, long long)>& bytes) {
     checkRegion(info, box);
-    const std::size_t size = scalarTypeSize(info.type);
+    const std::size_t size = static_cast<std::size_t>(info.voxelBytes());
     const glm::ivec3 e = box.extent();
+    const int c = info.components;
     const auto offsetOf = [&](int x, int y, int z) { return storedOffset(info, step, x, y, z); };
     VolumeRegion region;
     region.box = box;
-    region.values.resize(static_cast<std::size_t>(box.voxelCount()));
+    region.components = c;
+    region.values.resize(static_cast<std::size_t>(box.voxelCount() * c));
     float* out = region.values.data();
     std::vector<unsigned char> span;
     for (int z = box.lo.z; z < box.hi.z; ++z) {
@@ -64,9 +65,10 @@ VolumeRegion readBySlices(const VolumeInfo& info, const Box3i& box, int step, bo
             offsetOf(box.lo.x, box.hi.y - 1, z) + static_cast<long long>(e.x) * size;
         span.resize(static_cast<std::size_t>(end - first));
         bytes(first, span.data(), end - first);
-        for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x)
+        for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x * c)
             decodeValues(span.data() + (offsetOf(box.lo.x, y, z) - first),
-                         static_cast<std::size_t>(e.x), info.type, bigEndian, slope, inter, out);
+                         static_cast<std::size_t>(e.x * c), info.type, bigEndian, slope, inter,
+                         out);
     }
     return region;
 }
@@ -211,8 +213,7 @@ class StoredSource final : public VolumeSource {
         : info_(std::move(info)), layout_(std::move(layout)) {
         if (layout_.gzip) {
             gzip_ = std::make_unique<GzipCursor>(
-                layout_, info_.voxelCount() * info_.steps *
-                             static_cast<long long>(scalarTypeSize(info_.type)));
+                layout_, info_.voxelCount() * info_.steps * info_.voxelBytes());
         } else {
             fd_ = ::open(layout_.dataPath.c_str(), O_RDONLY);
             if (fd_ < 0)
@@ -229,8 +230,8 @@ class StoredSource final : public VolumeSource {
 
     long long bufferBytes() const override {
         if (!layout_.gzip) return 0;
-        return GzipCursor::kBufferBytes + static_cast<long long>(info_.dims.x) * info_.dims.y *
-                                              static_cast<long long>(scalarTypeSize(info_.type));
+        return GzipCursor::kBufferBytes +
+               static_cast<long long>(info_.dims.x) * info_.dims.y * info_.voxelBytes();
     }
 
     bool sequential() const override { return layout_.gzip; }
@@ -244,7 +245,8 @@ class StoredSource final : public VolumeSource {
         checkRegion(info_, box);
         KDSWAP_CHECK(step >= 0 && step < info_.steps);
         const glm::ivec3 e = box.extent();
-        const std::size_t rowBytes = static_cast<std::size_t>(e.x) * scalarTypeSize(info_.type);
+        const int c = info_.components;
+        const std::size_t rowBytes = static_cast<std::size_t>(e.x * info_.voxelBytes());
         if (layout_.gzip)
             return readBySlices(info_, box, step, layout_.bigEndian, layout_.slope, layout_.inter,
                                 [&](long long first, unsigned char* dst, long long count) {
@@ -252,15 +254,16 @@ class StoredSource final : public VolumeSource {
                                 });
         VolumeRegion region;
         region.box = box;
-        region.values.resize(static_cast<std::size_t>(box.voxelCount()));
+        region.components = c;
+        region.values.resize(static_cast<std::size_t>(box.voxelCount() * c));
         float* out = region.values.data();
         std::vector<unsigned char> bytes;
         for (int z = box.lo.z; z < box.hi.z; ++z) {
             bytes.resize(rowBytes);
-            for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x) {
+            for (int y = box.lo.y; y < box.hi.y; ++y, out += e.x * c) {
                 preadAll(bytes.data(), rowBytes,
                          layout_.offset + storedOffset(info_, step, box.lo.x, y, z));
-                decodeValues(bytes.data(), static_cast<std::size_t>(e.x), info_.type,
+                decodeValues(bytes.data(), static_cast<std::size_t>(e.x * c), info_.type,
                              layout_.bigEndian, layout_.slope, layout_.inter, out);
             }
         }
@@ -295,8 +298,7 @@ class StoredSource final : public VolumeSource {
 std::unique_ptr<VolumeSource> makeStoredSource(const VolumeInfo& info, const StoredLayout& layout) {
     checkDims(info.path, "dims", info.dims.x, info.dims.y, info.dims.z);
     if (!layout.gzip) {
-        const long long dataBytes =
-            info.voxelCount() * info.steps * static_cast<long long>(scalarTypeSize(info.type));
+        const long long dataBytes = info.voxelCount() * info.steps * info.voxelBytes();
         const long long size = fileSize(layout.dataPath);
         if (size < layout.offset + dataBytes)
             throw Error(fmt(layout.dataPath, ": truncated: file has ", size,
@@ -321,10 +323,14 @@ std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& 
     info.format = "raw";
     info.dims = layout.dims;
     info.type = layout.type;
+    info.components = layout.components;
     info.spacing = glm::abs(layout.spacing);
     checkDims(path, "raw dims", layout.dims.x, layout.dims.y, layout.dims.z);
     if (layout.skipBytes < 0)
         throw Error(fmt(path, ": raw header skip ", layout.skipBytes, ": expected >= 0"));
+    if (layout.components != 1 && layout.components != 3)
+        throw Error(fmt(path, ": raw components ", layout.components,
+                        ": expected 1 (scalars) or 3 (vectors, x y z of a voxel together)"));
     if (!(glm::all(glm::greaterThan(info.spacing, glm::dvec3(0.0)))) ||
         !std::isfinite(info.spacing.x + info.spacing.y + info.spacing.z))
         throw Error(fmt(path, ": raw spacing: expected positive finite values"));
@@ -340,6 +346,7 @@ std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& 
 
 void writeRaw(const std::string& path, const RawLayout& layout, const VolumeRegion& data) {
     KDSWAP_CHECK(data.box == (Box3i{glm::ivec3(0), layout.dims}));
+    KDSWAP_CHECK_EQ(data.components, layout.components);
     const std::vector<unsigned char> voxels =
         detail::encodeValues(data.values, layout.type, layout.bigEndian);
     std::ofstream out(path, std::ios::binary);

@@ -22,6 +22,7 @@ struct RawLayout {
     glm::dvec3 spacing{1.0};
     bool bigEndian = false;
     long long skipBytes = 0;
+    int components = 1;  // 3: a vector field, a voxel's x y z stored together
 };
 
 class VolumeSource {

@@ -76,8 +76,13 @@ void setHdf5Isolation(bool on);
 // A .tif/.tiff name, or a folder (a stack of single-page TIFFs).
 bool isTiffPath(const std::string& path);
 std::unique_ptr<VolumeSource> openRaw(const std::string& path, const RawLayout& layout);
-// Null when `spec` is not a generator name; throws on a malformed generator spec.
+// Null when `spec` is not a generator name (scalar or vector, src/flow/vector_fields.h); throws
+// on a malformed generator spec.
 std::unique_ptr<VolumeSource> openGenerator(const std::string& spec);
+// Whether `spec` is `name` or `name:N`; then *n is N (or `defaultN`). Throws kdswap::Error on
+// a malformed or too small N.
+bool generatorSize(const std::string& spec, const std::string& name, long long defaultN,
+                   long long* n);
 
 // The header readers' text: a suffix, the whitespace-separated words of a line, and `name`'s
 // type in a format's table of type names (false when the table has none).

@@ -1,12 +1,13 @@
 // VTK XML image data (.vti), ParaView's own format for volumes: a strict reader of one piece
-// with one point-data scalar array of one component, in any of the encodings VTK writes —
-// appended (raw bytes or base64), inline binary (base64) or ASCII — uncompressed or in blocks
-// compressed with zlib or lz4 (vtkZLibDataCompressor, vtkLZ4DataCompressor), with a UInt32 or
-// UInt64 header, either byte order, and Direction. A region is read by byte ranges: raw bytes
-// by pread, base64 by the quads that hold them, compressed blocks by decompressing only the
-// blocks its rows fall in, so a render rank decodes its brick's share of the file. ASCII arrays
-// are parsed whole. Anything else (several pieces, cell data only, vectors, 64-bit integers,
-// other compressors) is one kdswap::Error line.
+// with one point-data array of one component (scalars) or three (vectors), in any of the encodings
+// VTK writes — appended (raw bytes or base64), inline binary (base64) or ASCII — uncompressed or in
+// blocks compressed with zlib or lz4 (vtkZLibDataCompressor, vtkLZ4DataCompressor), with a UInt32
+// or UInt64 header, either byte order, and Direction. A region is read by byte ranges: raw bytes by
+// pread, base64 by the quads that hold them, compressed blocks by decompressing only the blocks its
+// rows fall in, so a render rank decodes its brick's share of the file. ASCII arrays are parsed
+// whole. Anything else (several pieces, cell data only, 64-bit integers, other compressors) is one
+// kdswap::Error line. A file with several arrays is read for the one <PointData> names as its
+// Scalars (or, failing that, its Vectors), else its first.
 #include <fcntl.h>
 #include <lz4.h>
 #include <unistd.h>
@@ -319,7 +320,7 @@ class AsciiArraySource final : public VolumeSource {
   public:
     AsciiArraySource(VolumeInfo info, const std::string& text) : info_(std::move(info)) {
         std::istringstream in(text);
-        const long long n = info_.voxelCount();
+        const long long n = info_.voxelCount() * info_.components;
         // Each value takes two characters at least: no more than the text can hold is reserved.
         values_.reserve(static_cast<std::size_t>(
             std::min<long long>(n, static_cast<long long>(text.size()) / 2 + 1)));
@@ -340,13 +341,16 @@ class AsciiArraySource final : public VolumeSource {
         checkRegion(info_, box);
         VolumeRegion region;
         region.box = box;
-        region.values.reserve(static_cast<std::size_t>(box.voxelCount()));
+        const int c = info_.components;
+        region.components = c;
+        region.values.reserve(static_cast<std::size_t>(box.voxelCount() * c));
         const glm::ivec3 d = info_.dims;
         for (int z = box.lo.z; z < box.hi.z; ++z)
             for (int y = box.lo.y; y < box.hi.y; ++y)
                 for (int x = box.lo.x; x < box.hi.x; ++x)
-                    region.values.push_back(values_[static_cast<std::size_t>(
-                        (static_cast<long long>(z) * d.y + y) * d.x + x)]);
+                    for (int k = 0; k < c; ++k)
+                        region.values.push_back(values_[static_cast<std::size_t>(
+                            ((static_cast<long long>(z) * d.y + y) * d.x + x) * c + k)]);
         return region;
     }
 
@@ -441,7 +445,8 @@ const Tag* findArray(const std::string& path, const std::vector<Tag>& tags,
     while (pointData && &tags[pointIndex] != pointData) ++pointIndex;
     const Tag* array = nullptr;
     if (pointData && !pointData->selfClosing) {
-        const std::string wanted = optional(*pointData, "Scalars", "");
+        std::string wanted = optional(*pointData, "Scalars", "");
+        if (wanted.empty()) wanted = optional(*pointData, "Vectors", "");
         for (std::size_t i = pointIndex + 1; i < tags.size() && tags[i].name != "/PointData"; ++i)
             if (tags[i].name == "DataArray" &&
                 (wanted.empty() || optional(tags[i], "Name", "") == wanted)) {
@@ -457,9 +462,11 @@ const Tag* findArray(const std::string& path, const std::vector<Tag>& tags,
         throw Error(fmt(path, ": DataArray type '", optional(*array, "type", ""),
                         "': expected Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32 or "
                         "Float64"));
-    if (optional(*array, "NumberOfComponents", "1") != "1")
-        throw Error(fmt(path, ": DataArray with ", optional(*array, "NumberOfComponents", ""),
-                        " components: expected 1"));
+    const std::string components = optional(*array, "NumberOfComponents", "1");
+    if (components != "1" && components != "3")
+        throw Error(fmt(path, ": DataArray with ", components,
+                        " components: expected 1 (scalars) or 3 (vectors)"));
+    info.components = components == "3" ? 3 : 1;
     return array;
 }
 
@@ -549,7 +556,7 @@ std::unique_ptr<VolumeSource> openVti(const std::string& path) {
     const std::vector<double> whole = placeImage(path, *image, info);
     const Tag* array = findArray(path, tags, whole, info);
     layout.type = info.type;
-    layout.payloadBytes = info.voxelCount() * static_cast<long long>(scalarTypeSize(info.type));
+    layout.payloadBytes = info.voxelCount() * info.voxelBytes();
     const std::string format = optional(*array, "format", "");
     if (format == "ascii" || format == "binary")
         return inlineSource(path, text, *array, format, info, layout);

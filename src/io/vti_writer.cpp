@@ -1,5 +1,6 @@
-// The VTK XML image data writer (.vti, see volume_writer.h): one piece, one point-data array,
-// appended raw, uncompressed or in zlib or lz4 blocks (what openVti reads).
+// The VTK XML image data writer (.vti, see volume_writer.h): one piece, one point-data array
+// (scalars, or vectors of 3 components), appended raw, uncompressed or in zlib or lz4 blocks (what
+// openVti reads).
 #include <lz4.h>
 #include <zlib.h>
 
@@ -21,6 +22,7 @@ void writeVti(const std::string& path, const VolumeInfo& info, const VolumeRegio
               const VtiWriteOptions& options) {
     using namespace detail;
     KDSWAP_CHECK(data.box == info.indexBox());
+    KDSWAP_CHECK_EQ(data.components, info.components);
     KDSWAP_CHECK(options.compressor.empty() || options.compressor == "zlib" ||
                  options.compressor == "lz4");
     KDSWAP_CHECK_GE(options.blockBytes, 1);
@@ -76,9 +78,12 @@ void writeVti(const std::string& path, const VolumeInfo& info, const VolumeRegio
         << " " << m[3].z << "\" Spacing=\"" << s.x << " " << s.y << " " << s.z << "\" Direction=\"";
     for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) xml << (r || c ? " " : "") << m[c][r] / s[c];
-    xml << "\">\n    <Piece Extent=\"" << extent << "\">\n      <PointData Scalars=\"v\">\n"
-        << "        <DataArray type=\"" << names.at(info.type)
-        << "\" Name=\"v\" format=\"appended\" offset=\"0\"/>\n      </PointData>\n"
+    const bool vectors = info.components == 3;
+    xml << "\">\n    <Piece Extent=\"" << extent << "\">\n      <PointData "
+        << (vectors ? "Vectors" : "Scalars") << "=\"v\">\n"
+        << "        <DataArray type=\"" << names.at(info.type) << "\" Name=\"v\""
+        << (vectors ? " NumberOfComponents=\"3\"" : "")
+        << " format=\"appended\" offset=\"0\"/>\n      </PointData>\n"
         << "    </Piece>\n  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _";
     std::ofstream out(path, std::ios::binary);
     out << xml.str();

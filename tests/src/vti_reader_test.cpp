@@ -149,8 +149,13 @@ TEST(VtiReader, CorruptAndUnsupportedFilesAreOneLine) {
                 "DataArray type 'Int64'");
     expectError(
         "components.vti",
+        replaced(zlib, "format=\"appended\"", "NumberOfComponents=\"2\" format=\"appended\""),
+        "DataArray with 2 components: expected 1 (scalars) or 3 (vectors)");
+    // Three components are a vector field: the scalar array's bytes are a third of one.
+    expectError(
+        "vectors.vti",
         replaced(zlib, "format=\"appended\"", "NumberOfComponents=\"3\" format=\"appended\""),
-        "DataArray with 3 components: expected 1");
+        "the compressed array holds 240 bytes, expected 720");
     expectError("extent.vti", replaced(zlib, "WholeExtent=\"0 5", "WholeExtent=\"0 6"),
                 "the piece's Extent differs from WholeExtent");
     expectError(
