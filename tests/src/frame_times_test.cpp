@@ -1,6 +1,6 @@
 // The per-frame process figures: the peak resident memory follows an allocation that is
-// touched (64 MiB written page by page raise it by at least 60 MiB, whatever was resident
-// before), and the CPU clock advances with work.
+// touched (the previous peak plus 64 MiB, written page by page, raise it by at least 60 MiB,
+// whatever earlier tests of the binary held and freed), and the CPU clock advances with work.
 #include "src/frame_times.h"
 
 #include <gtest/gtest.h>
@@ -13,7 +13,7 @@ namespace {
 TEST(FrameTimes, PeakMemoryFollowsATouchedAllocation) {
     const double before = peakResidentBytes();
     ASSERT_GT(before, 1 << 20);  // a process holds more than a MiB
-    std::vector<char> block(64 << 20);
+    std::vector<char> block(static_cast<std::size_t>(before) + (64 << 20));
     for (std::size_t i = 0; i < block.size(); i += 4096) block[i] = static_cast<char>(i);
     const volatile char kept = block[block.size() / 2];  // the writes are used
     (void)kept;
