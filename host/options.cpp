@@ -162,6 +162,14 @@ void validateStyle(const RenderOptions& o) {
             throw Error(fmt(which, "isosurfaces (--iso, volume.style.isosurfaces) need the ",
                             "composite projection (--projection, volume.style.projection), not ",
                             projectionName(st.projection)));
+        if (st.strokes.count > 0 && o.method != RenderMethod::Raycast)
+            throw Error(fmt(which,
+                            "strokes (--strokes) are blended into the rays of the ray "
+                            "caster: expected --method raycast, not ",
+                            methodName(o.method)));
+        if (st.strokes.count > 0 && st.projection != Projection::Composite)
+            throw Error(fmt(which, "strokes (--strokes) need the composite projection, not ",
+                            projectionName(st.projection)));
         if (st.isoCount > 0 && o.volumes[i].label)
             throw Error(fmt(which, "isosurfaces (--iso) of a label map (--label): its values are ",
                             "categories, not a field; give the labels opacity instead"));

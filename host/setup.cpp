@@ -159,6 +159,14 @@ Setup hostSetup(const RenderOptions& options, HostState& state) {
             throw Error(fmt(which,
                             ": temporal enhancement of a label map: expected a scalar "
                             "series"));
+        if (v.style.strokes.count > 0 &&
+            openVolume(spec.steps.empty() ? v.volume : spec.steps.front(),
+                       v.raw ? &*v.raw : nullptr)
+                    ->info()
+                    .components != 3)
+            throw Error(fmt(which,
+                            ": --strokes: the volume holds scalars; strokes are the "
+                            "streamlines of a vector field (docs/flow.md#strokes)"));
         stepCounts.push_back(steps);
         setup.brick.volumes.push_back(spec);
     }

@@ -70,6 +70,8 @@ std::string ShaderVariant::defines() const {
     s += line("LEAP", leap);
     s += line("COUNT_SAMPLES", countSamples);
     s += line("FRONT", front);
+    s += line("STROKES", strokes);
+    s += line("STROKE_PASS", strokePass);
     s += line("FUSED", fused);
     s += line("VOLUMES", volumes);
     s += line("FUSION_MODE", fusionMode);
@@ -96,12 +98,14 @@ Program& ProgramCache::get(const ShaderVariant& variant) {
     if (it != programs_.end()) return it->second;
     const bool slicing = variant.method == RenderMethod::Slice && !variant.capPass;
     const char* header = key.c_str();
-    const char* vertex = variant.proxyPass ? shaders::proxy_vert
-                         : slicing         ? shaders::slice_vert
-                                           : shaders::quad_vert;
+    const char* vertex = variant.proxyPass    ? shaders::proxy_vert
+                         : variant.strokePass ? shaders::stroke_vert
+                         : slicing            ? shaders::slice_vert
+                                              : shaders::quad_vert;
     const GLuint vs = compile(GL_VERTEX_SHADER, {header, vertex}, "vertex");
-    const char* body =
-        variant.method == RenderMethod::Slice ? shaders::slice_frag : shaders::raycast_frag;
+    const char* body = variant.strokePass                      ? shaders::stroke_frag
+                       : variant.method == RenderMethod::Slice ? shaders::slice_frag
+                                                               : shaders::raycast_frag;
     GLuint fs = 0;
     try {
         if (variant.proxyPass)

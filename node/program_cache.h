@@ -29,10 +29,12 @@ struct ShaderVariant {
     bool withDepth = false;
     bool leap = true;
     bool countSamples = false;
-    bool front = false;  // rays stop at the opacity the bricks in front leave
-    int volumes = 1;     // the frame's volumes (node/layer_textures.h)
-    bool fused = false;  // RenderParams::fused: a projection writes every volume's value
-    int fusionMode = 0;  // Fusion, as int
+    bool front = false;       // rays stop at the opacity the bricks in front leave
+    bool strokes = false;     // rays blend in the stroke pass's fragments (node/stroke_layer.h)
+    bool strokePass = false;  // the stroke pass itself: ribbons into the fragment lists
+    int volumes = 1;          // the frame's volumes (node/layer_textures.h)
+    bool fused = false;       // RenderParams::fused: a projection writes every volume's value
+    int fusionMode = 0;       // Fusion, as int
     int layerFeatures[4] = {0, 0, 0, 0};  // per volume: LayerTextures::features
 
     // The #define lines, also the cache key.

@@ -218,6 +218,7 @@ std::vector<float> VolumeRenderer::cornerOpacity(const RenderParams& params,
     v.withDepth = false;
     v.capping = false;
     v.proxy = false;
+    v.strokes = false;  // the estimate is the volume's
     r.ensureFramebuffer(w, h, false);
     glBindFramebuffer(GL_FRAMEBUFFER, r.fbo);
     const GLenum buffer = GL_COLOR_ATTACHMENT0;
@@ -320,6 +321,38 @@ void VolumeRenderer::render(const RenderParams& params, const std::vector<LayerT
         // the last, so rays start and stop there and pixels that meet none cost one lookup.
         if (params.emptySpaceSkipping)
             variant.proxy = r.proxyPass(camera, box, W, H, rect, params.withDepth);
+        // The stroke pass: the strokes' fragments into the pixels' lists, for the rays.
+        if (variant.strokes) {
+            if (!r.strokeLayer) r.strokeLayer = std::make_unique<StrokeLayer>();
+            bool pencil = true;
+            for (int i = 0; i < params.volumeCount; ++i)
+                if (params.layers[i].style.strokes.count > 0) {
+                    pencil = params.layers[i].style.strokes.pencil;
+                    break;
+                }
+            ShaderVariant pass = variant;
+            pass.strokes = false;
+            pass.strokePass = true;
+            pass.proxy = false;
+            Program& prog = r.programs.get(pass);
+            uniforms(prog);
+            r.strokeLayer->draw(prog.id(), r.strokeTriangles(params, camera, rect), W, H, rect,
+                                pencil);
+            glProgramUniform1i(r.programs.get(variant).id(),
+                               r.programs.get(variant).location("strokeRowLength"), w);
+            if (!r.checkedStrokes) {
+                // Once: pixels crossed by more strokes than they keep.
+                const long long over = r.strokeLayer->overflowed(w, h);
+                if (over > 0)
+                    logWarning(fmt("strokes: ", over,
+                                   " pixels of a brick are crossed by more "
+                                   "than ",
+                                   StrokeLayer::kSlotsPerPixel,
+                                   " stroke fragments and keep the first ones (fewer or thinner "
+                                   "strokes avoid it)"));
+                r.checkedStrokes = true;
+            }
+        }
         // One fragment a pixel writes every pixel of the rectangle: nothing to clear or blend.
         Program& prog = r.programs.get(variant);
         uniforms(prog);

@@ -1,6 +1,9 @@
 // The plan of a brick's frame, one for one volume and for several, made before any GL work:
 // whether it draws, the rays' box, the pixels they cover and the program variant (see
 // renderer_state.h).
+#include <algorithm>
+#include <cmath>
+
 #include "node/gl_helpers.h"
 #include "node/renderer_state.h"
 #include "src/log.h"
@@ -27,8 +30,10 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params,
     const VolumeLayer& first = params.layers[0];
     const double widen =
         pre ? (first.tfRangeMax - first.tfRangeMin) / (PreintegrationTable::kSize - 1) : 0.0;
-    // A brick no volume can make visible does no GL work.
-    if (params.emptySpaceSkipping && !r.layers.anyVisible(params, tables, widen)) return plan;
+    // A brick no volume can make visible does no GL work; strokes are drawn anyway.
+    const bool strokes = r.drawsStrokes(params);
+    if (params.emptySpaceSkipping && !strokes && !r.layers.anyVisible(params, tables, widen))
+        return plan;
 
     r.context.makeCurrent();
     r.layers.update(params, tables);
@@ -39,6 +44,9 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params,
     Box3d box = params.emptySpaceSkipping
                     ? r.layers.cells().occupiedBox(r.layers.occupancy(), r.ownedIndex)
                     : r.ownedIndex;
+    // Strokes may lie anywhere in the owned region: the rays cover it all (they leap the empty
+    // cells).
+    if (strokes) box = r.ownedIndex;
     if (box.hi.x < box.lo.x || box.hi.y < box.lo.y || box.hi.z < box.lo.z) return plan;
     plan.camera = cameraFrame(params.camera, static_cast<double>(W) / H);
     ShaderVariant& v = plan.variant;
@@ -53,6 +61,16 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params,
         box = r.grownByAStep(box, plan.camera, params.sampleDistance);
     plan.box = box;
     plan.rect = screenRect(plan.camera, worldFromIndex(r.index, box), W, H);
+    if (strokes) {
+        // A ribbon reaches half its width past the region's outline.
+        float widest = 0.0f;
+        for (int i = 0; i < params.volumeCount; ++i)
+            widest = std::max(widest, params.layers[i].style.strokes.width);
+        const int grow = static_cast<int>(std::ceil(widest)) + 1;
+        plan.rect =
+            Rect{plan.rect.x0 - grow, plan.rect.y0 - grow, plan.rect.x1 + grow, plan.rect.y1 + grow}
+                .intersect(Rect{0, 0, W, H});
+    }
     if (plan.rect.empty()) return plan;
 
     v.method = params.method;
@@ -66,6 +84,7 @@ VolumeRenderer::Plan VolumeRenderer::plan(const RenderParams& params,
     v.clipBox = params.clip.box;
     v.capping = composite && !params.fused && params.clip.active() && params.clip.capping;
     v.withDepth = params.withDepth;
+    v.strokes = strokes;
     // A projection's depth is its first sample over the threshold: no leaps past it; fused
     // projections leap nowhere (the cells' ranges are the first volume's).
     v.leap = params.emptySpaceSkipping && (composite || (!params.withDepth && !params.fused));

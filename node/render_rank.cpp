@@ -16,6 +16,7 @@
 #include "node/brick_read.h"
 #include "node/occlusion.h"
 #include "session/frame_protocol.h"
+#include "session/stroke_lines.h"
 #include "src/clock.h"
 #include "src/fault_injection.h"
 #include "src/log.h"
@@ -272,6 +273,24 @@ int RenderRank::showSteps(const RenderParams& params) {
     return reread;
 }
 
+void RenderRank::updateStrokes(const RenderParams& params) {
+    for (int i = 0; i < static_cast<int>(layers_.size()); ++i) {
+        Layer& layer = layers_[static_cast<std::size_t>(i)];
+        const Strokes& want = params.layers[i].style.strokes;
+        if (want.count <= 0) continue;
+        const int step = params.timeStep[i];
+        if (layer.tracedStep == step && layer.traced.count == want.count &&
+            layer.traced.seedField == want.seedField && layer.traced.length == want.length)
+            continue;
+        const std::vector<Stroke> strokes =
+            session::traceStrokes(comm_, setup_.volumes[static_cast<std::size_t>(i)], step, want);
+        renderer_->setStrokes(i, strokes);
+        if (preview_) preview_->setStrokes(i, strokes);
+        layer.traced = want;
+        layer.tracedStep = step;
+    }
+}
+
 comp::BlendOp blendOpOf(Projection projection) {
     switch (projection) {
         case Projection::Mip:
@@ -304,6 +323,12 @@ comp::CompositeResult RenderRank::renderAndComposite(const FrameMessage& message
         if (failure.empty()) showSteps(params);
     } catch (const Error& e) {
         failure = e.what();
+    }
+    // Every render rank, failed or not: the tracing is collective.
+    try {
+        updateStrokes(params);
+    } catch (const Error& e) {
+        if (failure.empty()) failure = e.what();
     }
     // The occlusion pass: every rank's tile opacities to every rank (all take part; a failed
     // pass sends zeros), then each ray stops at the opacity its front bricks leave.
@@ -368,6 +393,7 @@ RenderCounters RenderRank::renderOnly(const FrameMessage& message, comp::Frame& 
     const RenderParams& params = message.params;
     RenderCounters counters;
     showSteps(params);
+    updateStrokes(params);
     rendererFor(params).render(params, layerTablesOf(message), frame, &counters, countSamples);
     return counters;
 }

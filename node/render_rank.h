@@ -107,7 +107,13 @@ class RenderRank : public session::RankBricks {
         float minValue = 0.0f, maxValue = 0.0f;
         long long nonFinite = 0;
         std::vector<std::uint8_t> labels;
+        // The strokes drawn now were traced for this style's seeds and length, at this step.
+        Strokes traced;
+        int tracedStep = -1;
     };
+    // Traces the strokes again where a volume's seeds, length or time step changed: collective
+    // over comm_, decided by the frame's parameters alone, so every render rank takes part.
+    void updateStrokes(const RenderParams& params);
     // `joint`: collective over comm_, every render rank reading at once (the constructor).
     const Texels& resampled(Layer& layer, int step, bool joint = false);
     void show(int i, int step);

@@ -9,14 +9,6 @@
 #include "src/log.h"
 
 namespace kdswap::node {
-namespace {
-
-// GL takes a vertex attribute's offset into the bound buffer as a pointer.
-const void* bufferOffset(std::size_t bytes) {
-    return reinterpret_cast<const void*>(bytes);  // NOLINT(performance-no-int-to-ptr)
-}
-
-}  // namespace
 
 VolumeRenderer::Impl::Impl() {
     glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &maxRenderbuffer);

@@ -17,6 +17,7 @@
 #include "node/osmesa_context.h"
 #include "node/program_cache.h"
 #include "node/slicing.h"
+#include "node/stroke_layer.h"
 #include "node/volume_renderer.h"
 #include "src/projection.h"
 
@@ -73,6 +74,17 @@ struct VolumeRenderer::Impl {
     glm::dvec3 texScale{0.0}, texOffset{0.0};
     glm::ivec3 brickDims{0};
     LayerTextures layers;  // every volume's textures, the first the brick's own
+    // Each volume's strokes cut to the brick, and the largest speed over all its strokes (the
+    // top of the speed ramp, the same on every rank); the stroke pass, made on first use.
+    std::vector<StrokePiece> strokePieces[kMaxVolumes];
+    float strokeSpeedMax[kMaxVolumes] = {0.0f, 0.0f, 0.0f, 0.0f};
+    std::unique_ptr<StrokeLayer> strokeLayer;
+    bool checkedStrokes = false;
+    // Whether the frame draws strokes in this brick: a visible volume with strokes and pieces.
+    bool drawsStrokes(const RenderParams& params) const;
+    // The frame's stroke triangles in the viewport of `rect`.
+    std::vector<StrokeVertex> strokeTriangles(const RenderParams& params, const CameraFrame& camera,
+                                              const Rect& rect) const;
 
     // What the textures hold now, so unchanged tables are not uploaded or rebuilt again.
     std::uint64_t preintKey = 0;

@@ -13,5 +13,7 @@ extern const char* const quad_vert;
 extern const char* const proxy_vert;
 extern const char* const proxy_frag;
 extern const char* const gradient_comp;
+extern const char* const stroke_vert;
+extern const char* const stroke_frag;
 
 }  // namespace kdswap::node::shaders

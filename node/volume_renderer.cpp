@@ -9,6 +9,7 @@
 // object the size of the rectangle, and reads it back into the compositor's frame in place.
 #include "node/volume_renderer.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -86,6 +87,45 @@ void VolumeRenderer::updateBrick(int volume, const ResampledBrick& brick) {
 void VolumeRenderer::setRate(int volume, const ResampledBrick& rate) {
     impl_->context.makeCurrent();
     impl_->layers.setRate(volume, rate);
+}
+
+void VolumeRenderer::setStrokes(int volume, const std::vector<Stroke>& strokes) {
+    Impl& r = *impl_;
+    KDSWAP_CHECK(r.hasBrick);
+    KDSWAP_CHECK(volume >= 0 && volume < kMaxVolumes);
+    // Whole (each brick keeps the fragments it owns: node/shaders/stroke.frag), in segments of
+    // two cells at least.
+    const glm::dvec3 s = glm::abs(r.index.spacing);
+    r.strokePieces[volume] = strokePieces(strokes, 2.0 * std::min({s.x, s.y, s.z}));
+    float top = 0.0f;
+    for (const Stroke& stroke : strokes)
+        for (float v : stroke.speeds) top = std::max(top, v);
+    r.strokeSpeedMax[volume] = top;
+}
+
+bool VolumeRenderer::Impl::drawsStrokes(const RenderParams& params) const {
+    if (params.method != RenderMethod::Raycast) return false;
+    for (int i = 0; i < params.volumeCount; ++i) {
+        const VolumeLayer& l = params.layers[i];
+        if (l.visible && l.style.strokes.count > 0 && !strokePieces[i].empty()) return true;
+    }
+    return false;
+}
+
+std::vector<StrokeVertex> VolumeRenderer::Impl::strokeTriangles(const RenderParams& params,
+                                                                const CameraFrame& camera,
+                                                                const Rect& rect) const {
+    std::vector<StrokeVertex> all;
+    const Box3d region = worldFromIndex(index, ownedIndex);
+    for (int i = 0; i < params.volumeCount; ++i) {
+        const VolumeLayer& l = params.layers[i];
+        if (!l.visible || l.style.strokes.count <= 0) continue;
+        const std::vector<StrokeVertex> v =
+            strokeRibbons(strokePieces[i], camera, params.width, params.height, rect, region,
+                          l.style.strokes, strokeSpeedMax[i]);
+        all.insert(all.end(), v.begin(), v.end());
+    }
+    return all;
 }
 
 void VolumeRenderer::uploadFirst(const ResampledBrick& brick) {

@@ -23,6 +23,7 @@
 
 #include "compositor/frame.h"
 #include "node/layer_tables.h"
+#include "src/flow/stroke_geometry.h"
 #include "src/frame_message.h"
 #include "src/gradient_opacity.h"
 #include "src/render_params.h"
@@ -60,6 +61,9 @@ class VolumeRenderer {
     void updateBrick(int volume, const ResampledBrick& brick);
     // Temporal enhancement: |∂f/∂t| at volume `volume`'s texels (data units per step).
     void setRate(int volume, const ResampledBrick& rate);
+    // The strokes of volume `volume` (every stroke of the scene: session/stroke_lines.h), kept
+    // cut to this brick and drawn while the volume's style has strokes (ray casting only).
+    void setStrokes(int volume, const std::vector<Stroke>& strokes);
 
     // Renders the brick for `params`, every volume classified by its tables in `tables` (one
     // a volume: layerTablesOf a frame message), into `frame` (rgba32f, params.width ×

@@ -107,6 +107,24 @@ struct Isosurface {
     glm::vec4 rgba{1.0f};
 };
 
+// Strokes (docs/flow.md#strokes): short streamlines of a vector volume drawn as pencil-like
+// strokes, blended into each ray at their depth. Seeds: about `count` of them, each voxel's share
+// ∝ |seedField| (a DerivedField, as int); each stroke runs `length` (world units) along the flow,
+// half of it each way from its seed. Width (pixels) and opacity grow from tail to head, the tail
+// fading; colour a grey pencil, the speed (a ramp over the strokes' speeds), the direction (|t|
+// as RGB) or `colour`; the pencil texture breaks each stroke into grain.
+enum class StrokeColour : int { Pencil = 0, Speed = 1, Direction = 2, Fixed = 3 };
+struct Strokes {
+    int count = 0;  // 0: no strokes
+    int seedField = 0;
+    float length = 0.0f;  // 0: 16 voxels of the field's grid
+    float width = 2.0f;
+    float opacity = 0.85f;
+    StrokeColour colourMode = StrokeColour::Pencil;
+    glm::vec3 colour{0.15f, 0.15f, 0.17f};
+    bool pencil = true;
+};
+
 // Per-volume style (issue 8 gives each volume its own).
 struct VolumeStyle {
     Projection projection = Projection::Composite;
@@ -124,6 +142,7 @@ struct VolumeStyle {
     // The volume's optical density: a step's opacity α' = 1 − (1 − α)^(density·Δs/u), as if the
     // opacity unit distance u were u/density for this volume alone.
     float density = 1.0f;
+    Strokes strokes;
 
     bool needsGradient() const {
         return projection == Projection::Composite &&

@@ -164,7 +164,7 @@ if(KDSWAP_SANITIZE_TESTS)
     set_tests_properties(host_faults PROPERTIES RUN_SERIAL TRUE)
     kdswap_unit_test(host_control test_host "Control*" "control;mpi")
     # Vector fields: streamlines across 1, 2, 3 and 8 ranks, their bad input, derived fields.
-    kdswap_unit_test(host_flow test_host "Streamlines.*:BadInputStreamlines.*:UnitDerive*"
+    kdswap_unit_test(host_flow test_host "Streamlines.*:BadInputStreamlines.*:UnitDerive*:Strokes.*:BadInputStrokes.*"
                      "flow;mpi")
     # A fresh clone has no ctest cost data, and ctest would start the tests in the order above,
     # the two longest side by side and bad input after them alone. Their costs (seconds in a

@@ -20,6 +20,9 @@
 // sample to exactly one brick.
 
 #define CLIP (CLIP_PLANES > 0 || CLIP_BOX)
+// Stroke fragments a pixel keeps (node/stroke_layer.h; stroke.frag writes them, raycast.frag
+// blends them).
+#define STROKE_SLOTS 8
 
 layout(location = 0) out vec4 outColor;
 #if WITH_DEPTH

@@ -5,7 +5,8 @@
 // sample before, with early termination at `ertThreshold` and leaps over empty macro cells: a
 // cell no volume can show anything in (and that holds no isovalue) is left at its far side
 // after its first sample; for one volume's projections, a cell that cannot change the ray's
-// max/min.
+// max/min. With STROKES, the stroke fragments of the pixel (the stroke pass's lists,
+// stroke.frag) are blended over at their view depths as the ray passes them.
 
 uniform float ertThreshold;
 uniform vec3 rayLo;      // the samples worth taking lie in the index box [rayLo, rayHi]
@@ -20,6 +21,60 @@ uniform ivec3 cellCount;
 // rasterized by the proxy pass); +inf/−inf where it meets none.
 uniform sampler2D rayEnter;
 uniform sampler2D rayLeave;
+#endif
+
+#if STROKES
+layout(r32ui, binding = 1) uniform readonly uimage2D strokeHeads;  // fragments a pixel got
+layout(std430, binding = 2) readonly buffer StrokeNodes { uvec4 strokeNodes[]; };
+uniform int strokeRowLength;
+// The pixel's stroke fragments (its slots, stroke.frag) are taken in the order of their key
+// (view depth, then opacity): the next one is found by a walk over the slots, with no array to
+// sort (most pixels have none or a few), and a sample costs one compare with its depth.
+uint strokeFirst = 0u;  // the pixel's first slot
+int strokeCount = 0;
+float strokeAhead = 1.0 / 0.0;  // the next key's depth (+inf: none left)
+float strokeAheadA = 0.0;
+float strokeLastD = -1.0 / 0.0;  // the key last blended
+float strokeLastA = 0.0;
+
+bool keyBefore(float d1, float a1, float d2, float a2) { return d1 < d2 || (d1 == d2 && a1 < a2); }
+
+void findNextStroke() {
+    float bd = 1.0 / 0.0, ba = 0.0;
+    for (int s = 0; s < strokeCount; ++s) {
+        uvec4 n = strokeNodes[strokeFirst + uint(s)];
+        float d = uintBitsToFloat(n.x), a = unpackHalf2x16(n.z).y;
+        if (keyBefore(strokeLastD, strokeLastA, d, a) && keyBefore(d, a, bd, ba)) {
+            bd = d;
+            ba = a;
+        }
+    }
+    strokeAhead = bd;
+    strokeAheadA = ba;
+}
+
+void gatherStrokes() {
+    ivec2 pixel = ivec2(gl_FragCoord.xy);
+    strokeCount = int(min(imageLoad(strokeHeads, pixel).r, uint(STROKE_SLOTS)));
+    strokeFirst = (uint(pixel.y) * uint(strokeRowLength) + uint(pixel.x)) * uint(STROKE_SLOTS);
+    if (strokeCount > 0) findNextStroke();
+}
+
+// The fragments in front of view depth t, in key order, over what the ray holds:
+// C = C + (1 − α)·Cs.
+void blendStrokes(inout vec4 acc, float t) {
+    while (strokeAhead <= t && !isinf(strokeAhead)) {
+        for (int s = 0; s < strokeCount; ++s) {
+            uvec4 n = strokeNodes[strokeFirst + uint(s)];
+            vec4 c = vec4(unpackHalf2x16(n.y), unpackHalf2x16(n.z));
+            if (uintBitsToFloat(n.x) == strokeAhead && c.a == strokeAheadA)
+                acc += (1.0 - acc.a) * c;
+        }
+        strokeLastD = strokeAhead;
+        strokeLastA = strokeAheadA;
+        findNextStroke();
+    }
+}
 #endif
 
 ivec3 cellOf(vec3 q) {
@@ -68,6 +123,9 @@ void main() {
 #endif
     vec4 acc = vec4(0.0);
     float depth = infinity();
+#if STROKES
+    gatherStrokes();
+#endif
 #if CAPPING
     cap(acc, depth, base, dir, V);
 #endif
@@ -114,6 +172,12 @@ void main() {
     for (int k = k0; k <= k1; ++k) {
         float t = float(k) * ds;
         vec3 q = base + t * dir;
+#if STROKES
+        if (t >= strokeAhead) {
+            blendStrokes(acc, t);
+            if (acc.a >= ert) break;
+        }
+#endif
 #if LEAP
         if (t >= cellExit) {
             ivec3 cell = cellOf(q);
@@ -253,6 +317,10 @@ void main() {
         }
 #endif
     }
+#if STROKES
+    // The fragments behind the ray's last sample in this brick.
+    if (acc.a < ert) blendStrokes(acc, infinity());
+#endif
 #elif FUSED
     // Fused projections: component i the max (MIP), min (MinIP) or sum (average) of volume i's
     // finite values along the ray, or ∓FLT_MAX where it had none (max, min); a = 1 where any

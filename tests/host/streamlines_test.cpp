@@ -162,3 +162,69 @@ TEST(UnitDerive, ADerivedFieldRendersAsTheSameScalarComputedWhole) {
 
 }  // namespace
 }  // namespace kdswap::test
+
+namespace kdswap::test {
+namespace {
+
+// Pixels of `a` and `b` whose largest channel differs by more than `threshold`.
+long long pixelsApart(const Image& a, const Image& b, float threshold) {
+    long long n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) {
+            const glm::vec4 p = a.at(x, y), q = b.at(x, y);
+            const glm::vec4 d = glm::abs(p - q);
+            n += std::max({d.r, d.g, d.b, d.a}) > threshold;
+        }
+    return n;
+}
+
+TEST(Strokes, StrokesOverTheVolumeAreTheSameAtEveryRankCount) {
+    // Red strokes, opaque at the head, circling the z axis across every brick's faces, over the
+    // faint volume of the speed. A stroke segment missing at a face, or drawn by two bricks,
+    // changes pixels along it by its opacity (0.15 at the tail to 1 at the head): the bound,
+    // no pixel apart by more than 0.1, catches one; a stroke shortened by 1 % at each end, the
+    // length of one segment, is shown to exceed it by far.
+    const std::string dir = freshDir("strokes");
+    const std::string base =
+        "render --volume rotation:48 --derive speed --opacity-unit-distance 4 --strokes "
+        "density:200 --stroke-style plain --stroke-color 1,0,0 --stroke-width 3 --size 192x192 "
+        "--exr-pixel float --quiet";
+    const auto render = [&](int np, const std::string& more, const std::string& name) {
+        const RunResult r = runKdswap(np, base + more + " --out " + dir + "/" + name + ".exr");
+        EXPECT_EQ(r.status, 0) << r.output;
+        EXPECT_EQ(occurrences(r.output, "warning: "), 0u) << r.output;
+        return readImage(dir + "/" + name + ".exr");
+    };
+    const Image one = render(1, " --stroke-length 1 --stroke-opacity 1", "one");
+    const Image bare = render(1, " --stroke-length 1 --stroke-opacity 0", "bare");
+    EXPECT_GT(pixelsApart(one, bare, 0.5f), 1000) << "the strokes are drawn";
+    const Image shorter = render(1, " --stroke-length 0.98 --stroke-opacity 1", "shorter");
+    EXPECT_GT(pixelsApart(one, shorter, 0.1f), 50) << "the bound catches a missing segment";
+    for (int np : {4, 9}) {
+        const Image many =
+            render(np, " --stroke-length 1 --stroke-opacity 1", "np" + std::to_string(np));
+        EXPECT_EQ(pixelsApart(one, many, 0.1f), 0) << np - 1 << " render ranks";
+    }
+}
+
+TEST(BadInputStrokes, WhatStrokesCannotDoIsOneLine) {
+    const std::string dir = freshDir("strokes_bad");
+    for (const auto& [args, needle] :
+         {std::pair<std::string, std::string>{"--volume sphere:9 --strokes density:10",
+                                              "strokes are the streamlines of a vector field"},
+          {"--volume rotation:9 --strokes density:10 --method slice", "expected --method raycast"},
+          {"--volume rotation:9 --strokes grid:2,2,2", "expected density:N[:FIELD]"},
+          {"--volume rotation:9 --strokes density:10 --stroke-color purple",
+           "expected pencil, speed, direction or r,g,b"},
+          {"--volume rotation:9 --strokes density:10 --stroke-width 0", "a positive number"}}) {
+        const RunResult r = runKdswap(3, "render " + args + " --quiet --out " + dir + "/x.png", 60);
+        SCOPED_TRACE(args + ": " + r.output);
+        for (int code : r.rankCodes) EXPECT_EQ(code, 1);
+        EXPECT_NE(r.output.find(needle), std::string::npos) << needle;
+        EXPECT_EQ(occurrences(r.output, "error: "), 1u);
+        EXPECT_TRUE(listDir(dir).empty()) << "nothing written";
+    }
+}
+
+}  // namespace
+}  // namespace kdswap::test
