@@ -63,7 +63,7 @@ int runGenerate(const GenerateOptions& o) {
     if (source->info().format != "generator")
         throw Error(fmt("generate '", o.spec,
                         "': expected a generator (marschner-lobb:N, sphere:N, or a vector field: "
-                        "rotation:N, helix:N, abc:N, taylor-green:N, shear:N, double-gyre:N)"));
+                        "rotation:N, helix:N, abc:N, taylor-green:N, shear:N, wake:N, double-gyre:N)"));
     if (source->info().components == 3) return writeVectors(*source, o);
     VolumeInfo info = source->info();
     info.type = parseScalarType(o.type, "--type");

@@ -32,7 +32,7 @@ StreamlineCommand parse(int argc, char** argv) {
     std::string seeds, integrator = "rk4", direction = "forward", scalar;
     app.add_option("--volume", j.volume,
                    "Vector field: .vti, .nrrd, .nii (intent vector), raw with --raw-components 3, "
-                   "or rotation:N, helix:N, abc:N, taylor-green:N, shear:N, double-gyre:N")
+                   "or rotation:N, helix:N, abc:N, taylor-green:N, shear:N, wake:N, double-gyre:N")
         ->required();
     const RawFlags raw(&app);
     app.add_option("--seeds", seeds,

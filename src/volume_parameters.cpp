@@ -48,6 +48,7 @@ const Group kGroups[] = {
      [](VolumeOptions& v, bool on) { v.label = on; }, false},
     {"temporal", [](const VolumeOptions& v) { return v.temporal; },
      [](VolumeOptions& v, bool on) { v.temporal = on; }, false},
+    {"strokes", nullptr, nullptr, false},
 };
 
 // "style.gooch.alpha" → ("style.gooch", "alpha").

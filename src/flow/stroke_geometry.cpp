@@ -161,7 +161,7 @@ std::vector<StrokeVertex> strokeRibbons(const std::vector<StrokePiece>& pieces,
             const glm::vec4 cb = strokeColour(piece[j], style, speedMax);
             const StrokeVertex q[4] = {corner(a, -oa, ca, -1.0f), corner(a, oa, ca, 1.0f),
                                        corner(b, -ob, cb, -1.0f), corner(b, ob, cb, 1.0f)};
-            for (int k : {0, 1, 2, 2, 1, 3}) out.push_back(q[k]);
+            for (int c : {0, 1, 2, 2, 1, 3}) out.push_back(q[c]);
         }
     }
     return out;

@@ -31,6 +31,20 @@ glm::dvec3 taylorGreenField(glm::dvec3 p) {
 
 glm::dvec3 shearField(glm::dvec3 p) { return {0.0, 0.5 * (p.x + 1.0), 0.0}; }
 
+glm::dvec3 wakeField(glm::dvec3 p) {
+    const double rc = 0.06 * std::sqrt(2.0 + p.x);
+    glm::dvec3 v(0.0);
+    for (const double side : {-1.0, 1.0}) {
+        // The vortex at y = 0.35·side turns with circulation −side (they sink together).
+        const double dy = p.y - 0.35 * side, dz = p.z;
+        const double r2 = dy * dy + dz * dz;
+        const double core = std::exp(-r2 / (rc * rc));
+        const double vt = r2 > 0.0 ? -side / (2.0 * kPi * r2) * (1.0 - core) : 0.0;
+        v += glm::dvec3(0.3 * core, -vt * dz, vt * dy);
+    }
+    return v;
+}
+
 glm::dvec3 doubleGyreField(glm::dvec3 p, double t) {
     // ψ = A sin(π f(x,t)) sin(πy), f = a x² + (1 − 2a) x, a = ε sin ωt; u = −∂ψ/∂y, v = ∂ψ/∂x.
     constexpr double amplitude = 0.1, epsilon = 0.25, omega = 2.0 * kPi / 10.0;
@@ -87,7 +101,8 @@ std::unique_ptr<VolumeSource> openVectorGenerator(const std::string& spec) {
                                  {"helix", helixField},
                                  {"abc", abcField},
                                  {"taylor-green", taylorGreenField},
-                                 {"shear", shearField}};
+                                 {"shear", shearField},
+                                 {"wake", wakeField}};
     long long n = 0;
     VolumeInfo info;
     info.format = "generator";
