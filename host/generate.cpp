@@ -61,9 +61,10 @@ int writeVectors(VolumeSource& source, const GenerateOptions& o) {
 int runGenerate(const GenerateOptions& o) {
     const std::unique_ptr<VolumeSource> source = openVolume(o.spec, nullptr);
     if (source->info().format != "generator")
-        throw Error(fmt("generate '", o.spec,
-                        "': expected a generator (marschner-lobb:N, sphere:N, or a vector field: "
-                        "rotation:N, helix:N, abc:N, taylor-green:N, shear:N, wake:N, double-gyre:N)"));
+        throw Error(
+            fmt("generate '", o.spec,
+                "': expected a generator (marschner-lobb:N, sphere:N, or a vector field: "
+                "rotation:N, helix:N, abc:N, taylor-green:N, shear:N, wake:N, double-gyre:N)"));
     if (source->info().components == 3) return writeVectors(*source, o);
     VolumeInfo info = source->info();
     info.type = parseScalarType(o.type, "--type");

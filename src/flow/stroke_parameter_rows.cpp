@@ -20,6 +20,10 @@ void strokesOfText(const std::vector<std::string>& t, const std::string& what, V
     o.style.strokes.seedField = static_cast<int>(seeds.field);
 }
 void strokesOfJson(const Json& j, const std::string& w, const std::string&, VolumeOptions& o) {
+    if (j.is_boolean() && !j.get<bool>()) {  // false: no strokes
+        o.style.strokes.count = 0;
+        return;
+    }
     strokesOfText({string(j, w)}, w, o);
 }
 Json strokesJson(const VolumeOptions& o) {

@@ -97,12 +97,9 @@ std::unique_ptr<VolumeSource> openVectorGenerator(const std::string& spec) {
         const char* name;
         glm::dvec3 (*field)(glm::dvec3);
     };
-    static const Kind kinds[] = {{"rotation", rotationField},
-                                 {"helix", helixField},
-                                 {"abc", abcField},
-                                 {"taylor-green", taylorGreenField},
-                                 {"shear", shearField},
-                                 {"wake", wakeField}};
+    static const Kind kinds[] = {{"rotation", rotationField}, {"helix", helixField},
+                                 {"abc", abcField},           {"taylor-green", taylorGreenField},
+                                 {"shear", shearField},       {"wake", wakeField}};
     long long n = 0;
     VolumeInfo info;
     info.format = "generator";

@@ -228,3 +228,46 @@ TEST(BadInputStrokes, WhatStrokesCannotDoIsOneLine) {
 
 }  // namespace
 }  // namespace kdswap::test
+
+namespace kdswap::test {
+namespace {
+
+TEST(Strokes, ASessionChangesThemLiveAsABatchRenderDrawsThem) {
+    // The viewer's stroke controls send these `volume` commands: the width redraws, a new length
+    // traces the strokes again; each saved frame equals a batch render with the same flags.
+    const std::string dir = freshDir("strokes_control");
+    const std::string flags =
+        "--volume rotation:32 --derive speed --opacity-unit-distance 4 "
+        "--strokes density:150 --stroke-style plain --size 96x96";
+    writeText(dir + "/commands.jsonl",
+              "{\"id\": 1, \"cmd\": \"save\", \"file\": \"s0.exr\"}\n"
+              "{\"id\": 2, \"cmd\": \"volume\", \"volume\": 1, \"set\": {\"strokes\": "
+              "{\"width\": 4}}}\n"
+              "{\"id\": 3, \"cmd\": \"save\", \"file\": \"s1.exr\"}\n"
+              "{\"id\": 4, \"cmd\": \"volume\", \"volume\": 1, \"set\": {\"strokes\": "
+              "{\"length\": 0.4, \"color\": \"speed\"}}}\n"
+              "{\"id\": 5, \"cmd\": \"save\", \"file\": \"s2.exr\"}\n"
+              "{\"id\": 6, \"cmd\": \"quit\"}\n");
+    const RunResult session = runKdswap(3, "render " + flags + " --control stdin --out " + dir +
+                                               "/unused.png < " + dir + "/commands.jsonl");
+    ASSERT_EQ(session.status, 0) << session.output;
+    EXPECT_EQ(
+        occurrences(session.output, "\"ok\": true") + occurrences(session.output, "\"ok\":true"),
+        6u)
+        << session.output;
+    const std::vector<std::string> batches = {"", " --stroke-width 4",
+                                              " --stroke-width 4 --stroke-length 0.4 "
+                                              "--stroke-color speed"};
+    for (std::size_t i = 0; i < batches.size(); ++i) {
+        const std::string out = dir + "/b" + std::to_string(i) + ".exr";
+        const RunResult b = runKdswap(3, "render " + flags + batches[i] + " --quiet --out " + out);
+        ASSERT_EQ(b.status, 0) << b.output;
+        const Image saved = readImage(dir + "/s" + std::to_string(i) + ".exr");
+        EXPECT_LE(maxAbsDifference(saved, readImage(out)), 1e-6) << i;
+    }
+    EXPECT_GT(maxAbsDifference(readImage(dir + "/s0.exr"), readImage(dir + "/s1.exr")), 0.1);
+    EXPECT_GT(maxAbsDifference(readImage(dir + "/s1.exr"), readImage(dir + "/s2.exr")), 0.1);
+}
+
+}  // namespace
+}  // namespace kdswap::test
