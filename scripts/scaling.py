@@ -3,6 +3,7 @@
 configuration, writes a CSV of per-phase medians and draws PNG plots.
 
     scripts/scaling.py [--ranks 1,2,4,8] [--volumes ch2,sphere:512] [--weak sphere:128]
+                       [--streamlines abc:128 [--seeds 2000]]
                        [--sizes 512] [--frames 5] [--binding none|core] [--tcp]
                        [--netcluster [--rate 1gbit] [--delay D]]
                        [--out scaling-out] [--kdswap build/kdswap] [--smoke]
@@ -106,6 +107,10 @@ def parse_args(argv):
     p.add_argument("--kdswap", default=str(REPO / "build" / "kdswap"), help="kdswap binary")
     p.add_argument("--mpirun", default="mpirun", help="mpirun command")
     p.add_argument("--timeout", type=float, default=900, help="seconds a run may take")
+    p.add_argument("--streamlines", metavar="FIELD",
+                   help="instead: strong scaling of `kdswap streamlines` over FIELD (a vector "
+                        "generator such as abc:128) at each of --ranks ranks, density seeds")
+    p.add_argument("--seeds", type=int, default=2000, help="--streamlines: density seeds")
     p.add_argument("--smoke", action="store_true",
                    help="a tiny configuration: sphere:32 strong and weak, 64x64, ranks 1 and 2, "
                         "2 frames")
@@ -334,9 +339,39 @@ def plot(rows, out, use_cpu, title_note):
     plt.close(fig)
 
 
+def streamline_scaling(a, out):
+    """Strong scaling of the integration: every rank integrates (mpirun -np N), the same
+    density seeds and RK4 steps at each N; the figure is the rounds' wall time (trace_s)."""
+    rows = []
+    for n in a.ranks:
+        stats = out / "json" / f"streamlines_n{n}.json"
+        cmd = mpirun_prefix(a, n, len(os.sched_getaffinity(0))) + [
+            a.kdswap, "streamlines", "--volume", a.streamlines, "--seeds",
+            f"density:{a.seeds}", "--max-steps", "400", "--quiet", "--stats", str(stats),
+            "--out", str(out / f"streamlines_n{n}.vtp")]
+        subprocess.run(cmd, check=True, timeout=a.timeout)
+        rows.append((n, json.loads(stats.read_text())))
+    t1 = rows[0][1]["trace_s"]
+    report = [f"kdswap streamlines scaling: {a.streamlines}, density:{a.seeds}, RK4, 400 steps "
+              f"a line, binding {a.binding}",
+              "| N | lines | steps | trace s | speed-up | E | hand-offs a line | idle |",
+              "|---|---|---|---|---|---|---|---|"]
+    for n, s in rows:
+        speedup = t1 / s["trace_s"]
+        report.append(f"| {n} | {s['lines']} | {s['steps']} | {s['trace_s']:.3f} | "
+                      f"{speedup:.2f} | {speedup / n:.2f} | {s['handoffs_per_line']:.2f} | "
+                      f"{100 * s['idle_share']:.0f} % |")
+    (out / "streamlines.txt").write_text("\n".join(report) + "\n")
+    print("\n".join(report))
+    return 0
+
+
 def main(argv):
     a = parse_args(argv)
     out = Path(a.out)
+    if a.streamlines:
+        (out / "json").mkdir(parents=True, exist_ok=True)
+        return streamline_scaling(a, out)
     (out / "json").mkdir(parents=True, exist_ok=True)
     (out / "frames").mkdir(exist_ok=True)
     if not os.access(a.kdswap, os.X_OK):
