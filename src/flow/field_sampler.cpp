@@ -70,9 +70,12 @@ SampleStatus FieldSampler::velocity(glm::dvec3 world, double t, glm::dvec3* v) c
         return SampleStatus::Ok;
     }
     // Between stored steps: linear in time.
-    const double s = t / stepDuration_;
+    // Time sums its steps: a rounding's worth past either end still counts as the end.
     const double last = static_cast<double>(steps_.size() - 1);
-    if (!(s >= 0.0 && s <= last)) return SampleStatus::OutsideDomain;
+    const double slack = 1e-9 * std::max(1.0, last);
+    double s = t / stepDuration_;
+    if (!(s >= -slack && s <= last + slack)) return SampleStatus::OutsideDomain;
+    s = std::clamp(s, 0.0, last);
     const int s0 = std::min(static_cast<int>(std::floor(s)), static_cast<int>(steps_.size()) - 2);
     const double w = s - s0;
     const glm::dvec3 a = trilinear(steps_[static_cast<std::size_t>(s0)], lo, f);

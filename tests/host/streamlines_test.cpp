@@ -271,3 +271,36 @@ TEST(Strokes, ASessionChangesThemLiveAsABatchRenderDrawsThem) {
 
 }  // namespace
 }  // namespace kdswap::test
+
+namespace kdswap::test {
+namespace {
+
+TEST(Streamlines, PathlinesThroughTheDoubleGyreAreTheSameAtEveryRankCount) {
+    const std::string dir = freshDir("pathlines");
+    const std::string args =
+        "streamlines --volume double-gyre:33 --pathlines --seeds "
+        "line:0.2,0.3,0.1,1.8,0.7,0.1,9 --step-time 0.05 --max-steps 400 "
+        "--quiet --out " +
+        dir;
+    ReadLines one;
+    for (int np : {1, 3}) {
+        const RunResult r = runKdswap(np, args + "/p" + std::to_string(np) + ".vtp");
+        ASSERT_EQ(r.status, 0) << r.output;
+        const ReadLines lines = readVtp(dir + "/p" + std::to_string(np) + ".vtp");
+        ASSERT_EQ(lines.lines.size(), 9u);
+        // The series spans 10 time units: 200 steps of 0.05, then the lines end.
+        for (const auto& l : lines.lines) EXPECT_EQ(l.size(), 201u);
+        if (np == 1)
+            one = lines;
+        else
+            EXPECT_LE(largestDifference(lines, one), 1e-12);
+    }
+    const RunResult bad = runKdswap(2,
+                                    "streamlines --volume rotation:9 --pathlines --seeds "
+                                    "point:0,0,0 --quiet --out " +
+                                        dir + "/x.vtp");
+    EXPECT_NE(bad.output.find("--pathlines needs a time series"), std::string::npos) << bad.output;
+}
+
+}  // namespace
+}  // namespace kdswap::test

@@ -153,6 +153,42 @@ TEST(FlowIntegrators, Rk45KeepsToTheCircleWithinItsTolerance) {
     }
 }
 
+TEST(FlowIntegrators, PathlinesFollowAFieldThatChangesBetweenSteps) {
+    // Step s of the series is the rotation at angular speed 1 + s, the steps 0.5 apart: linear
+    // in time between them, as the sampler interpolates, so v = (1 + 2t)·(−y, x) exactly and the
+    // pathline from (r, 0) turns by θ(t) = t + t². RK4 at h = 0.01 errs by ~1e-9 over it.
+    auto source = openVolume("rotation:17", nullptr);
+    const VolumeInfo& info = source->info();
+    std::vector<VolumeRegion> steps;
+    for (int s = 0; s < 5; ++s) {
+        VolumeRegion r = source->read(info.indexBox());
+        for (float& v : r.values) v *= static_cast<float>(1 + s);
+        steps.push_back(std::move(r));
+    }
+    const FieldSampler field(info, std::move(steps), 0.5);
+    EXPECT_DOUBLE_EQ(field.duration(), 2.0);
+    TraceOptions options;
+    options.step = 0.01;
+    options.maxSteps = 200;
+    const std::vector<LineVertex> line = trace(field, options, {0.5, 0.0, 0.0});
+    ASSERT_EQ(line.size(), 201u);
+    EXPECT_NEAR(line.back().t, 2.0, 1e-12);
+    const glm::dvec3 exact(0.5 * std::cos(6.0), 0.5 * std::sin(6.0), 0.0);
+    EXPECT_LT(glm::length(line.back().x - exact), 1e-6);
+    EXPECT_NEAR(line.back().speed, 0.5 * 5.0, 1e-5) << "v = (1 + 2t)·r at t = 2";
+    // Past the series' last step the line ends.
+    options.maxSteps = 1000;
+    StreamlineTracer tracer(field, options, everywhere(), nullptr);
+    LineState state;
+    LinePiece piece;
+    ASSERT_TRUE(tracer.start(0, {0.5, 0.0, 0.0}, 0.0, &state, &piece));
+    long long n = 0;
+    EXPECT_FALSE(tracer.advance(state, piece, &n));
+    EXPECT_EQ(piece.end, LineEnd::DomainEdge);
+    EXPECT_NEAR(piece.vertices.back().t, 2.0, 1e-9);
+    EXPECT_EQ(n, 200);
+}
+
 TEST(FlowIntegrators, LinesEndAtTheGridsEdgeAndAtLowSpeed) {
     const FieldSampler field = sampled("shear:17");  // v = (0, (x + 1)/2, 0)
     TraceOptions options;
