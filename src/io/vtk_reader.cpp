@@ -1,10 +1,10 @@
 // Legacy VTK files (.vtk), the "structured points" image data of VTK and ParaView: a strict
 // parser of the header (version line, title, ASCII or BINARY, DATASET STRUCTURED_POINTS with
 // DIMENSIONS, SPACING or ASPECT_RATIO and ORIGIN, then POINT_DATA and one SCALARS array of one
-// component), and the matching writer. BINARY data (big-endian, as VTK writes it) is read by
-// byte ranges like NRRD; ASCII data is parsed forward to the end of the requested region,
-// keeping only its voxels. Anything else (other datasets, vectors, field data first, cell data,
-// several components) is one kdswap::Error line.
+// component, or one VECTORS array: a vector field), and the matching writer. BINARY data
+// (big-endian, as VTK writes it) is read by byte ranges like NRRD; ASCII data is parsed forward
+// to the end of the requested region, keeping only its voxels. Anything else (other datasets,
+// field data first, cell data, scalars of several components) is one kdswap::Error line.
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -91,25 +91,28 @@ class AsciiSource final : public VolumeSource {
             return (static_cast<long long>(z) * d.y + y) * d.x + x;
         };
         const long long last = indexOf(box.hi.x - 1, box.hi.y - 1, box.hi.z - 1);
+        const int c = info_.components;
         VolumeRegion region;
         region.box = box;
-        region.values.resize(static_cast<std::size_t>(box.voxelCount()));
+        region.components = c;
+        region.values.resize(static_cast<std::size_t>(box.voxelCount() * c));
         std::ifstream in(path_, std::ios::binary);
         in.seekg(offset_);
         if (!in) throw Error(fmt(path_, ": cannot read"));
         std::string token;
         float* out = region.values.data();
-        for (long long i = 0; i <= last; ++i) {
+        for (long long k = 0; k < (last + 1) * c; ++k) {
             if (!(in >> token))
-                throw Error(fmt(path_, ": truncated: expected ", info_.voxelCount(),
-                                " ASCII values, found ", i));
+                throw Error(fmt(path_, ": truncated: expected ", info_.voxelCount() * c,
+                                " ASCII values, found ", k));
+            const long long i = k / c;  // the voxel
             const long long x = i % d.x, y = (i / d.x) % d.y,
                             z = i / (static_cast<long long>(d.x) * d.y);
             if (x < box.lo.x || x >= box.hi.x || y < box.lo.y || y >= box.hi.y || z < box.lo.z)
                 continue;
             double v = 0.0;
             if (!parseDouble(token, &v))
-                throw Error(fmt(path_, ": value ", i, " '", token, "' is not a number"));
+                throw Error(fmt(path_, ": value ", k, " '", token, "' is not a number"));
             *out++ =
                 std::isfinite(v) ? static_cast<float>(v) : std::numeric_limits<float>::quiet_NaN();
         }
@@ -207,9 +210,24 @@ std::unique_ptr<VolumeSource> openVtk(const std::string& path) {
         throw Error(fmt(path, ": line ", lineNumber, ": POINT_DATA ", w.size() > 1 ? w[1] : "",
                         ": expected the ", info.voxelCount(), " points of DIMENSIONS"));
     w = keywordLine("SCALARS");
+    if (upper(w[0]) == "VECTORS") {
+        // A vector field: VECTORS name type, a point's x y z together, no lookup table.
+        if (w.size() != 3)
+            throw Error(fmt(path, ": line ", lineNumber, ": expected VECTORS name type"));
+        if (!vtkType(w[2], &info.type))
+            throw Error(fmt(path, ": line ", lineNumber, ": VECTORS type '", w[2],
+                            "': expected float or double (or an integer type)"));
+        info.components = 3;
+        if (encoding == "ASCII") return std::make_unique<AsciiSource>(info, path, offset);
+        StoredLayout layout;
+        layout.dataPath = path;
+        layout.offset = offset;
+        layout.bigEndian = true;
+        return makeStoredSource(info, layout);
+    }
     if (upper(w[0]) != "SCALARS")
         throw Error(fmt(path, ": line ", lineNumber, ": ", w[0],
-                        ": expected SCALARS (one scalar array first in the point data)"));
+                        ": expected SCALARS or VECTORS (one array first in the point data)"));
     if (w.size() < 3 || w.size() > 4)
         throw Error(fmt(path, ": line ", lineNumber, ": expected SCALARS name type [1]"));
     if (!vtkType(w[2], &info.type))
@@ -253,6 +271,7 @@ void writeVtk(const std::string& path, const VolumeInfo& info, const VolumeRegio
               bool ascii) {
     using namespace detail;
     KDSWAP_CHECK(data.box == info.indexBox());
+    KDSWAP_CHECK_EQ(data.components, info.components);
     KDSWAP_CHECK(info.axisAligned());
     std::ostringstream h;
     h << std::setprecision(17);
@@ -262,7 +281,10 @@ void writeVtk(const std::string& path, const VolumeInfo& info, const VolumeRegio
     h << "SPACING " << info.spacing.x << " " << info.spacing.y << " " << info.spacing.z << "\n";
     h << "ORIGIN " << info.origin.x << " " << info.origin.y << " " << info.origin.z << "\n";
     h << "POINT_DATA " << info.voxelCount() << "\n";
-    h << "SCALARS scalars " << vtkTypeName(info.type) << " 1\nLOOKUP_TABLE default\n";
+    if (info.components == 3)
+        h << "VECTORS vectors " << vtkTypeName(info.type) << "\n";
+    else
+        h << "SCALARS scalars " << vtkTypeName(info.type) << " 1\nLOOKUP_TABLE default\n";
     std::ofstream out(path, std::ios::binary);
     out << h.str();
     if (ascii) {

@@ -1,7 +1,8 @@
-// Vector fields through every format that holds them: VTK XML image data (3 components), NRRD
-// (a first axis of 3), NIfTI (intent vector, the components along the fifth axis; its steps
-// along the fourth) and raw (--raw-components 3), each written and read back to the generator's
-// exact values, whole and by sub-box; and what a reader cannot take is one line.
+// Vector fields through every format that holds them: VTK XML image data (3 components), legacy
+// VTK (VECTORS, binary and ASCII), NRRD (a first axis of 3), NIfTI (intent vector, the
+// components along the fifth axis; its steps along the fourth) and raw (--raw-components 3),
+// each written and read back to the generator's exact values, whole and by sub-box; and what a
+// reader cannot take is one line.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
