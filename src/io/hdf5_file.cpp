@@ -83,10 +83,11 @@ hid_t hdf5NativeType(ScalarType type) {
     return H5T_NATIVE_FLOAT;
 }
 
-bool selectSlab(hid_t fileSpace, int rank, int step, int z0, int z1, const Box3i& box,
-                H5Id* memory) {
-    hsize_t start[4], count[4];
-    const int t = rank == 4 ? 1 : 0;
+bool selectSlab(hid_t fileSpace, int rank, int components, int step, int z0, int z1,
+                const Box3i& box, H5Id* memory) {
+    hsize_t start[5], count[5];
+    const int t = rank - 3 - (components == 3 ? 1 : 0);  // 1: a time axis first
+    if (components == 3) start[rank - 1] = 0, count[rank - 1] = 3;
     if (t) start[0] = static_cast<hsize_t>(step), count[0] = 1;
     start[t] = static_cast<hsize_t>(z0), count[t] = static_cast<hsize_t>(z1 - z0);
     start[t + 1] = static_cast<hsize_t>(box.lo.y);

@@ -59,11 +59,12 @@ std::string withHdf5Error(const std::string& what);
 // The native memory type that holds `type`'s values in host byte order.
 hid_t hdf5NativeType(ScalarType type);
 
-// Selects in `fileSpace` (of a dataset of `rank` 3, (z, y, x), or 4, (t, z, y, x)) slices
+// Selects in `fileSpace` (of a dataset of `rank` 3, (z, y, x), or 4, (t, z, y, x); with
+// `components` 3, a vector field's, a trailing axis of 3 besides: rank 4 (z, y, x, 3) or 5) slices
 // [z0, z1) of time step `step` over the rows and columns of `box` (its z range unused), and
 // makes `memory` the matching dense space. False when the library refuses either.
-bool selectSlab(hid_t fileSpace, int rank, int step, int z0, int z1, const Box3i& box,
-                H5Id* memory);
+bool selectSlab(hid_t fileSpace, int rank, int components, int step, int z0, int z1,
+                const Box3i& box, H5Id* memory);
 
 // Writes a dataset of whole slices (writeHdf5 and VolumeWriter): created with the placement
 // attributes when opened, filled by write(), flushed and closed by close(), which throws when

@@ -1,11 +1,12 @@
 // HDF5 volumes ("file.h5:/group/dataset", or "file.h5" when it holds one volume-shaped dataset)
 // through Debian's libhdf5. A dataset of rank 3 is (z, y, x), x fastest, as C-order arrays from
 // h5py, MATLAB's h5write of a permuted array and Fiji write it; rank 4 is (t, z, y, x), a time
-// step each. Integers of 8, 16 or 32 bits and IEEE floats of 32 or 64, in either byte order,
-// contiguous or chunked with any filter the library has (deflate, shuffle, szip, ...). Placement
-// from the dataset's attributes when present: "spacing" and "origin", 3 numbers each in x, y, z
-// order, or "element_size_um", 3 numbers in z, y, x order in micrometres (Fiji's and ilastik's
-// convention; read as millimetres, as the TIFF reader reads resolution units).
+// step each; a trailing axis of 3, (z, y, x, 3) or (t, z, y, x, 3), is a vector field's. Integers
+// of 8, 16 or 32 bits and IEEE floats of 32 or 64, in either byte order, contiguous or chunked with
+// any filter the library has (deflate, shuffle, szip, ...). Placement from the dataset's attributes
+// when present: "spacing" and "origin", 3 numbers each in x, y, z order, or "element_size_um", 3
+// numbers in z, y, x order in micrometres (Fiji's and ilastik's convention; read as millimetres, as
+// the TIFF reader reads resolution units).
 //
 // A region is read as hyperslabs of whole slabs of z: each rank opens the file itself and asks
 // the library for its own box only, so of a chunked, compressed dataset each rank decompresses
@@ -57,7 +58,7 @@ ScalarType scalarTypeOf(hid_t type, const std::string& where) {
 constexpr int kMaxLinks = 10000;
 
 struct Candidates {
-    std::vector<std::string> volumes;  // datasets of rank 3 or 4
+    std::vector<std::string> volumes;  // datasets of rank 3 to 5
     int visited = 0;                   // links seen; the walk stops after kMaxLinks
 };
 
@@ -69,7 +70,7 @@ herr_t collect(hid_t group, const char* name, const H5L_info_t* info, void* data
     if (!object.valid() || H5Iget_type(object.get()) != H5I_DATASET) return 0;
     H5Id space(H5Dget_space(object.get()), H5Sclose);
     const int rank = space.valid() ? H5Sget_simple_extent_ndims(space.get()) : -1;
-    if (rank == 3 || rank == 4) c->volumes.push_back(fmt("/", name));
+    if (rank >= 3 && rank <= 5) c->volumes.push_back(fmt("/", name));
     return 0;
 }
 
@@ -85,7 +86,7 @@ std::string chooseDataset(hid_t file, const Hdf5Name& name) {
     Candidates c;
     H5Lvisit(file, H5_INDEX_NAME, H5_ITER_INC, collect, &c);
     hdf5Error();
-    const std::string volumes = c.volumes.empty() ? "none of rank 3 or 4" : listed(c.volumes);
+    const std::string volumes = c.volumes.empty() ? "none of rank 3 to 5" : listed(c.volumes);
     if (name.dataset.empty()) {
         if (c.volumes.size() == 1) return c.volumes[0];
         throw Error(fmt(name.file, ": ", c.volumes.empty() ? "no" : "more than one",
@@ -145,8 +146,8 @@ class Hdf5Source final : public VolumeSource {
     const VolumeInfo& info() const override { return info_; }
     long long bufferBytes() const override {
         // The slab, one decoded chunk and the library's chunk cache.
-        const long long slice = static_cast<long long>(info_.dims.x) * info_.dims.y *
-                                static_cast<long long>(scalarTypeSize(info_.type));
+        const long long slice =
+            static_cast<long long>(info_.dims.x) * info_.dims.y * info_.voxelBytes();
         return std::min<long long>(slice * slabDepth(slice), std::max(slice, kChunkSlabBytes)) +
                chunkBytes_ + (1LL << 20);
     }
@@ -156,10 +157,12 @@ class Hdf5Source final : public VolumeSource {
         checkRegion(info_, box);
         KDSWAP_CHECK(step >= 0 && step < info_.steps);
         const glm::ivec3 e = box.extent();
-        const std::size_t size = scalarTypeSize(info_.type);
+        const int c = info_.components;
+        const std::size_t size = static_cast<std::size_t>(info_.voxelBytes());
         VolumeRegion region;
         region.box = box;
-        region.values.resize(static_cast<std::size_t>(box.voxelCount()));
+        region.components = c;
+        region.values.resize(static_cast<std::size_t>(box.voxelCount() * c));
         const int depth =
             slabDepth(static_cast<long long>(e.x) * e.y * static_cast<long long>(size));
         std::vector<unsigned char> bytes(static_cast<std::size_t>(std::min(depth, e.z)) * e.x *
@@ -169,16 +172,16 @@ class Hdf5Source final : public VolumeSource {
             // Slabs end on multiples of the depth, so that a chunk is not split between two.
             const int z1 = std::min(box.hi.z, (z0 / depth + 1) * depth);
             H5Id memory;
-            if (!selectSlab(fileSpace.get(), rank_, step, z0, z1, box, &memory) ||
+            if (!selectSlab(fileSpace.get(), rank_, c, step, z0, z1, box, &memory) ||
                 H5Dread(dataset_.get(), hdf5NativeType(info_.type), memory.get(), fileSpace.get(),
                         H5P_DEFAULT, bytes.data()) < 0)
                 throw Error(withHdf5Error(fmt(where_, ": slices ", z0, " to ", z1 - 1,
                                               info_.steps > 1 ? fmt(" of step ", step) : "",
                                               " do not read")));
-            const std::size_t n = static_cast<std::size_t>(z1 - z0) * e.x * e.y;
+            const std::size_t n = static_cast<std::size_t>(z1 - z0) * e.x * e.y * c;
             decodeValues(
                 bytes.data(), n, info_.type, hostIsBigEndian(), 0.0, 0.0,
-                region.values.data() + static_cast<std::size_t>(z0 - box.lo.z) * e.x * e.y);
+                region.values.data() + static_cast<std::size_t>(z0 - box.lo.z) * e.x * e.y * c);
             z0 = z1;
         }
         return region;
@@ -238,12 +241,19 @@ std::unique_ptr<VolumeSource> openInProcess(const std::string& spec) {
     info.type = scalarTypeOf(type.get(), where);
     H5Id space(H5Dget_space(dataset.get()), H5Sclose);
     const int rank = space.valid() ? H5Sget_simple_extent_ndims(space.get()) : -1;
-    if (rank != 3 && rank != 4)
-        throw Error(
-            fmt(where, ": rank ", rank, ": expected 3 (z, y, x) or 4 (t, z, y, x) dimensions"));
-    hsize_t dims[4] = {0, 0, 0, 0};
+    if (rank < 3 || rank > 5)
+        throw Error(fmt(where, ": rank ", rank,
+                        ": expected 3 (z, y, x) or 4 (t, z, y, x) dimensions, or a vector "
+                        "field's (z, y, x, 3) or (t, z, y, x, 3)"));
+    hsize_t dims[5] = {0, 0, 0, 0, 0};
     H5Sget_simple_extent_dims(space.get(), dims, nullptr);
-    const int t = rank == 4 ? 1 : 0;
+    // A trailing axis of 3 at rank 4 or 5 holds a vector field's components (so a rank-4 series
+    // only 3 voxels wide reads as vectors).
+    if (rank == 5 && dims[4] != 3)
+        throw Error(fmt(where, ": rank 5 with a last dimension of ", dims[4],
+                        ": expected (t, z, y, x, 3), a vector field's series"));
+    info.components = rank >= 4 && dims[rank - 1] == 3 ? 3 : 1;
+    const int t = rank - 3 - (info.components == 3 ? 1 : 0);
     for (int i = 0; i < rank; ++i)
         if (dims[i] > 65536)
             throw Error(fmt(where, ": dimension ", i, " is ", dims[i], ": expected 1 to 65536"));
@@ -266,7 +276,7 @@ std::unique_ptr<VolumeSource> openInProcess(const std::string& spec) {
                         ": a virtual dataset (its data in other datasets): expected "
                         "contiguous, chunked or compact storage"));
     if (layout == H5D_CHUNKED) {
-        hsize_t chunk[4] = {1, 1, 1, 1};
+        hsize_t chunk[5] = {1, 1, 1, 1, 1};
         if (H5Pget_chunk(create.get(), rank, chunk) != rank)
             throw Error(withHdf5Error(fmt(where, ": chunk sizes do not read")));
         chunkBytes = static_cast<long long>(scalarTypeSize(info.type));
@@ -304,8 +314,7 @@ std::unique_ptr<VolumeSource> openInProcess(const std::string& spec) {
                         " bytes, the file holds ", size));
     // Unchunked data is stored whole, or not at all: exactly the dataset's bytes. (libhdf5 1.10.8
     // reads past a buffer for a contiguous dataset with no storage: found by fuzz_hdf5.)
-    const long long needed =
-        static_cast<long long>(scalarTypeSize(info.type)) * info.steps * info.voxelCount();
+    const long long needed = info.voxelBytes() * info.steps * info.voxelCount();
     if (layout != H5D_CHUNKED && stored != needed)
         throw Error(fmt(where, ": truncated or corrupt: its ",
                         layout == H5D_COMPACT ? "compact" : "contiguous", " data holds ", stored,

@@ -44,13 +44,17 @@ void writeNumbers(hid_t object, const char* name, const double* values, const st
 
 Hdf5Writer::Hdf5Writer(const std::string& file, const std::string& where, const VolumeInfo& info,
                        const Hdf5WriteOptions& options)
-    : where_(where), info_(info), rank_(options.steps > 1 ? 4 : 3) {
+    : where_(where),
+      info_(info),
+      rank_((options.steps > 1 ? 4 : 3) + (info.components == 3 ? 1 : 0)) {
     quietHdf5();
     file_ = H5Id(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!file_.valid()) throw Error(withHdf5Error(fmt(where, ": cannot write")));
     const glm::ivec3 d = info.dims;
-    const int t = rank_ == 4 ? 1 : 0;
-    hsize_t dims[4], chunk[4];
+    const int t = options.steps > 1 ? 1 : 0;
+    hsize_t dims[5], chunk[5];
+    // A vector field's components: a trailing axis of 3, whole in every chunk.
+    if (info.components == 3) dims[rank_ - 1] = 3, chunk[rank_ - 1] = 3;
     if (t) dims[0] = static_cast<hsize_t>(options.steps), chunk[0] = 1;
     dims[t] = static_cast<hsize_t>(d.z), dims[t + 1] = static_cast<hsize_t>(d.y),
     dims[t + 2] = static_cast<hsize_t>(d.x);
@@ -86,7 +90,8 @@ Hdf5Writer::Hdf5Writer(const std::string& file, const std::string& where, const 
 void Hdf5Writer::write(int step, int z0, int z1, const unsigned char* bytes) {
     H5Id fileSpace(H5Dget_space(dataset_.get()), H5Sclose);
     H5Id memory;
-    if (!selectSlab(fileSpace.get(), rank_, step, z0, z1, info_.indexBox(), &memory) ||
+    if (!selectSlab(fileSpace.get(), rank_, info_.components, step, z0, z1, info_.indexBox(),
+                    &memory) ||
         H5Dwrite(dataset_.get(), hdf5NativeType(info_.type), memory.get(), fileSpace.get(),
                  H5P_DEFAULT, bytes) < 0)
         throw Error(withHdf5Error(fmt(where_, ": slices ", z0, " to ", z1 - 1, " do not write")));
@@ -107,11 +112,13 @@ void writeHdf5(const std::string& path, const VolumeInfo& info, const VolumeRegi
     using namespace detail;
     KDSWAP_CHECK(data.box == info.indexBox());
     const long long volume = info.voxelCount();
-    KDSWAP_CHECK(static_cast<long long>(data.values.size()) == volume * std::max(options.steps, 1));
+    KDSWAP_CHECK_EQ(data.components, info.components);
+    KDSWAP_CHECK(static_cast<long long>(data.values.size()) ==
+                 volume * info.components * std::max(options.steps, 1));
     Hdf5Writer writer(path, path, info, options);
     const std::vector<unsigned char> bytes =
         encodeValues(data.values, info.type, hostIsBigEndian());
-    const std::size_t stepBytes = static_cast<std::size_t>(volume) * scalarTypeSize(info.type);
+    const std::size_t stepBytes = static_cast<std::size_t>(volume * info.voxelBytes());
     for (int s = 0; s < std::max(options.steps, 1); ++s)
         writer.write(s, 0, info.dims.z, bytes.data() + static_cast<std::size_t>(s) * stepBytes);
     writer.close();

@@ -1,5 +1,6 @@
 // Vector fields through every format that holds them: VTK XML image data (3 components), legacy
-// VTK (VECTORS, binary and ASCII), NRRD (a first axis of 3), NIfTI (intent vector, the
+// VTK (VECTORS, binary and ASCII), HDF5 (a trailing axis of 3, contiguous or chunked and
+// deflated), NRRD (a first axis of 3), NIfTI (intent vector, the
 // components along the fifth axis; its steps along the fourth) and raw (--raw-components 3),
 // each written and read back to the generator's exact values, whole and by sub-box; and what a
 // reader cannot take is one line.
@@ -82,6 +83,14 @@ TEST(VectorIo, A4dNiftiVectorFieldHoldsEveryStep) {
     auto read = openVolume(path, nullptr);
     EXPECT_EQ(read->info().steps, 11);
     for (int s : {0, 5, 10}) expectSame(*read, *gyre, s);
+    // HDF5: (t, z, y, x, 3).
+    Hdf5WriteOptions h5;
+    h5.steps = info.steps;
+    const std::string h5path = tmpPath("gyre_" + std::to_string(::getpid()) + ".h5");
+    writeHdf5(h5path, info, all, h5);
+    auto h5read = openVolume(h5path, nullptr);
+    EXPECT_EQ(h5read->info().steps, 11);
+    for (int s : {0, 7}) expectSame(*h5read, *gyre, s);
 }
 
 TEST(VectorIo, WhatAReaderCannotTakeIsOneLine) {
