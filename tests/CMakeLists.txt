@@ -239,6 +239,9 @@ if(KDSWAP_RELEASE_TESTS)
     # The viewer in Debian's headless chromium through chromium-driver and python3-selenium.
     kdswap_python_test(web_viewer web ${CMAKE_CURRENT_SOURCE_DIR}/web/test_viewer.py
                        --kdswap $<TARGET_FILE:kdswap> --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/web)
+    kdswap_python_test(web_viewer_strokes web ${CMAKE_CURRENT_SOURCE_DIR}/web/test_viewer_strokes.py
+                       --kdswap $<TARGET_FILE:kdswap>
+                       --out ${CMAKE_CURRENT_BINARY_DIR}/tmp/web-strokes)
     # The soaks of docs/RELIABILITY.md#soak, long enough that a leak of 300 bytes a frame fails
     # (the heap's growth fitted in two halves after the warm-up, scripts/soak_measure.py): a
     # control session of 2,200 frames, and a viewer session of 1,700 with browsers coming and
