@@ -163,9 +163,6 @@ if(KDSWAP_SANITIZE_TESTS)
     # stalled only if no other test takes the cores meanwhile.
     set_tests_properties(host_faults PROPERTIES RUN_SERIAL TRUE)
     kdswap_unit_test(host_control test_host "Control*" "control;mpi")
-    # Vector fields: streamlines across 1, 2, 3 and 8 ranks, their bad input, derived fields.
-    kdswap_unit_test(host_flow test_host "Streamlines.*:BadInputStreamlines.*:UnitDerive*:Strokes.*:BadInputStrokes.*"
-                     "flow;mpi")
     # A fresh clone has no ctest cost data, and ctest would start the tests in the order above,
     # the two longest side by side and bad input after them alone. Their costs (seconds in a
     # CI run) start the longest first, so that the two lanes end together.
@@ -213,6 +210,13 @@ if(KDSWAP_RELEASE_TESTS)
                          "golden;mpi")
     endif()
 
+    # Vector fields across ranks: streamlines and pathlines at 1, 2, 3 and 8 ranks, strokes at
+    # host + 3 and host + 8 render ranks, a derived field's render, a stroke session, their bad
+    # input. Mostly launches of up to 9 processes: in this half, which runs beside the
+    # sanitizer build (its code's unit tests, tests/src/flow_*, run under the sanitizers).
+    kdswap_unit_test(host_flow test_host
+                     "Streamlines.*:BadInputStreamlines.*:UnitDerive*:Strokes.*:BadInputStrokes.*"
+                     "flow;mpi")
     # The sources follow the root .clang-format.
     find_program(KDSWAP_CLANG_FORMAT clang-format)
     if(KDSWAP_CLANG_FORMAT)

@@ -212,6 +212,30 @@ int MPI_Iallgather(const void* send, int sendCount, MPI_Datatype sendType, void*
     created(kRequest, r);
     return r;
 }
+int MPI_Ialltoall(const void* send, int sendCount, MPI_Datatype sendType, void* receive,
+                  int receiveCount, MPI_Datatype receiveType, MPI_Comm comm, MPI_Request* request) {
+    const int r = PMPI_Ialltoall(send, sendCount, sendType, receive, receiveCount, receiveType,
+                                 comm, request);
+    created(kRequest, r);
+    return r;
+}
+int MPI_Ialltoallv(const void* send, const int sendCounts[], const int sendAt[],
+                   MPI_Datatype sendType, void* receive, const int receiveCounts[],
+                   const int receiveAt[], MPI_Datatype receiveType, MPI_Comm comm,
+                   MPI_Request* request) {
+    const int r = PMPI_Ialltoallv(send, sendCounts, sendAt, sendType, receive, receiveCounts,
+                                  receiveAt, receiveType, comm, request);
+    created(kRequest, r);
+    return r;
+}
+int MPI_Igatherv(const void* send, int sendCount, MPI_Datatype sendType, void* receive,
+                 const int receiveCounts[], const int receiveAt[], MPI_Datatype receiveType,
+                 int root, MPI_Comm comm, MPI_Request* request) {
+    const int r = PMPI_Igatherv(send, sendCount, sendType, receive, receiveCounts, receiveAt,
+                                receiveType, root, comm, request);
+    created(kRequest, r);
+    return r;
+}
 int MPI_Request_free(MPI_Request* request) {
     const int r = PMPI_Request_free(request);
     freed(kRequest, r);
