@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "node/shader_sources.h"
+#include "node/stroke_layer.h"
 #include "node/style_uniforms.h"
 #include "src/log.h"
 
@@ -72,6 +73,7 @@ std::string ShaderVariant::defines() const {
     s += line("FRONT", front);
     s += line("STROKES", strokes);
     s += line("STROKE_PASS", strokePass);
+    s += line("STROKE_SLOTS", static_cast<int>(StrokeLayer::kSlotsPerPixel));
     s += line("FUSED", fused);
     s += line("VOLUMES", volumes);
     s += line("FUSION_MODE", fusionMode);

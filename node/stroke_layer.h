@@ -22,7 +22,7 @@ class StrokeLayer {
     StrokeLayer(const StrokeLayer&) = delete;
     StrokeLayer& operator=(const StrokeLayer&) = delete;
 
-    // As node/shaders/common.glsl's STROKE_SLOTS.
+    // The shaders' STROKE_SLOTS (ShaderVariant::defines).
     static constexpr unsigned kSlotsPerPixel = 8;
 
     // Clears the slots of the brick's rectangle `rect` of a W × H frame and puts the fragments

@@ -44,23 +44,27 @@ def kdswap_run(args, n, seeds, step, out):
         return json.load(f)
 
 
-def read_vtp_points(path):
-    """The first point of every line of a .vtp that kdswap wrote (appended raw, UInt64 headers)."""
+def vtp_arrays(path, *names):
+    """Appended arrays of a .vtp that kdswap wrote (raw, UInt64 headers), by (name, dtype)."""
     import numpy as np
     data = open(path, "rb").read()
     text = data[: data.index(b"<AppendedData")].decode()
     start = data.index(b"_", data.index(b"<AppendedData")) + 1
-
-    def array(name, dtype):
+    out = []
+    for name, dtype in names:
         at = text.index(f'Name="{name}"')
         offset = int(text[text.index('offset="', at) + 8:].split('"')[0])
         n = int(np.frombuffer(data, np.uint64, 1, start + offset)[0])
-        return np.frombuffer(data, dtype, n // np.dtype(dtype).itemsize, start + offset + 8)
+        out.append(np.frombuffer(data, dtype, n // np.dtype(dtype).itemsize, start + offset + 8))
+    return out
 
-    points = array("Points", np.float64).reshape(-1, 3)
-    offsets = array("offsets", np.int64)
-    firsts = [0] + list(offsets[:-1])
-    return points[firsts]
+
+def read_vtp_points(path):
+    """The first point of every line."""
+    import numpy as np
+    points, offsets = vtp_arrays(path, ("Points", np.float64), ("offsets", np.int64))
+    points = points.reshape(-1, 3)
+    return points[[0] + list(offsets[:-1])]
 
 
 def vtk_run(args, seed_points, step_length):
@@ -134,18 +138,8 @@ def main(argv):
         rows.append((n, best))
     # The step kdswap took: its lines' integration time over their steps.
     import numpy as np
-    data = open(os.path.join(args.out, "k1.vtp"), "rb").read()
-    text = data[: data.index(b"<AppendedData")].decode()
-    start = data.index(b"_", data.index(b"<AppendedData")) + 1
-
-    def array(name, dtype):
-        at = text.index(f'Name="{name}"')
-        offset = int(text[text.index('offset="', at) + 8:].split('"')[0])
-        count = int(np.frombuffer(data, np.uint64, 1, start + offset)[0])
-        return np.frombuffer(data, dtype, count // np.dtype(dtype).itemsize, start + offset + 8)
-
-    t = array("IntegrationTime", np.float64)
-    speed = array("Speed", np.float32)
+    t, speed = vtp_arrays(os.path.join(args.out, "k1.vtp"), ("IntegrationTime", np.float64),
+                          ("Speed", np.float32))
     dt = float(np.max(t)) / args.steps
     step_length = dt * float(np.median(speed))
     vtk_seconds, vtk_steps, vtk_lines = vtk_run(args, seed_points, step_length)

@@ -11,53 +11,35 @@
 #include "src/clock.h"
 #include "src/kd_tree.h"
 #include "src/log.h"
+#include "src/wire.h"
 
 namespace kdswap::session {
 namespace {
 
 // ---- bytes of lines and pieces (plain values, one machine's layout: one job's ranks) ----
 
-template <class T>
-void append(std::vector<char>& out, const T& value) {
-    const char* p = reinterpret_cast<const char*>(&value);
-    out.insert(out.end(), p, p + sizeof value);
-}
-
-template <class T>
-T take(const std::vector<char>& in, std::size_t* at) {
-    KDSWAP_CHECK_LE(*at + sizeof(T), in.size());
-    T value;
-    std::memcpy(&value, in.data() + *at, sizeof value);
-    *at += sizeof value;
-    return value;
-}
-
 std::vector<LineState> decodeLines(const std::vector<char>& bytes) {
     std::vector<LineState> lines;
-    for (std::size_t at = 0; at < bytes.size();) lines.push_back(take<LineState>(bytes, &at));
+    for (std::size_t at = 0; at < bytes.size();) lines.push_back(takePlain<LineState>(bytes, &at));
     return lines;
 }
 
 void encodePiece(std::vector<char>& out, const LinePiece& p) {
-    append(out, p.key);
-    append(out, p.piece);
-    append(out, p.end);
-    append(out, static_cast<std::uint64_t>(p.vertices.size()));
-    const char* v = reinterpret_cast<const char*>(p.vertices.data());
-    out.insert(out.end(), v, v + p.vertices.size() * sizeof(LineVertex));
+    appendPlain(out, p.key);
+    appendPlain(out, p.piece);
+    appendPlain(out, p.end);
+    appendPlain(out, static_cast<std::uint64_t>(p.vertices.size()));
+    appendPlain(out, p.vertices.data(), p.vertices.size());
 }
 
 void decodePieces(const std::vector<char>& bytes, std::vector<LinePiece>& pieces) {
     for (std::size_t at = 0; at < bytes.size();) {
         LinePiece p;
-        p.key = take<std::uint64_t>(bytes, &at);
-        p.piece = take<int>(bytes, &at);
-        p.end = take<LineEnd>(bytes, &at);
-        const auto n = take<std::uint64_t>(bytes, &at);
-        KDSWAP_CHECK_LE(at + n * sizeof(LineVertex), bytes.size());
-        p.vertices.resize(n);
-        std::memcpy(p.vertices.data(), bytes.data() + at, n * sizeof(LineVertex));
-        at += n * sizeof(LineVertex);
+        p.key = takePlain<std::uint64_t>(bytes, &at);
+        p.piece = takePlain<int>(bytes, &at);
+        p.end = takePlain<LineEnd>(bytes, &at);
+        p.vertices.resize(takePlain<std::uint64_t>(bytes, &at));
+        takePlain(bytes, &at, p.vertices.data(), p.vertices.size());
         pieces.push_back(std::move(p));
     }
 }
@@ -261,7 +243,7 @@ bool traceStreamlines(const comp::Communicator& comm, int root, const Streamline
             }
             const int next = ownerOf(*tree, held.sampler->indexFromWorld(line.at.x));
             KDSWAP_CHECK(next >= 0 && next != comm.rank());
-            append(outgoing[static_cast<std::size_t>(next)], line);
+            appendPlain(outgoing[static_cast<std::size_t>(next)], line);
             ++handoffs;
         }
         running.clear();

@@ -8,32 +8,20 @@
 #include "session/frame_protocol.h"
 #include "session/parallel_streamlines.h"
 #include "src/log.h"
+#include "src/wire.h"
 
 namespace kdswap::session {
 namespace {
 
-template <class T>
-void append(std::vector<char>& out, const T* values, std::size_t n) {
-    const char* p = reinterpret_cast<const char*>(values);
-    out.insert(out.end(), p, p + n * sizeof(T));
-}
-
-template <class T>
-void take(const std::vector<char>& in, std::size_t* at, T* values, std::size_t n) {
-    KDSWAP_CHECK_LE(*at + n * sizeof(T), in.size());
-    std::memcpy(values, in.data() + *at, n * sizeof(T));
-    *at += n * sizeof(T);
-}
-
 std::vector<char> encode(const std::vector<Stroke>& strokes) {
     std::vector<char> out;
     const std::uint64_t count = strokes.size();
-    append(out, &count, 1);
+    appendPlain(out, &count, 1);
     for (const Stroke& s : strokes) {
         const std::uint64_t n = s.points.size();
-        append(out, &n, 1);
-        append(out, s.points.data(), n);
-        append(out, s.speeds.data(), n);
+        appendPlain(out, &n, 1);
+        appendPlain(out, s.points.data(), n);
+        appendPlain(out, s.speeds.data(), n);
     }
     return out;
 }
@@ -41,15 +29,15 @@ std::vector<char> encode(const std::vector<Stroke>& strokes) {
 std::vector<Stroke> decode(const std::vector<char>& bytes) {
     std::size_t at = 0;
     std::uint64_t count = 0;
-    take(bytes, &at, &count, 1);
+    takePlain(bytes, &at, &count, 1);
     std::vector<Stroke> strokes(count);
     for (Stroke& s : strokes) {
         std::uint64_t n = 0;
-        take(bytes, &at, &n, 1);
+        takePlain(bytes, &at, &n, 1);
         s.points.resize(n);
         s.speeds.resize(n);
-        take(bytes, &at, s.points.data(), n);
-        take(bytes, &at, s.speeds.data(), n);
+        takePlain(bytes, &at, s.points.data(), n);
+        takePlain(bytes, &at, s.speeds.data(), n);
     }
     return strokes;
 }

@@ -1,5 +1,7 @@
 // A tagged, length-prefixed byte stream for variable-size payloads that travel with the
-// per-frame parameters: each record is tag (u32), length (u64), bytes.
+// per-frame parameters: each record is tag (u32), length (u64), bytes. And, for messages
+// between the ranks of one job (the same layout on every side), plain values back to back:
+// appendPlain / takePlain.
 #pragma once
 
 #include <cstdint>
@@ -99,5 +101,32 @@ class ByteReader {
     const std::vector<char>& bytes_;
     std::size_t pos_ = 0;
 };
+
+// `n` trivially copyable values appended to `out` as they lie in memory.
+template <typename T>
+void appendPlain(std::vector<char>& out, const T* values, std::size_t n) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const char* p = reinterpret_cast<const char*>(values);
+    out.insert(out.end(), p, p + n * sizeof(T));
+}
+template <typename T>
+void appendPlain(std::vector<char>& out, const T& value) {
+    appendPlain(out, &value, 1);
+}
+
+// The same read back from `in` at *at (advanced); a read past the end is a KDSWAP_CHECK.
+template <typename T>
+void takePlain(const std::vector<char>& in, std::size_t* at, T* values, std::size_t n) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    KDSWAP_CHECK_LE(*at + n * sizeof(T), in.size());
+    std::memcpy(values, in.data() + *at, n * sizeof(T));
+    *at += n * sizeof(T);
+}
+template <typename T>
+T takePlain(const std::vector<char>& in, std::size_t* at) {
+    T value;
+    takePlain(in, at, &value, 1);
+    return value;
+}
 
 }  // namespace kdswap

@@ -15,14 +15,13 @@
 //   VOLUMES          the frame's volumes, 1..4, each with LAYER_FEATURES_i (below)
 //   FUSED            RenderParams::fused: projections write every volume's value
 //   FUSION_MODE      Fusion, as int
+//   STROKES          rays blend the stroke pass's fragments; STROKE_PASS the pass itself;
+//                    STROKE_SLOTS the fragments a pixel keeps (StrokeLayer::kSlotsPerPixel)
 // Positions are continuous index coordinates q of the global voxel grid, computed the same
 // way on every rank from the same uniforms, so that the half-open ownership test gives every
 // sample to exactly one brick.
 
 #define CLIP (CLIP_PLANES > 0 || CLIP_BOX)
-// Stroke fragments a pixel keeps (node/stroke_layer.h; stroke.frag writes them, raycast.frag
-// blends them).
-#define STROKE_SLOTS 8
 
 layout(location = 0) out vec4 outColor;
 #if WITH_DEPTH

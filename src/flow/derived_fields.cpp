@@ -70,21 +70,26 @@ std::string derivedFieldNames() {
     return out;
 }
 
-glm::dmat3 velocityGradient(const VolumeRegion& vectors, glm::ivec3 voxel, const VolumeInfo& info) {
+glm::dmat3 indexPerWorld(const VolumeInfo& info) {
+    const glm::dmat3 worldFromIndex = info.direction * glm::dmat3(glm::dvec3(info.spacing.x, 0, 0),
+                                                                  glm::dvec3(0, info.spacing.y, 0),
+                                                                  glm::dvec3(0, 0, info.spacing.z));
+    return glm::inverse(worldFromIndex);
+}
+
+glm::dmat3 velocityGradient(const VolumeRegion& vectors, glm::ivec3 voxel, glm::ivec3 dims,
+                            const glm::dmat3& indexFromWorld) {
     // ∂v/∂index_a by central differences (one-sided on the grid's faces), then to world units:
     // world = origin + M·index, so ∂v/∂x = (∂v/∂index)·M⁻¹.
     glm::dmat3 perIndex(0.0);  // column a: ∂v/∂index_a
     for (int a = 0; a < 3; ++a) {
         glm::ivec3 lo = voxel, hi = voxel;
         if (voxel[a] > 0) --lo[a];
-        if (voxel[a] + 1 < info.dims[a]) ++hi[a];
+        if (voxel[a] + 1 < dims[a]) ++hi[a];
         if (hi[a] == lo[a]) continue;  // a grid one voxel thick: no change along a
         perIndex[a] = (vectors.vectorAt(hi) - vectors.vectorAt(lo)) / double(hi[a] - lo[a]);
     }
-    const glm::dmat3 worldFromIndex = info.direction * glm::dmat3(glm::dvec3(info.spacing.x, 0, 0),
-                                                                  glm::dvec3(0, info.spacing.y, 0),
-                                                                  glm::dvec3(0, 0, info.spacing.z));
-    return perIndex * glm::inverse(worldFromIndex);
+    return perIndex * indexFromWorld;
 }
 
 double derivedValue(DerivedField field, glm::dvec3 v, const glm::dmat3& j) {
@@ -125,6 +130,7 @@ std::vector<float> deriveField(DerivedField field, const VolumeRegion& vectors, 
     KDSWAP_CHECK_EQ(vectors.components, 3);
     std::vector<float> out;
     out.reserve(static_cast<std::size_t>(box.voxelCount()));
+    const glm::dmat3 perWorld = indexPerWorld(info);
     for (int z = box.lo.z; z < box.hi.z; ++z)
         for (int y = box.lo.y; y < box.hi.y; ++y)
             for (int x = box.lo.x; x < box.hi.x; ++x) {
@@ -132,7 +138,7 @@ std::vector<float> deriveField(DerivedField field, const VolumeRegion& vectors, 
                 const glm::dvec3 v = vectors.vectorAt(p);
                 const glm::dmat3 j = field == DerivedField::Speed
                                          ? glm::dmat3(0.0)
-                                         : velocityGradient(vectors, p, info);
+                                         : velocityGradient(vectors, p, info.dims, perWorld);
                 const double value = derivedValue(field, v, j);
                 out.push_back(std::isfinite(value) ? static_cast<float>(value)
                                                    : std::numeric_limits<float>::quiet_NaN());

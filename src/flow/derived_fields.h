@@ -50,8 +50,11 @@ std::string derivedFieldNames();
 std::vector<float> deriveField(DerivedField field, const VolumeRegion& vectors, const Box3i& box,
                                const VolumeInfo& info);
 // The velocity gradient J[i][j] = ∂v_i/∂x_j at grid voxel `voxel` (world units), as deriveField
-// computes it; `vectors` must hold the voxel and its neighbours inside the grid.
-glm::dmat3 velocityGradient(const VolumeRegion& vectors, glm::ivec3 voxel, const VolumeInfo& info);
+// computes it; `vectors` must hold the voxel and its neighbours inside the grid of `dims`, and
+// `indexFromWorld` is the inverse of the grid's linear world-from-index part (indexPerWorld).
+glm::dmat3 velocityGradient(const VolumeRegion& vectors, glm::ivec3 voxel, glm::ivec3 dims,
+                            const glm::dmat3& indexFromWorld);
+glm::dmat3 indexPerWorld(const VolumeInfo& info);
 // The field's value from a vector and its gradient (glm's column-major: J[j][i] = ∂v_i/∂x_j).
 double derivedValue(DerivedField field, glm::dvec3 v, const glm::dmat3& gradient);
 
